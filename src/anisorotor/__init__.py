@@ -1,0 +1,25 @@
+"""anisorotor: dynamics of anisotropic rotors (after Malta 2009).
+
+A massless shaft of elements with asymmetric cross-sections at different
+orientations, rigid disks with gyroscopic moments, internal and external
+damping, rigid or flexible bearings; eigenvalue, Campbell and stability
+analysis in the rotating frame.
+"""
+
+from .damping import Damping
+from .elements import Disk, FlexibleBearing, Material, RigidSupport, ShaftElement, twisted_shaft
+from .rotor import Rotor, RotorError
+from .sections import Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
+from .modal import modal, campbell, ModalResult, CampbellResult
+from .stability import unstable_intervals, stability_chart, StabilityResult, ChartResult
+from .io import load_case, save_case, list_cases, CaseError
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Damping", "Disk", "FlexibleBearing", "Material", "RigidSupport", "ShaftElement",
+    "twisted_shaft", "Rotor", "RotorError", "Circle", "Ellipse", "FlattedCircle",
+    "GeneralSection", "Rectangle", "modal", "campbell", "ModalResult", "CampbellResult",
+    "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
+    "load_case", "save_case", "list_cases", "CaseError",
+]

@@ -1,0 +1,67 @@
+"""The ``anisorotor`` command.
+
+Subcommands live in the modules ``cmd_*.py`` of this package; each defines
+``register(subparsers, common)`` and is found automatically.  Bad input of any
+kind ends with one line ``anisorotor: error: ...`` on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+__all__ = ["main", "UsageError"]
+
+
+class UsageError(ValueError):
+    """Bad input given on the command line."""
+
+
+def _common() -> argparse.ArgumentParser:
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a case key by its dotted path (repeatable)")
+    common.add_argument("--quiet", action="store_true", help="no progress bar")
+    return common
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="anisorotor",
+                                     description="Dynamics of anisotropic rotors (Malta 2009 and beyond).")
+    from .. import __version__
+
+    parser.add_argument("--version", action="version", version=f"anisorotor {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    common = _common()
+    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+        if info.name.startswith("cmd_"):
+            importlib.import_module(f"{__name__}.{info.name}").register(sub, common)
+    return parser
+
+
+def main(argv=None) -> int:
+    import numpy as np
+
+    from ..io import CaseError
+    from ..rotor import RotorError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        with np.errstate(all="ignore"):
+            return int(args.func(args) or 0)
+    except (CaseError, RotorError, UsageError, ValueError, FileNotFoundError, IsADirectoryError,
+            PermissionError, np.linalg.LinAlgError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"anisorotor: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("anisorotor: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,262 @@
+"""Subcommands of the rotor model: cases, show, check, modal, stability, campbell, chart."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..io import list_cases, load_raw
+from . import UsageError
+from .common import (check_out_path, check_plot_path, finite_speed, print_json, rotor_from_args,
+                     speed_range, write_dataset)
+
+
+def register(sub, common):
+    p = sub.add_parser("cases", help="list the built-in cases")
+    p.set_defaults(func=cmd_cases)
+
+    p = sub.add_parser("show", help="print a built-in case (or a file) as TOML")
+    p.add_argument("case")
+    p.set_defaults(func=cmd_show)
+
+    p = sub.add_parser("check", parents=[common], help="validate a case and print a summary")
+    p.add_argument("case")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("modal", parents=[common], help="natural frequencies, eigenvalues and whirl at a speed")
+    p.add_argument("case")
+    p.add_argument("--speed", type=float, default=0.0, help="rad/s (default 0)")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--out", help="write the eigenvalues (.nc or .csv)")
+    p.set_defaults(func=cmd_modal)
+
+    p = sub.add_parser("stability", parents=[common], help="unstable speed intervals in a range")
+    p.add_argument("case")
+    p.add_argument("--from", dest="lo", type=float, required=True, help="rad/s")
+    p.add_argument("--to", dest="hi", type=float, required=True, help="rad/s")
+    p.add_argument("--method", choices=["auto", "eigen", "floquet"], default="auto",
+                   help="eigenvalues (time-invariant) or Floquet (periodic); auto picks by the case")
+    p.add_argument("--grid", type=int, default=2001, help="scan points before refinement")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", help="decay-rate plot (.png, .svg, .pdf)")
+    p.add_argument("--out", help="write the scan (.nc or .csv)")
+    p.set_defaults(func=cmd_stability)
+
+    p = sub.add_parser("campbell", parents=[common], help="Campbell diagram over a speed range")
+    p.add_argument("case")
+    p.add_argument("--from", dest="lo", type=float, required=True, help="rad/s")
+    p.add_argument("--to", dest="hi", type=float, required=True, help="rad/s")
+    p.add_argument("--steps", type=int, default=301)
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", help="figure file (.png, .svg, .pdf)")
+    p.add_argument("--out", help="write the data (.nc or .csv)")
+    p.set_defaults(func=cmd_campbell)
+
+    p = sub.add_parser("chart", parents=[common], help="stability chart: a case key against speed")
+    p.add_argument("case")
+    p.add_argument("--vary", required=True, metavar="KEY=START:STOP:N")
+    p.add_argument("--from", dest="lo", type=float, required=True,
+                   help="speed (rad/s, or Omega/omega_1 with --normalized)")
+    p.add_argument("--to", dest="hi", type=float, required=True)
+    p.add_argument("--steps", type=int, default=400, help="speed points")
+    p.add_argument("--normalized", action="store_true", help="speeds in units of omega_1 at rest")
+    p.add_argument("--method", choices=["auto", "eigen", "floquet"], default="auto")
+    p.add_argument("--plot", help="figure file (.png, .svg, .pdf)")
+    p.add_argument("--out", help="write the chart (.nc or .csv)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_chart)
+
+
+def cmd_cases(args):
+    cases = list_cases()
+    width = max(len(k) for k in cases)
+    for name, desc in cases.items():
+        print(f"{name:<{width}}  {desc}")
+
+
+def cmd_show(args):
+    from ..io import _resolve
+
+    _, text = _resolve(args.case)
+    print(text, end="" if text.endswith("\n") else "\n")
+
+
+def cmd_check(args):
+    from ..elements import FlexibleBearing
+
+    rotor = rotor_from_args(args)
+    label, raw = load_raw(args.case)
+    wn = rotor.natural_frequencies()
+    pos = rotor.node_positions
+    if args.json:
+        print_json({"name": rotor.name, "elements": len(rotor.elements), "disks": len(rotor.disks),
+                    "bearings": len(rotor.bearings), "total_length": rotor.total_length,
+                    "natural_frequencies": wn})
+        return 0
+    print(f"{label}: {rotor.name or '(unnamed)'}: valid")
+    print(f"total length {rotor.total_length:.4g} m, {len(rotor.elements)} elements, "
+          f"{len(rotor.disks)} disks, {len(rotor.bearings)} bearings")
+    print("\nelement  from [m]  length [m]  beta [deg]  section      mu_W    I_min [m^4]  I_max [m^4]")
+    names = {}
+    for name, sec in raw.get("sections", {}).items():
+        names[name] = name
+    sec_names = [e["section"] for e in raw.get("elements", [])]
+    for k, e in enumerate(rotor.elements):
+        lo, hi = e.section.principal_moments
+        print(f"{k:7d}  {pos[k]:8.4f}  {e.length:10.4f}  {np.degrees(e.orientation):10.3f}  "
+              f"{sec_names[k] if k < len(sec_names) else '':<11s}  {e.section.anisotropy:6.4f}  {lo:11.4e}  {hi:11.4e}")
+    if rotor.disks:
+        print("\ndisk  node  x [m]    mass [kg]  Theta_p [kg m^2]  Theta_a [kg m^2]  eps [m]")
+        for k, d in enumerate(rotor.disks):
+            print(f"{k:4d}  {d.node:4d}  {pos[d.node]:7.4f}  {d.mass:9.4g}  {d.polar_inertia:16.4e}  "
+                  f"{d.axial_inertia:16.4e}  {d.eccentricity:.3e}")
+    print("\nbearing  node  x [m]    kind")
+    for k, b in enumerate(rotor.bearings):
+        kind = (f"flexible c_z={b.stiffness_z:.4g} c_y={b.stiffness_y:.4g} N/m" if isinstance(b, FlexibleBearing)
+                else b.kind)
+        print(f"{k:7d}  {b.node:4d}  {pos[b.node]:7.4f}  {kind}")
+    print("\nnatural frequencies at rest: " + ", ".join(f"{w:.2f}" for w in wn) + " rad/s")
+    print("                             " + ", ".join(f"{w / 2 / np.pi:.2f}" for w in wn) + " Hz")
+
+
+def cmd_modal(args):
+    from ..modal import modal
+
+    finite_speed(args.speed, "--speed")
+    check_out_path(args.out)
+    rotor = rotor_from_args(args)
+    res = modal(rotor, args.speed)
+    if args.out:
+        write_dataset(res.to_xarray(), args.out)
+    p = res.pairs
+    if args.json:
+        print_json({"speed": args.speed, "frame": res.frame,
+                    "natural_frequencies": res.natural_frequencies,
+                    "fixed_frame_frequencies": res.fixed_frame_frequencies,
+                    "eigenvalues": [[lam.real, lam.imag] for lam in res.eigenvalues],
+                    "whirl": ["forward" if res.whirl[i] > 0 else "backward" for i in p],
+                    "stable": res.is_stable})
+        return 0
+    print(f"speed {args.speed:g} rad/s, {res.frame} frame")
+    print("mode  Re(lambda) [1/s]  Im(lambda) [rad/s]  whirl     fixed-frame [rad/s]")
+    for k, i in enumerate(p):
+        lam = res.eigenvalues[i]
+        w = abs(lam.imag)
+        ff = abs(w + res.whirl[i] * args.speed)
+        print(f"{k + 1:4d}  {lam.real:16.6g}  {lam.imag:18.6g}  {'forward' if res.whirl[i] > 0 else 'backward':8s}  "
+              f"{ff:12.6g}")
+    print("stable" if res.is_stable else f"UNSTABLE: max Re(lambda) = {res.max_growth:.4g} 1/s")
+
+
+def _wants_floquet(rotor, method):
+    if method == "eigen":
+        return False
+    if method == "floquet":
+        return True
+    return getattr(rotor, "is_periodic", False)
+
+
+def cmd_stability(args):
+    from ..progress import Progress
+    from ..stability import unstable_intervals
+
+    lo, hi = speed_range(args)
+    check_plot_path(args.plot)
+    check_out_path(args.out)
+    if args.grid < 3:
+        raise UsageError(f"--grid: need at least 3 points, got {args.grid}")
+    rotor = rotor_from_args(args)
+    if _wants_floquet(rotor, args.method):
+        from ..floquet import floquet_unstable_intervals
+
+        res = floquet_unstable_intervals(rotor, lo, hi, progress=Progress("floquet", args.quiet))
+    else:
+        if rotor.is_periodic:
+            raise UsageError("--method eigen: this case is time-periodic (anisotropic flexible bearings); "
+                             "use --method floquet")
+        res = unstable_intervals(rotor, lo, hi, n_grid=args.grid)
+    if args.plot:
+        res.plot(args.plot)
+    if args.out:
+        write_dataset(res.to_xarray(), args.out)
+    if args.json:
+        print_json(res.to_dict())
+        return 0
+    w1 = res.natural_frequencies[0]
+    print("natural frequencies at rest [rad/s]: " + ", ".join(f"{w:.2f}" for w in res.natural_frequencies))
+    if not res.unstable:
+        print(f"stable in [{lo:g}, {hi:g}] rad/s ({res.method})")
+    for a, b in res.unstable:
+        print(f"unstable {a:.6g} .. {b:.6g} rad/s  ({a / w1:.4f} .. {b / w1:.4f} omega_1)")
+
+
+def cmd_campbell(args):
+    from ..modal import campbell
+
+    lo, hi = speed_range(args)
+    check_plot_path(args.plot)
+    check_out_path(args.out)
+    if args.steps < 2:
+        raise UsageError(f"--steps: need at least 2, got {args.steps}")
+    rotor = rotor_from_args(args)
+    if rotor.is_periodic:
+        raise UsageError("campbell: this case is time-periodic (anisotropic flexible bearings); "
+                         "a Campbell diagram needs a time-invariant system")
+    res = campbell(rotor, np.linspace(lo, hi, args.steps))
+    if args.plot:
+        res.plot(args.plot)
+    if args.out:
+        write_dataset(res.to_xarray(), args.out)
+    if args.json:
+        print_json({"speeds": res.speeds, "omega1": res.omega1,
+                    "eigenvalues_real": res.eigenvalues.real, "eigenvalues_imag": res.eigenvalues.imag})
+    elif not (args.plot or args.out):
+        print(f"{args.steps} speeds, {res.eigenvalues.shape[1]} eigenvalues; use --plot, --out or --json")
+
+
+def parse_vary(text: str):
+    key, sep, rng = text.partition("=")
+    parts = rng.split(":")
+    if not sep or not key or len(parts) != 3:
+        raise UsageError(f"--vary: expected KEY=START:STOP:N, got {text!r}")
+    try:
+        start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise UsageError(f"--vary: expected numbers in START:STOP:N, got {rng!r}") from None
+    if n < 1 or not (np.isfinite(start) and np.isfinite(stop)):
+        raise UsageError(f"--vary: need finite START, STOP and N >= 1, got {rng!r}")
+    return key.strip(), np.linspace(start, stop, n)
+
+
+def cmd_chart(args):
+    from ..io import case_builder
+    from ..progress import Progress
+
+    key, values = parse_vary(args.vary)
+    lo, hi = speed_range(args)
+    check_plot_path(args.plot)
+    check_out_path(args.out)
+    if args.steps < 2:
+        raise UsageError(f"--steps: need at least 2, got {args.steps}")
+    build = case_builder(args.case, key, args.overrides)
+    build(values[0])  # validates the key with the first value: one clear line if it is wrong
+    speeds = np.linspace(lo, hi, args.steps)
+    progress = Progress("chart", args.quiet)
+    if _wants_floquet(build(values[0]), args.method):
+        from ..floquet import floquet_chart
+
+        res = floquet_chart(build, key, values, speeds, normalized=args.normalized, progress=progress)
+    else:
+        from ..stability import stability_chart
+
+        res = stability_chart(build, key, values, speeds, normalized=args.normalized, progress=progress)
+    if args.plot:
+        res.plot(args.plot)
+    if args.out:
+        write_dataset(res.to_xarray(), args.out)
+    if args.json:
+        print_json({"key": key, "values": res.values, "speeds": res.speeds,
+                    "unstable": res.unstable.astype(int), "omega1": res.omega1})
+    elif not (args.plot or args.out):
+        print(f"{values.size} x {speeds.size} chart: {int(res.unstable.sum())} unstable points; "
+              "use --plot, --out or --json")

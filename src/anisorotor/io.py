@@ -1,0 +1,529 @@
+"""Case files: TOML in SI units, validated on load, written back by :func:`save_case`.
+
+A case names its sections and lists elements, disks and bearings (see
+``docs/case-files.md`` for every key and its unit).  Loading goes through
+three steps kept apart so that nothing a user gave is lost: the raw TOML
+dictionary (where ``--set KEY=VALUE`` overrides apply), the validated
+:class:`CaseSpec` (pydantic), and the :class:`~anisorotor.rotor.Rotor`.
+Every problem is reported as one line ``FILE: KEY: REASON``.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, model_validator
+
+from .damping import Damping
+from .elements import Disk, FlexibleBearing, Material, RigidSupport, ShaftElement
+from .rotor import GRAVITY, Rotor, RotorError
+from .sections import Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
+
+__all__ = ["CaseError", "load_case", "load_raw", "save_case", "list_cases", "case_builder",
+           "apply_override", "build_rotor", "rotor_to_dict", "dumps_case", "CaseSpec"]
+
+
+class CaseError(ValueError):
+    """A case that cannot be read; ``str(err)`` is one line naming file, key and reason."""
+
+
+# ----------------------------------------------------------------- the schema
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=False, allow_inf_nan=True)
+
+    @model_validator(mode="after")
+    def _finite(self):
+        for name, value in self:
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ValueError(f"{name}: must be a finite number, got {value}")
+        return self
+
+
+class MaterialSpec(_Strict):
+    young_modulus: float = 210e9  # Pa
+    density: float | None = None  # kg/m^3
+    shear_modulus: float | None = None  # Pa
+
+    @field_validator("young_modulus", "density", "shear_modulus")
+    @classmethod
+    def _positive(cls, v):
+        if v is not None and math.isfinite(v) and v <= 0:
+            raise ValueError(f"must be positive, got {v}")
+        return v
+
+
+_SECTION_KEYS = {
+    "rectangle": ({"width"}, [{"thickness"}, {"anisotropy"}]),
+    "circle": ({"diameter"}, [set()]),
+    "ellipse": ({"width", "thickness"}, [set()]),
+    "flatted_circle": ({"diameter", "thickness"}, [set()]),
+    "general": ({"i_eta", "i_zeta"}, [set()]),
+}
+
+
+class SectionSpec(_Strict):
+    shape: Literal["rectangle", "circle", "ellipse", "flatted_circle", "general"]
+    width: float | None = None  # m
+    thickness: float | None = None  # m
+    anisotropy: float | None = None  # mu_W, Eq. 2.142
+    diameter: float | None = None  # m
+    i_eta: float | None = None  # m^4, principal frame
+    i_zeta: float | None = None  # m^4
+    i_eta_zeta: float | None = None  # m^4
+    area: float | None = None  # m^2 (general sections with mass)
+    shear_coefficient: float | None = None
+
+    @model_validator(mode="after")
+    def _keys(self):
+        need, alternatives = _SECTION_KEYS[self.shape]
+        given = {k for k, v in self if v is not None and k != "shape"}
+        for k in sorted(need):
+            if k not in given:
+                raise ValueError(f"{k}: a {self.shape} section needs '{k}'")
+        extra_allowed = set().union(*alternatives) | need | {"area", "shear_coefficient"}
+        if self.shape == "general":
+            extra_allowed |= {"i_eta_zeta"}
+        for k in sorted(given - extra_allowed):
+            raise ValueError(f"{k}: not a key of a {self.shape} section (it takes {', '.join(sorted(extra_allowed))})")
+        if self.shape == "rectangle":
+            chosen = [alt for alt in alternatives if alt <= given]
+            if len(chosen) != 1:
+                raise ValueError("thickness: a rectangle needs exactly one of 'thickness' or 'anisotropy'")
+        for k in ("width", "thickness", "diameter", "i_eta", "i_zeta", "area"):
+            v = getattr(self, k)
+            if v is not None and math.isfinite(v) and v <= 0:
+                raise ValueError(f"{k}: must be positive, got {v}")
+        if self.anisotropy is not None and not (0.0 <= self.anisotropy < 1.0):
+            raise ValueError(f"anisotropy: mu_W must lie in [0, 1), got {self.anisotropy}")
+        if self.shape == "flatted_circle" and self.thickness > self.diameter:
+            raise ValueError(f"thickness: the flats ({self.thickness}) cannot be further apart than the "
+                             f"diameter ({self.diameter})")
+        if self.shape == "general" and self.i_eta_zeta is not None and \
+                self.i_eta_zeta**2 >= self.i_eta * self.i_zeta:
+            raise ValueError("i_eta_zeta: I_eta I_zeta - I_eta_zeta^2 must be positive")
+        return self
+
+    def build(self):
+        if self.shape == "rectangle":
+            if self.anisotropy is not None:
+                return Rectangle.from_anisotropy(self.width, self.anisotropy)
+            return Rectangle(self.width, self.thickness)
+        if self.shape == "circle":
+            return Circle(self.diameter)
+        if self.shape == "ellipse":
+            return Ellipse(self.width, self.thickness)
+        if self.shape == "flatted_circle":
+            return FlattedCircle(self.diameter, self.thickness)
+        return GeneralSection(self.i_eta, self.i_zeta, self.i_eta_zeta or 0.0, self.area)
+
+
+class ElementSpec(_Strict):
+    length: float  # m
+    section: str
+    orientation_deg: float | None = None  # deg
+    orientation: float | None = None  # rad (written by save_case when degrees would round)
+    divisions: int = 1
+
+    @model_validator(mode="after")
+    def _check(self):
+        if math.isfinite(self.length) and self.length <= 0:
+            raise ValueError(f"length: must be positive, got {self.length}")
+        if self.orientation is not None and self.orientation_deg is not None:
+            raise ValueError("orientation: give 'orientation_deg' or 'orientation' (rad), not both")
+        if self.divisions < 1:
+            raise ValueError(f"divisions: must be at least 1, got {self.divisions}")
+        return self
+
+    @property
+    def beta(self) -> float:
+        if self.orientation is not None:
+            return self.orientation
+        return math.radians(self.orientation_deg or 0.0)
+
+
+class DiskSpec(_Strict):
+    node: int
+    mass: float  # kg
+    polar_inertia: float = 0.0  # kg m^2
+    inertia_ratio: float | None = None  # Theta_p / Theta_a
+    axial_inertia: float | None = None  # kg m^2
+    eccentricity: float = 0.0  # m
+    eccentricity_angle_deg: float | None = None  # deg
+    eccentricity_angle: float | None = None  # rad
+
+    @model_validator(mode="after")
+    def _check(self):
+        if math.isfinite(self.mass) and self.mass <= 0:
+            raise ValueError(f"mass: must be positive, got {self.mass}")
+        for k in ("polar_inertia", "eccentricity", "axial_inertia"):
+            v = getattr(self, k)
+            if v is not None and math.isfinite(v) and v < 0:
+                raise ValueError(f"{k}: must not be negative, got {v}")
+        if self.inertia_ratio is not None and self.axial_inertia is not None:
+            raise ValueError("inertia_ratio: give 'inertia_ratio' or 'axial_inertia', not both")
+        if self.inertia_ratio is not None and not (self.inertia_ratio > 0):
+            raise ValueError(f"inertia_ratio: must be positive, got {self.inertia_ratio}")
+        if self.eccentricity_angle is not None and self.eccentricity_angle_deg is not None:
+            raise ValueError("eccentricity_angle: give it in degrees or radians, not both")
+        return self
+
+    def build(self) -> Disk:
+        ta = self.axial_inertia if self.axial_inertia is not None else (
+            self.polar_inertia / self.inertia_ratio if self.inertia_ratio else 0.0)
+        angle = self.eccentricity_angle if self.eccentricity_angle is not None else math.radians(
+            self.eccentricity_angle_deg or 0.0)
+        return Disk(self.node, self.mass, self.polar_inertia, ta, self.eccentricity, angle)
+
+
+class BearingSpec(_Strict):
+    node: int
+    kind: Literal["rigid", "pinned", "clamped", "flexible"] = "rigid"
+    stiffness_z: float | None = None  # N/m, fixed frame
+    stiffness_y: float | None = None  # N/m
+    damping_z: float = 0.0  # N s/m
+    damping_y: float = 0.0  # N s/m
+    mass: float = 0.0  # kg
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.kind == "flexible":
+            for k in ("stiffness_z", "stiffness_y"):
+                v = getattr(self, k)
+                if v is None:
+                    raise ValueError(f"{k}: a flexible bearing needs '{k}' (N/m)")
+                if math.isfinite(v) and v <= 0:
+                    raise ValueError(f"{k}: must be positive, got {v}")
+            for k in ("damping_z", "damping_y", "mass"):
+                if getattr(self, k) < 0:
+                    raise ValueError(f"{k}: must not be negative, got {getattr(self, k)}")
+        else:
+            for k in ("stiffness_z", "stiffness_y"):
+                if getattr(self, k) is not None:
+                    raise ValueError(f"{k}: a {self.kind} bearing takes no stiffness (use kind = \"flexible\")")
+        return self
+
+    def build(self):
+        if self.kind == "flexible":
+            return FlexibleBearing(self.node, self.stiffness_z, self.stiffness_y, self.damping_z,
+                                   self.damping_y, self.mass)
+        return RigidSupport(self.node, "clamped" if self.kind == "clamped" else "pinned")
+
+
+class DampingSpec(_Strict):
+    internal_ratio: float | None = None  # D_i
+    internal_alpha_m: float | None = None  # 1/s
+    internal_alpha_c: float | None = None  # s
+    external_ratio: float | None = None  # D_a
+    external_coefficient: float | None = None  # N s/m
+
+    @model_validator(mode="after")
+    def _check(self):
+        for k, v in self:
+            if v is not None and math.isfinite(v) and v < 0:
+                raise ValueError(f"{k}: must not be negative, got {v}")
+        if self.internal_ratio is not None and (self.internal_alpha_m is not None or self.internal_alpha_c is not None):
+            raise ValueError("internal_ratio: give 'internal_ratio' or the Rayleigh pair, not both")
+        if self.external_ratio is not None and self.external_coefficient is not None:
+            raise ValueError("external_ratio: give 'external_ratio' or 'external_coefficient', not both")
+        return self
+
+
+class PointMassSpec(_Strict):
+    node: int
+    mass: float  # kg
+
+    @model_validator(mode="after")
+    def _check(self):
+        if math.isfinite(self.mass) and self.mass <= 0:
+            raise ValueError(f"mass: must be positive, got {self.mass}")
+        return self
+
+
+class ModelSpec(_Strict):
+    shaft: Literal["massless", "distributed"] = "massless"
+    shear: bool = False
+    rotary_inertia: bool = True
+    mass_matrix: Literal["consistent", "lumped"] = "consistent"
+
+
+class CaseSpec(_Strict):
+    name: str = ""
+    description: str = ""
+    reference: str = ""
+    gravity: float = GRAVITY  # m/s^2, along +z
+    material: MaterialSpec = MaterialSpec()
+    sections: dict[str, SectionSpec]
+    elements: list[ElementSpec]
+    disks: list[DiskSpec] = []
+    bearings: list[BearingSpec]
+    point_masses: list[PointMassSpec] = []
+    damping: DampingSpec = DampingSpec()
+    model: ModelSpec = ModelSpec()
+
+    @model_validator(mode="after")
+    def _refs(self):
+        for k, e in enumerate(self.elements):
+            if e.section not in self.sections:
+                hint = difflib.get_close_matches(e.section, list(self.sections), n=1)
+                more = f" (did you mean {hint[0]!r}?)" if hint else f" (defined: {', '.join(self.sections)})"
+                raise ValueError(f"elements.{k}.section: unknown section {e.section!r}{more}")
+        if not self.elements:
+            raise ValueError("elements: a rotor needs at least one shaft element")
+        if not self.bearings:
+            raise ValueError("bearings: a rotor needs bearings")
+        return self
+
+
+# --------------------------------------------------------------------- errors
+def _format_validation(err: ValidationError, raw: dict) -> str:
+    e = err.errors()[0]
+    loc = [str(p) for p in e["loc"]]
+    msg = e["msg"]
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+        # our validators lead their message with the key inside the object
+        head, sep, rest = msg.partition(": ")
+        if sep and " " not in head and head.replace("_", "").replace(".", "").isalnum():
+            loc = loc + [head]
+            msg = rest
+    if e["type"] == "extra_forbidden":
+        key = loc[-1]
+        allowed = _allowed_keys(loc[:-1], raw)
+        hint = difflib.get_close_matches(key, allowed, n=1)
+        msg = "unknown key" + (f" (did you mean {hint[0]!r}?)" if hint else "")
+    elif e["type"] == "missing":
+        msg = "missing required key"
+    elif e["type"] in ("float_parsing", "float_type", "int_parsing", "int_type", "string_type", "bool_type",
+                       "dict_type", "list_type", "model_type", "int_from_float"):
+        msg = f"{msg.lower()} (got {e.get('input')!r})"
+    elif e["type"] == "literal_error":
+        msg = f"{msg} (got {e.get('input')!r})"
+    return f"{'.'.join(loc) if loc else '(top level)'}: {msg}"
+
+
+def _allowed_keys(loc, raw) -> list[str]:
+    models = {"": CaseSpec, "material": MaterialSpec, "sections": SectionSpec, "elements": ElementSpec,
+              "disks": DiskSpec, "bearings": BearingSpec, "damping": DampingSpec, "model": ModelSpec,
+              "point_masses": PointMassSpec}
+    top = loc[0] if loc else ""
+    model = models.get(top, CaseSpec)
+    return list(model.model_fields)
+
+
+# ------------------------------------------------------------------- loading
+def _cases_dir():
+    return resources.files("anisorotor") / "cases"
+
+
+def list_cases() -> dict[str, str]:
+    """Built-in case names with their one-line description."""
+    out = {}
+    for p in sorted(_cases_dir().iterdir(), key=lambda p: p.name):
+        if p.name.endswith(".toml"):
+            raw = tomllib.loads(p.read_text())
+            out[p.name[:-5]] = raw.get("description", raw.get("name", ""))
+    return out
+
+
+def _resolve(case) -> tuple[str, str]:
+    """(label, TOML text) of a built-in name or a path."""
+    p = Path(str(case))
+    if p.suffix == ".toml" or p.exists():
+        if not p.exists():
+            raise CaseError(f"{case}: no such file")
+        if p.is_dir():
+            raise CaseError(f"{case}: is a directory, not a case file")
+        return str(p), p.read_text()
+    builtin = _cases_dir() / f"{case}.toml"
+    if builtin.is_file():
+        return str(case), builtin.read_text()
+    hint = difflib.get_close_matches(str(case), list(list_cases()), n=1)
+    raise CaseError(f"{case}: no such file or built-in case" + (f" (did you mean {hint[0]!r}?)" if hint else
+                                                                  " (see 'anisorotor cases')"))
+
+
+def load_raw(case) -> tuple[str, dict]:
+    """(label, raw TOML dict) of a case name or file."""
+    label, text = _resolve(case)
+    if not text.strip():
+        raise CaseError(f"{label}: the file is empty")
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{label}: invalid TOML: {exc}") from None
+    return label, raw
+
+
+def _parse_value(text: str):
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_override(raw: dict, assignment: str) -> dict:
+    """Apply ``KEY=VALUE`` (dotted path, list indices as numbers) to a copy of ``raw``.
+
+    Examples
+    --------
+    >>> apply_override({"elements": [{"length": 1.0}]}, "elements.0.length=0.5")
+    {'elements': [{'length': 0.5}]}
+    """
+    key, sep, value = assignment.partition("=")
+    key = key.strip()
+    if not sep or not key or any(not part for part in key.split(".")):
+        raise CaseError(f"--set: expected KEY=VALUE with a dotted KEY, got {assignment!r}")
+    out = copy.deepcopy(raw)
+    parts = key.split(".")
+    node = out
+    for depth, part in enumerate(parts):
+        last = depth == len(parts) - 1
+        where = ".".join(parts[: depth + 1])
+        if isinstance(node, list):
+            if not part.isdigit():
+                raise CaseError(f"--set {key}: {'.'.join(parts[:depth]) or key} is a list; expected an index, got {part!r}")
+            idx = int(part)
+            if idx >= len(node):
+                raise CaseError(f"--set {key}: no item {idx} in {'.'.join(parts[:depth])} (it has {len(node)})")
+            if last:
+                node[idx] = _parse_value(value)
+            else:
+                node = node[idx]
+        elif isinstance(node, dict):
+            if last:
+                node[part] = _parse_value(value)
+            else:
+                if part not in node:
+                    node[part] = {}
+                node = node[part]
+                if not isinstance(node, (dict, list)):
+                    raise CaseError(f"--set {key}: {where} is a value, not a table")
+        else:
+            raise CaseError(f"--set {key}: {where} is a value, not a table")
+    return out
+
+
+def validate(raw: dict, label: str = "case") -> CaseSpec:
+    try:
+        return CaseSpec.model_validate(raw)
+    except ValidationError as exc:
+        raise CaseError(f"{label}: {_format_validation(exc, raw)}") from None
+
+
+def build_rotor(spec: CaseSpec, label: str = "case") -> Rotor:
+    """The :class:`Rotor` of a validated case."""
+    mat = Material(spec.material.young_modulus, spec.material.density, spec.material.shear_modulus)
+    sections = {name: s.build() for name, s in spec.sections.items()}
+    elements = [ShaftElement(e.length, sections[e.section], e.beta, mat) for e in spec.elements]
+    damping = Damping(**spec.damping.model_dump())
+    from .elements import PointMass
+
+    try:
+        return Rotor(elements=elements, disks=[d.build() for d in spec.disks],
+                     bearings=[b.build() for b in spec.bearings], damping=damping, gravity=spec.gravity,
+                     name=spec.name, point_masses=[PointMass(p.node, p.mass) for p in spec.point_masses],
+                     model=spec.model.model_dump() | {"divisions": [e.divisions for e in spec.elements]})
+    except RotorError as exc:
+        raise CaseError(f"{label}: {exc}") from None
+
+
+def load_case(case, overrides=()) -> Rotor:
+    """Load a built-in case by name or a TOML file, with optional ``KEY=VALUE`` overrides.
+
+    Examples
+    --------
+    >>> rotor = load_case("model3", ["sections.flat.anisotropy=0.5"])
+    >>> round(rotor.elements[0].section.anisotropy, 12)
+    0.5
+    """
+    label, raw = load_raw(case)
+    for o in overrides:
+        raw = apply_override(raw, o)
+    return build_rotor(validate(raw, label), label)
+
+
+def case_builder(case, key: str, overrides=()):
+    """A function ``value -> Rotor`` that sets ``key`` of a case: for stability charts."""
+    label, raw = load_raw(case)
+    for o in overrides:
+        raw = apply_override(raw, o)
+    validate(raw, label)
+
+    def build(value):
+        return build_rotor(validate(apply_override(raw, f"{key}={float(value)!r}"), label), label)
+
+    return build
+
+
+# -------------------------------------------------------------------- saving
+def _deg_or_rad(value: float, key: str) -> dict:
+    deg = math.degrees(value)
+    for cand in (round(deg, 12), deg):
+        if math.radians(cand) == value:
+            return {f"{key}_deg": cand}
+    return {key: value}
+
+
+def rotor_to_dict(rotor: Rotor) -> dict:
+    """The case dictionary of a Rotor; ``build_rotor(validate(rotor_to_dict(r))) == r``."""
+    sections, names = {}, {}
+    for e in rotor.elements:
+        key = repr(e.section)
+        if key not in names:
+            names[key] = f"section{len(names)}"
+            sections[names[key]] = e.section.to_dict()
+    mats = {e.material for e in rotor.elements}
+    if len(mats) != 1:
+        raise ValueError("save: a case file has one material; this rotor has several")
+    mat = mats.pop()
+    material = {"young_modulus": mat.young_modulus}
+    if mat.density is not None:
+        material["density"] = mat.density
+    if mat.shear_modulus is not None:
+        material["shear_modulus"] = mat.shear_modulus
+    out = {"name": rotor.name, "gravity": rotor.gravity, "material": material, "sections": sections,
+           "elements": [], "disks": [], "bearings": []}
+    for e in rotor.elements:
+        out["elements"].append({"length": e.length, "section": names[repr(e.section)],
+                                **_deg_or_rad(e.orientation, "orientation")})
+    for d in rotor.disks:
+        out["disks"].append({"node": d.node, "mass": d.mass, "polar_inertia": d.polar_inertia,
+                             "axial_inertia": d.axial_inertia, "eccentricity": d.eccentricity,
+                             **_deg_or_rad(d.eccentricity_angle, "eccentricity_angle")})
+    for b in rotor.bearings:
+        if isinstance(b, FlexibleBearing):
+            out["bearings"].append({"node": b.node, "kind": "flexible", "stiffness_z": b.stiffness_z,
+                                    "stiffness_y": b.stiffness_y, "damping_z": b.damping_z,
+                                    "damping_y": b.damping_y, "mass": b.mass})
+        else:
+            out["bearings"].append({"node": b.node, "kind": "rigid" if b.kind == "pinned" else "clamped"})
+    if rotor.point_masses:
+        out["point_masses"] = [{"node": p.node, "mass": p.mass} for p in rotor.point_masses]
+    dmp = rotor.damping.to_dict()
+    if dmp:
+        out["damping"] = dmp
+    if rotor.model:
+        model = {k: v for k, v in rotor.model.items() if k != "divisions"}
+        out["model"] = model
+        for el, div in zip(out["elements"], rotor.model.get("divisions", [])):
+            if div != 1:
+                el["divisions"] = div
+    return out
+
+
+def dumps_case(data: dict) -> str:
+    import tomli_w
+
+    return tomli_w.dumps(data)
+
+
+def save_case(rotor: Rotor, path) -> None:
+    """Write a Rotor as a TOML case file that :func:`load_case` reads back to an equal Rotor."""
+    Path(path).write_text(dumps_case(rotor_to_dict(rotor)))

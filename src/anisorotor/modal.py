@@ -1,0 +1,247 @@
+"""Eigen-analysis at a speed and the Campbell diagram (seed Sec. 2.9.1, Eqs. 2.121-2.132, 2.144-2.146).
+
+In the rotating frame an eigenvalue ``lambda = sigma + i omega*`` (Eq. 2.144)
+gives the decay rate ``sigma`` and the whirl speed ``omega*`` relative to the
+shaft; the fixed-frame whirl speed is ``omega = omega* + Omega`` (Eq. 2.145).
+The seed's Campbell diagram plots ``(Im(lambda) + Omega) / omega_1`` for the
+eigenvalues with positive (forward, ``omega'``) and negative (backward)
+imaginary part, Eq. 2.146.
+
+Each mode's whirl direction is also read from its eigenvector: the
+translational motion ``zeta + i eta`` of a mode with ``Im(lambda) > 0`` splits
+into a forward circle ``|a + i b|`` and a backward one ``|a - i b|``; the larger
+names the direction.  The fixed-frame frequency of a mode is then
+``|omega* + Omega|`` (forward) or ``|omega* - Omega|`` (backward); this is exact
+for a round shaft and the dominant component otherwise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from scipy.optimize import linear_sum_assignment
+
+from .rotor import Rotor
+from .system import LinearSystem
+
+__all__ = ["modal", "campbell", "ModalResult", "CampbellResult", "as_system"]
+
+
+def as_system(model) -> LinearSystem:
+    """A :class:`LinearSystem` from a Rotor (rotating frame, condensed) or a system."""
+    if isinstance(model, LinearSystem):
+        return model
+    if isinstance(model, Rotor):
+        return model.system()
+    raise TypeError(f"expected a Rotor or LinearSystem, got {type(model).__name__}")
+
+
+def _whirl(sys: LinearSystem, vecs: np.ndarray) -> np.ndarray:
+    """+1 forward, -1 backward (rotating frame), from the translational DOFs of eigenvectors."""
+    iz = [i for i, (node, name) in enumerate(sys.dofs) if name == "zeta"]
+    ie = [sys.dofs.index((node, "eta")) for (node, name) in (sys.dofs[i] for i in iz)]
+    a, b = vecs[..., iz, :], vecs[..., ie, :]
+    fwd = np.sum(np.abs(a + 1j * b) ** 2, axis=-2)
+    bwd = np.sum(np.abs(a - 1j * b) ** 2, axis=-2)
+    return np.where(fwd >= bwd, 1, -1)
+
+
+@dataclass
+class ModalResult:
+    """Eigenvalues and eigenvectors of the rotor at one speed.
+
+    Attributes
+    ----------
+    speed : float
+        Omega in rad/s.
+    eigenvalues : ndarray (2n,)
+        lambda in 1/s, sorted by imaginary part's magnitude, positive first in each pair.
+    right, left : ndarray (2n, 2n)
+        Right and left eigenvectors of the state matrix (columns), state (q, q').
+    whirl : ndarray (2n,)
+        +1 forward / -1 backward whirl in the rotating frame (from the eigenvectors).
+    dofs : list
+        Labels of the coordinates q.
+    frame : str
+        The frame of the equations ("rotating").
+    """
+
+    speed: float
+    eigenvalues: np.ndarray
+    right: np.ndarray
+    left: np.ndarray
+    whirl: np.ndarray
+    dofs: list
+    frame: str = "rotating"
+
+    @property
+    def decay_rates(self) -> np.ndarray:
+        """Real parts sigma of the eigenvalues (1/s); positive means growth."""
+        return self.eigenvalues.real
+
+    @property
+    def whirl_speeds(self) -> np.ndarray:
+        """omega* = Im(lambda), the whirl speeds in the rotating frame (rad/s), Eq. 2.144."""
+        return self.eigenvalues.imag
+
+    @property
+    def fixed_frame_whirl_speeds(self) -> np.ndarray:
+        """omega = omega* + Omega for every eigenvalue (Eq. 2.145), signed."""
+        return self.eigenvalues.imag + self.speed
+
+    @property
+    def pairs(self) -> np.ndarray:
+        """Indices of one eigenvalue per conjugate pair (Im >= 0), ascending Im."""
+        idx = np.flatnonzero(self.eigenvalues.imag >= 0)
+        # real pairs (Im = 0 for both): keep one per pair, the larger real part
+        reals = idx[self.eigenvalues.imag[idx] == 0]
+        keep = [i for i in idx if self.eigenvalues.imag[i] > 0]
+        reals = reals[np.argsort(-self.eigenvalues.real[reals])]
+        keep += list(reals[: len(reals) // 2 + len(reals) % 2])
+        keep = np.array(sorted(keep, key=lambda i: (self.eigenvalues.imag[i], -self.eigenvalues.real[i])),
+                        dtype=int)
+        return keep[: len(self.eigenvalues) // 2]
+
+    @property
+    def natural_frequencies(self) -> np.ndarray:
+        """|Im(lambda)| of one eigenvalue per pair, ascending (rad/s), rotating frame."""
+        return np.sort(np.abs(self.eigenvalues.imag[self.pairs]))
+
+    @property
+    def fixed_frame_frequencies(self) -> np.ndarray:
+        """Absolute fixed-frame whirl frequency of each pair, ascending (rad/s).
+
+        ``|omega* + Omega|`` for a forward mode, ``|omega* - Omega|`` for a
+        backward one, ``omega* = Im(lambda) > 0`` (see the module notes).
+        """
+        p = self.pairs
+        w = np.abs(self.eigenvalues.imag[p])
+        return np.sort(np.abs(w + self.whirl[p] * self.speed))
+
+    @property
+    def is_stable(self) -> bool:
+        return bool(self.max_growth <= 1e-9 * max(1.0, np.max(np.abs(self.eigenvalues))))
+
+    @property
+    def max_growth(self) -> float:
+        return float(np.max(self.eigenvalues.real))
+
+    def to_xarray(self):
+        import xarray as xr
+
+        k = np.arange(self.eigenvalues.size)
+        return xr.Dataset(
+            {"eigenvalue_real": ("mode", self.eigenvalues.real, {"units": "1/s"}),
+             "eigenvalue_imag": ("mode", self.eigenvalues.imag, {"units": "rad/s"}),
+             "whirl": ("mode", self.whirl, {"description": "+1 forward, -1 backward (rotating frame)"})},
+            coords={"mode": k}, attrs={"speed": self.speed, "speed_units": "rad/s", "frame": self.frame})
+
+
+def modal(model, speed: float = 0.0, accel: float = 0.0) -> ModalResult:
+    """Eigenvalues, right and left eigenvectors at speed ``speed`` (rad/s).
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> res = modal(load_case("model1"), speed=0.0)
+    >>> [round(float(w), 2) for w in res.natural_frequencies[:2]]
+    [104.29, 142.12]
+    """
+    sys = as_system(model)
+    a = sys.state_matrix(speed, accel)
+    lam, vl, vr = scipy.linalg.eig(a, left=True, right=True)
+    order = np.lexsort((-lam.imag, np.round(np.abs(lam.imag), 9)))
+    lam, vl, vr = lam[order], vl[:, order], vr[:, order]
+    whirl = _whirl(sys, vr[: sys.n])
+    return ModalResult(float(speed), lam, vr, vl, whirl, sys.dofs, sys.frame)
+
+
+@dataclass
+class CampbellResult:
+    """Eigenvalues over speed, each column one mode followed across speeds.
+
+    Attributes
+    ----------
+    speeds : ndarray (S,)
+    eigenvalues : ndarray (S, 2n)  (tracked: column j is the same mode at every speed)
+    whirl : ndarray (S, 2n)
+    omega1 : float  (first natural frequency at rest, for normalisation)
+    """
+
+    speeds: np.ndarray
+    eigenvalues: np.ndarray
+    whirl: np.ndarray
+    omega1: float
+    frame: str = "rotating"
+
+    @property
+    def decay_rates(self):
+        return self.eigenvalues.real
+
+    @property
+    def whirl_speeds(self):
+        """Fixed-frame whirl speeds Im(lambda) + Omega (Eq. 2.146, not normalised)."""
+        return self.eigenvalues.imag + self.speeds[:, None]
+
+    def to_xarray(self):
+        import xarray as xr
+
+        return xr.Dataset(
+            {"decay_rate": (("speed", "mode"), self.eigenvalues.real, {"units": "1/s"}),
+             "whirl_speed_rotating": (("speed", "mode"), self.eigenvalues.imag, {"units": "rad/s"}),
+             "whirl_speed_fixed": (("speed", "mode"), self.whirl_speeds, {"units": "rad/s"}),
+             "whirl": (("speed", "mode"), self.whirl)},
+            coords={"speed": ("speed", self.speeds, {"units": "rad/s"}), "mode": np.arange(self.eigenvalues.shape[1])},
+            attrs={"omega1": self.omega1, "frame": self.frame})
+
+    def plot(self, path=None, **kw):
+        from .plotting import plot_campbell
+
+        return plot_campbell(self, path, **kw)
+
+
+def campbell(model, speeds) -> CampbellResult:
+    """Campbell diagram: eigenvalues at each speed, modes tracked across speeds.
+
+    Modes are followed by matching eigenvectors of neighbouring speeds (modal
+    assurance criterion weighted by eigenvalue distance, optimal assignment),
+    not by sorting, so crossing and veering curves keep their identity.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anisorotor import load_case
+    >>> c = campbell(load_case("model3"), np.linspace(0, 300, 31))
+    >>> c.eigenvalues.shape
+    (31, 8)
+    """
+    sys = as_system(model)
+    speeds = np.asarray(speeds, dtype=float)
+    a = sys.state_matrix(speeds)
+    lam, vecs = np.linalg.eig(a)
+    n = sys.n
+    q = vecs[:, :n, :]
+    q = q / np.linalg.norm(q, axis=1, keepdims=True).clip(1e-300)
+    out = np.empty_like(lam)
+    outq = np.empty_like(q)
+    out[0], outq[0] = lam[0], q[0]
+    for k in range(1, speeds.size):
+        mac = np.abs(outq[k - 1].conj().T @ q[k]) ** 2
+        scale = max(1.0, np.max(np.abs(lam[k])))
+        dist = np.abs(out[k - 1][:, None] - lam[k][None, :]) / scale
+        cost = (1.0 - mac) + dist
+        _, cols = linear_sum_assignment(cost)  # rows come back as 0..2n-1
+        out[k] = lam[k, cols]
+        outq[k] = q[k][:, cols]
+    whirl = _whirl(sys, outq)
+    w1 = _omega1(sys)
+    return CampbellResult(speeds, out, whirl, w1, sys.frame)
+
+
+def _omega1(sys: LinearSystem) -> float:
+    from .damping import rest_modes
+
+    w, _ = rest_modes(sys.mats["M"], sys.mats["K0"] + sys.mats.get("K0c", 0.0))
+    return float(w[0])

@@ -1,0 +1,332 @@
+"""The Rotor: nodes, DOF map, assembly of the elements, supports and condensation.
+
+Nodes are numbered 0..N along the shaft; element k joins nodes k and k+1.  Each
+node has the four DOFs ``zeta, eta, phi_zeta, phi_eta`` (the seed's order).
+Assembly fills the speed-polynomial coefficient matrices of
+:class:`~anisorotor.system.LinearSystem` over all node DOFs; rigid supports
+remove DOFs; the massless DOFs that remain are removed by exact static
+condensation (Sec. 2.8) in :mod:`anisorotor.reduction`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .damping import Damping, caughey, external_coefficient_from_ratio
+from .elements import DOF_NAMES, SKEW, Disk, FlexibleBearing, RigidSupport, ShaftElement
+from .system import COEFFICIENTS, LinearSystem
+
+__all__ = ["Rotor", "RotorError", "GRAVITY"]
+
+GRAVITY = 9.81
+
+
+class RotorError(ValueError):
+    """A rotor that cannot be built; the message starts with the offending key."""
+
+    def __init__(self, key: str, reason: str):
+        super().__init__(f"{key}: {reason}")
+        self.key = key
+        self.reason = reason
+
+
+@dataclass(frozen=True)
+class Rotor:
+    """A rotor: shaft elements in a row, disks and bearings at nodes, damping.
+
+    Examples
+    --------
+    Model 3 of the seed (Table 2.1): two 0.25 m elements at 0 and 30 deg, mu_W = 0.3.
+
+    >>> import numpy as np
+    >>> from anisorotor import Rectangle, ShaftElement, Disk, RigidSupport, Rotor
+    >>> flat = Rectangle.from_anisotropy(8e-3, 0.3)
+    >>> rotor = Rotor(
+    ...     elements=[ShaftElement(0.25, flat, 0.0), ShaftElement(0.25, flat, np.radians(30))],
+    ...     disks=[Disk(1, 1.0, 2.028e-3, 2.028e-3 / 1.98)],
+    ...     bearings=[RigidSupport(0), RigidSupport(2)],
+    ... )
+    >>> rotor.n_nodes, rotor.total_length
+    (3, 0.5)
+    >>> [round(float(w), 2) for w in rotor.natural_frequencies()[:2]]
+    [105.93, 138.16]
+    """
+
+    elements: list
+    disks: list = field(default_factory=list)
+    bearings: list = field(default_factory=list)
+    damping: Damping = Damping()
+    gravity: float = GRAVITY
+    name: str = ""
+    point_masses: list = field(default_factory=list)
+    model: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        object.__setattr__(self, "elements", list(self.elements))
+        object.__setattr__(self, "disks", list(self.disks))
+        object.__setattr__(self, "bearings", list(self.bearings))
+        self.validate()
+
+    # ------------------------------------------------------------------ checks
+    @property
+    def n_nodes(self) -> int:
+        return len(self.elements) + 1
+
+    @property
+    def total_length(self) -> float:
+        return float(sum(e.length for e in self.elements))
+
+    @property
+    def node_positions(self) -> np.ndarray:
+        return np.concatenate([[0.0], np.cumsum([e.length for e in self.elements])])
+
+    def validate(self) -> None:
+        """Raise :class:`RotorError` naming the key of the first problem found."""
+        if not self.elements:
+            raise RotorError("elements", "a rotor needs at least one shaft element")
+        for k, e in enumerate(self.elements):
+            if not (np.isfinite(e.length) and e.length > 0):
+                raise RotorError(f"elements.{k}.length", f"must be a positive length in m, got {e.length}")
+            if not np.isfinite(e.orientation):
+                raise RotorError(f"elements.{k}.orientation_deg", "must be finite")
+            if not (np.isfinite(e.material.young_modulus) and e.material.young_modulus > 0):
+                raise RotorError("material.young_modulus", "must be positive")
+            lo, hi = e.section.principal_moments
+            if not (np.isfinite(lo) and lo > 0):
+                raise RotorError(f"elements.{k}.section", "the section's second moments must be positive")
+        last = self.n_nodes - 1
+        for kind, items in (("disks", self.disks), ("bearings", self.bearings),
+                            ("point_masses", self.point_masses)):
+            for k, item in enumerate(items):
+                if not (0 <= item.node <= last) or int(item.node) != item.node:
+                    raise RotorError(f"{kind}.{k}.node",
+                                     f"node {item.node} does not exist (the shaft has nodes 0..{last})")
+        seen = {}
+        for k, d in enumerate(self.disks):
+            if not (np.isfinite(d.mass) and d.mass > 0):
+                raise RotorError(f"disks.{k}.mass", f"must be positive, got {d.mass}")
+            for attr in ("polar_inertia", "axial_inertia", "eccentricity"):
+                v = getattr(d, attr)
+                if not (np.isfinite(v) and v >= 0):
+                    raise RotorError(f"disks.{k}.{attr}", f"must be finite and not negative, got {v}")
+            if d.node in seen:
+                raise RotorError(f"disks.{k}.node", f"node {d.node} already has disk {seen[d.node]}")
+            seen[d.node] = k
+        seen = {}
+        for k, b in enumerate(self.bearings):
+            if b.node in seen:
+                raise RotorError(f"bearings.{k}.node", f"node {b.node} already has bearing {seen[b.node]}")
+            seen[b.node] = k
+            if isinstance(b, FlexibleBearing):
+                for attr in ("stiffness_z", "stiffness_y", "damping_z", "damping_y", "mass"):
+                    v = getattr(b, attr)
+                    if not (np.isfinite(v) and v >= 0):
+                        raise RotorError(f"bearings.{k}.{attr}", f"must be finite and not negative, got {v}")
+                if b.stiffness_z <= 0 or b.stiffness_y <= 0:
+                    raise RotorError(f"bearings.{k}.stiffness_z" if b.stiffness_z <= 0 else
+                                     f"bearings.{k}.stiffness_y", "a flexible bearing needs a positive stiffness")
+            elif isinstance(b, RigidSupport):
+                if b.kind not in ("pinned", "clamped"):
+                    raise RotorError(f"bearings.{k}.kind", f"unknown rigid support kind {b.kind!r}")
+        for k, d in enumerate(self.disks):
+            if d.node in seen and isinstance(self.bearings[seen[d.node]], RigidSupport):
+                raise RotorError(f"disks.{k}.node", f"node {d.node} is a rigid support: a disk there cannot move")
+        self._check_rigid_body()
+
+    def _check_rigid_body(self) -> None:
+        k = self._assemble_shaft_stiffness()
+        k = k + self._bearing_rest_stiffness()
+        free = self.free_dofs()
+        kf = k[np.ix_(free, free)]
+        w = np.linalg.eigvalsh(kf)
+        if w.size == 0:
+            return
+        scale = np.max(np.abs(np.diag(kf)))
+        if w[0] <= 1e-10 * scale:
+            raise RotorError("bearings", "the support layout leaves the shaft free to move as a rigid body "
+                             "(two pinned supports, one clamped support or flexible bearings are needed)")
+
+    # ---------------------------------------------------------------- assembly
+    def dof(self, node: int, name: str) -> int:
+        """Index of a node DOF in the full (unconstrained) numbering."""
+        return 4 * node + DOF_NAMES.index(name)
+
+    def fixed_dofs(self) -> list[int]:
+        out = []
+        for b in self.bearings:
+            if isinstance(b, RigidSupport):
+                out.extend(4 * b.node + d for d in b.fixed_dofs)
+        return sorted(out)
+
+    def free_dofs(self) -> list[int]:
+        fixed = set(self.fixed_dofs())
+        return [i for i in range(4 * self.n_nodes) if i not in fixed]
+
+    def _assemble_shaft_stiffness(self) -> np.ndarray:
+        n = 4 * self.n_nodes
+        k = np.zeros((n, n))
+        for i, e in enumerate(self.elements):
+            s = slice(4 * i, 4 * i + 8)
+            k[s, s] += e.stiffness()
+        return k
+
+    def _bearing_rest_stiffness(self) -> np.ndarray:
+        n = 4 * self.n_nodes
+        k = np.zeros((n, n))
+        for b in self.bearings:
+            if isinstance(b, FlexibleBearing):
+                i = 4 * b.node
+                k[i:i + 2, i:i + 2] += np.diag([b.stiffness_z, b.stiffness_y])
+        return k
+
+    def _assemble(self) -> tuple[dict, dict]:
+        """All node DOFs: coefficient matrices and force vectors (before supports)."""
+        n = 4 * self.n_nodes
+        mats = {key: np.zeros((n, n)) for key in COEFFICIENTS}
+        for key in ("D0", "K0", "K1"):
+            mats[key + "c"] = np.zeros((n, n))
+            mats[key + "s"] = np.zeros((n, n))
+        forces = {key: np.zeros(n) for key in ("f2", "f3", "f1", "g_c", "g_s")}
+        mats["K0"] += self._assemble_shaft_stiffness()
+        for d in self.disks:
+            s = slice(4 * d.node, 4 * d.node + 4)
+            for key, m in d.matrices().items():
+                mats[key][s, s] += m
+            f2, f3 = d.unbalance()
+            forces["f2"][s] += f2
+            forces["f3"][s] += f3
+            # gravity along +z, Eq. 2.44: F = m g (cos phi e_zeta - sin phi e_eta)
+            forces["g_c"][4 * d.node] += d.mass * self.gravity
+            forces["g_s"][4 * d.node + 1] -= d.mass * self.gravity
+        for pm in self.point_masses:
+            i = 4 * pm.node
+            mats["M"][i:i + 2, i:i + 2] += pm.mass * np.eye(2)
+            mats["D1"][i:i + 2, i:i + 2] += 2.0 * pm.mass * SKEW
+            mats["K2"][i:i + 2, i:i + 2] -= pm.mass * np.eye(2)
+            mats["K3"][i:i + 2, i:i + 2] += pm.mass * SKEW
+            forces["g_c"][i] += pm.mass * self.gravity
+            forces["g_s"][i + 1] -= pm.mass * self.gravity
+        for b in self.bearings:
+            if isinstance(b, FlexibleBearing):
+                _add_flexible_bearing(mats, forces, b, self.gravity)
+        return mats, forces
+
+    def system(self, condense: bool = True) -> LinearSystem:
+        """The rotating-frame equations of motion (Eq. 2.77 / 3.21), damping included.
+
+        With ``condense`` (default) the massless DOFs are removed by exact static
+        condensation (Sec. 2.8); this needs a time-invariant massless block.
+        """
+        from .reduction import static_condensation
+
+        mats, forces = self._assemble()
+        free = self.free_dofs()
+        mats = {k: v[np.ix_(free, free)] for k, v in mats.items()}
+        forces = {k: v[free] for k, v in forces.items()}
+        labels = [(i // 4, DOF_NAMES[i % 4]) for i in free]
+        sys = LinearSystem(mats, forces, labels, None, "rotating", labels)
+        if condense:
+            sys = static_condensation(sys)
+        return self._add_damping(sys)
+
+    def _add_damping(self, sys: LinearSystem) -> LinearSystem:
+        dmp = self.damping
+        mats = dict(sys.mats)
+        m, kw = mats["M"], self._shaft_part(sys)
+        if dmp.internal_ratio:
+            mats["D0"] = mats["D0"] + caughey(m, kw, dmp.internal_ratio)
+        if dmp.internal_alpha_m or dmp.internal_alpha_c:
+            mats["D0"] = mats["D0"] + (dmp.internal_alpha_m or 0.0) * m + (dmp.internal_alpha_c or 0.0) * kw
+        forces = dict(sys.forces)
+        da = self.external_coefficient(sys)
+        if da:
+            sel = np.zeros(sys.n)
+            f1 = np.zeros(sys.n)
+            for d in self.disks:
+                iz, ie = _index(sys, d.node, "zeta"), _index(sys, d.node, "eta")
+                sel[[iz, ie]] = 1.0
+                f1[[iz, ie]] += d.external_damping_force(da)[:2]
+            mats["D0"] = mats["D0"] + np.diag(da * sel)  # D_a, Eq. 2.66
+            ks = np.zeros((sys.n, sys.n))
+            for d in self.disks:
+                iz, ie = _index(sys, d.node, "zeta"), _index(sys, d.node, "eta")
+                ks[np.ix_([iz, ie], [iz, ie])] = da * SKEW  # C_a = Omega d_a SKEW, Eq. 2.66
+            mats["K1"] = mats["K1"] + ks
+            forces["f1"] = forces["f1"] + f1
+        return LinearSystem(mats, forces, sys.dofs, sys.expand, sys.frame, sys.all_dofs)
+
+    def _shaft_part(self, sys: LinearSystem) -> np.ndarray:
+        """The stiffness at rest (K0 at phase 0), the C_W that internal damping is proportional to."""
+        return sys.mats["K0"] + sys.mats.get("K0c", 0.0)
+
+    def _disk_selector(self, sys: LinearSystem) -> np.ndarray:
+        sel = np.zeros(sys.n)
+        for d in self.disks:
+            sel[[_index(sys, d.node, "zeta"), _index(sys, d.node, "eta")]] = 1.0
+        return sel
+
+    def external_coefficient(self, sys: LinearSystem | None = None) -> float:
+        """The external damping coefficient d_a in N s/m (converted from D_a if given)."""
+        dmp = self.damping
+        if dmp.external_coefficient:
+            return float(dmp.external_coefficient)
+        if not dmp.external_ratio:
+            return 0.0
+        if sys is None:
+            sys = self.system_undamped()
+        return external_coefficient_from_ratio(sys.mats["M"], self._shaft_part(sys),
+                                               self._disk_selector(sys), dmp.external_ratio)
+
+    def system_undamped(self) -> LinearSystem:
+        return replace(self, damping=Damping()).system()
+
+    # ----------------------------------------------------------- convenience
+    def natural_frequencies(self) -> np.ndarray:
+        """Natural circular frequencies at rest (rad/s) of the undamped rotor, ascending."""
+        from .damping import rest_modes
+
+        sys = self.system_undamped()
+        return rest_modes(sys.mats["M"], self._shaft_part(sys))[0]
+
+    @property
+    def is_periodic(self) -> bool:
+        """True when the rotating-frame equations are time-periodic (anisotropic flexible bearings)."""
+        return any(isinstance(b, FlexibleBearing) and not b.is_isotropic for b in self.bearings)
+
+    def with_damping(self, damping: Damping) -> "Rotor":
+        return replace(self, damping=damping)
+
+
+def _index(sys: LinearSystem, node: int, name: str) -> int:
+    return sys.dofs.index((node, name))
+
+
+def _add_flexible_bearing(mats: dict, forces: dict, b: FlexibleBearing, gravity: float) -> None:
+    """A bearing given in the fixed frame, in rotating coordinates (Eqs. 2.104-2.108).
+
+    With z, y = R(phi) (zeta, eta) the bearing force ``-K_f (z, y) - D_f (z', y')``
+    reads in the rotating frame ``-R^T K_f R q - R^T D_f R (q' + Omega SKEW q)``;
+    ``R^T diag(a, b) R = (a+b)/2 I + (a-b)/2 [[cos 2phi, -sin 2phi], [-sin 2phi, -cos 2phi]]``.
+    """
+    i = 4 * b.node
+    s = slice(i, i + 2)
+    cos_part = np.array([[1.0, 0.0], [0.0, -1.0]])
+    sin_part = np.array([[0.0, -1.0], [-1.0, 0.0]])
+    for (a, bb), base in (((b.stiffness_z, b.stiffness_y), "K0"), ((b.damping_z, b.damping_y), "D0")):
+        mean, half = 0.5 * (a + bb), 0.5 * (a - bb)
+        mats[base][s, s] += mean * np.eye(2)
+        mats[base + "c"][s, s] += half * cos_part
+        mats[base + "s"][s, s] += half * sin_part
+        if base == "D0":  # the Omega R^T D_f R SKEW stiffness term
+            mats["K1"][s, s] += mean * SKEW
+            mats["K1c"][s, s] += half * cos_part @ SKEW
+            mats["K1s"][s, s] += half * sin_part @ SKEW
+    if b.mass:
+        mats["M"][s, s] += b.mass * np.eye(2)
+        mats["D1"][s, s] += 2.0 * b.mass * SKEW
+        mats["K2"][s, s] -= b.mass * np.eye(2)
+        mats["K3"][s, s] += b.mass * SKEW
+        forces["g_c"][i] += b.mass * gravity
+        forces["g_s"][i + 1] -= b.mass * gravity

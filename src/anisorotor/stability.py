@@ -1,0 +1,286 @@
+"""Stability of the time-invariant (speed-dependent) rotor over speed (seed Sec. 2.9.1).
+
+The rotor is unstable at a speed where an eigenvalue of the state matrix has a
+positive real part.  :func:`unstable_intervals` scans a speed grid (batched
+eigenvalues), adds the exact divergence speeds (roots of ``det C(Omega) = 0``)
+to it so that no divergence interval hides between grid points, and refines
+every boundary by root finding to a relative 1e-6 or better.
+
+:func:`stability_chart` maps a case parameter against speed.  For undamped
+systems it uses the structure of the problem instead of brute force: with ``M``
+positive definite, ``D = Omega G`` skew and ``C = K0 + Omega^2 K2`` symmetric
+the system is gyroscopic, so
+
+* ``C`` positive definite -> stable (Kelvin-Tait-Chetaev),
+* an odd number of negative eigenvalues of ``C`` -> unstable (divergence),
+* an even, non-zero number -> only the eigenvalues can tell (gyroscopic
+  stabilisation or flutter).
+
+The number of negative eigenvalues of ``K0 + s K2`` at every ``s = Omega^2``
+follows from one symmetric-definite eigenproblem ``K2 v = mu K0 v`` per
+parameter value (Sylvester's law of inertia: it is the number of ``mu < -1/s``),
+so eigenvalues are computed only where the count is even and non-zero.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+from scipy.optimize import brentq
+
+from .modal import as_system, _omega1
+from .system import LinearSystem
+
+__all__ = ["growth_rate", "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
+           "divergence_speeds"]
+
+#: relative threshold on max Re(lambda) / max |lambda| above which a point counts as unstable
+GROWTH_TOL = 1e-9
+
+
+def growth_rate(sys: LinearSystem, speeds) -> np.ndarray:
+    """max Re(lambda) at each speed (batched eigenvalues), and the scale max |lambda|."""
+    lam = np.linalg.eigvals(sys.state_matrix(np.asarray(speeds, dtype=float)))
+    return lam.real.max(axis=-1), np.abs(lam).max(axis=-1)
+
+
+def _indicator(sys, speed):
+    g, s = growth_rate(sys, np.array([speed]))
+    return float(g[0] - GROWTH_TOL * max(s[0], 1.0))
+
+
+def divergence_speeds(sys: LinearSystem, lo: float = 0.0, hi: float = np.inf) -> np.ndarray:
+    """Speeds in [lo, hi] where det C(Omega) = 0 (a real eigenvalue crosses zero).
+
+    ``(K0 + Omega K1 + Omega^2 K2) v = 0`` is a quadratic eigenproblem in Omega,
+    solved through its companion linearisation.
+    """
+    k0, k1, k2 = sys.mats["K0"], sys.mats["K1"], sys.mats["K2"]
+    n = sys.n
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-k0, -k1]])
+    b = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), k2]])
+    w = scipy.linalg.eigvals(a, b)
+    w = w[np.isfinite(w)]
+    real = w[np.abs(w.imag) <= 1e-9 * np.maximum(1.0, np.abs(w.real))].real
+    return np.sort(real[(real >= lo) & (real <= hi)])
+
+
+@dataclass
+class StabilityResult:
+    """Unstable speed intervals of a rotor in [lo, hi] (rad/s).
+
+    Attributes
+    ----------
+    unstable : list of (lower, upper)
+        Intervals where the rotor is unstable, ascending, boundaries to rtol.
+    natural_frequencies : ndarray
+        At rest (rad/s), ascending.
+    speeds, growth : ndarray
+        The scan grid and max Re(lambda) on it.
+    """
+
+    unstable: list
+    natural_frequencies: np.ndarray
+    speeds: np.ndarray
+    growth: np.ndarray
+    lo: float
+    hi: float
+    method: str = "eigen"
+    extra: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {"natural_frequencies": [float(w) for w in self.natural_frequencies],
+                "unstable": [[float(a), float(b)] for a, b in self.unstable],
+                "range": [self.lo, self.hi], "method": self.method, **self.extra}
+
+    def to_xarray(self):
+        import xarray as xr
+
+        return xr.Dataset({"growth_rate": ("speed", self.growth, {"units": "1/s",
+                                                                   "long_name": "max Re(lambda)"})},
+                          coords={"speed": ("speed", self.speeds, {"units": "rad/s"})},
+                          attrs={"unstable": str(self.unstable), "method": self.method})
+
+    def plot(self, path=None, **kw):
+        from .plotting import plot_growth
+
+        return plot_growth(self, path, **kw)
+
+
+def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: float = 1e-10) -> StabilityResult:
+    """The speed intervals in [lo, hi] (rad/s) where the rotor is unstable.
+
+    Examples
+    --------
+    Model 3 at mu_W = 0.3 (Fig. 2.13): unstable from 1.0002 to 1.3051 omega_1 in
+    the seed; the upper boundary comes out at 1.30518 omega_1 here (6e-5 apart).
+
+    >>> from anisorotor import load_case
+    >>> rotor = load_case("model3")
+    >>> res = unstable_intervals(rotor, 0.0, 400.0)
+    >>> w1 = res.natural_frequencies[0]
+    >>> [(round(a / w1, 4), round(b / w1, 4)) for a, b in res.unstable]
+    [(1.0002, 1.3052)]
+    """
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo < hi):
+        raise ValueError(f"speed range: need 0 <= from < to, got [{lo}, {hi}]")
+    sys = as_system(model)
+    grid = np.linspace(lo, hi, n_grid)
+    div = divergence_speeds(sys, lo, hi)
+    eps = 1e-7 * max(hi, 1.0)
+    grid = np.unique(np.clip(np.concatenate([grid, div - eps, div + eps]), lo, hi))
+    g, scale = growth_rate(sys, grid)
+    bad = g > GROWTH_TOL * np.maximum(scale, 1.0)
+    intervals = []
+    i = 0
+    while i < grid.size:
+        if not bad[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < grid.size and bad[j + 1]:
+            j += 1
+        a = grid[i] if i == 0 else _refine(sys, grid[i - 1], grid[i], rtol)
+        b = grid[j] if j == grid.size - 1 else _refine(sys, grid[j], grid[j + 1], rtol)
+        intervals.append((float(a), float(b)))
+        i = j + 1
+    return StabilityResult(intervals, rest_frequencies(sys), grid, g, float(lo), float(hi))
+
+
+def rest_frequencies(sys: LinearSystem) -> np.ndarray:
+    """Natural frequencies as the seed reads them: Im(lambda) > 0 at rest, damping included, ascending."""
+    from .modal import modal
+
+    return modal(sys, 0.0).natural_frequencies
+
+
+def _refine(sys, a, b, rtol):
+    fa, fb = _indicator(sys, a), _indicator(sys, b)
+    if fa == 0.0:
+        return a
+    if np.sign(fa) == np.sign(fb):
+        return 0.5 * (a + b)
+    return brentq(lambda w: _indicator(sys, w), a, b, xtol=rtol * max(abs(b), 1.0), rtol=4 * np.finfo(float).eps,
+                  maxiter=200)
+
+
+# --------------------------------------------------------------------- charts
+@dataclass
+class ChartResult:
+    """A stability chart: ``unstable[i, j]`` at parameter ``values[i]`` and ``speeds[j]``.
+
+    ``omega1[i]`` is the first natural frequency at rest of each parameter value
+    (the seed normalises speeds by it); ``natural_frequencies[i]`` all of them.
+    """
+
+    key: str
+    values: np.ndarray
+    speeds: np.ndarray
+    unstable: np.ndarray
+    growth: np.ndarray | None
+    omega1: np.ndarray
+    natural_frequencies: np.ndarray
+    normalized: bool = False
+    method: str = "eigen"
+
+    def to_xarray(self):
+        import xarray as xr
+
+        data = {"unstable": (("value", "speed"), self.unstable.astype(np.int8),
+                             {"description": "1 where the rotor is unstable"}),
+                "omega1": ("value", self.omega1, {"units": "rad/s"}),
+                "natural_frequencies": (("value", "mode"), self.natural_frequencies, {"units": "rad/s"})}
+        if self.growth is not None:
+            data["growth_rate"] = (("value", "speed"), self.growth, {"units": "1/s"})
+        sp_units = "1 (Omega / omega_1 at rest)" if self.normalized else "rad/s"
+        return xr.Dataset(data, coords={"value": ("value", self.values, {"long_name": self.key}),
+                                        "speed": ("speed", self.speeds, {"units": sp_units})},
+                          attrs={"key": self.key, "method": self.method})
+
+    def plot(self, path=None, **kw):
+        from .plotting import plot_chart
+
+        return plot_chart(self, path, **kw)
+
+
+def _is_gyroscopic(sys: LinearSystem) -> bool:
+    m = sys.mats
+    zero = lambda x: not np.any(x)  # noqa: E731
+    return (zero(m["D0"]) and zero(m["K1"]) and np.allclose(m["D1"], -m["D1"].T)
+            and np.allclose(m["K0"], m["K0"].T) and np.allclose(m["K2"], m["K2"].T) and not sys.is_periodic)
+
+
+def _chart_row(sys: LinearSystem, speeds: np.ndarray, structured: bool = True):
+    """Unstable mask over ``speeds`` for one system (see the module notes)."""
+    if structured and _is_gyroscopic(sys):
+        k0, k2 = sys.mats["K0"], sys.mats["K2"]
+        mu = scipy.linalg.eigh(k2, k0, eigvals_only=True)
+        s = speeds**2
+        with np.errstate(divide="ignore"):
+            thr = np.where(s > 0, -1.0 / np.where(s > 0, s, 1.0), -np.inf)
+        nneg = np.searchsorted(np.sort(mu), thr, side="left")  # number of mu < -1/s
+        unstable = (nneg % 2) == 1
+        need = (nneg > 0) & ~unstable
+        if np.any(need):
+            g, scale = growth_rate(sys, speeds[need])
+            unstable[need] = g > GROWTH_TOL * np.maximum(scale, 1.0)
+        return unstable, None
+    g, scale = growth_rate(sys, speeds)
+    return g > GROWTH_TOL * np.maximum(scale, 1.0), g
+
+
+def stability_chart(build, key: str, values, speeds, normalized: bool = False, structured: bool = True,
+                    progress=None) -> ChartResult:
+    """Stability chart of a case parameter against speed.
+
+    Parameters
+    ----------
+    build : callable
+        ``build(value) -> Rotor`` (for example :func:`anisorotor.io.case_builder`).
+    key : str
+        The parameter's name, for labels (e.g. ``"sections.flat.anisotropy"``).
+    values : array_like
+        Parameter values.
+    speeds : array_like
+        Speeds in rad/s, or in units of each value's omega_1 at rest with ``normalized``.
+    structured : bool
+        Use the inertia count for undamped gyroscopic systems (see module notes);
+        ``False`` computes every eigenvalue (batched).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anisorotor.io import case_builder
+    >>> build = case_builder("model3", "sections.flat.anisotropy")
+    >>> ch = stability_chart(build, "mu_W", [0.2, 0.3], np.linspace(0.5, 1.5, 11), normalized=True)
+    >>> ch.unstable.astype(int)
+    array([[0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0],
+           [0, 0, 0, 0, 0, 0, 1, 1, 1, 0, 0]])
+    """
+    values = np.asarray(values, dtype=float)
+    speeds = np.asarray(speeds, dtype=float)
+    rows, growth, w1, wn = [], [], [], []
+    keep_growth = True
+    for i, v in enumerate(values):
+        sys = as_system(build(v))
+        from .damping import rest_modes
+
+        w = rest_modes(sys.mats["M"], sys.mats["K0"] + sys.mats.get("K0c", 0.0))[0]
+        sp = speeds * w[0] if normalized else speeds
+        u, g = _chart_row(sys, sp, structured)
+        rows.append(u)
+        growth.append(g)
+        keep_growth &= g is not None
+        w1.append(w[0])
+        wn.append(w)
+        if progress is not None:
+            progress(i + 1, values.size)
+    width = max(len(w) for w in wn)
+    wn_arr = np.full((values.size, width), np.nan)
+    for i, w in enumerate(wn):
+        wn_arr[i, : len(w)] = w
+    method = "inertia+eigen" if (structured and not keep_growth) else "eigen"
+    return ChartResult(key, values, speeds, np.array(rows), np.array(growth) if keep_growth else None,
+                       np.array(w1), wn_arr, normalized, method)
