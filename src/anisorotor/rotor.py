@@ -136,15 +136,27 @@ class Rotor:
         self._check_rigid_body()
 
     def _check_rigid_body(self) -> None:
-        k = self._assemble_shaft_stiffness()
-        k = k + self._bearing_rest_stiffness()
+        """A support layout that leaves a rigid-body mode is an error, not a singular matrix.
+
+        Whether a mechanism exists depends on the layout only, so the check uses the
+        same elements with a unit, round section (well conditioned whatever mu_W is).
+        """
+        from .elements import _hermite_stiffness, _TV, _TW
+
+        n = 4 * self.n_nodes
+        k = np.zeros((n, n))
+        scale = 1.0 / max(e.length for e in self.elements)
+        for i, e in enumerate(self.elements):
+            kh = _hermite_stiffness(e.length * scale)
+            s = slice(4 * i, 4 * i + 8)
+            k[s, s] += _TW.T @ kh @ _TW + _TV.T @ kh @ _TV
+        for b in self.bearings:
+            if isinstance(b, FlexibleBearing):
+                i = 4 * b.node
+                k[i:i + 2, i:i + 2] += np.eye(2)
         free = self.free_dofs()
         kf = k[np.ix_(free, free)]
-        w = np.linalg.eigvalsh(kf)
-        if w.size == 0:
-            return
-        scale = np.max(np.abs(np.diag(kf)))
-        if w[0] <= 1e-10 * scale:
+        if kf.size and np.linalg.eigvalsh(kf)[0] <= 1e-9 * np.max(np.abs(np.diag(kf))):
             raise RotorError("bearings", "the support layout leaves the shaft free to move as a rigid body "
                              "(two pinned supports, one clamped support or flexible bearings are needed)")
 

@@ -1,0 +1,118 @@
+"""Bad input: one clear line naming the key and the reason, exit status 2, never a traceback."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from anisorotor.cli import main
+
+GOOD = """
+name = "ok"
+[material]
+young_modulus = 210e9
+[sections.flat]
+shape = "rectangle"
+width = 8e-3
+anisotropy = 0.3
+[[elements]]
+length = 0.25
+section = "flat"
+orientation_deg = 0
+[[elements]]
+length = 0.25
+section = "flat"
+orientation_deg = 30
+[[disks]]
+node = 1
+mass = 1.0
+polar_inertia = 2.028e-3
+inertia_ratio = 1.98
+[[bearings]]
+node = 0
+kind = "rigid"
+[[bearings]]
+node = 2
+kind = "rigid"
+"""
+
+# (id, edit of the good file, text expected in the message)
+CASES = [
+    ("wrong-type", lambda t: t.replace("length = 0.25", 'length = "long"', 1), "elements.0.length"),
+    ("missing-key", lambda t: t.replace("mass = 1.0\n", ""), "disks.0.mass"),
+    ("unknown-key", lambda t: t.replace("inertia_ratio", "inertia_ration"), "did you mean 'inertia_ratio'"),
+    ("unknown-top-key", lambda t: t.replace("[material]", "[materiel]"), "did you mean 'material'"),
+    ("negative-length", lambda t: t.replace("length = 0.25", "length = -0.25", 1), "elements.0.length"),
+    ("zero-width", lambda t: t.replace("width = 8e-3", "width = 0.0"), "sections.flat.width"),
+    ("mu-out-of-range", lambda t: t.replace("anisotropy = 0.3", "anisotropy = 1.2"), "sections.flat.anisotropy"),
+    ("mu-negative", lambda t: t.replace("anisotropy = 0.3", "anisotropy = -0.1"), "sections.flat.anisotropy"),
+    ("disk-on-support", lambda t: t.replace("node = 1\nmass", "node = 0\nmass"), "disks.0.node"),
+    ("disk-missing-node", lambda t: t.replace("node = 1\nmass", "node = 7\nmass"), "disks.0.node"),
+    ("duplicate-bearing", lambda t: t.replace("node = 2\nkind", "node = 0\nkind"), "bearings.1.node"),
+    ("rigid-body", lambda t: t.replace('[[bearings]]\nnode = 2\nkind = "rigid"\n', ""), "rigid body"),
+    ("non-finite", lambda t: t.replace("mass = 1.0", "mass = nan"), "disks.0.mass"),
+    ("inf-modulus", lambda t: t.replace("young_modulus = 210e9", "young_modulus = inf"), "material.young_modulus"),
+    ("empty-file", lambda t: "", "empty"),
+    ("invalid-toml", lambda t: t.replace("[[elements]]", "[[elements]", 1), "invalid TOML"),
+    ("unknown-section", lambda t: t.replace('section = "flat"', 'section = "flatt"', 1), "did you mean 'flat'"),
+    ("unknown-shape", lambda t: t.replace('shape = "rectangle"', 'shape = "hexagon"'), "sections.flat.shape"),
+    ("both-ratio-and-axial", lambda t: t.replace("inertia_ratio = 1.98", "inertia_ratio = 1.98\naxial_inertia = 1e-3"),
+     "disks.0.inertia_ratio"),
+    ("flexible-without-stiffness", lambda t: t.replace('node = 2\nkind = "rigid"', 'node = 2\nkind = "flexible"'),
+     "bearings.1.stiffness_z"),
+    ("bearing-missing-node", lambda t: t.replace('node = 2\nkind = "rigid"', 'node = 9\nkind = "rigid"'),
+     "bearings.1.node"),
+]
+
+
+@pytest.mark.parametrize("case_id,edit,expected", CASES, ids=[c[0] for c in CASES])
+def test_bad_case_file(tmp_path, capsys, case_id, edit, expected):
+    path = tmp_path / "bad.toml"
+    path.write_text(edit(GOOD))
+    code = main(["check", str(path)])
+    err = capsys.readouterr().err
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert str(path) in lines[0] and expected in lines[0], lines[0]
+    assert "Traceback" not in err
+
+
+def test_good_case_file_checks(tmp_path, capsys):
+    path = tmp_path / "good.toml"
+    path.write_text(GOOD)
+    assert main(["check", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "valid" in out and "105.93" in out
+
+
+@pytest.mark.parametrize("argv,expected", [
+    (["modal", "model3", "--set", "sections.flat.anisotropy"], "--set"),
+    (["modal", "model3", "--set", "elements.5.length=1"], "no item 5"),
+    (["modal", "model3", "--set", "sections.flat.anisotropy=0.99999999"], None),
+    (["modal", "model3", "--set", "sections.flat.anisotropy=1.5"], "sections.flat.anisotropy"),
+    (["stability", "model3", "--from", "100", "--to", "50"], "--from"),
+    (["stability", "model3", "--from", "0", "--to", "nan"], "--to"),
+    (["modal", "no-such-case"], "no such file or built-in case"),
+    (["modal", "modle3"], "did you mean 'model3'"),
+    (["chart", "model3", "--vary", "sections.flat.anisotropy=0:0.5", "--from", "0", "--to", "2"], "--vary"),
+    (["chart", "model3", "--vary", "sections.nope.anisotropy=0:0.5:3", "--from", "0", "--to", "2"], "sections.nope"),
+    (["campbell", "model3", "--from", "0", "--to", "10", "--plot", "x.txt"], "--plot"),
+    (["modal", "model3", "--speed", "-5"], "--speed"),
+])
+def test_bad_command_lines(capsys, argv, expected):
+    code = main(argv)
+    err = capsys.readouterr().err
+    if expected is None:
+        assert code == 0
+        return
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and expected in err, err
+
+
+def test_exit_status_from_a_real_process():
+    proc = subprocess.run([sys.executable, "-m", "anisorotor", "modal", "model3", "--set", "disks.0.mass=-1"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().count("\n") == 0 and "disks.0.mass" in proc.stderr
