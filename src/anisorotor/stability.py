@@ -212,23 +212,60 @@ def _is_gyroscopic(sys: LinearSystem) -> bool:
             and np.allclose(m["K0"], m["K0"].T) and np.allclose(m["K2"], m["K2"].T) and not sys.is_periodic)
 
 
-def _chart_row(sys: LinearSystem, speeds: np.ndarray, structured: bool = True):
-    """Unstable mask over ``speeds`` for one system (see the module notes)."""
-    if structured and _is_gyroscopic(sys):
-        k0, k2 = sys.mats["K0"], sys.mats["K2"]
-        mu = scipy.linalg.eigh(k2, k0, eigvals_only=True)
-        s = speeds**2
-        with np.errstate(divide="ignore"):
-            thr = np.where(s > 0, -1.0 / np.where(s > 0, s, 1.0), -np.inf)
-        nneg = np.searchsorted(np.sort(mu), thr, side="left")  # number of mu < -1/s
-        unstable = (nneg % 2) == 1
-        need = (nneg > 0) & ~unstable
-        if np.any(need):
-            g, scale = growth_rate(sys, speeds[need])
-            unstable[need] = g > GROWTH_TOL * np.maximum(scale, 1.0)
+def _chart_row(sys: LinearSystem, speeds: np.ndarray, structured: bool = True, stride: int = 8):
+    """Unstable mask over ``speeds`` for one system (see the module notes).
+
+    In the structured path, points whose count of negative eigenvalues of C is
+    even and non-zero need eigenvalues.  They are computed on every ``stride``-th
+    such point; a cell between two stable samples is declared stable without
+    computing its interior only when no eigenvalue can have met another inside
+    it: the sorted imaginary parts keep their order and every one moves less than
+    half the smallest gap between neighbours.  Every other cell is computed point
+    by point (batched).  Flutter (two eigenvalues colliding and leaving the
+    imaginary axis) cannot start without such a meeting.
+    """
+    if not (structured and _is_gyroscopic(sys)):
+        g, scale = growth_rate(sys, speeds)
+        return g > GROWTH_TOL * np.maximum(scale, 1.0), g
+    k0, k2 = sys.mats["K0"], sys.mats["K2"]
+    mu = np.sort(scipy.linalg.eigh(k2, k0, eigvals_only=True))
+    s = speeds**2
+    thr = -1.0 / np.where(s > 0, s, np.inf)  # -1/s, and -0 (no mu below) at rest
+    nneg = np.searchsorted(mu, thr, side="left")  # number of mu < -1/s (Sylvester's law of inertia)
+    unstable = (nneg % 2) == 1
+    need = np.flatnonzero((nneg > 0) & ~unstable)
+    if need.size == 0:
         return unstable, None
-    g, scale = growth_rate(sys, speeds)
-    return g > GROWTH_TOL * np.maximum(scale, 1.0), g
+    # runs of consecutive indices that need eigenvalues
+    breaks = np.flatnonzero(np.diff(need) != 1) + 1
+    samples, cells = [], []
+    for run in np.split(need, breaks):
+        idx = np.unique(np.concatenate([run[::stride], run[-1:]]))
+        samples.append(idx)
+        cells.extend(zip(idx[:-1], idx[1:]))
+    samples = np.concatenate(samples)
+    lam = np.linalg.eigvals(sys.state_matrix(speeds[samples]))
+    scale = np.maximum(np.abs(lam).max(axis=1), 1.0)
+    bad = lam.real.max(axis=1) > GROWTH_TOL * scale
+    unstable[samples] = bad
+    im = np.sort(lam.imag, axis=1)
+    pos = {int(i): k for k, i in enumerate(samples)}
+    fine = []
+    for a, b in cells:
+        if b - a < 2:
+            continue
+        ka, kb = pos[int(a)], pos[int(b)]
+        if not (bad[ka] or bad[kb]):
+            move = np.max(np.abs(im[ka] - im[kb]))
+            gap = min(np.min(np.diff(im[ka])), np.min(np.diff(im[kb])))
+            if move < 0.5 * gap:
+                continue  # no meeting of eigenvalues inside: stable throughout
+        fine.append(np.arange(a + 1, b))
+    if fine:
+        fine = np.concatenate(fine)
+        g, sc = growth_rate(sys, speeds[fine])
+        unstable[fine] = g > GROWTH_TOL * np.maximum(sc, 1.0)
+    return unstable, None
 
 
 def stability_chart(build, key: str, values, speeds, normalized: bool = False, structured: bool = True,
