@@ -118,3 +118,64 @@ def plot_chart(res, path=None, title: str | None = None):
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     return _finish(fig, path)
+
+
+def plot_rotor(rotor, path=None):
+    """Sketch of a rotor: elements (with their orientation and a turned cross-section glyph),
+    disks, rigid supports (triangles) and flexible bearings (springs)."""
+    from matplotlib.patches import Polygon, Rectangle
+
+    from .elements import FlexibleBearing
+
+    plt = _plt()
+    pos = rotor.node_positions
+    length = rotor.total_length
+    fig, (ax, axs) = plt.subplots(2, 1, figsize=(9, 4.6), gridspec_kw={"height_ratios": [2.2, 1]})
+    h = 0.03 * length
+    for k, e in enumerate(rotor.elements):
+        x0 = pos[k]
+        shade = 0.35 + 0.5 * (np.degrees(e.orientation) % 180) / 180
+        ax.add_patch(Rectangle((x0, -h / 2), e.length, h, facecolor=str(shade), edgecolor="k", lw=0.6))
+        ax.text(x0 + e.length / 2, -1.6 * h, f"{np.degrees(e.orientation):.0f}°", ha="center", va="top",
+                fontsize=8)
+        # the cross-section glyph, turned by beta, below the shaft
+        lo, hi = e.section.principal_moments
+        ratio = (lo / hi) ** (1 / 3) if hi > 0 else 1
+        bx, by = 0.5, 0.5 * ratio
+        beta = e.orientation
+        pts = np.array([[-bx, -by], [bx, -by], [bx, by], [-bx, by]])
+        rot = np.array([[np.cos(beta), -np.sin(beta)], [np.sin(beta), np.cos(beta)]])
+        g = pts @ rot.T
+        cx = x0 + e.length / 2
+        axs.add_patch(Polygon(np.c_[cx + g[:, 0] * 0.6 * min(e.length, 0.1 * length), g[:, 1]],
+                              closed=True, facecolor="0.7", edgecolor="k"))
+    for d in rotor.disks:
+        dh = 6 * h
+        ax.add_patch(Rectangle((pos[d.node] - 0.008 * length, -dh / 2), 0.016 * length, dh, facecolor="C0",
+                               edgecolor="k"))
+        ax.text(pos[d.node], dh / 2 + 0.3 * h, f"disk {d.mass:g} kg", ha="center", fontsize=8)
+    for b in rotor.bearings:
+        x = pos[b.node]
+        if isinstance(b, FlexibleBearing):
+            zz = np.linspace(-4 * h, -h / 2, 9)
+            xx = x + 0.01 * length * np.array([0, 1, -1, 1, -1, 1, -1, 1, 0])
+            ax.plot(xx, zz, color="C3", lw=1)
+            ax.text(x, -4.6 * h, f"c_z {b.stiffness_z:.3g}\nc_y {b.stiffness_y:.3g}", ha="center", va="top",
+                    fontsize=7, color="C3")
+        else:
+            ax.add_patch(Polygon([[x, -h / 2], [x - 0.015 * length, -2.5 * h], [x + 0.015 * length, -2.5 * h]],
+                                 closed=True, facecolor="w", edgecolor="k"))
+    ax.set_xlim(-0.05 * length, 1.05 * length)
+    ax.set_ylim(-7 * h, 5 * h)
+    ax.set_aspect("auto")
+    ax.set_yticks([])
+    ax.set_xlabel("x [m]")
+    ax.set_title(rotor.name or "rotor")
+    axs.set_xlim(ax.get_xlim())
+    axs.set_ylim(-0.8, 0.8)
+    axs.set_aspect("auto")
+    axs.axis("off")
+    axs.set_title("cross-sections turned by their orientation beta (principal frame in the rotating frame)",
+                  fontsize=8)
+    fig.tight_layout()
+    return _finish(fig, path)

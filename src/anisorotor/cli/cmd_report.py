@@ -1,0 +1,37 @@
+"""``anisorotor reproduce``: the reproduction report; ``anisorotor draw``: a sketch of the rotor."""
+
+from __future__ import annotations
+
+import time
+
+from .common import check_plot_path, rotor_from_args
+
+
+def register(sub, common):
+    p = sub.add_parser("reproduce", parents=[common],
+                       help="recompute the seed's tables and figures into DIR/index.html")
+    p.add_argument("--out", default="report", help="output folder (default: report)")
+    p.add_argument("--quick", action="store_true", help="coarse grids: under a minute")
+    p.set_defaults(func=cmd_reproduce)
+
+    p = sub.add_parser("draw", parents=[common], help="sketch of the rotor: elements, orientations, disks, bearings")
+    p.add_argument("case")
+    p.add_argument("--plot", required=True, help="figure file (.png, .svg, .pdf)")
+    p.set_defaults(func=cmd_draw)
+
+
+def cmd_reproduce(args):
+    from ..progress import Progress
+    from ..report.build import build_report
+
+    t0 = time.perf_counter()
+    index = build_report(args.out, quick=args.quick, progress=Progress("reproduce", args.quiet))
+    print(f"wrote {index} in {time.perf_counter() - t0:.1f} s")
+
+
+def cmd_draw(args):
+    from ..plotting import plot_rotor
+
+    check_plot_path(args.plot)
+    plot_rotor(rotor_from_args(args), args.plot)
+    print(f"wrote {args.plot}")
