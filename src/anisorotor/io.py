@@ -509,12 +509,13 @@ def rotor_to_dict(rotor: Rotor) -> dict:
     dmp = rotor.damping.to_dict()
     if dmp:
         out["damping"] = dmp
-    if rotor.model:
-        model = {k: v for k, v in rotor.model.items() if k != "divisions"}
+    defaults = ModelSpec().model_dump()
+    model = {k: v for k, v in rotor.model.items() if k != "divisions" and defaults.get(k) != v}
+    if model:  # only what differs from the default model: a Rotor built in Python has none
         out["model"] = model
-        for el, div in zip(out["elements"], rotor.model.get("divisions", [])):
-            if div != 1:
-                el["divisions"] = div
+    for el, div in zip(out["elements"], rotor.model.get("divisions", [])):
+        if div != 1:
+            el["divisions"] = div
     return out
 
 

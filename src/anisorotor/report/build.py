@@ -68,6 +68,17 @@ nav a{margin-right:1em}
 """
 
 
+# Marks on <body> what a browser saw once the page loaded: images decoded, sections with no content.
+SELF_CHECK = """<script>window.addEventListener("load", function () {
+  var imgs = Array.from(document.images), b = document.body;
+  b.dataset.imagesTotal = imgs.length;
+  b.dataset.imagesLoaded = imgs.filter(function (i) { return i.complete && i.naturalWidth > 0; }).length;
+  b.dataset.sections = document.querySelectorAll("section").length;
+  b.dataset.emptySections = Array.from(document.querySelectorAll("section")).filter(function (s) {
+    return !s.querySelector("img, table"); }).length;
+});</script>"""
+
+
 def _render_table(t: Table, rows_out: list) -> str:
     parts = [f'<h3 id="{html.escape(t.label)}">{html.escape(t.label)}</h3>',
              f'<p class="cap">{html.escape(t.caption)}</p>',
@@ -144,7 +155,7 @@ def build_report(out_dir, quick: bool = False, progress=None, only=None) -> Path
             f"<p>Every table and figure of the seed that the package covers, recomputed"
             f"{' (quick: coarse grids)' if quick else ''}. Table rows are coloured by the relative difference: "
             f"green within 0.1 %, yellow within 5 %, red beyond.</p>{summary}<nav>{' '.join(nav)}</nav>"
-            + "\n".join(body) + "</body></html>")
+            + "\n".join(body) + SELF_CHECK + "</body></html>")
     index = out / "index.html"
     index.write_text(page)
     return index
