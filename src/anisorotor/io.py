@@ -519,10 +519,33 @@ def rotor_to_dict(rotor: Rotor) -> dict:
     return out
 
 
+_TABLES = ("material", "damping", "model")
+_ARRAYS = ("elements", "disks", "bearings", "point_masses")
+
+
 def dumps_case(data: dict) -> str:
+    """TOML text of a case dictionary in the layout of the docs: scalars first, then
+    ``[material]``, ``[sections.NAME]``, ``[[elements]]``, ``[[disks]]``, ``[[bearings]]``, ...
+    Values are written by tomli_w, so floats keep every digit and ``loads(dumps(d)) == d``.
+    """
     import tomli_w
 
-    return tomli_w.dumps(data)
+    def kv(d):
+        return "".join(tomli_w.dumps({k: v}) for k, v in d.items())
+
+    known = set(_TABLES) | set(_ARRAYS) | {"sections"}
+    parts = [kv({k: v for k, v in data.items() if k not in known})]
+    if "material" in data:
+        parts.append("[material]\n" + kv(data["material"]))
+    for name, sec in data.get("sections", {}).items():
+        parts.append(f"[sections.{tomli_w.dumps({name: 0}).split(' =')[0]}]\n" + kv(sec))
+    for key in _ARRAYS:
+        for item in data.get(key, []):
+            parts.append(f"[[{key}]]\n" + kv(item))
+    for key in ("damping", "model"):
+        if data.get(key):
+            parts.append(f"[{key}]\n" + kv(data[key]))
+    return "\n".join(parts)
 
 
 def save_case(rotor: Rotor, path) -> None:
