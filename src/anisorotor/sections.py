@@ -43,8 +43,8 @@ def rotated_moments(i_eta_star, i_zeta_star, i_eta_zeta_star, beta):
     Examples
     --------
     >>> i_eta, i_zeta, i_ez = rotated_moments(1.0, 3.0, 0.0, np.pi / 2)
-    >>> round(float(i_eta), 12), round(float(i_zeta), 12), round(float(i_ez), 12)
-    (3.0, 1.0, -0.0)
+    >>> round(float(i_eta), 12), round(float(i_zeta), 12), abs(round(float(i_ez), 12))
+    (3.0, 1.0, 0.0)
     """
     c2 = np.cos(2.0 * np.asarray(beta, dtype=float))
     s2 = np.sin(2.0 * np.asarray(beta, dtype=float))

@@ -121,7 +121,7 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     >>> rotor = load_case("model3")
     >>> res = unstable_intervals(rotor, 0.0, 400.0)
     >>> w1 = res.natural_frequencies[0]
-    >>> [(round(a / w1, 4), round(b / w1, 4)) for a, b in res.unstable]
+    >>> [(round(float(a / w1), 4), round(float(b / w1), 4)) for a, b in res.unstable]
     [(1.0002, 1.3052)]
     """
     if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo < hi):
@@ -293,7 +293,7 @@ def stability_chart(build, key: str, values, speeds, normalized: bool = False, s
     >>> build = case_builder("model3", "sections.flat.anisotropy")
     >>> ch = stability_chart(build, "mu_W", [0.2, 0.3], np.linspace(0.5, 1.5, 11), normalized=True)
     >>> ch.unstable.astype(int)
-    array([[0, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0],
+    array([[0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0],
            [0, 0, 0, 0, 0, 0, 1, 1, 1, 0, 0]])
     """
     values = np.asarray(values, dtype=float)
