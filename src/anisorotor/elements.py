@@ -18,14 +18,15 @@ so that ``D = D0 + Omega D1`` and ``C = K0 + Omega K1 + Omega^2 K2 + alpha K3``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .sections import Section
 
 __all__ = ["Material", "ShaftElement", "Disk", "RigidSupport", "FlexibleBearing",
-           "DOF_NAMES", "twisted_shaft", "STEEL", "PointMass"]
+           "DOF_NAMES", "twisted_shaft", "STEEL", "PointMass", "cowper_shear_coefficients",
+           "timoshenko_shapes"]
 
 DOF_NAMES = ("zeta", "eta", "phi_zeta", "phi_eta")
 ZETA, ETA, PHI_ZETA, PHI_ETA = range(4)
@@ -77,6 +78,138 @@ def _plane_maps() -> tuple[np.ndarray, np.ndarray]:
 _TW, _TV = _plane_maps()
 
 
+def timoshenko_shapes(xi, length: float, phi: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Shape functions of a Timoshenko beam element in one plane, at ``xi = x / L``.
+
+    Plane DOFs ``(w1, psi1, w2, psi2)`` (deflection and cross-section rotation);
+    returns ``N`` (deflection) and ``N_psi`` (rotation), each of shape ``(..., 4)``.
+    ``phi = 12 E I / (kappa G A L^2)``; ``phi = 0`` gives the cubic Hermite
+    functions and ``N_psi = dN/dx`` (Euler-Bernoulli).  Friswell et al.,
+    Dynamics of Rotating Machines (2010), Sec. 5.4.3.
+
+    Examples
+    --------
+    >>> n, p = timoshenko_shapes(0.5, 2.0, 0.3)
+    >>> [round(float(v), 6) for v in n]
+    [0.5, 0.25, 0.5, -0.25]
+    """
+    x = np.asarray(xi, dtype=float)
+    L, f = length, phi
+    d = 1.0 + f
+    n = np.stack([1 - 3 * x**2 + 2 * x**3 + (1 - x) * f,
+                  L * (x - 2 * x**2 + x**3 + 0.5 * (x - x**2) * f),
+                  3 * x**2 - 2 * x**3 + x * f,
+                  L * (-x**2 + x**3 - 0.5 * (x - x**2) * f)], axis=-1) / d
+    p = np.stack([6 * (-x + x**2) / L,
+                  1 - 4 * x + 3 * x**2 + (1 - x) * f,
+                  6 * (x - x**2) / L,
+                  -2 * x + 3 * x**2 + x * f], axis=-1) / d
+    return n, p
+
+
+def _plane_stiffness(ei: float, L: float, f: float) -> np.ndarray:
+    """Timoshenko element stiffness of one plane (Przemieniecki; Friswell Eq. 5.x); f = 0: Hermite."""
+    return ei / ((1 + f) * L**3) * np.array([
+        [12.0, 6 * L, -12.0, 6 * L],
+        [6 * L, (4 + f) * L * L, -6 * L, (2 - f) * L * L],
+        [-12.0, -6 * L, 12.0, -6 * L],
+        [6 * L, (2 - f) * L * L, -6 * L, (4 + f) * L * L]])
+
+
+def _principal_stiffness(e, L, tw, tv, phi_w, phi_v) -> np.ndarray:
+    """8 x 8 stiffness in the principal frame: the two bending planes decouple (Eq. 2.35)."""
+    kw, kv = _plane_stiffness(e * tw, L, phi_w), _plane_stiffness(e * tv, L, phi_v)
+    return _TW.T @ kw @ _TW + _TV.T @ kv @ _TV
+
+
+#: 5-point Gauss-Legendre rule on [0, 1]: exact for the degree-6 products of cubic shape functions
+_GAUSS = ((np.polynomial.legendre.leggauss(5)[0] + 1.0) / 2.0, np.polynomial.legendre.leggauss(5)[1] / 2.0)
+
+
+def _interpolation(xi: float, L: float, phi_w: float, phi_v: float) -> tuple[np.ndarray, np.ndarray]:
+    """(2 x 8) maps from the element DOFs to the (zeta, eta) deflection and the
+    (phi_zeta, phi_eta) rotation of the slice at ``xi``, principal frame.
+
+    ``w = zeta``, ``psi_w = -phi_eta``; ``v = eta``, ``psi_v = phi_zeta`` (the plane maps).
+    """
+    nw, pw = timoshenko_shapes(xi, L, phi_w)
+    nv, pv = timoshenko_shapes(xi, L, phi_v)
+    nt = np.vstack([nw @ _TW, nv @ _TV])
+    nr = np.vstack([pv @ _TV, -(pw @ _TW)])
+    return nt, nr
+
+
+def _slice_matrices(mu: float, j, tp: float) -> tuple[dict, dict | None]:
+    """Per-length 2 x 2 coefficient matrices of a slice: translation (point mass ``mu``, Eq. 2.71)
+    and rotation (inertia tensor ``j``, polar ``tp``; Eq. 2.75 generalised, see ShaftElement.matrices)."""
+    eye = np.eye(2)
+    trans = {"M": mu * eye, "D1": 2.0 * mu * SKEW, "K2": -mu * eye, "K3": mu * SKEW}
+    if j is None:
+        return trans, None
+    rot = {"M": j, "D1": (np.trace(j) - tp) * SKEW, "K2": tp * eye + SKEW @ j @ SKEW,
+           "K3": j @ SKEW - tp * SKEW}
+    return trans, rot
+
+
+def _consistent(slices, L, phi_w, phi_v) -> dict:
+    trans, rot = slices
+    out = {k: np.zeros((8, 8)) for k in trans}
+    x, w = _GAUSS
+    for xi, wi in zip(x, w):
+        nt, nr = _interpolation(xi, L, phi_w, phi_v)
+        for k in out:
+            out[k] += wi * L * (nt.T @ trans[k] @ nt)
+            if rot is not None:
+                out[k] += wi * L * (nr.T @ rot[k] @ nr)
+    return out
+
+
+def _lumped(slices, L) -> dict:
+    """Half of the element's slice matrices at each node (a disk-like lump)."""
+    trans, rot = slices
+    out = {k: np.zeros((8, 8)) for k in trans}
+    for node in range(2):
+        o = 4 * node
+        for k in out:
+            out[k][o:o + 2, o:o + 2] += 0.5 * L * trans[k]
+            if rot is not None:
+                out[k][o + 2:o + 4, o + 2:o + 4] += 0.5 * L * rot[k]
+    return out
+
+
+def cowper_shear_coefficients(section: Section, poisson: float) -> tuple[float, float]:
+    """Cowper's (1966) shear coefficients (kappa for shear along zeta*, along eta*).
+
+    Circle ``6(1+nu)/(7+6nu)``, rectangle ``10(1+nu)/(12+11nu)`` (both directions),
+    ellipse ``12(1+nu) m^2 (3m^2+1) / ((40+37nu) m^4 + (16+10nu) m^2 + nu)`` with
+    ``m`` the semi-axis along the shear over the other one.  A flatted circle
+    takes the circle's value (an approximation: Cowper gives none); a general
+    section needs ``shear_coefficient``.
+
+    Examples
+    --------
+    >>> from anisorotor.sections import Circle, Rectangle
+    >>> round(cowper_shear_coefficients(Circle(0.05), 0.3)[0], 4)
+    0.8864
+    >>> round(cowper_shear_coefficients(Rectangle(0.02, 0.01), 0.3)[1], 4)
+    0.8497
+    """
+    from .sections import Circle, Ellipse, FlattedCircle, Rectangle
+
+    nu = poisson
+    if isinstance(section, (Circle, FlattedCircle)):
+        k = 6 * (1 + nu) / (7 + 6 * nu)
+        return k, k
+    if isinstance(section, Rectangle):
+        k = 10 * (1 + nu) / (12 + 11 * nu)
+        return k, k
+    if isinstance(section, Ellipse):
+        def cow(m):
+            return 12 * (1 + nu) * m * m * (3 * m * m + 1) / ((40 + 37 * nu) * m**4 + (16 + 10 * nu) * m * m + nu)
+        return cow(section.thickness / section.width), cow(section.width / section.thickness)
+    raise ValueError("shear_coefficient: a general section needs its shear coefficient for shear deformation")
+
+
 @dataclass(frozen=True)
 class ShaftElement:
     """A massless Euler-Bernoulli shaft element with an asymmetric cross-section.
@@ -108,6 +241,8 @@ class ShaftElement:
     section: Section
     orientation: float = 0.0
     material: Material = Material()
+    #: Timoshenko shear coefficient kappa (both principal directions); None: Cowper's value
+    shear_coefficient: float | None = None
 
     def stiffness(self) -> np.ndarray:
         """Element stiffness in (node 1, node 2) x (zeta, eta, phi_zeta, phi_eta).
@@ -122,6 +257,135 @@ class ShaftElement:
         t = self.section.tensor(self.orientation)  # [[I_eta, -I_eta_zeta], [-I_eta_zeta, I_zeta]]
         return (t[0, 0] * _TW.T @ kh @ _TW + t[1, 1] * _TV.T @ kh @ _TV
                 + t[0, 1] * (_TW.T @ kh @ _TV + _TV.T @ kh @ _TW))
+
+    # ------------------------------------------------- distributed-mass model
+    @property
+    def poisson_ratio(self) -> float:
+        """nu = E / (2 G) - 1 (needs the material's shear modulus)."""
+        g = self.material.shear_modulus
+        if g is None:
+            raise ValueError("material.shear_modulus: shear deformation needs the shear modulus G")
+        return self.material.young_modulus / (2.0 * g) - 1.0
+
+    def shear_coefficients(self) -> tuple[float, float]:
+        """Timoshenko shear coefficients (kappa_zeta*, kappa_eta*) for shear along the section's
+        zeta* and eta* axes: the element's ``shear_coefficient`` if given, else Cowper's (1966)
+        values (:func:`cowper_shear_coefficients`)."""
+        if self.shear_coefficient is not None:
+            return float(self.shear_coefficient), float(self.shear_coefficient)
+        return cowper_shear_coefficients(self.section, self.poisson_ratio)
+
+    def principal_frame(self) -> tuple[np.ndarray, float, float]:
+        """``(Q, t_w, t_v)``: ``tensor(beta) = Q diag(t_w, t_v) Q^T`` with ``Q`` a proper rotation
+        taking principal (zeta*, eta*) components to rotating-frame (zeta, eta) components.
+
+        ``t_w = int zeta*^2 dA`` weights the bending in the zeta*-plane (deflection w),
+        ``t_v = int eta*^2 dA`` the eta*-plane (deflection v), Eqs. 2.5-2.7.
+        """
+        c, s = math.cos(self.orientation), math.sin(self.orientation)
+        rot = np.array([[c, -s], [s, c]])  # tensor(beta) = rot tensor(0) rot^T
+        t0 = self.section.tensor(0.0)
+        if t0[0, 1] == 0.0:
+            p, tw, tv = np.eye(2), t0[0, 0], t0[1, 1]
+        else:  # a general section given off its principal axes
+            w, p = np.linalg.eigh(t0)
+            if np.linalg.det(p) < 0:
+                p[:, 1] *= -1.0
+            tw, tv = w
+        return rot @ p, float(tw), float(tv)
+
+    def shear_parameters(self) -> tuple[float, float]:
+        """Phi = 12 E I / (kappa G A L^2) of the two principal planes (w, v), Friswell Eq. 5.x."""
+        _, tw, tv = self.principal_frame()
+        kw, kv = self.shear_coefficients()
+        g, e, a, L = self.material.shear_modulus, self.material.young_modulus, self.section.area, self.length
+        return 12.0 * e * tw / (kw * g * a * L * L), 12.0 * e * tv / (kv * g * a * L * L)
+
+    def matrices(self, rotary_inertia: bool = True, lumped: bool = False, shear: bool = False,
+                 with_mass: bool = True) -> dict[str, np.ndarray]:
+        """The element's 8 x 8 rotating-frame coefficient matrices with distributed mass.
+
+        ``K0`` (stiffness, Timoshenko with ``shear``) and, with ``with_mass``, ``M``,
+        ``D1`` (x Omega), ``K2`` (x Omega^2), ``K3`` (x dOmega/dt), in the same
+        speed-polynomial form as :meth:`Disk.matrices`.  Each slice dx is a point
+        mass ``rho A dx`` (Eq. 2.71) and a rigid slice whose transverse inertia
+        tensor ``J = rho (tr T I - T) dx`` (``T`` = :meth:`Section.tensor`, the
+        perpendicular-axis theorem) and polar inertia ``Theta_p = rho tr T dx`` are
+        constant in the rotating frame.  The Euler equations of a slice in the
+        rotating frame (the derivation of Eq. 2.75 with an anisotropic ``J``) give
+
+        ``M_G = J``, ``D_G = (J S + S J - Theta_p S) = (tr J - Theta_p) S``,
+        ``C_G = (Theta_p I + S J S) Omega^2 + (J S - Theta_p S) dOmega/dt``
+
+        with ``S`` = :data:`SKEW`; for ``J = Theta_a I`` these are Eq. 2.75.  For a
+        slice ``tr J = Theta_p``: its own gyroscopic term vanishes in the rotating
+        frame and the centrifugal term is ``J``.  The matrices are the integrals of
+        the slice matrices weighted with the (Timoshenko) shape functions, formed
+        in the section's principal frame (where the two bending planes decouple)
+        and turned into the rotating frame.
+
+        Examples
+        --------
+        >>> from anisorotor.sections import Circle
+        >>> e = ShaftElement(0.25, Circle(0.05), 0.0, Material(211e9, 7810.0, 81.2e9))
+        >>> m = e.matrices()
+        >>> round(float(m["M"][0, 0] + m["M"][0, 4]), 6) == round(7810.0 * e.section.area * 0.25 / 2, 6)
+        True
+        >>> bool(np.allclose(e.matrices(shear=False)["K0"], e.stiffness()))
+        True
+        """
+        q, tw, tv = self.principal_frame()
+        L = self.length
+        phi_w, phi_v = self.shear_parameters() if shear else (0.0, 0.0)
+        out = {"K0": _principal_stiffness(self.material.young_modulus, L, tw, tv, phi_w, phi_v)}
+        if with_mass:
+            rho = self.material.density
+            if rho is None:
+                raise ValueError("material.density: a shaft with distributed mass needs the density")
+            area = self.section.area
+            jt = rho * np.diag([tv, tw])  # J in (phi_zeta, phi_eta) order, principal frame
+            slices = _slice_matrices(rho * area, jt if rotary_inertia else None, rho * (tw + tv))
+            if lumped:
+                mats = _lumped(slices, L)
+            else:
+                mats = _consistent(slices, L, phi_w, phi_v)
+            out.update(mats)
+        tr = np.kron(np.eye(4), q)  # principal -> rotating, per (zeta, eta) and (phi_zeta, phi_eta) pair
+        return {k: tr @ v @ tr.T for k, v in out.items()}
+
+    def gravity_loads(self, lumped: bool = False, shear: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Consistent nodal loads (8,) of a unit line load ``rho A`` along zeta and along eta (per m/s^2)."""
+        q, tw, tv = self.principal_frame()
+        rho, area, L = self.material.density, self.section.area, self.length
+        phi_w, phi_v = self.shear_parameters() if shear else (0.0, 0.0)
+        tr = np.kron(np.eye(4), q)
+        out = []
+        for u in (np.array([1.0, 0.0]), np.array([0.0, 1.0])):
+            up = q.T @ u
+            if lumped:
+                f = np.zeros(8)
+                f[0:2] = f[4:6] = 0.5 * L * up
+            else:
+                x, w = _GAUSS
+                f = np.zeros(8)
+                for xi, wi in zip(x, w):
+                    nt, _ = _interpolation(xi, L, phi_w, phi_v)
+                    f += wi * L * nt.T @ up
+            out.append(rho * area * (tr @ f))
+        return out[0], out[1]
+
+    def subdivide(self, n: int) -> list["ShaftElement"]:
+        """``n`` equal sub-elements with this element's section, orientation and material.
+
+        Examples
+        --------
+        >>> from anisorotor.sections import Circle
+        >>> [round(e.length, 12) for e in ShaftElement(0.3, Circle(0.01)).subdivide(3)]
+        [0.1, 0.1, 0.1]
+        """
+        if n < 1:
+            raise ValueError("divisions: must be at least 1")
+        return [replace(self, length=self.length / n) for _ in range(n)]
 
 
 def twisted_shaft(length: float, section: Section, n: int, start: float, stop: float,

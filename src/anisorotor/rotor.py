@@ -82,6 +82,60 @@ class Rotor:
     def node_positions(self) -> np.ndarray:
         return np.concatenate([[0.0], np.cumsum([e.length for e in self.elements])])
 
+    # ------------------------------------------------------------ the mesh
+    @property
+    def shaft_model(self) -> str:
+        """``"massless"`` (the seed's, default) or ``"distributed"`` (``[model] shaft``)."""
+        return (self.model or {}).get("shaft", "massless")
+
+    @property
+    def divisions(self) -> list[int]:
+        """Sub-elements per case element (``divisions`` of each element, default 1)."""
+        div = list((self.model or {}).get("divisions") or [])
+        return [int(div[k]) if k < len(div) else 1 for k in range(len(self.elements))]
+
+    def mesh(self) -> list[tuple]:
+        """The finite-element mesh: ``(element, node_a, node_b)`` for every sub-element.
+
+        Element k of the case is divided into ``divisions[k]`` equal sub-elements
+        of the same section and orientation.  The case's nodes keep their numbers
+        0..N (disks, bearings and point masses refer to them); the nodes inside an
+        element are numbered after them, N+1, N+2, ... in order along the shaft,
+        so every DOF label ``(node, name)`` of the case means the same thing in the
+        refined model.  :attr:`mesh_node_positions` gives every node's x.
+
+        Examples
+        --------
+        >>> from anisorotor import load_case
+        >>> r = load_case("model3", ["elements.0.divisions=2"])
+        >>> [(a, b) for _, a, b in r.mesh()]
+        [(0, 3), (3, 1), (1, 2)]
+        """
+        out, nxt = [], self.n_nodes
+        for k, (e, n) in enumerate(zip(self.elements, self.divisions)):
+            nodes = [k] + list(range(nxt, nxt + n - 1)) + [k + 1]
+            nxt += n - 1
+            for sub, a, b in zip(e.subdivide(n) if n > 1 else [e], nodes[:-1], nodes[1:]):
+                out.append((sub, a, b))
+        return out
+
+    @property
+    def n_mesh_nodes(self) -> int:
+        """Number of nodes of the mesh (case nodes plus the nodes inside divided elements)."""
+        return self.n_nodes + sum(d - 1 for d in self.divisions)
+
+    @property
+    def mesh_node_positions(self) -> np.ndarray:
+        """x (m) of every mesh node, indexed by its node number (see :meth:`mesh`)."""
+        x = np.zeros(self.n_mesh_nodes)
+        x[: self.n_nodes] = self.node_positions
+        pos = 0.0
+        for sub, a, b in self.mesh():
+            x[a] = pos
+            pos += sub.length
+            x[b] = pos
+        return x
+
     def validate(self) -> None:
         """Raise :class:`RotorError` naming the key of the first problem found."""
         if not self.elements:
@@ -154,7 +208,7 @@ class Rotor:
             if isinstance(b, FlexibleBearing):
                 i = 4 * b.node
                 k[i:i + 2, i:i + 2] += np.eye(2)
-        free = self.free_dofs()
+        free = [i for i in self.free_dofs() if i < n]  # the case's nodes: the layout decides
         kf = k[np.ix_(free, free)]
         if kf.size and np.linalg.eigvalsh(kf)[0] <= 1e-9 * np.max(np.abs(np.diag(kf))):
             raise RotorError("bearings", "the support layout leaves the shaft free to move as a rigid body "
@@ -174,18 +228,36 @@ class Rotor:
 
     def free_dofs(self) -> list[int]:
         fixed = set(self.fixed_dofs())
-        return [i for i in range(4 * self.n_nodes) if i not in fixed]
+        return [i for i in range(4 * self.n_mesh_nodes) if i not in fixed]
 
     def _assemble_shaft_stiffness(self) -> np.ndarray:
-        n = 4 * self.n_nodes
+        n = 4 * self.n_mesh_nodes
         k = np.zeros((n, n))
-        for i, e in enumerate(self.elements):
-            s = slice(4 * i, 4 * i + 8)
-            k[s, s] += e.stiffness()
+        shear = bool((self.model or {}).get("shear", False))
+        for e, a, b in self.mesh():
+            idx = _element_dofs(a, b)
+            k[np.ix_(idx, idx)] += e.matrices(with_mass=False, shear=True)["K0"] if shear else e.stiffness()
         return k
 
+    def _assemble_shaft_mass(self, mats: dict, forces: dict) -> None:
+        """Distributed shaft mass (``[model] shaft = "distributed"``): every sub-element's
+        M, D1, K2, K3 (:meth:`ShaftElement.matrices`) and its weight."""
+        opts = self.model or {}
+        lumped = opts.get("mass_matrix", "consistent") == "lumped"
+        shear, rot = bool(opts.get("shear", False)), bool(opts.get("rotary_inertia", True))
+        for e, a, b in self.mesh():
+            idx = _element_dofs(a, b)
+            ix = np.ix_(idx, idx)
+            for key, m in e.matrices(rotary_inertia=rot, lumped=lumped, shear=shear).items():
+                if key != "K0":
+                    mats[key][ix] += m
+            gz, ge = e.gravity_loads(lumped=lumped, shear=shear)
+            # gravity along +z, Eq. 2.44: q = rho A g (cos phi e_zeta - sin phi e_eta)
+            forces["g_c"][idx] += self.gravity * gz
+            forces["g_s"][idx] -= self.gravity * ge
+
     def _bearing_rest_stiffness(self) -> np.ndarray:
-        n = 4 * self.n_nodes
+        n = 4 * self.n_mesh_nodes
         k = np.zeros((n, n))
         for b in self.bearings:
             if isinstance(b, FlexibleBearing):
@@ -195,13 +267,15 @@ class Rotor:
 
     def _assemble(self) -> tuple[dict, dict]:
         """All node DOFs: coefficient matrices and force vectors (before supports)."""
-        n = 4 * self.n_nodes
+        n = 4 * self.n_mesh_nodes
         mats = {key: np.zeros((n, n)) for key in COEFFICIENTS}
         for key in ("D0", "K0", "K1"):
             mats[key + "c"] = np.zeros((n, n))
             mats[key + "s"] = np.zeros((n, n))
         forces = {key: np.zeros(n) for key in ("f2", "f3", "f1", "g_c", "g_s")}
         mats["K0"] += self._assemble_shaft_stiffness()
+        if self.shaft_model == "distributed":
+            self._assemble_shaft_mass(mats, forces)
         for d in self.disks:
             s = slice(4 * d.node, 4 * d.node + 4)
             for key, m in d.matrices().items():
@@ -309,6 +383,11 @@ class Rotor:
 
     def with_damping(self, damping: Damping) -> "Rotor":
         return replace(self, damping=damping)
+
+
+def _element_dofs(a: int, b: int) -> list[int]:
+    """The 8 full-numbering DOFs of an element from node ``a`` to node ``b``."""
+    return list(range(4 * a, 4 * a + 4)) + list(range(4 * b, 4 * b + 4))
 
 
 def _index(sys: LinearSystem, node: int, name: str) -> int:
