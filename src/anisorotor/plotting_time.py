@@ -1,0 +1,171 @@
+"""Figures of time responses and their spectra, in the seed's normalised style.
+
+Time histories with the speed on a second axis (Figs. 2.19, 2.20, 4.14), orbits
+(Fig. 4.8), spectral map as a 3-D waterfall (Figs. 2.14a, 4.4, 4.13a), Omega and
+2 Omega amplitudes against speed (Figs. 2.14b, 4.13b, 4.15), spectrogram of a
+run-up (Fig. 4.10).  Each function returns the matplotlib figure and saves it
+when ``path`` is given.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["plot_time_history", "plot_orbit", "plot_waterfall", "plot_components", "plot_spectrogram",
+           "plot_runs"]
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _finish(fig, path):
+    if path is not None:
+        fig.savefig(path, dpi=150, bbox_inches="tight")
+        _plt().close(fig)
+    return fig
+
+
+def _norm(res, normalize):
+    """Scale: eps of the first disk (z/eps) when asked and available, else metres."""
+    if normalize and res.eccentricity is not None and len(res.eccentricity) and res.eccentricity[0] > 0:
+        return float(res.eccentricity[0]), "z / eps"
+    return 1.0, "z [m]"
+
+
+def plot_runs(results, labels, path=None, disk: int = 0, normalize: bool = True, title: str | None = None):
+    """Several runs' z (fixed frame) against time, the speed of the first on a second axis (Figs. 2.19, 2.20).
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> from anisorotor.simulate import simulate
+    >>> r = simulate(load_case("model1"), accel=551.0, stop_speed=50.0)
+    >>> fig = plot_runs([r], ["model 1"])
+    >>> len(fig.axes)
+    2
+    """
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    scale, lab = _norm(results[0], normalize)
+    for r, name in zip(results, labels):
+        ax.plot(r.time[0], r.z[0, :, disk] / scale, lw=0.6, label=name)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(f"displacement {lab}")
+    ax2 = ax.twinx()
+    r0 = results[0]
+    ax2.plot(r0.time[0], r0.speed[0], "k--", lw=1.0, label="speed")
+    ax2.set_ylabel("angular speed [rad/s]")
+    ax.legend(loc="upper left", fontsize=8)
+    if title:
+        ax.set_title(title)
+    return _finish(fig, path)
+
+
+def plot_time_history(res, path=None, run: int = 0, normalize: bool = True, hz: bool = False):
+    """z of each disk against time, the speed on a second axis; the divergence point marked."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    scale, lab = _norm(res, normalize)
+    t = res.time[run]
+    for d, node in enumerate(res.disk_nodes):
+        ax.plot(t, res.z[run, :, d] / scale, lw=0.6, label=f"disk at node {node}")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(f"displacement {lab}")
+    ax2 = ax.twinx()
+    f = 1 / (2 * np.pi) if hz else 1.0
+    ax2.plot(t, res.speed[run] * f, "k--", lw=1.0)
+    ax2.set_ylabel("speed [Hz]" if hz else "angular speed [rad/s]")
+    if res.status[run] == "diverged":
+        ax.axvline(res.end_time[run], color="r", lw=0.8)
+        ax.set_title(f"diverged at t = {res.end_time[run]:.3g} s, "
+                     f"speed {res.end_speed[run]:.4g} rad/s ({res.end_speed[run] / 2 / np.pi:.4g} Hz)", fontsize=9)
+    ax.legend(loc="upper left", fontsize=8)
+    return _finish(fig, path)
+
+
+def plot_orbit(res, path=None, run: int = 0, revolutions: float = 5.0, normalize: bool = False):
+    """Orbits y-z (fixed frame) of each disk over the last ``revolutions`` revolutions (Fig. 4.8)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5, 5))
+    t = res.time[run]
+    ok = np.isfinite(t)
+    ang = res.angle[run][ok]
+    sel = ang >= ang[-1] - 2 * np.pi * revolutions
+    scale = float(res.eccentricity[0]) if (normalize and res.eccentricity is not None) else 1.0
+    for d, node in enumerate(res.disk_nodes):
+        ax.plot(res.y[run][ok][sel, d] / scale, res.z[run][ok][sel, d] / scale, lw=0.8, label=f"disk at node {node}")
+    unit = "/ eps" if scale != 1.0 else "[m]"
+    ax.set_xlabel(f"y {unit}")
+    ax.set_ylabel(f"z {unit}")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=8)
+    return _finish(fig, path)
+
+
+def plot_waterfall(smap, path=None, disk: int = 0, normalize: bool = True, hz: bool = True,
+                   fmax: float | None = None, component: str = "z"):
+    """3-D waterfall: amplitude spectrum of z against frequency, one line per speed."""
+    plt = _plt()
+    fig = plt.figure(figsize=(7, 5))
+    ax = fig.add_subplot(projection="3d")
+    eps = float(smap.eccentricity[disk]) if normalize and smap.eccentricity[disk] > 0 else 1.0
+    f = 1 / (2 * np.pi) if hz else 1.0
+    amp = getattr(smap, component)
+    freq = smap.frequencies_hz * (1.0 if hz else 2 * np.pi)
+    for i, w in enumerate(smap.speeds):
+        a = amp[i, :, disk] / eps
+        x = freq[i]
+        if fmax is not None:
+            sel = x <= fmax
+            x, a = x[sel], a[sel]
+        ax.plot(x, np.full_like(x, w * f), a, lw=0.7, color="C0")
+    ax.set_xlabel("frequency [Hz]" if hz else "frequency [rad/s]")
+    ax.set_ylabel("speed [Hz]" if hz else "speed [rad/s]")
+    ax.set_zlabel(f"{component} / eps" if eps != 1.0 else f"{component} [m]")
+    return _finish(fig, path)
+
+
+def plot_components(smap, path=None, disk: int = 0, normalize: bool = True, hz: bool = True, marks=()):
+    """Amplitudes of the Omega and 2 Omega components of z against speed."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    eps = float(smap.eccentricity[disk]) if normalize and smap.eccentricity[disk] > 0 else 1.0
+    x = smap.speeds / (2 * np.pi) if hz else smap.speeds
+    ax.semilogy(x, smap.z1[:, disk] / eps, "o-", ms=2, label="Omega")
+    ax.semilogy(x, smap.z2[:, disk] / eps, "s-", ms=2, label="2 Omega")
+    for m in marks:
+        ax.axvline(m, color="0.6", lw=0.7, ls=":")
+    if np.any(smap.diverged):
+        for w in x[smap.diverged]:
+            ax.axvspan(w - 0.5 * np.diff(x).mean() if x.size > 1 else w, w + 0.5 * np.diff(x).mean() if x.size > 1
+                       else w, color="0.85", lw=0)
+    ax.set_xlabel("speed [Hz]" if hz else "speed [rad/s]")
+    ax.set_ylabel("amplitude of z / eps" if eps != 1.0 else "amplitude of z [m]")
+    ax.legend(fontsize=8)
+    return _finish(fig, path)
+
+
+def plot_spectrogram(sg, path=None, hz: bool = True, fmax: float | None = None, orders=(1, 2)):
+    """Spectrogram of a run: frequency against the run's speed, colour the amplitude (Fig. 4.10)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    f = 1 / (2 * np.pi) if hz else 1.0
+    x = sg.speeds * f
+    y = sg.frequencies * (1.0 if hz else 2 * np.pi)
+    amp = np.log10(np.maximum(sg.amplitude, 1e-12))
+    order = np.argsort(x)
+    mesh = ax.pcolormesh(x[order], y, amp[:, order], shading="nearest", cmap="viridis")
+    for k in orders:
+        ax.plot(x[order], k * x[order] * (1.0 if hz else 1.0), "w--", lw=0.7)
+    if fmax is not None:
+        ax.set_ylim(0, fmax)
+    ax.set_xlabel("speed [Hz]" if hz else "speed [rad/s]")
+    ax.set_ylabel("frequency [Hz]" if hz else "frequency [rad/s]")
+    fig.colorbar(mesh, ax=ax, label="log10 amplitude of z [m]")
+    return _finish(fig, path)

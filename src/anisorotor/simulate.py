@@ -1,0 +1,647 @@
+"""Forced response in time: constant speed, run-up at constant acceleration, driving torque.
+
+The rotating-frame equations of Eq. 2.77 (2.111, 3.47 for more disks and flexible
+bearings),
+
+    M q'' + (D0 + Omega D1) q' + (K0 + Omega K1 + Omega^2 K2 + alpha K3) q
+        = Omega^2 f2 + alpha f3 + Omega f1 + g_c cos phi + g_s sin phi,
+
+are integrated together with the rotation angle ``phi`` and the speed
+``Omega = phi'`` as states.  Three kinds of operation:
+
+1. constant speed (``alpha = 0``);
+2. constant angular acceleration from a start speed, ``Omega = alpha t + Omega_0``,
+   ``phi = alpha t^2 / 2 + Omega_0 t + gamma`` (Eq. 2.1);
+3. a constant driving torque ``T_a``: ``phi`` couples back through the torques
+   ``T_eps`` and ``T_s`` of the shaft force on the disks (Eqs. 2.79-2.81, 3.22-3.24,
+   A.20, B.11).  With ``F`` the restoring force of the shaft on the disk centre W
+   (rows of ``(D0 + ...) q' + (K0 + Omega K1) q`` less the disk's own inertia and
+   external damping), ``-Theta_p phi'' = -T_eps - T_s - T_a`` reads
+
+       sum_n Theta_pn phi'' = T_a + sum_n [(zeta_n + eps_n cos) F_eta,n - (eta_n + eps_n sin) F_zeta,n].
+
+   Derivation: the massless, torsionally rigid shaft balances ``T_a`` against the
+   moments of the disk forces about the axis; each disk's spin equation about
+   its centre of gravity S then leaves ``T_a - sum r_S x F_shaft`` (A.20).
+
+Integrators: the seed's fixed-step classical Runge-Kutta (Sec. 2.9.2) and an
+adaptive Dormand-Prince 5(4) with error control, both compiled with numba
+(:mod:`anisorotor._kernels`) and run over a batch of runs in parallel.  The
+step defaults to ``2 pi / (points_per_period * omega_max)`` with ``omega_max``
+the largest eigenvalue modulus of the state matrix over the run's speeds (or
+twice the top speed, whichever is larger).
+
+A run stops cleanly when the radial amplitude ``sqrt(y^2 + z^2)`` of any disk
+passes ``limit`` (default 1.5 mm, the test rig's safety-bearing clearance); the
+time and speed are reported.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _kernels as K
+from .system import LinearSystem
+
+__all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicResponse", "compile_model",
+           "default_step", "DEFAULT_LIMIT"]
+
+#: radial amplitude (m) at which a run counts as diverged: the test rig's safety-bearing clearance
+DEFAULT_LIMIT = 1.5e-3
+
+STATUS = {K.RUNNING: "running", K.DIVERGED: "diverged", K.REACHED: "reached stop speed",
+          K.NONFINITE: "non-finite", K.STEP_UNDERFLOW: "step size underflow", K.DONE: "completed"}
+
+
+# --------------------------------------------------------------------------- model packing
+@dataclass
+class Compiled:
+    """The packed arrays the compiled kernels read (see :mod:`anisorotor._kernels`)."""
+
+    system: LinearSystem
+    n: int
+    H: int
+    mats: np.ndarray
+    vecs: np.ndarray
+    smat: np.ndarray
+    disk: np.ndarray
+    theta: float
+    disk_nodes: list
+    mean: LinearSystem  # the phase-mean system (the system itself when time-invariant)
+
+
+def _rotor_system(model):
+    """(LinearSystem with up to H phase harmonics as dict of harmonic lists, rotor or None)."""
+    from .rotor import Rotor
+
+    if isinstance(model, LinearSystem):
+        return model, None
+    if not isinstance(model, Rotor):
+        raise TypeError("simulate: give a Rotor or a LinearSystem")
+    return None, model
+
+
+def _harmonics_from_system(sys: LinearSystem):
+    """Phase harmonics of D0, K0, K1: lists [mean, cos 2phi, sin 2phi] (H = 1) or [mean] (H = 0)."""
+    out = {}
+    periodic = sys.is_periodic
+    for key in ("D0", "K0", "K1"):
+        if periodic:
+            z = np.zeros_like(sys.mats[key])
+            out[key] = [sys.mats[key], sys.mats.get(key + "c", z), sys.mats.get(key + "s", z)]
+        else:
+            out[key] = [sys.mats[key]]
+    return out, (1 if periodic else 0)
+
+
+def _harmonics_from_phase_function(evaluate, H: int = 6):
+    """Fourier coefficients in 2 phi of the matrices of ``evaluate(phase) -> LinearSystem``."""
+    N = 4 * H + 2
+    phases = np.arange(N) * np.pi / N  # the matrices have period pi in phi
+    systems = [evaluate(float(p)) for p in phases]
+    out = {}
+    for key in ("D0", "K0", "K1"):
+        x = np.array([s.mats[key] for s in systems])
+        parts = [x.mean(axis=0)]
+        for k in range(1, H + 1):
+            c = np.cos(2 * k * phases)[:, None, None]
+            s = np.sin(2 * k * phases)[:, None, None]
+            parts += [2.0 / N * (c * x).sum(0), 2.0 / N * (s * x).sum(0)]
+        out[key] = parts
+    base = systems[0]
+    return out, H, base
+
+
+def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics: int = 6) -> Compiled:
+    """Pack a rotor's equations for the compiled integrators.
+
+    Time-invariant systems (rigid or isotropic bearings) and periodic systems whose
+    matrices are affine in ``cos 2phi, sin 2phi`` (bearings with mass) are exact;
+    periodic systems with massless anisotropic bearings are condensed per phase by
+    :func:`anisorotor.periodic.condensed_at_phase` and expanded in ``harmonics``
+    Fourier terms of ``2 phi``.
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> c = compile_model(load_case("model1"))
+    >>> c.n, c.H, c.disk_nodes
+    (4, 0, [1])
+    """
+    sys, rotor = _rotor_system(model)
+    disks = []
+    if rotor is not None:
+        disks = list(rotor.disks)
+        if rotor.is_periodic:
+            try:
+                sys = rotor.system()
+                harm, H = _harmonics_from_system(sys)
+            except ValueError:
+                sys_full = rotor.system(condense=False)
+                from .reduction import massless_dofs
+
+                if massless_dofs(sys_full).size == 0:
+                    sys = sys_full
+                    harm, H = _harmonics_from_system(sys)
+                else:
+                    try:
+                        from .periodic import condensed_at_phase
+                    except ImportError as exc:  # pragma: no cover - depends on a colleague's module
+                        raise NotImplementedError(
+                            "simulate: massless anisotropic bearings need anisorotor.periodic."
+                            "condensed_at_phase; give the bearings a mass") from exc
+                    harm, H, sys = _harmonics_from_phase_function(lambda p: condensed_at_phase(rotor, p),
+                                                                  harmonics)
+        else:
+            sys = rotor.system()
+            harm, H = _harmonics_from_system(sys)
+        da = rotor.external_coefficient()
+    else:
+        harm, H = _harmonics_from_system(sys)
+        da = 0.0
+    n = sys.n
+    m = sys.mats["M"]
+    minv = np.linalg.inv(m)
+    nh = 2 * H + 1
+    zero = np.zeros((n, n))
+    full = []
+    for key in ("D0", "K0", "K1"):
+        parts = list(harm[key]) + [zero] * (nh - len(harm[key]))
+        full += parts
+    full += [sys.mats["D1"], sys.mats["K2"], sys.mats["K3"]]
+    full = np.array(full)
+    mats = np.ascontiguousarray(np.einsum("ij,hjk->hik", minv, full))
+    f = sys.forces
+    vec_list = [f["f2"] if unbalance else 0 * f["f2"], f["f3"] if unbalance else 0 * f["f3"],
+                f["f1"] if unbalance else 0 * f["f1"], f["g_c"] if gravity else 0 * f["g_c"],
+                f["g_s"] if gravity else 0 * f["g_s"]]
+    vecs = np.ascontiguousarray(np.array(vec_list) @ minv.T)
+    # shaft force on each disk (rows zeta, eta of each disk), less the disk's own terms
+    idx = []
+    drow = []
+    for d in disks:
+        iz, ie = sys.dofs.index((d.node, "zeta")), sys.dofs.index((d.node, "eta"))
+        idx += [iz, ie]
+        c, s = math.cos(d.eccentricity_angle), math.sin(d.eccentricity_angle)
+        e = d.eccentricity if unbalance else 0.0
+        drow.append([iz, ie, e * c, e * s])
+    nd = len(disks)
+    smat = np.zeros((3 * nh + 3, max(2 * nd, 1), n))
+    if nd:
+        smat[:, : 2 * nd, :] = full[:, idx, :]
+        smat[3 * nh:, :, :] = 0.0  # D1, K2, K3 rows at a disk are its own inertia (Eqs. 2.71, 2.75)
+        from .elements import SKEW
+
+        for k, d in enumerate(disks):
+            r = slice(2 * k, 2 * k + 2)
+            cols = [drow[k][0], drow[k][1]]
+            smat[0, r][:, cols] -= da * np.eye(2)  # external damping D_a acts on S, not via the shaft
+            smat[2 * nh, r][:, cols] -= da * SKEW  # and its C_a = Omega d_a SKEW (Eq. 2.66)
+    theta = float(sum(d.polar_inertia for d in disks)) if disks else 1.0
+    mean_mats = dict(sys.mats)
+    for key in ("D0", "K0", "K1"):
+        mean_mats[key] = harm[key][0]
+        for sfx in "cs":
+            mean_mats.pop(key + sfx, None)
+    mean = LinearSystem(mean_mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
+    return Compiled(sys, n, H, mats, vecs, np.ascontiguousarray(smat),
+                    np.array(drow, dtype=float).reshape(nd, 4), theta, [d.node for d in disks], mean)
+
+
+def default_step(comp: Compiled, speeds, points_per_period: float = 40.0) -> float:
+    """``2 pi / (points_per_period * omega_max)``: omega_max the largest |lambda| of the state
+    matrix at ``speeds`` (phase-mean matrices), or twice the top speed if larger.
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> c = compile_model(load_case("model1"))
+    >>> round(default_step(c, [0.0, 100.0]), 7)
+    0.0001409
+    """
+    speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+    a = comp.mean.state_matrix(speeds)
+    wmax = float(np.max(np.abs(np.linalg.eigvals(a))))
+    wmax = max(wmax, 2.0 * float(np.max(np.abs(speeds))), 1e-9)
+    return 2.0 * np.pi / (points_per_period * wmax)
+
+
+# --------------------------------------------------------------------------- harmonic solution
+@dataclass
+class HarmonicResponse:
+    """Steady response of a time-invariant system at constant speed, solved directly.
+
+    In the rotating frame the unbalance (and its external damping) is a constant force,
+    ``C(Omega) q_u = Omega^2 f2 + Omega f1``; gravity ``g_c cos phi + g_s sin phi =
+    Re[(g_c - i g_s) e^{i phi}]`` gives ``(-Omega^2 M + i Omega D + C) Q = g_c - i g_s``.
+    In the fixed frame ``z + i y = (zeta + i eta) e^{i phi}``: the unbalance whirls at
+    Omega, gravity gives a static sag and a 2 Omega component.
+    """
+
+    speed: float
+    q_unbalance: np.ndarray
+    q_gravity: np.ndarray  # complex amplitude Q
+    dofs: list
+
+    def state(self, angle: float = 0.0) -> np.ndarray:
+        """(q, q') at rotation angle ``angle``."""
+        e = np.exp(1j * angle)
+        q = self.q_unbalance + (self.q_gravity * e).real
+        v = (1j * self.speed * self.q_gravity * e).real
+        return np.concatenate([q, v])
+
+    def disk_components(self, node: int) -> dict:
+        """Fixed-frame complex amplitudes of ``z + i y`` at orders 0, 1 and 2 of Omega, and of z alone."""
+        iz, ie = self.dofs.index((node, "zeta")), self.dofs.index((node, "eta"))
+        ru = self.q_unbalance[iz] + 1j * self.q_unbalance[ie]
+        qz, qe = self.q_gravity[iz], self.q_gravity[ie]
+        a = 0.5 * (qz + 1j * qe)  # e^{i phi} part of zeta + i eta
+        b = 0.5 * (np.conj(qz) + 1j * np.conj(qe))  # e^{-i phi} part
+        # z = Re(z + i y): amplitudes of z at 1 and 2 Omega
+        return {"static": b, "order1": ru, "order2": a, "z1": abs(ru), "z2": abs(a)}
+
+
+def harmonic_response(model, speed: float, gravity: bool = True, unbalance: bool = True) -> HarmonicResponse:
+    """Solve the steady constant-speed response of a time-invariant system directly.
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> h = harmonic_response(load_case("model1"), 50.0, gravity=False)
+    >>> r = h.disk_components(1)["z1"]  # eps (W/w)^2 / |1 - (W/w)^2| for a Jeffcott-like disk
+    >>> bool(3e-5 < r < 6e-5)
+    True
+    """
+    comp = model if isinstance(model, Compiled) else compile_model(model, gravity, unbalance)
+    if comp.H:
+        raise ValueError("harmonic_response: the system is periodic (anisotropic bearings)")
+    sys = comp.system
+    m = sys.mats["M"]
+    c = sys.stiffness(speed)
+    d = sys.damping(speed)
+    mv = m  # vecs hold M^-1 f: undo
+    f = comp.vecs @ mv.T
+    qu = np.linalg.solve(c, speed**2 * f[0] + speed * f[2])
+    qg = np.linalg.solve(-speed**2 * m + 1j * speed * d + c, f[3] - 1j * f[4])
+    return HarmonicResponse(float(speed), qu, qg, sys.dofs)
+
+
+# --------------------------------------------------------------------------- result
+@dataclass
+class SimulationResult:
+    """Time histories of one run or a batch of runs (first axis ``run``).
+
+    Attributes
+    ----------
+    time : ndarray (R, S)   seconds (NaN past the end of a run)
+    zeta, eta : ndarray (R, S, disks)   rotating-frame disk displacements, m
+    angle, speed : ndarray (R, S)   phi (rad) and Omega (rad/s)
+    status : list of str   "completed", "diverged", "reached stop speed", ...
+    peak_amplitude, peak_speed, peak_time : ndarray (R, disks)
+        largest radial amplitude sqrt(y^2 + z^2) over every step, and when.
+    end_time, end_speed : ndarray (R,)   where each run stopped
+    """
+
+    time: np.ndarray
+    zeta: np.ndarray
+    eta: np.ndarray
+    angle: np.ndarray
+    speed: np.ndarray
+    status: list
+    peak_amplitude: np.ndarray
+    peak_speed: np.ndarray
+    peak_time: np.ndarray
+    end_time: np.ndarray
+    end_speed: np.ndarray
+    disk_nodes: list
+    limit: float
+    mode: str
+    params: dict = field(default_factory=dict)
+    state: np.ndarray | None = None  # (R, S, 2n) when record="state"
+    eccentricity: np.ndarray | None = None
+
+    @property
+    def z(self):
+        """Fixed-frame z (Eq. 2.4): zeta cos phi - eta sin phi."""
+        c, s = np.cos(self.angle)[..., None], np.sin(self.angle)[..., None]
+        return self.zeta * c - self.eta * s
+
+    @property
+    def y(self):
+        """Fixed-frame y (Eq. 2.4): zeta sin phi + eta cos phi."""
+        c, s = np.cos(self.angle)[..., None], np.sin(self.angle)[..., None]
+        return self.zeta * s + self.eta * c
+
+    @property
+    def radial(self):
+        return np.hypot(self.zeta, self.eta)
+
+    @property
+    def diverged(self) -> np.ndarray:
+        return np.array([s == "diverged" for s in self.status])
+
+    @property
+    def n_runs(self) -> int:
+        return self.time.shape[0]
+
+    def summary(self, run: int = 0) -> dict:
+        """The JSON summary of one run (what ``anisorotor simulate --json`` prints)."""
+        div = bool(self.diverged[run])
+        return {
+            "mode": self.mode, "status": self.status[run],
+            "disk_nodes": list(self.disk_nodes),
+            "peak_amplitude": self.peak_amplitude[run].tolist(),
+            "peak_speed": self.peak_speed[run].tolist(),
+            "peak_time": self.peak_time[run].tolist(),
+            "diverged": div,
+            "diverged_at_time": float(self.end_time[run]) if div else None,
+            "diverged_at_speed": float(self.end_speed[run]) if div else None,
+            "end_time": float(self.end_time[run]), "end_speed": float(self.end_speed[run]),
+            "limit": self.limit, **{k: v for k, v in self.params.items() if np.isscalar(v) or v is None},
+        }
+
+    def to_xarray(self):
+        """Labelled dataset: dims (time, disk) for one run, (run, sample, disk) for a batch.
+
+        Examples
+        --------
+        >>> from anisorotor import load_case
+        >>> r = simulate(load_case("model1"), speed=50.0, duration=0.01)
+        >>> ds = r.to_xarray()
+        >>> sorted(ds.data_vars)
+        ['angle', 'eta', 'radial', 'speed', 'y', 'z', 'zeta']
+        """
+        import xarray as xr
+
+        attrs = {"mode": self.mode, "limit_m": self.limit, "frame_note":
+                 "zeta, eta rotating frame; z = zeta cos phi - eta sin phi, y = zeta sin phi + eta cos phi (Eq. 2.4)",
+                 "status": ", ".join(self.status)}
+        attrs.update({k: (v if v is not None else "none") for k, v in self.params.items()
+                      if isinstance(v, (int, float, str)) or v is None})
+        units = {"zeta": "m", "eta": "m", "z": "m", "y": "m", "radial": "m", "angle": "rad", "speed": "rad/s"}
+        data = {"zeta": self.zeta, "eta": self.eta, "z": self.z, "y": self.y, "radial": self.radial}
+        if self.n_runs == 1:
+            dims = ("time", "disk")
+            vars_ = {k: (dims, v[0], {"units": units[k]}) for k, v in data.items()}
+            vars_["angle"] = (("time",), self.angle[0], {"units": "rad"})
+            vars_["speed"] = (("time",), self.speed[0], {"units": "rad/s"})
+            ok = np.isfinite(self.time[0])
+            ds = xr.Dataset(vars_, coords={"time": ("time", self.time[0], {"units": "s"}),
+                                           "disk": ("disk", np.array(self.disk_nodes), {"long_name": "disk node"})})
+            ds = ds.isel(time=np.flatnonzero(ok))
+            attrs.update({"peak_amplitude_m": self.peak_amplitude[0], "peak_speed_rad_s": self.peak_speed[0],
+                          "end_time_s": float(self.end_time[0]), "end_speed_rad_s": float(self.end_speed[0])})
+        else:
+            dims = ("run", "sample", "disk")
+            vars_ = {k: (dims, v, {"units": units[k]}) for k, v in data.items()}
+            vars_["angle"] = (("run", "sample"), self.angle, {"units": "rad"})
+            vars_["speed"] = (("run", "sample"), self.speed, {"units": "rad/s"})
+            vars_["peak_amplitude"] = (("run", "disk"), self.peak_amplitude, {"units": "m"})
+            vars_["peak_speed"] = (("run", "disk"), self.peak_speed, {"units": "rad/s"})
+            vars_["end_time"] = (("run",), self.end_time, {"units": "s"})
+            vars_["end_speed"] = (("run",), self.end_speed, {"units": "rad/s"})
+            ds = xr.Dataset(vars_, coords={"time": (("run", "sample"), self.time, {"units": "s"}),
+                                           "disk": ("disk", np.array(self.disk_nodes)),
+                                           "run": ("run", np.arange(self.n_runs))})
+        ds.attrs.update({k: (np.asarray(v) if not isinstance(v, str) else v) for k, v in attrs.items()})
+        return ds
+
+    def plot(self, path=None, run: int = 0, **kw):
+        """Time history of the fixed-frame z of each disk with the speed on a second axis."""
+        from .plotting_time import plot_time_history
+
+        return plot_time_history(self, path=path, run=run, **kw)
+
+
+# --------------------------------------------------------------------------- driver
+def _as_array(x):
+    return np.atleast_1d(np.asarray(x, dtype=float))
+
+
+def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float = 0.0,
+             stop_speed: float | None = None, duration: float | None = None, method: str = "rk4",
+             dt: float | None = None, points_per_period: float = 40.0, output_dt: float | None = None,
+             max_records: int = 200_000, limit: float = DEFAULT_LIMIT, initial="auto", start_angle: float = 0.0,
+             gravity: bool = True, unbalance: bool = True, rtol: float = 1e-8, atol=None,
+             record: str = "disks", progress=None, compiled: Compiled | None = None) -> SimulationResult:
+    """Integrate the forced response in time.
+
+    Parameters
+    ----------
+    model : Rotor or LinearSystem
+    speed : float or array
+        Constant speed(s) in rad/s; an array integrates a batch of runs together.
+    accel : float
+        Constant angular acceleration alpha (rad/s^2) from ``start_speed``; the run ends
+        at ``stop_speed`` (or after ``duration``).
+    torque : float or array
+        Constant driving torque T_a (N m) from ``start_speed``: the speed is a state.
+    duration : float
+        Seconds (required for constant speed and torque unless ``stop_speed`` is given).
+    method : {"rk4", "dopri5"}
+        Fixed-step classical Runge-Kutta (the seed's) or adaptive Dormand-Prince 5(4).
+    dt : float
+        RK4 step (default :func:`default_step`); the initial step for dopri5.
+    output_dt : float
+        Sampling of the records (a multiple of the step for RK4); default every step,
+        thinned to at most ``max_records`` samples.
+    limit : float
+        Radial amplitude (m) of any disk at which a run stops as diverged.
+    initial : "auto", "rest", "static", "harmonic" or array
+        ``auto``: the harmonic steady state at the (start) speed for time-invariant
+        systems (steady running before the run starts), else the quasi-static
+        deflection at the start speed.
+    record : {"disks", "state"}
+        Also keep the full state (q, q') with ``"state"``.
+    progress : callable(done, total) or None
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> r = simulate(load_case("model1"), accel=551.0, start_speed=0.0, stop_speed=60.0)
+    >>> r.status, round(float(r.end_speed[0]))
+    (['reached stop speed'], 60)
+    """
+    modes = [x is not None for x in (speed, accel, torque)]
+    if sum(modes) != 1:
+        raise ValueError("simulate: give exactly one of speed, accel or torque")
+    if method not in ("rk4", "dopri5"):
+        raise ValueError(f"method: unknown integrator {method!r} (rk4 or dopri5)")
+    if not (np.isfinite(limit) and limit > 0):
+        raise ValueError(f"limit: must be a positive length in m, got {limit}")
+    comp = compiled or compile_model(model, gravity, unbalance)
+    n, N = comp.n, 2 * comp.n + 2
+    inf = np.inf
+    if speed is not None:
+        w0 = _as_array(speed)
+        if np.any(w0 < 0) or not np.all(np.isfinite(w0)):
+            raise ValueError("speed: must be finite and not negative")
+        if duration is None:
+            raise ValueError("duration: needed for a constant-speed run")
+        B = w0.size
+        par = np.column_stack([np.zeros(B), np.zeros(B), np.zeros(B), np.full(B, inf)])
+        mode = "constant speed"
+        speeds_for_step = np.concatenate([w0, [0.0]])
+    elif accel is not None:
+        if not np.isfinite(accel) or accel == 0:
+            raise ValueError(f"accel: must be finite and non-zero, got {accel}")
+        w0 = _as_array(start_speed)
+        B = w0.size
+        if stop_speed is not None:
+            if (stop_speed - w0[0]) * accel <= 0:
+                raise ValueError("stop_speed: an acceleration run must move towards it")
+            dur = float(np.max((stop_speed - w0) / accel)) * (1 + 1e-9)
+            duration = dur if duration is None else min(duration, dur)
+        if duration is None:
+            raise ValueError("duration: give a duration or a stop speed")
+        wst = stop_speed if (stop_speed is not None and accel > 0) else inf
+        par = np.column_stack([np.zeros(B), np.zeros(B), np.full(B, float(accel)), np.full(B, wst)])
+        mode = "constant acceleration"
+        top = w0 + accel * duration
+        speeds_for_step = np.concatenate([w0, top, [0.0]])
+    else:
+        ta = _as_array(torque)
+        if not np.all(np.isfinite(ta)):
+            raise ValueError("torque: must be finite")
+        B = ta.size
+        w0 = np.full(B, float(start_speed))
+        if duration is None:
+            raise ValueError("duration: needed for a driving-torque run")
+        par = np.column_stack([np.ones(B), ta, np.zeros(B),
+                               np.full(B, stop_speed if stop_speed is not None else inf)])
+        mode = "driving torque"
+        top = stop_speed if stop_speed is not None else max(float(start_speed), 1.0) + float(
+            np.max(np.abs(ta))) / comp.theta * duration
+        speeds_for_step = np.array([float(start_speed), top, 0.0])
+    if not (np.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration: must be a positive number of seconds, got {duration}")
+    h = float(dt) if dt is not None else default_step(comp, np.unique(speeds_for_step), points_per_period)
+    if not (np.isfinite(h) and h > 0):
+        raise ValueError(f"dt: must be positive, got {dt}")
+
+    # initial states
+    Y = np.zeros((B, N))
+    Y[:, 2 * n] = start_angle
+    Y[:, 2 * n + 1] = w0
+    init = initial
+    if isinstance(init, str):
+        if init == "auto":
+            init = "harmonic" if comp.H == 0 else "static"
+        if init == "harmonic":
+            if comp.H:
+                raise ValueError("initial: the harmonic start needs a time-invariant system")
+            for b in range(B):
+                Y[b, : 2 * n] = harmonic_response(comp, w0[b]).state(start_angle)
+        elif init == "static":
+            a0 = par[:, 2]
+            for b in range(B):
+                sysm = comp.mean
+                c = sysm.stiffness(w0[b], a0[b])
+                f = comp.vecs @ sysm.mats["M"].T
+                p = w0[b] ** 2 * f[0] + a0[b] * f[1] + w0[b] * f[2] + math.cos(start_angle) * f[3] + math.sin(
+                    start_angle) * f[4]
+                Y[b, :n] = np.linalg.solve(c, p)
+        elif init != "rest":
+            raise ValueError(f"initial: unknown {initial!r} (auto, rest, static, harmonic or an array)")
+    else:
+        arr = np.asarray(init, dtype=float)
+        Y[:, : 2 * n] = np.broadcast_to(arr, (B, 2 * n))
+
+    nd = len(comp.disk_nodes)
+    rec_idx = [int(v) for d in comp.disk for v in d[:2]]
+    if record == "state":
+        rec_idx = rec_idx + list(range(2 * n))
+    elif record != "disks":
+        raise ValueError(f"record: 'disks' or 'state', got {record!r}")
+    rec_idx = np.array(rec_idx + [2 * n, 2 * n + 1], dtype=np.int64)
+    nsteps_total = int(math.ceil(duration / h - 1e-9))
+    if output_dt is None:
+        stride = max(1, int(math.ceil(nsteps_total / max_records)))
+        odt = stride * h
+    else:
+        odt = float(output_dt)
+        stride = max(1, int(round(odt / h)))
+        if method == "rk4":
+            h = odt / stride  # the step divides the sampling interval
+            nsteps_total = int(math.ceil(duration / h - 1e-9))
+    nrec_max = nsteps_total // stride + 3 if method == "rk4" else int(math.ceil(duration / odt)) + 3
+    rec = np.full((B, nrec_max, rec_idx.size + 1), np.nan)
+    rec[:, 0, :-1] = Y[:, rec_idx]
+    rec[:, 0, -1] = 0.0
+    nrec = np.ones(B, dtype=np.int64)
+    peak = np.zeros((B, max(nd, 1)))
+    peak_w = np.zeros((B, max(nd, 1)))
+    peak_t = np.zeros((B, max(nd, 1)))
+    status = np.zeros(B, dtype=np.int64)
+    T = np.zeros(B)
+    st0 = np.array([K._check(Y[b], comp.disk, limit, peak, peak_w, peak_t, 0.0, b) for b in range(B)])
+    status[:] = st0
+    disk = np.ascontiguousarray(comp.disk if nd else np.zeros((0, 4)))
+    par = np.ascontiguousarray(par)
+    if method == "rk4":
+        hb = np.full(B, h)
+        nsteps = np.full(B, nsteps_total, dtype=np.int64)
+        strides = np.full(B, stride, dtype=np.int64)
+        _integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w,
+                       peak_t, progress)
+    else:
+        hb = np.full(B, h)
+        t_end = np.full(B, float(duration))
+        dto = np.full(B, odt)
+        wscale = max(float(np.max(speeds_for_step)), 1.0)
+        if atol is None:
+            atol_v = np.concatenate([np.full(n, 1e-12), np.full(n, 1e-12 * 2 * np.pi / h / points_per_period),
+                                     [1e-10, 1e-10 * wscale]])
+        else:
+            atol_v = np.broadcast_to(np.asarray(atol, dtype=float), (N,)).copy()
+        hmin = 1e-14 * t_end
+        chunk = 2000
+        while np.any(status == K.RUNNING):
+            K.dopri_chunk(Y, T, status, hb, t_end, dto, n, comp.H, comp.mats, comp.vecs, comp.smat, disk,
+                          comp.theta, par, limit, float(rtol), atol_v, rec_idx, rec, nrec, peak, peak_w, peak_t,
+                          chunk, K._A, K._B5, K._E, hmin)
+            if progress is not None:
+                progress(int(1000 * T.min() / duration), 1000)
+    if progress is not None:
+        progress(1, 1)
+    kmax = int(nrec.max())
+    rec = rec[:, :kmax]
+    zeta = rec[:, :, 0: 2 * nd: 2]
+    eta = rec[:, :, 1: 2 * nd: 2]
+    state = rec[:, :, 2 * nd: 2 * nd + 2 * n] if record == "state" else None
+    angle = rec[:, :, -3]
+    spd = rec[:, :, -2]
+    time = rec[:, :, -1]
+    status_s = [STATUS.get(int(s), str(s)) for s in status]
+    end_speed = Y[:, -1].copy()
+    params = {"method": method, "step": h if method == "rk4" else None, "output_dt": odt, "duration": duration,
+              "start_speed": float(w0[0]) if B == 1 else None, "accel": accel, "gravity": gravity,
+              "unbalance": unbalance, "initial": init if isinstance(init, str) else "given"}
+    if torque is not None:
+        params["torque"] = float(np.asarray(torque).ravel()[0]) if B == 1 else None
+    if speed is not None:
+        params["speed"] = float(w0[0]) if B == 1 else None
+        params["speeds"] = w0
+    ecc = np.hypot(comp.disk[:, 2], comp.disk[:, 3]) if nd else None
+    return SimulationResult(time, zeta, eta, angle, spd, status_s, peak[:, :nd], peak_w[:, :nd], peak_t[:, :nd],
+                            T.copy(), end_speed, list(comp.disk_nodes), float(limit), mode, params, state, ecc)
+
+
+def _integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
+                   progress=None):
+    """Run the compiled RK4 kernel in chunks (a progress report between chunks)."""
+    disk = np.ascontiguousarray(comp.disk if comp.disk.size else np.zeros((0, 4)))
+    done = np.zeros(Y.shape[0], dtype=np.int64)
+    total = int(nsteps.max())
+    chunk = max(2000, total // 100)
+    while np.any(status == K.RUNNING):
+        K.rk4_chunk(Y, T, status, hb, nsteps, strides, done, comp.n, comp.H, comp.mats, comp.vecs, comp.smat,
+                    disk, comp.theta, np.ascontiguousarray(par), float(limit), rec_idx, rec, nrec, peak, peak_w,
+                    peak_t, chunk)
+        if progress is not None:
+            running = status == K.RUNNING
+            progress(int(done[running].min()) if np.any(running) else total, total)
+    return done
