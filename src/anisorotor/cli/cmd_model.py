@@ -139,8 +139,10 @@ def cmd_modal(args):
         return 0
     print(f"speed {args.speed:g} rad/s, {res.frame} frame")
     print("mode  Re(lambda) [1/s]  Im(lambda) [rad/s]  whirl     fixed-frame [rad/s]")
+    tiny = 1e-9 * max(1.0, float(np.max(np.abs(res.eigenvalues))))
     for k, i in enumerate(p):
         lam = res.eigenvalues[i]
+        lam = complex(0.0 if abs(lam.real) < tiny else lam.real, lam.imag)  # round-off shown as 0
         w = abs(lam.imag)
         ff = abs(w + res.whirl[i] * args.speed)
         print(f"{k + 1:4d}  {lam.real:16.6g}  {lam.imag:18.6g}  {'forward' if res.whirl[i] > 0 else 'backward':8s}  "
