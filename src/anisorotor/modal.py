@@ -40,8 +40,11 @@ def as_system(model) -> LinearSystem:
 
 def _whirl(sys: LinearSystem, vecs: np.ndarray) -> np.ndarray:
     """+1 forward, -1 backward (rotating frame), from the translational DOFs of eigenvectors."""
-    iz = [i for i, (node, name) in enumerate(sys.dofs) if name == "zeta"]
-    ie = [sys.dofs.index((node, "eta")) for (node, name) in (sys.dofs[i] for i in iz)]
+    dofs = sys.dofs
+    if sys.expand is not None and not any(name == "zeta" for _, name in dofs):
+        vecs, dofs = sys.expand @ vecs, sys.all_dofs  # modal coordinates: read the node DOFs
+    iz = [i for i, (node, name) in enumerate(dofs) if name == "zeta"]
+    ie = [dofs.index((node, "eta")) for (node, name) in (dofs[i] for i in iz)]
     a, b = vecs[..., iz, :], vecs[..., ie, :]
     fwd = np.sum(np.abs(a + 1j * b) ** 2, axis=-2)
     bwd = np.sum(np.abs(a - 1j * b) ** 2, axis=-2)
@@ -75,6 +78,28 @@ class ModalResult:
     whirl: np.ndarray
     dofs: list
     frame: str = "rotating"
+    expand: np.ndarray | None = None
+    all_dofs: list | None = None
+    positions: np.ndarray | None = None
+
+    def shape(self, index: int):
+        """Mode ``index``'s complex (zeta, eta) amplitudes at every node, expanded from the
+        condensed coordinates (Eq. 2.118); returns (nodes, zeta, eta)."""
+        q = self.right[: len(self.dofs), index]
+        labels = self.dofs
+        if self.expand is not None:
+            q, labels = self.expand @ q, self.all_dofs
+        nodes = sorted({node for node, _ in labels})
+        amp = {lab: q[k] for k, lab in enumerate(labels)}
+        zeta = np.array([amp.get((n, "zeta"), 0.0) for n in nodes])
+        eta = np.array([amp.get((n, "eta"), 0.0) for n in nodes])
+        return np.array(nodes), zeta, eta
+
+    def plot(self, path=None, modes: int = 4):
+        """Mode shapes: |zeta| and |eta| along the shaft for the first ``modes`` eigenvalue pairs."""
+        from .plotting import plot_modes
+
+        return plot_modes(self, path, modes)
 
     @property
     def decay_rates(self) -> np.ndarray:
@@ -155,7 +180,8 @@ def modal(model, speed: float = 0.0, accel: float = 0.0) -> ModalResult:
     order = np.lexsort((-lam.imag, np.round(np.abs(lam.imag), 9)))
     lam, vl, vr = lam[order], vl[:, order], vr[:, order]
     whirl = _whirl(sys, vr[: sys.n])
-    return ModalResult(float(speed), lam, vr, vl, whirl, sys.dofs, sys.frame)
+    positions = model.node_positions if isinstance(model, Rotor) else None
+    return ModalResult(float(speed), lam, vr, vl, whirl, sys.dofs, sys.frame, sys.expand, sys.all_dofs, positions)
 
 
 @dataclass

@@ -179,3 +179,25 @@ def plot_rotor(rotor, path=None):
                   fontsize=8)
     fig.tight_layout()
     return _finish(fig, path)
+
+
+def plot_modes(res, path=None, modes: int = 4):
+    """Mode shapes of a :class:`~anisorotor.modal.ModalResult`: |zeta| (solid) and |eta| (dashed)."""
+    plt = _plt()
+    pairs = res.pairs[:modes]
+    fig, axes = plt.subplots(len(pairs), 1, figsize=(6.4, 1.9 * len(pairs)), sharex=True, squeeze=False)
+    for ax, i in zip(axes[:, 0], pairs):
+        nodes, z, e = res.shape(i)
+        x = res.positions[nodes] if res.positions is not None else nodes
+        scale = max(np.max(np.abs(z)), np.max(np.abs(e)), 1e-300)
+        ax.plot(x, np.abs(z) / scale, "o-", label=r"$|\zeta|$")
+        ax.plot(x, np.abs(e) / scale, "s--", label=r"$|\eta|$")
+        lam = res.eigenvalues[i]
+        ax.set_title(f"lambda = {lam.real:.3g} {'+' if lam.imag >= 0 else '-'} {abs(lam.imag):.5g} i 1/s "
+                     f"({'forward' if res.whirl[i] > 0 else 'backward'})", fontsize=9)
+        ax.legend(fontsize=7, loc="upper right")
+        ax.set_ylim(-0.05, 1.1)
+    axes[-1, 0].set_xlabel("x [m]" if res.positions is not None else "node")
+    fig.suptitle(f"mode shapes at Omega = {res.speed:g} rad/s ({res.frame} frame)", fontsize=10)
+    fig.tight_layout()
+    return _finish(fig, path)

@@ -61,6 +61,14 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("anisorotor: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug, not bad input: one line, the traceback on request
+        import os
+
+        if os.environ.get("ANISOROTOR_DEBUG"):
+            raise
+        print(f"anisorotor: internal error: {type(exc).__name__}: {exc} (set ANISOROTOR_DEBUG=1 for the "
+              "traceback)", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -28,6 +28,7 @@ def register(sub, common):
     p.add_argument("--speed", type=float, default=0.0, help="rad/s (default 0)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", help="write the eigenvalues (.nc or .csv)")
+    p.add_argument("--plot", help="mode shapes (.png, .svg, .pdf)")
     p.set_defaults(func=cmd_modal)
 
     p = sub.add_parser("stability", parents=[common], help="unstable speed intervals in a range")
@@ -124,10 +125,13 @@ def cmd_modal(args):
 
     finite_speed(args.speed, "--speed")
     check_out_path(args.out)
+    check_plot_path(args.plot)
     rotor = rotor_from_args(args)
     res = modal(rotor, args.speed)
     if args.out:
         write_dataset(res.to_xarray(), args.out)
+    if args.plot:
+        res.plot(args.plot)
     p = res.pairs
     if args.json:
         print_json({"speed": args.speed, "frame": res.frame,
