@@ -48,7 +48,7 @@ def write_dataset(ds, path) -> None:
     """Write an xarray Dataset as NetCDF (.nc) or CSV (.csv)."""
     path = Path(path)
     if path.suffix.lower() == ".nc":
-        ds.to_netcdf(path, engine="h5netcdf", invalid_netcdf=True)
+        ds.to_netcdf(path, engine="h5netcdf")
     else:
         ds.to_dataframe().to_csv(path)
 
