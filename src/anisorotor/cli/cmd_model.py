@@ -98,9 +98,6 @@ def cmd_check(args):
     print(f"total length {rotor.total_length:.4g} m, {len(rotor.elements)} elements, "
           f"{len(rotor.disks)} disks, {len(rotor.bearings)} bearings")
     print("\nelement  from [m]  length [m]  beta [deg]  section      mu_W    I_min [m^4]  I_max [m^4]")
-    names = {}
-    for name, sec in raw.get("sections", {}).items():
-        names[name] = name
     sec_names = [e["section"] for e in raw.get("elements", [])]
     for k, e in enumerate(rotor.elements):
         lo, hi = e.section.principal_moments
