@@ -379,8 +379,8 @@ class SimulationResult:
         attrs = {"mode": self.mode, "limit_m": self.limit, "frame_note":
                  "zeta, eta rotating frame; z = zeta cos phi - eta sin phi, y = zeta sin phi + eta cos phi (Eq. 2.4)",
                  "status": ", ".join(self.status)}
-        attrs.update({k: (v if v is not None else "none") for k, v in self.params.items()
-                      if isinstance(v, (int, float, str)) or v is None})
+        attrs.update({k: (int(v) if isinstance(v, bool) else v if v is not None else "none")
+                      for k, v in self.params.items() if isinstance(v, (int, float, str)) or v is None})
         units = {"zeta": "m", "eta": "m", "z": "m", "y": "m", "radial": "m", "angle": "rad", "speed": "rad/s"}
         data = {"zeta": self.zeta, "eta": self.eta, "z": self.z, "y": self.y, "radial": self.radial}
         if self.n_runs == 1:

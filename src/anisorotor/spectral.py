@@ -114,7 +114,7 @@ class SpectralMap:
              "y": (("speed", "order", "disk"), self.y, {"units": "m", "long_name": "amplitude of y"}),
              "z1": (("speed", "disk"), self.z1, {"units": "m", "long_name": "z amplitude at Omega"}),
              "z2": (("speed", "disk"), self.z2, {"units": "m", "long_name": "z amplitude at 2 Omega"}),
-             "diverged": (("speed",), self.diverged),
+             "diverged": (("speed",), self.diverged.astype(np.int8), {"long_name": "1 where the run passed the limit"}),
              "frequency": (("speed", "order"), self.frequencies_hz, {"units": "Hz"})},
             coords={"speed": ("speed", self.speeds, {"units": "rad/s"}), "order": self.orders,
                     "disk": ("disk", np.array(self.disk_nodes))})

@@ -1,0 +1,235 @@
+"""Subcommands of the time response: simulate, spectral-map, spectrogram, orbit."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from . import UsageError
+from .common import check_out_path, check_plot_path, finite_speed, print_json, rotor_from_args, write_dataset
+
+LIMIT_HELP = ("radial amplitude sqrt(y^2+z^2) of any disk, in m, at which a run counts as diverged and stops "
+              "(default 1.5e-3: the test rig's safety-bearing clearance)")
+
+
+def register(sub, common):
+    p = sub.add_parser("simulate", parents=[common], help="forced response in time (constant speed, run-up, torque)")
+    p.add_argument("case")
+    g = p.add_mutually_exclusive_group(required=True)
+    g.add_argument("--speed", type=float, help="constant speed, rad/s")
+    g.add_argument("--accelerate", type=float, metavar="ALPHA", help="constant angular acceleration, rad/s^2")
+    g.add_argument("--torque", type=float, metavar="T", help="constant driving torque T_a, N m (speed is a state)")
+    p.add_argument("--from", dest="lo", type=float, default=0.0, help="start speed, rad/s (default 0)")
+    p.add_argument("--to", dest="hi", type=float, help="stop speed, rad/s (required with --accelerate "
+                   "unless --duration is given; optional with --torque)")
+    p.add_argument("--duration", type=float, help="seconds (required for --speed and --torque)")
+    p.add_argument("--limit", type=float, default=1.5e-3, help=LIMIT_HELP)
+    p.add_argument("--method", choices=["rk4", "dopri5"], default="rk4",
+                   help="fixed-step RK4 (the seed's) or adaptive Dormand-Prince 5(4)")
+    p.add_argument("--dt", type=float, help="RK4 step in s (default: 1/40 of the shortest natural period)")
+    p.add_argument("--rtol", type=float, default=1e-8, help="dopri5 relative tolerance")
+    p.add_argument("--no-gravity", action="store_true")
+    p.add_argument("--out", help="write the time histories (.nc or .csv)")
+    p.add_argument("--plot", help="time history with the speed on a second axis (.png, .svg, .pdf)")
+    p.add_argument("--json", action="store_true", help="print a JSON summary (peaks, divergence)")
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("spectral-map", parents=[common], help="steady-state spectra over a speed range (waterfall)")
+    p.add_argument("case")
+    p.add_argument("--from", dest="lo", type=float, required=True, help="rad/s (Hz with --hz)")
+    p.add_argument("--to", dest="hi", type=float, required=True, help="rad/s (Hz with --hz)")
+    p.add_argument("--steps", type=int, default=40, help="number of speeds (default 40)")
+    p.add_argument("--hz", action="store_true", help="--from/--to in Hz")
+    p.add_argument("--revolutions", type=int, default=48, help="revolutions per speed (default 48; 1/4 dropped)")
+    p.add_argument("--disk", type=int, default=-1, help="disk index to plot (default the last)")
+    p.add_argument("--plot", help="waterfall figure (.png, .svg, .pdf); the components plot goes beside it")
+    p.add_argument("--out", help="write the spectra (.nc or .csv)")
+    p.add_argument("--json", action="store_true", help="print the Omega and 2 Omega peak speeds")
+    p.set_defaults(func=cmd_spectral_map)
+
+    p = sub.add_parser("spectrogram", parents=[common], help="spectrogram of a run-up at constant acceleration")
+    p.add_argument("case")
+    p.add_argument("--accelerate", type=float, required=True, metavar="ALPHA", help="rad/s^2")
+    p.add_argument("--from", dest="lo", type=float, default=0.0, help="rad/s")
+    p.add_argument("--to", dest="hi", type=float, required=True, help="rad/s")
+    p.add_argument("--limit", type=float, default=1.5e-3, help=LIMIT_HELP)
+    p.add_argument("--disk", type=int, default=-1, help="disk index (default the last)")
+    p.add_argument("--window", type=float, help="window length in s (default 1/60 of the run)")
+    p.add_argument("--fmax", type=float, help="highest frequency shown, Hz")
+    p.add_argument("--plot", help="figure (.png, .svg, .pdf)")
+    p.add_argument("--out", help="write the spectrogram (.nc or .csv)")
+    p.set_defaults(func=cmd_spectrogram)
+
+    p = sub.add_parser("orbit", parents=[common], help="orbits of the disks at a constant speed")
+    p.add_argument("case")
+    p.add_argument("--speed", type=float, required=True, help="rad/s")
+    p.add_argument("--revolutions", type=float, default=20.0, help="revolutions simulated (default 20)")
+    p.add_argument("--show", type=float, default=3.0, help="last revolutions drawn (default 3)")
+    p.add_argument("--limit", type=float, default=1.5e-3, help=LIMIT_HELP)
+    p.add_argument("--plot", help="figure (.png, .svg, .pdf)")
+    p.add_argument("--out", help="write the time histories (.nc or .csv)")
+    p.set_defaults(func=cmd_orbit)
+
+
+def _positive(value, name):
+    if value is None or not math.isfinite(value) or value <= 0:
+        raise UsageError(f"{name}: must be a positive number, got {value}")
+    return value
+
+
+def _progress(args, label):
+    from ..progress import Progress
+
+    return Progress(label, quiet=args.quiet)
+
+
+def cmd_simulate(args):
+    from ..simulate import simulate
+
+    check_plot_path(args.plot)
+    check_out_path(args.out)
+    _positive(args.limit, "--limit")
+    if args.dt is not None:
+        _positive(args.dt, "--dt")
+    if args.duration is not None:
+        _positive(args.duration, "--duration")
+    _positive(args.rtol, "--rtol")
+    lo = finite_speed(args.lo, "--from")
+    kw = dict(method=args.method, dt=args.dt, limit=args.limit, rtol=args.rtol, gravity=not args.no_gravity,
+              progress=_progress(args, "simulate"))
+    if args.speed is not None:
+        finite_speed(args.speed, "--speed")
+        if args.duration is None:
+            raise UsageError("--duration: needed with --speed")
+        if args.hi is not None:
+            raise UsageError("--to: only with --accelerate or --torque")
+        kw.update(speed=args.speed, duration=args.duration)
+    elif args.accelerate is not None:
+        if not math.isfinite(args.accelerate) or args.accelerate == 0:
+            raise UsageError(f"--accelerate: must be a finite non-zero rate, got {args.accelerate}")
+        if args.hi is None and args.duration is None:
+            raise UsageError("--to: give the stop speed (or --duration)")
+        if args.hi is not None:
+            hi = finite_speed(args.hi, "--to")
+            if (hi - lo) * args.accelerate <= 0:
+                raise UsageError(f"--to: a run at {args.accelerate} rad/s^2 from {lo} never reaches {hi}")
+        kw.update(accel=args.accelerate, start_speed=lo, stop_speed=args.hi, duration=args.duration)
+    else:
+        if not math.isfinite(args.torque):
+            raise UsageError(f"--torque: must be finite, got {args.torque}")
+        if args.duration is None:
+            raise UsageError("--duration: needed with --torque")
+        if args.hi is not None:
+            finite_speed(args.hi, "--to")
+        kw.update(torque=args.torque, start_speed=lo, stop_speed=args.hi, duration=args.duration)
+    rotor = rotor_from_args(args)
+    res = simulate(rotor, **kw)
+    if args.out:
+        write_dataset(res.to_xarray(), args.out)
+    if args.plot:
+        res.plot(args.plot)
+    summary = res.summary()
+    if args.json:
+        print_json(summary)
+    else:
+        print(f"{res.mode}: {summary['status']} at t = {summary['end_time']:.4g} s, "
+              f"speed {summary['end_speed']:.5g} rad/s ({summary['end_speed'] / 2 / np.pi:.4g} Hz)")
+        for node, a, w in zip(res.disk_nodes, summary["peak_amplitude"], summary["peak_speed"]):
+            print(f"  disk at node {node}: peak radial amplitude {a:.4g} m at {w:.5g} rad/s")
+        if summary["diverged"]:
+            print(f"  diverged: passed {args.limit:g} m at {summary['diverged_at_speed']:.5g} rad/s")
+
+
+def _speeds(args):
+    lo, hi = finite_speed(args.lo, "--from", positive=True), finite_speed(args.hi, "--to")
+    if not lo < hi:
+        raise UsageError(f"--from/--to: need from < to, got {lo} and {hi}")
+    if args.steps < 2:
+        raise UsageError(f"--steps: at least 2, got {args.steps}")
+    sp = np.linspace(lo, hi, args.steps)
+    return sp * 2 * np.pi if args.hz else sp
+
+
+def _disk(args, n):
+    if not -n <= args.disk < n:
+        raise UsageError(f"--disk: the case has {n} disk(s), got {args.disk}")
+    return args.disk % n
+
+
+def cmd_spectral_map(args):
+    from ..spectral import spectral_map
+
+    check_plot_path(args.plot)
+    check_out_path(args.out)
+    if args.revolutions < 8:
+        raise UsageError(f"--revolutions: at least 8, got {args.revolutions}")
+    speeds = _speeds(args)
+    rotor = rotor_from_args(args)
+    d = _disk(args, len(rotor.disks))
+    smap = spectral_map(rotor, speeds, revolutions=args.revolutions, progress=_progress(args, "spectral map"))
+    if args.out:
+        write_dataset(smap.to_xarray(), args.out)
+    if args.plot:
+        smap.plot(args.plot, disk=d)
+        p = Path(args.plot)
+        smap.plot_components(p.with_name(p.stem + "-components" + p.suffix), disk=d)
+    out = {"disk_node": smap.disk_nodes[d], "rule": smap.rule,
+           "order1_peaks_hz": (smap.peak_speeds(1, d) / 2 / np.pi).tolist(),
+           "order2_peaks_hz": (smap.peak_speeds(2, d) / 2 / np.pi).tolist(),
+           "diverged_speeds": smap.speeds[smap.diverged].tolist()}
+    if args.json:
+        print_json(out)
+    else:
+        print(f"spectral map of disk at node {out['disk_node']}: {len(speeds)} speeds; {smap.rule}")
+        print("  2 Omega peaks [Hz]: " + ", ".join(f"{f:.4g}" for f in out["order2_peaks_hz"]))
+        print("  Omega peaks [Hz]: " + ", ".join(f"{f:.4g}" for f in out["order1_peaks_hz"]))
+        if out["diverged_speeds"]:
+            print(f"  diverged (unstable) at {len(out['diverged_speeds'])} speed(s)")
+
+
+def cmd_spectrogram(args):
+    from ..simulate import simulate
+    from ..spectral import spectrogram
+
+    check_plot_path(args.plot)
+    check_out_path(args.out)
+    _positive(args.limit, "--limit")
+    lo, hi = finite_speed(args.lo, "--from"), finite_speed(args.hi, "--to")
+    if not math.isfinite(args.accelerate) or (hi - lo) * args.accelerate <= 0:
+        raise UsageError(f"--accelerate: a run at {args.accelerate} rad/s^2 from {lo} never reaches {hi}")
+    if args.window is not None:
+        _positive(args.window, "--window")
+    rotor = rotor_from_args(args)
+    d = _disk(args, len(rotor.disks))
+    res = simulate(rotor, accel=args.accelerate, start_speed=lo, stop_speed=hi, limit=args.limit,
+                   progress=_progress(args, "run-up"))
+    sg = spectrogram(res, disk=d, window_s=args.window, fmax=args.fmax)
+    if args.out:
+        write_dataset(sg.to_xarray(), args.out)
+    if args.plot:
+        sg.plot(args.plot, fmax=args.fmax)
+    print(f"run-up {res.status[0]} at {res.end_speed[0]:.5g} rad/s; spectrogram {sg.amplitude.shape[0]} "
+          f"frequencies x {sg.amplitude.shape[1]} windows of {sg.nperseg} samples")
+
+
+def cmd_orbit(args):
+    from ..simulate import simulate
+
+    check_plot_path(args.plot)
+    check_out_path(args.out)
+    w = finite_speed(args.speed, "--speed", positive=True)
+    _positive(args.revolutions, "--revolutions")
+    _positive(args.show, "--show")
+    rotor = rotor_from_args(args)
+    res = simulate(rotor, speed=w, duration=args.revolutions * 2 * np.pi / w, limit=args.limit,
+                   progress=_progress(args, "orbit"))
+    if args.out:
+        write_dataset(res.to_xarray(), args.out)
+    if args.plot:
+        from ..plotting_time import plot_orbit
+
+        plot_orbit(res, args.plot, revolutions=args.show)
+    for node, a in zip(res.disk_nodes, res.peak_amplitude[0]):
+        print(f"disk at node {node}: largest radial amplitude {a:.4g} m ({res.status[0]})")

@@ -1,0 +1,232 @@
+"""Time-domain simulation against the eigen-analysis, the harmonic solution and the seed (Secs. 2.10-2.11, 4.2)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from anisorotor import load_case
+from anisorotor.cli import main
+from anisorotor.modal import modal
+from anisorotor.simulate import harmonic_response, simulate
+from anisorotor.spectral import spectral_map
+from anisorotor.stability import unstable_intervals
+
+HZ = 2 * np.pi
+SEC_2_11 = ["damping.internal_ratio=0.001", "damping.external_ratio=0.02"]  # Sec. 2.11
+ALPHA = 551.0  # rad/s^2, Sec. 2.11
+
+
+def _log_norm_slope(res, n):
+    st, t = res.state[0], res.time[0]
+    ok = np.isfinite(t)
+    lnn = np.log(np.linalg.norm(st[ok, :n], axis=1))
+    late = t[ok] > 0.5 * t[ok][-1]
+    return np.polyfit(t[ok][late], lnn[late], 1)[0]
+
+
+@pytest.mark.parametrize("method", ["rk4", "dopri5"])
+def test_free_response_grows_at_max_real_eigenvalue(method):
+    rotor = load_case("model3")  # undamped, unstable 1.0002-1.3051 omega_1 (Fig. 2.13)
+    w = 1.15 * rotor.natural_frequencies()[0]
+    g = modal(rotor, w).max_growth
+    assert g > 0
+    x0 = np.random.default_rng(0).normal(size=8) * 1e-7
+    res = simulate(rotor, speed=w, duration=12.0 / g, initial=x0, gravity=False, unbalance=False,
+                   record="state", limit=1.0, method=method)
+    assert res.status == ["completed"]
+    assert abs(_log_norm_slope(res, 4) / g - 1.0) < 0.02
+
+
+def test_undamped_energy_bounded_outside_unstable_area():
+    rotor = load_case("model3")
+    w = 0.8 * rotor.natural_frequencies()[0]
+    assert modal(rotor, w).max_growth <= 1e-9
+    x0 = np.random.default_rng(1).normal(size=8) * 1e-6
+    res = simulate(rotor, speed=w, duration=5.0, initial=x0, gravity=False, unbalance=False, record="state",
+                   limit=1.0)
+    sys = rotor.system()
+    q, v = res.state[0][:, :4], res.state[0][:, 4:]
+    k = sys.mats["K0"] + w**2 * sys.mats["K2"]  # rotating-frame Hamiltonian of the gyroscopic system
+    e = 0.5 * np.einsum("ti,ij,tj->t", v, sys.mats["M"], v) + 0.5 * np.einsum("ti,ij,tj->t", q, k, q)
+    assert e.max() / e[0] < 1.01 and e.min() / e[0] > 0.99
+
+
+@pytest.mark.parametrize("method", ["rk4", "dopri5"])
+def test_steady_state_matches_harmonic_solution(method):
+    rotor = load_case("model1", SEC_2_11)
+    w = 80.0
+    res = simulate(rotor, speed=w, duration=8.0, initial="rest", method=method, record="state", limit=1.0)
+    h = harmonic_response(rotor, w)
+    t = res.time[0]
+    late = t > 7.5
+    ref = np.array([h.state(a)[:4] for a in res.angle[0][late]])
+    err = np.abs(res.state[0][late, :4] - ref).max() / np.abs(ref).max()
+    assert err < 5e-3
+    # and the fixed-frame Omega component (unbalance) alone
+    hz = h.disk_components(1)["z1"]
+    assert hz > 0
+
+
+def test_batch_equals_single_runs():
+    rotor = load_case("model1", SEC_2_11)
+    both = simulate(rotor, speed=[60.0, 90.0], duration=0.2)
+    one = simulate(rotor, speed=90.0, duration=0.2)
+    assert np.allclose(both.zeta[1], one.zeta[0], rtol=0, atol=1e-14)
+    assert both.to_xarray()["z"].dims == ("run", "sample", "disk")
+
+
+def _runup_peak(overrides):
+    rotor = load_case("model1", SEC_2_11 + overrides)
+    res = simulate(rotor, accel=ALPHA, duration=0.6, limit=1.0)  # from rest for 0.6 s (Sec. 2.11)
+    assert res.status == ["completed"]
+    z = res.z[0, :, 0] / rotor.disks[0].eccentricity
+    i = int(np.nanargmax(np.abs(z)))
+    return float(np.abs(z[i])), float(res.speed[0, i]), float(rotor.natural_frequencies()[0])
+
+
+def test_runup_peak_grows_with_anisotropy_fig_2_19():
+    peaks = []
+    for mu in (0.0, 0.2, 0.3, 0.5):
+        p, w, w1 = _runup_peak([f"sections.flat.anisotropy={mu}"])
+        assert w > w1  # the peak of a run-up lies above the first critical speed
+        peaks.append(p)
+    assert np.all(np.diff(peaks) > 0), peaks
+
+
+def test_runup_peak_falls_with_orientation_difference_fig_2_20():
+    peaks = []
+    for db in (0, 30, 45, 60):
+        p, w, w1 = _runup_peak([f"elements.1.orientation_deg={db}"])
+        assert w > w1
+        peaks.append(p)
+    assert np.all(np.diff(peaks) < 0), peaks
+
+
+def test_eccentricity_matches_gyration_radius_ratio():
+    d = load_case("model1").disks[0]
+    kappa2 = d.polar_inertia / d.mass
+    assert d.eccentricity**2 / kappa2 == pytest.approx(1e-5, rel=0.05)  # (eps/kappa)^2 = 1e-5
+
+
+def test_spectral_map_model3_fig_2_14():
+    rotor = load_case("model3")  # undamped: harmonic start (no transient to drop)
+    w1 = rotor.natural_frequencies()[0]
+    smap = spectral_map(rotor, np.linspace(0.3, 0.8, 26) * w1, revolutions=16)
+    assert not smap.diverged.any()
+    # Omega and 2 Omega dominate every spectrum
+    i1, i2 = np.argmin(abs(smap.orders - 1)), np.argmin(abs(smap.orders - 2))
+    for s in range(len(smap.speeds)):
+        a = smap.z[s, :, 0].copy()
+        top = set(np.argsort(a)[-2:])
+        assert {i1, i2} & top
+    peaks = smap.peak_speeds(2) / w1
+    assert len(peaks) == 1 and 0.5 <= peaks[0] <= 0.6  # weight-critical near half the first critical
+    # the time integration agrees with the harmonic solution at each speed
+    for s in (0, 12, 25):
+        hc = harmonic_response(rotor, smap.speeds[s]).disk_components(1)
+        assert smap.z1[s, 0] == pytest.approx(hc["z1"], rel=1e-3)
+        assert smap.z2[s, 0] == pytest.approx(hc["z2"], rel=1e-3)
+
+
+def test_test_rig_runup_diverges_in_unstable_interval():
+    """Seed Sec. 4.2.3: run-up at 4.71 rad/s^2 grows without bound above 58.5 Hz.
+
+    Cheaper but faithful: the run starts at 50 Hz on its steady state instead of at rest
+    (below 50 Hz the damped rig, D_a = 0.18, is stable except for a 0.5 Hz sliver at
+    47.3-47.8 Hz which the slow run-up passes without growth; the full run from rest
+    diverges at the same speed, see docs/time-domain.md)."""
+    rotor = load_case("test-rig")
+    unstable = unstable_intervals(rotor, 50 * HZ, 90 * HZ).to_dict()["unstable"]
+    lo = unstable[-1][0]
+    assert 57.0 * HZ < lo < 58.5 * HZ
+    res = simulate(rotor, accel=4.71, start_speed=50 * HZ, stop_speed=90 * HZ, limit=1.5e-3)
+    s = res.summary()
+    assert s["diverged"] and s["status"] == "diverged"
+    assert lo < s["diverged_at_speed"] < 58.6 * HZ
+    assert s["diverged_at_time"] == pytest.approx((s["diverged_at_speed"] - 50 * HZ) / 4.71, rel=1e-3)
+    assert max(s["peak_amplitude"]) == pytest.approx(1.5e-3, rel=1e-2)
+    assert np.all(np.isfinite(res.z[0][np.isfinite(res.time[0])]))
+
+
+def test_test_rig_spectral_map_2omega_peaks_table_4_3():
+    rotor = load_case("test-rig")
+    speeds = np.concatenate([np.linspace(13.0, 16.5, 8), np.linspace(29.0, 32.5, 8)]) * HZ
+    smap = spectral_map(rotor, speeds, revolutions=16)
+    disk2 = 1  # RW2 (Fig. 4.13)
+    p1 = smap.peak_speeds(2, disk2, hi=20 * HZ) / HZ
+    p2 = smap.peak_speeds(2, disk2, lo=25 * HZ) / HZ
+    assert len(p1) == 1 and abs(p1[0] / 14.6 - 1) < 0.05
+    assert len(p2) == 1 and abs(p2[0] / 30.8 - 1) < 0.05
+
+
+def test_driving_torque_capture_and_pass():
+    rotor = load_case("model1", SEC_2_11)
+    w1 = rotor.natural_frequencies()[0]
+    w2 = rotor.natural_frequencies()[1]
+    small = simulate(rotor, torque=0.02, start_speed=80.0, duration=6.0, limit=1.0)
+    # without the resonance the torque would take it to 80 + 0.02/Theta_p * 6 = 139 rad/s, well past omega_1
+    assert 80.0 + 0.02 / rotor.disks[0].polar_inertia * 6.0 > 1.3 * w1
+    assert small.status == ["completed"] and np.nanmax(small.speed[0]) < w1
+    large = simulate(rotor, torque=0.5, start_speed=80.0, stop_speed=1.05 * w2, duration=6.0, limit=1.0)
+    assert large.status == ["reached stop speed"] and large.end_speed[0] > w2
+
+
+def test_torque_without_shaft_forces_is_rigid_body():
+    rotor = load_case("model1", ["disks.0.eccentricity=0.0"])
+    res = simulate(rotor, torque=1e-3, start_speed=10.0, duration=0.5, gravity=False, initial="rest")
+    alpha = 1e-3 / rotor.disks[0].polar_inertia
+    assert res.end_speed[0] == pytest.approx(10.0 + alpha * res.end_time[0], rel=1e-12)
+
+
+def test_divergence_stops_cleanly_without_warnings(recwarn):
+    rotor = load_case("model3")
+    w = 1.15 * rotor.natural_frequencies()[0]
+    res = simulate(rotor, speed=w, duration=50.0, limit=1e-3)
+    assert res.status == ["diverged"] and res.end_time[0] < 50.0
+    assert len(recwarn) == 0
+
+
+def test_cli_simulate_json(capsys, tmp_path):
+    out = tmp_path / "r.nc"
+    assert main(["simulate", "model1", "--speed", "80", "--duration", "0.2", "--json", "--out", str(out),
+                 "--quiet"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    for key in ("peak_amplitude", "peak_speed", "diverged", "diverged_at_speed"):
+        assert key in d
+    assert d["diverged"] is False and d["diverged_at_speed"] is None
+    import xarray as xr
+
+    ds = xr.open_dataset(out, engine="h5netcdf")
+    assert set(ds.data_vars) >= {"y", "z", "zeta", "eta", "speed", "angle"}
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "model1", "--speed", "80"],
+    ["simulate", "model1", "--speed", "nan", "--duration", "1"],
+    ["simulate", "model1", "--accelerate", "10", "--from", "100", "--to", "50"],
+    ["simulate", "model1", "--speed", "80", "--duration", "1", "--limit", "-1"],
+    ["simulate", "model1", "--torque", "0.1"],
+    ["simulate", "model1", "--speed", "80", "--duration", "1", "--plot", "x.txt"],
+    ["spectral-map", "model1", "--from", "10", "--to", "5", "--steps", "3"],
+])
+def test_cli_bad_input(argv, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("anisorotor: error: --")
+
+
+def test_cli_spectral_map_and_plots(tmp_path, capsys):
+    plot = tmp_path / "m.png"
+    assert main(["spectral-map", "model3", "--from", "40", "--to", "70", "--steps", "4", "--revolutions", "8",
+                 "--plot", str(plot), "--out", str(tmp_path / "m.nc"), "--json", "--quiet"]) == 0
+    assert plot.exists() and (tmp_path / "m-components.png").exists()
+    assert "order2_peaks_hz" in json.loads(capsys.readouterr().out)
+    assert main(["orbit", "model1", "--speed", "50", "--revolutions", "5", "--plot", str(tmp_path / "o.png"),
+                 "--quiet"]) == 0
+    assert main(["spectrogram", "model1", "--accelerate", "551", "--to", "200", "--limit", "1", "--plot",
+                 str(tmp_path / "s.png"), "--quiet"]) == 0
+    assert (tmp_path / "o.png").exists() and (tmp_path / "s.png").exists()
