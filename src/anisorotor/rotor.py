@@ -314,8 +314,18 @@ class Rotor:
         labels = [(i // 4, DOF_NAMES[i % 4]) for i in free]
         sys = LinearSystem(mats, forces, labels, None, "rotating", labels)
         if condense:
+            from .periodic import needs_phase_condensation, periodic_system
+
+            if needs_phase_condensation(sys):  # massless anisotropic bearings: condense at each phase
+                return periodic_system(self, sys)
             sys = static_condensation(sys)
-        return self._add_damping(sys)
+        sys = self._add_damping(sys)
+        modes = (self.model or {}).get("modes")
+        if modes and condense:  # [model] modes = N: modal reduction (reduction.modal_reduction)
+            from .reduction import modal_reduction
+
+            sys = modal_reduction(sys, int(modes))
+        return sys
 
     def _add_damping(self, sys: LinearSystem) -> LinearSystem:
         dmp = self.damping

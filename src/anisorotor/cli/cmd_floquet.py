@@ -1,0 +1,59 @@
+"""Subcommand ``floquet``: monodromy matrix and characteristic multipliers at one speed."""
+
+from __future__ import annotations
+
+import math
+
+from . import UsageError
+from .common import check_out_path, check_plot_path, print_json, rotor_from_args, write_dataset
+
+
+def register(sub, common):
+    p = sub.add_parser("floquet", parents=[common],
+                       help="Floquet multipliers of a (periodic) rotor at one speed")
+    p.add_argument("case")
+    p.add_argument("--speed", type=float, required=True, help="Omega in rad/s (> 0)")
+    p.add_argument("--frame", choices=["rotating", "fixed"], default=None,
+                   help="frame of the equations (default: the time-invariant one, if any; else rotating)")
+    p.add_argument("--steps", type=int, default=None, help="Magnus steps per period (default: automatic)")
+    p.add_argument("--accuracy", type=float, default=1e-8, help="requested accuracy of the multipliers")
+    p.add_argument("--tol", type=float, default=1e-6, help="tolerance on the spectral radius")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", help="multipliers in the complex plane (.png, .svg, .pdf)")
+    p.add_argument("--out", help="write the result (.nc or .csv)")
+    p.set_defaults(func=cmd_floquet)
+
+
+def cmd_floquet(args):
+    from ..floquet import floquet
+
+    if not math.isfinite(args.speed) or args.speed <= 0:
+        raise UsageError(f"--speed: Floquet analysis needs a finite speed > 0 rad/s, got {args.speed}")
+    if args.steps is not None and args.steps < 2:
+        raise UsageError(f"--steps: need at least 2 steps per period, got {args.steps}")
+    if not (math.isfinite(args.accuracy) and args.accuracy > 0):
+        raise UsageError(f"--accuracy: must be a positive number, got {args.accuracy}")
+    if not (math.isfinite(args.tol) and args.tol >= 0):
+        raise UsageError(f"--tol: must be a finite number >= 0, got {args.tol}")
+    check_plot_path(args.plot)
+    check_out_path(args.out)
+    rotor = rotor_from_args(args)
+    res = floquet(rotor, args.speed, frame=args.frame, steps=args.steps, accuracy=args.accuracy, tol=args.tol)
+    if args.plot:
+        res.plot(args.plot)
+    if args.out:
+        write_dataset(res.to_xarray(), args.out)
+    if args.json:
+        print_json(res.to_dict())
+        return 0
+    print(f"speed {res.speed:g} rad/s, period T = pi/Omega = {res.period:.6g} s, {res.frame} frame, "
+          f"{res.steps} steps per period")
+    print("  k   Re(mu)          Im(mu)          |mu|           Re(lambda) [1/s]  Im(lambda) [rad/s]")
+    for k, (m, lam) in enumerate(zip(res.multipliers, res.exponents)):
+        print(f"{k + 1:3d}   {m.real:+.9f}  {m.imag:+.9f}  {abs(m):.9f}  {lam.real:+16.6g}  {lam.imag:+16.6g}")
+    print(f"spectral radius {res.spectral_radius:.9f}: {res.classification} (tolerance {res.tolerance:g})")
+    if res.error_estimate is not None:
+        print(f"accuracy: multipliers change by {res.halving_change:.2e} with half the steps "
+              f"(estimated error {res.error_estimate:.1e}); Liouville |det Psi - exp(int tr A)| "
+              f"relative {res.liouville_error:.1e}")
+    return 0

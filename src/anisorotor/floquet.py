@@ -1,0 +1,525 @@
+"""Floquet stability of the time-periodic rotor (seed Sec. 2.9.2, Eqs. 2.133-2.141).
+
+With anisotropic flexible bearings (rotating frame) or an anisotropic shaft
+(fixed frame) the state matrix ``A(t)`` of ``x' = A x`` (Eq. 2.137) is periodic
+with ``T = pi / Omega``.  The monodromy matrix ``Psi(T)`` (Eq. 2.138) maps the
+state over one period; its eigenvalues are the characteristic multipliers
+``mu_n`` (Eq. 2.141) and ``lambda_n = ln(mu_n) / T`` the Floquet exponents
+(imaginary parts defined modulo ``2 pi / T = 2 Omega``).  Classification with
+tolerance ``tol`` on the spectral radius ``rho = max |mu_n|``:
+
+* stable: ``rho < 1 - tol``;
+* metastable: ``|rho - 1| <= tol`` (an undamped rotor off its unstable areas);
+* unstable: ``rho > 1 + tol``.
+
+Integration.  ``Psi(T)`` is computed in the rotation angle ``tau = Omega t``
+by a fourth-order Magnus integrator with exact matrix exponentials on ``N``
+equal steps of ``pi / N`` (:mod:`anisorotor._floquet_kernels`).  Its
+exponentials are symplectic for an undamped rotor, so multipliers on the unit
+circle stay there.  The condensed matrices depend on the phase alone
+(:func:`~anisorotor.periodic.condensed_at_phase`); on a fixed grid of ``N``
+steps they are evaluated once and serve every speed, which is what makes charts
+fast.  ``N`` follows from the highest frequency ``w_max`` of the system at rest
+and the requested accuracy ``acc`` of the multipliers: with
+``c = (w_max + Omega) / (2 Omega)`` oscillations per period the error measured
+on the seed's rotors is about ``0.5 c^3 / N^4``, so ``N = (0.5 c^3 / acc)^(1/4)``
+(at least 16), rounded up to a ladder of grid sizes shared by nearby speeds.
+Accuracy checks shown with every :class:`FloquetResult`: the change of the
+multipliers when the steps are halved (divided by 15, the Richardson estimate
+of the error) and Liouville's formula ``det Psi(T) = exp(int_0^T tr A dt)``.
+
+Time-invariant systems are handled too (``Psi = exp(A T)``), which is how the
+consistency with the eigenvalue analysis is tested: ``mu = exp(lambda T)`` in
+the frame where the rotor is time-invariant, ``mu = -exp(lambda T)`` in the
+other (``q_f = T(phi) q_r`` and ``T(pi) = -I``: the exponents shift by
+``i Omega``, Eq. 2.145).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+from scipy.optimize import brentq
+
+from ._floquet_kernels import monodromy as _monodromy_kernel
+from .periodic import PeriodicSystem, condensed_at_phase, default_frame
+from .stability import ChartResult, StabilityResult
+from .system import LinearSystem
+
+__all__ = ["floquet", "FloquetResult", "floquet_unstable_intervals", "floquet_chart", "FloquetChartResult",
+           "steps_per_period", "Floquet", "TOL", "ACCURACY"]
+
+#: default tolerance on the spectral radius for the classification
+TOL = 1e-6
+#: default accuracy requested of the multipliers (absolute)
+ACCURACY = 1e-8
+_GAUSS = 0.5 + np.array([-1.0, 1.0]) * math.sqrt(3.0) / 6.0
+_MIN_STEPS = 16
+_ERR_CONST = 0.5
+
+
+def steps_per_period(w_max: float, speed, accuracy: float = ACCURACY):
+    """Magnus steps per period ``T = pi / Omega`` for ``speed`` (array_like), see the module notes.
+
+    Examples
+    --------
+    >>> int(steps_per_period(700.0, 100.0, 1e-8))
+    256
+    """
+    speed = np.asarray(speed, dtype=float)
+    c = (w_max + speed) / (2.0 * speed)
+    n = np.ceil((_ERR_CONST * c**3 / accuracy) ** 0.25)
+    n = np.maximum(n, _MIN_STEPS)
+    # ladder of grid sizes 16 * 2^(k/4), so that nearby speeds share one grid
+    k = np.ceil(4.0 * np.log2(n / _MIN_STEPS) - 1e-9)
+    return np.ceil(_MIN_STEPS * 2.0 ** (np.maximum(k, 0) / 4.0)).astype(int)
+
+
+class Floquet:
+    """A rotor (or system) prepared for monodromy matrices: phase grids cached.
+
+    Parameters
+    ----------
+    model : Rotor, PeriodicSystem or LinearSystem
+        A LinearSystem must be condensed already (time-invariant or with phase parts).
+    frame : {"rotating", "fixed"}, optional
+        For a Rotor; default: :func:`~anisorotor.periodic.default_frame`.
+    """
+
+    def __init__(self, model, frame: str | None = None):
+        from .rotor import Rotor
+
+        if isinstance(model, Rotor):
+            self.frame = frame or default_frame(model)
+            self._source = ("rotor", model)
+        elif isinstance(model, PeriodicSystem):
+            self.frame = model.frame
+            self._source = ("pm", model)
+        elif isinstance(model, LinearSystem):
+            self.frame = model.frame
+            self._source = ("sys", model)
+        else:
+            raise TypeError(f"expected a Rotor or LinearSystem, got {type(model).__name__}")
+        self._grids = {}
+        pm0 = self.phase_matrices(np.array([0.0]))
+        a0 = pm0.state_matrix(0.0)[0]
+        self.n_state = a0.shape[0]
+        self.dofs = pm0.dofs
+        self.w_max = float(np.max(np.abs(np.linalg.eigvals(a0)))) if a0.size else 0.0
+        a_ref = pm0.state_matrix(max(self.w_max, 1.0) * 0.1)[0]
+        _, (scale, _) = scipy.linalg.matrix_balance(a_ref, permute=False, separate=True)
+        self._scale = scale  # x = S x~: the kernel works on S^-1 A S (same multipliers)
+
+    def phase_matrices(self, phases):
+        kind, obj = self._source
+        if kind == "rotor":
+            return condensed_at_phase(obj, phases, self.frame)
+        if kind == "pm":
+            return condensed_at_phase(obj, phases)
+        return _system_phase_matrices(obj, np.atleast_1d(np.asarray(phases, dtype=float)))
+
+    def grid(self, n: int):
+        """(g0, g1, g2, h): state coefficients at the two Gauss points of each of ``n`` steps."""
+        if n not in self._grids:
+            h = np.pi / n
+            tau = (np.arange(n)[:, None] + _GAUSS[None, :]) * h
+            a0, a1, a2 = self.phase_matrices(tau.ravel()).state_coefficients()
+            s = self._scale
+            shape = (n, 2, self.n_state, self.n_state)
+            g = tuple(np.ascontiguousarray((x / s[None, :, None] * s[None, None, :]).reshape(shape))
+                      for x in (a0, a1, a2))
+            tr = [np.trace(x, axis1=-2, axis2=-1).reshape(n, 2).sum(axis=1) for x in (a0, a1, a2)]
+            self._grids[n] = (g, h, tr)
+        return self._grids[n]
+
+    def steps(self, speeds, accuracy=ACCURACY):
+        return steps_per_period(self.w_max, speeds, accuracy)
+
+    def monodromy(self, speeds, steps=None, accuracy: float = ACCURACY, backend: str = "auto"):
+        """Psi(T) (S, N, N) at each speed (rad/s, > 0), and the steps used (S,)."""
+        speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+        if speeds.size and not (np.all(np.isfinite(speeds)) and np.all(speeds > 0)):
+            raise ValueError(f"speed: Floquet analysis needs speeds > 0 (the period is pi/speed), got "
+                             f"{speeds[~(np.isfinite(speeds) & (speeds > 0))][0]}")
+        nsteps = np.full(speeds.size, int(steps)) if steps is not None else self.steps(speeds, accuracy)
+        if steps is not None and int(steps) < 1:
+            raise ValueError(f"steps: need at least 1 step per period, got {steps}")
+        out = np.empty((speeds.size, self.n_state, self.n_state))
+        s = self._scale
+        for n in np.unique(nsteps):
+            sel = nsteps == n
+            (g0, g1, g2), h, _ = self.grid(int(n))
+            psi = _monodromy_kernel(g0, g1, g2, speeds[sel], h, backend)
+            out[sel] = s[:, None] * psi / s[None, :]
+        return out, nsteps
+
+    def trace_integral(self, speeds, nsteps):
+        """int_0^T tr A dt at each speed (Gauss quadrature on the step grid)."""
+        speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+        out = np.empty(speeds.size)
+        for n in np.unique(nsteps):
+            sel = nsteps == n
+            _, h, (t0, t1, t2) = self.grid(int(n))
+            w = speeds[sel]
+            # dt = dtau / Omega; tr A = t0 + Omega t1 + Omega^2 t2
+            out[sel] = 0.5 * h * (t0.sum() / w + t1.sum() + w * t2.sum())
+        return out
+
+
+def _system_phase_matrices(sys: LinearSystem, phases):
+    """PhaseMatrices of an already condensed LinearSystem (with or without phase parts)."""
+    from .periodic import PhaseMatrices, _phase_value
+
+    mats = {k: _phase_value(sys.mats, k, phases) for k in ("M", "D0", "D1", "K0", "K1", "K2", "K3")}
+    return PhaseMatrices(phases, sys.mats["M"], mats["D0"], mats["D1"], mats["K0"], mats["K1"], mats["K2"],
+                         mats["K3"], dict(sys.forces), list(sys.dofs), np.zeros(0, dtype=int),
+                         np.broadcast_to(np.eye(sys.n), (phases.size, sys.n, sys.n)), sys.frame, sys.all_dofs)
+
+
+def _classify(rho, tol):
+    return np.where(rho > 1.0 + tol, "unstable", np.where(rho < 1.0 - tol, "stable", "metastable"))
+
+
+def _match_change(a, b):
+    """Largest distance between two sets of multipliers, matched optimally."""
+    from scipy.optimize import linear_sum_assignment
+
+    c = np.abs(a[:, None] - b[None, :])
+    i, j = linear_sum_assignment(c)
+    return float(c[i, j].max()) if c.size else 0.0
+
+
+@dataclass
+class FloquetResult:
+    """Floquet analysis of a periodic rotor at one speed.
+
+    Attributes
+    ----------
+    speed : float
+        Omega (rad/s).
+    period : float
+        T = pi / Omega (s).
+    frame : str
+        Frame of the equations.
+    monodromy : ndarray (N, N)
+        Psi(T), state ``(q, q')`` (Eq. 2.138).
+    multipliers : ndarray (N,)
+        Characteristic multipliers mu (Eq. 2.141), by descending modulus.
+    exponents : ndarray (N,)
+        ln(mu) / T (1/s); imaginary parts modulo 2 Omega.
+    spectral_radius : float
+    classification : str
+        ``"stable"``, ``"metastable"`` or ``"unstable"`` (module notes).
+    tolerance : float
+        The tolerance on the spectral radius of the classification.
+    steps : int
+        Magnus steps per period.
+    halving_change : float or None
+        Largest change of a multiplier when the steps are halved.
+    error_estimate : float or None
+        ``halving_change / 15`` (fourth order): the estimated error of the multipliers.
+    liouville_error : float
+        ``|det Psi - exp(int tr A dt)| / exp(int tr A dt)``.
+    """
+
+    speed: float
+    period: float
+    frame: str
+    monodromy: np.ndarray
+    multipliers: np.ndarray
+    exponents: np.ndarray
+    spectral_radius: float
+    classification: str
+    tolerance: float
+    steps: int
+    halving_change: float | None
+    error_estimate: float | None
+    liouville_error: float
+    dofs: list = field(default_factory=list)
+
+    @property
+    def stable(self) -> bool:
+        """Not unstable: stable or metastable (bounded motion)."""
+        return self.classification != "unstable"
+
+    def to_dict(self) -> dict:
+        return {"speed": self.speed, "period": self.period, "frame": self.frame,
+                "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
+                "exponents": [[float(m.real), float(m.imag)] for m in self.exponents],
+                "spectral_radius": self.spectral_radius, "stable": self.stable,
+                "classification": self.classification, "tolerance": self.tolerance, "steps": self.steps,
+                "halving_change": self.halving_change, "error_estimate": self.error_estimate,
+                "liouville_error": self.liouville_error}
+
+    def to_xarray(self):
+        import xarray as xr
+
+        k = np.arange(self.multipliers.size)
+        return xr.Dataset(
+            {"multiplier_real": ("multiplier", self.multipliers.real),
+             "multiplier_imag": ("multiplier", self.multipliers.imag),
+             "exponent_real": ("multiplier", self.exponents.real, {"units": "1/s"}),
+             "exponent_imag": ("multiplier", self.exponents.imag, {"units": "rad/s"}),
+             "monodromy": (("row", "col"), self.monodromy)},
+            coords={"multiplier": k},
+            attrs={"speed": self.speed, "speed_units": "rad/s", "period": self.period, "frame": self.frame,
+                   "spectral_radius": self.spectral_radius, "classification": self.classification,
+                   "tolerance": self.tolerance, "steps": self.steps,
+                   "error_estimate": -1.0 if self.error_estimate is None else self.error_estimate,
+                   "liouville_error": self.liouville_error})
+
+    def plot(self, path=None, **kw):
+        from .plotting_floquet import plot_multipliers
+
+        return plot_multipliers(self, path, **kw)
+
+
+def floquet(model, speed: float, frame: str | None = None, steps: int | None = None,
+            accuracy: float = ACCURACY, tol: float = TOL, check: bool = True) -> FloquetResult:
+    """Monodromy matrix, multipliers and exponents at one speed (Eqs. 2.138-2.141).
+
+    Parameters
+    ----------
+    model : Rotor or LinearSystem or Floquet
+    speed : float
+        Omega in rad/s, > 0.
+    frame : {"rotating", "fixed"}, optional
+        Default: the frame in which the rotor is time-invariant, if any; else rotating.
+    steps : int, optional
+        Magnus steps per period (default: from ``accuracy``, module notes).
+    accuracy : float
+        Requested accuracy of the multipliers.
+    tol : float
+        Tolerance of the classification on the spectral radius.
+    check : bool
+        Also integrate with half the steps and report the change.
+
+    Examples
+    --------
+    Fig. 2.18a, mu_W = 0.3, at the first natural frequency of the rotor at rest:
+
+    >>> from anisorotor import load_case
+    >>> rotor = load_case("flexible3-mu03")
+    >>> w1 = rotor.natural_frequencies()[0]
+    >>> res = floquet(rotor, 1.0 * w1)
+    >>> res.classification, round(res.spectral_radius, 5)
+    ('unstable', 1.10348)
+    >>> res.error_estimate < 1e-8
+    True
+    """
+    if not (np.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed: Floquet analysis needs a speed > 0 rad/s (the period is pi/speed), got {speed}")
+    if not (np.isfinite(tol) and tol >= 0):
+        raise ValueError(f"tol: must be finite and not negative, got {tol}")
+    if not (np.isfinite(accuracy) and accuracy > 0):
+        raise ValueError(f"accuracy: must be positive, got {accuracy}")
+    fq = model if isinstance(model, Floquet) else Floquet(model, frame)
+    psi, n = fq.monodromy([speed], steps, accuracy)
+    psi, n = psi[0], int(n[0])
+    mu = np.linalg.eigvals(psi)
+    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+    period = np.pi / speed
+    with np.errstate(divide="ignore"):
+        expo = np.log(mu.astype(complex)) / period
+    rho = float(np.abs(mu).max())
+    change = est = None
+    if check and n >= 2:
+        psi2, _ = fq.monodromy([speed], max(1, n // 2))
+        change = _match_change(mu, np.linalg.eigvals(psi2[0]))
+        est = change / 15.0
+    tr = float(fq.trace_integral([speed], np.array([n]))[0])
+    det = float(np.real(np.prod(mu)))
+    liou = abs(det - math.exp(tr)) / math.exp(tr) if tr < 700 else float("nan")
+    return FloquetResult(float(speed), period, fq.frame, psi, mu, expo, rho, str(_classify(rho, tol)), tol, n,
+                         change, est, liou, fq.dofs)
+
+
+# --------------------------------------------------------------- intervals
+def _spectral_radius(fq, speeds, steps=None, accuracy=ACCURACY):
+    psi, n = fq.monodromy(speeds, steps, accuracy)
+    return np.abs(np.linalg.eigvals(psi)).max(axis=-1), n
+
+
+def _rest_growth(fq):
+    a = fq.phase_matrices(np.array([0.0])).state_matrix(0.0)[0]
+    return float(np.max(np.linalg.eigvals(a).real))
+
+
+def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_grid: int = 401,
+                               frame: str | None = None, steps: int | None = None, accuracy: float = 1e-7,
+                               tol: float = TOL, rtol: float = 1e-6) -> StabilityResult:
+    """Speed intervals in [lo, hi] (rad/s) where a periodic rotor is unstable (Floquet).
+
+    A grid of ``n_grid`` speeds is scanned (batched monodromy matrices); every
+    boundary is refined by root finding (Brent) on ``rho(Omega) - 1 - tol`` to
+    ``rtol``.  ``growth`` of the result is ``ln(rho) / T``, the largest real part
+    of the Floquet exponents.  At zero speed the rotor is a time-invariant system
+    at phase 0 (its eigenvalues decide).
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> rotor = load_case("flexible3-mu03")
+    >>> w1 = rotor.natural_frequencies()[0]
+    >>> res = floquet_unstable_intervals(rotor, 0.9 * w1, 1.1 * w1, n_grid=21)
+    >>> len(res.unstable), res.method
+    (1, 'floquet')
+    """
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo < hi):
+        raise ValueError(f"speed range: need 0 <= from < to, got [{lo}, {hi}]")
+    if n_grid < 3:
+        raise ValueError(f"n_grid: need at least 3 points, got {n_grid}")
+    fq = Floquet(rotor, frame)
+    grid = np.linspace(lo, hi, n_grid)
+    pos = grid > 0
+    growth = np.empty(grid.size)
+    bad = np.zeros(grid.size, bool)
+    chunks = np.array_split(np.flatnonzero(pos), max(1, min(20, int(pos.sum()))))
+    for k, idx in enumerate(chunks):
+        if idx.size:
+            rho, _ = _spectral_radius(fq, grid[idx], steps, accuracy)
+            growth[idx] = np.log(rho) * grid[idx] / np.pi
+            bad[idx] = rho > 1.0 + tol
+        if progress is not None:
+            progress(k + 1, len(chunks))
+    if not pos[0]:
+        growth[0] = _rest_growth(fq)
+        bad[0] = growth[0] > 1e-9 * max(fq.w_max, 1.0)
+
+    def f(w):
+        if w <= 0:
+            return -1.0
+        return float(_spectral_radius(fq, [w], steps, accuracy)[0][0]) - 1.0 - tol
+
+    intervals = []
+    i = 0
+    while i < grid.size:
+        if not bad[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < grid.size and bad[j + 1]:
+            j += 1
+        a = grid[i] if i == 0 else _root(f, grid[i - 1], grid[i], rtol)
+        b = grid[j] if j == grid.size - 1 else _root(f, grid[j], grid[j + 1], rtol)
+        intervals.append((float(a), float(b)))
+        i = j + 1
+    from .stability import rest_frequencies
+
+    wn = rest_frequencies(rotor.system()) if not isinstance(rotor, LinearSystem) else rest_frequencies(rotor)
+    return StabilityResult(intervals, wn, grid, growth, float(lo), float(hi), "floquet",
+                           {"frame": fq.frame, "tolerance": tol})
+
+
+def _root(f, a, b, rtol):
+    fa, fb = f(a), f(b)
+    if np.sign(fa) == np.sign(fb):
+        return 0.5 * (a + b)
+    return brentq(f, a, b, xtol=rtol * max(abs(b), 1.0), maxiter=100)
+
+
+# ------------------------------------------------------------------- charts
+@dataclass
+class FloquetChartResult(ChartResult):
+    """A Floquet stability chart: :class:`~anisorotor.stability.ChartResult` plus
+    ``spectral_radius[i, j]``, the steps per period used and refined boundaries.
+
+    ``growth`` holds ``ln(rho) / T``; ``boundaries[i]`` lists the speeds (in the
+    units of ``speeds``) where ``rho - 1 - tol`` changes sign along row ``i``,
+    refined by root finding when the chart was asked to (else empty).
+    """
+
+    spectral_radius: np.ndarray | None = None
+    steps: np.ndarray | None = None
+    boundaries: list = field(default_factory=list)
+    tolerance: float = TOL
+    frame: str = "rotating"
+
+    def to_xarray(self):
+        ds = super().to_xarray()
+        ds["spectral_radius"] = (("value", "speed"), self.spectral_radius,
+                                 {"long_name": "max |mu| (Floquet multipliers)"})
+        ds["steps"] = (("value", "speed"), self.steps, {"long_name": "Magnus steps per period"})
+        ds.attrs.update({"tolerance": self.tolerance, "frame": self.frame,
+                         "boundaries": str([[float(b) for b in row] for row in self.boundaries])})
+        return ds
+
+    def plot(self, path=None, **kw):
+        from .plotting_floquet import plot_floquet_chart
+
+        return plot_floquet_chart(self, path, **kw)
+
+
+def floquet_chart(build, key: str, values, speeds, normalized: bool = False, progress=None,
+                  frame: str | None = None, steps: int | None = None, accuracy: float = 1e-6,
+                  tol: float = TOL, refine: bool = False, rtol: float = 1e-6) -> FloquetChartResult:
+    """Floquet stability chart of a case parameter against speed (Figs. 2.18a-b, 3.12a-b, 3.13a-b).
+
+    For every parameter value the condensed matrices are evaluated once per
+    phase grid and every speed of the row is integrated in one compiled,
+    parallel batch.  ``normalized`` speeds are in units of omega_1 of each value,
+    at rest and phase 0 (the seed's normalisation, Sec. 2.10.2).  With ``refine``
+    the stability boundaries along each row are found by root finding on
+    ``rho - 1 - tol``.  The default ``accuracy`` of 1e-6 on the multipliers is
+    ample for the classification: the integrator keeps undamped multipliers on
+    the unit circle.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anisorotor.io import case_builder
+    >>> build = case_builder("flexible3-mu03", "sections.flat.anisotropy")
+    >>> speeds = [0.5, 0.975, 1.0, 1.05, 1.08, 1.135, 1.5]  # Omega / omega_1
+    >>> ch = floquet_chart(build, "mu_W", [0.2, 0.5], speeds, normalized=True)
+    >>> ch.unstable.astype(int)  # three separate regions at mu_W = 0.2, one at 0.5 (Fig. 2.18a)
+    array([[0, 1, 0, 1, 0, 1, 0],
+           [0, 1, 1, 1, 1, 1, 0]])
+    """
+    values = np.asarray(values, dtype=float)
+    speeds = np.asarray(speeds, dtype=float)
+    rows, rho_rows, n_rows, w1, wn, bounds = [], [], [], [], [], []
+    frames = set()
+    for i, v in enumerate(values):
+        rotor = build(v)
+        fq = Floquet(rotor, frame or "rotating")
+        frames.add(fq.frame)
+        w = rotor.natural_frequencies()
+        sp = speeds * w[0] if normalized else speeds
+        rho = np.full(sp.size, np.nan)
+        nst = np.zeros(sp.size, dtype=int)
+        pos = sp > 0
+        if pos.any():
+            rho[pos], nst[pos] = _spectral_radius(fq, sp[pos], steps, accuracy)
+        if (~pos).any():
+            g = _rest_growth(fq)
+            rho[~pos] = 1.0 + (g > 1e-9 * max(fq.w_max, 1.0))
+        bad = rho > 1.0 + tol
+        row_b = []
+        if refine:
+            def f(x, fq=fq, scale=(w[0] if normalized else 1.0)):
+                return float(_spectral_radius(fq, [x * scale], steps, accuracy)[0][0]) - 1.0 - tol
+
+            for j in np.flatnonzero(np.diff(bad.astype(int))):
+                if speeds[j] > 0:
+                    row_b.append(float(_root(f, speeds[j], speeds[j + 1], rtol)))
+        rows.append(bad)
+        rho_rows.append(rho)
+        n_rows.append(nst)
+        w1.append(w[0])
+        wn.append(w)
+        bounds.append(row_b)
+        if progress is not None:
+            progress(i + 1, values.size)
+    width = max(len(x) for x in wn)
+    wn_arr = np.full((values.size, width), np.nan)
+    for i, x in enumerate(wn):
+        wn_arr[i, : len(x)] = x
+    rho_arr = np.array(rho_rows)
+    sp_rad = speeds[None, :] * np.array(w1)[:, None] if normalized else np.broadcast_to(speeds, rho_arr.shape)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        growth = np.log(rho_arr) * sp_rad / np.pi
+    return FloquetChartResult(key, values, speeds, np.array(rows), growth, np.array(w1), wn_arr, normalized,
+                              "floquet", rho_arr, np.array(n_rows), bounds, tol, "/".join(sorted(frames)))

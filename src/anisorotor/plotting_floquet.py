@@ -1,0 +1,68 @@
+"""Figures of the Floquet analysis: multipliers in the complex plane, Floquet stability charts (Fig. 2.18).
+
+Kept apart from :mod:`anisorotor.plotting`; the same conventions (path optional,
+type from the extension, the Figure returned).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .plotting import _finish, _plt
+
+
+def plot_multipliers(res, path=None, title: str | None = None):
+    """Characteristic multipliers with the unit circle (stable inside)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(4.8, 4.8))
+    t = np.linspace(0, 2 * np.pi, 361)
+    ax.plot(np.cos(t), np.sin(t), color="0.5", lw=0.8)
+    mu = res.multipliers
+    bad = np.abs(mu) > 1 + res.tolerance
+    ax.plot(mu.real[~bad], mu.imag[~bad], "o", color="C0", label=r"$|\mu| \leq 1$")
+    if bad.any():
+        ax.plot(mu.real[bad], mu.imag[bad], "x", color="C3", ms=8, label=r"$|\mu| > 1$")
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"Re $\mu$")
+    ax.set_ylabel(r"Im $\mu$")
+    ax.set_title(title or rf"$\Omega$ = {res.speed:.4g} rad/s, $\rho$ = {res.spectral_radius:.6g} ({res.classification})",
+                 fontsize=9)
+    ax.legend(fontsize=8, loc="upper right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return _finish(fig, path)
+
+
+def plot_floquet_chart(res, path=None, title: str | None = None, ax=None, label: str | None = None):
+    """Floquet stability chart in the style of Figs. 2.18a-b, 3.12a-b, 3.13a-b.
+
+    Unstable areas grey; the first two natural frequencies at rest (phase 0) dashed
+    and their mean dotted, over the parameter (normalised when the chart is).
+    """
+    plt = _plt()
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    else:
+        fig = ax.figure
+    x = res.speeds
+    wn = res.natural_frequencies / res.omega1[:, None] if res.normalized else res.natural_frequencies
+    u = res.unstable.astype(float)
+    if res.values.size > 1:
+        ax.contourf(x, res.values, u, levels=[0.5, 1.5], colors=["0.6"])
+        ax.contour(x, res.values, u, levels=[0.5], colors="k", linewidths=0.5)
+    else:
+        ax.pcolormesh(x, [res.values[0] - 0.5, res.values[0] + 0.5], u, cmap="Greys", vmin=0, vmax=2)
+    if wn.shape[1] >= 2:
+        ax.plot(wn[:, 0], res.values, "--", color="C0", lw=0.9, label=r"$\omega_1$, $\omega_2$ at $\Omega = 0$")
+        ax.plot(wn[:, 1], res.values, "--", color="C0", lw=0.9)
+        ax.plot(0.5 * (wn[:, 0] + wn[:, 1]), res.values, ":", color="C1", lw=0.9,
+                label=r"$(\omega_1+\omega_2)/2$")
+    ax.set_xlim(x[0], x[-1])
+    ax.set_ylim(res.values[0], res.values[-1]) if res.values.size > 1 else None
+    ax.set_xlabel(r"$\Omega/\omega_1$ at $\Omega = 0$" if res.normalized else r"$\Omega$ [rad/s]")
+    ax.set_ylabel(label or res.key)
+    if title:
+        ax.set_title(title, fontsize=10)
+    ax.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    return _finish(fig, path)
