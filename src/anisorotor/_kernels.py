@@ -99,6 +99,32 @@ def _rhs(y, dy, n, H, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, buf, 
 
 
 @njit(cache=True)
+def _rhs_const(y, dy, n, De, Ke, fc, vecs):
+    """Right-hand side at constant speed of a time-invariant system: D, C and the unbalance
+    force fixed, only gravity turns with phi (the fast path of :func:`rk4_chunk`)."""
+    phi = y[2 * n]
+    c = math.cos(phi)
+    s = math.sin(phi)
+    for i in range(n):
+        acc = fc[i] + c * vecs[3, i] + s * vecs[4, i]
+        for j in range(n):
+            acc -= De[i, j] * y[n + j] + Ke[i, j] * y[j]
+        dy[i] = y[n + i]
+        dy[n + i] = acc
+    dy[2 * n] = y[2 * n + 1]
+    dy[2 * n + 1] = 0.0
+
+
+@njit(cache=True)
+def _const_parts(mats, vecs, n, W):
+    """M^-1 D(W), M^-1 C(W) and M^-1 (W^2 f2 + W f1) of a time-invariant system (H = 0)."""
+    De = mats[0] + W * mats[3]
+    Ke = mats[1] + W * mats[2] + W * W * mats[4]
+    fc = W * W * vecs[0] + W * vecs[2]
+    return De, Ke, fc
+
+
+@njit(cache=True)
 def _check(y, disk, limit, peak, peak_w, peak_t, t, b):
     """Track the peak radial amplitude per disk; return a status code."""
     nd = disk.shape[0]
@@ -147,17 +173,31 @@ def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, H, mats, vecs, sma
         t = T[b]
         st = RUNNING
         todo = min(chunk, nsteps[b] - steps_done[b])
+        const = mode == 0 and a0 == 0.0 and H == 0
+        De, Ke, fc = _const_parts(mats, vecs, n, y[N - 1])
         for _ in range(todo):
-            _rhs(y, k1, n, H, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
-            for i in range(N):
-                tmp[i] = y[i] + 0.5 * hb * k1[i]
-            _rhs(tmp, k2, n, H, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
-            for i in range(N):
-                tmp[i] = y[i] + 0.5 * hb * k2[i]
-            _rhs(tmp, k3, n, H, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
-            for i in range(N):
-                tmp[i] = y[i] + hb * k3[i]
-            _rhs(tmp, k4, n, H, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+            if const:
+                _rhs_const(y, k1, n, De, Ke, fc, vecs)
+                for i in range(N):
+                    tmp[i] = y[i] + 0.5 * hb * k1[i]
+                _rhs_const(tmp, k2, n, De, Ke, fc, vecs)
+                for i in range(N):
+                    tmp[i] = y[i] + 0.5 * hb * k2[i]
+                _rhs_const(tmp, k3, n, De, Ke, fc, vecs)
+                for i in range(N):
+                    tmp[i] = y[i] + hb * k3[i]
+                _rhs_const(tmp, k4, n, De, Ke, fc, vecs)
+            else:
+                _rhs(y, k1, n, H, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+                for i in range(N):
+                    tmp[i] = y[i] + 0.5 * hb * k1[i]
+                _rhs(tmp, k2, n, H, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+                for i in range(N):
+                    tmp[i] = y[i] + 0.5 * hb * k2[i]
+                _rhs(tmp, k3, n, H, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+                for i in range(N):
+                    tmp[i] = y[i] + hb * k3[i]
+                _rhs(tmp, k4, n, H, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
             for i in range(N):
                 y[i] += hb / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             steps_done[b] += 1
