@@ -576,6 +576,19 @@ class PeriodicSystem(LinearSystem):
         return self._eval(speed, phase, "A", accel)
 
 
+def _without_massless_damping(full: LinearSystem) -> LinearSystem:
+    m = full.mats["M"]
+    massless = np.flatnonzero(~np.any(m != 0.0, axis=1))
+    mats = dict(full.mats)
+    for k in ("D0", "D0c", "D0s", "K1", "K1c", "K1s"):
+        if k in mats:
+            x = mats[k].copy()
+            x[massless, :] = 0.0
+            x[:, massless] = 0.0
+            mats[k] = x
+    return replace(full, mats=mats)
+
+
 def periodic_system(rotor, full: LinearSystem) -> PeriodicSystem:
     """``Rotor.system()`` for a rotor whose massless block varies with the phase."""
     pm0 = _condense(full, np.array([0.0]))
@@ -585,6 +598,14 @@ def periodic_system(rotor, full: LinearSystem) -> PeriodicSystem:
     f1_extra = damped.forces["f1"] - pm0.forces["f1"]
     mats = {"M": damped.M, "D0": damped.D0[0], "D1": damped.D1[0], "K0": damped.K0[0], "K1": damped.K1[0],
             "K2": damped.K2[0], "K3": damped.K3[0]}
-    return PeriodicSystem(mats, damped.forces, damped.dofs, damped.expand[0], "rotating", damped.all_dofs,
+    dofs, expand = damped.dofs, damped.expand[0]
+    if damped.first_order.size:
+        # ``mats`` then describe the rotor at rest with the bearing damping left out (all massless DOFs
+        # condensed), for its natural frequencies; the methods stay exact with first-order states
+        undamped = _condense(_without_massless_damping(full), np.array([0.0]))
+        mats = {k: getattr(undamped, k) if k == "M" else getattr(undamped, k)[0] for k in mats}
+        dofs, expand = undamped.dofs, undamped.expand[0]
+        damped.forces = undamped.forces
+    return PeriodicSystem(mats, damped.forces, dofs, expand, "rotating", damped.all_dofs,
                           full=full, first_order=damped.first_order, d0_extra=d0_extra, k1_extra=k1_extra,
                           f1_extra=f1_extra)
