@@ -251,6 +251,14 @@ class ModelSpec(_Strict):
     shear: bool = False
     rotary_inertia: bool = True
     mass_matrix: Literal["consistent", "lumped"] = "consistent"
+    modes: int | None = None  # modal reduction to this many modes (None: keep all DOFs)
+
+    @field_validator("modes")
+    @classmethod
+    def _modes(cls, v):
+        if v is not None and v < 1:
+            raise ValueError(f"must be at least 1, got {v}")
+        return v
 
 
 class CaseSpec(_Strict):
@@ -421,7 +429,9 @@ def build_rotor(spec: CaseSpec, label: str = "case") -> Rotor:
     """The :class:`Rotor` of a validated case."""
     mat = Material(spec.material.young_modulus, spec.material.density, spec.material.shear_modulus)
     sections = {name: s.build() for name, s in spec.sections.items()}
-    elements = [ShaftElement(e.length, sections[e.section], e.beta, mat) for e in spec.elements]
+    elements = [ShaftElement(e.length, sections[e.section], e.beta, mat,
+                             shear_coefficient=spec.sections[e.section].shear_coefficient)
+                for e in spec.elements]
     damping = Damping(**spec.damping.model_dump())
     from .elements import PointMass
 
@@ -479,6 +489,8 @@ def rotor_to_dict(rotor: Rotor) -> dict:
         if key not in names:
             names[key] = f"section{len(names)}"
             sections[names[key]] = e.section.to_dict()
+            if e.shear_coefficient is not None:
+                sections[names[key]]["shear_coefficient"] = e.shear_coefficient
     mats = {e.material for e in rotor.elements}
     if len(mats) != 1:
         raise ValueError("save: a case file has one material; this rotor has several")

@@ -15,7 +15,8 @@ import numpy as np
 
 from .system import COEFFICIENTS, LinearSystem
 
-__all__ = ["massless_dofs", "static_condensation", "condensation_parts"]
+__all__ = ["massless_dofs", "static_condensation", "condensation_parts", "modal_reduction",
+           "truncation_error"]
 
 
 def massless_dofs(sys: LinearSystem) -> np.ndarray:
@@ -69,3 +70,55 @@ def static_condensation(sys: LinearSystem) -> LinearSystem:
     expand = expand_local if sys.expand is None else sys.expand @ expand_local
     dofs = [sys.dofs[i] for i in keep]
     return LinearSystem(mats, forces, dofs, expand, sys.frame, sys.all_dofs or sys.dofs)
+
+
+def modal_reduction(sys: LinearSystem, n_modes: int) -> LinearSystem:
+    """Project a system on its ``n_modes`` lowest undamped modes at rest (Ritz reduction).
+
+    The basis ``Phi`` (mass-normalised, ``Phi^T M Phi = I``) solves
+    ``K0 phi = omega^2 M phi`` with the mean stiffness ``K0``; every coefficient
+    matrix (phase parts included) becomes ``Phi^T X Phi`` and every force
+    ``Phi^T f``.  The coordinates are modal amplitudes labelled ``(k, "mode")``;
+    ``expand`` maps them back to the node DOFs.  It is an approximation: how good
+    one is for a speed range, :func:`truncation_error` says.
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> full = load_case("friswell-5.9.1").system()
+    >>> red = modal_reduction(full, 12)
+    >>> full.n, red.n
+    (28, 12)
+    >>> truncation_error(full, red, [0.0, 400.0], n_pairs=4) < 1e-3
+    True
+    """
+    import scipy.linalg
+
+    if not 1 <= n_modes <= sys.n:
+        raise ValueError(f"model.modes: must lie in 1..{sys.n}, got {n_modes}")
+    w2, phi = scipy.linalg.eigh(sys.mats["K0"], sys.mats["M"], subset_by_index=[0, n_modes - 1])
+    mats = {key: phi.T @ val @ phi for key, val in sys.mats.items()}
+    forces = {key: phi.T @ val for key, val in sys.forces.items()}
+    expand = phi if sys.expand is None else sys.expand @ phi
+    return LinearSystem(mats, forces, [(k, "mode") for k in range(n_modes)], expand, sys.frame,
+                        sys.all_dofs or sys.dofs)
+
+
+def truncation_error(full: LinearSystem, reduced: LinearSystem, speeds, n_pairs: int | None = None) -> float:
+    """Largest relative eigenvalue error of a reduced system against the full one.
+
+    At every speed the ``n_pairs`` eigenvalues of smallest magnitude with
+    ``Im >= 0`` (default: half of the reduced system's) are compared,
+    ``max |lambda_red - lambda_full| / |lambda_full|``; the speeds should cover
+    the range the reduced model is used in.
+    """
+    n_pairs = n_pairs or max(1, reduced.n // 2)
+    worst = 0.0
+    for w in np.atleast_1d(np.asarray(speeds, dtype=float)):
+        lf = np.linalg.eigvals(full.state_matrix(w))
+        lr = np.linalg.eigvals(reduced.state_matrix(w))
+        lf = lf[lf.imag >= 0]
+        lf = lf[np.argsort(np.abs(lf))][:n_pairs]
+        for lam in lf:
+            worst = max(worst, float(np.min(np.abs(lr - lam)) / max(abs(lam), 1e-300)))
+    return worst
