@@ -14,7 +14,9 @@ seconds are dropped too, ``sigma_min`` the slowest decay rate of the rotating-fr
 eigenvalues (the transient is then below 1e-3 of its start).  Time-invariant
 systems start by default on their harmonic steady state
 (:func:`anisorotor.simulate.harmonic_response`), which leaves no transient to
-drop, undamped rotors included.  The kept record (an integer number of
+drop, undamped rotors included; speeds where a rotating-frame eigenvalue grows have
+no steady state and are marked ``diverged`` (NaN spectra) as runs that passed the
+amplitude limit are.  The kept record (an integer number of
 revolutions, so Omega and 2 Omega fall on FFT bins) is Hann-windowed and the
 spectrum is scaled by the window's coherent gain, so a pure tone of amplitude
 ``a`` reads ``a``.
@@ -205,6 +207,11 @@ def spectral_map(model, speeds, revolutions: int = 48, samples_per_rev: int = 32
     zs = np.full((B, nf, nd), np.nan)
     ys = np.full((B, nf, nd), np.nan)
     diverged = status != K.DONE
+    if comp.H == 0:
+        # no steady state where the eigenvalues grow: a harmonic start would hide it for a while
+        lam = np.linalg.eigvals(comp.mean.state_matrix(speeds))
+        growth = lam.real.max(axis=-1)
+        diverged |= growth > 1e-9 * np.abs(lam).max(axis=-1)
     for b in range(B):
         if diverged[b]:
             continue

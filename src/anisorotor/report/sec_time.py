@@ -1,0 +1,100 @@
+"""Reproduction report: time responses, spectral maps and run-ups (seed Secs. 2.10-2.11, 4.2).
+
+Figs. 2.14, 2.19, 2.20, 4.13, 4.14, 4.15 and Table 4.3.  ``quick`` uses fewer speeds
+and revolutions and starts the rig's run-up at 50 Hz instead of at rest.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..io import load_case
+from ..simulate import simulate
+from ..spectral import spectral_map
+from .base import Figure, Row, Section, Table
+
+HZ = 2 * np.pi
+SEC_2_11 = ["damping.internal_ratio=0.001", "damping.external_ratio=0.02"]
+
+
+def _runups(overrides_list):
+    out = []
+    for ov in overrides_list:
+        out.append(simulate(load_case("model1", SEC_2_11 + ov), accel=551.0, duration=0.6, limit=1.0))
+    return out
+
+
+def sections(quick: bool) -> list[Section]:
+    from ..plotting_time import plot_runs, plot_time_history
+
+    items = []
+    # Fig. 2.14: model 3 undamped, spectral map and Omega / 2 Omega components
+    m3 = load_case("model3")
+    w1 = m3.natural_frequencies()[0]
+    sp = np.linspace(0.1, 2.5, 25 if quick else 97) * w1
+    smap = spectral_map(m3, sp, revolutions=16 if quick else 32)
+    fig_a = smap.plot(hz=False, fmax=None)
+    fig_b = smap.plot_components(hz=False)
+    p2 = smap.peak_speeds(2, hi=w1) / w1
+    items.append(Figure("Fig. 2.14a", "Spectral map of the undamped anisotropic rotor with single disk in the "
+                        "frequency domain (fixed frame)", fig_a,
+                        note=f"model 3, eps = 1.4e-4 m, gravity; speeds in the unstable area 1.0002-1.3051 omega_1 "
+                             f"diverge and are left out ({int(smap.diverged.sum())} of {len(sp)}). {smap.rule}."))
+    items.append(Figure("Fig. 2.14b", "Dynamic responses of the undamped anisotropic rotor with single disk in the "
+                        "frequency domain: Omega and 2 Omega components", fig_b,
+                        note="2 Omega (weight-critical) peak at Omega/omega_1 = "
+                             + ", ".join(f"{p:.3f}" for p in p2)))
+    # Figs. 2.19, 2.20: run-ups
+    mus = (0.0, 0.2, 0.3, 0.5)
+    runs = _runups([[f"sections.flat.anisotropy={mu}"] for mu in mus])
+    peaks = [float(np.nanmax(np.abs(r.z[0, :, 0]))) / 1.4e-4 for r in runs]
+    items.append(Figure("Fig. 2.19", "Dynamic responses of the damped purely anisotropic rotor (D_a = 0.02, "
+                        "D_i = 0.001 and delta-beta = 0) with single disk and various anisotropy coefficients mu_W "
+                        "of the shaft accelerated through the range of the critical speeds",
+                        plot_runs(runs, [f"mu_W = {m}" for m in mus]),
+                        note="alpha = 551 rad/s^2 from rest; peak |z/eps| = " + ", ".join(f"{p:.1f}" for p in peaks)))
+    dbs = (0, 30, 45, 60)
+    runs = _runups([[f"elements.1.orientation_deg={d}"] for d in dbs])
+    peaks = [float(np.nanmax(np.abs(r.z[0, :, 0]))) / 1.4e-4 for r in runs]
+    items.append(Figure("Fig. 2.20", "Dynamic responses of the damped anisotropic rotor with single disk and "
+                        "mu_W = 0.3 for various differences delta-beta = 0, 30, 45 and 60 deg in the shaft "
+                        "orientations accelerated through the range of the critical speeds",
+                        plot_runs(runs, [f"delta-beta = {d} deg" for d in dbs]),
+                        note="peak |z/eps| = " + ", ".join(f"{p:.1f}" for p in peaks)))
+    # Fig. 4.13 / 4.15 and Table 4.3: the test rig
+    rig = load_case("test-rig")
+    if quick:
+        sp = np.concatenate([np.linspace(13.0, 16.5, 8), np.linspace(29.0, 32.5, 8)]) * HZ
+    else:
+        sp = np.linspace(1.0, 80.0, 159) * HZ
+    rmap = spectral_map(rig, sp, revolutions=16 if quick else 24)
+    p1 = rmap.peak_speeds(2, 1, hi=20 * HZ) / HZ
+    p2 = rmap.peak_speeds(2, 1, lo=25 * HZ, hi=40 * HZ) / HZ
+    if not quick:
+        items.append(Figure("Fig. 4.13a", "Spectral map of disk 2 (RW2) at constant rotational speed from 1 to 80 Hz "
+                            "for rotor with the coefficient of external damping D_a = 0.18",
+                            rmap.plot(disk=1, fmax=200.0, normalize=False), note=rmap.rule))
+    items.append(Figure("Fig. 4.13b / 4.15", "Dynamic response components (Omega, 2 Omega) of disk 2 in the frequency "
+                        "domain", rmap.plot_components(disk=1, normalize=False, marks=(14.6, 30.8)),
+                        note=("quick: speeds around the two 2 Omega peaks only. " if quick else "")
+                        + "Unstable speeds (57.7-74.2 Hz) diverge and are shaded; the measured curves of Fig. 4.15 "
+                          "are not reproduced."))
+    rows = [Row("first 2 Omega peak (disk 2)", 14.6, float(p1[0]) if len(p1) else float("nan"), "Hz", 0.05),
+            Row("second 2 Omega peak (disk 2)", 30.8, float(p2[0]) if len(p2) else float("nan"), "Hz", 0.05)]
+    items.append(Table("Table 4.3", "Peaks of the 2 Omega component, numerical (seed) against recomputed", rows,
+                       note="measured 15 and 30 Hz"))
+    # Fig. 4.14: run-up of the rig at 4.71 rad/s^2
+    start = 50.0 * HZ if quick else 0.0
+    run = simulate(rig, accel=4.71, start_speed=start, stop_speed=90 * HZ, limit=1.5e-3)
+    s = run.summary()
+    items.append(Figure("Fig. 4.14", "Dynamic responses in the time domain of the disks in z-direction, run-up at "
+                        "4.71 rad/s^2 towards 90 Hz", plot_time_history(run, normalize=False, hz=True),
+                        note=(f"from {start / HZ:.0f} Hz; " if quick else "from rest; ")
+                        + (f"passed the 1.5 mm safety-bearing clearance at t = {s['diverged_at_time']:.2f} s, "
+                           f"{s['diverged_at_speed'] / HZ:.2f} Hz (seed: grows without bound above 58.5 Hz; "
+                           "the eigenvalues give instability from 57.65 Hz)" if s["diverged"] else s["status"])))
+    text = ("Time integration (RK4, numba) of the full equations with unbalance, gravity and damping. Spectral maps "
+            "start on the harmonic steady state (no transient), keep an integer number of revolutions and use a "
+            "Hann window. The run-up alpha = 551 rad/s^2 is the seed's number; with omega_1 = 104.3 rad/s of model 1 "
+            "it is 0.051 omega_1^2, not the 0.02 omega_1^2 the seed states alongside it.")
+    return [Section("time-response", "Time responses, spectral maps and run-ups", 40, items, text)]
