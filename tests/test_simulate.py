@@ -230,3 +230,20 @@ def test_cli_spectral_map_and_plots(tmp_path, capsys):
     assert main(["spectrogram", "model1", "--accelerate", "551", "--to", "200", "--limit", "1", "--plot",
                  str(tmp_path / "s.png"), "--quiet"]) == 0
     assert (tmp_path / "o.png").exists() and (tmp_path / "s.png").exists()
+
+
+def test_periodic_bearings_fourier_matches_condensed_at_phase():
+    from anisorotor.periodic import condensed_at_phase
+    from anisorotor.simulate import compile_model
+
+    rotor = load_case("flexible3-mu03")  # massless anisotropic bearings: condensed per phase
+    c = compile_model(rotor)
+    nh = 2 * c.H + 1
+    phi = 0.3
+    w = [1.0] + [f(2 * k * phi) for k in range(1, c.H + 1) for f in (np.cos, np.sin)]
+    pm = condensed_at_phase(rotor, [phi])
+    k0 = sum(w[h] * c.mats[nh + h] for h in range(nh))
+    ref = np.linalg.inv(pm.M) @ pm.K0[0]
+    assert np.abs(k0 - ref).max() < 1e-8 * np.abs(ref).max()
+    res = simulate(rotor, accel=200.0, stop_speed=100.0, limit=1.0)
+    assert res.status == ["reached stop speed"]

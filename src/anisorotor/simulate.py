@@ -97,21 +97,29 @@ def _harmonics_from_system(sys: LinearSystem):
     return out, (1 if periodic else 0)
 
 
-def _harmonics_from_phase_function(evaluate, H: int = 6):
-    """Fourier coefficients in 2 phi of the matrices of ``evaluate(phase) -> LinearSystem``."""
+def _harmonics_from_phase_function(rotor, H: int = 6):
+    """Fourier coefficients in 2 phi of the condensed matrices of
+    :func:`anisorotor.periodic.condensed_at_phase` (massless anisotropic bearings)."""
+    from .periodic import condensed_at_phase
+
     N = 4 * H + 2
     phases = np.arange(N) * np.pi / N  # the matrices have period pi in phi
-    systems = [evaluate(float(p)) for p in phases]
+    pm = condensed_at_phase(rotor, phases)
+    if len(getattr(pm, "first_order", [])):
+        raise NotImplementedError("simulate: massless damped bearings (first-order coordinates) are not "
+                                  "supported; give the bearings a mass or no damping")
     out = {}
     for key in ("D0", "K0", "K1"):
-        x = np.array([s.mats[key] for s in systems])
+        x = np.asarray(getattr(pm, key))
         parts = [x.mean(axis=0)]
         for k in range(1, H + 1):
             c = np.cos(2 * k * phases)[:, None, None]
             s = np.sin(2 * k * phases)[:, None, None]
             parts += [2.0 / N * (c * x).sum(0), 2.0 / N * (s * x).sum(0)]
         out[key] = parts
-    base = systems[0]
+    mats = {"M": np.asarray(pm.M), **{k: np.asarray(getattr(pm, k)).mean(axis=0) for k in ("D1", "K2", "K3")},
+            **{k: out[k][0] for k in ("D0", "K0", "K1")}}
+    base = LinearSystem(mats, dict(pm.forces), list(pm.dofs), None, "rotating", list(pm.all_dofs))
     return out, H, base
 
 
@@ -136,25 +144,14 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     if rotor is not None:
         disks = list(rotor.disks)
         if rotor.is_periodic:
-            try:
-                sys = rotor.system()
-                harm, H = _harmonics_from_system(sys)
-            except ValueError:
-                sys_full = rotor.system(condense=False)
-                from .reduction import massless_dofs
+            from .reduction import massless_dofs
 
-                if massless_dofs(sys_full).size == 0:
-                    sys = sys_full
-                    harm, H = _harmonics_from_system(sys)
-                else:
-                    try:
-                        from .periodic import condensed_at_phase
-                    except ImportError as exc:  # pragma: no cover - depends on a colleague's module
-                        raise NotImplementedError(
-                            "simulate: massless anisotropic bearings need anisorotor.periodic."
-                            "condensed_at_phase; give the bearings a mass") from exc
-                    harm, H, sys = _harmonics_from_phase_function(lambda p: condensed_at_phase(rotor, p),
-                                                                  harmonics)
+            sys_full = rotor.system(condense=False)
+            if massless_dofs(sys_full).size == 0:  # bearings with mass: affine in cos/sin 2phi, exact
+                sys = sys_full
+                harm, H = _harmonics_from_system(sys)
+            else:  # massless anisotropic bearings: condensed per phase, Fourier series in 2 phi
+                harm, H, sys = _harmonics_from_phase_function(rotor, harmonics)
         else:
             sys = rotor.system()
             harm, H = _harmonics_from_system(sys)
