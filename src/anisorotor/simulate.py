@@ -596,12 +596,9 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
             atol_v = np.broadcast_to(np.asarray(atol, dtype=float), (N,)).copy()
         hmin = 1e-14 * t_end
         chunk = 2000
-        while np.any(status == K.RUNNING):
-            K.dopri_chunk(Y, T, status, hb, t_end, dto, n, comp.H, comp.mats, comp.vecs, comp.smat, disk,
-                          comp.theta, par, limit, float(rtol), atol_v, rec_idx, rec, nrec, peak, peak_w, peak_t,
-                          chunk, K._A, K._B5, K._E, hmin)
-            if progress is not None:
-                progress(int(1000 * T.min() / duration), 1000)
+        with _threads(B):
+            _dopri_loop(comp, Y, T, status, hb, t_end, dto, n, disk, par, limit, rtol, atol_v, rec_idx, rec, nrec,
+                        peak, peak_w, peak_t, chunk, hmin, progress, duration)
     if progress is not None:
         progress(1, 1)
     kmax = int(nrec.max())
@@ -634,6 +631,36 @@ def _integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx,
     done = np.zeros(Y.shape[0], dtype=np.int64)
     total = int(nsteps.max())
     chunk = max(2000, total // 100)
+    with _threads(Y.shape[0]):
+        _rk4_loop(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
+                  progress, disk, done, total, chunk)
+    return done
+
+
+class _threads:
+    """One numba thread for fewer runs than threads (a lone run gains nothing from the pool and
+    suffers from it on a loaded machine); restored afterwards."""
+
+    def __init__(self, runs):
+        self.runs = runs
+        self.old = None
+
+    def __enter__(self):
+        if K.HAVE_NUMBA:
+            import numba
+
+            self.old = numba.get_num_threads()
+            numba.set_num_threads(max(1, min(self.old, self.runs)))
+
+    def __exit__(self, *exc):
+        if self.old is not None:
+            import numba
+
+            numba.set_num_threads(self.old)
+
+
+def _rk4_loop(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
+              progress, disk, done, total, chunk):
     while np.any(status == K.RUNNING):
         K.rk4_chunk(Y, T, status, hb, nsteps, strides, done, comp.n, comp.H, comp.mats, comp.vecs, comp.smat,
                     disk, comp.theta, np.ascontiguousarray(par), float(limit), rec_idx, rec, nrec, peak, peak_w,
@@ -641,4 +668,13 @@ def _integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx,
         if progress is not None:
             running = status == K.RUNNING
             progress(int(done[running].min()) if np.any(running) else total, total)
-    return done
+
+
+def _dopri_loop(comp, Y, T, status, hb, t_end, dto, n, disk, par, limit, rtol, atol_v, rec_idx, rec, nrec, peak,
+                peak_w, peak_t, chunk, hmin, progress, duration):
+    while np.any(status == K.RUNNING):
+        K.dopri_chunk(Y, T, status, hb, t_end, dto, n, comp.H, comp.mats, comp.vecs, comp.smat, disk, comp.theta,
+                      par, limit, float(rtol), atol_v, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, K._A, K._B5,
+                      K._E, hmin)
+        if progress is not None:
+            progress(int(1000 * T.min() / duration), 1000)
