@@ -12,6 +12,7 @@ import html
 import importlib
 import io
 import pkgutil
+import re
 import traceback
 from pathlib import Path
 
@@ -28,6 +29,11 @@ def discover_sections():
         if info.name.startswith("sec_"):
             mods.append(importlib.import_module(f"{__package__}.{info.name}"))
     return mods
+
+
+def _slug(label: str) -> str:
+    """A file name from a label such as "Fig. 4.13b/4.15"."""
+    return re.sub(r"[^A-Za-z0-9]+", "_", label).strip("_")
 
 
 def _png(fig) -> bytes:
@@ -123,7 +129,7 @@ def build_report(out_dir, quick: bool = False, progress=None, only=None) -> Path
             if isinstance(item, Figure):
                 nfig += 1
                 png = _png(item.fig)
-                name = f"fig{nfig:02d}_{item.label.replace(' ', '').replace('.', '_')}.png"
+                name = f"fig{nfig:02d}_{_slug(item.label)}.png"
                 (out / name).write_bytes(png)
                 b64 = base64.b64encode(png).decode()
                 body.append(f'<div class="fig"><img alt="{html.escape(item.label)}" '
@@ -133,7 +139,7 @@ def build_report(out_dir, quick: bool = False, progress=None, only=None) -> Path
                             + "</div></div>")
             elif isinstance(item, Table):
                 body.append(_render_table(item, rows))
-                with open(out / f"{item.label.replace(' ', '_').replace('.', '_')}.csv", "w") as fh:
+                with open(out / f"{_slug(item.label)}.csv", "w") as fh:
                     fh.write("quantity,published,computed,unit\n")
                     for r in item.rows:
                         fh.write(f'"{r.name}",{"" if r.published is None else r.published},{r.computed},{r.unit}\n')
