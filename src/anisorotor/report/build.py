@@ -54,9 +54,9 @@ def _rel(row):
 def _fmt(x):
     if x is None:
         return "&ndash;"
-    if isinstance(x, float) and abs(x) >= 1e4 or (isinstance(x, float) and 0 < abs(x) < 1e-3):
-        return f"{x:.4g}"
-    return f"{x:.4g}" if isinstance(x, float) else html.escape(str(x))
+    if isinstance(x, (int, float)):
+        return f"{x:.6g}"
+    return html.escape(str(x))
 
 
 CSS = """
@@ -92,7 +92,7 @@ def _render_table(t: Table, rows_out: list) -> str:
              "<th>rel. difference</th></tr>"]
     for r in t.rows:
         rel = _rel(r)
-        rows_out.append(rel)
+        rows_out.append((rel, r.tolerance))
         cls = "" if rel is None else ("ok" if rel <= 1e-3 else "near" if rel <= 5e-2 else "off")
         parts.append(f'<tr class="{cls}"><td>{html.escape(r.name)}</td><td>{_fmt(r.published)}</td>'
                      f"<td>{_fmt(float(r.computed))}</td><td>{html.escape(r.unit)}</td>"
@@ -147,13 +147,17 @@ def build_report(out_dir, quick: bool = False, progress=None, only=None) -> Path
     for name, tb in failures:
         body.append(f'<section id="failed-{name}"><h2>Failed: {html.escape(name)}</h2>'
                     f'<div class="err">{html.escape(tb)}</div></section>')
-    compared = [r for r in rows if r is not None]
+    compared = [r for r, _ in rows if r is not None]
     counts = [sum(r <= b for r in compared) for b in BANDS]
+    held = [(r, tol) for r, tol in rows if r is not None and tol is not None]
+    kept = sum(r <= tol + 1e-12 for r, tol in held)
     summary = ("<table class=summary><tr><th>published values compared</th><td>{}</td></tr>"
                "<tr><th>within 0.1 %</th><td>{}</td></tr><tr><th>within 1 %</th><td>{}</td></tr>"
-               "<tr><th>within 5 %</th><td>{}</td></tr><tr><th>figures</th><td>{}</td></tr>"
+               "<tr><th>within 5 %</th><td>{}</td></tr>"
+               "<tr><th>held to a tolerance by the tests / within it</th><td>{} / {}</td></tr>"
+               "<tr><th>figures</th><td>{}</td></tr>"
                "<tr><th>sections failed</th><td>{}</td></tr></table>").format(
-        len(compared), *counts, nfig, len(failures))
+        len(compared), *counts, len(held), kept, nfig, len(failures))
     from .. import __version__
 
     page = (f"<!doctype html><html lang=en><head><meta charset=utf-8><title>anisorotor reproduction report</title>"
