@@ -11,12 +11,13 @@ flexible bearings at the ends: 61 nodes x 4 = 244 DOF.
 * Floquet spectral radius at 50 speeds of the rotor on its anisotropic bearings
   (time-periodic), on a modal reduction to the lowest modes (truncation error
   printed), by :class:`anisorotor.floquet.Floquet` (batched Magnus monodromy),
-  timed against a per-point reference: ``scipy.integrate.solve_ivp`` of
-  ``Psi' = A(t) Psi`` over one period, speed by speed (timed on a subset,
-  scaled to all speeds).
+  timed against two per-point references, speed by speed (timed on a subset,
+  scaled to all speeds): (A) ``solve_ivp`` RK45 of the whole matrix ODE
+  ``Psi' = A(t) Psi``; (B) the project's straightforward Floquet reference of
+  ``benchmarks/floquet_chart.py``, DOP853 at rtol 1e-10, one column at a time.
 
-The last line is ``speedup: X``: the reference's time over the package's for
-the Floquet part.  Run: ``python benchmarks/large_rotor.py [--quick]``.
+The last line is ``speedup: X``: reference B's time over the package's for the
+Floquet part (reference A's ratio is printed above it).  Run: ``python benchmarks/large_rotor.py [--quick]``.
 """
 
 from __future__ import annotations
@@ -69,7 +70,7 @@ def ross_campbell(speeds):
 
 
 def reference_radius(sys, speed, rtol=1e-9, atol=1e-11):
-    """Per-point reference: integrate the monodromy matrix over T = pi / Omega with RK45."""
+    """Per-point reference (a strong one): the whole monodromy matrix ODE over T = pi / Omega, RK45."""
     n2 = 2 * sys.n
 
     def rhs(t, y):
@@ -78,6 +79,20 @@ def reference_radius(sys, speed, rtol=1e-9, atol=1e-11):
 
     sol = solve_ivp(rhs, (0.0, np.pi / speed), np.eye(n2).ravel(), rtol=rtol, atol=atol)
     return float(np.abs(np.linalg.eigvals(sol.y[:, -1].reshape(n2, n2))).max())
+
+
+def reference_radius_columns(sys, speed):
+    """The project's straightforward Floquet reference (as in benchmarks/floquet_chart.py):
+    DOP853, rtol 1e-10, atol 1e-12, one column of Psi(T) at a time."""
+    n2 = 2 * sys.n
+    psi = np.empty((n2, n2))
+    for j in range(n2):
+        x0 = np.zeros(n2)
+        x0[j] = 1.0
+        sol = solve_ivp(lambda t, x: sys.state_matrix(speed, 0.0, phase=speed * t) @ x, (0.0, np.pi / speed), x0,
+                        method="DOP853", rtol=1e-10, atol=1e-12)
+        psi[:, j] = sol.y[:, -1]
+    return float(np.abs(np.linalg.eigvals(psi)).max())
 
 
 def main():
@@ -124,9 +139,17 @@ def main():
     t_ref = (time.perf_counter() - t) * fspeeds.size / sub.size
     idx = [list(fspeeds).index(w) for w in sub]
     dev = float(np.max(np.abs(ref - rho[idx])))
-    print(f"floquet (reference solve_ivp per speed, {sub.size} speeds timed, scaled to {fspeeds.size}): "
-          f"{t_ref:.2f} s; max |rho - rho_ref| = {dev:.1e}")
-    print(f"speedup: {t_ref / t_fq:.1f}")
+    print(f"floquet (reference A: matrix ODE by RK45 rtol 1e-9 per speed, {sub.size} speeds timed, scaled to "
+          f"{fspeeds.size}): {t_ref:.2f} s; max |rho - rho_ref| = {dev:.1e}; ratio {t_ref / t_fq:.1f}")
+    sub2 = sub[:2] if QUICK else sub
+    t = time.perf_counter()
+    ref2 = np.array([reference_radius_columns(red, w) for w in sub2])
+    t_ref2 = (time.perf_counter() - t) * fspeeds.size / sub2.size
+    dev2 = float(np.max(np.abs(ref2 - rho[idx[: sub2.size]])))
+    print(f"floquet (reference B, the project's Floquet reference: DOP853 rtol 1e-10 column by column, "
+          f"{sub2.size} speeds timed, scaled to {fspeeds.size}): {t_ref2:.2f} s; max |rho - rho_ref| = {dev2:.1e}; "
+          f"ratio {t_ref2 / t_fq:.1f}")
+    print(f"speedup: {t_ref2 / t_fq:.1f}")
 
 
 if __name__ == "__main__":
