@@ -235,6 +235,9 @@ def campbell(model, speeds) -> CampbellResult:
     assurance criterion weighted by eigenvalue distance, optimal assignment),
     not by sorting, so crossing and veering curves keep their identity.
 
+    Eigenvalues are computed in chunks of 32 speeds, so a large rotor does not
+    hold every speed's state matrix and eigenvectors in memory at once.
+
     Examples
     --------
     >>> import numpy as np
@@ -245,10 +248,12 @@ def campbell(model, speeds) -> CampbellResult:
     """
     sys = as_system(model)
     speeds = np.asarray(speeds, dtype=float)
-    a = sys.state_matrix(speeds)
-    lam, vecs = np.linalg.eig(a)
     n = sys.n
-    q = vecs[:, :n, :]
+    lam = np.empty((speeds.size, 2 * n), complex)
+    q = np.empty((speeds.size, n, 2 * n), complex)
+    for c in range(0, speeds.size, 32):
+        lam[c:c + 32], vecs = np.linalg.eig(sys.state_matrix(speeds[c:c + 32]))
+        q[c:c + 32] = vecs[:, :n, :]
     q = q / np.linalg.norm(q, axis=1, keepdims=True).clip(1e-300)
     out = np.empty_like(lam)
     outq = np.empty_like(q)
@@ -258,7 +263,7 @@ def campbell(model, speeds) -> CampbellResult:
         scale = max(1.0, np.max(np.abs(lam[k])))
         dist = np.abs(out[k - 1][:, None] - lam[k][None, :]) / scale
         cost = (1.0 - mac) + dist
-        _, cols = linear_sum_assignment(cost)  # rows come back as 0..2n-1
+        _, cols = linear_sum_assignment(cost)  # rows come back as 0..m-1
         out[k] = lam[k, cols]
         outq[k] = q[k][:, cols]
     whirl = _whirl(sys, outq)
