@@ -394,20 +394,9 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
             return -1.0
         return float(_spectral_radius(fq, [w], steps, accuracy)[0][0]) - 1.0 - tol
 
-    intervals = []
-    i = 0
-    while i < grid.size:
-        if not bad[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < grid.size and bad[j + 1]:
-            j += 1
-        a = grid[i] if i == 0 else _root(f, grid[i - 1], grid[i], rtol)
-        b = grid[j] if j == grid.size - 1 else _root(f, grid[j], grid[j + 1], rtol)
-        intervals.append((float(a), float(b)))
-        i = j + 1
-    from .stability import rest_frequencies
+    from .stability import intervals_from_mask, rest_frequencies
+
+    intervals = intervals_from_mask(grid, bad, lambda a, b: _root(f, a, b, rtol))
 
     wn = rest_frequencies(rotor.system()) if not isinstance(rotor, LinearSystem) else rest_frequencies(rotor)
     return StabilityResult(intervals, wn, grid, growth, float(lo), float(hi), "floquet",

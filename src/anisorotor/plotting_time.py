@@ -11,24 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from .plotting import _finish, _plt
+
 __all__ = ["plot_time_history", "plot_orbit", "plot_waterfall", "plot_components", "plot_spectrogram",
            "plot_runs"]
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _finish(fig, path):
-    if path is not None:
-        fig.savefig(path, dpi=150, bbox_inches="tight")
-        _plt().close(fig)
-    return fig
 
 
 def _norm(res, normalize):

@@ -133,6 +133,13 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     grid = np.unique(np.clip(np.concatenate([grid, div - eps, div + eps]), lo, hi))
     g, scale = growth_rate(sys, grid)
     bad = g > GROWTH_TOL * np.maximum(scale, 1.0)
+    intervals = intervals_from_mask(grid, bad, lambda a, b: _refine(sys, a, b, rtol))
+    return StabilityResult(intervals, rest_frequencies(sys), grid, g, float(lo), float(hi))
+
+
+def intervals_from_mask(grid: np.ndarray, bad: np.ndarray, refine) -> list[tuple[float, float]]:
+    """Unstable intervals from a scan: runs of ``bad`` grid points, each inner boundary
+    located by ``refine(stable_side, unstable_side)`` (or the reverse), range ends kept."""
     intervals = []
     i = 0
     while i < grid.size:
@@ -142,11 +149,11 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
         j = i
         while j + 1 < grid.size and bad[j + 1]:
             j += 1
-        a = grid[i] if i == 0 else _refine(sys, grid[i - 1], grid[i], rtol)
-        b = grid[j] if j == grid.size - 1 else _refine(sys, grid[j], grid[j + 1], rtol)
+        a = grid[i] if i == 0 else refine(grid[i - 1], grid[i])
+        b = grid[j] if j == grid.size - 1 else refine(grid[j], grid[j + 1])
         intervals.append((float(a), float(b)))
         i = j + 1
-    return StabilityResult(intervals, rest_frequencies(sys), grid, g, float(lo), float(hi))
+    return intervals
 
 
 def rest_frequencies(sys: LinearSystem) -> np.ndarray:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from . import UsageError
-from .common import check_out_path, check_plot_path, print_json, rotor_from_args, write_dataset
+from .common import check_out_path, check_plot_path, print_json, rotor_from_args, write_outputs
 
 
 def register(sub, common):
@@ -39,10 +39,7 @@ def cmd_floquet(args):
     check_out_path(args.out)
     rotor = rotor_from_args(args)
     res = floquet(rotor, args.speed, frame=args.frame, steps=args.steps, accuracy=args.accuracy, tol=args.tol)
-    if args.plot:
-        res.plot(args.plot)
-    if args.out:
-        write_dataset(res.to_xarray(), args.out)
+    write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
         return 0

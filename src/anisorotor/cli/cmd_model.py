@@ -6,8 +6,8 @@ import numpy as np
 
 from ..io import list_cases, load_raw
 from . import UsageError
-from .common import (check_out_path, check_plot_path, finite_speed, print_json, rotor_from_args,
-                     speed_range, write_dataset)
+from .common import (check_out_path, check_plot_path, finite_speed, print_json, rotor_from_args, speed_range,
+                     write_dataset, write_outputs)
 
 
 def register(sub, common):
@@ -178,10 +178,7 @@ def cmd_stability(args):
             raise UsageError("--method eigen: this case is time-periodic (anisotropic flexible bearings); "
                              "use --method floquet")
         res = unstable_intervals(rotor, lo, hi, n_grid=args.grid)
-    if args.plot:
-        res.plot(args.plot)
-    if args.out:
-        write_dataset(res.to_xarray(), args.out)
+    write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
         return 0
@@ -206,10 +203,7 @@ def cmd_campbell(args):
         raise UsageError("campbell: this case is time-periodic (anisotropic flexible bearings); "
                          "a Campbell diagram needs a time-invariant system")
     res = campbell(rotor, np.linspace(lo, hi, args.steps))
-    if args.plot:
-        res.plot(args.plot)
-    if args.out:
-        write_dataset(res.to_xarray(), args.out)
+    write_outputs(res, args)
     if args.json:
         print_json({"speeds": res.speeds, "omega1": res.omega1,
                     "eigenvalues_real": res.eigenvalues.real, "eigenvalues_imag": res.eigenvalues.imag})
@@ -253,10 +247,7 @@ def cmd_chart(args):
         from ..stability import stability_chart
 
         res = stability_chart(build, key, values, speeds, normalized=args.normalized, progress=progress)
-    if args.plot:
-        res.plot(args.plot)
-    if args.out:
-        write_dataset(res.to_xarray(), args.out)
+    write_outputs(res, args)
     if args.json:
         print_json({"key": key, "values": res.values, "speeds": res.speeds,
                     "unstable": res.unstable.astype(int), "omega1": res.omega1})

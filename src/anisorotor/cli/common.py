@@ -73,3 +73,11 @@ def _clean(obj):
 def print_json(obj) -> None:
     json.dump(_clean(obj), sys.stdout, indent=2)
     sys.stdout.write("\n")
+
+
+def write_outputs(res, args) -> None:
+    """``--plot`` and ``--out`` of a command: the result's figure and its labelled data."""
+    if getattr(args, "plot", None):
+        res.plot(args.plot)
+    if getattr(args, "out", None):
+        write_dataset(res.to_xarray(), args.out)
