@@ -325,7 +325,8 @@ def fixed_frame_system(rotor) -> LinearSystem:
             mats["D0"][i:i + 2, i:i + 2] += np.diag([b.damping_z, b.damping_y])
             mats["M"][i:i + 2, i:i + 2] += b.mass * np.eye(2)
     _clean_phase_parts(mats)
-    free = rotor.free_dofs()
+    fixed = set(rotor.fixed_dofs())  # case nodes: a massless shaft's divisions add only massless nodes
+    free = [i for i in range(n) if i not in fixed]
     mats = {k: v[np.ix_(free, free)] for k, v in mats.items()}
     forces = {k: np.zeros(len(free)) for k in ("f2", "f3", "f1", "g_c", "g_s")}
     labels = [(i // 4, DOF_NAMES[i % 4]) for i in free]
