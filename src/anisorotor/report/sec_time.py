@@ -93,6 +93,34 @@ def sections(quick: bool) -> list[Section]:
                         + (f"passed the 1.5 mm safety-bearing clearance at t = {s['diverged_at_time']:.2f} s, "
                            f"{s['diverged_at_speed'] / HZ:.2f} Hz (seed: grows without bound above 58.5 Hz; "
                            "the eigenvalues give instability from 57.65 Hz)" if s["diverged"] else s["status"])))
+    from ..plotting_time import plot_orbit, plot_spectrogram
+    from ..spectral import spectrogram
+
+    sg = spectrogram(run, disk=0, fmax=200.0)
+    items.append(Figure("Fig. 4.10", "Dynamic responses in the spectrogram of disk 1 in z-direction, the rotor "
+                        "operated by constant angular acceleration (simulated counterpart of the measured figure)",
+                        plot_spectrogram(sg), note=f"the run-up of Fig. 4.14 ({'from 50 Hz, ' if quick else ''}"
+                                                    "Hann windows, half overlap); Omega and 2 Omega lines dashed"))
+    orbit_speeds = np.array([1.0, 18.0, 30.0]) * HZ
+    orbits = simulate(rig, speed=orbit_speeds, duration=None if not quick else 0.5, limit=1.5e-3)
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    for k, (ax, w) in enumerate(zip(axes, orbit_speeds)):
+        single = plot_orbit(orbits, run=k, revolutions=3.0)
+        src = single.axes[0]
+        for line in src.get_lines():
+            ax.plot(*line.get_data(), lw=0.8, label=line.get_label())
+        plt.close(single)
+        ax.set_title(f"Omega/2pi = {w / HZ:g} Hz", fontsize=10)
+        ax.set_xlabel("y [m]")
+        ax.set_ylabel("z [m]")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    items.append(Figure("Fig. 4.8", "Orbits of the disks at rotational speeds 1, 18 and 30 Hz (simulated "
+                        "counterpart of the measured orbits; 18 and 30 Hz lie near the 2 Omega peaks)", fig,
+                        note="steady state at constant speed, gravity and unbalance, last three revolutions"))
     text = ("Time integration (RK4, numba) of the full equations with unbalance, gravity and damping. Spectral maps "
             "start on the harmonic steady state (no transient), keep an integer number of revolutions and use a "
             "Hann window. The run-up alpha = 551 rad/s^2 is the seed's number; with omega_1 = 104.3 rad/s of model 1 "
