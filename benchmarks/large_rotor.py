@@ -5,9 +5,11 @@ principal axes twisted 0..90 deg along the shaft), two disks, anisotropic
 flexible bearings at the ends: 61 nodes x 4 = 244 DOF.
 
 * Campbell over 200 speeds of the rotor on the mean (isotropic) bearings --
-  time-invariant in the rotating frame -- on the full 244-DOF system, timed
-  against ROSS's ``run_campbell`` on the same rotor made round (equal mean
-  second moment), where ROSS is installed.
+  time-invariant in the rotating frame -- on the full 244-DOF system (dense
+  eigenvalues, timed on every tenth speed) and on modal reductions (error of the
+  lowest pairs printed), timed against ROSS's ``run_campbell`` (sparse, 12
+  frequencies) on the same rotor made round (equal mean second moment), where
+  ROSS is installed.
 * Floquet spectral radius at 50 speeds of the rotor on its anisotropic bearings
   (time-periodic), on a modal reduction to the lowest modes (truncation error
   printed), by :class:`anisorotor.floquet.Floquet` (batched Magnus monodromy),
@@ -41,6 +43,7 @@ DISKS = [(20, 20.0, 0.40, 0.21), (40, 20.0, 0.40, 0.21)]  # node, m, Theta_p, Th
 KZ, KY = 2.0e7, 1.0e7
 MODES = 12  # Campbell: modes compared with ROSS's 12 frequencies
 MODES_FLOQUET = 16
+MODES_CAMPBELL = 48  # enough for the lowest 6 pairs to about 1e-4
 
 
 def build(kz=KZ, ky=KY) -> Rotor:
@@ -103,23 +106,26 @@ def main():
     # ---------------------------------------------------------- Campbell
     speeds = np.linspace(0.0, 1500.0, 60 if QUICK else 200)
     iso = build(0.5 * (KZ + KY), 0.5 * (KZ + KY)).system()
+    sub = speeds[:: 10]  # the dense full-system route is timed on every tenth speed and scaled
     t = time.perf_counter()
-    cb = campbell(iso, speeds)
-    t_cb = time.perf_counter() - t
-    print(f"campbell (package, full {iso.n} DOF, {speeds.size} speeds): {t_cb:.2f} s, "
-          f"{cb.eigenvalues.shape[1]} eigenvalues per speed")
-    red_iso = modal_reduction(iso, MODES)
-    t = time.perf_counter()
-    campbell(red_iso, speeds)
-    t_cbr = time.perf_counter() - t
-    err = truncation_error(iso, red_iso, speeds[::20], n_pairs=MODES // 2)
-    print(f"campbell (package, {MODES} modes): {t_cbr:.3f} s, truncation error {err:.2e}")
+    campbell(iso, sub)
+    t_cb = (time.perf_counter() - t) * speeds.size / sub.size
+    print(f"campbell (package, full {iso.n} DOF, dense eigenvalues, {sub.size} speeds timed, scaled to "
+          f"{speeds.size}): {t_cb:.2f} s")
+    for modes in (MODES, MODES_CAMPBELL):
+        red_iso = modal_reduction(iso, modes)
+        t = time.perf_counter()
+        campbell(red_iso, speeds)
+        t_cbr = time.perf_counter() - t
+        err = truncation_error(iso, red_iso, speeds[::20], n_pairs=MODES // 2)
+        print(f"campbell (package, modal reduction to {modes} modes, {speeds.size} speeds): {t_cbr:.3f} s, "
+              f"error of the lowest {MODES // 2} pairs {err:.2e}")
     t_ross = ross_campbell(speeds)
     if t_ross is None:
         print("campbell (ROSS run_campbell, round): ROSS not installed")
     else:
-        print(f"campbell (ROSS run_campbell, round, {MODES} frequencies): {t_ross:.2f} s "
-              f"(ratio to package full: {t_ross / t_cb:.1f}, to reduced: {t_ross / t_cbr:.1f})")
+        print(f"campbell (ROSS run_campbell, round, {MODES} frequencies, {speeds.size} speeds): {t_ross:.2f} s "
+              f"(ROSS / package: {t_ross / t_cb:.1f} full, {t_ross / t_cbr:.0f} with {MODES_CAMPBELL} modes)")
 
     # ----------------------------------------------------------- Floquet
     red = modal_reduction(full, MODES_FLOQUET)

@@ -116,3 +116,34 @@ def test_exit_status_from_a_real_process():
                           capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0 and "disks.0.mass" in proc.stderr
+
+
+@pytest.mark.parametrize("argv,expected", [
+    (["simulate", "model1", "--speed", "80", "--duration", "1e9"], "duration"),
+    (["simulate", "model1", "--speed", "80", "--duration", "0.1", "--dt", "1e-12"], "duration"),
+    (["simulate", "model1", "--speed", "80", "--duration", "0.1", "--dt", "1"], "RK4 stability limit"),
+    (["simulate", "model1", "--torque", "1e9", "--duration", "0.1"], "duration"),
+    (["floquet", "flexible3-mu03", "--speed", "1e-9"], "speed"),
+    (["floquet", "flexible3-mu03", "--speed", "87", "--steps", "100000000"], "steps"),
+    (["chart", "model3", "--vary", "sections.flat.anisotropy=0:0.5:3", "--from", "0", "--to", "2",
+      "--steps", "1000000000"], "--steps"),
+    (["spectral-map", "model1", "--from", "10", "--to", "100", "--steps", "5", "--revolutions", "1000000000"],
+     "--revolutions"),
+    (["modal", "model3", "--set", "model.shaft=\"distributed\"", "--set", "material.density=7800",
+      "--set", "elements.0.divisions=1000000000"], "elements.0.divisions"),
+    (["modal", "model3", "--set", "material.young_modulus=1e300"], "material.young_modulus"),
+    (["modal", "flexible3-mu03", "--set", "damping.internal_ratio=0.01"], "damping.internal_ratio"),
+    (["floquet", "flexible3-mu03", "--frame", "moving", "--speed", "3"], "--frame"),
+    (["simulate", "model1", "--speed", "80", "--torque", "3"], "not allowed"),
+    (["simulate", "model1"], "required"),
+    (["stability", "model3", "--from", "0", "--to", "10", "--method", "euler"], "--method"),
+])
+def test_no_hang_no_memory_blowup_one_line(capsys, argv, expected):
+    """Extreme values are refused at once (not a hang, a MemoryError or numerical blow-up called divergence)."""
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's usage errors
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and expected in err, err

@@ -47,13 +47,17 @@ def rotors(draw):
     disk_nodes = draw(st.lists(st.integers(1, n - 1), min_size=1, max_size=n - 1, unique=True))
     disks = [Disk(k, draw(st.floats(0.1, 50)), draw(st.floats(0, 1)), draw(st.floats(1e-4, 1)),
                   draw(st.floats(0, 1e-3)), draw(st.floats(-np.pi, np.pi))) for k in disk_nodes]
-    if draw(st.booleans()):
+    rigid = draw(st.booleans())
+    if rigid:
         bearings = [RigidSupport(0), RigidSupport(n)]
     else:
         bearings = [FlexibleBearing(0, draw(st.floats(1e3, 1e8)), draw(st.floats(1e3, 1e8))),
                     RigidSupport(n, draw(st.sampled_from(["pinned", "clamped"])))]
-    damping = draw(st.sampled_from([Damping(), Damping(internal_ratio=0.01, external_ratio=0.02),
-                                    Damping(internal_alpha_m=0.1, internal_alpha_c=1e-5, external_coefficient=3.0)]))
+    choices = [Damping(), Damping(external_ratio=0.02), Damping(external_coefficient=3.0)]
+    if rigid:  # internal damping needs rigid bearings
+        choices += [Damping(internal_ratio=0.01, external_ratio=0.02),
+                    Damping(internal_alpha_m=0.1, internal_alpha_c=1e-5, external_coefficient=3.0)]
+    damping = draw(st.sampled_from(choices))
     return Rotor(els, disks, bearings, damping, name=draw(st.text(max_size=12)))
 
 

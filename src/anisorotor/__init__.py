@@ -7,12 +7,15 @@ analysis in the rotating frame.
 """
 
 from .damping import Damping
-from .elements import Disk, FlexibleBearing, Material, RigidSupport, ShaftElement, twisted_shaft
+from .elements import Disk, FlexibleBearing, Material, PointMass, RigidSupport, ShaftElement, twisted_shaft
 from .rotor import Rotor, RotorError
 from .sections import Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
 from .modal import modal, campbell, ModalResult, CampbellResult
 from .stability import unstable_intervals, stability_chart, StabilityResult, ChartResult
 from .io import load_case, save_case, list_cases, CaseError
+from .floquet import floquet, floquet_chart, floquet_unstable_intervals, FloquetResult
+from .simulate import simulate, harmonic_response, SimulationResult
+from .spectral import spectral_map, spectrogram
 
 __version__ = "0.1.0"
 
@@ -21,5 +24,7 @@ __all__ = [
     "twisted_shaft", "Rotor", "RotorError", "Circle", "Ellipse", "FlattedCircle",
     "GeneralSection", "Rectangle", "modal", "campbell", "ModalResult", "CampbellResult",
     "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
-    "load_case", "save_case", "list_cases", "CaseError",
+    "load_case", "save_case", "list_cases", "CaseError", "PointMass",
+    "floquet", "floquet_chart", "floquet_unstable_intervals", "FloquetResult",
+    "simulate", "harmonic_response", "SimulationResult", "spectral_map", "spectrogram",
 ]

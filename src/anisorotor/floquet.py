@@ -58,6 +58,8 @@ TOL = 1e-6
 ACCURACY = 1e-8
 _GAUSS = 0.5 + np.array([-1.0, 1.0]) * math.sqrt(3.0) / 6.0
 _MIN_STEPS = 16
+#: the largest phase grid (its 3 x 2 Gauss-point matrices per step) a monodromy may allocate
+MAX_GRID_BYTES = 2 * 2**30
 _ERR_CONST = 0.5
 
 
@@ -147,6 +149,13 @@ class Floquet:
         nsteps = np.full(speeds.size, int(steps)) if steps is not None else self.steps(speeds, accuracy)
         if steps is not None and int(steps) < 1:
             raise ValueError(f"steps: need at least 1 step per period, got {steps}")
+        grid_bytes = 3 * 2 * self.n_state**2 * 8 * int(np.max(nsteps, initial=0))
+        if grid_bytes > MAX_GRID_BYTES:
+            which = "steps" if steps is not None else "speed"
+            raise ValueError(f"{which}: {int(np.max(nsteps))} steps per period would need "
+                             f"{grid_bytes / 2**30:.1f} GiB for the phase grid (the period pi/Omega holds "
+                             f"{float(self.w_max / (2 * np.min(speeds))):.3g} periods of the fastest mode); "
+                             "use a higher speed or fewer steps")
         out = np.empty((speeds.size, self.n_state, self.n_state))
         s = self._scale
         for n in np.unique(nsteps):

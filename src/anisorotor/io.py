@@ -30,6 +30,9 @@ __all__ = ["CaseError", "load_case", "load_raw", "save_case", "list_cases", "cas
            "apply_override", "build_rotor", "rotor_to_dict", "dumps_case", "CaseSpec"]
 
 
+MAX_DIVISIONS = 1000
+
+
 class CaseError(ValueError):
     """A case that cannot be read; ``str(err)`` is one line naming file, key and reason."""
 
@@ -137,8 +140,8 @@ class ElementSpec(_Strict):
             raise ValueError(f"length: must be positive, got {self.length}")
         if self.orientation is not None and self.orientation_deg is not None:
             raise ValueError("orientation: give 'orientation_deg' or 'orientation' (rad), not both")
-        if self.divisions < 1:
-            raise ValueError(f"divisions: must be at least 1, got {self.divisions}")
+        if not 1 <= self.divisions <= MAX_DIVISIONS:
+            raise ValueError(f"divisions: must be between 1 and {MAX_DIVISIONS}, got {self.divisions}")
         return self
 
     @property

@@ -145,8 +145,9 @@ class Rotor:
                 raise RotorError(f"elements.{k}.length", f"must be a positive length in m, got {e.length}")
             if not np.isfinite(e.orientation):
                 raise RotorError(f"elements.{k}.orientation_deg", "must be finite")
-            if not (np.isfinite(e.material.young_modulus) and e.material.young_modulus > 0):
-                raise RotorError("material.young_modulus", "must be positive")
+            if not (np.isfinite(e.material.young_modulus) and 0 < e.material.young_modulus < 1e13):
+                raise RotorError("material.young_modulus", f"must be positive and below 1e13 Pa (stiffer than any "
+                                 f"material), got {e.material.young_modulus}")
             lo, hi = e.section.principal_moments
             if not (np.isfinite(lo) and lo > 0):
                 raise RotorError(f"elements.{k}.section", "the section's second moments must be positive")
@@ -187,6 +188,11 @@ class Rotor:
         for k, d in enumerate(self.disks):
             if d.node in seen and isinstance(self.bearings[seen[d.node]], RigidSupport):
                 raise RotorError(f"disks.{k}.node", f"node {d.node} is a rigid support: a disk there cannot move")
+        if self.damping.has_internal and any(isinstance(b, FlexibleBearing) for b in self.bearings):
+            key = "damping.internal_ratio" if self.damping.internal_ratio else "damping.internal_alpha_c"
+            raise RotorError(key, "internal damping together with flexible bearings is not supported: its modal "
+                             "and Rayleigh forms are built on the stiffness at rest, which would damp the bearing "
+                             "springs too, not only the shaft's deformation")
         self._check_rigid_body()
 
     def _check_rigid_body(self) -> None:

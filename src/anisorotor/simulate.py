@@ -51,6 +51,11 @@ __all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicRespons
 
 #: radial amplitude (m) at which a run counts as diverged: the test rig's safety-bearing clearance
 DEFAULT_LIMIT = 1.5e-3
+#: |h lambda| on the imaginary axis up to which classical RK4 stays stable (2.83), with a margin
+RK4_LIMIT = 2.5
+#: the most integration steps (runs x steps) one call may take, and the most memory for its records
+MAX_STEPS = 2e8
+MAX_RECORD_BYTES = 4 * 2**30
 
 STATUS = {K.RUNNING: "running", K.DIVERGED: "diverged", K.REACHED: "reached stop speed",
           K.NONFINITE: "non-finite", K.STEP_UNDERFLOW: "step size underflow", K.DONE: "completed"}
@@ -206,6 +211,17 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     mean = LinearSystem(mean_mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
     return Compiled(sys, n, H, mats, vecs, np.ascontiguousarray(smat),
                     np.array(drow, dtype=float).reshape(nd, 4), theta, [d.node for d in disks], mean)
+
+
+def check_budget(steps: float, record_bytes: float, key: str) -> None:
+    """Refuse, naming ``key``, a run that would take more than MAX_STEPS steps (runs x steps)
+    or more than MAX_RECORD_BYTES for its records: a typo must not hang or fill the memory."""
+    if steps > MAX_STEPS:
+        raise ValueError(f"{key}: the run would take {steps:.3g} integration steps (all runs), more than "
+                         f"{MAX_STEPS:.0e}; shorten it or use fewer runs")
+    if record_bytes > MAX_RECORD_BYTES:
+        raise ValueError(f"{key}: the records would need {record_bytes / 2**30:.1f} GiB; record less often, "
+                         "shorten the run or use fewer runs")
 
 
 def default_step(comp: Compiled, speeds, points_per_period: float = 40.0) -> float:
@@ -515,9 +531,18 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
         speeds_for_step = np.array([float(start_speed), top, 0.0])
     if not (np.isfinite(duration) and duration > 0):
         raise ValueError(f"duration: must be a positive number of seconds, got {duration}")
-    h = float(dt) if dt is not None else default_step(comp, np.unique(speeds_for_step), points_per_period)
+    h_auto = default_step(comp, np.unique(speeds_for_step), points_per_period)
+    h = float(dt) if dt is not None else h_auto
     if not (np.isfinite(h) and h > 0):
         raise ValueError(f"dt: must be positive, got {dt}")
+    w_max = 2.0 * np.pi / (points_per_period * h_auto)
+    if method == "rk4" and h * w_max > RK4_LIMIT:
+        raise ValueError(f"dt: {h:g} s is beyond the RK4 stability limit {RK4_LIMIT:g}/omega_max = "
+                         f"{RK4_LIMIT / w_max:.3g} s (omega_max = {w_max:.4g} rad/s): the result would be "
+                         "numerical blow-up, not the rotor's")
+    check_budget(B * duration / h, 0, "duration")
+    if method == "rk4":  # end exactly on the duration: dt is an upper bound
+        h = duration / math.ceil(duration / h - 1e-9)
 
     # initial states
     Y = np.zeros((B, N))
@@ -565,6 +590,7 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
             h = odt / stride  # the step divides the sampling interval
             nsteps_total = int(math.ceil(duration / h - 1e-9))
     nrec_max = nsteps_total // stride + 3 if method == "rk4" else int(math.ceil(duration / odt)) + 3
+    check_budget(0, 8.0 * B * nrec_max * (rec_idx.size + 1), "output_dt")
     rec = np.full((B, nrec_max, rec_idx.size + 1), np.nan)
     rec[:, 0, :-1] = Y[:, rec_idx]
     rec[:, 0, -1] = 0.0

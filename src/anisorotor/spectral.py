@@ -30,7 +30,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _kernels as K
-from .simulate import DEFAULT_LIMIT, SimulationResult, _integrate_rk4, compile_model, default_step, harmonic_response
+from .simulate import (DEFAULT_LIMIT, SimulationResult, _integrate_rk4, check_budget, compile_model, default_step,
+                       harmonic_response)
 
 __all__ = ["spectral_map", "SpectralMap", "amplitude_spectrum", "spectrogram", "Spectrogram"]
 
@@ -191,6 +192,7 @@ def spectral_map(model, speeds, revolutions: int = 48, samples_per_rev: int = 32
     nd = len(comp.disk_nodes)
     rec_idx = np.array([int(v) for d in comp.disk for v in d[:2]] + [2 * n, 2 * n + 1], dtype=np.int64)
     nrec_max = int(total_rev.max()) * samples_per_rev + 2
+    check_budget(float(np.sum(nsteps)), 8.0 * B * nrec_max * (rec_idx.size + 1), "revolutions")
     rec = np.full((B, nrec_max, rec_idx.size + 1), np.nan)
     rec[:, 0, :-1] = Y[:, rec_idx]
     rec[:, 0, -1] = 0.0

@@ -27,13 +27,21 @@ def _common() -> argparse.ArgumentParser:
     return common
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse with usage errors as one line (and exit status 2), like every other error here."""
+
+    def error(self, message):
+        self.exit(2, f"anisorotor: error: {self.prog.removeprefix('anisorotor ')}: {message} "
+                     f"(see '{self.prog} --help')\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="anisorotor",
-                                     description="Dynamics of anisotropic rotors (Malta 2009 and beyond).")
+    parser = OneLineParser(prog="anisorotor",
+                           description="Dynamics of anisotropic rotors (Malta 2009 and beyond).")
     from .. import __version__
 
     parser.add_argument("--version", action="version", version=f"anisorotor {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
     common = _common()
     for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):

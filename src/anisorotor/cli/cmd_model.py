@@ -6,7 +6,7 @@ import numpy as np
 
 from ..io import list_cases, load_raw
 from . import UsageError
-from .common import (check_out_path, check_plot_path, finite_speed, print_json, rotor_from_args, speed_range,
+from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, speed_range,
                      write_dataset, write_outputs)
 
 
@@ -166,8 +166,7 @@ def cmd_stability(args):
     lo, hi = speed_range(args)
     check_plot_path(args.plot)
     check_out_path(args.out)
-    if args.grid < 3:
-        raise UsageError(f"--grid: need at least 3 points, got {args.grid}")
+    count(args.grid, "--grid", 3, 1_000_000)
     rotor = rotor_from_args(args)
     if _wants_floquet(rotor, args.method):
         from ..floquet import floquet_unstable_intervals
@@ -196,8 +195,7 @@ def cmd_campbell(args):
     lo, hi = speed_range(args)
     check_plot_path(args.plot)
     check_out_path(args.out)
-    if args.steps < 2:
-        raise UsageError(f"--steps: need at least 2, got {args.steps}")
+    count(args.steps, "--steps", 2, 100_000)
     rotor = rotor_from_args(args)
     if rotor.is_periodic:
         raise UsageError("campbell: this case is time-periodic (anisotropic flexible bearings); "
@@ -233,8 +231,8 @@ def cmd_chart(args):
     lo, hi = speed_range(args)
     check_plot_path(args.plot)
     check_out_path(args.out)
-    if args.steps < 2:
-        raise UsageError(f"--steps: need at least 2, got {args.steps}")
+    count(args.steps, "--steps", 2, 100_000)
+    count(values.size, "--vary N", 1, 100_000)
     build = case_builder(args.case, key, args.overrides)
     build(values[0])  # validates the key with the first value: one clear line if it is wrong
     speeds = np.linspace(lo, hi, args.steps)

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from . import UsageError
-from .common import check_out_path, check_plot_path, finite_speed, print_json, rotor_from_args, write_dataset
+from .common import check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, write_dataset
 
 LIMIT_HELP = ("radial amplitude sqrt(y^2+z^2) of any disk, in m, at which a run counts as diverged and stops "
               "(default 1.5e-3: the test rig's safety-bearing clearance)")
@@ -146,8 +146,7 @@ def _speeds(args):
     lo, hi = finite_speed(args.lo, "--from", positive=True), finite_speed(args.hi, "--to")
     if not lo < hi:
         raise UsageError(f"--from/--to: need from < to, got {lo} and {hi}")
-    if args.steps < 2:
-        raise UsageError(f"--steps: at least 2, got {args.steps}")
+    count(args.steps, "--steps", 2, 10_000)
     sp = np.linspace(lo, hi, args.steps)
     return sp * 2 * np.pi if args.hz else sp
 
@@ -163,8 +162,7 @@ def cmd_spectral_map(args):
 
     check_plot_path(args.plot)
     check_out_path(args.out)
-    if args.revolutions < 8:
-        raise UsageError(f"--revolutions: at least 8, got {args.revolutions}")
+    count(args.revolutions, "--revolutions", 8, 100_000)
     speeds = _speeds(args)
     rotor = rotor_from_args(args)
     d = _disk(args, len(rotor.disks))

@@ -81,3 +81,10 @@ def write_outputs(res, args) -> None:
         res.plot(args.plot)
     if getattr(args, "out", None):
         write_dataset(res.to_xarray(), args.out)
+
+
+def count(value: int, name: str, lo: int, hi: int) -> int:
+    """A count option within [lo, hi] (the upper bound keeps a typo from filling the memory)."""
+    if not lo <= value <= hi:
+        raise UsageError(f"{name}: must be between {lo} and {hi}, got {value}")
+    return value

@@ -61,6 +61,7 @@ def rig_variant(divisions: int = 1, damper_mass: float = 0.0, bearing_stiffness:
     if bearing_stiffness:
         raw["bearings"] = [{"node": n, "kind": "flexible", "stiffness_z": bearing_stiffness,
                             "stiffness_y": bearing_stiffness, "mass": bearing_mass} for n in (0, 1, 6, 7)]
+        raw.pop("damping", None)  # the table is of undamped frequencies; internal damping needs rigid bearings
     else:
         raw["bearings"] = [{"node": n, "kind": "rigid"} for n in (0, 1, 6, 7)]
     if damper_mass:
