@@ -158,14 +158,28 @@ def _row_regions(case, mu_w, lo=0.85, hi=1.75, n=361):
 
 
 @pytest.mark.parametrize("case, mu_w, count", [
-    ("flexible3-mu03", 0.2, 3), ("flexible3-mu03", 0.45, 1),
-    ("flexible3-mu06", 0.3, 3), ("flexible3-mu06", 0.5, 3), ("flexible3-mu06", 0.65, 1),
+    ("flexible3-mu03", 0.2, 3), ("flexible3-mu03", 0.30, 3), ("flexible3-mu03", 0.37, 1),
+    ("flexible3-mu06", 0.3, 3), ("flexible3-mu06", 0.55, 3), ("flexible3-mu06", 0.62, 1),
 ])
 def test_fig_2_18_number_of_regions(case, mu_w, count):
-    """Three separate unstable regions at low mu_W, one above (seed: 0.32 for mu_L 0.3, 0.56 for 0.6;
-    computed merges are 0.33-0.35 and 0.55-0.58, see docs/floquet.md)."""
+    """Three separate unstable regions at low mu_W, one above (seed: 0.32 for mu_L 0.3, 0.56 for 0.6).
+
+    Computed: three up to mu_W = 0.33 and one from 0.35 (mu_L 0.3); three up to 0.56 and one from 0.60
+    (mu_L 0.6).  The brackets are the closest values on both sides that hold (docs/floquet.md)."""
     regions, _ = _row_regions(case, mu_w)
     regions = [r for r in regions if r[1] - r[0] > 0.004]  # ignore single-point tongues
+    assert len(regions) == count, regions
+
+
+@pytest.mark.parametrize("case, mu_w, count", [
+    ("flexible5-mu03", 0.60, 3), ("flexible5-mu03", 0.70, 1), ("flexible5-mu06", 0.70, 3),
+])
+def test_fig_3_12_first_area_splits_in_three(case, mu_w, count):
+    """Model 5 on the bearings (Fig. 3.12): the first unstable area splits in three for mu_W < 0.64
+    (mu_L 0.3) and mu_W < 0.8 (mu_L 0.6).  Computed: three up to 0.62, one from 0.66 (mu_L 0.3).
+    Tongues narrower than 0.03 omega_1 are not counted."""
+    regions, _ = _row_regions(case, mu_w, 0.85, 1.65, 321)
+    regions = [r for r in regions if r[1] - r[0] > 0.03]
     assert len(regions) == count, regions
 
 

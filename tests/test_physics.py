@@ -95,6 +95,25 @@ def test_gyroscopic_stiffening_of_overhung_disk():
     assert f1[-1] > f0[-1] and f1[0] < f0[0]
 
 
+@pytest.mark.parametrize("speed", [0.0, 120.0, 300.0, 900.0])
+def test_rotating_frame_gyroscopics_match_the_fixed_frame(speed):
+    """A round overhung rotor: the rotating-frame eigenvalues mapped by their eigenvectors' whirl
+    (|omega* +- Omega|) equal the eigenfrequencies of the separately built fixed-frame equations
+    (Theta_p Omega gyroscopic moment, no Coriolis or centrifugal terms): a flipped sign in the
+    rotating-frame disk matrices (Eq. 2.75) would break it."""
+    from anisorotor.periodic import fixed_frame_system
+
+    rotor = Rotor([ShaftElement(0.3, Circle(0.02)), ShaftElement(0.2, Circle(0.02))],
+                  [Disk(2, 8.0, 0.09, 0.046)], [RigidSupport(0), RigidSupport(1)])
+    rot = modal(rotor, speed)
+    fixed = fixed_frame_system(rotor)
+    assert not fixed.is_periodic
+    from anisorotor.reduction import static_condensation
+
+    lam = np.linalg.eigvals(static_condensation(fixed).state_matrix(speed))
+    np.testing.assert_allclose(rot.fixed_frame_frequencies, np.sort(lam.imag[lam.imag > 0]), rtol=1e-9)
+
+
 def test_external_damping_ratio_conversion_single_disk():
     """d_a = 2 D_a omega_1 m for a centred disk, and the first mode at rest then has ratio D_a."""
     rotor = load_case("model1", ["damping.external_ratio=0.05"])

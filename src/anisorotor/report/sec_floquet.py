@@ -40,14 +40,15 @@ def _count_regions(row, x, min_width=0.003):
     return sum(1 for a, b in zip(edges[::2], edges[1::2]) if x[b - 1] - x[a] >= min_width)
 
 
-def merge_values(case, mus, lo=0.9, hi=1.6, n=701):
-    """Last mu_W with three separate regions and first with one (in Omega/omega_1 in [lo, hi])."""
+def merge_values(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003):
+    """Last mu_W with three separate regions and first with one (in Omega/omega_1 in [lo, hi]);
+    regions narrower than ``min_width`` (tongues) are not counted."""
     from ..floquet import floquet_chart
     from ..io import case_builder
 
     x = np.linspace(lo, hi, n)
     ch = floquet_chart(case_builder(case, KEY), KEY, mus, x, normalized=True)
-    counts = [_count_regions(r, x) for r in ch.unstable]
+    counts = [_count_regions(r, x, min_width) for r in ch.unstable]
     last3 = max((m for m, c in zip(mus, counts) if c >= 3), default=float("nan"))
     first1 = min((m for m, c in zip(mus, counts) if c == 1 and m > last3), default=float("nan"))
     return last3, first1, counts
@@ -84,6 +85,18 @@ def sections(quick: bool) -> list[Section]:
             Row("mu_L = 0.3: smallest mu_W with a single region", 0.32, f1a, ""),
             Row("mu_L = 0.6: largest mu_W with three separate regions", 0.56, l3b, ""),
             Row("mu_L = 0.6: smallest mu_W with a single region", 0.56, f1b, "")]
+    # Fig. 3.12 (model 5 on the bearings): the first unstable area splits in three below 0.64 (mu_L 0.3)
+    # and 0.8 (mu_L 0.6, the chart's top)
+    step5 = 0.04 if quick else 0.01
+    l5a, f5a, _ = merge_values("flexible5-mu03", np.round(np.arange(0.56, 0.72 + 1e-9, step5), 4), 0.85, 1.65,
+                               161 if quick else 481, min_width=0.03)
+    l5b, _, _ = merge_values("flexible5-mu06", np.round(np.arange(0.68, 0.80 + 1e-9, step5), 4), 0.85, 1.65,
+                             161 if quick else 481, min_width=0.03)
+    rows += [Row("model 5, mu_L = 0.3: largest mu_W with three separate regions in area I (seed: below 0.64)",
+                 0.64, l5a, ""),
+             Row("model 5, mu_L = 0.3: smallest mu_W with one region in area I", 0.64, f5a, ""),
+             Row("model 5, mu_L = 0.6: largest mu_W with three separate regions in area I (seed: below 0.8)",
+                 0.8, l5b, "")]
     from ..floquet import floquet_chart
     from ..io import case_builder
 
@@ -97,8 +110,8 @@ def sections(quick: bool) -> list[Section]:
             if k < len(centres):
                 rows.append(Row(f"mu_L = {mu_l}, mu_W = 0.03: region {k + 1} centre / omega_1 (at {name} = "
                                 f"{pred:.4f})", None, centres[k], "Omega/omega_1"))
-    table = Table("Fig. 2.18 structure", "Where the three unstable regions of Fig. 2.18 merge, and where they "
-                  "sit at small shaft anisotropy", rows,
+    table = Table("Figs. 2.18 and 3.12 structure", "Where the three unstable regions of Figs. 2.18 and 3.12 merge, "
+                  "and where they sit at small shaft anisotropy", rows,
                   note="Merges found by scanning mu_W in steps of %.3f with a speed grid of %d points; the "
                        "published values are read from the seed's text (Sec. 2.10.2). For mu_L = 0.3 the "
                        "upper two regions join first (about 0.335) and the lower two shortly after: the seed's "
