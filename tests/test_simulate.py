@@ -247,3 +247,26 @@ def test_periodic_bearings_fourier_matches_condensed_at_phase():
     assert np.abs(k0 - ref).max() < 1e-8 * np.abs(ref).max()
     res = simulate(rotor, accel=200.0, stop_speed=100.0, limit=1.0)
     assert res.status == ["reached stop speed"]
+
+
+def test_rig_spectral_map_1_to_80_hz_table_4_3():
+    """The whole constant-speed map of Fig. 4.13 (1-80 Hz, 0.25 Hz steps): the 2 Omega component of
+    disk 2 has exactly two peaks, within 5 % of 14.6 and 30.8 Hz (Table 4.3); the unstable speeds
+    have no steady state and are left out."""
+    from anisorotor import spectral_map
+
+    smap = spectral_map(load_case("test-rig"), np.arange(1.0, 80.01, 0.25) * HZ, revolutions=16)
+    peaks = smap.peak_speeds(2, 1) / HZ
+    np.testing.assert_allclose(peaks, [14.6, 30.8], rtol=0.05)
+    assert smap.diverged[(smap.speeds > 58.0 * HZ) & (smap.speeds < 74.0 * HZ)].all()
+
+
+def test_rig_run_up_from_rest_diverges_in_the_unstable_interval():
+    """4.71 rad/s^2 from rest towards 90 Hz: the rotor passes its criticals (25-35 Hz) under the 1.5 mm
+    safety-bearing clearance and passes that clearance only once inside the unstable interval
+    (eigenvalues: from 57.65 Hz; seed: grows without bound above 58.5 Hz)."""
+    run = simulate(load_case("test-rig"), accel=4.71, start_speed=0.0, stop_speed=90 * HZ, limit=1.5e-3)
+    s = run.summary()
+    assert s["diverged"]
+    assert 57.65 <= s["diverged_at_speed"] / HZ <= 58.5 * 1.02
+    assert s["diverged_at_time"] == pytest.approx(s["diverged_at_speed"] / 4.71, rel=1e-6)
