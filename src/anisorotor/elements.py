@@ -139,9 +139,12 @@ def _interpolation(xi: float, L: float, phi_w: float, phi_v: float) -> tuple[np.
     return nt, nr
 
 
-def _slice_matrices(mu: float, j, tp: float) -> tuple[dict, dict | None]:
-    """Per-length 2 x 2 coefficient matrices of a slice: translation (point mass ``mu``, Eq. 2.71)
-    and rotation (inertia tensor ``j``, polar ``tp``; Eq. 2.75 generalised, see ShaftElement.matrices)."""
+def rigid_body_matrices(mu: float, j=None, tp: float = 0.0) -> tuple[dict, dict | None]:
+    """Rotating-frame 2 x 2 coefficient matrices of a rigid body: translation of a mass ``mu``
+    (Eq. 2.71: M, Coriolis D1 = 2 mu S, centrifugal K2 = -mu I, K3 = mu S) and, given the transverse
+    inertia tensor ``j`` and polar inertia ``tp``, rotation (Eq. 2.75 generalised: D1 = (tr J - tp) S,
+    K2 = tp I + S J S, K3 = J S - tp S; for J = Theta_a I these are the seed's disk terms).
+    One definition for disks, shaft slices (per length), point masses and bearing masses."""
     eye = np.eye(2)
     trans = {"M": mu * eye, "D1": 2.0 * mu * SKEW, "K2": -mu * eye, "K3": mu * SKEW}
     if j is None:
@@ -344,7 +347,7 @@ class ShaftElement:
                 raise ValueError("material.density: a shaft with distributed mass needs the density")
             area = self.section.area
             jt = rho * np.diag([tv, tw])  # J in (phi_zeta, phi_eta) order, principal frame
-            slices = _slice_matrices(rho * area, jt if rotary_inertia else None, rho * (tw + tv))
+            slices = rigid_body_matrices(rho * area, jt if rotary_inertia else None, rho * (tw + tv))
             if lumped:
                 mats = _lumped(slices, L)
             else:
@@ -436,18 +439,15 @@ class Disk:
 
     def matrices(self) -> dict[str, np.ndarray]:
         """The disk's 4 x 4 coefficient matrices at its node (Eqs. 2.71 and 2.75)."""
-        m, tp, ta = self.mass, self.polar_inertia, self.axial_inertia
-        z = np.zeros((4, 4))
-        M, D1, K2, K3 = z.copy(), z.copy(), z.copy(), z.copy()
-        M[:2, :2] = m * np.eye(2)  # M_T, Eq. 2.71
-        M[2:, 2:] = ta * np.eye(2)  # M_G, Eq. 2.75
-        D1[:2, :2] = 2.0 * m * SKEW  # Coriolis, D_T of Eq. 2.71
-        D1[2:, 2:] = -(tp - 2.0 * ta) * SKEW  # gyroscopic, D_G of Eq. 2.75
-        K2[:2, :2] = -m * np.eye(2)  # centrifugal, C_T of Eq. 2.71
-        K2[2:, 2:] = (tp - ta) * np.eye(2)  # C_G of Eq. 2.75
-        K3[:2, :2] = m * SKEW  # angular acceleration, C_T of Eq. 2.71
-        K3[2:, 2:] = -(tp - ta) * SKEW  # C_G of Eq. 2.75
-        return {"M": M, "D1": D1, "K2": K2, "K3": K3}
+        # M_T, D_T, C_T of Eq. 2.71 and M_G = Theta_a I, D_G = -(Theta_p - 2 Theta_a) S,
+        # C_G = (Theta_p - Theta_a) (Omega^2 I - alpha S) of Eq. 2.75
+        trans, rot = rigid_body_matrices(self.mass, self.axial_inertia * np.eye(2), self.polar_inertia)
+        out = {}
+        for key in trans:
+            out[key] = np.zeros((4, 4))
+            out[key][:2, :2] = trans[key]
+            out[key][2:, 2:] = rot[key]
+        return out
 
     def unbalance(self) -> tuple[np.ndarray, np.ndarray]:
         """Unbalance force coefficients (of Omega^2 and of dOmega/dt), p_T of Eq. 2.71."""

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .damping import Damping, caughey, external_coefficient_from_ratio
-from .elements import DOF_NAMES, SKEW, Disk, FlexibleBearing, RigidSupport, ShaftElement
+from .elements import DOF_NAMES, SKEW, Disk, FlexibleBearing, RigidSupport, ShaftElement, rigid_body_matrices
 from .system import COEFFICIENTS, LinearSystem
 
 __all__ = ["Rotor", "RotorError", "GRAVITY"]
@@ -293,13 +293,7 @@ class Rotor:
             forces["g_c"][4 * d.node] += d.mass * self.gravity
             forces["g_s"][4 * d.node + 1] -= d.mass * self.gravity
         for pm in self.point_masses:
-            i = 4 * pm.node
-            mats["M"][i:i + 2, i:i + 2] += pm.mass * np.eye(2)
-            mats["D1"][i:i + 2, i:i + 2] += 2.0 * pm.mass * SKEW
-            mats["K2"][i:i + 2, i:i + 2] -= pm.mass * np.eye(2)
-            mats["K3"][i:i + 2, i:i + 2] += pm.mass * SKEW
-            forces["g_c"][i] += pm.mass * self.gravity
-            forces["g_s"][i + 1] -= pm.mass * self.gravity
+            _add_point_mass(mats, forces, pm.node, pm.mass, self.gravity)
         for b in self.bearings:
             if isinstance(b, FlexibleBearing):
                 _add_flexible_bearing(mats, forces, b, self.gravity)
@@ -431,9 +425,13 @@ def _add_flexible_bearing(mats: dict, forces: dict, b: FlexibleBearing, gravity:
             mats["K1c"][s, s] += half * cos_part @ SKEW
             mats["K1s"][s, s] += half * sin_part @ SKEW
     if b.mass:
-        mats["M"][s, s] += b.mass * np.eye(2)
-        mats["D1"][s, s] += 2.0 * b.mass * SKEW
-        mats["K2"][s, s] -= b.mass * np.eye(2)
-        mats["K3"][s, s] += b.mass * SKEW
-        forces["g_c"][i] += b.mass * gravity
-        forces["g_s"][i + 1] -= b.mass * gravity
+        _add_point_mass(mats, forces, b.node, b.mass, gravity)
+
+
+def _add_point_mass(mats: dict, forces: dict, node: int, mass: float, gravity: float) -> None:
+    """A translational mass at a node (Eq. 2.71) and its weight (Eq. 2.44)."""
+    i = 4 * node
+    for key, block in rigid_body_matrices(mass)[0].items():
+        mats[key][i:i + 2, i:i + 2] += block
+    forces["g_c"][i] += mass * gravity
+    forces["g_s"][i + 1] -= mass * gravity
