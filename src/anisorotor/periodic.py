@@ -35,6 +35,7 @@ import numpy as np
 
 from .damping import Damping
 from .elements import DOF_NAMES, SKEW, FlexibleBearing, RigidSupport
+from .rotor import external_damping_terms
 from .system import COEFFICIENTS, PHASE_KEYS, LinearSystem
 
 __all__ = ["PhaseMatrices", "PeriodicSystem", "condensed_at_phase", "needs_phase_condensation",
@@ -415,14 +416,6 @@ def _damping_parts(rotor, phase0: PhaseMatrices):
     return di, da
 
 
-def _disk_translations(rotor, dofs):
-    sel = np.zeros(len(dofs))
-    for d in rotor.disks:
-        for name in ("zeta", "eta"):
-            sel[dofs.index((d.node, name))] = 1.0
-    return sel
-
-
 def _add_rotor_damping(rotor, pm: PhaseMatrices, frame: str) -> PhaseMatrices:
     """The rotor's internal and external damping added to phase matrices in ``frame``."""
     rot0 = pm if frame == "rotating" and pm.phases.size == 1 and pm.phases[0] == 0.0 else \
@@ -434,18 +427,12 @@ def _add_rotor_damping(rotor, pm: PhaseMatrices, frame: str) -> PhaseMatrices:
         raise ValueError("damping: the retained coordinates differ between the frames")
     d0, k1 = pm.D0.copy(), pm.K1.copy()
     f1 = np.zeros(pm.n)
-    sel = _disk_translations(rotor, pm.dofs)
+    d_a, c_a, p_a = external_damping_terms(rotor.disks, pm.dofs, da or 0.0)
     if frame == "rotating":
         if di is not None:
             d0 = d0 + di
         if da:
-            d0 = d0 + np.diag(da * sel)  # D_a, Eq. 2.66
-            ks = np.zeros((pm.n, pm.n))
-            for dk in rotor.disks:
-                iz, ie = pm.dofs.index((dk.node, "zeta")), pm.dofs.index((dk.node, "eta"))
-                ks[np.ix_([iz, ie], [iz, ie])] = da * SKEW  # C_a = Omega d_a SKEW, Eq. 2.66
-                f1[[iz, ie]] += dk.external_damping_force(da)[:2]
-            k1 = k1 + ks
+            d0, k1, f1 = d0 + d_a, k1 + c_a, p_a  # Eq. 2.66
     else:
         if di is not None:
             t = _rotation_blocks(pm.dofs, pm.phases)
@@ -454,7 +441,7 @@ def _add_rotor_damping(rotor, pm: PhaseMatrices, frame: str) -> PhaseMatrices:
             d0 = d0 + t @ di @ tt  # the deformation velocity is a rotating-frame quantity
             k1 = k1 - t @ di @ s @ tt
         if da:
-            d0 = d0 + np.diag(da * sel)  # absolute velocity: no circulatory part in the fixed frame
+            d0 = d0 + d_a  # absolute velocity: no circulatory part in the fixed frame
     forces = dict(pm.forces)
     forces["f1"] = forces["f1"] + f1
     return replace(pm, D0=d0, K1=k1, forces=forces)

@@ -338,19 +338,10 @@ class Rotor:
         forces = dict(sys.forces)
         da = self.external_coefficient(sys)
         if da:
-            sel = np.zeros(sys.n)
-            f1 = np.zeros(sys.n)
-            for d in self.disks:
-                iz, ie = _index(sys, d.node, "zeta"), _index(sys, d.node, "eta")
-                sel[[iz, ie]] = 1.0
-                f1[[iz, ie]] += d.external_damping_force(da)[:2]
-            mats["D0"] = mats["D0"] + np.diag(da * sel)  # D_a, Eq. 2.66
-            ks = np.zeros((sys.n, sys.n))
-            for d in self.disks:
-                iz, ie = _index(sys, d.node, "zeta"), _index(sys, d.node, "eta")
-                ks[np.ix_([iz, ie], [iz, ie])] = da * SKEW  # C_a = Omega d_a SKEW, Eq. 2.66
-            mats["K1"] = mats["K1"] + ks
-            forces["f1"] = forces["f1"] + f1
+            d_a, c_a, p_a = external_damping_terms(self.disks, sys.dofs, da)
+            mats["D0"] = mats["D0"] + d_a
+            mats["K1"] = mats["K1"] + c_a
+            forces["f1"] = forces["f1"] + p_a
         return LinearSystem(mats, forces, sys.dofs, sys.expand, sys.frame, sys.all_dofs)
 
     def _shaft_part(self, sys: LinearSystem) -> np.ndarray:
@@ -358,10 +349,7 @@ class Rotor:
         return sys.mats["K0"] + sys.mats.get("K0c", 0.0)
 
     def _disk_selector(self, sys: LinearSystem) -> np.ndarray:
-        sel = np.zeros(sys.n)
-        for d in self.disks:
-            sel[[_index(sys, d.node, "zeta"), _index(sys, d.node, "eta")]] = 1.0
-        return sel
+        return np.diag(external_damping_terms(self.disks, sys.dofs, 1.0)[0])
 
     def external_coefficient(self, sys: LinearSystem | None = None) -> float:
         """The external damping coefficient d_a in N s/m (converted from D_a if given)."""
@@ -400,8 +388,18 @@ def _element_dofs(a: int, b: int) -> list[int]:
     return list(range(4 * a, 4 * a + 4)) + list(range(4 * b, 4 * b + 4))
 
 
-def _index(sys: LinearSystem, node: int, name: str) -> int:
-    return sys.dofs.index((node, name))
+def external_damping_terms(disks, dofs, coefficient: float):
+    """External damping on the disks' absolute velocity in the rotating frame (Eqs. 2.64-2.67):
+    ``D_a`` (on the translational DOFs), ``C_a`` (multiplies Omega: ``d_a S`` per disk) and the
+    unbalance term ``p_a`` (multiplies Omega), for coordinates labelled ``dofs``."""
+    n = len(dofs)
+    d_a, c_a, p_a = np.zeros((n, n)), np.zeros((n, n)), np.zeros(n)
+    for d in disks:
+        ix = [dofs.index((d.node, "zeta")), dofs.index((d.node, "eta"))]
+        d_a[np.ix_(ix, ix)] = coefficient * np.eye(2)
+        c_a[np.ix_(ix, ix)] = coefficient * SKEW
+        p_a[ix] += d.external_damping_force(coefficient)[:2]
+    return d_a, c_a, p_a
 
 
 def _add_flexible_bearing(mats: dict, forces: dict, b: FlexibleBearing, gravity: float) -> None:
