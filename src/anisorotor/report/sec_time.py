@@ -123,6 +123,6 @@ def sections(quick: bool) -> list[Section]:
                         note="steady state at constant speed, gravity and unbalance, last three revolutions"))
     text = ("Time integration (RK4, numba) of the full equations with unbalance, gravity and damping. Spectral maps "
             "start on the harmonic steady state (no transient), keep an integer number of revolutions and use a "
-            "Hann window. The run-up alpha = 551 rad/s^2 is the seed's number; with omega_1 = 104.3 rad/s of model 1 "
-            "it is 0.051 omega_1^2, not the 0.02 omega_1^2 the seed states alongside it.")
+            "Hann window. The run-up alpha = 551 rad/s^2 is the seed's 0.02 omega_1^2 with omega_1 = 165.9 rad/s of "
+            "model 1 at mu_W = 0 (the square shaft); it is used for every mu_W, as in the seed.")
     return [Section("time-response", "Time responses, spectral maps and run-ups", 40, items, text)]
