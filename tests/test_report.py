@@ -42,3 +42,15 @@ def test_report_renders_in_headless_chromium(report, tmp_path):
     assert int(attrs["images-total"]) > 5
     assert attrs["images-loaded"] == attrs["images-total"]
     assert int(attrs["sections"]) >= 3 and attrs["empty-sections"] == "0"
+
+
+def test_full_report_builds_every_section(tmp_path):
+    """The full report (about a minute on two cores): no section fails, every table row the tests
+    hold to a tolerance is within it."""
+    proc = subprocess.run([sys.executable, "-m", "anisorotor", "reproduce", "--out", str(tmp_path), "--quiet"],
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    html = (tmp_path / "index.html").read_text()
+    assert "Failed:" not in html
+    held = re.search(r"held to a tolerance by the tests / within it</th><td>(\d+) / (\d+)<", html)
+    assert held and held.group(1) == held.group(2) and int(held.group(1)) > 300

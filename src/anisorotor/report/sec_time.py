@@ -102,7 +102,7 @@ def sections(quick: bool) -> list[Section]:
                         plot_spectrogram(sg), note=f"the run-up of Fig. 4.14 ({'from 50 Hz, ' if quick else ''}"
                                                     "Hann windows, half overlap); Omega and 2 Omega lines dashed"))
     orbit_speeds = np.array([1.0, 18.0, 30.0]) * HZ
-    orbits = simulate(rig, speed=orbit_speeds, duration=None if not quick else 0.5, limit=1.5e-3)
+    orbits = simulate(rig, speed=orbit_speeds, duration=3.5 * 2 * np.pi / orbit_speeds.min(), limit=1.5e-3)
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
