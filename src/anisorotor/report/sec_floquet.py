@@ -57,7 +57,13 @@ def merge_values(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003):
 def sections(quick: bool) -> list[Section]:
     from ..plotting_floquet import plot_floquet_chart
 
-    items = []
+    from ..io import load_case
+    from ..plotting import plot_rotor
+
+    items = [Figure("Fig. 2.17", "Anisotropic rotor with different shaft orientation supported by anisotropic "
+                    "flexible bearings (anisorotor draw flexible3-mu03)", plot_rotor(load_case("flexible3-mu03"))),
+             Figure("Fig. 3.11", "Anisotropic rotor model with two disks supported by anisotropic flexible bearings "
+                    "(anisorotor draw flexible7-mu03)", plot_rotor(load_case("flexible7-mu03")))]
     for label, case, top, caption in FIGURES:
         single = top == 3.0
         if quick:

@@ -269,8 +269,12 @@ def _rig_section(quick):
     t42 = Table("Table 4.2", "Unstable regions of the test rig [Hz].", rows, note)
     cb = campbell(rotor, np.linspace(0.0, 90 * HZ, 300 if quick else 900))
     fig = plot_campbell(cb, max_ratio=4)
+    from ..plotting import plot_rotor
+
+    sketch = Figure("Fig. 4.11", "Modelling of the experimental rotor (anisorotor draw test-rig): elements "
+                    "50/130/180/130/50 mm at 0/0/30/60/60 deg, four pinned supports, two disks.", plot_rotor(rotor))
     return Section("test-rig", "The test rig (chapter 4)", 45,
-                   [t41, t42, Figure("Fig. 4.12", "(a) Campbell diagram of the simulated rotor with the modal "
+                   [sketch, t41, t42, Figure("Fig. 4.12", "(a) Campbell diagram of the simulated rotor with the modal "
                                      "external damping coefficient D_a = 0.18, (b) decay rate plots of the 16 "
                                      "eigenvalues.", fig)])
 
