@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-try:  # numba is an optional dependency ("fast"); without it the loops run as Python
+try:  # numba is a dependency; the fallback keeps the package importable where numba cannot be installed
     from numba import njit, prange
 
     HAVE_NUMBA = True
