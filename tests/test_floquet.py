@@ -241,3 +241,25 @@ def test_cli_chart_writes_png_and_data(tmp_path):
                  "--to", "3", "--normalized", "--steps", "21", "--plot", str(png), "--out", str(nc),
                  "--quiet"]) == 0
     assert png.stat().st_size > 1000 and nc.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("speed", [60.0, 150.0, 400.0])
+def test_round_shaft_on_anisotropic_bearings_eigen_in_fixed_frame_equals_floquet(speed):
+    """Table 1.1: a round shaft on anisotropic bearings is periodic in the rotating frame and time-invariant
+    in the fixed one. modal() then works in the fixed frame, and the moduli of the rotating-frame Floquet
+    multipliers equal exp(Re(lambda) T) of its eigenvalues (external damping makes them differ from 1)."""
+    from anisorotor import modal
+
+    rotor = load_case("flexible3-mu03", ["sections.flat.anisotropy=0.0", "damping.external_coefficient=2.0"])
+    m = modal(rotor, speed)
+    assert m.frame == "fixed"
+    res = floquet(rotor, speed, frame="rotating")
+    period = np.pi / speed
+    np.testing.assert_allclose(np.sort(np.abs(res.multipliers)), np.sort(np.exp(m.eigenvalues.real * period)),
+                               rtol=1e-7)
+
+
+def test_modal_refuses_a_rotor_periodic_in_both_frames(capsys):
+    code = main(["modal", "flexible3-mu03", "--speed", "100"])
+    assert code == 2 and "floquet" in capsys.readouterr().err
+    assert main(["modal", "flexible3-mu03"]) == 0  # at rest: the seed's natural frequencies (t = 0)

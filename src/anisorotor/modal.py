@@ -29,13 +29,34 @@ from .system import LinearSystem
 __all__ = ["modal", "campbell", "ModalResult", "CampbellResult", "as_system"]
 
 
-def as_system(model) -> LinearSystem:
-    """A :class:`LinearSystem` from a Rotor (rotating frame, condensed) or a system."""
+def as_system(model, speed=0.0) -> LinearSystem:
+    """A time-invariant :class:`LinearSystem` for eigen-analysis, from a Rotor or a system.
+
+    A Rotor gives its condensed rotating-frame equations; one on anisotropic
+    flexible bearings (periodic in the rotating frame) gives its fixed-frame
+    equations if it has a round shaft (Table 1.1: then the fixed frame is
+    time-invariant), or, at rest only, its rotating-frame equations at phase 0
+    (where the seed reads its natural frequencies); at a speed it is refused:
+    eigenvalues of a frozen phase do not decide a periodic system's stability.
+    """
     if isinstance(model, LinearSystem):
         return model
-    if isinstance(model, Rotor):
+    if not isinstance(model, Rotor):
+        raise TypeError(f"expected a Rotor or LinearSystem, got {type(model).__name__}")
+    if not model.is_periodic:
         return model.system()
-    raise TypeError(f"expected a Rotor or LinearSystem, got {type(model).__name__}")
+    from .periodic import condensed_at_phase, is_time_invariant
+
+    if is_time_invariant(model, "fixed"):
+        pm = condensed_at_phase(model, np.array([0.0]), frame="fixed")
+        if pm.first_order.size == 0:
+            mats = {k: getattr(pm, k) if k == "M" else getattr(pm, k)[0]
+                    for k in ("M", "D0", "D1", "K0", "K1", "K2", "K3")}
+            return LinearSystem(mats, pm.forces, pm.dofs, pm.expand[0], "fixed", pm.all_dofs)
+    if np.any(np.asarray(speed) != 0.0):
+        raise ValueError("speed: this rotor is time-periodic (anisotropic shaft on anisotropic bearings): "
+                         "eigenvalues at a frozen phase do not decide its stability; use floquet")
+    return model.system()
 
 
 def _whirl(sys: LinearSystem, vecs: np.ndarray) -> np.ndarray:
@@ -143,6 +164,8 @@ class ModalResult:
         """
         p = self.pairs
         w = np.abs(self.eigenvalues.imag[p])
+        if self.frame == "fixed":
+            return np.sort(w)
         return np.sort(np.abs(w + self.whirl[p] * self.speed))
 
     @property
@@ -174,7 +197,7 @@ def modal(model, speed: float = 0.0, accel: float = 0.0) -> ModalResult:
     >>> [round(float(w), 2) for w in res.natural_frequencies[:2]]
     [104.29, 142.12]
     """
-    sys = as_system(model)
+    sys = as_system(model, speed)
     a = sys.state_matrix(speed, accel)
     lam, vl, vr = scipy.linalg.eig(a, left=True, right=True)
     order = np.lexsort((-lam.imag, np.round(np.abs(lam.imag), 9)))
@@ -208,8 +231,14 @@ class CampbellResult:
 
     @property
     def whirl_speeds(self):
-        """Fixed-frame whirl speeds Im(lambda) + Omega (Eq. 2.146, not normalised)."""
-        return self.eigenvalues.imag + self.speeds[:, None]
+        """Fixed-frame whirl speeds: Im(lambda) + Omega of rotating-frame eigenvalues (Eq. 2.146, not
+        normalised), Im(lambda) itself for a fixed-frame analysis."""
+        return self.eigenvalues.imag + self.frame_shift[:, None]
+
+    @property
+    def frame_shift(self):
+        """What turns Im(lambda) into a fixed-frame whirl speed: Omega (rotating frame) or 0 (fixed)."""
+        return self.speeds if self.frame == "rotating" else np.zeros_like(self.speeds)
 
     def to_xarray(self):
         import xarray as xr
@@ -246,8 +275,8 @@ def campbell(model, speeds) -> CampbellResult:
     >>> c.eigenvalues.shape
     (31, 8)
     """
-    sys = as_system(model)
     speeds = np.asarray(speeds, dtype=float)
+    sys = as_system(model, speeds)
     n = sys.n
     lam = np.empty((speeds.size, 2 * n), complex)
     q = np.empty((speeds.size, n, 2 * n), complex)

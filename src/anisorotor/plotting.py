@@ -41,8 +41,8 @@ def plot_campbell(res, path=None, max_ratio: float | None = None, decay: bool = 
     lam = res.eigenvalues
     for j in range(lam.shape[1]):
         im = lam[:, j].imag
-        fwd = np.where(im > 0, (im + res.speeds) / w1, np.nan)
-        bwd = np.where(im < 0, np.abs(im + res.speeds) / w1, np.nan)
+        fwd = np.where(im > 0, (im + res.frame_shift) / w1, np.nan)
+        bwd = np.where(im < 0, np.abs(im + res.frame_shift) / w1, np.nan)
         ax.plot(x, fwd, "-", color="C0", lw=1.2, label="forward whirl" if j == 0 else None)
         ax.plot(x, bwd, "--", color="C3", lw=1.0, label="backward whirl" if j == 0 else None)
     ax.plot(x, x, ":", color="k", lw=1, label=r"$\Omega$")
@@ -53,7 +53,7 @@ def plot_campbell(res, path=None, max_ratio: float | None = None, decay: bool = 
     for a in (axes[:, 0]):
         _shade(a, x, bad)
     top = max_ratio or float(np.nanmax(2 * x) if x.size else 1)
-    ax.set_ylim(0, min(top, 1.2 * np.nanmax(np.abs(lam.imag) + res.speeds[:, None]) / w1))
+    ax.set_ylim(0, min(top, 1.2 * np.nanmax(np.abs(lam.imag) + res.frame_shift[:, None]) / w1))
     ax.set_ylabel(r"whirl speed $\omega'$ = $\omega/\omega_1$")
     ax.legend(loc="upper left", fontsize=8)
     ax.grid(alpha=0.3)

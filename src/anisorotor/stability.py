@@ -126,7 +126,7 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     """
     if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo < hi):
         raise ValueError(f"speed range: need 0 <= from < to, got [{lo}, {hi}]")
-    sys = as_system(model)
+    sys = as_system(model, hi)
     grid = np.linspace(lo, hi, n_grid)
     div = divergence_speeds(sys, lo, hi)
     eps = 1e-7 * max(hi, 1.0)
@@ -308,7 +308,7 @@ def stability_chart(build, key: str, values, speeds, normalized: bool = False, s
     rows, growth, w1, wn = [], [], [], []
     keep_growth = True
     for i, v in enumerate(values):
-        sys = as_system(build(v))
+        sys = as_system(build(v), speeds)
         from .damping import rest_modes
 
         w = rest_modes(sys.mats["M"], sys.mats["K0"] + sys.mats.get("K0c", 0.0))[0]

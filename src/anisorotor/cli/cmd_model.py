@@ -173,10 +173,7 @@ def cmd_stability(args):
 
         res = floquet_unstable_intervals(rotor, lo, hi, progress=Progress("floquet", args.quiet))
     else:
-        if rotor.is_periodic:
-            raise UsageError("--method eigen: this case is time-periodic (anisotropic flexible bearings); "
-                             "use --method floquet")
-        res = unstable_intervals(rotor, lo, hi, n_grid=args.grid)
+        res = unstable_intervals(rotor, lo, hi, n_grid=args.grid)  # refuses a rotor periodic in both frames
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
@@ -197,10 +194,7 @@ def cmd_campbell(args):
     check_out_path(args.out)
     count(args.steps, "--steps", 2, 100_000)
     rotor = rotor_from_args(args)
-    if rotor.is_periodic:
-        raise UsageError("campbell: this case is time-periodic (anisotropic flexible bearings); "
-                         "a Campbell diagram needs a time-invariant system")
-    res = campbell(rotor, np.linspace(lo, hi, args.steps))
+    res = campbell(rotor, np.linspace(lo, hi, args.steps))  # refuses a rotor periodic in both frames
     write_outputs(res, args)
     if args.json:
         print_json({"speeds": res.speeds, "omega1": res.omega1,
