@@ -511,10 +511,9 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
         bounds.append(row_b)
         if progress is not None:
             progress(i + 1, values.size)
-    width = max(len(x) for x in wn)
-    wn_arr = np.full((values.size, width), np.nan)
-    for i, x in enumerate(wn):
-        wn_arr[i, : len(x)] = x
+    from .stability import padded
+
+    wn_arr = padded(wn)
     rho_arr = np.array(rho_rows)
     sp_rad = speeds[None, :] * np.array(w1)[:, None] if normalized else np.broadcast_to(speeds, rho_arr.shape)
     with np.errstate(divide="ignore", invalid="ignore"):

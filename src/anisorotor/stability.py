@@ -275,6 +275,14 @@ def _chart_row(sys: LinearSystem, speeds: np.ndarray, structured: bool = True, s
     return unstable, None
 
 
+def padded(rows) -> np.ndarray:
+    """Rows of different lengths (natural frequencies per parameter value) as one array, NaN-padded."""
+    out = np.full((len(rows), max(len(r) for r in rows)), np.nan)
+    for i, r in enumerate(rows):
+        out[i, : len(r)] = r
+    return out
+
+
 def stability_chart(build, key: str, values, speeds, normalized: bool = False, structured: bool = True,
                     progress=None) -> ChartResult:
     """Stability chart of a case parameter against speed.
@@ -321,10 +329,7 @@ def stability_chart(build, key: str, values, speeds, normalized: bool = False, s
         wn.append(w)
         if progress is not None:
             progress(i + 1, values.size)
-    width = max(len(w) for w in wn)
-    wn_arr = np.full((values.size, width), np.nan)
-    for i, w in enumerate(wn):
-        wn_arr[i, : len(w)] = w
+    wn_arr = padded(wn)
     method = "inertia+eigen" if (structured and not keep_growth) else "eigen"
     return ChartResult(key, values, speeds, np.array(rows), np.array(growth) if keep_growth else None,
                        np.array(w1), wn_arr, normalized, method)
