@@ -95,8 +95,11 @@ def plot_orbit(res, path=None, run: int = 0, revolutions: float = 5.0, normalize
 
 
 def plot_waterfall(smap, path=None, disk: int = 0, normalize: bool = True, hz: bool = True,
-                   fmax: float | None = None, component: str = "z"):
-    """3-D waterfall: amplitude spectrum of z against frequency, one line per speed."""
+                   fmax: float | None = None, component: str = "z", log: bool = False):
+    """3-D waterfall: amplitude spectrum of z against frequency, one line per speed.
+
+    ``log`` draws log10 of the amplitude (four decades), so that a resonance near the
+    edge of an unstable interval does not flatten every other line."""
     plt = _plt()
     fig = plt.figure(figsize=(7, 5))
     ax = fig.add_subplot(projection="3d")
@@ -110,10 +113,13 @@ def plot_waterfall(smap, path=None, disk: int = 0, normalize: bool = True, hz: b
         if fmax is not None:
             sel = x <= fmax
             x, a = x[sel], a[sel]
+        if log:  # four decades below the largest amplitude
+            a = np.log10(np.maximum(a, 1e-4 * np.nanmax(np.abs(amp[..., disk])) / eps + 1e-300))
         ax.plot(x, np.full_like(x, w * f), a, lw=0.7, color="C0")
     ax.set_xlabel("frequency [Hz]" if hz else "frequency [rad/s]")
     ax.set_ylabel("speed [Hz]" if hz else "speed [rad/s]")
-    ax.set_zlabel(f"{component} / eps" if eps != 1.0 else f"{component} [m]")
+    label = f"{component} / eps" if eps != 1.0 else f"{component} [m]"
+    ax.set_zlabel(f"log10 {label}" if log else label)
     return _finish(fig, path)
 
 

@@ -73,7 +73,9 @@ def sections(quick: bool) -> list[Section]:
     if not quick:
         items.append(Figure("Fig. 4.13a", "Spectral map of disk 2 (RW2) at constant rotational speed from 1 to 80 Hz "
                             "for rotor with the coefficient of external damping D_a = 0.18",
-                            rmap.plot(disk=1, fmax=200.0, normalize=False), note=rmap.rule))
+                            rmap.plot(disk=1, fmax=200.0, normalize=False, log=True),
+                            note="log10 of the amplitude (a resonance at the upper edge of the unstable interval, "
+                                 "near 74 Hz, would flatten the rest). " + rmap.rule))
     items.append(Figure("Fig. 4.13b / 4.15", "Dynamic response components (Omega, 2 Omega) of disk 2 in the frequency "
                         "domain", rmap.plot_components(disk=1, normalize=False, marks=(14.6, 30.8)),
                         note=("quick: speeds around the two 2 Omega peaks only. " if quick else "")
