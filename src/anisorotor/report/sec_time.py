@@ -18,10 +18,10 @@ SEC_2_11 = ["damping.internal_ratio=0.001", "damping.external_ratio=0.02"]
 
 
 def _runups(overrides_list):
-    out = []
-    for ov in overrides_list:
-        out.append(simulate(load_case("model1", SEC_2_11 + ov), accel=551.0, duration=0.6, limit=1.0))
-    return out
+    """The Sec. 2.11 run-ups of model 1 with each list of overrides, and their peak |z/eps|."""
+    runs = [simulate(load_case("model1", SEC_2_11 + ov), accel=551.0, duration=0.6, limit=1.0)
+            for ov in overrides_list]
+    return runs, [float(np.nanmax(np.abs(r.z[0, :, 0]))) / 1.4e-4 for r in runs]
 
 
 def sections(quick: bool) -> list[Section]:
@@ -46,16 +46,14 @@ def sections(quick: bool) -> list[Section]:
                              + ", ".join(f"{p:.3f}" for p in p2)))
     # Figs. 2.19, 2.20: run-ups
     mus = (0.0, 0.2, 0.3, 0.5)
-    runs = _runups([[f"sections.flat.anisotropy={mu}"] for mu in mus])
-    peaks = [float(np.nanmax(np.abs(r.z[0, :, 0]))) / 1.4e-4 for r in runs]
+    runs, peaks = _runups([[f"sections.flat.anisotropy={mu}"] for mu in mus])
     items.append(Figure("Fig. 2.19", "Dynamic responses of the damped purely anisotropic rotor (D_a = 0.02, "
                         "D_i = 0.001 and delta-beta = 0) with single disk and various anisotropy coefficients mu_W "
                         "of the shaft accelerated through the range of the critical speeds",
                         plot_runs(runs, [f"mu_W = {m}" for m in mus]),
                         note="alpha = 551 rad/s^2 from rest; peak |z/eps| = " + ", ".join(f"{p:.1f}" for p in peaks)))
     dbs = (0, 30, 45, 60)
-    runs = _runups([[f"elements.1.orientation_deg={d}"] for d in dbs])
-    peaks = [float(np.nanmax(np.abs(r.z[0, :, 0]))) / 1.4e-4 for r in runs]
+    runs, peaks = _runups([[f"elements.1.orientation_deg={d}"] for d in dbs])
     items.append(Figure("Fig. 2.20", "Dynamic responses of the damped anisotropic rotor with single disk and "
                         "mu_W = 0.3 for various differences delta-beta = 0, 30, 45 and 60 deg in the shaft "
                         "orientations accelerated through the range of the critical speeds",
