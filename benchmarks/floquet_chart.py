@@ -22,12 +22,12 @@ from scipy.integrate import solve_ivp
 
 from anisorotor.floquet import floquet_chart
 from anisorotor.io import case_builder
-from anisorotor.periodic import rotating_frame_system
+from anisorotor.equations import assemble
 
 
 def reference_rho(rotor, speed):
     """Spectral radius of Psi(T) by DOP853, column by column (rotating frame, Eqs. 2.134-2.141)."""
-    full = rotating_frame_system(rotor)
+    full = assemble(rotor, "rotating")
     m = full.mats
     massless = np.flatnonzero(~np.any(m["M"] != 0.0, axis=1))
     keep = np.setdiff1d(np.arange(full.n), massless)

@@ -33,7 +33,7 @@ from scipy.integrate import solve_ivp
 from anisorotor import Disk, FlexibleBearing, Material, Rectangle, Rotor, ShaftElement
 from anisorotor.floquet import Floquet
 from anisorotor.modal import campbell
-from anisorotor.reduction import modal_reduction, truncation_error
+from anisorotor.equations import equations, modal_reduction, truncation_error
 
 QUICK = "--quick" in sys.argv
 N_EL, LENGTH = 60, 1.2
@@ -100,12 +100,12 @@ def reference_radius_columns(sys, speed):
 
 def main():
     rotor = build()
-    full = rotor.system()
+    full = equations(rotor)
     print(f"rotor: {N_EL} elements, {full.n} DOF, periodic: {full.is_periodic}")
 
     # ---------------------------------------------------------- Campbell
     speeds = np.linspace(0.0, 1500.0, 60 if QUICK else 200)
-    iso = build(0.5 * (KZ + KY), 0.5 * (KZ + KY)).system()
+    iso = equations(build(0.5 * (KZ + KY), 0.5 * (KZ + KY)))
     sub = speeds[:: 10]  # the dense full-system route is timed on every tenth speed and scaled
     t = time.perf_counter()
     campbell(iso, sub)

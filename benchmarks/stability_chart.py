@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from anisorotor.equations import equations
 from anisorotor.io import case_builder
 from anisorotor.stability import GROWTH_TOL, stability_chart
 
@@ -29,7 +30,7 @@ SPEEDS = np.linspace(0.0, 3.0, N_SPEED)  # Omega / omega_1 at rest
 def reference(build):
     out = np.zeros((MU.size, SPEEDS.size), bool)
     for i, mu in enumerate(MU):
-        sys_ = build(mu).system()
+        sys_ = equations(build(mu))
         w1 = np.sqrt(np.linalg.eigvalsh(np.linalg.solve(np.linalg.cholesky(sys_.mats["M"]),
                                                         np.linalg.solve(np.linalg.cholesky(sys_.mats["M"]),
                                                                         sys_.mats["K0"]).T))[0])

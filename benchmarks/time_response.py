@@ -18,13 +18,13 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from anisorotor import load_case
+from anisorotor import equations, load_case
 from anisorotor.simulate import simulate
 
 
 def main(speed: float = 150.0, duration: float = 1.0) -> float:
     rotor = load_case("model5")
-    sys = rotor.system()
+    sys = equations(rotor)
     n = sys.n
     simulate(rotor, speed=speed, duration=0.01, initial="rest")  # compile / load the numba cache
     reps = 5

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from anisorotor import load_case
+from anisorotor import equations, load_case, natural_frequencies
 from anisorotor.elements import Material, ShaftElement, timoshenko_shapes
 from anisorotor.modal import modal
-from anisorotor.reduction import modal_reduction, truncation_error
+from anisorotor.equations import modal_reduction, truncation_error
 from anisorotor.report.sec_distributed import FRISWELL_ROSS, rig_variant
 from anisorotor.sections import Circle, FlattedCircle, Rectangle
 from anisorotor.stability import unstable_intervals
@@ -64,9 +64,9 @@ def test_timoshenko_shapes_reduce_to_hermite():
 
 def test_lumped_and_consistent_mass_agree_for_fine_meshes():
     case = "test-rig"
-    ref = load_case(case, STEEL + [f"elements.{k}.divisions=4" for k in range(5)]).natural_frequencies()[:4]
-    lumped = load_case(case, STEEL + ["model.mass_matrix='lumped'"] +
-                       [f"elements.{k}.divisions=16" for k in range(5)]).natural_frequencies()[:4]
+    ref = natural_frequencies(load_case(case, STEEL + [f"elements.{k}.divisions=4" for k in range(5)]))[:4]
+    lumped = natural_frequencies(load_case(case, STEEL + ["model.mass_matrix='lumped'"] +
+                       [f"elements.{k}.divisions=16" for k in range(5)]))[:4]
     assert np.allclose(lumped, ref, rtol=2e-4)
 
 
@@ -87,8 +87,8 @@ def test_cli_modal_json_fixed_frame_frequencies():
 def test_friswell_massless_bearing_nodes_condense():
     # the massless shaft on isotropic massless flexible bearings: the bearing nodes condense away
     r = load_case("friswell-5.9.1", ["model.shaft='massless'"])
-    assert r.system().n == 8  # the two disks' four DOFs each
-    assert np.all(np.isfinite(r.natural_frequencies()))
+    assert equations(r).n == 8  # the two disks' four DOFs each
+    assert np.all(np.isfinite(natural_frequencies(r)))
 
 
 def _ross_rotor(rs, n_el, length, diameter, disks, k, E, G, rho):
@@ -134,8 +134,8 @@ LIMIT_CASES = ["model1", "model3", "model5", "model7", "model9", "twisted3", "tw
 
 @pytest.mark.parametrize("case", LIMIT_CASES)
 def test_massless_limit(case):
-    base = load_case(case).system_undamped()
-    tiny = load_case(case, ["model.shaft='distributed'", "material.density=7.85e-6"]).system_undamped()
+    base = equations(load_case(case), damping=False)
+    tiny = equations(load_case(case, ["model.shaft='distributed'", "material.density=7.85e-6"]), damping=False)
     speeds = (0.0, 250.0) if case == "twisted24" else (0.0, 150.0, 400.0)
     for w in speeds:
         assert nearest_error(pencil_eigenvalues(base, w), pencil_eigenvalues(tiny, w)) < 1e-6
@@ -148,23 +148,23 @@ def test_divisions_keep_case_nodes_and_massless_results():
     assert np.allclose(r.mesh_node_positions[:4], r.node_positions)
     assert np.allclose(np.sort(r.mesh_node_positions), np.linspace(0, 0.3, 10))
     # the massless model is unchanged by subdivision (Euler-Bernoulli elements are exact)
-    assert np.allclose(r.natural_frequencies(), load_case("model7").natural_frequencies(), rtol=1e-10)
+    assert np.allclose(natural_frequencies(r), natural_frequencies(load_case("model7")), rtol=1e-10)
     # disks keep their case node numbers in the DOF labels
-    sys = load_case("model7", STEEL + [f"elements.{k}.divisions=3" for k in range(3)]).system()
+    sys = equations(load_case("model7", STEEL + [f"elements.{k}.divisions=3" for k in range(3)]))
     assert (1, "zeta") in sys.dofs and (2, "eta") in sys.dofs
 
 
 def test_test_rig_mesh_convergence_and_shaft_mass():
-    f = [rig_variant(divisions=n).natural_frequencies()[:4] / (2 * np.pi) for n in (1, 2, 4)]
+    f = [natural_frequencies(rig_variant(divisions=n))[:4] / (2 * np.pi) for n in (1, 2, 4)]
     assert np.allclose(f[1], f[2], rtol=1e-4) and np.allclose(f[0], f[2], rtol=1e-3)
-    massless = rig_variant(shaft="massless").natural_frequencies()[:4] / (2 * np.pi)
+    massless = natural_frequencies(rig_variant(shaft="massless"))[:4] / (2 * np.pi)
     assert np.allclose(massless, [26.51, 34.82, 56.20, 73.99], atol=0.01)
     measured = np.array([21.0, 26.0, 55.0, 68.0])
     # the shaft's mass moves every frequency towards the measured one
     assert np.all(np.abs(f[2] - measured) < np.abs(massless - measured))
     assert np.all(f[2] < massless)
     # and damper masses further still
-    damped = rig_variant(damper_mass=0.2).natural_frequencies()[:4] / (2 * np.pi)
+    damped = natural_frequencies(rig_variant(damper_mass=0.2))[:4] / (2 * np.pi)
     assert np.all(damped < f[2])
 
 
@@ -173,13 +173,13 @@ def test_massive_bearings_and_point_masses():
     a = load_case("friswell-5.9.1", ["bearings.0.mass=3.0"])
     raw_b = ["point_masses=[{node = 0, mass = 3.0}]"]
     b = load_case("friswell-5.9.1", raw_b)
-    wa, wb = a.natural_frequencies(), b.natural_frequencies()
+    wa, wb = natural_frequencies(a), natural_frequencies(b)
     assert np.allclose(wa, wb, rtol=1e-12)
-    assert wa[0] < load_case("friswell-5.9.1").natural_frequencies()[0]
+    assert wa[0] < natural_frequencies(load_case("friswell-5.9.1"))[0]
     # a massless shaft on a massive anisotropic bearing is time-periodic but needs no condensation
     r = load_case("friswell-5.9.1", ["model.shaft='massless'", "bearings.0.mass=1.0", "bearings.1.mass=1.0",
                                      "bearings.0.stiffness_y=2e6", "bearings.1.stiffness_y=2e6"])
-    sys = r.system()
+    sys = equations(r)
     assert sys.is_periodic and sys.n == 12
 
 
@@ -219,7 +219,7 @@ def test_round_distributed_shaft_is_never_unstable_undamped():
 
 # ------------------------------------------------------------- reduction
 def test_modal_reduction_truncation_error_falls_with_modes():
-    full = load_case("test-rig", STEEL + [f"elements.{k}.divisions=4" for k in range(5)]).system_undamped()
+    full = equations(load_case("test-rig", STEEL + [f"elements.{k}.divisions=4" for k in range(5)]), damping=False)
     errs = [truncation_error(full, modal_reduction(full, m), [0.0, 200.0, 400.0], n_pairs=4) for m in (8, 16, 32)]
     assert errs[0] > errs[1] > errs[2] and errs[2] < 1e-4
 

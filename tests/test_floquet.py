@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from scipy.optimize import linear_sum_assignment
 
-from anisorotor import load_case, modal
+from anisorotor import equations, load_case, modal, natural_frequencies
 from anisorotor.cli import main
 from anisorotor.floquet import Floquet, floquet, floquet_chart, floquet_unstable_intervals
 from anisorotor.io import case_builder
-from anisorotor.periodic import condensed_at_phase, default_frame, is_time_invariant
+from anisorotor.equations import assemble, default_frame, is_time_invariant
 
 
 def _match(a, b):
@@ -32,7 +32,7 @@ def test_rigid_fixed_frame_floquet_equals_rotating_eigenvalues(ratio):
     the fixed-frame multipliers are -exp(lambda T) of the rotating-frame eigenvalues (T(pi) = -I),
     i.e. the exponents shift by i Omega; stability agrees inside (1.1, 1.25) and outside the unstable area."""
     rotor = load_case("model3")
-    w1 = rotor.natural_frequencies()[0]
+    w1 = natural_frequencies(rotor)[0]
     speed = ratio * w1
     lam = modal(rotor, speed).eigenvalues
     res = floquet(rotor, speed, frame="fixed")
@@ -49,7 +49,7 @@ def test_rigid_fixed_frame_floquet_equals_rotating_eigenvalues(ratio):
 
 def test_rigid_rotating_frame_floquet_is_exp_lambda_T():
     rotor = load_case("model7")
-    speed = 1.2 * rotor.natural_frequencies()[0]
+    speed = 1.2 * natural_frequencies(rotor)[0]
     lam = modal(rotor, speed).eigenvalues
     res = floquet(rotor, speed)  # rotating frame is the default (time-invariant)
     assert res.frame == "rotating"
@@ -60,7 +60,7 @@ def test_isotropic_flexible_bearings_time_invariant():
     """c_z = c_y: a time-invariant rotating-frame system; multipliers equal exp(lambda T)."""
     rotor = load_case("flexible3-mu03", ["bearings.0.stiffness_y=13763", "bearings.1.stiffness_y=13763"])
     assert not rotor.is_periodic and is_time_invariant(rotor, "rotating")
-    w1 = rotor.natural_frequencies()[0]
+    w1 = natural_frequencies(rotor)[0]
     for ratio in (0.7, 1.05, 2.0):
         speed = ratio * w1
         lam = modal(rotor, speed).eigenvalues
@@ -74,7 +74,7 @@ def test_isotropic_flexible_bearings_time_invariant():
 def test_anisotropic_bearings_both_frames_agree():
     """Both frames periodic (Table 1.1): mu_fixed = -mu_rotating."""
     rotor = load_case("flexible7-mu06")
-    w1 = rotor.natural_frequencies()[0]
+    w1 = natural_frequencies(rotor)[0]
     for ratio in (0.95, 1.3):
         r = floquet(rotor, ratio * w1, frame="rotating")
         f = floquet(rotor, ratio * w1, frame="fixed")
@@ -85,14 +85,14 @@ def test_anisotropic_bearings_both_frames_agree():
 def test_round_shaft_on_anisotropic_bearings_default_fixed_frame():
     rotor = load_case("flexible3-mu03", ["sections.flat.anisotropy=0.0"])
     assert default_frame(rotor) == "fixed"
-    res = floquet(rotor, 1.0 * rotor.natural_frequencies()[0])
+    res = floquet(rotor, 1.0 * natural_frequencies(rotor)[0])
     assert res.frame == "fixed" and res.classification == "metastable"  # undamped, no instability
 
 
 def test_stiff_bearings_converge_to_rigid():
     """Flexible anisotropic bearings stiffened towards infinity give the rigid-bearing result."""
     rigid = load_case("model3")
-    w1 = rigid.natural_frequencies()[0]
+    w1 = natural_frequencies(rigid)[0]
     speed = 1.15 * w1
     rho_rigid = np.exp(np.max(modal(rigid, speed).eigenvalues.real) * np.pi / speed)
     errs = []
@@ -102,16 +102,16 @@ def test_stiff_bearings_converge_to_rigid():
         assert flex.is_periodic
         errs.append(abs(floquet(flex, speed).spectral_radius - rho_rigid))
     assert errs[0] > errs[1] > errs[2] and errs[2] < 1e-5
-    assert abs(flex.natural_frequencies()[0] - w1) < 1e-4 * w1
+    assert abs(natural_frequencies(flex)[0] - w1) < 1e-4 * w1
 
 
 def test_damped_massless_bearings_first_order_states():
     """Damping on a massless bearing node: first-order coordinates; both frames still agree."""
     rotor = load_case("flexible3-mu03", ["bearings.0.damping_z=20", "bearings.0.damping_y=10",
                                          "bearings.1.damping_z=20", "bearings.1.damping_y=10"])
-    pm = condensed_at_phase(rotor, [0.0, 0.4])
+    pm = equations(rotor).at_phase([0.0, 0.4])
     assert pm.first_order.size == 4 and pm.state_matrix(100.0).shape == (2, 12, 12)
-    w1 = rotor.natural_frequencies()[0]
+    w1 = natural_frequencies(rotor)[0]
     for ratio in (0.7, 1.0):
         r = floquet(rotor, ratio * w1)
         f = floquet(rotor, ratio * w1, frame="fixed")
@@ -119,20 +119,25 @@ def test_damped_massless_bearings_first_order_states():
     assert floquet(rotor, 0.7 * w1).classification == "stable"  # damped: strictly inside the unit circle
 
 
-def test_condensed_at_phase_matches_rotor_system():
+def test_phase_condensation_is_the_flexibility_of_the_full_stiffness():
+    """Condensing at a phase (Eq. 2.120) must give the stiffness whose inverse is the retained block of
+    the full flexibility at that phase: an identity of the Schur complement, computed without it."""
     rotor = load_case("flexible5-mu03")
-    sys = rotor.system()
-    pm = condensed_at_phase(rotor, [0.0, 0.7])
-    assert np.allclose(pm.K0[1], sys.stiffness(0.0, phase=0.7))
-    assert np.allclose(pm.state_matrix(120.0)[1], sys.state_matrix(120.0, phase=0.7))
-    assert np.allclose(pm.K0[0], pm.K0[0].T)  # condensed stiffness symmetric at every phase
-    x = pm.expand[1]  # massless bearing DOFs follow the disks: q_L = -C22^-1 C21 q_W (Eq. 2.118)
-    assert x.shape == (16, 8)
+    eq = equations(rotor)
+    full = assemble(rotor)
+    for phi in (0.0, 0.7):
+        pm = eq.at_phase([phi])
+        keep = [full.dofs.index(d) for d in pm.dofs]
+        flex = np.linalg.inv(full.stiffness(0.0, phase=phi))[np.ix_(keep, keep)]
+        np.testing.assert_allclose(np.linalg.inv(pm.K0[0]), flex, rtol=1e-9, atol=1e-12 * np.abs(flex).max())
+        assert np.allclose(pm.state_matrix(120.0)[0], eq.state_matrix(120.0, phase=phi))
+        assert np.allclose(pm.K0[0], pm.K0[0].T)  # condensed stiffness symmetric at every phase
+    assert pm.expand[0].shape == (16, 8)  # massless bearing DOFs follow the disks (Eq. 2.118)
 
 
 def test_accuracy_checks_and_steps():
     rotor = load_case("flexible3-mu03")
-    w1 = rotor.natural_frequencies()[0]
+    w1 = natural_frequencies(rotor)[0]
     res = floquet(rotor, 0.5 * w1)
     assert res.error_estimate < 1e-8 and res.liouville_error < 1e-10
     assert abs(res.spectral_radius - 1.0) < 1e-9  # undamped, stable: multipliers stay on the circle
@@ -195,7 +200,7 @@ def test_fig_2_18_regions_at_small_anisotropy(case):
 
 def test_unstable_intervals_refined():
     rotor = load_case("flexible3-mu06")
-    w1 = rotor.natural_frequencies()[0]
+    w1 = natural_frequencies(rotor)[0]
     res = floquet_unstable_intervals(rotor, 0.8 * w1, 1.6 * w1, n_grid=161)
     assert res.method == "floquet" and len(res.unstable) == 3
     fq = Floquet(rotor)

@@ -7,6 +7,8 @@ from hypothesis import given, settings, strategies as st
 from anisorotor import (Circle, Disk, Rectangle, RigidSupport, Rotor, ShaftElement, load_case, modal,
                         unstable_intervals)
 from anisorotor.elements import Material
+from anisorotor.equations import external_damping_coefficient
+from anisorotor.modal import natural_frequencies
 from anisorotor.sections import FlattedCircle, GeneralSection, rotated_moments
 
 
@@ -45,8 +47,8 @@ def test_rotating_all_orientations_changes_no_eigenvalue(angle, name):
 
 
 def test_scaling_young_modulus_by_four_doubles_every_frequency():
-    a = load_case("model7").natural_frequencies()
-    b = load_case("model7", ["material.young_modulus=840e9"]).natural_frequencies()
+    a = natural_frequencies(load_case("model7"))
+    b = natural_frequencies(load_case("model7", ["material.young_modulus=840e9"]))
     np.testing.assert_allclose(b, 2.0 * a, rtol=1e-12)
 
 
@@ -55,7 +57,7 @@ def test_jeffcott_limit_48EI_over_L3():
     d, L, E, m = 0.01, 0.6, 200e9, 2.0
     rotor = Rotor([ShaftElement(L / 2, Circle(d), 0.0, Material(E))] * 2, [Disk(1, m, 0.0, 0.0)],
                   [RigidSupport(0), RigidSupport(2)])
-    w = rotor.natural_frequencies()
+    w = natural_frequencies(rotor)
     i = np.pi * d**4 / 64
     assert w[0] == pytest.approx(np.sqrt(48 * E * i / (m * L**3)), rel=1e-12)
 
@@ -98,17 +100,16 @@ def test_gyroscopic_stiffening_of_overhung_disk():
 @pytest.mark.parametrize("speed", [0.0, 120.0, 300.0, 900.0])
 def test_rotating_frame_gyroscopics_match_the_fixed_frame(speed):
     """A round overhung rotor: the rotating-frame eigenvalues mapped by their eigenvectors' whirl
-    (|omega* +- Omega|) equal the eigenfrequencies of the separately built fixed-frame equations
+    (|omega* +- Omega|) equal the eigenfrequencies of the fixed-frame equations (every part turned by Eq. 2.4)
     (Theta_p Omega gyroscopic moment, no Coriolis or centrifugal terms): a flipped sign in the
     rotating-frame disk matrices (Eq. 2.75) would break it."""
-    from anisorotor.periodic import fixed_frame_system
+    from anisorotor.equations import assemble, static_condensation
 
     rotor = Rotor([ShaftElement(0.3, Circle(0.02)), ShaftElement(0.2, Circle(0.02))],
                   [Disk(2, 8.0, 0.09, 0.046)], [RigidSupport(0), RigidSupport(1)])
     rot = modal(rotor, speed)
-    fixed = fixed_frame_system(rotor)
+    fixed = assemble(rotor, "fixed")
     assert not fixed.is_periodic
-    from anisorotor.reduction import static_condensation
 
     lam = np.linalg.eigvals(static_condensation(fixed).state_matrix(speed))
     np.testing.assert_allclose(rot.fixed_frame_frequencies, np.sort(lam.imag[lam.imag > 0]), rtol=1e-9)
@@ -117,8 +118,8 @@ def test_rotating_frame_gyroscopics_match_the_fixed_frame(speed):
 def test_external_damping_ratio_conversion_single_disk():
     """d_a = 2 D_a omega_1 m for a centred disk, and the first mode at rest then has ratio D_a."""
     rotor = load_case("model1", ["damping.external_ratio=0.05"])
-    w1 = rotor.natural_frequencies()[0]
-    assert rotor.external_coefficient() == pytest.approx(2 * 0.05 * w1 * 1.0, rel=1e-9)
+    w1 = natural_frequencies(rotor)[0]
+    assert external_damping_coefficient(rotor) == pytest.approx(2 * 0.05 * w1 * 1.0, rel=1e-9)
     lam = modal(rotor, 0.0).eigenvalues
     first = lam[np.argmin(np.abs(np.abs(lam) - w1))]
     assert -first.real / abs(first) == pytest.approx(0.05, rel=1e-6)

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from anisorotor import load_case
+from anisorotor import equations, load_case, natural_frequencies
 from anisorotor.cli import main
 from anisorotor.modal import modal
 from anisorotor.simulate import harmonic_response, simulate
@@ -31,7 +31,7 @@ def _log_norm_slope(res, n):
 @pytest.mark.parametrize("method", ["rk4", "dopri5"])
 def test_free_response_grows_at_max_real_eigenvalue(method):
     rotor = load_case("model3")  # undamped, unstable 1.0002-1.3051 omega_1 (Fig. 2.13)
-    w = 1.15 * rotor.natural_frequencies()[0]
+    w = 1.15 * natural_frequencies(rotor)[0]
     g = modal(rotor, w).max_growth
     assert g > 0
     x0 = np.random.default_rng(0).normal(size=8) * 1e-7
@@ -43,12 +43,12 @@ def test_free_response_grows_at_max_real_eigenvalue(method):
 
 def test_undamped_energy_bounded_outside_unstable_area():
     rotor = load_case("model3")
-    w = 0.8 * rotor.natural_frequencies()[0]
+    w = 0.8 * natural_frequencies(rotor)[0]
     assert modal(rotor, w).max_growth <= 1e-9
     x0 = np.random.default_rng(1).normal(size=8) * 1e-6
     res = simulate(rotor, speed=w, duration=5.0, initial=x0, gravity=False, unbalance=False, record="state",
                    limit=1.0)
-    sys = rotor.system()
+    sys = equations(rotor)
     q, v = res.state[0][:, :4], res.state[0][:, 4:]
     k = sys.mats["K0"] + w**2 * sys.mats["K2"]  # rotating-frame Hamiltonian of the gyroscopic system
     e = 0.5 * np.einsum("ti,ij,tj->t", v, sys.mats["M"], v) + 0.5 * np.einsum("ti,ij,tj->t", q, k, q)
@@ -85,7 +85,7 @@ def _runup_peak(overrides):
     assert res.status == ["completed"]
     z = res.z[0, :, 0] / rotor.disks[0].eccentricity
     i = int(np.nanargmax(np.abs(z)))
-    return float(np.abs(z[i])), float(res.speed[0, i]), float(rotor.natural_frequencies()[0])
+    return float(np.abs(z[i])), float(res.speed[0, i]), float(natural_frequencies(rotor)[0])
 
 
 def test_runup_peak_grows_with_anisotropy_fig_2_19():
@@ -114,7 +114,7 @@ def test_eccentricity_matches_gyration_radius_ratio():
 
 def test_spectral_map_model3_fig_2_14():
     rotor = load_case("model3")  # undamped: harmonic start (no transient to drop)
-    w1 = rotor.natural_frequencies()[0]
+    w1 = natural_frequencies(rotor)[0]
     smap = spectral_map(rotor, np.linspace(0.3, 0.8, 26) * w1, revolutions=16)
     assert not smap.diverged.any()
     # Omega and 2 Omega dominate every spectrum
@@ -165,8 +165,8 @@ def test_test_rig_spectral_map_2omega_peaks_table_4_3():
 
 def test_driving_torque_capture_and_pass():
     rotor = load_case("model1", SEC_2_11)
-    w1 = rotor.natural_frequencies()[0]
-    w2 = rotor.natural_frequencies()[1]
+    w1 = natural_frequencies(rotor)[0]
+    w2 = natural_frequencies(rotor)[1]
     small = simulate(rotor, torque=0.02, start_speed=80.0, duration=6.0, limit=1.0)
     # without the resonance the torque would take it to 80 + 0.02/Theta_p * 6 = 139 rad/s, well past omega_1
     assert 80.0 + 0.02 / rotor.disks[0].polar_inertia * 6.0 > 1.3 * w1
@@ -184,7 +184,7 @@ def test_torque_without_shaft_forces_is_rigid_body():
 
 def test_divergence_stops_cleanly_without_warnings(recwarn):
     rotor = load_case("model3")
-    w = 1.15 * rotor.natural_frequencies()[0]
+    w = 1.15 * natural_frequencies(rotor)[0]
     res = simulate(rotor, speed=w, duration=50.0, limit=1e-3)
     assert res.status == ["diverged"] and res.end_time[0] < 50.0
     assert len(recwarn) == 0
@@ -233,7 +233,6 @@ def test_cli_spectral_map_and_plots(tmp_path, capsys):
 
 
 def test_periodic_bearings_fourier_matches_condensed_at_phase():
-    from anisorotor.periodic import condensed_at_phase
     from anisorotor.simulate import compile_model
 
     rotor = load_case("flexible3-mu03")  # massless anisotropic bearings: condensed per phase
@@ -241,7 +240,7 @@ def test_periodic_bearings_fourier_matches_condensed_at_phase():
     nh = 2 * c.H + 1
     phi = 0.3
     w = [1.0] + [f(2 * k * phi) for k in range(1, c.H + 1) for f in (np.cos, np.sin)]
-    pm = condensed_at_phase(rotor, [phi])
+    pm = equations(rotor).at_phase([phi])
     k0 = sum(w[h] * c.mats[nh + h] for h in range(nh))
     ref = np.linalg.inv(pm.M) @ pm.K0[0]
     assert np.abs(k0 - ref).max() < 1e-8 * np.abs(ref).max()

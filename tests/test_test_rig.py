@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from anisorotor import load_case, unstable_intervals
+from anisorotor import equations, load_case, unstable_intervals
 from anisorotor.stability import growth_rate
 
 HZ = 2 * np.pi
@@ -31,7 +31,7 @@ def test_damped_unstable_interval_fig_4_12b():
     a, b = main[0]
     assert a / HZ == pytest.approx(57.7, rel=0.02)
     assert b / HZ == pytest.approx(74.2, rel=0.02)
-    sys = rotor.system()
+    sys = equations(rotor)
     for lo, hi in res.unstable:
         if (lo, hi) != main[0]:
             g, _ = growth_rate(sys, np.linspace(lo, hi, 21))

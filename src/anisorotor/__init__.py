@@ -10,7 +10,9 @@ from .damping import Damping
 from .elements import Disk, FlexibleBearing, Material, PointMass, RigidSupport, ShaftElement, twisted_shaft
 from .rotor import Rotor, RotorError
 from .sections import Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
-from .modal import modal, campbell, ModalResult, CampbellResult
+from .options import ModelOptions
+from .equations import LinearSystem, PeriodicSystem, equations, as_equations, default_frame
+from .modal import modal, campbell, natural_frequencies, ModalResult, CampbellResult
 from .stability import unstable_intervals, stability_chart, StabilityResult, ChartResult
 from .io import load_case, save_case, list_cases, CaseError
 from .floquet import floquet, floquet_chart, floquet_unstable_intervals, FloquetResult
@@ -20,7 +22,8 @@ from .spectral import spectral_map, spectrogram
 __version__ = "0.1.0"
 
 __all__ = [
-    "Damping", "Disk", "FlexibleBearing", "Material", "RigidSupport", "ShaftElement",
+    "ModelOptions", "LinearSystem", "PeriodicSystem", "equations", "as_equations", "default_frame",
+    "natural_frequencies", "Damping", "Disk", "FlexibleBearing", "Material", "RigidSupport", "ShaftElement",
     "twisted_shaft", "Rotor", "RotorError", "Circle", "Ellipse", "FlattedCircle",
     "GeneralSection", "Rectangle", "modal", "campbell", "ModalResult", "CampbellResult",
     "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",

@@ -1,4 +1,6 @@
-"""Internal and external damping (seed Sec. 2.5.2, Eqs. 2.56-2.67).
+"""Internal and external damping of a rotor, as it is specified (seed Sec. 2.5.2, Eqs. 2.56-2.67).
+
+The matrices are built by :mod:`anisorotor.equations.damping`.
 
 Internal (rotating) damping acts on the shaft's deformation velocity in the
 rotating frame: ``D_i = alpha_m M + alpha_c C_W`` (Rayleigh, Eq. 2.56) or, given
@@ -23,10 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-import scipy.linalg
-
-__all__ = ["Damping", "rest_modes", "caughey", "external_coefficient_from_ratio"]
+__all__ = ["Damping"]
 
 
 @dataclass(frozen=True)
@@ -53,26 +52,3 @@ class Damping:
 
     def to_dict(self) -> dict:
         return {k: v for k, v in self.__dict__.items() if v is not None}
-
-
-def rest_modes(mass: np.ndarray, stiffness: np.ndarray):
-    """Natural circular frequencies and mass-normalised modes of (K - w^2 M) phi = 0."""
-    w2, phi = scipy.linalg.eigh(stiffness, mass)
-    return np.sqrt(np.clip(w2, 0.0, None)), phi
-
-
-def caughey(mass: np.ndarray, stiffness: np.ndarray, ratio: float) -> np.ndarray:
-    """Caughey damping matrix with the same modal ratio in every mode (Eqs. 2.58-2.61)."""
-    w, phi = rest_modes(mass, stiffness)
-    mp = mass @ phi
-    return (mp * (2.0 * ratio * w)) @ mp.T
-
-
-def external_coefficient_from_ratio(mass, stiffness, selector, ratio) -> float:
-    """d_a that gives the first mode at rest the damping ratio ``ratio`` (see module doc)."""
-    w, phi = rest_modes(mass, stiffness)
-    p1 = phi[:, 0]
-    share = float(p1 @ (selector * p1))
-    if share <= 0.0:
-        raise ValueError("damping.external_ratio: the first mode does not move any disk")
-    return 2.0 * ratio * w[0] / share

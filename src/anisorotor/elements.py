@@ -6,13 +6,18 @@ where ``phi_zeta`` is the rotation about the zeta axis (the slope of the eta
 deflection, ``eta'``) and ``phi_eta`` the rotation about the eta axis
 (``-zeta'``), consistent with the rigid-body kinematics of Eq. 2.83.
 
-Speed enters every rotating-frame matrix as a polynomial (DESIGN.md): an
-element contributes to the coefficient matrices
+Speed enters every matrix as a polynomial (DESIGN.md): a part contributes to
+the coefficient matrices
 
 ``M``, ``D0``, ``D1`` (x Omega), ``K0``, ``K1`` (x Omega), ``K2`` (x Omega^2),
 ``K3`` (x dOmega/dt)
 
 so that ``D = D0 + Omega D1`` and ``C = K0 + Omega K1 + Omega^2 K2 + alpha K3``.
+Every part's ``terms(...)`` gives them as :class:`Terms`: constant matrices in
+the frame the part is at rest in (the shaft, disks and point masses turn with
+the rotating frame; bearings and external damping stand in the fixed frame) and
+its loads.  The equations layer (:func:`anisorotor.equations.assemble`) turns
+them into whichever frame is asked for (:mod:`anisorotor.equations.frames`).
 """
 
 from __future__ import annotations
@@ -22,17 +27,53 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .options import ModelOptions
 from .sections import Section
 
 __all__ = ["Material", "ShaftElement", "Disk", "RigidSupport", "FlexibleBearing",
            "DOF_NAMES", "twisted_shaft", "STEEL", "PointMass", "cowper_shear_coefficients",
-           "timoshenko_shapes"]
+           "timoshenko_shapes", "Terms", "node_dofs"]
 
 DOF_NAMES = ("zeta", "eta", "phi_zeta", "phi_eta")
 ZETA, ETA, PHI_ZETA, PHI_ETA = range(4)
 
 #: 2 x 2 skew matrix [[0, -1], [1, 0]]: the rotating frame's cross product in (zeta, eta)
 SKEW = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+
+def node_dofs(node: int, names=DOF_NAMES) -> list[tuple[int, str]]:
+    """The labels ``(node, name)`` of a node's coordinates."""
+    return [(int(node), name) for name in names]
+
+
+@dataclass(frozen=True)
+class Terms:
+    """What one part adds to the equations of motion.
+
+    Attributes
+    ----------
+    frame : str
+        The frame the matrices are written in, the one the part is at rest in:
+        ``"rotating"`` (shaft, disks, point masses) or ``"fixed"`` (bearings,
+        external damping).  The equations layer turns them into the frame asked for.
+    dofs : list of (node, name)
+        The part's coordinates, in pairs that turn together.
+    mats : dict
+        Constant coefficient matrices (``M, D0, D1, K0, K1, K2, K3``; missing ones zero).
+    loads : dict
+        Rotating-frame load vectors ``f2, f3, f1, g_c, g_s`` on ``dofs`` (per unit of
+        ``Omega^2``, ``alpha``, ``Omega``, ``cos phi`` and ``sin phi``, Eq. 2.77).
+    """
+
+    frame: str
+    dofs: list
+    mats: dict
+    loads: dict
+
+
+def _weight(mass: float, gravity: float) -> dict:
+    """Gravity along +z on a translation pair, Eq. 2.44: F = m g (cos phi e_zeta - sin phi e_eta)."""
+    return {"g_c": np.array([mass * gravity, 0.0]), "g_s": np.array([0.0, -mass * gravity])}
 
 
 @dataclass(frozen=True)
@@ -377,6 +418,31 @@ class ShaftElement:
             out.append(rho * area * (tr @ f))
         return out[0], out[1]
 
+    def terms(self, node_a: int, node_b: int, options: ModelOptions = ModelOptions(),
+              gravity: float = 0.0) -> Terms:
+        """The element's rotating-frame terms between two nodes, for the ``[model]`` options.
+
+        The massless shaft gives its stiffness only (Euler-Bernoulli, or Timoshenko
+        with ``shear``); the distributed shaft adds the mass, gyroscopic,
+        centrifugal and angular-acceleration terms of :meth:`matrices` and its weight.
+
+        Examples
+        --------
+        >>> from anisorotor.sections import Circle
+        >>> t = ShaftElement(0.5, Circle(0.01)).terms(0, 1)
+        >>> t.frame, sorted(t.mats), len(t.dofs)
+        ('rotating', ['K0'], 8)
+        """
+        dofs = node_dofs(node_a) + node_dofs(node_b)
+        if not options.distributed:
+            k0 = self.matrices(with_mass=False, shear=True)["K0"] if options.shear else self.stiffness()
+            return Terms("rotating", dofs, {"K0": k0}, {})
+        lumped = options.mass_matrix == "lumped"
+        mats = self.matrices(rotary_inertia=options.rotary_inertia, lumped=lumped, shear=options.shear)
+        gz, ge = self.gravity_loads(lumped=lumped, shear=options.shear)
+        # gravity along +z, Eq. 2.44: q = rho A g (cos phi e_zeta - sin phi e_eta)
+        return Terms("rotating", dofs, mats, {"g_c": gravity * gz, "g_s": -gravity * ge})
+
     def subdivide(self, n: int) -> list["ShaftElement"]:
         """``n`` equal sub-elements with this element's section, orientation and material.
 
@@ -449,6 +515,23 @@ class Disk:
             out[key][2:, 2:] = rot[key]
         return out
 
+    def terms(self, gravity: float = 0.0) -> Terms:
+        """The disk's rotating-frame terms at its node: :meth:`matrices`, unbalance and weight."""
+        f2, f3 = self.unbalance()
+        w = _weight(self.mass, gravity)
+        loads = {"f2": f2, "f3": f3, "g_c": np.r_[w["g_c"], 0.0, 0.0], "g_s": np.r_[w["g_s"], 0.0, 0.0]}
+        return Terms("rotating", node_dofs(self.node), self.matrices(), loads)
+
+    def external_damping_terms(self, coefficient: float) -> Terms:
+        """External damping ``d_a`` on the absolute velocity of the disk's centre (Eqs. 2.64-2.67).
+
+        It stands in the fixed frame (``d_a I`` on the translations); in the rotating
+        frame it becomes ``D_a = d_a I``, ``C_a = Omega d_a S`` (Eq. 2.66) and the
+        unbalance term ``p_a``, which is given here as its rotating-frame load.
+        """
+        return Terms("fixed", node_dofs(self.node, DOF_NAMES[:2]), {"D0": coefficient * np.eye(2)},
+                     {"f1": self.external_damping_force(coefficient)[:2]})
+
     def unbalance(self) -> tuple[np.ndarray, np.ndarray]:
         """Unbalance force coefficients (of Omega^2 and of dOmega/dt), p_T of Eq. 2.71."""
         me, c, s = self.mass * self.eccentricity, math.cos(self.eccentricity_angle), math.sin(self.eccentricity_angle)
@@ -492,6 +575,16 @@ class FlexibleBearing:
     def is_isotropic(self) -> bool:
         return self.stiffness_z == self.stiffness_y and self.damping_z == self.damping_y
 
+    def terms(self, gravity: float = 0.0) -> Terms:
+        """The bearing's fixed-frame terms (Eqs. 2.102-2.103): ``diag(c_z, c_y)``, ``diag(d_z, d_y)``
+        and the housing mass; in the rotating frame they become Eqs. 2.104-2.108."""
+        mats = {"K0": np.diag([self.stiffness_z, self.stiffness_y]),
+                "D0": np.diag([self.damping_z, self.damping_y])}
+        if self.mass:
+            mats["M"] = self.mass * np.eye(2)
+        return Terms("fixed", node_dofs(self.node, DOF_NAMES[:2]), mats,
+                     _weight(self.mass, gravity) if self.mass else {})
+
 
 @dataclass(frozen=True)
 class PointMass:
@@ -499,3 +592,8 @@ class PointMass:
 
     node: int
     mass: float
+
+    def terms(self, gravity: float = 0.0) -> Terms:
+        """A translational mass (Eq. 2.71) and its weight (Eq. 2.44), rotating frame."""
+        return Terms("rotating", node_dofs(self.node, DOF_NAMES[:2]), rigid_body_matrices(self.mass)[0],
+                     _weight(self.mass, gravity))

@@ -17,7 +17,7 @@ by a fourth-order Magnus integrator with exact matrix exponentials on ``N``
 equal steps of ``pi / N`` (:mod:`anisorotor._floquet_kernels`).  Its
 exponentials are symplectic for an undamped rotor, so multipliers on the unit
 circle stay there.  The condensed matrices depend on the phase alone
-(:func:`~anisorotor.periodic.condensed_at_phase`); on a fixed grid of ``N``
+(:meth:`~anisorotor.equations.PeriodicSystem.at_phase`); on a fixed grid of ``N``
 steps they are evaluated once and serve every speed, which is what makes charts
 fast.  ``N`` follows from the highest frequency ``w_max`` of the system at rest
 and the requested accuracy ``acc`` of the multipliers: with
@@ -45,9 +45,9 @@ import scipy.linalg
 from scipy.optimize import brentq
 
 from ._floquet_kernels import monodromy as _monodromy_kernel
-from .periodic import PeriodicSystem, condensed_at_phase, default_frame
+from .equations import as_equations, default_frame
+from .modal import natural_frequencies
 from .stability import ChartResult, StabilityResult
-from .system import LinearSystem
 
 __all__ = ["floquet", "FloquetResult", "floquet_unstable_intervals", "floquet_chart", "FloquetChartResult",
            "steps_per_period", "Floquet", "TOL", "ACCURACY"]
@@ -88,23 +88,12 @@ class Floquet:
     model : Rotor, PeriodicSystem or LinearSystem
         A LinearSystem must be condensed already (time-invariant or with phase parts).
     frame : {"rotating", "fixed"}, optional
-        For a Rotor; default: :func:`~anisorotor.periodic.default_frame`.
+        For a Rotor; default: :func:`~anisorotor.equations.default_frame`.
     """
 
     def __init__(self, model, frame: str | None = None):
-        from .rotor import Rotor
-
-        if isinstance(model, Rotor):
-            self.frame = frame or default_frame(model)
-            self._source = ("rotor", model)
-        elif isinstance(model, PeriodicSystem):
-            self.frame = model.frame
-            self._source = ("pm", model)
-        elif isinstance(model, LinearSystem):
-            self.frame = model.frame
-            self._source = ("sys", model)
-        else:
-            raise TypeError(f"expected a Rotor or LinearSystem, got {type(model).__name__}")
+        self.equations = as_equations(model, frame)
+        self.frame = self.equations.frame
         self._grids = {}
         pm0 = self.phase_matrices(np.array([0.0]))
         a0 = pm0.state_matrix(0.0)[0]
@@ -116,12 +105,7 @@ class Floquet:
         self._scale = scale  # x = S x~: the kernel works on S^-1 A S (same multipliers)
 
     def phase_matrices(self, phases):
-        kind, obj = self._source
-        if kind == "rotor":
-            return condensed_at_phase(obj, phases, self.frame)
-        if kind == "pm":
-            return condensed_at_phase(obj, phases)
-        return _system_phase_matrices(obj, np.atleast_1d(np.asarray(phases, dtype=float)))
+        return self.equations.at_phase(np.atleast_1d(np.asarray(phases, dtype=float)))
 
     def grid(self, n: int):
         """(g0, g1, g2, h): state coefficients at the two Gauss points of each of ``n`` steps."""
@@ -176,16 +160,6 @@ class Floquet:
             # dt = dtau / Omega; tr A = t0 + Omega t1 + Omega^2 t2
             out[sel] = 0.5 * h * (t0.sum() / w + t1.sum() + w * t2.sum())
         return out
-
-
-def _system_phase_matrices(sys: LinearSystem, phases):
-    """PhaseMatrices of an already condensed LinearSystem (with or without phase parts)."""
-    from .periodic import PhaseMatrices, _phase_value
-
-    mats = {k: _phase_value(sys.mats, k, phases) for k in ("M", "D0", "D1", "K0", "K1", "K2", "K3")}
-    return PhaseMatrices(phases, sys.mats["M"], mats["D0"], mats["D1"], mats["K0"], mats["K1"], mats["K2"],
-                         mats["K3"], dict(sys.forces), list(sys.dofs), np.zeros(0, dtype=int),
-                         np.broadcast_to(np.eye(sys.n), (phases.size, sys.n, sys.n)), sys.frame, sys.all_dofs)
 
 
 def _classify(rho, tol):
@@ -312,7 +286,7 @@ def floquet(model, speed: float, frame: str | None = None, steps: int | None = N
 
     >>> from anisorotor import load_case
     >>> rotor = load_case("flexible3-mu03")
-    >>> w1 = rotor.natural_frequencies()[0]
+    >>> w1 = natural_frequencies(rotor)[0]
     >>> res = floquet(rotor, 1.0 * w1)
     >>> res.classification, round(res.spectral_radius, 5)
     ('unstable', 1.10348)
@@ -372,7 +346,7 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     --------
     >>> from anisorotor import load_case
     >>> rotor = load_case("flexible3-mu03")
-    >>> w1 = rotor.natural_frequencies()[0]
+    >>> w1 = natural_frequencies(rotor)[0]
     >>> res = floquet_unstable_intervals(rotor, 0.9 * w1, 1.1 * w1, n_grid=21)
     >>> len(res.unstable), res.method
     (1, 'floquet')
@@ -407,7 +381,7 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
 
     intervals = intervals_from_mask(grid, bad, lambda a, b: _root(f, a, b, rtol))
 
-    wn = rest_frequencies(rotor.system()) if not isinstance(rotor, LinearSystem) else rest_frequencies(rotor)
+    wn = rest_frequencies(fq.equations)
     return StabilityResult(intervals, wn, grid, growth, float(lo), float(hi), "floquet",
                            {"frame": fq.frame, "tolerance": tol})
 
@@ -482,9 +456,9 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     frames = set()
     for i, v in enumerate(values):
         rotor = build(v)
-        fq = Floquet(rotor, frame or "rotating")
+        fq = Floquet(rotor, frame)
         frames.add(fq.frame)
-        w = rotor.natural_frequencies()
+        w = natural_frequencies(rotor)
         sp = speeds * w[0] if normalized else speeds
         rho = np.full(sp.size, np.nan)
         nst = np.zeros(sp.size, dtype=int)

@@ -23,40 +23,43 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
-from .rotor import Rotor
-from .system import LinearSystem
+from .equations import LinearSystem, as_equations, equations, is_equations, require_time_invariant, rest_matrices
+from .equations.damping import rest_modes
 
-__all__ = ["modal", "campbell", "ModalResult", "CampbellResult", "as_system"]
+__all__ = ["modal", "campbell", "ModalResult", "CampbellResult", "natural_frequencies",
+           "time_invariant_equations", "GROWTH_TOL"]
+
+#: relative threshold on max Re(lambda) / max |lambda| above which a speed counts as unstable (written once)
+GROWTH_TOL = 1e-9
 
 
-def as_system(model, speed=0.0) -> LinearSystem:
-    """A time-invariant :class:`LinearSystem` for eigen-analysis, from a Rotor or a system.
+def time_invariant_equations(model, speeds, what: str, frame: str | None = None):
+    """Time-invariant equations for eigen-analysis from "a rotor or equations".
 
-    A Rotor gives its condensed rotating-frame equations; one on anisotropic
-    flexible bearings (periodic in the rotating frame) gives its fixed-frame
-    equations if it has a round shaft (Table 1.1: then the fixed frame is
-    time-invariant), or, at rest only, its rotating-frame equations at phase 0
-    (where the seed reads its natural frequencies); at a speed it is refused:
-    eigenvalues of a frozen phase do not decide a periodic system's stability.
+    A Rotor gives its equations in :func:`~anisorotor.equations.default_frame`,
+    the frame where it is time-invariant if there is one (Table 1.1: a round
+    shaft on anisotropic bearings in the fixed frame).  Periodic equations, by
+    whatever route they come, are refused at a speed (eigenvalues of a frozen
+    phase do not decide a periodic system's stability) and frozen at phase 0 at
+    rest, where the seed reads its natural frequencies.
     """
-    if isinstance(model, LinearSystem):
-        return model
-    if not isinstance(model, Rotor):
-        raise TypeError(f"expected a Rotor or LinearSystem, got {type(model).__name__}")
-    if not model.is_periodic:
-        return model.system()
-    from .periodic import condensed_at_phase, is_time_invariant
+    return require_time_invariant(as_equations(model, frame), what, speeds)
 
-    if is_time_invariant(model, "fixed"):
-        pm = condensed_at_phase(model, np.array([0.0]), frame="fixed")
-        if pm.first_order.size == 0:
-            mats = {k: getattr(pm, k) if k == "M" else getattr(pm, k)[0]
-                    for k in ("M", "D0", "D1", "K0", "K1", "K2", "K3")}
-            return LinearSystem(mats, pm.forces, pm.dofs, pm.expand[0], "fixed", pm.all_dofs)
-    if np.any(np.asarray(speed) != 0.0):
-        raise ValueError("speed: this rotor is time-periodic (anisotropic shaft on anisotropic bearings): "
-                         "eigenvalues at a frozen phase do not decide its stability; use floquet")
-    return model.system()
+
+def natural_frequencies(model) -> np.ndarray:
+    """Undamped natural circular frequencies at rest (rad/s), ascending: ``(K - w^2 M) phi = 0``
+    of the condensed equations at phase 0 (the seed's omega_k, Sec. 2.10.2).
+
+    Not to be confused with :attr:`ModalResult.damped_frequencies` (``|Im lambda|``, damping included).
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> [round(float(w), 2) for w in natural_frequencies(load_case("model3"))[:2]]
+    [105.93, 138.16]
+    """
+    eq = model if is_equations(model) else equations(model, "rotating", damping=False)
+    return rest_modes(*rest_matrices(eq))[0]
 
 
 def _whirl(sys: LinearSystem, vecs: np.ndarray) -> np.ndarray:
@@ -151,8 +154,9 @@ class ModalResult:
         return keep[: len(self.eigenvalues) // 2]
 
     @property
-    def natural_frequencies(self) -> np.ndarray:
-        """|Im(lambda)| of one eigenvalue per pair, ascending (rad/s), rotating frame."""
+    def damped_frequencies(self) -> np.ndarray:
+        """|Im(lambda)| of one eigenvalue per pair, ascending (rad/s), in the frame of the equations;
+        damping included (the undamped ones: :func:`natural_frequencies`)."""
         return np.sort(np.abs(self.eigenvalues.imag[self.pairs]))
 
     @property
@@ -170,7 +174,7 @@ class ModalResult:
 
     @property
     def is_stable(self) -> bool:
-        return bool(self.max_growth <= 1e-9 * max(1.0, np.max(np.abs(self.eigenvalues))))
+        return bool(self.max_growth <= GROWTH_TOL * max(1.0, np.max(np.abs(self.eigenvalues))))
 
     @property
     def max_growth(self) -> float:
@@ -187,23 +191,27 @@ class ModalResult:
             coords={"mode": k}, attrs={"speed": self.speed, "speed_units": "rad/s", "frame": self.frame})
 
 
-def modal(model, speed: float = 0.0, accel: float = 0.0) -> ModalResult:
+def modal(model, speed: float = 0.0, accel: float = 0.0, frame: str | None = None) -> ModalResult:
     """Eigenvalues, right and left eigenvectors at speed ``speed`` (rad/s).
+
+    ``model`` is a Rotor (its equations in ``frame``, default the frame where it
+    is time-invariant) or time-invariant equations; periodic equations are refused
+    at a speed (:func:`time_invariant_equations`).
 
     Examples
     --------
     >>> from anisorotor import load_case
     >>> res = modal(load_case("model1"), speed=0.0)
-    >>> [round(float(w), 2) for w in res.natural_frequencies[:2]]
+    >>> [round(float(w), 2) for w in res.damped_frequencies[:2]]
     [104.29, 142.12]
     """
-    sys = as_system(model, speed)
+    sys = time_invariant_equations(model, speed, "modal", frame)
     a = sys.state_matrix(speed, accel)
     lam, vl, vr = scipy.linalg.eig(a, left=True, right=True)
     order = np.lexsort((-lam.imag, np.round(np.abs(lam.imag), 9)))
     lam, vl, vr = lam[order], vl[:, order], vr[:, order]
     whirl = _whirl(sys, vr[: sys.n])
-    positions = model.node_positions if isinstance(model, Rotor) else None
+    positions = getattr(model, "node_positions", None)
     return ModalResult(float(speed), lam, vr, vl, whirl, sys.dofs, sys.frame, sys.expand, sys.all_dofs, positions)
 
 
@@ -257,7 +265,7 @@ class CampbellResult:
         return plot_campbell(self, path, **kw)
 
 
-def campbell(model, speeds) -> CampbellResult:
+def campbell(model, speeds, frame: str | None = None) -> CampbellResult:
     """Campbell diagram: eigenvalues at each speed, modes tracked across speeds.
 
     Modes are followed by matching eigenvectors of neighbouring speeds (modal
@@ -276,7 +284,7 @@ def campbell(model, speeds) -> CampbellResult:
     (31, 8)
     """
     speeds = np.asarray(speeds, dtype=float)
-    sys = as_system(model, speeds)
+    sys = time_invariant_equations(model, speeds, "campbell", frame)
     n = sys.n
     lam = np.empty((speeds.size, 2 * n), complex)
     q = np.empty((speeds.size, n, 2 * n), complex)
@@ -300,8 +308,5 @@ def campbell(model, speeds) -> CampbellResult:
     return CampbellResult(speeds, out, whirl, w1, sys.frame)
 
 
-def _omega1(sys: LinearSystem) -> float:
-    from .damping import rest_modes
-
-    w, _ = rest_modes(sys.mats["M"], sys.mats["K0"] + sys.mats.get("K0c", 0.0))
-    return float(w[0])
+def _omega1(sys) -> float:
+    return float(natural_frequencies(sys)[0])

@@ -1,11 +1,9 @@
-"""The Rotor: nodes, DOF map, assembly of the elements, supports and condensation.
+"""The Rotor: what the machine is (parts at nodes, damping, options), and nothing of its solution.
 
 Nodes are numbered 0..N along the shaft; element k joins nodes k and k+1.  Each
 node has the four DOFs ``zeta, eta, phi_zeta, phi_eta`` (the seed's order).
-Assembly fills the speed-polynomial coefficient matrices of
-:class:`~anisorotor.system.LinearSystem` over all node DOFs; rigid supports
-remove DOFs; the massless DOFs that remain are removed by exact static
-condensation (Sec. 2.8) in :mod:`anisorotor.reduction`.
+The equations of motion are built from the parts by the equations layer
+(:func:`anisorotor.equations.equations`), in either frame.
 """
 
 from __future__ import annotations
@@ -14,9 +12,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .damping import Damping, caughey, external_coefficient_from_ratio
-from .elements import DOF_NAMES, SKEW, Disk, FlexibleBearing, RigidSupport, ShaftElement, rigid_body_matrices
-from .system import COEFFICIENTS, LinearSystem
+from .damping import Damping
+from .elements import DOF_NAMES, FlexibleBearing, RigidSupport
+from .options import ModelOptions
 
 __all__ = ["Rotor", "RotorError", "GRAVITY"]
 
@@ -50,7 +48,8 @@ class Rotor:
     ... )
     >>> rotor.n_nodes, rotor.total_length
     (3, 0.5)
-    >>> [round(float(w), 2) for w in rotor.natural_frequencies()[:2]]
+    >>> from anisorotor import natural_frequencies
+    >>> [round(float(w), 2) for w in natural_frequencies(rotor)[:2]]
     [105.93, 138.16]
     """
 
@@ -236,143 +235,11 @@ class Rotor:
         fixed = set(self.fixed_dofs())
         return [i for i in range(4 * self.n_mesh_nodes) if i not in fixed]
 
-    def _assemble_shaft_stiffness(self) -> np.ndarray:
-        n = 4 * self.n_mesh_nodes
-        k = np.zeros((n, n))
-        shear = bool((self.model or {}).get("shear", False))
-        for e, a, b in self.mesh():
-            idx = _element_dofs(a, b)
-            k[np.ix_(idx, idx)] += e.matrices(with_mass=False, shear=True)["K0"] if shear else e.stiffness()
-        return k
-
-    def _assemble_shaft_mass(self, mats: dict, forces: dict) -> None:
-        """Distributed shaft mass (``[model] shaft = "distributed"``): every sub-element's
-        M, D1, K2, K3 (:meth:`ShaftElement.matrices`) and its weight."""
-        opts = self.model or {}
-        lumped = opts.get("mass_matrix", "consistent") == "lumped"
-        shear, rot = bool(opts.get("shear", False)), bool(opts.get("rotary_inertia", True))
-        for e, a, b in self.mesh():
-            idx = _element_dofs(a, b)
-            ix = np.ix_(idx, idx)
-            for key, m in e.matrices(rotary_inertia=rot, lumped=lumped, shear=shear).items():
-                if key != "K0":
-                    mats[key][ix] += m
-            gz, ge = e.gravity_loads(lumped=lumped, shear=shear)
-            # gravity along +z, Eq. 2.44: q = rho A g (cos phi e_zeta - sin phi e_eta)
-            forces["g_c"][idx] += self.gravity * gz
-            forces["g_s"][idx] -= self.gravity * ge
-
-    def _bearing_rest_stiffness(self) -> np.ndarray:
-        n = 4 * self.n_mesh_nodes
-        k = np.zeros((n, n))
-        for b in self.bearings:
-            if isinstance(b, FlexibleBearing):
-                i = 4 * b.node
-                k[i:i + 2, i:i + 2] += np.diag([b.stiffness_z, b.stiffness_y])
-        return k
-
-    def _assemble(self) -> tuple[dict, dict]:
-        """All node DOFs: coefficient matrices and force vectors (before supports)."""
-        n = 4 * self.n_mesh_nodes
-        mats = {key: np.zeros((n, n)) for key in COEFFICIENTS}
-        for key in ("D0", "K0", "K1"):
-            mats[key + "c"] = np.zeros((n, n))
-            mats[key + "s"] = np.zeros((n, n))
-        forces = {key: np.zeros(n) for key in ("f2", "f3", "f1", "g_c", "g_s")}
-        mats["K0"] += self._assemble_shaft_stiffness()
-        if self.shaft_model == "distributed":
-            self._assemble_shaft_mass(mats, forces)
-        for d in self.disks:
-            s = slice(4 * d.node, 4 * d.node + 4)
-            for key, m in d.matrices().items():
-                mats[key][s, s] += m
-            f2, f3 = d.unbalance()
-            forces["f2"][s] += f2
-            forces["f3"][s] += f3
-            # gravity along +z, Eq. 2.44: F = m g (cos phi e_zeta - sin phi e_eta)
-            forces["g_c"][4 * d.node] += d.mass * self.gravity
-            forces["g_s"][4 * d.node + 1] -= d.mass * self.gravity
-        for pm in self.point_masses:
-            _add_point_mass(mats, forces, pm.node, pm.mass, self.gravity)
-        for b in self.bearings:
-            if isinstance(b, FlexibleBearing):
-                _add_flexible_bearing(mats, forces, b, self.gravity)
-        return mats, forces
-
-    def system(self, condense: bool = True) -> LinearSystem:
-        """The rotating-frame equations of motion (Eq. 2.77 / 3.21), damping included.
-
-        With ``condense`` (default) the massless DOFs are removed by exact static
-        condensation (Sec. 2.8); this needs a time-invariant massless block.
-        """
-        from .reduction import static_condensation
-
-        mats, forces = self._assemble()
-        free = self.free_dofs()
-        mats = {k: v[np.ix_(free, free)] for k, v in mats.items()}
-        forces = {k: v[free] for k, v in forces.items()}
-        labels = [(i // 4, DOF_NAMES[i % 4]) for i in free]
-        sys = LinearSystem(mats, forces, labels, None, "rotating", labels)
-        if condense:
-            from .periodic import needs_phase_condensation, periodic_system
-
-            if needs_phase_condensation(sys):  # massless anisotropic bearings: condense at each phase
-                return periodic_system(self, sys)
-            sys = static_condensation(sys)
-        sys = self._add_damping(sys)
-        modes = (self.model or {}).get("modes")
-        if modes and condense:  # [model] modes = N: modal reduction (reduction.modal_reduction)
-            from .reduction import modal_reduction
-
-            sys = modal_reduction(sys, int(modes))
-        return sys
-
-    def _add_damping(self, sys: LinearSystem) -> LinearSystem:
-        dmp = self.damping
-        mats = dict(sys.mats)
-        m, kw = mats["M"], self._shaft_part(sys)
-        if dmp.internal_ratio:
-            mats["D0"] = mats["D0"] + caughey(m, kw, dmp.internal_ratio)
-        if dmp.internal_alpha_m or dmp.internal_alpha_c:
-            mats["D0"] = mats["D0"] + (dmp.internal_alpha_m or 0.0) * m + (dmp.internal_alpha_c or 0.0) * kw
-        forces = dict(sys.forces)
-        da = self.external_coefficient(sys)
-        if da:
-            d_a, c_a, p_a = external_damping_terms(self.disks, sys.dofs, da)
-            mats["D0"] = mats["D0"] + d_a
-            mats["K1"] = mats["K1"] + c_a
-            forces["f1"] = forces["f1"] + p_a
-        return LinearSystem(mats, forces, sys.dofs, sys.expand, sys.frame, sys.all_dofs)
-
-    def _shaft_part(self, sys: LinearSystem) -> np.ndarray:
-        """The stiffness at rest (K0 at phase 0), the C_W that internal damping is proportional to."""
-        return sys.mats["K0"] + sys.mats.get("K0c", 0.0)
-
-    def _disk_selector(self, sys: LinearSystem) -> np.ndarray:
-        return np.diag(external_damping_terms(self.disks, sys.dofs, 1.0)[0])
-
-    def external_coefficient(self, sys: LinearSystem | None = None) -> float:
-        """The external damping coefficient d_a in N s/m (converted from D_a if given)."""
-        dmp = self.damping
-        if dmp.external_coefficient:
-            return float(dmp.external_coefficient)
-        if not dmp.external_ratio:
-            return 0.0
-        if sys is None:
-            sys = self.system_undamped()
-        return external_coefficient_from_ratio(sys.mats["M"], self._shaft_part(sys),
-                                               self._disk_selector(sys), dmp.external_ratio)
-
-    def system_undamped(self) -> LinearSystem:
-        return replace(self, damping=Damping()).system()
-
     # ----------------------------------------------------------- convenience
-    def natural_frequencies(self) -> np.ndarray:
-        """Natural circular frequencies at rest (rad/s) of the undamped rotor, ascending."""
-        from .damping import rest_modes
-
-        sys = self.system_undamped()
-        return rest_modes(sys.mats["M"], self._shaft_part(sys))[0]
+    @property
+    def options(self) -> ModelOptions:
+        """The ``[model]`` options, typed (:class:`~anisorotor.options.ModelOptions`)."""
+        return ModelOptions.from_dict(self.model)
 
     @property
     def is_periodic(self) -> bool:
@@ -383,53 +250,3 @@ class Rotor:
         return replace(self, damping=damping)
 
 
-def _element_dofs(a: int, b: int) -> list[int]:
-    """The 8 full-numbering DOFs of an element from node ``a`` to node ``b``."""
-    return list(range(4 * a, 4 * a + 4)) + list(range(4 * b, 4 * b + 4))
-
-
-def external_damping_terms(disks, dofs, coefficient: float):
-    """External damping on the disks' absolute velocity in the rotating frame (Eqs. 2.64-2.67):
-    ``D_a`` (on the translational DOFs), ``C_a`` (multiplies Omega: ``d_a S`` per disk) and the
-    unbalance term ``p_a`` (multiplies Omega), for coordinates labelled ``dofs``."""
-    n = len(dofs)
-    d_a, c_a, p_a = np.zeros((n, n)), np.zeros((n, n)), np.zeros(n)
-    for d in disks:
-        ix = [dofs.index((d.node, "zeta")), dofs.index((d.node, "eta"))]
-        d_a[np.ix_(ix, ix)] = coefficient * np.eye(2)
-        c_a[np.ix_(ix, ix)] = coefficient * SKEW
-        p_a[ix] += d.external_damping_force(coefficient)[:2]
-    return d_a, c_a, p_a
-
-
-def _add_flexible_bearing(mats: dict, forces: dict, b: FlexibleBearing, gravity: float) -> None:
-    """A bearing given in the fixed frame, in rotating coordinates (Eqs. 2.104-2.108).
-
-    With z, y = R(phi) (zeta, eta) the bearing force ``-K_f (z, y) - D_f (z', y')``
-    reads in the rotating frame ``-R^T K_f R q - R^T D_f R (q' + Omega SKEW q)``;
-    ``R^T diag(a, b) R = (a+b)/2 I + (a-b)/2 [[cos 2phi, -sin 2phi], [-sin 2phi, -cos 2phi]]``.
-    """
-    i = 4 * b.node
-    s = slice(i, i + 2)
-    cos_part = np.array([[1.0, 0.0], [0.0, -1.0]])
-    sin_part = np.array([[0.0, -1.0], [-1.0, 0.0]])
-    for (a, bb), base in (((b.stiffness_z, b.stiffness_y), "K0"), ((b.damping_z, b.damping_y), "D0")):
-        mean, half = 0.5 * (a + bb), 0.5 * (a - bb)
-        mats[base][s, s] += mean * np.eye(2)
-        mats[base + "c"][s, s] += half * cos_part
-        mats[base + "s"][s, s] += half * sin_part
-        if base == "D0":  # the Omega R^T D_f R SKEW stiffness term
-            mats["K1"][s, s] += mean * SKEW
-            mats["K1c"][s, s] += half * cos_part @ SKEW
-            mats["K1s"][s, s] += half * sin_part @ SKEW
-    if b.mass:
-        _add_point_mass(mats, forces, b.node, b.mass, gravity)
-
-
-def _add_point_mass(mats: dict, forces: dict, node: int, mass: float, gravity: float) -> None:
-    """A translational mass at a node (Eq. 2.71) and its weight (Eq. 2.44)."""
-    i = 4 * node
-    for key, block in rigid_body_matrices(mass)[0].items():
-        mats[key][i:i + 2, i:i + 2] += block
-    forces["g_c"][i] += mass * gravity
-    forces["g_s"][i + 1] -= mass * gravity

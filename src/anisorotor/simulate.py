@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _kernels as K
-from .system import LinearSystem
+from .equations import LinearSystem, PeriodicSystem, as_equations, external_damping_coefficient, is_equations
 
 __all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicResponse", "compile_model",
            "default_step", "DEFAULT_LIMIT"]
@@ -76,17 +76,8 @@ class Compiled:
     theta: float
     disk_nodes: list
     mean: LinearSystem  # the phase-mean system (the system itself when time-invariant)
-
-
-def _rotor_system(model):
-    """(LinearSystem with up to H phase harmonics as dict of harmonic lists, rotor or None)."""
-    from .rotor import Rotor
-
-    if isinstance(model, LinearSystem):
-        return model, None
-    if not isinstance(model, Rotor):
-        raise TypeError("simulate: give a Rotor or a LinearSystem")
-    return None, model
+    gravity: bool = True  # the loads it was packed with
+    unbalance: bool = True
 
 
 def _harmonics_from_system(sys: LinearSystem):
@@ -102,15 +93,15 @@ def _harmonics_from_system(sys: LinearSystem):
     return out, (1 if periodic else 0)
 
 
-def _harmonics_from_phase_function(rotor, H: int = 6):
-    """Fourier coefficients in 2 phi of the condensed matrices of
-    :func:`anisorotor.periodic.condensed_at_phase` (massless anisotropic bearings)."""
-    from .periodic import condensed_at_phase
-
+def _harmonics_from_phase_function(eq, H: int = 6):
+    """Fourier coefficients in 2 phi of the phase-wise condensed matrices of periodic equations
+    (:class:`~anisorotor.equations.PeriodicSystem`: massless anisotropic bearings)."""
     N = 4 * H + 2
     phases = np.arange(N) * np.pi / N  # the matrices have period pi in phi
-    pm = condensed_at_phase(rotor, phases)
-    if len(getattr(pm, "first_order", [])):
+    pm = eq.at_phase(phases)
+    if pm.M.ndim == 3:
+        raise NotImplementedError("simulate: a mass matrix that varies with the phase is not supported")
+    if len(pm.first_order):
         raise NotImplementedError("simulate: massless damped bearings (first-order coordinates) are not "
                                   "supported; give the bearings a mass or no damping")
     out = {}
@@ -134,7 +125,7 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     Time-invariant systems (rigid or isotropic bearings) and periodic systems whose
     matrices are affine in ``cos 2phi, sin 2phi`` (bearings with mass) are exact;
     periodic systems with massless anisotropic bearings are condensed per phase by
-    :func:`anisorotor.periodic.condensed_at_phase` and expanded in ``harmonics``
+    phase by phase (:class:`~anisorotor.equations.PeriodicSystem`) and expanded in ``harmonics``
     Fourier terms of ``2 phi``.
 
     Examples
@@ -144,26 +135,17 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     >>> c.n, c.H, c.disk_nodes
     (4, 0, [1])
     """
-    sys, rotor = _rotor_system(model)
-    disks = []
-    if rotor is not None:
-        disks = list(rotor.disks)
-        if rotor.is_periodic:
-            from .reduction import massless_dofs
-
-            sys_full = rotor.system(condense=False)
-            if massless_dofs(sys_full).size == 0:  # bearings with mass: affine in cos/sin 2phi, exact
-                sys = sys_full
-                harm, H = _harmonics_from_system(sys)
-            else:  # massless anisotropic bearings: condensed per phase, Fourier series in 2 phi
-                harm, H, sys = _harmonics_from_phase_function(rotor, harmonics)
-        else:
-            sys = rotor.system()
-            harm, H = _harmonics_from_system(sys)
-        da = rotor.external_coefficient()
-    else:
+    eq = as_equations(model, "rotating")  # the time integration is written in the rotating frame
+    rotor = None if is_equations(model) else model
+    disks = list(rotor.disks) if rotor is not None else []
+    if isinstance(eq, PeriodicSystem):  # massless anisotropic bearings: condensed per phase, Fourier series
+        harm, H, sys = _harmonics_from_phase_function(eq, harmonics)
+    else:  # time-invariant, or affine in cos/sin 2phi (bearings with mass): exact
+        sys = eq
+        if any(k + "c" in sys.mats for k in ("M", "D1", "K2", "K3")):
+            raise NotImplementedError("simulate: only D0, K0 and K1 may vary with the phase")
         harm, H = _harmonics_from_system(sys)
-        da = 0.0
+    da = external_damping_coefficient(rotor) if rotor is not None else 0.0
     n = sys.n
     m = sys.mats["M"]
     minv = np.linalg.inv(m)
@@ -210,7 +192,8 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
             mean_mats.pop(key + sfx, None)
     mean = LinearSystem(mean_mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
     return Compiled(sys, n, H, mats, vecs, np.ascontiguousarray(smat),
-                    np.array(drow, dtype=float).reshape(nd, 4), theta, [d.node for d in disks], mean)
+                    np.array(drow, dtype=float).reshape(nd, 4), theta, [d.node for d in disks], mean,
+                    bool(gravity), bool(unbalance))
 
 
 def check_budget(steps: float, record_bytes: float, key: str) -> None:
@@ -485,6 +468,9 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
         raise ValueError(f"method: unknown integrator {method!r} (rk4 or dopri5)")
     if not (np.isfinite(limit) and limit > 0):
         raise ValueError(f"limit: must be a positive length in m, got {limit}")
+    if compiled is not None and (compiled.gravity, compiled.unbalance) != (bool(gravity), bool(unbalance)):
+        raise ValueError(f"compiled: packed with gravity={compiled.gravity}, unbalance={compiled.unbalance}; "
+                         f"asked for gravity={bool(gravity)}, unbalance={bool(unbalance)} (compile it again)")
     comp = compiled or compile_model(model, gravity, unbalance)
     n, N = comp.n, 2 * comp.n + 2
     inf = np.inf

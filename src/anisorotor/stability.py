@@ -30,14 +30,12 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import brentq
 
-from .modal import as_system, _omega1
-from .system import LinearSystem
+from .equations import LinearSystem, require_time_invariant
+from .modal import GROWTH_TOL, natural_frequencies, time_invariant_equations
 
 __all__ = ["growth_rate", "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
            "divergence_speeds"]
 
-#: relative threshold on max Re(lambda) / max |lambda| above which a point counts as unstable
-GROWTH_TOL = 1e-9
 
 
 def growth_rate(sys: LinearSystem, speeds) -> np.ndarray:
@@ -57,6 +55,7 @@ def divergence_speeds(sys: LinearSystem, lo: float = 0.0, hi: float = np.inf) ->
     ``(K0 + Omega K1 + Omega^2 K2) v = 0`` is a quadratic eigenproblem in Omega,
     solved through its companion linearisation.
     """
+    sys = require_time_invariant(sys, "divergence_speeds")
     k0, k1, k2 = sys.mats["K0"], sys.mats["K1"], sys.mats["K2"]
     n = sys.n
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-k0, -k1]])
@@ -109,7 +108,8 @@ class StabilityResult:
         return plot_growth(self, path, **kw)
 
 
-def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: float = 1e-10) -> StabilityResult:
+def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: float = 1e-10,
+                       frame: str | None = None) -> StabilityResult:
     """The speed intervals in [lo, hi] (rad/s) where the rotor is unstable.
 
     Examples
@@ -126,7 +126,7 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     """
     if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo < hi):
         raise ValueError(f"speed range: need 0 <= from < to, got [{lo}, {hi}]")
-    sys = as_system(model, hi)
+    sys = time_invariant_equations(model, hi, "unstable_intervals", frame)
     grid = np.linspace(lo, hi, n_grid)
     div = divergence_speeds(sys, lo, hi)
     eps = 1e-7 * max(hi, 1.0)
@@ -160,7 +160,7 @@ def rest_frequencies(sys: LinearSystem) -> np.ndarray:
     """Natural frequencies as the seed reads them: Im(lambda) > 0 at rest, damping included, ascending."""
     from .modal import modal
 
-    return modal(sys, 0.0).natural_frequencies
+    return modal(sys, 0.0).damped_frequencies
 
 
 def _refine(sys, a, b, rtol):
@@ -316,10 +316,8 @@ def stability_chart(build, key: str, values, speeds, normalized: bool = False, s
     rows, growth, w1, wn = [], [], [], []
     keep_growth = True
     for i, v in enumerate(values):
-        sys = as_system(build(v), speeds)
-        from .damping import rest_modes
-
-        w = rest_modes(sys.mats["M"], sys.mats["K0"] + sys.mats.get("K0c", 0.0))[0]
+        sys = time_invariant_equations(build(v), speeds, "stability_chart")
+        w = natural_frequencies(sys)
         sp = speeds * w[0] if normalized else speeds
         u, g = _chart_row(sys, sp, structured)
         rows.append(u)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..io import list_cases, load_raw
+from ..modal import natural_frequencies
 from . import UsageError
 from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, speed_range,
                      write_dataset, write_outputs)
@@ -26,6 +27,8 @@ def register(sub, common):
     p = sub.add_parser("modal", parents=[common], help="natural frequencies, eigenvalues and whirl at a speed")
     p.add_argument("case")
     p.add_argument("--speed", type=float, default=0.0, help="rad/s (default 0)")
+    p.add_argument("--frame", choices=["rotating", "fixed"], default=None,
+                   help="frame of the equations (default: the time-invariant one, if any; else rotating)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", help="write the eigenvalues (.nc or .csv)")
     p.add_argument("--plot", help="mode shapes (.png, .svg, .pdf)")
@@ -37,7 +40,10 @@ def register(sub, common):
     p.add_argument("--to", dest="hi", type=float, required=True, help="rad/s")
     p.add_argument("--method", choices=["auto", "eigen", "floquet"], default="auto",
                    help="eigenvalues (time-invariant) or Floquet (periodic); auto picks by the case")
-    p.add_argument("--grid", type=int, default=2001, help="scan points before refinement")
+    p.add_argument("--grid", type=int, default=None,
+                   help="scan points before refinement (default: 2001 eigen, 401 Floquet)")
+    p.add_argument("--frame", choices=["rotating", "fixed"], default=None,
+                   help="frame of the equations (default: the time-invariant one, if any; else rotating)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", help="decay-rate plot (.png, .svg, .pdf)")
     p.add_argument("--out", help="write the scan (.nc or .csv)")
@@ -48,6 +54,8 @@ def register(sub, common):
     p.add_argument("--from", dest="lo", type=float, required=True, help="rad/s")
     p.add_argument("--to", dest="hi", type=float, required=True, help="rad/s")
     p.add_argument("--steps", type=int, default=301)
+    p.add_argument("--frame", choices=["rotating", "fixed"], default=None,
+                   help="frame of the equations (default: the time-invariant one, if any; else rotating)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", help="figure file (.png, .svg, .pdf)")
     p.add_argument("--out", help="write the data (.nc or .csv)")
@@ -87,7 +95,7 @@ def cmd_check(args):
 
     rotor = rotor_from_args(args)
     label, raw = load_raw(args.case)
-    wn = rotor.natural_frequencies()
+    wn = natural_frequencies(rotor)
     pos = rotor.node_positions
     if args.json:
         print_json({"name": rotor.name, "elements": len(rotor.elements), "disks": len(rotor.disks),
@@ -124,7 +132,7 @@ def cmd_modal(args):
     check_out_path(args.out)
     check_plot_path(args.plot)
     rotor = rotor_from_args(args)
-    res = modal(rotor, args.speed)
+    res = modal(rotor, args.speed, frame=args.frame)
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
@@ -132,7 +140,7 @@ def cmd_modal(args):
     p = res.pairs
     if args.json:
         print_json({"speed": args.speed, "frame": res.frame,
-                    "natural_frequencies": res.natural_frequencies,
+                    "damped_frequencies": res.damped_frequencies,
                     "fixed_frame_frequencies": res.fixed_frame_frequencies,
                     "eigenvalues": [[lam.real, lam.imag] for lam in res.eigenvalues],
                     "whirl": ["forward" if res.whirl[i] > 0 else "backward" for i in p],
@@ -166,14 +174,16 @@ def cmd_stability(args):
     lo, hi = speed_range(args)
     check_plot_path(args.plot)
     check_out_path(args.out)
-    count(args.grid, "--grid", 3, 1_000_000)
+    if args.grid is not None:
+        count(args.grid, "--grid", 3, 1_000_000)
     rotor = rotor_from_args(args)
     if _wants_floquet(rotor, args.method):
         from ..floquet import floquet_unstable_intervals
 
-        res = floquet_unstable_intervals(rotor, lo, hi, progress=Progress("floquet", args.quiet))
-    else:
-        res = unstable_intervals(rotor, lo, hi, n_grid=args.grid)  # refuses a rotor periodic in both frames
+        res = floquet_unstable_intervals(rotor, lo, hi, progress=Progress("floquet", args.quiet),
+                                         n_grid=args.grid or 401, frame=args.frame)
+    else:  # refuses a rotor periodic in both frames
+        res = unstable_intervals(rotor, lo, hi, n_grid=args.grid or 2001, frame=args.frame)
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
@@ -194,7 +204,7 @@ def cmd_campbell(args):
     check_out_path(args.out)
     count(args.steps, "--steps", 2, 100_000)
     rotor = rotor_from_args(args)
-    res = campbell(rotor, np.linspace(lo, hi, args.steps))  # refuses a rotor periodic in both frames
+    res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame)  # refuses a rotor periodic in both frames
     write_outputs(res, args)
     if args.json:
         print_json({"speeds": res.speeds, "omega1": res.omega1,

@@ -46,7 +46,8 @@ def rig_variant(divisions: int = 1, damper_mass: float = 0.0, bearing_stiffness:
     Examples
     --------
     >>> r = rig_variant(shaft="massless")
-    >>> [round(float(f), 2) for f in r.natural_frequencies()[:2] / (2 * np.pi)]
+    >>> from anisorotor import natural_frequencies
+    >>> [round(float(f), 2) for f in natural_frequencies(r)[:2] / (2 * np.pi)]
     [26.51, 34.82]
     """
     from ..io import build_rotor, load_raw, validate
@@ -71,7 +72,9 @@ def rig_variant(divisions: int = 1, damper_mass: float = 0.0, bearing_stiffness:
 
 
 def _hz(rotor) -> np.ndarray:
-    return rotor.natural_frequencies()[:4] / (2.0 * np.pi)
+    from ..modal import natural_frequencies
+
+    return natural_frequencies(rotor)[:4] / (2.0 * np.pi)
 
 
 def _friswell() -> Table:

@@ -7,6 +7,7 @@ import numpy as np
 from ..data import reference_rows
 from ..io import case_builder, load_case
 from ..modal import campbell
+from ..modal import natural_frequencies
 from ..plotting import _plt, plot_campbell, plot_chart
 from ..stability import stability_chart, unstable_intervals
 from .base import Figure, Row, Section, Table
@@ -161,7 +162,7 @@ def _two_disk_section(quick):
                         _grid_figure(charts, [f"model {m}" for m in range(5, 11)])))
     for label, model in (("Fig. 3.4", 5), ("Fig. 3.5", 7)):
         rotor = load_case(f"model{model}")
-        w1 = rotor.natural_frequencies()[0]
+        w1 = natural_frequencies(rotor)[0]
         cb = campbell(rotor, np.linspace(0.0, 6.0 * w1, 300 if quick else 900))
         items.append(Figure(label, f"(a) Non-dimensional Campbell diagram of the undamped two-disk rotor, "
                             f"model {model}, mu_W = 0.3, and (b) decay rate plot.", plot_campbell(cb, max_ratio=6)))

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..io import load_case
+from ..modal import natural_frequencies
 from ..simulate import simulate
 from ..spectral import spectral_map
 from .base import Figure, Row, Section, Table
@@ -30,7 +31,7 @@ def sections(quick: bool) -> list[Section]:
     items = []
     # Fig. 2.14: model 3 undamped, spectral map and Omega / 2 Omega components
     m3 = load_case("model3")
-    w1 = m3.natural_frequencies()[0]
+    w1 = natural_frequencies(m3)[0]
     sp = np.linspace(0.1, 2.5, 25 if quick else 97) * w1
     smap = spectral_map(m3, sp, revolutions=16 if quick else 32)
     fig_a = smap.plot(hz=False, fmax=None)

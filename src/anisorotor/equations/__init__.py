@@ -1,0 +1,22 @@
+"""The equations layer: the only code between a rotor's parts and the analyses.
+
+* :func:`assemble` (:mod:`.assembly`): every part, once, in either frame;
+* :mod:`.frames`: the exact change of frame every part goes through;
+* :mod:`.damping`: internal and external damping as functions of matrices;
+* :mod:`.reduction`: reductors (condensation, modal reduction);
+* :class:`LinearSystem` and :class:`PeriodicSystem`: the two kinds of equations, one protocol;
+* :func:`equations` and :func:`as_equations` (:mod:`.pipeline`): rotor -> equations.
+"""
+
+from .assembly import assemble
+from .frames import FRAMES, to_frame
+from .periodic import PeriodicSystem
+from .pipeline import (add_damping, as_equations, default_frame, equations, external_damping_coefficient,
+                       is_equations, is_time_invariant, require_time_invariant, rest_matrices)
+from .reduction import condense, modal_reduction, static_condensation, truncation_error
+from .system import COEFFICIENTS, FORCES, LinearSystem, PeriodicError, PhaseMatrices
+
+__all__ = ["assemble", "FRAMES", "to_frame", "PeriodicSystem", "as_equations", "default_frame", "equations",
+           "is_equations", "is_time_invariant", "external_damping_coefficient", "require_time_invariant", "rest_matrices", "add_damping",
+           "condense", "modal_reduction", "static_condensation", "truncation_error", "COEFFICIENTS", "FORCES",
+           "LinearSystem", "PeriodicError", "PhaseMatrices"]

@@ -1,0 +1,93 @@
+"""The one assembly: every part of a rotor into the equations of motion, in either frame.
+
+This is the only code that reads a rotor's parts.  Each part gives its
+:class:`~anisorotor.elements.Terms` (constant matrices in the frame it is at rest
+in, and its loads); :func:`~anisorotor.equations.frames.to_frame` turns them
+into the frame asked for; they are added into the matrices of all node DOFs
+(Fig. 3.1's numbering: four per node, ``zeta, eta, phi_zeta, phi_eta``), and the
+DOFs of rigid supports are removed.  Where each matrix comes from, in one look:
+
+* mass, gyroscopic (``D1``), centrifugal (``K2``) and angular-acceleration
+  (``K3``) terms: :func:`anisorotor.elements.rigid_body_matrices` (Eqs. 2.71,
+  2.75), used by :meth:`Disk.matrices`, :meth:`ShaftElement.matrices` and
+  :meth:`PointMass.terms`;
+* shaft stiffness: :meth:`ShaftElement.stiffness` (Eq. 2.35) or its Timoshenko form;
+* bearings: :meth:`FlexibleBearing.terms` (Eqs. 2.102-2.103; in the rotating
+  frame Eqs. 2.104-2.108 come out of the frame change);
+* external damping: :meth:`Disk.external_damping_terms` (Eqs. 2.64-2.67);
+  internal damping: :mod:`anisorotor.equations.damping` (Eqs. 2.56-2.61).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..elements import DOF_NAMES, FlexibleBearing, RigidSupport, Terms
+from .frames import check_frame, clean_phase_parts, to_frame
+from .system import COEFFICIENTS, FORCES, LinearSystem
+
+__all__ = ["assemble", "part_terms", "scatter"]
+
+
+def part_terms(rotor) -> list[Terms]:
+    """The terms of every part of ``rotor`` (shaft mesh, disks, point masses, flexible bearings)."""
+    opts, g = rotor.options, rotor.gravity
+    out = [e.terms(a, b, opts, g) for e, a, b in rotor.mesh()]
+    out += [d.terms(g) for d in rotor.disks]
+    out += [p.terms(g) for p in rotor.point_masses]
+    out += [b.terms(g) for b in rotor.bearings if isinstance(b, FlexibleBearing)]
+    return out
+
+
+def scatter(terms: list[Terms], dofs: list, frame: str) -> tuple[dict, dict]:
+    """Sum ``terms`` into matrices on the coordinates ``dofs`` in ``frame`` (their loads: rotating frame)."""
+    index = {d: i for i, d in enumerate(dofs)}
+    n = len(dofs)
+    mats = {k: np.zeros((n, n)) for k in COEFFICIENTS}
+    loads = {k: np.zeros(n) for k in FORCES}
+    for t in terms:
+        idx = [index.get(d, -1) for d in t.dofs]
+        keep = np.array([i for i, j in enumerate(idx) if j >= 0], dtype=int)
+        rows = np.array([idx[i] for i in keep], dtype=int)
+        if keep.size == 0:
+            continue
+        ix, loc = np.ix_(rows, rows), np.ix_(keep, keep)
+        for key, m in to_frame(t.mats, t.dofs, t.frame, frame).items():
+            if key not in mats:
+                mats[key] = np.zeros((n, n))
+            mats[key][ix] += m[loc]
+        for key, f in t.loads.items():
+            loads[key][rows] += np.asarray(f)[keep]
+    return clean_phase_parts(mats), loads
+
+
+def all_node_dofs(rotor) -> list[tuple[int, str]]:
+    """Labels of every node DOF of the mesh, in the full numbering (4 per node)."""
+    return [(i, name) for i in range(rotor.n_mesh_nodes) for name in DOF_NAMES]
+
+
+def free_dofs(rotor) -> list[tuple[int, str]]:
+    """The node DOFs that no rigid support holds."""
+    fixed = {(b.node, DOF_NAMES[d]) for b in rotor.bearings if isinstance(b, RigidSupport) for d in b.fixed_dofs}
+    return [d for d in all_node_dofs(rotor) if d not in fixed]
+
+
+def assemble(rotor, frame: str = "rotating") -> LinearSystem:
+    """The full equations of ``rotor`` in ``frame``: every part, supports applied, nothing condensed.
+
+    Bearing damping is a part's term and is included; the rotor's internal and
+    external :class:`~anisorotor.damping.Damping` is added after condensation
+    (:func:`anisorotor.equations.damping.add_damping`).  Loads are carried in the
+    rotating frame only.
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> rot, fix = assemble(load_case("model3")), assemble(load_case("model3"), "fixed")
+    >>> rot.n, rot.is_periodic, fix.is_periodic
+    (8, False, True)
+    """
+    check_frame(frame)
+    dofs = free_dofs(rotor)
+    mats, loads = scatter(part_terms(rotor), dofs, frame)
+    return LinearSystem(mats, loads if frame == "rotating" else {}, dofs, None, frame, list(dofs))

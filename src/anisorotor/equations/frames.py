@@ -1,0 +1,139 @@
+"""The two frames and the exact change of coordinates between them (Eq. 2.4, Table 1.1).
+
+Per node the coordinates come in pairs that turn together: ``(zeta, eta)`` and
+``(phi_zeta, phi_eta)`` in the rotating frame, ``(z, y)`` and ``(phi_z, phi_y)``
+in the fixed frame.  With ``T(phi)`` the block rotation of every pair,
+
+    x = T(phi) q,   z = zeta cos phi - eta sin phi,   y = zeta sin phi + eta cos phi   (Eq. 2.4)
+
+and ``T' = Omega T S`` (``S`` the pairwise :data:`~anisorotor.elements.SKEW`).
+Substituting into ``M q'' + D q' + C q = p`` and multiplying by ``T`` gives the
+fixed-frame equations of a part written in the rotating frame, and the other
+way round for a part written in the fixed frame (a bearing, external damping).
+With the speed polynomials ``D = D0 + Omega D1``, ``C = K0 + Omega K1 + Omega^2 K2
++ alpha K3`` (``s = -1`` rotating -> fixed, ``s = +1`` fixed -> rotating, ``X~ =
+T X T^T`` resp. ``T^T X T``):
+
+    M~,  D0~,  D1 + 2 s M S,  K0~,  K1 + s D0 S,  K2 + s D1 S - M,  K3 + s M S
+
+every one turned as ``X~``.  A matrix built of 2 x 2 blocks turned this way has
+harmonics 0 and 2 in ``phi`` only, so it is exactly ``X + Xc cos 2phi + Xs sin 2phi``;
+the three parts are read off ``phi = 0, pi/4, pi/2``.  This one function is how
+every part reaches either frame: a disk's fixed-frame gyroscopic moment
+``-Theta_p Omega S``, a bearing's rotating-frame ``Omega D_f S`` and the
+``cos 2phi`` terms of Eqs. 2.104-2.108 all come out of it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..elements import SKEW
+
+__all__ = ["FRAMES", "check_frame", "rotation", "pair_skew", "to_frame", "clean_phase_parts", "PHASE_TOL"]
+
+FRAMES = ("rotating", "fixed")
+#: phase parts below this fraction of a matrix's largest entry are round-off (a round shaft turned by phi)
+PHASE_TOL = 1e-12
+_PAIR = {"zeta": "eta", "phi_zeta": "phi_eta"}
+
+
+def check_frame(frame: str) -> str:
+    """``frame`` if it is one of :data:`FRAMES`, else a ``ValueError`` naming the key."""
+    if frame not in FRAMES:
+        raise ValueError(f"frame: must be 'rotating' or 'fixed', got {frame!r}")
+    return frame
+
+
+def rotation(dofs: list, phases) -> np.ndarray:
+    """T(phi) (P, n, n) on coordinates labelled ``(node, name)``: fixed = T rotating (Eq. 2.4).
+
+    Examples
+    --------
+    >>> t = rotation([(0, "zeta"), (0, "eta")], [np.pi / 2])
+    >>> t[0].round(12).tolist()
+    [[0.0, -1.0], [1.0, 0.0]]
+    """
+    phases = np.atleast_1d(np.asarray(phases, dtype=float)).ravel()
+    n = len(dofs)
+    t = np.zeros((phases.size, n, n))
+    c, s = np.cos(phases), np.sin(phases)
+    index = {d: i for i, d in enumerate(dofs)}
+    for i, (node, name) in enumerate(dofs):
+        if name in _PAIR:
+            j = index.get((node, _PAIR[name]))
+            if j is None:
+                raise ValueError(f"frame transformation: node {node} keeps {name} but not {_PAIR[name]}")
+            t[:, i, i], t[:, i, j] = c, -s
+            t[:, j, i], t[:, j, j] = s, c
+        elif name not in _PAIR.values():
+            raise ValueError(f"frame transformation: coordinate {name!r} of node {node} is not a turning pair "
+                             "(modal coordinates cannot change frame; change the frame before reducing)")
+    return t
+
+
+def pair_skew(dofs: list) -> np.ndarray:
+    """S: the pairwise SKEW, T(pi/2) exactly."""
+    return _exact(rotation(dofs, [np.pi / 2])[0])
+
+
+def _exact(x: np.ndarray) -> np.ndarray:
+    return np.where(np.abs(x) < 1e-15, 0.0, np.round(x))
+
+
+def _speed_terms(mats: dict, sign: float, s: np.ndarray) -> dict:
+    """The speed-polynomial coefficients of the other frame, before turning (module notes)."""
+    n = s.shape[0]
+    z = np.zeros((n, n))
+    m, d0, d1 = mats.get("M", z), mats.get("D0", z), mats.get("D1", z)
+    return {"M": m, "D0": d0, "D1": d1 + 2.0 * sign * m @ s, "K0": mats.get("K0", z),
+            "K1": mats.get("K1", z) + sign * d0 @ s, "K2": mats.get("K2", z) + sign * d1 @ s - m,
+            "K3": mats.get("K3", z) + sign * m @ s}
+
+
+def to_frame(mats: dict, dofs: list, source: str, target: str) -> dict:
+    """The coefficient matrices of a part (or of damping) written in ``source``, in ``target``.
+
+    ``mats`` hold constant matrices (``M, D0, D1, K0..K3``, missing ones zero) on
+    the coordinates ``dofs``; the result has every coefficient and, where the
+    frames differ, its ``cos 2phi`` and ``sin 2phi`` parts (keys ``Xc``, ``Xs``),
+    with round-off parts removed (:func:`clean_phase_parts`).
+
+    Examples
+    --------
+    A disk's rotating-frame terms (Eq. 2.75) become the fixed frame's
+    ``Theta_a I``, ``-Theta_p Omega S`` and ``-Theta_p alpha S`` and nothing else:
+
+    >>> from anisorotor.elements import Disk
+    >>> dofs = [(0, "zeta"), (0, "eta"), (0, "phi_zeta"), (0, "phi_eta")]
+    >>> fx = to_frame(Disk(0, 1.0, 2e-3, 1e-3).matrices(), dofs, "rotating", "fixed")
+    >>> fx["D1"][2:, 2:].round(12).tolist(), bool(np.allclose(fx["K2"], 0.0))
+    ([[0.0, 0.002], [-0.002, 0.0]], True)
+    """
+    check_frame(source)
+    check_frame(target)
+    if source == target:
+        return {k: np.asarray(v, dtype=float) for k, v in mats.items()}
+    sign = -1.0 if source == "rotating" else 1.0
+    terms = _speed_terms(mats, sign, pair_skew(dofs))
+    t = rotation(dofs, [0.0, np.pi / 4, np.pi / 2])
+    left, right = (t, np.swapaxes(t, -1, -2)) if source == "rotating" else (np.swapaxes(t, -1, -2), t)
+    out = {}
+    for k, x in terms.items():
+        y = left @ x @ right
+        mean = 0.5 * (y[0] + y[2])
+        out[k], out[k + "c"], out[k + "s"] = mean, 0.5 * (y[0] - y[2]), y[1] - mean
+    return clean_phase_parts(out)
+
+
+def clean_phase_parts(mats: dict) -> dict:
+    """Zero the phase parts (``Xc``, ``Xs``) that are round-off against ``X`` and its phase parts."""
+    for k in [k for k in mats if k + "c" in mats]:
+        scale = max(float(np.max(np.abs(mats[k]), initial=0.0)), float(np.max(np.abs(mats[k + "c"]), initial=0.0)),
+                    float(np.max(np.abs(mats[k + "s"]), initial=0.0)), 1e-300)
+        for s in "cs":
+            if np.max(np.abs(mats[k + s]), initial=0.0) <= PHASE_TOL * scale:
+                mats[k + s] = np.zeros_like(mats[k + s])
+        if not np.any(mats[k + "c"]) and not np.any(mats[k + "s"]):
+            del mats[k + "c"], mats[k + "s"]
+    return mats

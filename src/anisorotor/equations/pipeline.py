@@ -1,0 +1,193 @@
+"""From a rotor to its equations: assemble in a frame, condense, damp, reduce if asked.
+
+:func:`equations` is the pipeline; :func:`as_equations` is what every analysis
+calls with "a rotor or equations"; :func:`require_time_invariant` is the one
+check that an analysis needing time invariance makes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..elements import FlexibleBearing
+from .assembly import assemble
+from .damping import damping_terms
+from .frames import check_frame
+from .periodic import PeriodicSystem
+from .reduction import modal_reduction, needs_phase_condensation, static_condensation
+from .system import LinearSystem, PeriodicError
+
+__all__ = ["equations", "as_equations", "default_frame", "is_time_invariant", "require_time_invariant",
+           "is_equations", "rest_matrices", "add_damping", "external_damping_coefficient"]
+
+_ROUND_TOL = 1e-12
+
+
+def _shaft_is_round(rotor) -> bool:
+    for e in rotor.elements:
+        lo, hi = e.section.principal_moments
+        if abs(hi - lo) > _ROUND_TOL * hi or abs(e.section.i_eta_zeta_star) > _ROUND_TOL * hi:
+            return False
+    return True
+
+
+def is_time_invariant(rotor, frame: str) -> bool:
+    """Whether the rotor's equations are time-invariant in ``frame`` (Table 1.1).
+
+    Rotating frame: no anisotropic flexible bearing.  Fixed frame: a round shaft
+    (then internal damping, built from the rotor at rest, is isotropic too).
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> r = load_case("model3")
+    >>> is_time_invariant(r, "rotating"), is_time_invariant(r, "fixed")
+    (True, False)
+    """
+    check_frame(frame)
+    if frame == "rotating":
+        return not any(isinstance(b, FlexibleBearing) and not b.is_isotropic for b in rotor.bearings)
+    return _shaft_is_round(rotor)
+
+
+def default_frame(rotor) -> str:
+    """The frame in which the rotor is time-invariant, if there is one; else the rotating frame.
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> default_frame(load_case("model3")), default_frame(load_case("flexible3-mu03"))
+    ('rotating', 'rotating')
+    """
+    if is_time_invariant(rotor, "rotating"):
+        return "rotating"
+    if is_time_invariant(rotor, "fixed"):
+        return "fixed"
+    return "rotating"
+
+
+def rest_matrices(eq) -> tuple[np.ndarray, np.ndarray]:
+    """``(M, K)`` of condensed equations at rest, phase 0: the matrices of the natural frequencies."""
+    rest = eq.rest() if isinstance(eq, PeriodicSystem) else eq
+    return rest.mass(0.0), rest.stiffness(0.0, 0.0, 0.0)
+
+
+def add_damping(eq, spec, disk_terms):
+    """Condensed equations with a :class:`~anisorotor.damping.Damping` added (module notes of
+    :mod:`anisorotor.equations.damping`)."""
+    if not (spec.has_internal or spec.has_external):
+        return eq
+    if isinstance(eq, PeriodicSystem):
+        if eq.at_phase([0.0]).first_order.size:
+            raise ValueError("damping: modal (internal/external) damping with damped massless bearings is not "
+                             "supported; give the bearings a mass")
+        m, k = rest_matrices(eq)
+        mats, loads = damping_terms(spec, m, k, eq.dofs, eq.frame, disk_terms)
+        return PeriodicSystem(eq.full, mats, loads, eq.basis)
+    m, k = rest_matrices(eq)
+    mats, loads = damping_terms(spec, m, k, eq.dofs, eq.frame, disk_terms)
+    out = dict(eq.mats)
+    for key, v in mats.items():
+        out[key] = out[key] + v if key in out else v
+    forces = {key: v + loads[key] if key in loads else v for key, v in eq.forces.items()}
+    return LinearSystem(out, forces, eq.dofs, eq.expand, eq.frame, eq.all_dofs)
+
+
+def equations(rotor, frame: str | None = None, *, condense: bool = True, damping: bool = True,
+              modes: int | None | str = "model"):
+    """The equations of motion of ``rotor`` in ``frame``: the one pipeline.
+
+    Parameters
+    ----------
+    rotor : Rotor
+    frame : {"rotating", "fixed"}, optional
+        Default: :func:`default_frame` (the time-invariant one if there is one).
+    condense : bool
+        Remove the massless DOFs (Sec. 2.8), at each phase where they vary.
+    damping : bool
+        Add the rotor's internal and external damping (bearing damping is a part's
+        and always there).
+    modes : int, None or "model"
+        Modal reduction to this many modes; ``"model"`` (default): the case's
+        ``[model] modes``; None: none.
+
+    Returns
+    -------
+    LinearSystem or PeriodicSystem
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> eq = equations(load_case("model3"))
+    >>> eq.frame, eq.n, eq.is_periodic
+    ('rotating', 4, False)
+    >>> equations(load_case("model3"), "fixed").is_periodic
+    True
+    """
+    frame = check_frame(frame or default_frame(rotor))
+    full = assemble(rotor, frame)
+    disk_terms = [d.external_damping_terms(1.0) for d in rotor.disks]
+    spec = rotor.damping if damping else None
+    if not condense:
+        return add_damping(full, spec, disk_terms) if spec else full
+    eq = PeriodicSystem(full) if needs_phase_condensation(full) else static_condensation(full)
+    if spec:
+        eq = add_damping(eq, spec, disk_terms)
+    n_modes = rotor.options.modes if modes == "model" else modes
+    if n_modes:
+        eq = modal_reduction(eq, int(n_modes))
+    return eq
+
+
+def external_damping_coefficient(rotor) -> float:
+    """The rotor's external damping coefficient d_a in N s/m (converted from D_a if given that way)."""
+    from .damping import external_coefficient
+
+    if not rotor.damping.has_external:
+        return 0.0
+    eq = equations(rotor, "rotating", damping=False, modes=None)
+    m, k = rest_matrices(eq)
+    return external_coefficient(rotor.damping, m, k, [d.external_damping_terms(1.0) for d in rotor.disks],
+                                eq.dofs)
+
+
+def is_equations(obj) -> bool:
+    return isinstance(obj, (LinearSystem, PeriodicSystem))
+
+
+def as_equations(model, frame: str | None = None):
+    """Equations from "a rotor or equations": a Rotor goes through :func:`equations` (in ``frame``,
+    default :func:`default_frame`); equations are returned as they are (``frame``, if given, must be theirs).
+    """
+    if is_equations(model):
+        if frame is not None and check_frame(frame) != model.frame:
+            raise ValueError(f"frame: these equations are in the {model.frame} frame, not {frame}; "
+                             "pass the rotor to change frames")
+        return model
+    if not hasattr(model, "mesh"):
+        raise TypeError(f"expected a Rotor or equations, got {type(model).__name__}")
+    return equations(model, frame)
+
+
+def require_time_invariant(eq, what: str, speeds=None):
+    """``eq`` as time-invariant :class:`LinearSystem`, or a :class:`PeriodicError` naming ``what``.
+
+    Periodic equations are time-invariant at rest only (the phase stands still):
+    with ``speeds`` all zero they are frozen at phase 0.
+    """
+    if not eq.is_periodic:
+        return eq
+    if speeds is not None and np.all(np.asarray(speeds, dtype=float) == 0.0):
+        return eq.rest() if isinstance(eq, PeriodicSystem) else _frozen(eq)
+    raise PeriodicError(f"{what}: the equations are periodic in the {eq.frame} frame (anisotropic bearings in "
+                        "the rotating frame, an asymmetric shaft in the fixed frame), so eigenvalues at speed "
+                        "mean nothing; use floquet (or the frame where the rotor is time-invariant, if any)")
+
+
+def _frozen(eq: LinearSystem) -> LinearSystem:
+    pm = eq.at_phase([0.0])
+    m = pm.M if pm.M.ndim == 2 else pm.M[0]
+    from .system import COEFFICIENTS
+
+    mats = {"M": m, **{k: getattr(pm, k)[0] for k in COEFFICIENTS[1:]}}
+    return LinearSystem(mats, dict(eq.forces), list(eq.dofs), eq.expand, eq.frame, eq.all_dofs)

@@ -1,0 +1,185 @@
+"""Reductors: they take equations and return smaller ones with the map back; the model never knows.
+
+Static condensation (seed Sec. 2.8, Eqs. 2.116-2.120) removes the massless DOFs
+``s`` of ``M q'' + D q' + C q = p``: their rows read ``C_sm q_m + C_ss q_s = 0``,
+so ``q_s = -C_ss^-1 C_sm q_m`` (Eq. 2.118) and the retained DOFs see
+``C_mm - C_ms C_ss^-1 C_sm`` (Eq. 2.120).  It is exact when the massless rows
+carry only the speed-independent stiffness ``K0``.  Where that block varies
+with the phase (a massless anisotropic bearing in the rotating frame, a massless
+asymmetric shaft node in the fixed frame) the condensed matrices are rational,
+not trigonometric, in the phase: :func:`condense` evaluates them on any grid of
+phases, and :func:`static_condensation` is the same computation when one phase
+serves all.  Massless DOFs with damping (a damped massless bearing, Eq. 2.111
+with ``M_L = 0``) stay as first-order coordinates.
+
+Modal reduction (:func:`modal_reduction`) projects on the lowest undamped modes
+at rest; :func:`truncation_error` measures what it costs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import scipy.linalg
+
+from .system import COEFFICIENTS, LinearSystem, PhaseMatrices, phase_value
+
+__all__ = ["massless_sets", "needs_phase_condensation", "condense", "static_condensation",
+           "modal_reduction", "truncation_error", "projected"]
+
+_DAMPING_KEYS = ("D0", "D0c", "D0s", "D1", "D1c", "D1s")
+
+
+def massless_sets(full: LinearSystem):
+    """(retained, static massless, first-order massless) index arrays of full equations."""
+    m = full.mats["M"]
+    massless = np.flatnonzero(~np.any(m != 0.0, axis=1))
+    dmp = sum(np.abs(full.mats[k]) for k in _DAMPING_KEYS if k in full.mats)
+    damped = np.array([i for i in massless if np.any(dmp[i, :]) or np.any(dmp[:, i])], dtype=int)
+    static = np.setdiff1d(massless, damped)
+    keep = np.setdiff1d(np.arange(full.n), static)
+    for key, x in full.mats.items():
+        if key[:2] in ("K0", "M") or key in _DAMPING_KEYS:
+            continue
+        if static.size and (np.any(x[static, :]) or np.any(x[:, static])):
+            raise ValueError(f"static condensation: massless DOFs carry {key}; give the bearing a mass")
+    return keep, static, damped
+
+
+def needs_phase_condensation(full: LinearSystem) -> bool:
+    """True when the massless block of ``full`` varies with the phase (Sec. 2.8's warning)
+    or carries damping (first-order bearing states)."""
+    keep, s, d = massless_sets(full)
+    if d.size:
+        return True
+    return bool(s.size) and any(k in full.mats and np.any(full.mats[k][s, :]) for k in ("K0c", "K0s"))
+
+
+def _eliminate(k0: np.ndarray, keep: np.ndarray, s: np.ndarray):
+    """``x = -C_ss^-1 C_sm`` (Eq. 2.118) and ``C_ms x`` (Eq. 2.120) on a stack of stiffnesses (..., n, n)."""
+    x = -np.linalg.solve(k0[..., s[:, None], s[None, :]], k0[..., s[:, None], keep[None, :]])
+    return x, k0[..., keep[:, None], s[None, :]] @ x
+
+
+def condense(full: LinearSystem, phases) -> PhaseMatrices:
+    """Static condensation of the massless elastic DOFs at every phase (Eqs. 2.117-2.120).
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> from anisorotor.equations import assemble
+    >>> pm = condense(assemble(load_case("flexible3-mu03")), np.linspace(0, np.pi, 5))
+    >>> pm.K0.shape, bool(np.allclose(pm.K0[0], pm.K0[-1]))  # period pi in phi
+    ((5, 4, 4), True)
+    """
+    phases = np.atleast_1d(np.asarray(phases, dtype=float)).ravel()
+    keep, s, d = massless_sets(full)
+    vals = {k: phase_value(full.mats, k, phases) for k in COEFFICIENTS}
+    nk = keep.size
+    expand_local = np.zeros((phases.size, full.n, nk))
+    expand_local[:, keep, np.arange(nk)] = 1.0
+    out = {k: v[:, keep][:, :, keep] for k, v in vals.items()}
+    if s.size:
+        x, corr = _eliminate(vals["K0"], keep, s)
+        out["K0"] = out["K0"] + corr
+        expand_local[:, s, :] = x
+    expand = expand_local if full.expand is None else full.expand @ expand_local
+    first = np.searchsorted(keep, d).astype(int)
+    m = out["M"] if "Mc" in full.mats else full.mats["M"][np.ix_(keep, keep)]
+    return PhaseMatrices(phases, m, out["D0"], out["D1"], out["K0"], out["K1"], out["K2"], out["K3"],
+                         {k: v[keep] for k, v in full.forces.items()}, [full.dofs[i] for i in keep], first,
+                         expand, full.frame, full.all_dofs or full.dofs)
+
+
+def static_condensation(sys: LinearSystem) -> LinearSystem:
+    """Remove massless DOFs exactly (Eqs. 2.118-2.120) where one phase serves all; a no-op if there are none.
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> from anisorotor.equations import assemble
+    >>> full = assemble(load_case("model3"))
+    >>> full.n, static_condensation(full).n
+    (8, 4)
+    """
+    keep, s, d = massless_sets(sys)
+    if s.size == 0 and d.size == 0:
+        return sys
+    if needs_phase_condensation(sys):
+        raise ValueError("static condensation: the massless block is time-variant or damped "
+                         "(a massless anisotropic or damped bearing); use condense() on a phase grid")
+    x, corr = _eliminate(sys.mats["K0"], keep, s)
+    mats = {key: val[np.ix_(keep, keep)] for key, val in sys.mats.items()}
+    mats["K0"] = mats["K0"] + corr  # Eq. 2.120
+    expand_local = np.zeros((sys.n, keep.size))
+    expand_local[keep, np.arange(keep.size)] = 1.0
+    expand_local[s, :] = x
+    expand = expand_local if sys.expand is None else sys.expand @ expand_local
+    return LinearSystem(mats, {k: v[keep] for k, v in sys.forces.items()}, [sys.dofs[i] for i in keep],
+                        expand, sys.frame, sys.all_dofs or sys.dofs)
+
+
+def projected(mats: dict, basis: np.ndarray) -> dict:
+    """``Phi^T X Phi`` of every matrix (phase parts and phase stacks included)."""
+    return {k: basis.T @ v @ basis for k, v in mats.items()}
+
+
+def modal_reduction(eq, n_modes: int):
+    """Project equations on their ``n_modes`` lowest undamped modes at rest (Ritz reduction).
+
+    The basis ``Phi`` (mass-normalised, ``Phi^T M Phi = I``) solves
+    ``K phi = omega^2 M phi`` with the mean stiffness; every coefficient matrix
+    (phase parts included) becomes ``Phi^T X Phi`` and every force ``Phi^T f``.
+    The coordinates are modal amplitudes labelled ``(k, "mode")``; ``expand``
+    maps them back to the node DOFs.  Periodic equations (phase-wise condensed)
+    are projected at every phase on the same basis.  It is an approximation: how
+    good one is for a speed range, :func:`truncation_error` says.
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> from anisorotor.equations import equations
+    >>> full = equations(load_case("friswell-5.9.1"))
+    >>> red = modal_reduction(full, 12)
+    >>> full.n, red.n
+    (28, 12)
+    >>> truncation_error(full, red, [0.0, 400.0], n_pairs=4) < 1e-3
+    True
+    """
+    if not 1 <= n_modes <= eq.n:
+        raise ValueError(f"model.modes: must lie in 1..{eq.n}, got {n_modes}")
+    if eq.is_periodic and not isinstance(eq, LinearSystem):
+        return eq.reduced(n_modes)
+    if "Mc" in eq.mats:
+        raise ValueError("model.modes: modal reduction of a mass matrix that varies with the phase is not "
+                         "supported; use the rotating frame")
+    w2, phi = scipy.linalg.eigh(eq.mats["K0"], eq.mats["M"], subset_by_index=[0, n_modes - 1])
+    forces = {key: phi.T @ val for key, val in eq.forces.items()}
+    expand = phi if eq.expand is None else eq.expand @ phi
+    return LinearSystem(projected(eq.mats, phi), forces, [(k, "mode") for k in range(n_modes)], expand,
+                        eq.frame, eq.all_dofs or eq.dofs)
+
+
+def truncation_error(full: LinearSystem, reduced: LinearSystem, speeds, n_pairs: int | None = None) -> float:
+    """Largest relative eigenvalue error of reduced time-invariant equations against the full ones.
+
+    At every speed the ``n_pairs`` eigenvalues of smallest magnitude with
+    ``Im >= 0`` (default: half of the reduced system's) are compared,
+    ``max |lambda_red - lambda_full| / |lambda_full|``; the speeds should cover
+    the range the reduced model is used in.
+    """
+    for eq in (full, reduced):
+        if eq.is_periodic:
+            raise ValueError("truncation_error: eigenvalues need time-invariant equations; compare Floquet "
+                             "multipliers of periodic ones")
+    n_pairs = n_pairs or max(1, reduced.n // 2)
+    worst = 0.0
+    for w in np.atleast_1d(np.asarray(speeds, dtype=float)):
+        lf = np.linalg.eigvals(full.state_matrix(w))
+        lr = np.linalg.eigvals(reduced.state_matrix(w))
+        lf = lf[lf.imag >= 0]
+        lf = lf[np.argsort(np.abs(lf))][:n_pairs]
+        for lam in lf:
+            worst = max(worst, float(np.min(np.abs(lr - lam)) / max(abs(lam), 1e-300)))
+    return worst

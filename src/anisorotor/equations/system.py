@@ -1,0 +1,263 @@
+"""Equations of motion as speed polynomials with phase parts (Eqs. 2.77, 3.21, 2.104-2.108).
+
+``M q'' + D q' + C q = p`` with
+
+* ``D = D0 + Omega D1``
+* ``C = K0 + Omega K1 + Omega^2 K2 + alpha K3``   (alpha = dOmega/dt)
+* ``p = Omega^2 f2 + alpha f3 + Omega f1 + g_c cos(phi) + g_s sin(phi)``  (rotating frame)
+
+A part that does not turn with the frame (an anisotropic bearing in the
+rotating frame, an asymmetric shaft in the fixed frame) makes a coefficient
+``X`` periodic: ``X + Xc cos 2phi + Xs sin 2phi``.  :class:`LinearSystem` holds
+such coefficients directly; when condensation itself depends on the phase the
+equations are a :class:`~anisorotor.equations.periodic.PeriodicSystem`.  Both
+answer the same protocol: ``frame``, ``is_periodic``, ``dofs``, ``at_phase`` and
+``state_matrix(speed, accel, phase)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+__all__ = ["LinearSystem", "PhaseMatrices", "COEFFICIENTS", "FORCES", "phase_value", "PeriodicError"]
+
+COEFFICIENTS = ("M", "D0", "D1", "K0", "K1", "K2", "K3")
+FORCES = ("f2", "f3", "f1", "g_c", "g_s")
+
+
+class PeriodicError(ValueError):
+    """An analysis that needs time-invariant equations was given periodic ones."""
+
+
+def phase_value(mats: dict, key: str, phases) -> np.ndarray:
+    """``X + Xc cos 2phi + Xs sin 2phi`` on ``phases`` (P,): (P, n, n)."""
+    phases = np.atleast_1d(np.asarray(phases, dtype=float)).ravel()
+    x = np.broadcast_to(mats[key], (phases.size,) + mats[key].shape)
+    if key + "c" in mats:
+        c = np.cos(2.0 * phases)[:, None, None]
+        s = np.sin(2.0 * phases)[:, None, None]
+        return x + c * mats[key + "c"] + s * mats[key + "s"]
+    return x.copy()
+
+
+@dataclass
+class PhaseMatrices:
+    """Coefficient matrices of (condensed) equations on a grid of phases.
+
+    ``M q'' + D q' + C q = p`` at each phase ``phi_k`` with
+    ``D = D0[k] + Omega D1[k]`` and ``C = K0[k] + Omega K1[k] + Omega^2 K2[k] + alpha K3[k]``.
+
+    Attributes
+    ----------
+    phases : ndarray (P,)
+        Rotation angles phi (rad); the matrices have period pi in phi.
+    M : ndarray (n, n) or (P, n, n)
+        Mass matrix (per phase where it varies: an asymmetric rotary inertia in the
+        fixed frame).  Rows of first-order coordinates are zero.
+    D0, D1, K0, K1, K2, K3 : ndarray (P, n, n)
+    forces : dict
+        ``f2, f3, f1, g_c, g_s`` on the retained coordinates (empty in the fixed frame).
+    dofs : list of (node, name)
+        The retained coordinates, in the frame ``frame``.
+    first_order : ndarray of int
+        Indices (into ``dofs``) of massless damped bearing coordinates, kept as
+        first-order states; empty for undamped or massive bearings.
+    expand : ndarray (P, n_all, n)
+        ``q_all = expand[k] @ q`` at phase k (all unconstrained DOFs ``all_dofs``).
+    frame : str
+        ``"rotating"`` or ``"fixed"``.
+    """
+
+    phases: np.ndarray
+    M: np.ndarray
+    D0: np.ndarray
+    D1: np.ndarray
+    K0: np.ndarray
+    K1: np.ndarray
+    K2: np.ndarray
+    K3: np.ndarray
+    forces: dict
+    dofs: list
+    first_order: np.ndarray
+    expand: np.ndarray
+    frame: str = "rotating"
+    all_dofs: list = field(default_factory=list)
+
+    @property
+    def n(self) -> int:
+        return self.M.shape[-1]
+
+    @property
+    def n_state(self) -> int:
+        return 2 * self.n - self.first_order.size
+
+    def select(self, index) -> "PhaseMatrices":
+        """The same matrices on ``phases[index]``."""
+        m = self.M[index] if self.M.ndim == 3 else self.M
+        return replace(self, phases=self.phases[index], M=m, expand=self.expand[index],
+                       **{k: getattr(self, k)[index] for k in COEFFICIENTS[1:]})
+
+    def _speed_axes(self, x, aligned):
+        x = np.asarray(x, dtype=float)
+        return x[..., None, None] if aligned else x[..., None, None, None]
+
+    def damping(self, speed, aligned: bool = False):
+        """D (..., P, n, n) for ``speed`` of any shape (speed axes first).
+
+        With ``aligned`` ``speed`` has shape (P,): one speed per phase, result (P, n, n).
+        """
+        w = self._speed_axes(speed, aligned)
+        return self.D0 + w * self.D1
+
+    def stiffness(self, speed, accel=0.0, aligned: bool = False):
+        """C (..., P, n, n) for ``speed`` (and ``accel``) of any shape (``aligned`` as in :meth:`damping`)."""
+        w = self._speed_axes(speed, aligned)
+        a = self._speed_axes(accel, aligned)
+        return self.K0 + w * self.K1 + w * w * self.K2 + a * self.K3
+
+    def state_matrix(self, speed, accel=0.0, aligned: bool = False):
+        """First-order A (..., P, N, N) of ``x' = A x`` (Eq. 2.136) with ``x = (q_m, q_m', q_d)``.
+
+        ``q_m`` are the coordinates with inertia, ``q_d`` the first-order bearing
+        coordinates: ``q_d' = -D_dd^-1 (D_dm q_m' + C_dm q_m + C_dd q_d)``.
+        Without first-order coordinates this is ``[[0, I], [-M^-1 C, -M^-1 D]]``.
+        """
+        d = self.damping(speed, aligned)
+        c = self.stiffness(speed, accel, aligned)
+        d, c = np.broadcast_arrays(d, c)
+        fo = self.first_order
+        m = np.setdiff1d(np.arange(self.n), fo)
+        nm, nd = m.size, fo.size
+        minv = np.linalg.inv(self.M[..., m[:, None], m[None, :]])
+        a = np.zeros(d.shape[:-2] + (2 * nm + nd, 2 * nm + nd))
+        a[..., :nm, nm:2 * nm] = np.eye(nm)
+        mm = (m[:, None], m[None, :])
+        if nd == 0:
+            a[..., nm:, :nm] = -minv @ c[..., mm[0], mm[1]]
+            a[..., nm:, nm:] = -minv @ d[..., mm[0], mm[1]]
+            return a
+        dm, md, dd = (fo[:, None], m[None, :]), (m[:, None], fo[None, :]), (fo[:, None], fo[None, :])
+        try:
+            g = -np.linalg.solve(d[..., dd[0], dd[1]], np.concatenate(
+                [c[..., dm[0], dm[1]], d[..., dm[0], dm[1]], c[..., dd[0], dd[1]]], axis=-1))
+        except np.linalg.LinAlgError:
+            raise ValueError("bearings: a massless bearing with damping needs damping in both "
+                             "directions (damping_z and damping_y), or a mass") from None
+        a[..., 2 * nm:, :] = g  # q_d' = g @ (q_m, q_m', q_d)
+        # q_m'' = -M^-1 (C_mm q_m + D_mm q_m' + C_md q_d + D_md q_d')
+        rhs = np.concatenate([c[..., mm[0], mm[1]], d[..., mm[0], mm[1]], c[..., md[0], md[1]]], axis=-1)
+        a[..., nm:2 * nm, :] = -minv @ (rhs + d[..., md[0], md[1]] @ g)
+        return a
+
+    def state_coefficients(self):
+        """A0, A1, A2 (P, N, N) with ``A(Omega) = A0 + Omega A1 + Omega^2 A2`` at zero acceleration.
+
+        ``A`` is a quadratic polynomial in Omega at each phase (D linear, C
+        quadratic, the first-order rows linear); three speeds determine it exactly.
+        """
+        a = self.state_matrix(np.array([0.0, 1.0, -1.0]))
+        a0 = a[0]
+        return a0, 0.5 * (a[1] - a[2]), 0.5 * (a[1] + a[2]) - a0
+
+
+@dataclass
+class LinearSystem:
+    """Coefficient matrices of the equations of motion, with DOF labels.
+
+    Attributes
+    ----------
+    mats : dict
+        ``M, D0, D1, K0, K1, K2, K3`` (n x n) and, for any of them that varies with
+        the phase, ``Xc, Xs`` (its cos 2phi and sin 2phi parts).
+    forces : dict
+        ``f2, f3, f1, g_c, g_s`` (n,): unbalance (Omega^2, dOmega/dt), external
+        damping of the unbalance (Omega) and gravity (cos phi, sin phi); rotating
+        frame only (the fixed-frame equations serve the homogeneous problem and
+        carry none).
+    dofs : list of (node, name)
+        What each coordinate is.
+    expand : ndarray (n_all, n)
+        Map from these coordinates to all unconstrained node DOFs (a reduction's
+        record, Eq. 2.118), or ``None`` for the identity.
+    frame : str
+        ``"rotating"`` or ``"fixed"``.
+    """
+
+    mats: dict
+    forces: dict
+    dofs: list
+    expand: np.ndarray | None = None
+    frame: str = "rotating"
+    all_dofs: list = field(default_factory=list)
+
+    @property
+    def n(self) -> int:
+        return self.mats["M"].shape[0]
+
+    @property
+    def is_periodic(self) -> bool:
+        return any(k + s in self.mats and np.any(self.mats[k + s]) for k in COEFFICIENTS for s in "cs")
+
+    def at_phase(self, phases) -> PhaseMatrices:
+        """The coefficient matrices on a grid of phases (the protocol shared with PeriodicSystem)."""
+        phases = np.atleast_1d(np.asarray(phases, dtype=float)).ravel()
+        vals = {k: phase_value(self.mats, k, phases) for k in COEFFICIENTS}
+        m = vals["M"] if "Mc" in self.mats else self.mats["M"]
+        expand = np.eye(self.n) if self.expand is None else self.expand
+        return PhaseMatrices(phases, m, vals["D0"], vals["D1"], vals["K0"], vals["K1"], vals["K2"], vals["K3"],
+                             dict(self.forces), list(self.dofs), np.zeros(0, dtype=int),
+                             np.broadcast_to(expand, (phases.size,) + expand.shape), self.frame,
+                             self.all_dofs or list(self.dofs))
+
+    def _part(self, key, phase):
+        x = self.mats[key]
+        if key + "c" in self.mats:
+            c, s = np.cos(2.0 * np.asarray(phase))[..., None, None], np.sin(2.0 * np.asarray(phase))[..., None, None]
+            x = x + c * self.mats[key + "c"] + s * self.mats[key + "s"]
+        return x
+
+    def mass(self, phase=0.0):
+        """M (at ``phase`` where it varies)."""
+        return self._part("M", phase)
+
+    def damping(self, speed, phase=0.0):
+        """D(Omega) = D0 + Omega D1 (broadcast over ``speed``: matrix axes last)."""
+        w = np.asarray(speed, dtype=float)[..., None, None]
+        return self._part("D0", phase) + w * self._part("D1", phase)
+
+    def stiffness(self, speed, accel=0.0, phase=0.0):
+        """C(Omega, alpha) = K0 + Omega K1 + Omega^2 K2 + alpha K3 (broadcast over ``speed``)."""
+        w = np.asarray(speed, dtype=float)[..., None, None]
+        a = np.asarray(accel, dtype=float)[..., None, None]
+        return (self._part("K0", phase) + w * self._part("K1", phase) + w * w * self._part("K2", phase)
+                + a * self._part("K3", phase))
+
+    def force(self, speed, accel=0.0, angle=0.0, gravity=True):
+        """p of Eq. 2.77 at a speed, acceleration and rotation angle phi (rotating frame)."""
+        if not self.forces:
+            raise ValueError(f"frame: the {self.frame}-frame equations carry no loads; use the rotating frame")
+        f = self.forces
+        p = speed**2 * f["f2"] + accel * f["f3"] + speed * f["f1"]
+        if gravity:
+            p = p + np.cos(angle) * f["g_c"] + np.sin(angle) * f["g_s"]
+        return p
+
+    def state_matrix(self, speed, accel=0.0, phase=0.0):
+        """First-order matrix A of x' = A x, x = (q, q') (Eq. 2.123); batched over ``speed``."""
+        minv = np.linalg.inv(self.mass(phase))
+        d = self.damping(speed, phase)
+        c = self.stiffness(speed, accel, phase)
+        n = self.n
+        shape = np.broadcast_shapes(d.shape, c.shape)
+        a = np.zeros(shape[:-2] + (2 * n, 2 * n))
+        a[..., :n, n:] = np.eye(n)
+        a[..., n:, :n] = -minv @ c
+        a[..., n:, n:] = -minv @ d
+        return a
+
+    def with_mats(self, **changes) -> "LinearSystem":
+        mats = dict(self.mats)
+        mats.update(changes)
+        return replace(self, mats=mats)
