@@ -179,8 +179,9 @@ def test_massive_bearings_and_point_masses():
     # a massless shaft on a massive anisotropic bearing is time-periodic but needs no condensation
     r = load_case("friswell-5.9.1", ["model.shaft='massless'", "bearings.0.mass=1.0", "bearings.1.mass=1.0",
                                      "bearings.0.stiffness_y=2e6", "bearings.1.stiffness_y=2e6"])
-    sys = equations(r)
+    sys = equations(r, "rotating")
     assert sys.is_periodic and sys.n == 12
+    assert not equations(r, "fixed").is_periodic  # a round shaft: time-invariant in the fixed frame
 
 
 # ------------------------------------------------------- the seed's physics
