@@ -314,8 +314,9 @@ def floquet(model, speed: float, frame: str | None = None, steps: int | None = N
         change = _match_change(mu, np.linalg.eigvals(psi2[0]))
         est = change / 15.0
     tr = float(fq.trace_integral([speed], np.array([n]))[0])
-    det = float(np.real(np.prod(mu)))
-    liou = abs(det - math.exp(tr)) / math.exp(tr) if tr < 700 else float("nan")
+    # |det Psi - exp(tr)| / exp(tr) in logarithms: fast first-order bearing states put exp(tr) below 1e-300
+    sign = float(np.real(np.prod(mu / np.abs(mu)))) if np.all(mu != 0) else 0.0
+    liou = abs(sign * math.exp(min(float(np.sum(np.log(np.abs(mu)))) - tr, 700.0)) - 1.0) if sign else float("nan")
     return FloquetResult(float(speed), period, fq.frame, psi, mu, expo, rho, str(_classify(rho, tol)), tol, n,
                          change, est, liou, fq.dofs)
 

@@ -95,7 +95,7 @@ def damping_terms(spec, mass, stiffness, dofs, frame, disk_terms) -> tuple[dict,
         ext, loads = scatter([_scaled(t, da) for t in disk_terms], dofs, frame)
         for k, v in ext.items():
             mats[k] = mats[k] + v if k in mats else v
-        loads = {"f1": loads["f1"]}
+        loads = {"f1": loads["f1"]} if frame == "rotating" else {}  # loads are carried in the rotating frame
     return mats, loads
 
 

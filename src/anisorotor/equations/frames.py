@@ -82,13 +82,14 @@ def _exact(x: np.ndarray) -> np.ndarray:
 
 
 def _speed_terms(mats: dict, sign: float, s: np.ndarray) -> dict:
-    """The speed-polynomial coefficients of the other frame, before turning (module notes)."""
+    """The speed-polynomial coefficients of the other frame, before turning (module notes): for
+    each key the list of the matrices that add up to it."""
     n = s.shape[0]
     z = np.zeros((n, n))
     m, d0, d1 = mats.get("M", z), mats.get("D0", z), mats.get("D1", z)
-    return {"M": m, "D0": d0, "D1": d1 + 2.0 * sign * m @ s, "K0": mats.get("K0", z),
-            "K1": mats.get("K1", z) + sign * d0 @ s, "K2": mats.get("K2", z) + sign * d1 @ s - m,
-            "K3": mats.get("K3", z) + sign * m @ s}
+    return {"M": [m], "D0": [d0], "D1": [d1, 2.0 * sign * m @ s], "K0": [mats.get("K0", z)],
+            "K1": [mats.get("K1", z), sign * d0 @ s], "K2": [mats.get("K2", z), sign * d1 @ s, -m],
+            "K3": [mats.get("K3", z), sign * m @ s]}
 
 
 def to_frame(mats: dict, dofs: list, source: str, target: str) -> dict:
@@ -119,10 +120,14 @@ def to_frame(mats: dict, dofs: list, source: str, target: str) -> dict:
     t = rotation(dofs, [0.0, np.pi / 4, np.pi / 2])
     left, right = (t, np.swapaxes(t, -1, -2)) if source == "rotating" else (np.swapaxes(t, -1, -2), t)
     out = {}
-    for k, x in terms.items():
-        y = left @ x @ right
+    for k, parts in terms.items():
+        y = left @ sum(parts) @ right
         mean = 0.5 * (y[0] + y[2])
-        out[k], out[k + "c"], out[k + "s"] = mean, 0.5 * (y[0] - y[2]), y[1] - mean
+        scale = max(float(np.max(np.abs(x), initial=0.0)) for x in parts)
+        for key, v in ((k, mean), (k + "c", 0.5 * (y[0] - y[2])), (k + "s", y[1] - mean)):
+            # what cancels to round-off against the terms it came from is zero (a disk's Coriolis and
+            # centrifugal terms in the fixed frame, a round part's phase parts)
+            out[key] = np.where(np.abs(v) <= PHASE_TOL * scale, 0.0, v)
     return clean_phase_parts(out)
 
 

@@ -16,9 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import scipy.linalg
 
-from .reduction import condense, projected
+from .reduction import condense, modal_basis, projected
 from .system import COEFFICIENTS, LinearSystem, PhaseMatrices, phase_value
 
 __all__ = ["PeriodicSystem"]
@@ -110,19 +109,15 @@ class PeriodicSystem:
         return LinearSystem(mats, dict(forces), list(dofs), expand, self.frame, pm.all_dofs)
 
     def reduced(self, n_modes: int) -> "PeriodicSystem":
-        """The same equations on the ``n_modes`` lowest undamped modes of the mean stiffness at rest."""
+        """The same equations on ``n_modes`` undamped modes at rest (:func:`~.reduction.modal_basis`)."""
         if self.basis is not None:
             raise ValueError("model.modes: these equations are reduced already")
-        pm = self.at_phase([0.0, np.pi / 2])
+        pm = self.at_phase([0.0])
         if pm.first_order.size:
             raise ValueError("model.modes: modal reduction with damped massless bearings is not supported; "
                              "give the bearings a mass")
-        if pm.M.ndim == 3:
-            raise ValueError("model.modes: modal reduction of a mass matrix that varies with the phase is not "
-                             "supported; use the rotating frame")
-        k_mean = 0.5 * (pm.K0[0] + pm.K0[1])
-        _, phi = scipy.linalg.eigh(k_mean, pm.M, subset_by_index=[0, n_modes - 1])
-        return replace(self, basis=phi)
+        m = pm.M if pm.M.ndim == 2 else pm.M[0]
+        return replace(self, basis=modal_basis(m, pm.K0[0], pm.dofs, n_modes))
 
     def _eval(self, speed, phase, what, accel=0.0):
         sp, ph, ac = np.broadcast_arrays(np.asarray(speed, dtype=float), np.asarray(phase, dtype=float),

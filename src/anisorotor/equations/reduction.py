@@ -13,7 +13,8 @@ serves all.  Massless DOFs with damping (a damped massless bearing, Eq. 2.111
 with ``M_L = 0``) stay as first-order coordinates.
 
 Modal reduction (:func:`modal_reduction`) projects on the lowest undamped modes
-at rest; :func:`truncation_error` measures what it costs.
+at rest of the rotor's isotropic part (the same subspace in both frames);
+:func:`truncation_error` measures what it costs.
 """
 
 from __future__ import annotations
@@ -23,10 +24,11 @@ from dataclasses import replace
 import numpy as np
 import scipy.linalg
 
+from .frames import pair_skew
 from .system import COEFFICIENTS, LinearSystem, PhaseMatrices, phase_value
 
 __all__ = ["massless_sets", "needs_phase_condensation", "condense", "static_condensation",
-           "modal_reduction", "truncation_error", "projected"]
+           "modal_reduction", "modal_basis", "isotropic_part", "truncation_error", "projected"]
 
 _DAMPING_KEYS = ("D0", "D0c", "D0s", "D1", "D1c", "D1s")
 
@@ -125,16 +127,40 @@ def projected(mats: dict, basis: np.ndarray) -> dict:
     return {k: basis.T @ v @ basis for k, v in mats.items()}
 
 
-def modal_reduction(eq, n_modes: int):
-    """Project equations on their ``n_modes`` lowest undamped modes at rest (Ritz reduction).
+def isotropic_part(x: np.ndarray, dofs: list) -> np.ndarray:
+    """The part of ``x`` that every rotation about the shaft axis leaves unchanged: ``(X + S^T X S) / 2``
+    (``S`` = :func:`~anisorotor.equations.frames.pair_skew`); it is the same matrix in both frames."""
+    s = pair_skew(dofs)
+    return 0.5 * (x + s.T @ x @ s)
 
-    The basis ``Phi`` (mass-normalised, ``Phi^T M Phi = I``) solves
-    ``K phi = omega^2 M phi`` with the mean stiffness; every coefficient matrix
-    (phase parts included) becomes ``Phi^T X Phi`` and every force ``Phi^T f``.
-    The coordinates are modal amplitudes labelled ``(k, "mode")``; ``expand``
-    maps them back to the node DOFs.  Periodic equations (phase-wise condensed)
-    are projected at every phase on the same basis.  It is an approximation: how
-    good one is for a speed range, :func:`truncation_error` says.
+
+def modal_basis(mass: np.ndarray, stiffness: np.ndarray, dofs: list, n_modes: int) -> np.ndarray:
+    """The ``n_modes`` lowest mass-normalised undamped modes of the isotropic parts of ``mass`` and
+    ``stiffness`` (at rest, phase 0).
+
+    The isotropic parts are frame-invariant, and their modes come in pairs that turn
+    together (every eigenspace is invariant under ``S``), so the basis spans the same
+    subspace in the rotating and the fixed frame: reduced equations in the two frames
+    are the same reduced physics.  ``n_modes`` must therefore be even.
+    """
+    if n_modes % 2:
+        raise ValueError(f"model.modes: must be even (modes come in pairs that turn together), got {n_modes}")
+    if any(name == "mode" for _, name in dofs):
+        raise ValueError("model.modes: these equations are reduced already")
+    _, phi = scipy.linalg.eigh(isotropic_part(stiffness, dofs), isotropic_part(mass, dofs),
+                               subset_by_index=[0, n_modes - 1])
+    return phi
+
+
+def modal_reduction(eq, n_modes: int):
+    """Project equations on ``n_modes`` undamped modes at rest (Ritz reduction, :func:`modal_basis`).
+
+    Every coefficient matrix (phase parts included) becomes ``Phi^T X Phi`` and
+    every force ``Phi^T f``.  The coordinates are modal amplitudes labelled
+    ``(k, "mode")``; ``expand`` maps them back to the node DOFs.  Periodic
+    equations (phase-wise condensed) are projected at every phase on the same
+    basis.  It is an approximation: how good one is for a speed range,
+    :func:`truncation_error` says.
 
     Examples
     --------
@@ -149,12 +175,9 @@ def modal_reduction(eq, n_modes: int):
     """
     if not 1 <= n_modes <= eq.n:
         raise ValueError(f"model.modes: must lie in 1..{eq.n}, got {n_modes}")
-    if eq.is_periodic and not isinstance(eq, LinearSystem):
+    if not isinstance(eq, LinearSystem):
         return eq.reduced(n_modes)
-    if "Mc" in eq.mats:
-        raise ValueError("model.modes: modal reduction of a mass matrix that varies with the phase is not "
-                         "supported; use the rotating frame")
-    w2, phi = scipy.linalg.eigh(eq.mats["K0"], eq.mats["M"], subset_by_index=[0, n_modes - 1])
+    phi = modal_basis(eq.mass(0.0), eq.stiffness(0.0), eq.dofs, n_modes)
     forces = {key: phi.T @ val for key, val in eq.forces.items()}
     expand = phi if eq.expand is None else eq.expand @ phi
     return LinearSystem(projected(eq.mats, phi), forces, [(k, "mode") for k in range(n_modes)], expand,
