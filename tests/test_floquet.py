@@ -59,7 +59,7 @@ def test_rigid_rotating_frame_floquet_is_exp_lambda_T():
 def test_isotropic_flexible_bearings_time_invariant():
     """c_z = c_y: a time-invariant rotating-frame system; multipliers equal exp(lambda T)."""
     rotor = load_case("flexible3-mu03", ["bearings.0.stiffness_y=13763", "bearings.1.stiffness_y=13763"])
-    assert not rotor.is_periodic and is_time_invariant(rotor, "rotating")
+    assert is_time_invariant(rotor, "rotating") and not is_time_invariant(rotor, "fixed")
     w1 = natural_frequencies(rotor)[0]
     for ratio in (0.7, 1.05, 2.0):
         speed = ratio * w1
@@ -99,7 +99,7 @@ def test_stiff_bearings_converge_to_rigid():
     for c in (1e7, 1e9, 1e11):
         flex = load_case("flexible3-mu03", [f"bearings.0.stiffness_z={c}", f"bearings.0.stiffness_y={0.5 * c}",
                                             f"bearings.1.stiffness_z={c}", f"bearings.1.stiffness_y={0.5 * c}"])
-        assert flex.is_periodic
+        assert not is_time_invariant(flex, "rotating")
         errs.append(abs(floquet(flex, speed).spectral_radius - rho_rigid))
     assert errs[0] > errs[1] > errs[2] and errs[2] < 1e-5
     assert abs(natural_frequencies(flex)[0] - w1) < 1e-4 * w1

@@ -3,6 +3,7 @@
 import numpy as np
 from hypothesis import HealthCheck, given, settings, strategies as st
 
+from anisorotor.equations import time_invariant_frame
 from anisorotor import (Circle, Damping, Disk, Ellipse, FlattedCircle, GeneralSection, Rectangle, RigidSupport,
                         Rotor, ShaftElement, list_cases, load_case, modal, save_case)
 from anisorotor.elements import FlexibleBearing, Material
@@ -23,7 +24,7 @@ def test_every_builtin_case_round_trips(tmp_path):
         save_case(rotor, path)
         again = load_case(path)
         assert again == rotor, name
-        if not rotor.is_periodic:
+        if time_invariant_frame(rotor):
             _same(rotor, again)
 
 
@@ -69,5 +70,5 @@ def test_random_cases_round_trip(tmp_path, rotor):
     again = load_case(path)
     assert rotor_to_dict(again) == rotor_to_dict(rotor)
     assert again.elements == rotor.elements and again.disks == rotor.disks and again.bearings == rotor.bearings
-    if not rotor.is_periodic:
+    if time_invariant_frame(rotor):
         np.testing.assert_array_equal(modal(again, 50.0).eigenvalues, modal(rotor, 50.0).eigenvalues)

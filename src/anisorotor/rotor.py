@@ -241,11 +241,6 @@ class Rotor:
         """The ``[model]`` options, typed (:class:`~anisorotor.options.ModelOptions`)."""
         return ModelOptions.from_dict(self.model)
 
-    @property
-    def is_periodic(self) -> bool:
-        """True when the rotating-frame equations are time-periodic (anisotropic flexible bearings)."""
-        return any(isinstance(b, FlexibleBearing) and not b.is_isotropic for b in self.bearings)
-
     def with_damping(self, damping: Damping) -> "Rotor":
         return replace(self, damping=damping)
 

@@ -164,7 +164,9 @@ def _wants_floquet(rotor, method):
         return False
     if method == "floquet":
         return True
-    return getattr(rotor, "is_periodic", False)
+    from ..equations import time_invariant_frame
+
+    return time_invariant_frame(rotor) is None  # eigenvalues wherever a frame is time-invariant
 
 
 def cmd_stability(args):
@@ -241,7 +243,8 @@ def cmd_chart(args):
     build(values[0])  # validates the key with the first value: one clear line if it is wrong
     speeds = np.linspace(lo, hi, args.steps)
     progress = Progress("chart", args.quiet)
-    if _wants_floquet(build(values[0]), args.method):
+    # Floquet as soon as one value's rotor has no time-invariant frame (a round shaft at mu_W = 0 has one)
+    if any(_wants_floquet(build(v), args.method) for v in values):
         from ..floquet import floquet_chart
 
         res = floquet_chart(build, key, values, speeds, normalized=args.normalized, progress=progress)

@@ -26,7 +26,36 @@ from ..elements import DOF_NAMES, FlexibleBearing, RigidSupport, Terms
 from .frames import check_frame, clean_phase_parts, to_frame
 from .system import COEFFICIENTS, FORCES, LinearSystem
 
-__all__ = ["assemble", "part_terms", "scatter"]
+__all__ = ["assemble", "part_terms", "scatter", "disk_damping_terms", "is_time_invariant"]
+
+_ROUND_TOL = 1e-12
+
+
+def _shaft_is_round(rotor) -> bool:
+    for e in rotor.elements:
+        lo, hi = e.section.principal_moments
+        if abs(hi - lo) > _ROUND_TOL * hi or abs(e.section.i_eta_zeta_star) > _ROUND_TOL * hi:
+            return False
+    return True
+
+
+def is_time_invariant(rotor, frame: str) -> bool:
+    """Whether the rotor's equations are time-invariant in ``frame`` (Table 1.1).
+
+    Rotating frame: no anisotropic flexible bearing.  Fixed frame: a round shaft
+    (then internal damping, built from the rotor at rest, is isotropic too).
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> r = load_case("model3")
+    >>> is_time_invariant(r, "rotating"), is_time_invariant(r, "fixed")
+    (True, False)
+    """
+    check_frame(frame)
+    if frame == "rotating":
+        return not any(isinstance(b, FlexibleBearing) and not b.is_isotropic for b in rotor.bearings)
+    return _shaft_is_round(rotor)
 
 
 def part_terms(rotor) -> list[Terms]:
@@ -37,6 +66,11 @@ def part_terms(rotor) -> list[Terms]:
     out += [p.terms(g) for p in rotor.point_masses]
     out += [b.terms(g) for b in rotor.bearings if isinstance(b, FlexibleBearing)]
     return out
+
+
+def disk_damping_terms(rotor) -> list[Terms]:
+    """Every disk's external damping terms for a unit coefficient (the rotor's d_a scales them)."""
+    return [d.external_damping_terms(1.0) for d in rotor.disks]
 
 
 def scatter(terms: list[Terms], dofs: list, frame: str) -> tuple[dict, dict]:

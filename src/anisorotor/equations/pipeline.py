@@ -9,45 +9,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..elements import FlexibleBearing
-from .assembly import assemble
+from .assembly import assemble, disk_damping_terms, is_time_invariant
 from .damping import damping_terms
-from .frames import check_frame
+from .frames import FRAMES, check_frame
 from .periodic import PeriodicSystem
 from .reduction import modal_reduction, needs_phase_condensation, static_condensation
 from .system import LinearSystem, PeriodicError
 
-__all__ = ["equations", "as_equations", "default_frame", "is_time_invariant", "require_time_invariant",
+__all__ = ["time_invariant_frame", "equations", "as_equations", "default_frame", "is_time_invariant", "require_time_invariant",
            "is_equations", "rest_matrices", "add_damping", "external_damping_coefficient"]
 
-_ROUND_TOL = 1e-12
-
-
-def _shaft_is_round(rotor) -> bool:
-    for e in rotor.elements:
-        lo, hi = e.section.principal_moments
-        if abs(hi - lo) > _ROUND_TOL * hi or abs(e.section.i_eta_zeta_star) > _ROUND_TOL * hi:
-            return False
-    return True
-
-
-def is_time_invariant(rotor, frame: str) -> bool:
-    """Whether the rotor's equations are time-invariant in ``frame`` (Table 1.1).
-
-    Rotating frame: no anisotropic flexible bearing.  Fixed frame: a round shaft
-    (then internal damping, built from the rotor at rest, is isotropic too).
-
-    Examples
-    --------
-    >>> from anisorotor import load_case
-    >>> r = load_case("model3")
-    >>> is_time_invariant(r, "rotating"), is_time_invariant(r, "fixed")
-    (True, False)
-    """
-    check_frame(frame)
-    if frame == "rotating":
-        return not any(isinstance(b, FlexibleBearing) and not b.is_isotropic for b in rotor.bearings)
-    return _shaft_is_round(rotor)
+def time_invariant_frame(rotor) -> str | None:
+    """The frame in which the rotor's equations are time-invariant (rotating first), or None (Table 1.1)."""
+    return next((f for f in FRAMES if is_time_invariant(rotor, f)), None)
 
 
 def default_frame(rotor) -> str:
@@ -59,11 +33,7 @@ def default_frame(rotor) -> str:
     >>> default_frame(load_case("model3")), default_frame(load_case("flexible3-mu03"))
     ('rotating', 'rotating')
     """
-    if is_time_invariant(rotor, "rotating"):
-        return "rotating"
-    if is_time_invariant(rotor, "fixed"):
-        return "fixed"
-    return "rotating"
+    return time_invariant_frame(rotor) or "rotating"
 
 
 def rest_matrices(eq) -> tuple[np.ndarray, np.ndarray]:
@@ -126,7 +96,7 @@ def equations(rotor, frame: str | None = None, *, condense: bool = True, damping
     """
     frame = check_frame(frame or default_frame(rotor))
     full = assemble(rotor, frame)
-    disk_terms = [d.external_damping_terms(1.0) for d in rotor.disks]
+    disk_terms = disk_damping_terms(rotor)
     spec = rotor.damping if damping else None
     if not condense:
         return add_damping(full, spec, disk_terms) if spec else full
@@ -147,7 +117,7 @@ def external_damping_coefficient(rotor) -> float:
         return 0.0
     eq = equations(rotor, "rotating", damping=False, modes=None)
     m, k = rest_matrices(eq)
-    return external_coefficient(rotor.damping, m, k, [d.external_damping_terms(1.0) for d in rotor.disks],
+    return external_coefficient(rotor.damping, m, k, disk_damping_terms(rotor),
                                 eq.dofs)
 
 
