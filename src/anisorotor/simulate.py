@@ -421,7 +421,7 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
              stop_speed: float | None = None, duration: float | None = None, method: str = "rk4",
              dt: float | None = None, points_per_period: float = 40.0, output_dt: float | None = None,
              max_records: int = 200_000, limit: float = DEFAULT_LIMIT, initial="auto", start_angle: float = 0.0,
-             gravity: bool = True, unbalance: bool = True, rtol: float = 1e-8, atol=None,
+             gravity: bool = True, unbalance: bool = True, rtol: float | None = None, atol=None,
              record: str = "disks", progress=None, compiled: Compiled | None = None) -> SimulationResult:
     """Integrate the forced response in time.
 
@@ -461,18 +461,51 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
     >>> r.status, round(float(r.end_speed[0]))
     (['reached stop speed'], 60)
     """
-    modes = [x is not None for x in (speed, accel, torque)]
-    if sum(modes) != 1:
-        raise ValueError("simulate: give exactly one of speed, accel or torque")
-    if method not in ("rk4", "dopri5"):
-        raise ValueError(f"method: unknown integrator {method!r} (rk4 or dopri5)")
-    if not (np.isfinite(limit) and limit > 0):
-        raise ValueError(f"limit: must be a positive length in m, got {limit}")
+    comp = _compiled(model, compiled, gravity, unbalance)
+    op = operation(comp, speed=speed, accel=accel, torque=torque, start_speed=start_speed,
+                   stop_speed=stop_speed, duration=duration)
+    solver = Solver.make(comp, op, method, dt, points_per_period, rtol, atol)
+    y0, init = initial_state(comp, op, initial, start_angle)
+    out = Recorder.make(comp, op, solver, output_dt, max_records, record, y0)
+    events = Events.make(comp, op, limit, y0)
+    solver.run(comp, op, y0, out, events, progress)
+    return _result(comp, op, solver, out, events, y0, dict(gravity=gravity, unbalance=unbalance, accel=accel,
+                                                         torque=torque, speed=speed, init=init))
+
+
+# ------------------------------------------------------------------ the pieces of a simulation
+def _compiled(model, compiled, gravity, unbalance) -> Compiled:
+    """The packed equations, with the loads asked for (a packed model given must carry the same)."""
     if compiled is not None and (compiled.gravity, compiled.unbalance) != (bool(gravity), bool(unbalance)):
         raise ValueError(f"compiled: packed with gravity={compiled.gravity}, unbalance={compiled.unbalance}; "
                          f"asked for gravity={bool(gravity)}, unbalance={bool(unbalance)} (compile it again)")
-    comp = compiled or compile_model(model, gravity, unbalance)
-    n, N = comp.n, 2 * comp.n + 2
+    return compiled or compile_model(model, gravity, unbalance)
+
+
+@dataclass
+class Operation:
+    """What the machine does: constant speed, constant acceleration or a driving torque.
+
+    ``par`` (runs, 4) is what the kernels read per run: ``(torque?, T_a, alpha, stop speed)``;
+    ``w0`` the start speeds; ``bounds`` the speeds the run can reach (for the step size).
+    """
+
+    mode: str
+    par: np.ndarray
+    w0: np.ndarray
+    duration: float
+    bounds: np.ndarray
+
+    @property
+    def runs(self) -> int:
+        return self.w0.size
+
+
+def operation(comp, *, speed=None, accel=None, torque=None, start_speed=0.0, stop_speed=None,
+              duration=None) -> Operation:
+    """The :class:`Operation` of exactly one of ``speed``, ``accel`` or ``torque``."""
+    if sum(x is not None for x in (speed, accel, torque)) != 1:
+        raise ValueError("simulate: give exactly one of speed, accel or torque")
     inf = np.inf
     if speed is not None:
         w0 = _as_array(speed)
@@ -480,160 +513,218 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
             raise ValueError("speed: must be finite and not negative")
         if duration is None:
             raise ValueError("duration: needed for a constant-speed run")
-        B = w0.size
-        par = np.column_stack([np.zeros(B), np.zeros(B), np.zeros(B), np.full(B, inf)])
-        mode = "constant speed"
-        speeds_for_step = np.concatenate([w0, [0.0]])
+        zero = np.zeros(w0.size)
+        op = Operation("constant speed", np.column_stack([zero, zero, zero, np.full(w0.size, inf)]), w0,
+                       duration, np.concatenate([w0, [0.0]]))
     elif accel is not None:
-        if not np.isfinite(accel) or accel == 0:
-            raise ValueError(f"accel: must be finite and non-zero, got {accel}")
-        w0 = _as_array(start_speed)
-        B = w0.size
-        if stop_speed is not None:
-            if (stop_speed - w0[0]) * accel <= 0:
-                raise ValueError("stop_speed: an acceleration run must move towards it")
-            dur = float(np.max((stop_speed - w0) / accel)) * (1 + 1e-9)
-            duration = dur if duration is None else min(duration, dur)
-        if duration is None:
-            raise ValueError("duration: give a duration or a stop speed")
-        wst = stop_speed if (stop_speed is not None and accel > 0) else inf
-        par = np.column_stack([np.zeros(B), np.zeros(B), np.full(B, float(accel)), np.full(B, wst)])
-        mode = "constant acceleration"
-        top = w0 + accel * duration
-        speeds_for_step = np.concatenate([w0, top, [0.0]])
+        op = _run_up(accel, start_speed, stop_speed, duration)
     else:
-        ta = _as_array(torque)
-        if not np.all(np.isfinite(ta)):
-            raise ValueError("torque: must be finite")
-        B = ta.size
-        w0 = np.full(B, float(start_speed))
-        if duration is None:
-            raise ValueError("duration: needed for a driving-torque run")
-        par = np.column_stack([np.ones(B), ta, np.zeros(B),
-                               np.full(B, stop_speed if stop_speed is not None else inf)])
-        mode = "driving torque"
-        top = stop_speed if stop_speed is not None else max(float(start_speed), 1.0) + float(
-            np.max(np.abs(ta))) / comp.theta * duration
-        speeds_for_step = np.array([float(start_speed), top, 0.0])
-    if not (np.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration: must be a positive number of seconds, got {duration}")
-    h_auto = default_step(comp, np.unique(speeds_for_step), points_per_period)
-    h = float(dt) if dt is not None else h_auto
-    if not (np.isfinite(h) and h > 0):
-        raise ValueError(f"dt: must be positive, got {dt}")
-    w_max = 2.0 * np.pi / (points_per_period * h_auto)
-    if method == "rk4" and h * w_max > RK4_LIMIT:
-        raise ValueError(f"dt: {h:g} s is beyond the RK4 stability limit {RK4_LIMIT:g}/omega_max = "
-                         f"{RK4_LIMIT / w_max:.3g} s (omega_max = {w_max:.4g} rad/s): the result would be "
-                         "numerical blow-up, not the rotor's")
-    check_budget(B * duration / h, 0, "duration")
-    if method == "rk4":  # end exactly on the duration: dt is an upper bound
-        h = duration / math.ceil(duration / h - 1e-9)
+        op = _driving_torque(comp, torque, start_speed, stop_speed, duration)
+    if not (np.isfinite(op.duration) and op.duration > 0):
+        raise ValueError(f"duration: must be a positive number of seconds, got {op.duration}")
+    op.par = np.ascontiguousarray(op.par)
+    return op
 
-    # initial states
-    Y = np.zeros((B, N))
-    Y[:, 2 * n] = start_angle
-    Y[:, 2 * n + 1] = w0
-    init = initial
-    if isinstance(init, str):
-        if init == "auto":
-            init = "harmonic" if comp.H == 0 else "static"
-        if init == "harmonic":
-            if comp.H:
-                raise ValueError("initial: the harmonic start needs a time-invariant system")
-            for b in range(B):
-                Y[b, : 2 * n] = harmonic_response(comp, w0[b]).state(start_angle)
-        elif init == "static":
-            a0 = par[:, 2]
-            for b in range(B):
-                sysm = comp.mean
-                c = sysm.stiffness(w0[b], a0[b])
-                f = comp.vecs @ sysm.mats["M"].T
-                p = w0[b] ** 2 * f[0] + a0[b] * f[1] + w0[b] * f[2] + math.cos(start_angle) * f[3] + math.sin(
-                    start_angle) * f[4]
-                Y[b, :n] = np.linalg.solve(c, p)
-        elif init != "rest":
-            raise ValueError(f"initial: unknown {initial!r} (auto, rest, static, harmonic or an array)")
-    else:
-        arr = np.asarray(init, dtype=float)
-        Y[:, : 2 * n] = np.broadcast_to(arr, (B, 2 * n))
 
-    nd = len(comp.disk_nodes)
-    rec_idx = [int(v) for d in comp.disk for v in d[:2]]
-    if record == "state":
-        rec_idx = rec_idx + list(range(2 * n))
-    elif record != "disks":
-        raise ValueError(f"record: 'disks' or 'state', got {record!r}")
-    rec_idx = np.array(rec_idx + [2 * n, 2 * n + 1], dtype=np.int64)
-    nsteps_total = int(math.ceil(duration / h - 1e-9))
-    if output_dt is None:
-        stride = max(1, int(math.ceil(nsteps_total / max_records)))
-        odt = stride * h
-    else:
-        odt = float(output_dt)
-        stride = max(1, int(round(odt / h)))
-        if method == "rk4":
-            h = odt / stride  # the step divides the sampling interval
-            nsteps_total = int(math.ceil(duration / h - 1e-9))
-    nrec_max = nsteps_total // stride + 3 if method == "rk4" else int(math.ceil(duration / odt)) + 3
-    check_budget(0, 8.0 * B * nrec_max * (rec_idx.size + 1), "output_dt")
-    rec = np.full((B, nrec_max, rec_idx.size + 1), np.nan)
-    rec[:, 0, :-1] = Y[:, rec_idx]
-    rec[:, 0, -1] = 0.0
-    nrec = np.ones(B, dtype=np.int64)
-    peak = np.zeros((B, max(nd, 1)))
-    peak_w = np.zeros((B, max(nd, 1)))
-    peak_t = np.zeros((B, max(nd, 1)))
-    status = np.zeros(B, dtype=np.int64)
-    T = np.zeros(B)
-    st0 = np.array([K._check(Y[b], comp.disk, limit, peak, peak_w, peak_t, 0.0, b) for b in range(B)])
-    status[:] = st0
-    disk = np.ascontiguousarray(comp.disk if nd else np.zeros((0, 4)))
-    par = np.ascontiguousarray(par)
-    if method == "rk4":
-        hb = np.full(B, h)
-        nsteps = np.full(B, nsteps_total, dtype=np.int64)
-        strides = np.full(B, stride, dtype=np.int64)
-        _integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w,
-                       peak_t, progress)
-    else:
-        hb = np.full(B, h)
-        t_end = np.full(B, float(duration))
-        dto = np.full(B, odt)
-        wscale = max(float(np.max(speeds_for_step)), 1.0)
+def _run_up(accel, start_speed, stop_speed, duration) -> Operation:
+    """Constant angular acceleration from ``start_speed`` (Eq. 2.1), to ``stop_speed`` or for ``duration``."""
+    if not np.isfinite(accel) or accel == 0:
+        raise ValueError(f"accel: must be finite and non-zero, got {accel}")
+    w0 = _as_array(start_speed)
+    if stop_speed is not None:
+        if (stop_speed - w0[0]) * accel <= 0:
+            raise ValueError("stop_speed: an acceleration run must move towards it")
+        dur = float(np.max((stop_speed - w0) / accel)) * (1 + 1e-9)
+        duration = dur if duration is None else min(duration, dur)
+    if duration is None:
+        raise ValueError("duration: give a duration or a stop speed")
+    b = w0.size
+    wst = stop_speed if (stop_speed is not None and accel > 0) else np.inf
+    par = np.column_stack([np.zeros(b), np.zeros(b), np.full(b, float(accel)), np.full(b, wst)])
+    return Operation("constant acceleration", par, w0, duration, np.concatenate([w0, w0 + accel * duration, [0.0]]))
+
+
+def _driving_torque(comp, torque, start_speed, stop_speed, duration) -> Operation:
+    """A constant driving torque T_a: the speed is a state (Eqs. 2.79-2.81)."""
+    ta = _as_array(torque)
+    if not np.all(np.isfinite(ta)):
+        raise ValueError("torque: must be finite")
+    if duration is None:
+        raise ValueError("duration: needed for a driving-torque run")
+    b = ta.size
+    par = np.column_stack([np.ones(b), ta, np.zeros(b), np.full(b, stop_speed if stop_speed is not None else np.inf)])
+    top = stop_speed if stop_speed is not None else max(float(start_speed), 1.0) + float(
+        np.max(np.abs(ta))) / comp.theta * duration
+    return Operation("driving torque", par, np.full(b, float(start_speed)), duration,
+                     np.array([float(start_speed), top, 0.0]))
+
+
+@dataclass
+class Solver:
+    """The integrator: fixed-step RK4 (the seed's) or adaptive Dormand-Prince 5(4), and its step."""
+
+    method: str
+    h: float
+    points_per_period: float
+    rtol: float | None = None
+    atol: np.ndarray | None = None
+
+    @classmethod
+    def make(cls, comp, op, method, dt, points_per_period, rtol, atol) -> "Solver":
+        if method not in ("rk4", "dopri5"):
+            raise ValueError(f"method: unknown integrator {method!r} (rk4 or dopri5)")
+        if method == "rk4" and (rtol is not None or atol is not None):
+            raise ValueError(f"{'rtol' if rtol is not None else 'atol'}: only for method='dopri5' (RK4 takes a "
+                             "fixed step, dt)")
+        h_auto = default_step(comp, np.unique(op.bounds), points_per_period)
+        h = float(dt) if dt is not None else h_auto
+        if not (np.isfinite(h) and h > 0):
+            raise ValueError(f"dt: must be positive, got {dt}")
+        w_max = 2.0 * np.pi / (points_per_period * h_auto)
+        if method == "rk4" and h * w_max > RK4_LIMIT:
+            raise ValueError(f"dt: {h:g} s is beyond the RK4 stability limit {RK4_LIMIT:g}/omega_max = "
+                             f"{RK4_LIMIT / w_max:.3g} s (omega_max = {w_max:.4g} rad/s): the result would be "
+                             "numerical blow-up, not the rotor's")
+        check_budget(op.runs * op.duration / h, 0, "duration")
+        if method == "rk4":  # end exactly on the duration: dt is an upper bound
+            return cls(method, op.duration / math.ceil(op.duration / h - 1e-9), points_per_period)
+        n = comp.n
         if atol is None:
-            atol_v = np.concatenate([np.full(n, 1e-12), np.full(n, 1e-12 * 2 * np.pi / h / points_per_period),
-                                     [1e-10, 1e-10 * wscale]])
+            wscale = max(float(np.max(op.bounds)), 1.0)
+            atol = np.concatenate([np.full(n, 1e-12), np.full(n, 1e-12 * 2 * np.pi / h / points_per_period),
+                                   [1e-10, 1e-10 * wscale]])
         else:
-            atol_v = np.broadcast_to(np.asarray(atol, dtype=float), (N,)).copy()
-        hmin = 1e-14 * t_end
-        chunk = 2000
-        with _threads(B):
-            _dopri_loop(comp, Y, T, status, hb, t_end, dto, n, disk, par, limit, rtol, atol_v, rec_idx, rec, nrec,
-                        peak, peak_w, peak_t, chunk, hmin, progress, duration)
-    if progress is not None:
-        progress(1, 1)
-    kmax = int(nrec.max())
-    rec = rec[:, :kmax]
-    zeta = rec[:, :, 0: 2 * nd: 2]
-    eta = rec[:, :, 1: 2 * nd: 2]
-    state = rec[:, :, 2 * nd: 2 * nd + 2 * n] if record == "state" else None
-    angle = rec[:, :, -3]
-    spd = rec[:, :, -2]
-    time = rec[:, :, -1]
-    status_s = [STATUS.get(int(s), str(s)) for s in status]
-    end_speed = Y[:, -1].copy()
-    params = {"method": method, "step": h if method == "rk4" else None, "output_dt": odt, "duration": duration,
-              "start_speed": float(w0[0]) if B == 1 else None, "accel": accel, "gravity": gravity,
-              "unbalance": unbalance, "initial": init if isinstance(init, str) else "given"}
-    if torque is not None:
-        params["torque"] = float(np.asarray(torque).ravel()[0]) if B == 1 else None
-    if speed is not None:
-        params["speed"] = float(w0[0]) if B == 1 else None
-        params["speeds"] = w0
+            atol = np.broadcast_to(np.asarray(atol, dtype=float), (2 * n + 2,)).copy()
+        return cls(method, h, points_per_period, 1e-8 if rtol is None else float(rtol), atol)
+
+    def run(self, comp, op, y, out, events, progress) -> None:
+        b = op.runs
+        hb = np.full(b, self.h)
+        if self.method == "rk4":
+            _integrate_rk4(comp, y, events.t_end, events.status, op.par, hb, np.full(b, out.nsteps, dtype=np.int64),
+                           np.full(b, out.stride, dtype=np.int64), events.limit, out.index, out.rec, out.nrec,
+                           events.peak, events.peak_w, events.peak_t, progress)
+        else:
+            disk = np.ascontiguousarray(comp.disk if len(comp.disk_nodes) else np.zeros((0, 4)))
+            with _threads(b):
+                _dopri_loop(comp, y, events.t_end, events.status, hb, np.full(b, float(op.duration)),
+                            np.full(b, out.dt), comp.n, disk, op.par, events.limit, self.rtol, self.atol, out.index,
+                            out.rec, out.nrec, events.peak, events.peak_w, events.peak_t, 2000,
+                            np.full(b, 1e-14 * op.duration), progress, op.duration)
+        if progress is not None:
+            progress(1, 1)
+
+
+def initial_state(comp, op, initial, start_angle: float):
+    """The start states (runs, 2n + 2): ``(q, q', phi, Omega)``, and the name of the start used.
+
+    ``auto``: the harmonic steady state at the start speed for time-invariant
+    systems, else the quasi-static deflection; ``rest``, ``static``, ``harmonic`` or an array.
+    """
+    n, b = comp.n, op.runs
+    y = np.zeros((b, 2 * n + 2))
+    y[:, 2 * n] = start_angle
+    y[:, 2 * n + 1] = op.w0
+    if not isinstance(initial, str):
+        y[:, : 2 * n] = np.broadcast_to(np.asarray(initial, dtype=float), (b, 2 * n))
+        return y, "given"
+    init = ("harmonic" if comp.H == 0 else "static") if initial == "auto" else initial
+    if init == "harmonic":
+        if comp.H:
+            raise ValueError("initial: the harmonic start needs a time-invariant system")
+        for k in range(b):
+            y[k, : 2 * n] = harmonic_response(comp, op.w0[k]).state(start_angle)
+    elif init == "static":
+        f = comp.vecs @ comp.mean.mats["M"].T
+        for k, (w, a) in enumerate(zip(op.w0, op.par[:, 2])):
+            p = w**2 * f[0] + a * f[1] + w * f[2] + math.cos(start_angle) * f[3] + math.sin(start_angle) * f[4]
+            y[k, :n] = np.linalg.solve(comp.mean.stiffness(w, a), p)
+    elif init != "rest":
+        raise ValueError(f"initial: unknown {initial!r} (auto, rest, static, harmonic or an array)")
+    return y, init
+
+
+@dataclass
+class Recorder:
+    """What is kept: the disks' (or the whole) state every ``stride`` steps (``dt`` s), into ``rec``."""
+
+    record: str
+    index: np.ndarray
+    rec: np.ndarray
+    nrec: np.ndarray
+    stride: int
+    dt: float
+    nsteps: int
+
+    @classmethod
+    def make(cls, comp, op, solver, output_dt, max_records, record, y0) -> "Recorder":
+        n = comp.n
+        index = [int(v) for d in comp.disk for v in d[:2]]
+        if record == "state":
+            index = index + list(range(2 * n))
+        elif record != "disks":
+            raise ValueError(f"record: 'disks' or 'state', got {record!r}")
+        index = np.array(index + [2 * n, 2 * n + 1], dtype=np.int64)
+        nsteps = int(math.ceil(op.duration / solver.h - 1e-9))
+        if output_dt is None:
+            stride = max(1, int(math.ceil(nsteps / max_records)))
+            odt = stride * solver.h
+        else:
+            odt = float(output_dt)
+            stride = max(1, int(round(odt / solver.h)))
+            if solver.method == "rk4":
+                solver.h = odt / stride  # the step divides the sampling interval
+                nsteps = int(math.ceil(op.duration / solver.h - 1e-9))
+        nrec_max = nsteps // stride + 3 if solver.method == "rk4" else int(math.ceil(op.duration / odt)) + 3
+        check_budget(0, 8.0 * op.runs * nrec_max * (index.size + 1), "output_dt")
+        rec = np.full((op.runs, nrec_max, index.size + 1), np.nan)
+        rec[:, 0, :-1] = y0[:, index]
+        rec[:, 0, -1] = 0.0
+        return cls(record, index, rec, np.ones(op.runs, dtype=np.int64), stride, odt, nsteps)
+
+
+@dataclass
+class Events:
+    """Stop events and their record: divergence at ``limit`` (radial amplitude of any disk), the stop
+    speed (in the operation), the end of the duration; the peak amplitude of every disk on the way."""
+
+    limit: float
+    status: np.ndarray
+    t_end: np.ndarray
+    peak: np.ndarray
+    peak_w: np.ndarray
+    peak_t: np.ndarray
+
+    @classmethod
+    def make(cls, comp, op, limit, y0) -> "Events":
+        if not (np.isfinite(limit) and limit > 0):
+            raise ValueError(f"limit: must be a positive length in m, got {limit}")
+        b, nd = op.runs, max(len(comp.disk_nodes), 1)
+        ev = cls(float(limit), np.zeros(b, dtype=np.int64), np.zeros(b), np.zeros((b, nd)), np.zeros((b, nd)),
+                 np.zeros((b, nd)))
+        ev.status[:] = [K._check(y0[k], comp.disk, ev.limit, ev.peak, ev.peak_w, ev.peak_t, 0.0, k)
+                        for k in range(b)]
+        return ev
+
+
+def _result(comp, op, solver, out, ev, y, given) -> SimulationResult:
+    nd, n = len(comp.disk_nodes), comp.n
+    rec = out.rec[:, : int(out.nrec.max())]
+    state = rec[:, :, 2 * nd: 2 * nd + 2 * n] if out.record == "state" else None
+    one = op.runs == 1
+    params = {"method": solver.method, "step": solver.h if solver.method == "rk4" else None, "output_dt": out.dt,
+              "duration": op.duration, "start_speed": float(op.w0[0]) if one else None, "accel": given["accel"],
+              "gravity": given["gravity"], "unbalance": given["unbalance"], "initial": given["init"]}
+    if given["torque"] is not None:
+        params["torque"] = float(np.asarray(given["torque"]).ravel()[0]) if one else None
+    if given["speed"] is not None:
+        params["speed"] = float(op.w0[0]) if one else None
+        params["speeds"] = op.w0
     ecc = np.hypot(comp.disk[:, 2], comp.disk[:, 3]) if nd else None
-    return SimulationResult(time, zeta, eta, angle, spd, status_s, peak[:, :nd], peak_w[:, :nd], peak_t[:, :nd],
-                            T.copy(), end_speed, list(comp.disk_nodes), float(limit), mode, params, state, ecc)
+    return SimulationResult(rec[:, :, -1], rec[:, :, 0: 2 * nd: 2], rec[:, :, 1: 2 * nd: 2], rec[:, :, -3],
+                            rec[:, :, -2], [STATUS.get(int(s), str(s)) for s in ev.status], ev.peak[:, :nd],
+                            ev.peak_w[:, :nd], ev.peak_t[:, :nd], ev.t_end.copy(), y[:, -1].copy(),
+                            list(comp.disk_nodes), ev.limit, op.mode, params, state, ecc)
 
 
 def _integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,

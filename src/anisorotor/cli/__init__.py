@@ -12,7 +12,7 @@ import importlib
 import pkgutil
 import sys
 
-__all__ = ["main", "UsageError"]
+__all__ = ["main", "UsageError", "QUIET"]
 
 
 class UsageError(ValueError):
@@ -23,8 +23,12 @@ def _common() -> argparse.ArgumentParser:
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                         help="override a case key by its dotted path (repeatable)")
-    common.add_argument("--quiet", action="store_true", help="no progress bar")
     return common
+
+
+#: ``--quiet``, for the subcommands that show a progress bar (and only those: no option is parsed and dropped)
+QUIET = argparse.ArgumentParser(add_help=False)
+QUIET.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 class OneLineParser(argparse.ArgumentParser):

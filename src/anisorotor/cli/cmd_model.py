@@ -6,7 +6,7 @@ import numpy as np
 
 from ..io import list_cases, load_raw
 from ..modal import natural_frequencies
-from . import UsageError
+from . import QUIET, UsageError
 from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, speed_range,
                      write_dataset, write_outputs)
 
@@ -34,7 +34,7 @@ def register(sub, common):
     p.add_argument("--plot", help="mode shapes (.png, .svg, .pdf)")
     p.set_defaults(func=cmd_modal)
 
-    p = sub.add_parser("stability", parents=[common], help="unstable speed intervals in a range")
+    p = sub.add_parser("stability", parents=[common, QUIET], help="unstable speed intervals in a range")
     p.add_argument("case")
     p.add_argument("--from", dest="lo", type=float, required=True, help="rad/s")
     p.add_argument("--to", dest="hi", type=float, required=True, help="rad/s")
@@ -61,7 +61,7 @@ def register(sub, common):
     p.add_argument("--out", help="write the data (.nc or .csv)")
     p.set_defaults(func=cmd_campbell)
 
-    p = sub.add_parser("chart", parents=[common], help="stability chart: a case key against speed")
+    p = sub.add_parser("chart", parents=[common, QUIET], help="stability chart: a case key against speed")
     p.add_argument("case")
     p.add_argument("--vary", required=True, metavar="KEY=START:STOP:N")
     p.add_argument("--from", dest="lo", type=float, required=True,

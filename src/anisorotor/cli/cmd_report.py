@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import time
 
+from . import QUIET
 from .common import check_plot_path, rotor_from_args
 
 
 def register(sub, common):
     # not the common options: the report recomputes the seed's own cases, so --set has nothing to act on
-    p = sub.add_parser("reproduce", help="recompute the seed's tables and figures into DIR/index.html")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p = sub.add_parser("reproduce", parents=[QUIET], help="recompute the seed's tables and figures into DIR/index.html")
     p.add_argument("--out", default="report", help="output folder (default: report)")
     p.add_argument("--quick", action="store_true", help="coarse grids: under a minute")
     p.set_defaults(func=cmd_reproduce)

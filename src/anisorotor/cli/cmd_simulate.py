@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import UsageError
+from . import QUIET, UsageError
 from .common import check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, write_dataset
 
 LIMIT_HELP = ("radial amplitude sqrt(y^2+z^2) of any disk, in m, at which a run counts as diverged and stops "
@@ -15,7 +15,7 @@ LIMIT_HELP = ("radial amplitude sqrt(y^2+z^2) of any disk, in m, at which a run 
 
 
 def register(sub, common):
-    p = sub.add_parser("simulate", parents=[common], help="forced response in time (constant speed, run-up, torque)")
+    p = sub.add_parser("simulate", parents=[common, QUIET], help="forced response in time (constant speed, run-up, torque)")
     p.add_argument("case")
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--speed", type=float, help="constant speed, rad/s")
@@ -29,14 +29,14 @@ def register(sub, common):
     p.add_argument("--method", choices=["rk4", "dopri5"], default="rk4",
                    help="fixed-step RK4 (the seed's) or adaptive Dormand-Prince 5(4)")
     p.add_argument("--dt", type=float, help="RK4 step in s (default: 1/40 of the shortest natural period)")
-    p.add_argument("--rtol", type=float, default=1e-8, help="dopri5 relative tolerance")
+    p.add_argument("--rtol", type=float, default=None, help="dopri5 relative tolerance (default 1e-8)")
     p.add_argument("--no-gravity", action="store_true")
     p.add_argument("--out", help="write the time histories (.nc or .csv)")
     p.add_argument("--plot", help="time history with the speed on a second axis (.png, .svg, .pdf)")
     p.add_argument("--json", action="store_true", help="print a JSON summary (peaks, divergence)")
     p.set_defaults(func=cmd_simulate)
 
-    p = sub.add_parser("spectral-map", parents=[common], help="steady-state spectra over a speed range (waterfall)")
+    p = sub.add_parser("spectral-map", parents=[common, QUIET], help="steady-state spectra over a speed range (waterfall)")
     p.add_argument("case")
     p.add_argument("--from", dest="lo", type=float, required=True, help="rad/s (Hz with --hz)")
     p.add_argument("--to", dest="hi", type=float, required=True, help="rad/s (Hz with --hz)")
@@ -49,7 +49,7 @@ def register(sub, common):
     p.add_argument("--json", action="store_true", help="print the Omega and 2 Omega peak speeds")
     p.set_defaults(func=cmd_spectral_map)
 
-    p = sub.add_parser("spectrogram", parents=[common], help="spectrogram of a run-up at constant acceleration")
+    p = sub.add_parser("spectrogram", parents=[common, QUIET], help="spectrogram of a run-up at constant acceleration")
     p.add_argument("case")
     p.add_argument("--accelerate", type=float, required=True, metavar="ALPHA", help="rad/s^2")
     p.add_argument("--from", dest="lo", type=float, default=0.0, help="rad/s")
@@ -62,7 +62,7 @@ def register(sub, common):
     p.add_argument("--out", help="write the spectrogram (.nc or .csv)")
     p.set_defaults(func=cmd_spectrogram)
 
-    p = sub.add_parser("orbit", parents=[common], help="orbits of the disks at a constant speed")
+    p = sub.add_parser("orbit", parents=[common, QUIET], help="orbits of the disks at a constant speed")
     p.add_argument("case")
     p.add_argument("--speed", type=float, required=True, help="rad/s")
     p.add_argument("--revolutions", type=float, default=20.0, help="revolutions simulated (default 20)")
@@ -95,7 +95,10 @@ def cmd_simulate(args):
         _positive(args.dt, "--dt")
     if args.duration is not None:
         _positive(args.duration, "--duration")
-    _positive(args.rtol, "--rtol")
+    if args.rtol is not None:
+        if args.method != "dopri5":
+            raise UsageError("--rtol: only with --method dopri5 (RK4 takes a fixed step, --dt)")
+        _positive(args.rtol, "--rtol")
     lo = finite_speed(args.lo, "--from")
     kw = dict(method=args.method, dt=args.dt, limit=args.limit, rtol=args.rtol, gravity=not args.no_gravity,
               progress=_progress(args, "simulate"))
