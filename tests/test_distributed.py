@@ -16,7 +16,7 @@ from anisorotor.elements import Material, ShaftElement, timoshenko_shapes
 from anisorotor.modal import modal
 from anisorotor.equations import modal_reduction, truncation_error
 from anisorotor.report.sec_distributed import FRISWELL_ROSS, rig_variant
-from anisorotor.sections import Circle, FlattedCircle, Rectangle
+from anisorotor.sections import FlattedCircle, Rectangle
 from anisorotor.stability import unstable_intervals
 
 STEEL = ["model.shaft='distributed'", "material.density=7850.0"]

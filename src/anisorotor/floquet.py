@@ -45,7 +45,7 @@ import scipy.linalg
 from scipy.optimize import brentq
 
 from ._floquet_kernels import monodromy as _monodromy_kernel
-from .equations import as_equations, default_frame
+from .equations import as_equations
 from .modal import natural_frequencies
 from .stability import ChartResult, StabilityResult
 

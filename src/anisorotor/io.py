@@ -18,7 +18,6 @@ from importlib import resources
 from pathlib import Path
 from typing import Literal
 
-import numpy as np
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, model_validator
 
 from .damping import Damping

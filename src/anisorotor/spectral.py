@@ -30,8 +30,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _kernels as K
-from .simulate import (DEFAULT_LIMIT, SimulationResult, _integrate_rk4, check_budget, compile_model, default_step,
-                       harmonic_response)
+from .simulate import (SimulationResult, _integrate_rk4, check_budget, compile_model, default_step,
+                       Events, initial_state, operation)
+from .modal import GROWTH_TOL
 
 __all__ = ["spectral_map", "SpectralMap", "amplitude_spectrum", "spectrogram", "Spectrogram"]
 
@@ -166,75 +167,84 @@ def spectral_map(model, speeds, revolutions: int = 48, samples_per_rev: int = 32
         start = "harmonic" if comp.H == 0 else "rest"
     if start not in ("harmonic", "rest"):
         raise ValueError(f"start: 'auto', 'harmonic' or 'rest', got {start!r}")
-    n, N = comp.n, 2 * comp.n + 2
-    B = speeds.size
-    h0 = default_step(comp, np.concatenate([speeds, [0.0]]), points_per_period)
-    settle = 0.0
-    if start == "rest":
-        lam = np.linalg.eigvals(comp.mean.state_matrix(speeds))
-        sig = -lam.real.max(axis=-1)
-        sig_min = float(np.min(sig[sig > 0])) if np.any(sig > 0) else 0.0
-        settle = math.log(1000.0) / sig_min if sig_min > 0 else 0.0
-    odt = 2 * np.pi / (speeds * samples_per_rev)
-    sub = np.maximum(1, np.ceil(odt / h0)).astype(np.int64)
-    hb = odt / sub
-    keep_rev = revolutions - int(math.floor(discard * revolutions))
-    drop_rev = revolutions - keep_rev
-    settle_rev = np.ceil(settle * speeds / (2 * np.pi)).astype(np.int64)
-    drop = np.maximum(drop_rev, settle_rev)
-    total_rev = drop + keep_rev
-    nsteps = total_rev * samples_per_rev * sub
-    Y = np.zeros((B, N))
-    Y[:, 2 * n + 1] = speeds
-    if start == "harmonic":
-        for b in range(B):
-            Y[b, :2 * n] = harmonic_response(comp, speeds[b]).state(0.0)
+    op = operation(comp, speed=speeds, duration=1.0)  # the duration is set per run by the schedule below
+    sch = _Schedule.make(comp, speeds, revolutions, samples_per_rev, discard, start, points_per_period)
+    y, _ = initial_state(comp, op, start, 0.0)
     nd = len(comp.disk_nodes)
-    rec_idx = np.array([int(v) for d in comp.disk for v in d[:2]] + [2 * n, 2 * n + 1], dtype=np.int64)
-    nrec_max = int(total_rev.max()) * samples_per_rev + 2
-    check_budget(float(np.sum(nsteps)), 8.0 * B * nrec_max * (rec_idx.size + 1), "revolutions")
-    rec = np.full((B, nrec_max, rec_idx.size + 1), np.nan)
-    rec[:, 0, :-1] = Y[:, rec_idx]
+    index = np.array([int(v) for d in comp.disk for v in d[:2]] + [2 * comp.n, 2 * comp.n + 1], dtype=np.int64)
+    nrec_max = int(sch.total_rev.max()) * samples_per_rev + 2
+    check_budget(float(np.sum(sch.nsteps)), 8.0 * speeds.size * nrec_max * (index.size + 1), "revolutions")
+    rec = np.full((speeds.size, nrec_max, index.size + 1), np.nan)
+    rec[:, 0, :-1] = y[:, index]
     rec[:, 0, -1] = 0.0
-    nrec = np.ones(B, dtype=np.int64)
-    peak = np.zeros((B, max(nd, 1)))
-    pw, pt = np.zeros_like(peak), np.zeros_like(peak)
-    status = np.zeros(B, dtype=np.int64)
-    T = np.zeros(B)
-    par = np.column_stack([np.zeros(B), np.zeros(B), np.zeros(B), np.full(B, np.inf)])
-    _integrate_rk4(comp, Y, T, status, par, hb, nsteps, sub, limit, rec_idx, rec, nrec, peak, pw, pt,
-                   progress)
-    nkeep = keep_rev * samples_per_rev
-    nf = nkeep // 2 + 1
-    zs = np.full((B, nf, nd), np.nan)
-    ys = np.full((B, nf, nd), np.nan)
-    diverged = status != K.DONE
+    nrec = np.ones(speeds.size, dtype=np.int64)
+    ev = Events.make(comp, op, limit, y)
+    ev.status[:] = 0
+    _integrate_rk4(comp, y, ev.t_end, ev.status, op.par, sch.h, sch.nsteps, sch.sub, ev.limit, index, rec, nrec,
+                   ev.peak, ev.peak_w, ev.peak_t, progress)
+    diverged = ev.status != K.DONE
     if comp.H == 0:
         # no steady state where the eigenvalues grow: a harmonic start would hide it for a while
         lam = np.linalg.eigvals(comp.mean.state_matrix(speeds))
-        growth = lam.real.max(axis=-1)
-        diverged |= growth > 1e-9 * np.abs(lam).max(axis=-1)
-    for b in range(B):
-        if diverged[b]:
-            continue
-        k0 = int(drop[b]) * samples_per_rev
-        seg = rec[b, k0:k0 + nkeep]
-        ang = seg[:, -3]
-        c, s = np.cos(ang)[:, None], np.sin(ang)[:, None]
-        zeta, eta = seg[:, 0:2 * nd:2], seg[:, 1:2 * nd:2]
-        z = zeta * c - eta * s  # Eq. 2.4
-        y = zeta * s + eta * c
-        zs[b] = amplitude_spectrum(z.T, odt[b])[1].T
-        ys[b] = amplitude_spectrum(y.T, odt[b])[1].T
-    orders = np.arange(nf) / keep_rev
-    i1, i2 = keep_rev, 2 * keep_rev
-    rule = (f"{revolutions} revolutions at {samples_per_rev} samples/rev, first {drop_rev} dropped"
-            + (f" (at least ln(1000)/sigma_min = {settle:.3g} s)" if start == "rest" else "")
+        diverged |= lam.real.max(axis=-1) > GROWTH_TOL * np.abs(lam).max(axis=-1)
+    zs, ys = sch.spectra(rec, diverged, nd)
+    i1, i2 = sch.keep_rev, 2 * sch.keep_rev
+    rule = (f"{revolutions} revolutions at {samples_per_rev} samples/rev, first {sch.drop_rev} dropped"
+            + (f" (at least ln(1000)/sigma_min = {sch.settle:.3g} s)" if start == "rest" else "")
             + f"; start: {start}; Hann window, coherent-gain scaled")
     ecc = np.hypot(comp.disk[:, 2], comp.disk[:, 3])
-    return SpectralMap(speeds, orders, zs, ys, zs[:, i1, :], zs[:, i2, :], diverged, list(comp.disk_nodes), ecc,
-                       rule, {"revolutions": revolutions, "samples_per_rev": samples_per_rev, "discard": discard,
-                              "start": start, "limit": limit})
+    return SpectralMap(speeds, np.arange(zs.shape[1]) / sch.keep_rev, zs, ys, zs[:, i1, :], zs[:, i2, :], diverged,
+                       list(comp.disk_nodes), ecc, rule, {"revolutions": revolutions,
+                                                          "samples_per_rev": samples_per_rev, "discard": discard,
+                                                          "start": start, "limit": limit})
+
+
+@dataclass
+class _Schedule:
+    """Steps and revolutions of every constant-speed run of a spectral map (module notes)."""
+
+    odt: np.ndarray
+    h: np.ndarray
+    sub: np.ndarray
+    nsteps: np.ndarray
+    drop: np.ndarray
+    total_rev: np.ndarray
+    keep_rev: int
+    drop_rev: int
+    samples_per_rev: int
+    settle: float
+
+    @classmethod
+    def make(cls, comp, speeds, revolutions, samples_per_rev, discard, start, points_per_period):
+        h0 = default_step(comp, np.concatenate([speeds, [0.0]]), points_per_period)
+        settle = 0.0
+        if start == "rest":
+            lam = np.linalg.eigvals(comp.mean.state_matrix(speeds))
+            sig = -lam.real.max(axis=-1)
+            sig_min = float(np.min(sig[sig > 0])) if np.any(sig > 0) else 0.0
+            settle = math.log(1000.0) / sig_min if sig_min > 0 else 0.0
+        odt = 2 * np.pi / (speeds * samples_per_rev)
+        sub = np.maximum(1, np.ceil(odt / h0)).astype(np.int64)
+        keep_rev = revolutions - int(math.floor(discard * revolutions))
+        drop_rev = revolutions - keep_rev
+        drop = np.maximum(drop_rev, np.ceil(settle * speeds / (2 * np.pi)).astype(np.int64))
+        total_rev = drop + keep_rev
+        return cls(odt, odt / sub, sub, total_rev * samples_per_rev * sub, drop, total_rev, keep_rev, drop_rev,
+                   samples_per_rev, settle)
+
+    def spectra(self, rec, diverged, nd):
+        """Fixed-frame amplitude spectra of z and y (Eq. 2.4) over the kept revolutions of each run."""
+        nkeep = self.keep_rev * self.samples_per_rev
+        zs = np.full((rec.shape[0], nkeep // 2 + 1, nd), np.nan)
+        ys = np.full_like(zs, np.nan)
+        for b in np.flatnonzero(~diverged):
+            k0 = int(self.drop[b]) * self.samples_per_rev
+            seg = rec[b, k0:k0 + nkeep]
+            c, s = np.cos(seg[:, -3])[:, None], np.sin(seg[:, -3])[:, None]
+            zeta, eta = seg[:, 0:2 * nd:2], seg[:, 1:2 * nd:2]
+            zs[b] = amplitude_spectrum((zeta * c - eta * s).T, self.odt[b])[1].T
+            ys[b] = amplitude_spectrum((zeta * s + eta * c).T, self.odt[b])[1].T
+        return zs, ys
 
 
 @dataclass

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..elements import SKEW
 
 __all__ = ["FRAMES", "check_frame", "rotation", "pair_skew", "to_frame", "clean_phase_parts", "PHASE_TOL"]
 

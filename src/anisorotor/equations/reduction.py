@@ -19,7 +19,6 @@ at rest of the rotor's isotropic part (the same subspace in both frames);
 
 from __future__ import annotations
 
-from dataclasses import replace
 
 import numpy as np
 import scipy.linalg
