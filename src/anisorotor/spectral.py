@@ -292,6 +292,9 @@ def spectrogram(result: SimulationResult, run: int = 0, disk: int = 0, window_s:
     t = result.time[run]
     ok = np.isfinite(t)
     t = t[ok]
+    if t.size < 32:
+        raise ValueError(f"run: only {t.size} samples to analyse (the run {result.status[run]} at "
+                         f"t = {result.end_time[run]:.3g} s); a spectrogram needs at least 32")
     z = result.z[run][ok][:, disk]
     w = result.speed[run][ok]
     dt = float(np.median(np.diff(t)))

@@ -254,8 +254,8 @@ def cmd_chart(args):
         res = stability_chart(build, key, values, speeds, normalized=args.normalized, progress=progress)
     write_outputs(res, args)
     if args.json:
-        print_json({"key": key, "values": res.values, "speeds": res.speeds,
-                    "unstable": res.unstable.astype(int), "omega1": res.omega1})
+        print_json({"key": key, "values": res.values, "speeds": res.speeds, "normalized": bool(args.normalized),
+                    "method": res.method, "unstable": res.unstable.astype(int), "omega1": res.omega1})
     elif not (args.plot or args.out):
-        print(f"{values.size} x {speeds.size} chart: {int(res.unstable.sum())} unstable points; "
+        print(f"{values.size} x {speeds.size} chart ({res.method}): {int(res.unstable.sum())} unstable points; "
               "use --plot, --out or --json")

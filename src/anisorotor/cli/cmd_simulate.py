@@ -179,7 +179,9 @@ def cmd_spectral_map(args):
     out = {"disk_node": smap.disk_nodes[d], "rule": smap.rule,
            "order1_peaks_hz": (smap.peak_speeds(1, d) / 2 / np.pi).tolist(),
            "order2_peaks_hz": (smap.peak_speeds(2, d) / 2 / np.pi).tolist(),
-           "diverged_speeds": smap.speeds[smap.diverged].tolist()}
+           "diverged_speeds": smap.speeds[smap.diverged].tolist(),
+           "speeds": smap.speeds.tolist(), "order1_amplitude_m": smap.z1[:, d].tolist(),
+           "order2_amplitude_m": smap.z2[:, d].tolist()}
     if args.json:
         print_json(out)
     else:

@@ -1,0 +1,262 @@
+"""Every option of every subcommand either changes what the command produces or is refused.
+
+One row per (subcommand, option): the command without and with the option, and what must happen:
+``differs`` (both succeed, the outputs differ), ``file`` (the option writes the file it names),
+``refused`` (exit status 2 and one line naming the option) or ``quiet`` (the progress bar goes).
+A coverage test checks that the table names every option the parser offers, so an option added
+without a row fails here.
+"""
+
+from __future__ import annotations
+
+import io
+import sys
+
+import numpy as np
+import pytest
+
+from anisorotor.cli import build_parser, main
+
+M3, F3, FR, M1, M7 = "model3", "flexible3-mu03", "friswell-5.9.1", "model1", "model7"
+OUT = "{tmp}/out.csv"
+PLOT = "{tmp}/fig.png"
+
+FLOQ = ["floquet", F3, "--speed", "140", "--json"]
+MODAL = ["modal", FR, "--speed", "300", "--json"]
+STAB = ["stability", M3, "--from", "0", "--to", "400", "--json"]
+STAB_F = ["stability", F3, "--from", "80", "--to", "100", "--grid", "21", "--json"]
+CAMP = ["campbell", M3, "--from", "0", "--to", "300", "--steps", "11", "--json"]
+CHART = ["chart", M3, "--vary", "sections.flat.anisotropy=0.2:0.4:2", "--from", "0.5", "--to", "1.5", "--steps", "11",
+         "--normalized", "--json"]
+SIM = ["simulate", M1, "--accelerate", "551", "--to", "60", "--json"]
+SMAP = ["spectral-map", M7, "--from", "30", "--to", "60", "--steps", "3", "--revolutions", "8", "--json"]
+SGRAM = ["spectrogram", M1, "--accelerate", "551", "--to", "100", "--limit", "1", "--out", OUT]
+ORBIT = ["orbit", M3, "--speed", "50", "--revolutions", "6", "--out", OUT]
+
+
+def _with(base, *extra, drop=()):
+    out, skip = [], 0
+    for i, a in enumerate(base):
+        if skip:
+            skip -= 1
+            continue
+        if a in drop:
+            skip = 0 if a in ("--json", "--normalized") else 1
+            continue
+        out.append(a)
+    return out + list(extra)
+
+
+def _set(base, opt, value):
+    i = base.index(opt)
+    return base[:i + 1] + [value] + base[i + 2:]
+
+
+ROWS = {
+    ("floquet", "--set"): (FLOQ, FLOQ + ["--set", "sections.flat.anisotropy=0.5"], "differs"),
+    ("floquet", "--speed"): (FLOQ, _set(FLOQ, "--speed", "120"), "differs"),
+    ("floquet", "--frame"): (FLOQ, FLOQ + ["--frame", "fixed"], "differs"),
+    ("floquet", "--steps"): (FLOQ, FLOQ + ["--steps", "64"], "differs"),
+    ("floquet", "--accuracy"): (FLOQ, FLOQ + ["--accuracy", "1e-4"], "differs"),
+    ("floquet", "--tol"): (FLOQ, FLOQ + ["--tol", "0.5"], "differs"),
+    ("floquet", "--json"): (_with(FLOQ, drop=["--json"]), FLOQ, "differs"),
+    ("floquet", "--plot"): (FLOQ, FLOQ + ["--plot", PLOT], "file"),
+    ("floquet", "--out"): (FLOQ, FLOQ + ["--out", OUT], "file"),
+    ("check", "--set"): (["check", M3, "--json"], ["check", M3, "--json", "--set", "disks.0.mass=2"], "differs"),
+    ("check", "--json"): (["check", M3], ["check", M3, "--json"], "differs"),
+    ("modal", "--set"): (MODAL, MODAL + ["--set", "material.young_modulus=2e11"], "differs"),
+    ("modal", "--speed"): (MODAL, _set(MODAL, "--speed", "100"), "differs"),
+    ("modal", "--frame"): (MODAL, MODAL + ["--frame", "fixed"], "differs"),
+    ("modal", "--json"): (_with(MODAL, drop=["--json"]), MODAL, "differs"),
+    ("modal", "--out"): (MODAL, MODAL + ["--out", OUT], "file"),
+    ("modal", "--plot"): (MODAL, MODAL + ["--plot", PLOT], "file"),
+    ("stability", "--set"): (STAB, STAB + ["--set", "sections.flat.anisotropy=0.5"], "differs"),
+    ("stability", "--from"): (STAB, _set(STAB, "--from", "120"), "differs"),
+    ("stability", "--to"): (STAB, _set(STAB, "--to", "120"), "differs"),
+    ("stability", "--method"): (STAB, STAB + ["--method", "floquet", "--from", "100", "--grid", "11"], "differs"),
+    ("stability", "--grid"): (_with(STAB_F, drop=["--grid"]), STAB_F, "differs"),
+    ("stability", "--frame"): (STAB, STAB + ["--frame", "fixed"], "refused"),
+    ("stability", "--quiet"): (STAB_F, STAB_F + ["--quiet"], "quiet"),
+    ("stability", "--json"): (_with(STAB, drop=["--json"]), STAB, "differs"),
+    ("stability", "--plot"): (STAB, STAB + ["--plot", PLOT], "file"),
+    ("stability", "--out"): (STAB, STAB + ["--out", OUT], "file"),
+    ("campbell", "--set"): (CAMP, CAMP + ["--set", "disks.0.mass=2"], "differs"),
+    ("campbell", "--from"): (CAMP, _set(CAMP, "--from", "100"), "differs"),
+    ("campbell", "--to"): (CAMP, _set(CAMP, "--to", "200"), "differs"),
+    ("campbell", "--steps"): (CAMP, _set(CAMP, "--steps", "7"), "differs"),
+    ("campbell", "--frame"): (CAMP, CAMP + ["--frame", "fixed"], "refused"),
+    ("campbell", "--json"): (_with(CAMP, drop=["--json"]), CAMP, "differs"),
+    ("campbell", "--plot"): (CAMP, CAMP + ["--plot", PLOT], "file"),
+    ("campbell", "--out"): (CAMP, CAMP + ["--out", OUT], "file"),
+    ("chart", "--set"): (CHART, CHART + ["--set", "disks.0.mass=2"], "differs"),
+    ("chart", "--vary"): (CHART, _set(CHART, "--vary", "sections.flat.anisotropy=0.5:0.6:2"), "differs"),
+    ("chart", "--from"): (CHART, _set(CHART, "--from", "0.8"), "differs"),
+    ("chart", "--to"): (CHART, _set(CHART, "--to", "1.2"), "differs"),
+    ("chart", "--steps"): (CHART, _set(CHART, "--steps", "5"), "differs"),
+    ("chart", "--normalized"): (_with(CHART, "--from", "50", "--to", "150", drop=["--normalized", "--from", "--to"]),
+                                _with(CHART, "--from", "50", "--to", "150", "--normalized", drop=["--normalized",
+                                                                                                  "--from", "--to"]),
+                                "differs"),
+    ("chart", "--method"): (CHART, CHART + ["--method", "floquet"], "differs"),
+    ("chart", "--quiet"): (CHART, CHART + ["--quiet"], "quiet"),
+    ("chart", "--json"): (_with(CHART, drop=["--json"]), CHART, "differs"),
+    ("chart", "--plot"): (CHART, CHART + ["--plot", PLOT], "file"),
+    ("chart", "--out"): (CHART, CHART + ["--out", OUT], "file"),
+    ("draw", "--set"): (["draw", M3, "--plot", PLOT], ["draw", M3, "--plot", PLOT, "--set",
+                                                       "elements.1.orientation_deg=80"], "differs"),
+    ("draw", "--plot"): (["draw", M3, "--plot", "{tmp}/a.png"], ["draw", M3, "--plot", PLOT], "file"),
+    ("simulate", "--set"): (SIM, SIM + ["--set", "disks.0.mass=2"], "differs"),
+    ("simulate", "--speed"): (SIM, ["simulate", M1, "--speed", "50", "--duration", "0.05", "--json"], "differs"),
+    ("simulate", "--accelerate"): (SIM, _set(SIM, "--accelerate", "300"), "differs"),
+    ("simulate", "--torque"): (SIM, ["simulate", M1, "--torque", "0.5", "--duration", "0.05", "--json"], "differs"),
+    ("simulate", "--from"): (SIM, SIM + ["--from", "10"], "differs"),
+    ("simulate", "--to"): (SIM, _set(SIM, "--to", "80"), "differs"),
+    ("simulate", "--duration"): (SIM, SIM + ["--duration", "0.05"], "differs"),
+    ("simulate", "--limit"): (SIM, SIM + ["--limit", "1e-6"], "differs"),
+    ("simulate", "--method"): (SIM, SIM + ["--method", "dopri5"], "differs"),
+    ("simulate", "--dt"): (SIM, SIM + ["--dt", "1e-4"], "differs"),
+    ("simulate", "--rtol"): (SIM, SIM + ["--rtol", "1e-6"], "refused"),  # RK4 has a fixed step
+    # dopri5 steps between the output times, which --dt spaces (by default the RK4 step: then it seldom adapts)
+    ("simulate", "--rtol with dopri5"): (SIM + ["--method", "dopri5", "--dt", "5e-3", "--out", OUT],
+                                         SIM + ["--method", "dopri5", "--dt", "5e-3", "--out", OUT, "--rtol", "1e-12"],
+                                         "differs"),
+    ("simulate", "--no-gravity"): (SIM, SIM + ["--no-gravity"], "differs"),
+    ("simulate", "--out"): (SIM, SIM + ["--out", OUT], "file"),
+    ("simulate", "--plot"): (SIM, SIM + ["--plot", PLOT], "file"),
+    ("simulate", "--json"): (_with(SIM, drop=["--json"]), SIM, "differs"),
+    ("simulate", "--quiet"): (SIM, SIM + ["--quiet"], "quiet"),
+    ("spectral-map", "--set"): (SMAP, SMAP + ["--set", "disks.0.mass=2"], "differs"),
+    ("spectral-map", "--from"): (SMAP, _set(SMAP, "--from", "40"), "differs"),
+    ("spectral-map", "--to"): (SMAP, _set(SMAP, "--to", "50"), "differs"),
+    ("spectral-map", "--steps"): (SMAP, _set(SMAP, "--steps", "2"), "differs"),
+    ("spectral-map", "--hz"): (SMAP, SMAP + ["--hz"], "differs"),
+    ("spectral-map", "--revolutions"): (SMAP, _set(SMAP, "--revolutions", "12"), "differs"),
+    ("spectral-map", "--disk"): (SMAP, SMAP + ["--disk", "0"], "differs"),
+    ("spectral-map", "--plot"): (SMAP, SMAP + ["--plot", PLOT], "file"),
+    ("spectral-map", "--out"): (SMAP, SMAP + ["--out", "{tmp}/map.csv"], "file"),
+    ("spectral-map", "--json"): (_with(SMAP, drop=["--json"]), SMAP, "differs"),
+    ("spectral-map", "--quiet"): (SMAP, SMAP + ["--quiet"], "quiet"),
+    ("spectrogram", "--set"): (SGRAM, SGRAM + ["--set", "disks.0.mass=2"], "differs"),
+    ("spectrogram", "--accelerate"): (SGRAM, _set(SGRAM, "--accelerate", "300"), "differs"),
+    ("spectrogram", "--from"): (SGRAM, SGRAM + ["--from", "20"], "differs"),
+    ("spectrogram", "--to"): (SGRAM, _set(SGRAM, "--to", "80"), "differs"),
+    ("spectrogram", "--limit"): (SGRAM, _set(SGRAM, "--limit", "1.2e-3"), "differs"),
+    ("spectrogram", "--disk"): (["spectrogram", M7, "--accelerate", "1000", "--to", "100", "--limit", "1", "--out",
+                                 OUT], ["spectrogram", M7, "--accelerate", "1000", "--to", "100", "--limit", "1",
+                                        "--out", OUT, "--disk", "0"], "differs"),
+    ("spectrogram", "--window"): (SGRAM, SGRAM + ["--window", "0.01"], "differs"),
+    ("spectrogram", "--fmax"): (SGRAM + ["--plot", PLOT], SGRAM + ["--plot", PLOT, "--fmax", "10"], "differs"),
+    ("spectrogram", "--plot"): (SGRAM, SGRAM + ["--plot", PLOT], "file"),
+    ("spectrogram", "--out"): (_with(SGRAM, "--plot", PLOT, drop=["--out"]), SGRAM + ["--plot", PLOT], "file"),
+    ("spectrogram", "--quiet"): (SGRAM, SGRAM + ["--quiet"], "quiet"),
+    ("orbit", "--set"): (ORBIT, ORBIT + ["--set", "disks.0.mass=2"], "differs"),
+    ("orbit", "--speed"): (ORBIT, _set(ORBIT, "--speed", "80"), "differs"),
+    ("orbit", "--revolutions"): (ORBIT, _set(ORBIT, "--revolutions", "8"), "differs"),
+    ("orbit", "--show"): (ORBIT + ["--plot", PLOT], ORBIT + ["--plot", PLOT, "--show", "1"], "differs"),
+    ("orbit", "--limit"): (ORBIT, ORBIT + ["--limit", "1e-6"], "differs"),
+    ("orbit", "--plot"): (ORBIT, ORBIT + ["--plot", PLOT], "file"),
+    ("orbit", "--out"): (_with(ORBIT, "--plot", PLOT, drop=["--out"]), ORBIT + ["--plot", PLOT], "file"),
+    ("orbit", "--quiet"): (ORBIT, ORBIT + ["--quiet"], "quiet"),
+}
+#: options checked elsewhere: reproduce's (test_reproduce_options below) and the positional case
+ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick")}
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def _run(argv, tmp_path, monkeypatch, tty=False):
+    argv = [a.format(tmp=tmp_path) for a in argv]
+    err = _Terminal() if tty else io.StringIO()
+    out = io.StringIO()
+    monkeypatch.setattr(sys, "stdout", out)
+    monkeypatch.setattr(sys, "stderr", err)
+    try:
+        rc = main(argv)
+    except SystemExit as exc:
+        rc = exc.code
+    files = {p.name: p.read_bytes() for p in sorted(tmp_path.iterdir()) if p.is_file()}
+    for p in tmp_path.iterdir():
+        if p.is_file():
+            p.unlink()
+    return rc, out.getvalue(), err.getvalue(), files
+
+
+def _offered_options():
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+    for name, sp in sub.choices.items():
+        for action in sp._actions:
+            if action.option_strings and action.dest != "help":
+                yield name, action.option_strings[-1]
+
+
+def test_every_option_has_a_row():
+    missing = [o for o in _offered_options() if o not in ROWS and o not in ELSEWHERE]
+    assert not missing, f"options without a test of their effect: {missing}"
+
+
+@pytest.mark.parametrize("key", sorted(ROWS), ids=lambda k: f"{k[0]} {k[1]}")
+def test_option_acts_or_is_refused(key, tmp_path, monkeypatch):
+    base, variant, kind = ROWS[key]
+    if kind == "quiet":
+        rc0, _, err0, _ = _run(base, tmp_path, monkeypatch, tty=True)
+        rc1, _, err1, _ = _run(variant, tmp_path, monkeypatch, tty=True)
+        assert rc0 == rc1 == 0 and "[" in err0 and err1 == ""
+        return
+    rc0, out0, err0, files0 = _run(base, tmp_path, monkeypatch)
+    assert rc0 == 0, err0
+    rc1, out1, err1, files1 = _run(variant, tmp_path, monkeypatch)
+    if kind == "refused":
+        assert rc1 == 2 and err1.count("\n") == 1 and err1.startswith("anisorotor: error:"), err1
+        return
+    assert rc1 == 0, err1
+    if kind == "file":
+        assert set(files1) - set(files0), f"{key[1]} wrote no new file"
+        return
+    assert (out0, files0) != (out1, files1), f"{key[1]} changed nothing"
+
+
+def test_reproduce_options(tmp_path, monkeypatch):
+    """``reproduce`` passes --quick, --out and --quiet to the report (the report itself is tested in
+    test_report); --set is not offered, since the report recomputes the seed's own cases."""
+    seen = {}
+
+    def fake(out, quick, progress):
+        seen.update(out=out, quick=quick, enabled=progress.enabled)
+        return f"{out}/index.html"
+
+    import anisorotor.report.build as build
+
+    monkeypatch.setattr(build, "build_report", fake)
+    monkeypatch.setattr(sys, "stderr", _Terminal())
+    assert main(["reproduce", "--quick", "--out", str(tmp_path / "r")]) == 0
+    assert seen == {"out": str(tmp_path / "r"), "quick": True, "enabled": True}
+    assert main(["reproduce", "--quiet"]) == 0 and seen == {"out": "report", "quick": False, "enabled": False}
+    with pytest.raises(SystemExit) as exc:
+        main(["reproduce", "--set", "disks.0.mass=2"])
+    assert exc.value.code == 2
+
+
+def test_periodic_equations_are_refused_by_every_route():
+    """modal, campbell and unstable_intervals refuse periodic equations at a speed, whether they get a
+    rotor periodic in both frames, its equations, equations in a periodic frame, or a massive-bearing
+    LinearSystem with phase parts."""
+    from anisorotor import campbell, equations, load_case, modal, unstable_intervals
+    from anisorotor.equations import PeriodicError
+
+    both = load_case(F3)  # asymmetric shaft on anisotropic bearings
+    massive = load_case(F3, ["bearings.0.mass=0.1", "bearings.1.mass=0.1"])
+    routes = [both, equations(both), equations(both, "fixed"), equations(load_case(M3), "fixed"),
+              equations(massive, "rotating")]
+    assert type(routes[-1]).__name__ == "LinearSystem" and routes[-1].is_periodic
+    for model in routes:
+        with pytest.raises(PeriodicError):
+            modal(model, 150.0)
+        with pytest.raises(PeriodicError):
+            campbell(model, np.linspace(0.0, 200.0, 5))
+        with pytest.raises(PeriodicError):
+            unstable_intervals(model, 0.0, 200.0)
+        assert modal(model, 0.0).eigenvalues.size  # at rest the phase stands still: frozen at phase 0
