@@ -42,18 +42,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
-from scipy.optimize import brentq
 
 from ._floquet_kernels import monodromy as _monodromy_kernel
 from .equations import as_equations
 from .modal import natural_frequencies
+from .scanning import RHO_TOL, boundary, growing, intervals_from_mask, outside_unit_circle
 from .stability import ChartResult, StabilityResult
 
 __all__ = ["floquet", "FloquetResult", "floquet_unstable_intervals", "floquet_chart", "FloquetChartResult",
            "steps_per_period", "Floquet", "TOL", "ACCURACY"]
 
 #: default tolerance on the spectral radius for the classification
-TOL = 1e-6
+TOL = RHO_TOL
 #: default accuracy requested of the multipliers (absolute)
 ACCURACY = 1e-8
 _GAUSS = 0.5 + np.array([-1.0, 1.0]) * math.sqrt(3.0) / 6.0
@@ -163,7 +163,7 @@ class Floquet:
 
 
 def _classify(rho, tol):
-    return np.where(rho > 1.0 + tol, "unstable", np.where(rho < 1.0 - tol, "stable", "metastable"))
+    return np.where(outside_unit_circle(rho, tol), "unstable", np.where(rho < 1.0 - tol, "stable", "metastable"))
 
 
 def _match_change(a, b):
@@ -366,32 +366,25 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
         if idx.size:
             rho, _ = _spectral_radius(fq, grid[idx], steps, accuracy)
             growth[idx] = np.log(rho) * grid[idx] / np.pi
-            bad[idx] = rho > 1.0 + tol
+            bad[idx] = outside_unit_circle(rho, tol)
         if progress is not None:
             progress(k + 1, len(chunks))
     if not pos[0]:
         growth[0] = _rest_growth(fq)
-        bad[0] = growth[0] > 1e-9 * max(fq.w_max, 1.0)
+        bad[0] = bool(growing(growth[0], fq.w_max))
 
     def f(w):
         if w <= 0:
             return -1.0
         return float(_spectral_radius(fq, [w], steps, accuracy)[0][0]) - 1.0 - tol
 
-    from .stability import intervals_from_mask, rest_frequencies
+    from .stability import rest_frequencies
 
-    intervals = intervals_from_mask(grid, bad, lambda a, b: _root(f, a, b, rtol))
+    intervals = intervals_from_mask(grid, bad, lambda a, b: boundary(f, a, b, rtol))
 
     wn = rest_frequencies(fq.equations)
     return StabilityResult(intervals, wn, grid, growth, float(lo), float(hi), "floquet",
                            {"frame": fq.frame, "tolerance": tol})
-
-
-def _root(f, a, b, rtol):
-    fa, fb = f(a), f(b)
-    if np.sign(fa) == np.sign(fb):
-        return 0.5 * (a + b)
-    return brentq(f, a, b, xtol=rtol * max(abs(b), 1.0), maxiter=100)
 
 
 # ------------------------------------------------------------------- charts
@@ -468,8 +461,8 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
             rho[pos], nst[pos] = _spectral_radius(fq, sp[pos], steps, accuracy)
         if (~pos).any():
             g = _rest_growth(fq)
-            rho[~pos] = 1.0 + (g > 1e-9 * max(fq.w_max, 1.0))
-        bad = rho > 1.0 + tol
+            rho[~pos] = 1.0 + growing(g, fq.w_max)
+        bad = outside_unit_circle(rho, tol)
         row_b = []
         if refine:
             def f(x, fq=fq, scale=(w[0] if normalized else 1.0)):
@@ -477,7 +470,7 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
 
             for j in np.flatnonzero(np.diff(bad.astype(int))):
                 if speeds[j] > 0:
-                    row_b.append(float(_root(f, speeds[j], speeds[j + 1], rtol)))
+                    row_b.append(float(boundary(f, speeds[j], speeds[j + 1], rtol)))
         rows.append(bad)
         rho_rows.append(rho)
         n_rows.append(nst)

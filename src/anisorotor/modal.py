@@ -25,12 +25,10 @@ from scipy.optimize import linear_sum_assignment
 
 from .equations import LinearSystem, as_equations, equations, is_equations, require_time_invariant, rest_matrices
 from .equations.damping import rest_modes
+from .scanning import growing
 
 __all__ = ["modal", "campbell", "ModalResult", "CampbellResult", "natural_frequencies",
-           "time_invariant_equations", "GROWTH_TOL"]
-
-#: relative threshold on max Re(lambda) / max |lambda| above which a speed counts as unstable (written once)
-GROWTH_TOL = 1e-9
+           "time_invariant_equations"]
 
 
 def time_invariant_equations(model, speeds, what: str, frame: str | None = None):
@@ -174,7 +172,7 @@ class ModalResult:
 
     @property
     def is_stable(self) -> bool:
-        return bool(self.max_growth <= GROWTH_TOL * max(1.0, np.max(np.abs(self.eigenvalues))))
+        return not bool(growing(self.max_growth, np.max(np.abs(self.eigenvalues))))
 
     @property
     def max_growth(self) -> float:

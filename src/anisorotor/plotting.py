@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .scanning import growing
+
 
 def _plt():
     import matplotlib
@@ -49,7 +51,7 @@ def plot_campbell(res, path=None, max_ratio: float | None = None, decay: bool = 
     ax.plot(x, 2 * x, "-.", color="0.4", lw=1, label=r"$2\Omega$")
     growth = lam.real.max(axis=1)
     scale = np.abs(lam).max(axis=1)
-    bad = growth > 1e-9 * np.maximum(scale, 1.0)
+    bad = growing(growth, scale)
     for a in (axes[:, 0]):
         _shade(a, x, bad)
     top = max_ratio or float(np.nanmax(2 * x) if x.size else 1)

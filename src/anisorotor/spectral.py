@@ -32,7 +32,7 @@ import numpy as np
 from . import _kernels as K
 from .simulate import (SimulationResult, _integrate_rk4, check_budget, compile_model, default_step,
                        Events, initial_state, operation)
-from .modal import GROWTH_TOL
+from .scanning import growing
 
 __all__ = ["spectral_map", "SpectralMap", "amplitude_spectrum", "spectrogram", "Spectrogram"]
 
@@ -186,7 +186,7 @@ def spectral_map(model, speeds, revolutions: int = 48, samples_per_rev: int = 32
     if comp.H == 0:
         # no steady state where the eigenvalues grow: a harmonic start would hide it for a while
         lam = np.linalg.eigvals(comp.mean.state_matrix(speeds))
-        diverged |= lam.real.max(axis=-1) > GROWTH_TOL * np.abs(lam).max(axis=-1)
+        diverged |= growing(lam.real.max(axis=-1), np.abs(lam).max(axis=-1))
     zs, ys = sch.spectra(rec, diverged, nd)
     i1, i2 = sch.keep_rev, 2 * sch.keep_rev
     rule = (f"{revolutions} revolutions at {samples_per_rev} samples/rev, first {sch.drop_rev} dropped"

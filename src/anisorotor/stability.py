@@ -28,10 +28,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
-from scipy.optimize import brentq
 
 from .equations import LinearSystem, require_time_invariant
-from .modal import GROWTH_TOL, natural_frequencies, time_invariant_equations
+from .modal import natural_frequencies, time_invariant_equations
+from .scanning import GROWTH_TOL, boundary, growing, intervals_from_mask  # noqa: F401  (GROWTH_TOL: public here too)
 
 __all__ = ["growth_rate", "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
            "divergence_speeds"]
@@ -132,28 +132,9 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     eps = 1e-7 * max(hi, 1.0)
     grid = np.unique(np.clip(np.concatenate([grid, div - eps, div + eps]), lo, hi))
     g, scale = growth_rate(sys, grid)
-    bad = g > GROWTH_TOL * np.maximum(scale, 1.0)
+    bad = growing(g, scale)
     intervals = intervals_from_mask(grid, bad, lambda a, b: _refine(sys, a, b, rtol))
     return StabilityResult(intervals, rest_frequencies(sys), grid, g, float(lo), float(hi))
-
-
-def intervals_from_mask(grid: np.ndarray, bad: np.ndarray, refine) -> list[tuple[float, float]]:
-    """Unstable intervals from a scan: runs of ``bad`` grid points, each inner boundary
-    located by ``refine(stable_side, unstable_side)`` (or the reverse), range ends kept."""
-    intervals = []
-    i = 0
-    while i < grid.size:
-        if not bad[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < grid.size and bad[j + 1]:
-            j += 1
-        a = grid[i] if i == 0 else refine(grid[i - 1], grid[i])
-        b = grid[j] if j == grid.size - 1 else refine(grid[j], grid[j + 1])
-        intervals.append((float(a), float(b)))
-        i = j + 1
-    return intervals
 
 
 def rest_frequencies(sys: LinearSystem) -> np.ndarray:
@@ -164,13 +145,7 @@ def rest_frequencies(sys: LinearSystem) -> np.ndarray:
 
 
 def _refine(sys, a, b, rtol):
-    fa, fb = _indicator(sys, a), _indicator(sys, b)
-    if fa == 0.0:
-        return a
-    if np.sign(fa) == np.sign(fb):
-        return 0.5 * (a + b)
-    return brentq(lambda w: _indicator(sys, w), a, b, xtol=rtol * max(abs(b), 1.0), rtol=4 * np.finfo(float).eps,
-                  maxiter=200)
+    return boundary(lambda w: _indicator(sys, w), a, b, rtol)
 
 
 # --------------------------------------------------------------------- charts
@@ -233,7 +208,7 @@ def _chart_row(sys: LinearSystem, speeds: np.ndarray, structured: bool = True, s
     """
     if not (structured and _is_gyroscopic(sys)):
         g, scale = growth_rate(sys, speeds)
-        return g > GROWTH_TOL * np.maximum(scale, 1.0), g
+        return growing(g, scale), g
     k0, k2 = sys.mats["K0"], sys.mats["K2"]
     mu = np.sort(scipy.linalg.eigh(k2, k0, eigvals_only=True))
     s = speeds**2
@@ -253,7 +228,7 @@ def _chart_row(sys: LinearSystem, speeds: np.ndarray, structured: bool = True, s
     samples = np.concatenate(samples)
     lam = np.linalg.eigvals(sys.state_matrix(speeds[samples]))
     scale = np.maximum(np.abs(lam).max(axis=1), 1.0)
-    bad = lam.real.max(axis=1) > GROWTH_TOL * scale
+    bad = growing(lam.real.max(axis=1), scale)
     unstable[samples] = bad
     im = np.sort(lam.imag, axis=1)
     pos = {int(i): k for k, i in enumerate(samples)}
@@ -271,7 +246,7 @@ def _chart_row(sys: LinearSystem, speeds: np.ndarray, structured: bool = True, s
     if fine:
         fine = np.concatenate(fine)
         g, sc = growth_rate(sys, speeds[fine])
-        unstable[fine] = g > GROWTH_TOL * np.maximum(sc, 1.0)
+        unstable[fine] = growing(g, sc)
     return unstable, None
 
 

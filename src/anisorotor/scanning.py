@@ -1,0 +1,79 @@
+"""One toolkit for stability scans over speed, and the one definition of "unstable".
+
+Eigenvalue scans (:func:`anisorotor.unstable_intervals`, charts) and Floquet scans
+(:func:`anisorotor.floquet_unstable_intervals`, Floquet charts) share it: a grid
+is classified point by point, runs of unstable points become intervals, and
+every inner boundary is refined by Brent's method on a signed indicator.
+
+Unstable means:
+
+* time-invariant equations: the largest real part of the eigenvalues exceeds
+  :data:`GROWTH_TOL` times the largest modulus (at least 1), :func:`growing`;
+* periodic equations: the spectral radius of the monodromy matrix exceeds
+  ``1 + tol`` (:data:`RHO_TOL` by default), :func:`outside_unit_circle`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import brentq
+
+__all__ = ["GROWTH_TOL", "RHO_TOL", "growing", "outside_unit_circle", "intervals_from_mask", "boundary"]
+
+#: relative threshold on max Re(lambda) / max |lambda| above which a speed counts as unstable
+GROWTH_TOL = 1e-9
+#: tolerance on the spectral radius rho of the monodromy matrix: unstable where rho > 1 + RHO_TOL
+RHO_TOL = 1e-6
+
+
+def growing(growth, scale) -> np.ndarray:
+    """Unstable points of an eigenvalue scan: ``max Re(lambda) > GROWTH_TOL max(|lambda|_max, 1)``.
+
+    Examples
+    --------
+    >>> growing([1e-12, 1e-3], [100.0, 100.0]).tolist()
+    [False, True]
+    """
+    return np.asarray(growth) > GROWTH_TOL * np.maximum(np.asarray(scale, dtype=float), 1.0)
+
+
+def outside_unit_circle(rho, tol: float = RHO_TOL) -> np.ndarray:
+    """Unstable points of a Floquet scan: ``rho > 1 + tol``."""
+    return np.asarray(rho) > 1.0 + tol
+
+
+def intervals_from_mask(grid: np.ndarray, bad: np.ndarray, refine) -> list[tuple[float, float]]:
+    """Unstable intervals from a scan: runs of ``bad`` grid points, each inner boundary
+    located by ``refine(stable_side, unstable_side)`` (or the reverse), range ends kept.
+
+    Examples
+    --------
+    >>> intervals_from_mask(np.arange(6.0), np.array([0, 1, 1, 0, 0, 1], bool), lambda a, b: 0.5 * (a + b))
+    [(0.5, 2.5), (4.5, 5.0)]
+    """
+    intervals = []
+    i = 0
+    while i < grid.size:
+        if not bad[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < grid.size and bad[j + 1]:
+            j += 1
+        a = grid[i] if i == 0 else refine(grid[i - 1], grid[i])
+        b = grid[j] if j == grid.size - 1 else refine(grid[j], grid[j + 1])
+        intervals.append((float(a), float(b)))
+        i = j + 1
+    return intervals
+
+
+def boundary(indicator, a: float, b: float, rtol: float) -> float:
+    """Where the signed ``indicator`` (positive: unstable) changes sign in [a, b], by Brent's method to
+    ``rtol`` relative; the midpoint where both ends have one sign (the scan saw a change the
+    indicator does not show), ``a`` where it is exactly zero there."""
+    fa, fb = indicator(a), indicator(b)
+    if fa == 0.0:
+        return a
+    if np.sign(fa) == np.sign(fb):
+        return 0.5 * (a + b)
+    return brentq(indicator, a, b, xtol=rtol * max(abs(b), 1.0), rtol=4 * np.finfo(float).eps, maxiter=200)
