@@ -146,6 +146,28 @@ def _check(y, disk, limit, peak, peak_w, peak_t, t, b):
     return status
 
 
+@njit(cache=True)
+def _stop(y, disk, limit, peak, peak_w, peak_t, t, b, wstop, mode):
+    """The stop events after an accepted step, shared by both integrators: divergence (and the peaks),
+    the stop speed, and a torque run turning backwards (the model assumes Omega >= 0)."""
+    st = _check(y, disk, limit, peak, peak_w, peak_t, t, b)
+    w = y[y.shape[0] - 1]
+    if st == RUNNING and (w >= wstop or (mode == 1 and w < 0.0)):
+        st = REACHED
+    return st
+
+
+@njit(cache=True)
+def _record(rec, nrec, rec_idx, y, t, b):
+    """Append the recorded coordinates of run ``b`` and the time (while there is room)."""
+    k = nrec[b]
+    if k < rec.shape[1]:
+        for j in range(rec_idx.shape[0]):
+            rec[b, k, j] = y[rec_idx[j]]
+        rec[b, k, rec_idx.shape[0]] = t
+        nrec[b] = k + 1
+
+
 @njit(cache=True, parallel=True)
 def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, H, mats, vecs, smat, disk, theta, par,
               limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk):
@@ -202,18 +224,9 @@ def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, H, mats, vecs, sma
                 y[i] += hb / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             steps_done[b] += 1
             t = steps_done[b] * hb
-            st = _check(y, disk, limit, peak, peak_w, peak_t, t, b)
-            if st == RUNNING and y[N - 1] >= wstop:
-                st = REACHED
-            if st == RUNNING and mode == 1 and y[N - 1] < 0.0:
-                st = REACHED  # a torque run that turns backwards: stop (the model assumes Omega >= 0)
+            st = _stop(y, disk, limit, peak, peak_w, peak_t, t, b, wstop, mode)
             if steps_done[b] % stride[b] == 0 or st != RUNNING:
-                k = nrec[b]
-                if k < rec.shape[1]:
-                    for j in range(rec_idx.shape[0]):
-                        rec[b, k, j] = y[rec_idx[j]]
-                    rec[b, k, rec_idx.shape[0]] = t
-                    nrec[b] = k + 1
+                _record(rec, nrec, rec_idx, y, t, b)
             if st != RUNNING:
                 break
         Y[b] = y
@@ -299,18 +312,9 @@ def dopri_chunk(Y, T, status, h, t_end, dt_out, n, H, mats, vecs, smat, disk, th
                 for i in range(N):
                     y[i] = ynew[i]
                 accepted += 1
-                st = _check(y, disk, limit, peak, peak_w, peak_t, t, b)
-                if st == RUNNING and y[N - 1] >= wstop:
-                    st = REACHED
-                if st == RUNNING and mode == 1 and y[N - 1] < 0.0:
-                    st = REACHED
+                st = _stop(y, disk, limit, peak, peak_w, peak_t, t, b, wstop, mode)
                 if abs(t - t_next) <= 1e-12 * max(1.0, t) or st != RUNNING:
-                    k = nrec[b]
-                    if k < rec.shape[1]:
-                        for j in range(rec_idx.shape[0]):
-                            rec[b, k, j] = y[rec_idx[j]]
-                        rec[b, k, rec_idx.shape[0]] = t
-                        nrec[b] = k + 1
+                    _record(rec, nrec, rec_idx, y, t, b)
                 fac = 0.9 * (1.0 / max(err, 1e-10)) ** 0.2
                 prop = hh * min(5.0, max(0.2, fac))
                 hb = max(prop, hb) if hh < hb else prop  # a step clipped to an output time keeps h
