@@ -104,3 +104,34 @@ def test_bearing_in_the_rotating_frame_is_eqs_2_104_to_2_108():
     np.testing.assert_allclose(m["K1"][ix], 4.5 * SKEW, atol=1e-12)
     np.testing.assert_allclose(m["K1c"][ix], 2.5 * cos_part @ SKEW, atol=1e-12)
     np.testing.assert_allclose(m["K1s"][ix], 2.5 * sin_part @ SKEW, atol=1e-12)
+
+
+def test_cli_floquet_fixed_frame_distributed_shaft_with_shear_and_rotary_inertia(capsys):
+    """The fixed frame takes the distributed shaft (it used to refuse it) with shear and rotary inertia,
+    and its multipliers are the rotating frame's with the sign of T(pi) = -I (Table 1.1)."""
+    import json
+
+    from anisorotor.cli import main
+
+    opts = ["--set", "model.shaft='distributed'", "--set", "model.shear=true", "--set", "model.rotary_inertia=true",
+            "--set", "material.density=7850", "--set", "material.shear_modulus=80.8e9"]
+    mus = {}
+    for frame in ("fixed", "rotating"):
+        assert main(["floquet", "flexible3-mu03", "--speed", "140", "--frame", frame, "--json"] + opts) == 0
+        out = json.loads(capsys.readouterr().out)
+        assert out["frame"] == frame
+        mus[frame] = np.array([complex(*m) for m in out["multipliers"]])
+    np.testing.assert_allclose(np.sort(np.abs(mus["fixed"])), np.sort(np.abs(mus["rotating"])), atol=1e-6)
+
+
+def test_cli_modal_round_distributed_shaft_on_anisotropic_bearings_runs_in_the_fixed_frame(capsys):
+    import json
+
+    from anisorotor.cli import main
+
+    args = ["modal", "flexible3-mu03", "--speed", "150", "--json", "--set", "sections.flat.anisotropy=0",
+            "--set", "model.shaft='distributed'", "--set", "material.density=7850"]
+    assert main(args) == 0
+    assert json.loads(capsys.readouterr().out)["frame"] == "fixed"
+    assert main(args + ["--frame", "rotating"]) == 2  # periodic there: refused, not frozen
+    assert "periodic" in capsys.readouterr().err

@@ -40,6 +40,7 @@ __all__ = ["growth_rate", "unstable_intervals", "stability_chart", "StabilityRes
 
 def growth_rate(sys: LinearSystem, speeds) -> np.ndarray:
     """max Re(lambda) at each speed (batched eigenvalues), and the scale max |lambda|."""
+    sys = require_time_invariant(sys, "growth_rate", speeds)
     lam = np.linalg.eigvals(sys.state_matrix(np.asarray(speeds, dtype=float)))
     return lam.real.max(axis=-1), np.abs(lam).max(axis=-1)
 

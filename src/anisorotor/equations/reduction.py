@@ -184,20 +184,20 @@ def modal_reduction(eq, n_modes: int):
 
 
 def truncation_error(full: LinearSystem, reduced: LinearSystem, speeds, n_pairs: int | None = None) -> float:
-    """Largest relative eigenvalue error of reduced time-invariant equations against the full ones.
+    """Largest relative eigenvalue error of reduced equations against the full ones (periodic ones at rest only).
 
     At every speed the ``n_pairs`` eigenvalues of smallest magnitude with
     ``Im >= 0`` (default: half of the reduced system's) are compared,
     ``max |lambda_red - lambda_full| / |lambda_full|``; the speeds should cover
     the range the reduced model is used in.
     """
-    for eq in (full, reduced):
-        if eq.is_periodic:
-            raise ValueError("truncation_error: eigenvalues need time-invariant equations; compare Floquet "
-                             "multipliers of periodic ones")
+    speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+    if (full.is_periodic or reduced.is_periodic) and np.any(speeds != 0.0):
+        raise ValueError("truncation_error: eigenvalues at a speed need time-invariant equations (periodic "
+                         "ones are frozen at phase 0 at rest only); compare Floquet multipliers instead")
     n_pairs = n_pairs or max(1, reduced.n // 2)
     worst = 0.0
-    for w in np.atleast_1d(np.asarray(speeds, dtype=float)):
+    for w in speeds:
         lf = np.linalg.eigvals(full.state_matrix(w))
         lr = np.linalg.eigvals(reduced.state_matrix(w))
         lf = lf[lf.imag >= 0]
