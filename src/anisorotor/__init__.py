@@ -19,7 +19,12 @@ from .floquet import floquet, floquet_chart, floquet_unstable_intervals, Floquet
 from .simulate import simulate, harmonic_response, SimulationResult
 from .spectral import spectral_map, spectrogram
 
-__version__ = "0.1.0"
+from importlib.metadata import PackageNotFoundError, version as _version
+
+try:  # one source for the version: pyproject.toml, through the installed metadata
+    __version__ = _version("anisorotor")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree that was never installed
+    __version__ = "0+unknown"
 
 __all__ = [
     "ModelOptions", "LinearSystem", "PeriodicSystem", "equations", "as_equations", "default_frame",
