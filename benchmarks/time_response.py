@@ -18,7 +18,8 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from anisorotor import equations, load_case
+from anisorotor import load_case
+from anisorotor.equations import equations
 from anisorotor.simulate import simulate
 
 

@@ -244,7 +244,8 @@ def test_periodic_equations_are_refused_by_every_route():
     """modal, campbell and unstable_intervals refuse periodic equations at a speed, whether they get a
     rotor periodic in both frames, its equations, equations in a periodic frame, or a massive-bearing
     LinearSystem with phase parts."""
-    from anisorotor import campbell, equations, load_case, modal, unstable_intervals
+    from anisorotor import campbell, load_case, modal, unstable_intervals
+    from anisorotor.equations import equations
     from anisorotor.equations import PeriodicError
 
     both = load_case(F3)  # asymmetric shaft on anisotropic bearings

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from anisorotor import equations, load_case, natural_frequencies
+from anisorotor import load_case, natural_frequencies
+from anisorotor.equations import equations
 from anisorotor.elements import Material, ShaftElement, timoshenko_shapes
 from anisorotor.modal import modal
 from anisorotor.equations import modal_reduction, truncation_error

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy.optimize import linear_sum_assignment
 
-from anisorotor import equations, load_case, modal, natural_frequencies
+from anisorotor import load_case, modal, natural_frequencies
+from anisorotor.equations import equations
 from anisorotor.cli import main
 from anisorotor.floquet import Floquet, floquet, floquet_chart, floquet_unstable_intervals
 from anisorotor.io import case_builder

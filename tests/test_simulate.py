@@ -7,7 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from anisorotor import equations, load_case, natural_frequencies
+from anisorotor import load_case, natural_frequencies
+from anisorotor.equations import equations
 from anisorotor.cli import main
 from anisorotor.modal import modal
 from anisorotor.simulate import harmonic_response, simulate

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from anisorotor import equations, load_case, unstable_intervals
+from anisorotor import load_case, unstable_intervals
+from anisorotor.equations import equations
 from anisorotor.stability import growth_rate
 
 HZ = 2 * np.pi

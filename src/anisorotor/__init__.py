@@ -11,7 +11,7 @@ from .elements import Disk, FlexibleBearing, Material, PointMass, RigidSupport, 
 from .rotor import Rotor, RotorError
 from .sections import Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
 from .options import ModelOptions
-from .equations import LinearSystem, PeriodicSystem, equations, as_equations, default_frame
+from .equations import LinearSystem, PeriodicSystem, as_equations, default_frame
 from .modal import modal, campbell, natural_frequencies, ModalResult, CampbellResult
 from .stability import unstable_intervals, stability_chart, StabilityResult, ChartResult
 from .io import load_case, save_case, list_cases, CaseError
@@ -27,7 +27,7 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree th
     __version__ = "0+unknown"
 
 __all__ = [
-    "ModelOptions", "LinearSystem", "PeriodicSystem", "equations", "as_equations", "default_frame",
+    "ModelOptions", "LinearSystem", "PeriodicSystem", "as_equations", "default_frame",
     "natural_frequencies", "Damping", "Disk", "FlexibleBearing", "Material", "RigidSupport", "ShaftElement",
     "twisted_shaft", "Rotor", "RotorError", "Circle", "Ellipse", "FlattedCircle",
     "GeneralSection", "Rectangle", "modal", "campbell", "ModalResult", "CampbellResult",
