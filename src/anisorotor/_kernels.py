@@ -12,7 +12,8 @@ coefficient arrays are packed by :mod:`anisorotor.simulate`:
 ``vecs`` (5, n), ``M^-1`` times ``f2, f3, f1, g_c, g_s``.
 ``smat`` (same layout, 2 nd rows): the force of the shaft on each disk centre W in
     the rotating frame, ``F_el`` (restoring sign), used by the torque equation (A.20).
-``disk`` (nd, 4): ``i_zeta, i_eta, eps cos(ecc angle), eps sin(ecc angle)``.
+``disk`` (nd, 5): ``i_zeta, i_eta, eps cos(ecc angle), eps sin(ecc angle), bound``: the radial
+    amplitude (m) at which the disk stops the run (its safety bearing's clearance; inf for none).
 ``par`` (B, 4): ``mode`` (0 prescribed acceleration, 1 driving torque), ``T_a``,
     ``alpha``, ``Omega_stop`` (stop when Omega reaches it; inf for none).
 """
@@ -141,7 +142,7 @@ def _check(y, disk, limit, peak, peak_w, peak_t, t, b):
             peak[b, d] = r
             peak_w[b, d] = W
             peak_t[b, d] = t
-        if r > limit:
+        if r > min(limit, disk[d, 4]):
             status = DIVERGED
     return status
 

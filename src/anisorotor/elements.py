@@ -494,6 +494,10 @@ class Disk:
         epsilon, the distance of the centre of gravity S from the shaft centre W, m.
     eccentricity_angle : float
         phi, the angular position of S in the rotating frame (rad), Eq. 2.2.
+    clearance : float or None
+        Radial clearance (m) of a safety (catcher) bearing around the disk, as on the seed's
+        test rig (Sec. 4.1.1): a simulation stops as diverged when the disk's radial amplitude
+        reaches it.  None: no safety bearing.
     """
 
     node: int
@@ -502,6 +506,7 @@ class Disk:
     axial_inertia: float = 0.0
     eccentricity: float = 0.0
     eccentricity_angle: float = 0.0
+    clearance: float | None = None
 
     def matrices(self) -> dict[str, np.ndarray]:
         """The disk's 4 x 4 coefficient matrices at its node (Eqs. 2.71 and 2.75)."""

@@ -159,9 +159,12 @@ class DiskSpec(_Strict):
     eccentricity: float = 0.0  # m
     eccentricity_angle_deg: float | None = None  # deg
     eccentricity_angle: float | None = None  # rad
+    clearance: float | None = None  # m, radial clearance of a safety bearing around the disk
 
     @model_validator(mode="after")
     def _check(self):
+        if self.clearance is not None and not (math.isfinite(self.clearance) and self.clearance > 0):
+            raise ValueError(f"clearance: must be a positive length in m, got {self.clearance}")
         if math.isfinite(self.mass) and self.mass <= 0:
             raise ValueError(f"mass: must be positive, got {self.mass}")
         for k in ("polar_inertia", "eccentricity", "axial_inertia"):
@@ -181,7 +184,7 @@ class DiskSpec(_Strict):
             self.polar_inertia / self.inertia_ratio if self.inertia_ratio else 0.0)
         angle = self.eccentricity_angle if self.eccentricity_angle is not None else math.radians(
             self.eccentricity_angle_deg or 0.0)
-        return Disk(self.node, self.mass, self.polar_inertia, ta, self.eccentricity, angle)
+        return Disk(self.node, self.mass, self.polar_inertia, ta, self.eccentricity, angle, self.clearance)
 
 
 class BearingSpec(_Strict):
@@ -510,7 +513,8 @@ def rotor_to_dict(rotor: Rotor) -> dict:
     for d in rotor.disks:
         out["disks"].append({"node": d.node, "mass": d.mass, "polar_inertia": d.polar_inertia,
                              "axial_inertia": d.axial_inertia, "eccentricity": d.eccentricity,
-                             **_deg_or_rad(d.eccentricity_angle, "eccentricity_angle")})
+                             **_deg_or_rad(d.eccentricity_angle, "eccentricity_angle"),
+                             **({"clearance": d.clearance} if d.clearance is not None else {})})
     for b in rotor.bearings:
         if isinstance(b, FlexibleBearing):
             out["bearings"].append({"node": b.node, "kind": "flexible", "stiffness_z": b.stiffness_z,

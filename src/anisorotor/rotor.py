@@ -165,6 +165,8 @@ class Rotor:
                 v = getattr(d, attr)
                 if not (np.isfinite(v) and v >= 0):
                     raise RotorError(f"disks.{k}.{attr}", f"must be finite and not negative, got {v}")
+            if d.clearance is not None and not (np.isfinite(d.clearance) and d.clearance > 0):
+                raise RotorError(f"disks.{k}.clearance", f"must be a positive length in m, got {d.clearance}")
             if d.node in seen:
                 raise RotorError(f"disks.{k}.node", f"node {d.node} already has disk {seen[d.node]}")
             seen[d.node] = k

@@ -31,9 +31,13 @@ step defaults to ``2 pi / (points_per_period * omega_max)`` with ``omega_max``
 the largest eigenvalue modulus of the state matrix over the run's speeds (or
 twice the top speed, whichever is larger).
 
-A run stops cleanly when the radial amplitude ``sqrt(y^2 + z^2)`` of any disk
-passes ``limit`` (default 1.5 mm, the test rig's safety-bearing clearance); the
-time and speed are reported.
+A run stops cleanly, as diverged, when the radial amplitude ``sqrt(y^2 + z^2)``
+of a disk reaches the clearance of its safety bearing (``clearance`` of the disk,
+a property of the machine: the test rig's 1.5 mm), or ``limit`` for every disk
+when one is given.  A disk without a safety bearing stops the run only past
+:data:`DIVERGENCE_BOUND` (1 m), far beyond any linear model's validity: that is
+the numerical growth of an unstable rotor, not a contact.  The time and speed
+are reported.
 """
 
 from __future__ import annotations
@@ -47,10 +51,11 @@ from . import _kernels as K
 from .equations import LinearSystem, PeriodicSystem, as_equations, external_damping_coefficient, is_equations
 
 __all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicResponse", "compile_model",
-           "default_step", "DEFAULT_LIMIT"]
+           "default_step", "DIVERGENCE_BOUND"]
 
-#: radial amplitude (m) at which a run counts as diverged: the test rig's safety-bearing clearance
-DEFAULT_LIMIT = 1.5e-3
+#: radial amplitude (m) past which a disk without a safety bearing stops a run as diverged: numerical
+#: growth of an unstable rotor, far beyond any linear model's validity (module notes)
+DIVERGENCE_BOUND = 1.0
 #: |h lambda| on the imaginary axis up to which classical RK4 stays stable (2.83), with a margin
 RK4_LIMIT = 2.5
 #: the most integration steps (runs x steps) one call may take, and the most memory for its records
@@ -171,7 +176,7 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
         idx += [iz, ie]
         c, s = math.cos(d.eccentricity_angle), math.sin(d.eccentricity_angle)
         e = d.eccentricity if unbalance else 0.0
-        drow.append([iz, ie, e * c, e * s])
+        drow.append([iz, ie, e * c, e * s, d.clearance if d.clearance is not None else np.inf])
     nd = len(disks)
     smat = np.zeros((3 * nh + 3, max(2 * nd, 1), n))
     if nd:
@@ -192,7 +197,7 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
             mean_mats.pop(key + sfx, None)
     mean = LinearSystem(mean_mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
     return Compiled(sys, n, H, mats, vecs, np.ascontiguousarray(smat),
-                    np.array(drow, dtype=float).reshape(nd, 4), theta, [d.node for d in disks], mean,
+                    np.array(drow, dtype=float).reshape(nd, 5), theta, [d.node for d in disks], mean,
                     bool(gravity), bool(unbalance))
 
 
@@ -318,6 +323,7 @@ class SimulationResult:
     params: dict = field(default_factory=dict)
     state: np.ndarray | None = None  # (R, S, 2n) when record="state"
     eccentricity: np.ndarray | None = None
+    limits: np.ndarray | None = None  # each disk's bound (m): its safety bearing's clearance, limit or the bound
 
     @property
     def z(self):
@@ -420,7 +426,7 @@ def _as_array(x):
 def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float = 0.0,
              stop_speed: float | None = None, duration: float | None = None, method: str = "rk4",
              dt: float | None = None, points_per_period: float = 40.0, output_dt: float | None = None,
-             max_records: int = 200_000, limit: float = DEFAULT_LIMIT, initial="auto", start_angle: float = 0.0,
+             max_records: int = 200_000, limit: float | None = None, initial="auto", start_angle: float = 0.0,
              gravity: bool = True, unbalance: bool = True, rtol: float | None = None, atol=None,
              record: str = "disks", progress=None, compiled: Compiled | None = None) -> SimulationResult:
     """Integrate the forced response in time.
@@ -444,8 +450,9 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
     output_dt : float
         Sampling of the records (a multiple of the step for RK4); default every step,
         thinned to at most ``max_records`` samples.
-    limit : float
-        Radial amplitude (m) of any disk at which a run stops as diverged.
+    limit : float, optional
+        Radial amplitude (m) of any disk at which a run stops as diverged; default: each disk's
+        ``clearance`` (its safety bearing), :data:`DIVERGENCE_BOUND` for a disk without one.
     initial : "auto", "rest", "static", "harmonic" or array
         ``auto``: the harmonic steady state at the (start) speed for time-invariant
         systems (steady running before the run starts), else the quasi-static
@@ -603,9 +610,9 @@ class Solver:
         if self.method == "rk4":
             _integrate_rk4(comp, y, events.t_end, events.status, op.par, hb, np.full(b, out.nsteps, dtype=np.int64),
                            np.full(b, out.stride, dtype=np.int64), events.limit, out.index, out.rec, out.nrec,
-                           events.peak, events.peak_w, events.peak_t, progress)
+                           events.peak, events.peak_w, events.peak_t, progress, events.disk)
         else:
-            disk = np.ascontiguousarray(comp.disk if len(comp.disk_nodes) else np.zeros((0, 4)))
+            disk = events.disk
             with _threads(b):
                 _dopri_loop(comp, y, events.t_end, events.status, hb, np.full(b, float(op.duration)),
                             np.full(b, out.dt), comp.n, disk, op.par, events.limit, self.rtol, self.atol, out.index,
@@ -685,11 +692,17 @@ class Recorder:
 
 @dataclass
 class Events:
-    """Stop events and their record: divergence at ``limit`` (radial amplitude of any disk), the stop
-    speed (in the operation), the end of the duration; the peak amplitude of every disk on the way."""
+    """Stop events and their record: divergence (a disk's radial amplitude at the clearance of its safety
+    bearing, at ``limit`` when one is given, else past :data:`DIVERGENCE_BOUND`), the stop speed (in the
+    operation), the end of the duration; the peak amplitude of every disk on the way.
+
+    ``disk`` is the kernels' disk table with each disk's bound in its last column; ``limits`` the bounds.
+    """
 
     limit: float
     status: np.ndarray
+    disk: np.ndarray
+    limits: np.ndarray
     t_end: np.ndarray
     peak: np.ndarray
     peak_w: np.ndarray
@@ -697,12 +710,17 @@ class Events:
 
     @classmethod
     def make(cls, comp, op, limit, y0) -> "Events":
-        if not (np.isfinite(limit) and limit > 0):
-            raise ValueError(f"limit: must be a positive length in m, got {limit}")
+        disk = np.ascontiguousarray(comp.disk.copy() if len(comp.disk_nodes) else np.zeros((0, 5)))
+        if limit is None:
+            limit = DIVERGENCE_BOUND
+        else:
+            if not (np.isfinite(limit) and limit > 0):
+                raise ValueError(f"limit: must be a positive length in m, got {limit}")
+            disk[:, 4] = np.inf  # a limit given overrides the safety bearings' clearances
         b, nd = op.runs, max(len(comp.disk_nodes), 1)
-        ev = cls(float(limit), np.zeros(b, dtype=np.int64), np.zeros(b), np.zeros((b, nd)), np.zeros((b, nd)),
-                 np.zeros((b, nd)))
-        ev.status[:] = [K._check(y0[k], comp.disk, ev.limit, ev.peak, ev.peak_w, ev.peak_t, 0.0, k)
+        ev = cls(float(limit), disk, np.minimum(disk[:, 4], float(limit)), np.zeros(b, dtype=np.int64), np.zeros(b),
+                 np.zeros((b, nd)), np.zeros((b, nd)), np.zeros((b, nd)))
+        ev.status[:] = [K._check(y0[k], ev.disk, ev.limit, ev.peak, ev.peak_w, ev.peak_t, 0.0, k)
                         for k in range(b)]
         return ev
 
@@ -724,13 +742,14 @@ def _result(comp, op, solver, out, ev, y, given) -> SimulationResult:
     return SimulationResult(rec[:, :, -1], rec[:, :, 0: 2 * nd: 2], rec[:, :, 1: 2 * nd: 2], rec[:, :, -3],
                             rec[:, :, -2], [STATUS.get(int(s), str(s)) for s in ev.status], ev.peak[:, :nd],
                             ev.peak_w[:, :nd], ev.peak_t[:, :nd], ev.t_end.copy(), y[:, -1].copy(),
-                            list(comp.disk_nodes), ev.limit, op.mode, params, state, ecc)
+                            list(comp.disk_nodes), float(np.min(ev.limits, initial=ev.limit)), op.mode, params,
+                            state, ecc, ev.limits.copy())
 
 
 def _integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
-                   progress=None):
-    """Run the compiled RK4 kernel in chunks (a progress report between chunks)."""
-    disk = np.ascontiguousarray(comp.disk if comp.disk.size else np.zeros((0, 4)))
+                   progress, disk):
+    """Run the compiled RK4 kernel in chunks (a progress report between chunks); ``disk`` the disk table
+    with each disk's bound (:class:`Events`)."""
     done = np.zeros(Y.shape[0], dtype=np.int64)
     total = int(nsteps.max())
     chunk = max(2000, total // 100)

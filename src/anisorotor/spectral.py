@@ -181,7 +181,7 @@ def spectral_map(model, speeds, revolutions: int = 48, samples_per_rev: int = 32
     ev = Events.make(comp, op, limit, y)
     ev.status[:] = 0
     _integrate_rk4(comp, y, ev.t_end, ev.status, op.par, sch.h, sch.nsteps, sch.sub, ev.limit, index, rec, nrec,
-                   ev.peak, ev.peak_w, ev.peak_t, progress)
+                   ev.peak, ev.peak_w, ev.peak_t, progress, ev.disk)
     diverged = ev.status != K.DONE
     if comp.H == 0:
         # no steady state where the eigenvalues grow: a harmonic start would hide it for a while

@@ -11,7 +11,8 @@ from . import QUIET, UsageError
 from .common import check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, write_dataset
 
 LIMIT_HELP = ("radial amplitude sqrt(y^2+z^2) of any disk, in m, at which a run counts as diverged and stops "
-              "(default 1.5e-3: the test rig's safety-bearing clearance)")
+              "(default: each disk's safety-bearing clearance from the case, e.g. the test rig's 1.5e-3; "
+              "1 m, numerical growth, for a disk without one)")
 
 
 def register(sub, common):
@@ -25,7 +26,7 @@ def register(sub, common):
     p.add_argument("--to", dest="hi", type=float, help="stop speed, rad/s (required with --accelerate "
                    "unless --duration is given; optional with --torque)")
     p.add_argument("--duration", type=float, help="seconds (required for --speed and --torque)")
-    p.add_argument("--limit", type=float, default=1.5e-3, help=LIMIT_HELP)
+    p.add_argument("--limit", type=float, default=None, help=LIMIT_HELP)
     p.add_argument("--method", choices=["rk4", "dopri5"], default="rk4",
                    help="fixed-step RK4 (the seed's) or adaptive Dormand-Prince 5(4)")
     p.add_argument("--dt", type=float, help="RK4 step in s (default: 1/40 of the shortest natural period)")
@@ -54,7 +55,7 @@ def register(sub, common):
     p.add_argument("--accelerate", type=float, required=True, metavar="ALPHA", help="rad/s^2")
     p.add_argument("--from", dest="lo", type=float, default=0.0, help="rad/s")
     p.add_argument("--to", dest="hi", type=float, required=True, help="rad/s")
-    p.add_argument("--limit", type=float, default=1.5e-3, help=LIMIT_HELP)
+    p.add_argument("--limit", type=float, default=None, help=LIMIT_HELP)
     p.add_argument("--disk", type=int, default=-1, help="disk index (default the last)")
     p.add_argument("--window", type=float, help="window length in s (default 1/60 of the run)")
     p.add_argument("--fmax", type=float, help="highest frequency shown, Hz")
@@ -67,7 +68,7 @@ def register(sub, common):
     p.add_argument("--speed", type=float, required=True, help="rad/s")
     p.add_argument("--revolutions", type=float, default=20.0, help="revolutions simulated (default 20)")
     p.add_argument("--show", type=float, default=3.0, help="last revolutions drawn (default 3)")
-    p.add_argument("--limit", type=float, default=1.5e-3, help=LIMIT_HELP)
+    p.add_argument("--limit", type=float, default=None, help=LIMIT_HELP)
     p.add_argument("--plot", help="figure (.png, .svg, .pdf)")
     p.add_argument("--out", help="write the time histories (.nc or .csv)")
     p.set_defaults(func=cmd_orbit)
@@ -90,7 +91,8 @@ def cmd_simulate(args):
 
     check_plot_path(args.plot)
     check_out_path(args.out)
-    _positive(args.limit, "--limit")
+    if args.limit is not None:
+        _positive(args.limit, "--limit")
     if args.dt is not None:
         _positive(args.dt, "--dt")
     if args.duration is not None:
@@ -142,7 +144,7 @@ def cmd_simulate(args):
         for node, a, w in zip(res.disk_nodes, summary["peak_amplitude"], summary["peak_speed"]):
             print(f"  disk at node {node}: peak radial amplitude {a:.4g} m at {w:.5g} rad/s")
         if summary["diverged"]:
-            print(f"  diverged: passed {args.limit:g} m at {summary['diverged_at_speed']:.5g} rad/s")
+            print(f"  diverged: passed {res.limit:g} m at {summary['diverged_at_speed']:.5g} rad/s")
 
 
 def _speeds(args):
@@ -198,7 +200,8 @@ def cmd_spectrogram(args):
 
     check_plot_path(args.plot)
     check_out_path(args.out)
-    _positive(args.limit, "--limit")
+    if args.limit is not None:
+        _positive(args.limit, "--limit")
     lo, hi = finite_speed(args.lo, "--from"), finite_speed(args.hi, "--to")
     if not math.isfinite(args.accelerate) or (hi - lo) * args.accelerate <= 0:
         raise UsageError(f"--accelerate: a run at {args.accelerate} rad/s^2 from {lo} never reaches {hi}")
