@@ -1,9 +1,12 @@
 """anisorotor: dynamics of anisotropic rotors (after Malta 2009).
 
-A massless shaft of elements with asymmetric cross-sections at different
-orientations, rigid disks with gyroscopic moments, internal and external
-damping, rigid or flexible bearings; eigenvalue, Campbell and stability
-analysis in the rotating frame.
+A shaft of elements with asymmetric cross-sections at different orientations
+(massless, or with distributed mass and shear), rigid disks with gyroscopic
+moments, internal and external damping, gravity and unbalance, rigid or
+anisotropic flexible bearings, in the rotating or the fixed frame; eigenvalues,
+Campbell diagrams, stability charts, Floquet stability of periodic equations,
+time response at constant speed, in a run-up and under a driving torque,
+spectral maps and spectrograms.
 """
 
 from .damping import Damping

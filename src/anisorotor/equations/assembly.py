@@ -111,7 +111,7 @@ def assemble(rotor, frame: str = "rotating") -> LinearSystem:
 
     Bearing damping is a part's term and is included; the rotor's internal and
     external :class:`~anisorotor.damping.Damping` is added after condensation
-    (:func:`anisorotor.equations.damping.add_damping`).  Loads are carried in the
+    (:func:`anisorotor.equations.pipeline.add_damping`).  Loads are carried in the
     rotating frame only.
 
     Examples

@@ -1,0 +1,102 @@
+# The documentation site: `mkdocs build --strict` (the 'docs' extra; warnings are errors, CI runs it in
+# tests/test_docs_build.py). The API reference is rendered from the numpydoc docstrings by
+# mkdocstrings-python; the tutorial notebook is rendered by mkdocs-jupyter, with its stored outputs.
+site_name: anisorotor
+site_description: Dynamics of anisotropic rotors, after Malta (TU Darmstadt, 2009)
+docs_dir: docs
+# the griffe extension of the API pages (docs/_ext) is build code, not a page
+exclude_docs: |
+  /_ext/
+# under build/, which git ignores
+site_dir: build/site
+# page.html rather than page/: the built site also works opened from disk (file://)
+use_directory_urls: false
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+    - search.highlight
+
+nav:
+  - Home: index.md
+  - Tutorials:
+      - A first rotor (notebook): tutorials/first-rotor.ipynb
+  - Guides:
+      - User guide: user-guide.md
+      - Case files: case-files.md
+      - Conventions: conventions.md
+      - Floquet stability: floquet.md
+      - Time domain: time-domain.md
+      - Distributed mass and ROSS: distributed.md
+  - API reference:
+      - Overview: api/index.md
+      - anisorotor: api/anisorotor.md
+      - Model:
+          - sections: api/sections.md
+          - elements: api/elements.md
+          - damping: api/damping.md
+          - options: api/options.md
+          - rotor: api/rotor.md
+          - io: api/io.md
+      - Equations:
+          - equations: api/equations.md
+          - equations.assembly: api/equations.assembly.md
+          - equations.frames: api/equations.frames.md
+          - equations.damping: api/equations.damping.md
+          - equations.reduction: api/equations.reduction.md
+          - equations.system: api/equations.system.md
+          - equations.periodic: api/equations.periodic.md
+          - equations.pipeline: api/equations.pipeline.md
+      - Analyses:
+          - modal: api/modal.md
+          - stability: api/stability.md
+          - scanning: api/scanning.md
+          - floquet: api/floquet.md
+          - simulate: api/simulate.md
+          - spectral: api/spectral.md
+      - Plotting:
+          - plotting: api/plotting.md
+          - plotting_floquet: api/plotting_floquet.md
+          - plotting_time: api/plotting_time.md
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - toc:
+      permalink: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - pymdownx.details
+
+plugins:
+  - search
+  - mkdocs-jupyter:
+      # rendered with the outputs stored in the notebook: the build does not re-run it (the tests do)
+      execute: false
+      include_source: true
+      include: ["*.ipynb"]
+      # no cache directory left behind (one notebook converts in a second)
+      cache: false
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [src]
+          options:
+            extensions:
+              - docs/_ext/sphinx_roles.py:SphinxRoles
+            docstring_style: numpy
+            docstring_section_style: table
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            show_signature_annotations: true
+            separate_signature: true
+            members_order: source
+            filters: ["!^_"]
+            show_submodules: false
+            merge_init_into_class: true
+            heading_level: 1
