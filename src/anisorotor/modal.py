@@ -181,6 +181,16 @@ class ModalResult:
     def to_xarray(self):
         import xarray as xr
 
+    def to_dict(self) -> dict:
+        """Plain data (what ``anisorotor modal --json`` prints): one entry per eigenvalue pair."""
+        p = self.pairs
+        return {"speed": self.speed, "frame": self.frame,
+                "damped_frequencies": self.damped_frequencies.tolist(),
+                "fixed_frame_frequencies": self.fixed_frame_frequencies.tolist(),
+                "eigenvalues": [[float(lam.real), float(lam.imag)] for lam in self.eigenvalues],
+                "whirl": ["forward" if self.whirl[i] > 0 else "backward" for i in p],
+                "stable": self.is_stable}
+
         k = np.arange(self.eigenvalues.size)
         return xr.Dataset(
             {"eigenvalue_real": ("mode", self.eigenvalues.real, {"units": "1/s"}),
@@ -248,6 +258,11 @@ class CampbellResult:
 
     def to_xarray(self):
         import xarray as xr
+
+    def to_dict(self) -> dict:
+        """Plain data (what ``anisorotor campbell --json`` prints)."""
+        return {"speeds": self.speeds.tolist(), "frame": self.frame, "omega1": self.omega1,
+                "eigenvalues_real": self.eigenvalues.real.tolist(), "eigenvalues_imag": self.eigenvalues.imag.tolist()}
 
         return xr.Dataset(
             {"decay_rate": (("speed", "mode"), self.eigenvalues.real, {"units": "1/s"}),

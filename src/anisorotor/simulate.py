@@ -349,8 +349,8 @@ class SimulationResult:
     def n_runs(self) -> int:
         return self.time.shape[0]
 
-    def summary(self, run: int = 0) -> dict:
-        """The JSON summary of one run (what ``anisorotor simulate --json`` prints)."""
+    def to_dict(self, run: int = 0) -> dict:
+        """Plain data of one run (what ``anisorotor simulate --json`` prints): status, peaks, where it ended."""
         div = bool(self.diverged[run])
         return {
             "mode": self.mode, "status": self.status[run],
@@ -366,7 +366,8 @@ class SimulationResult:
         }
 
     def to_xarray(self):
-        """Labelled dataset: dims (time, disk) for one run, (run, sample, disk) for a batch.
+        """Labelled dataset with dims (run, sample, disk) whatever the number of runs; ``time`` is a
+        (run, sample) coordinate, NaN past the end of a run that stopped early.
 
         Examples
         --------
@@ -385,29 +386,18 @@ class SimulationResult:
                       for k, v in self.params.items() if isinstance(v, (int, float, str)) or v is None})
         units = {"zeta": "m", "eta": "m", "z": "m", "y": "m", "radial": "m", "angle": "rad", "speed": "rad/s"}
         data = {"zeta": self.zeta, "eta": self.eta, "z": self.z, "y": self.y, "radial": self.radial}
-        if self.n_runs == 1:
-            dims = ("time", "disk")
-            vars_ = {k: (dims, v[0], {"units": units[k]}) for k, v in data.items()}
-            vars_["angle"] = (("time",), self.angle[0], {"units": "rad"})
-            vars_["speed"] = (("time",), self.speed[0], {"units": "rad/s"})
-            ok = np.isfinite(self.time[0])
-            ds = xr.Dataset(vars_, coords={"time": ("time", self.time[0], {"units": "s"}),
-                                           "disk": ("disk", np.array(self.disk_nodes), {"long_name": "disk node"})})
-            ds = ds.isel(time=np.flatnonzero(ok))
-            attrs.update({"peak_amplitude_m": self.peak_amplitude[0], "peak_speed_rad_s": self.peak_speed[0],
-                          "end_time_s": float(self.end_time[0]), "end_speed_rad_s": float(self.end_speed[0])})
-        else:
-            dims = ("run", "sample", "disk")
-            vars_ = {k: (dims, v, {"units": units[k]}) for k, v in data.items()}
-            vars_["angle"] = (("run", "sample"), self.angle, {"units": "rad"})
-            vars_["speed"] = (("run", "sample"), self.speed, {"units": "rad/s"})
-            vars_["peak_amplitude"] = (("run", "disk"), self.peak_amplitude, {"units": "m"})
-            vars_["peak_speed"] = (("run", "disk"), self.peak_speed, {"units": "rad/s"})
-            vars_["end_time"] = (("run",), self.end_time, {"units": "s"})
-            vars_["end_speed"] = (("run",), self.end_speed, {"units": "rad/s"})
-            ds = xr.Dataset(vars_, coords={"time": (("run", "sample"), self.time, {"units": "s"}),
-                                           "disk": ("disk", np.array(self.disk_nodes)),
-                                           "run": ("run", np.arange(self.n_runs))})
+        dims = ("run", "sample", "disk")
+        vars_ = {k: (dims, v, {"units": units[k]}) for k, v in data.items()}
+        vars_["angle"] = (("run", "sample"), self.angle, {"units": "rad"})
+        vars_["speed"] = (("run", "sample"), self.speed, {"units": "rad/s"})
+        vars_["peak_amplitude"] = (("run", "disk"), self.peak_amplitude, {"units": "m"})
+        vars_["peak_speed"] = (("run", "disk"), self.peak_speed, {"units": "rad/s"})
+        vars_["end_time"] = (("run",), self.end_time, {"units": "s"})
+        vars_["end_speed"] = (("run",), self.end_speed, {"units": "rad/s"})
+        vars_["status"] = (("run",), np.array(self.status, dtype=object))
+        ds = xr.Dataset(vars_, coords={"time": (("run", "sample"), self.time, {"units": "s"}),
+                                       "disk": ("disk", np.array(self.disk_nodes), {"long_name": "disk node"}),
+                                       "run": ("run", np.arange(self.n_runs))})
         ds.attrs.update({k: (np.asarray(v) if not isinstance(v, str) else v) for k, v in attrs.items()})
         return ds
 

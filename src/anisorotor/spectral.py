@@ -101,6 +101,17 @@ class SpectralMap:
                 out.append(-Bc / (2 * A) if A < 0 else w[i])
         return np.array(out)
 
+    def to_dict(self, disk: int = -1) -> dict:
+        """Plain data of one disk (what ``anisorotor spectral-map --json`` prints): the Omega and 2 Omega
+        amplitudes at every speed and their peak speeds."""
+        d = disk % len(self.disk_nodes)
+        return {"disk_node": self.disk_nodes[d], "rule": self.rule,
+                "order1_peaks_hz": (self.peak_speeds(1, d) / 2 / np.pi).tolist(),
+                "order2_peaks_hz": (self.peak_speeds(2, d) / 2 / np.pi).tolist(),
+                "diverged_speeds": self.speeds[self.diverged].tolist(),
+                "speeds": self.speeds.tolist(), "order1_amplitude_m": self.z1[:, d].tolist(),
+                "order2_amplitude_m": self.z2[:, d].tolist()}
+
     def to_xarray(self):
         """Dataset with dims (speed, order, disk).
 
@@ -261,6 +272,12 @@ class Spectrogram:
 
     def to_xarray(self):
         import xarray as xr
+    def to_dict(self) -> dict:
+        """Plain data: times, speeds, frequencies and the amplitude (frequency x time)."""
+        return {"disk": self.disk, "nperseg": self.nperseg, "times": self.times.tolist(),
+                "speeds": self.speeds.tolist(), "frequencies_hz": self.frequencies.tolist(),
+                "amplitude_m": self.amplitude.tolist()}
+
 
         return xr.Dataset({"amplitude": (("frequency", "time"), self.amplitude, {"units": "m"})},
                           coords={"frequency": ("frequency", self.frequencies, {"units": "Hz"}),

@@ -101,7 +101,8 @@ class StabilityResult:
         return xr.Dataset({"growth_rate": ("speed", self.growth, {"units": "1/s",
                                                                    "long_name": "max Re(lambda)"})},
                           coords={"speed": ("speed", self.speeds, {"units": "rad/s"})},
-                          attrs={"unstable": str(self.unstable), "method": self.method})
+                          attrs={"method": self.method, "unstable_from_rad_s": bounds[:, 0],
+                                 "unstable_to_rad_s": bounds[:, 1]})
 
     def plot(self, path=None, **kw):
         from .plotting import plot_growth
@@ -172,6 +173,12 @@ class ChartResult:
         import xarray as xr
 
         data = {"unstable": (("value", "speed"), self.unstable.astype(np.int8),
+    def to_dict(self) -> dict:
+        """Plain data (what ``anisorotor chart --json`` prints)."""
+        return {"key": self.key, "values": self.values.tolist(), "speeds": self.speeds.tolist(),
+                "normalized": bool(self.normalized), "method": self.method,
+                "unstable": self.unstable.astype(int).tolist(), "omega1": np.asarray(self.omega1).tolist()}
+
                              {"description": "1 where the rotor is unstable"}),
                 "omega1": ("value", self.omega1, {"units": "rad/s"}),
                 "natural_frequencies": (("value", "mode"), self.natural_frequencies, {"units": "rad/s"})}

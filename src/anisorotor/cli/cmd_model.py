@@ -139,12 +139,7 @@ def cmd_modal(args):
         res.plot(args.plot)
     p = res.pairs
     if args.json:
-        print_json({"speed": args.speed, "frame": res.frame,
-                    "damped_frequencies": res.damped_frequencies,
-                    "fixed_frame_frequencies": res.fixed_frame_frequencies,
-                    "eigenvalues": [[lam.real, lam.imag] for lam in res.eigenvalues],
-                    "whirl": ["forward" if res.whirl[i] > 0 else "backward" for i in p],
-                    "stable": res.is_stable})
+        print_json(res.to_dict())
         return 0
     print(f"speed {args.speed:g} rad/s, {res.frame} frame")
     print("mode  Re(lambda) [1/s]  Im(lambda) [rad/s]  whirl     fixed-frame [rad/s]")
@@ -209,8 +204,7 @@ def cmd_campbell(args):
     res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame)  # refuses a rotor periodic in both frames
     write_outputs(res, args)
     if args.json:
-        print_json({"speeds": res.speeds, "omega1": res.omega1,
-                    "eigenvalues_real": res.eigenvalues.real, "eigenvalues_imag": res.eigenvalues.imag})
+        print_json(res.to_dict())
     elif not (args.plot or args.out):
         print(f"{args.steps} speeds, {res.eigenvalues.shape[1]} eigenvalues; use --plot, --out or --json")
 
@@ -254,8 +248,7 @@ def cmd_chart(args):
         res = stability_chart(build, key, values, speeds, normalized=args.normalized, progress=progress)
     write_outputs(res, args)
     if args.json:
-        print_json({"key": key, "values": res.values, "speeds": res.speeds, "normalized": bool(args.normalized),
-                    "method": res.method, "unstable": res.unstable.astype(int), "omega1": res.omega1})
+        print_json(res.to_dict())
     elif not (args.plot or args.out):
         print(f"{values.size} x {speeds.size} chart ({res.method}): {int(res.unstable.sum())} unstable points; "
               "use --plot, --out or --json")

@@ -87,7 +87,7 @@ def sections(quick: bool) -> list[Section]:
     # Fig. 4.14: run-up of the rig at 4.71 rad/s^2
     start = 50.0 * HZ if quick else 0.0
     run = simulate(rig, accel=4.71, start_speed=start, stop_speed=90 * HZ, limit=1.5e-3)
-    s = run.summary()
+    s = run.to_dict()
     items.append(Figure("Fig. 4.14", "Dynamic responses in the time domain of the disks in z-direction, run-up at "
                         "4.71 rad/s^2 towards 90 Hz", plot_time_history(run, normalize=False, hz=True),
                         note=(f"from {start / HZ:.0f} Hz; " if quick else "from rest; ")
