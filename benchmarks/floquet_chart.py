@@ -1,101 +1,195 @@
-"""Benchmark: the Floquet chart of Fig. 2.18a (81 mu_W x 271 speeds, Omega/omega_1 0.3..3).
+"""Benchmark: the Floquet chart of Fig. 2.18a (81 mu_W x 271 speeds, Omega/omega_1 0.3..3), at matched accuracy.
 
-Package: :func:`anisorotor.floquet.floquet_chart` (Magnus 4 on a shared phase grid,
-compiled kernel, all speeds of a row in one batch).  Reference: a straightforward
-monodromy for a subset of points, scipy ``solve_ivp`` (DOP853, rtol 1e-10,
-atol 1e-12), one column of Psi(T) at a time, the state matrix assembled and the
-massless bearings condensed in the right-hand side at every call (plain numpy).
-Both run here, in this process, on the same machine.  Prints both times per
-point, the largest difference of the spectral radius over the subset, and last
-``speedup: X`` (reference time per point / package time per point).
+Package: :func:`anisorotor.floquet.floquet_chart` at its default ``accuracy=1e-6``
+on the multipliers (Magnus 4 on a shared phase grid, compiled kernel, all speeds
+of a row in one batch), timed over the whole chart (minimum of a few runs), time
+per point = chart time / points.
 
-    python benchmarks/floquet_chart.py [--ref-points 8] [--values 81] [--speeds 271]
+References, per point, on a sample of chart points drawn by stratified random
+sampling (seeded, a Latin hypercube: one point in each of ``--ref-points`` equal
+strata of the speed index, the mu_W strata permuted at random), so the mean time
+per point estimates the chart's mean, not its slowest corner.  Each builds the
+rotating-frame equations itself (:func:`anisorotor.equations.assemble`, the
+massless bearings condensed in the right-hand side at every call, plain numpy)
+and integrates over one period T = pi / Omega with scipy ``solve_ivp``:
+
+* DOP853, one column of Psi(T) at a time (the straightforward monodromy);
+* DOP853 on the whole matrix ODE Psi' = A(t) Psi (one call per point);
+* RK45 on the whole matrix ODE.
+
+Accuracy: the error of the spectral radius at the sampled points is measured
+against a tight solution (DOP853 on the matrix ODE, rtol 1e-12, atol 1e-14).  For
+each reference the rtol is the loosest in half decades from 1e-1 (atol = 1e-2 x
+rtol) whose largest error over the sample is at most the package's accuracy
+setting, 1e-6 -- matched to what the package promises.  The package's own error
+is measured too (much smaller: the Magnus integrator keeps undamped multipliers
+on the unit circle) and each reference is also timed at that error (floored at
+1e-10), for information.  Prints every ratio (reference time per point / package
+time per point) with its reference named, and last ``speedup: X``: the smallest
+ratio at the package's accuracy setting (the conservative one).
+
+    python benchmarks/floquet_chart.py [--quick] [--ref-points 8] [--values 81] [--speeds 271]
 """
 
 from __future__ import annotations
 
-import argparse
-import time
+import os
 
-import numpy as np
-from scipy.integrate import solve_ivp
+# one BLAS thread for the package and the references alike, set before numpy loads: on a shared,
+# loaded machine a multi-threaded BLAS oversubscribes the cores and its timings mean nothing
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
 
-from anisorotor.floquet import floquet_chart
-from anisorotor.io import case_builder
-from anisorotor.equations import assemble
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
+
+from anisorotor.equations import assemble  # noqa: E402
+from anisorotor.floquet import floquet_chart  # noqa: E402
+from anisorotor.io import case_builder  # noqa: E402
+
+ACCURACY = 1e-6  # the package's default accuracy on the multipliers
+FLOOR = 1e-10  # the finest error asked of a reference (the tight solution is good to ~1e-13)
+LADDER = 10.0 ** (-np.arange(2, 21) / 2.0)  # rtol 1e-1 .. 1e-10, half decades
 
 
-def reference_rho(rotor, speed):
-    """Spectral radius of Psi(T) by DOP853, column by column (rotating frame, Eqs. 2.134-2.141)."""
+def state_matrix(rotor, speed):
+    """A(t) of x' = A x in the rotating frame (Eqs. 2.134-2.141), massless bearings condensed at each call."""
     full = assemble(rotor, "rotating")
     m = full.mats
     massless = np.flatnonzero(~np.any(m["M"] != 0.0, axis=1))
     keep = np.setdiff1d(np.arange(full.n), massless)
-    ix = lambda a, b: np.ix_(a, b)  # noqa: E731
-    minv = np.linalg.inv(m["M"][ix(keep, keep)])
+    kk, km, mm, mk = np.ix_(keep, keep), np.ix_(keep, massless), np.ix_(massless, massless), np.ix_(massless, keep)
+    minv = np.linalg.inv(m["M"][kk])
     n = keep.size
-    fixed = {k: m[k] for k in ("D1", "K1", "K2")}
+    k_fixed = m["K0"] + speed * m["K1"] + speed**2 * m["K2"]
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, n:] = -minv @ (m["D0"] + speed * m["D1"])[kk]
 
-    def rhs(t, x):
+    def at(t):
         phi = speed * t
-        c2, s2 = np.cos(2 * phi), np.sin(2 * phi)
-        k = m["K0"] + c2 * m["K0c"] + s2 * m["K0s"] + speed * fixed["K1"] + speed**2 * fixed["K2"]
-        d = m["D0"] + speed * fixed["D1"]
-        kc = k[ix(keep, keep)] - k[ix(keep, massless)] @ np.linalg.solve(k[ix(massless, massless)],
-                                                                            k[ix(massless, keep)])
-        q, v = x[:n], x[n:]
-        return np.concatenate([v, -minv @ (kc @ q + d[ix(keep, keep)] @ v)])
+        k = k_fixed + np.cos(2 * phi) * m["K0c"] + np.sin(2 * phi) * m["K0s"]
+        a[n:, :n] = -minv @ (k[kk] - k[km] @ np.linalg.solve(k[mm], k[mk]))
+        return a
 
-    period = np.pi / speed
-    psi = np.empty((2 * n, 2 * n))
-    for j in range(2 * n):
-        x0 = np.zeros(2 * n)
+    return at, 2 * n
+
+
+def rho_columns(rotor, speed, method, rtol, atol):
+    """Spectral radius of Psi(T), one column at a time."""
+    at, n2 = state_matrix(rotor, speed)
+    psi = np.empty((n2, n2))
+    for j in range(n2):
+        x0 = np.zeros(n2)
         x0[j] = 1.0
-        sol = solve_ivp(rhs, (0.0, period), x0, method="DOP853", rtol=1e-10, atol=1e-12)
+        sol = solve_ivp(lambda t, x: at(t) @ x, (0.0, np.pi / speed), x0, method=method, rtol=rtol, atol=atol)
         psi[:, j] = sol.y[:, -1]
     return float(np.abs(np.linalg.eigvals(psi)).max())
 
 
+def rho_matrix(rotor, speed, method, rtol, atol):
+    """Spectral radius of Psi(T), the whole matrix ODE Psi' = A(t) Psi in one call."""
+    at, n2 = state_matrix(rotor, speed)
+    sol = solve_ivp(lambda t, y: (at(t) @ y.reshape(n2, n2)).ravel(), (0.0, np.pi / speed), np.eye(n2).ravel(),
+                    method=method, rtol=rtol, atol=atol)
+    return float(np.abs(np.linalg.eigvals(sol.y[:, -1].reshape(n2, n2))).max())
+
+
+REFERENCES = {
+    "DOP853 column by column": (rho_columns, "DOP853"),
+    "DOP853 matrix ODE": (rho_matrix, "DOP853"),
+    "RK45 matrix ODE": (rho_matrix, "RK45"),
+}
+
+
+def stratified(n_values, n_speeds, k, rng):
+    """k chart points, one in each of k equal strata of the speed index, mu_W strata permuted (Latin hypercube)."""
+    edges_s = np.linspace(0, n_speeds, k + 1).astype(int)
+    edges_v = np.linspace(0, n_values, k + 1).astype(int)
+    perm = rng.permutation(k)
+    return [(int(rng.integers(edges_v[p], max(edges_v[p + 1], edges_v[p] + 1))),
+             int(rng.integers(edges_s[s], max(edges_s[s + 1], edges_s[s] + 1)))) for s, p in enumerate(perm)]
+
+
+def sample(fn, method, rtol, points):
+    """(spectral radii, seconds per point) of a reference at one tolerance."""
+    t0 = time.perf_counter()
+    rho = np.array([fn(rotor, speed, method, rtol, 1e-2 * rtol) for rotor, speed in points])
+    return rho, (time.perf_counter() - t0) / len(points)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--values", type=int, default=81)
-    ap.add_argument("--speeds", type=int, default=271)
-    ap.add_argument("--ref-points", type=int, default=8)
+    ap.add_argument("--quick", action="store_true", help="a 21 x 68 chart, 4 reference points, fewer repeats")
+    ap.add_argument("--values", type=int, default=None)
+    ap.add_argument("--speeds", type=int, default=None)
+    ap.add_argument("--ref-points", type=int, default=None)
+    ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args()
+    n_values = args.values or (21 if args.quick else 81)
+    n_speeds = args.speeds or (68 if args.quick else 271)
+    n_ref = args.ref_points or (4 if args.quick else 8)
+    reps = 2 if args.quick else 3
     build = case_builder("flexible3-mu03", "sections.flat.anisotropy")
-    values = np.linspace(0.0, 0.8, args.values)
-    speeds = np.linspace(0.3, 3.0, args.speeds)
+    values = np.linspace(0.0, 0.8, n_values)
+    speeds = np.linspace(0.3, 3.0, n_speeds)
 
     floquet_chart(build, "mu_W", values[:1], speeds[:4], normalized=True)  # compile / load the kernel
-    t0 = time.perf_counter()
-    ch = floquet_chart(build, "mu_W", values, speeds, normalized=True)
-    t_pkg = time.perf_counter() - t0
-    n_pts = values.size * speeds.size
-    print(f"package: {n_pts} points in {t_pkg:.2f} s = {1e3 * t_pkg / n_pts:.3f} ms per point "
-          f"({int(ch.unstable.sum())} unstable; steps per period {ch.steps.min()}..{ch.steps.max()})")
-
-    rng = np.random.default_rng(1)
-    # a subset across the chart, low speeds (many oscillations per period) and unstable points included
-    picks = [(int(rng.integers(values.size)), int(rng.integers(speeds.size))) for _ in range(args.ref_points - 2)]
-    bad = np.argwhere(ch.unstable)
-    if bad.size:
-        picks.append(tuple(int(v) for v in bad[len(bad) // 2]))
-    picks.append((values.size // 2, 0))
-    t_ref, diffs = 0.0, []
-    for i, j in picks:
-        rotor = build(values[i])
-        speed = speeds[j] * ch.omega1[i]
+    t_pkg = np.inf
+    for _ in range(reps):
         t0 = time.perf_counter()
-        rho = reference_rho(rotor, speed)
-        t_ref += time.perf_counter() - t0
-        diffs.append(abs(rho - ch.spectral_radius[i, j]))
-        print(f"  mu_W {values[i]:.2f}  Omega/omega_1 {speeds[j]:.3f}: reference rho {rho:.10f}, "
-              f"package {ch.spectral_radius[i, j]:.10f}, difference {diffs[-1]:.2e}")
-    ref_pp = t_ref / len(picks)
+        ch = floquet_chart(build, "mu_W", values, speeds, normalized=True, accuracy=ACCURACY)
+        t_pkg = min(t_pkg, time.perf_counter() - t0)
+    n_pts = values.size * speeds.size
     pkg_pp = t_pkg / n_pts
-    print(f"reference: {len(picks)} points in {t_ref:.2f} s = {1e3 * ref_pp:.1f} ms per point")
-    print(f"largest spectral-radius difference: {max(diffs):.2e}")
-    print(f"speedup: {ref_pp / pkg_pp:.0f}")
+    print(f"package (floquet_chart, accuracy {ACCURACY:g}): {n_pts} points in {t_pkg:.2f} s = "
+          f"{1e3 * pkg_pp:.3f} ms per point ({int(ch.unstable.sum())} unstable; steps per period "
+          f"{ch.steps.min()}..{ch.steps.max()})")
+
+    picks = stratified(values.size, speeds.size, n_ref, np.random.default_rng(args.seed))
+    points = [(build(values[i]), speeds[j] * ch.omega1[i]) for i, j in picks]
+    tight = np.array([rho_matrix(rotor, speed, "DOP853", 1e-12, 1e-14) for rotor, speed in points])
+    pkg = np.array([ch.spectral_radius[i, j] for i, j in picks])
+    err_pkg = float(np.abs(pkg - tight).max())
+    for (i, j), r, p in zip(picks, tight, pkg):
+        print(f"  sample mu_W {values[i]:.2f}  Omega/omega_1 {speeds[j]:.3f}: tight rho {r:.10f}, "
+              f"package {p:.10f}, difference {abs(p - r):.1e}")
+    target_fine = max(err_pkg, FLOOR)
+    print(f"package error over the {len(picks)} sampled points: {err_pkg:.1e} (against DOP853 matrix ODE rtol 1e-12)")
+
+    ratios = {}
+    for name, (fn, method) in REFERENCES.items():
+        found = {}
+        for rtol in LADDER:
+            rho, _ = sample(fn, method, rtol, points)
+            err = float(np.abs(rho - tight).max())
+            for label, target in (("setting", ACCURACY), ("measured", target_fine)):
+                if label not in found and err <= target:
+                    found[label] = rtol
+            if "measured" in found:
+                break
+        for label, target in (("setting", ACCURACY), ("measured", target_fine)):
+            if label not in found:
+                print(f"reference {name}: no rtol down to {LADDER[-1]:.0e} reaches error {target:.0e}")
+                continue
+            rtol = found[label]
+            ref_pp = np.inf
+            for _ in range(reps):
+                rho, t = sample(fn, method, rtol, points)
+                ref_pp = min(ref_pp, t)
+            err = float(np.abs(rho - tight).max())
+            what = (f"the package's accuracy setting {ACCURACY:g}" if label == "setting"
+                    else f"the package's measured error {target_fine:.0e}")
+            print(f"reference {name} at {what} (rtol {rtol:.2g}, atol {1e-2 * rtol:.2g}): {1e3 * ref_pp:.1f} ms "
+                  f"per point, error {err:.1e}; ratio {name} / package {ref_pp / pkg_pp:.0f}")
+            if label == "setting":
+                ratios[name] = ref_pp / pkg_pp
+    strongest = min(ratios, key=ratios.get)
+    print(f"speedup: {ratios[strongest]:.0f} (against {strongest}, the strongest reference, "
+          f"at the package's accuracy setting {ACCURACY:g})")
 
 
 if __name__ == "__main__":

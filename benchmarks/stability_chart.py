@@ -1,30 +1,49 @@
 """Benchmark: the mu_W-speed stability chart of Fig. 2.12 (100 x 800 points, five delta-beta values).
 
-The package's chart code (:func:`anisorotor.stability_chart`, which counts the
-negative eigenvalues of C(Omega) from one symmetric eigenproblem per mu_W and
-computes eigenvalues only where that count cannot decide) against a per-point
-Python loop of ``numpy.linalg.eigvals`` on the same state matrices.  Both must
-give the same unstable points, or boundaries within one grid step.
+The package's structured chart (:func:`anisorotor.stability_chart`, which counts
+the negative eigenvalues of C(Omega) from one symmetric eigenproblem per mu_W and
+computes eigenvalues only where that count cannot decide) against two references
+on the same state matrices:
+
+* the package's own batched brute force, ``stability_chart(..., structured=False)``
+  (every eigenvalue of every point, the state matrices of a row stacked into one
+  batched ``numpy.linalg.eig``) -- the strong reference: it isolates what the
+  structure buys, not what batching buys;
+* a per-point Python loop of ``numpy.linalg.eigvals`` (the naive reference).
+
+Accuracy: all three classify the same points (exact eigenvalues, the same growth
+threshold); they must agree, or differ only within one grid step of a boundary.
+Times are the minimum of a few runs (the loop, the slowest, is run once; one BLAS
+thread throughout).  Prints both ratios with their reference named, and last
+``speedup: X``: the ratio against the batched brute force (the conservative one).
 
 Run: python benchmarks/stability_chart.py [--quick]
 """
 
 from __future__ import annotations
 
-import sys
-import time
+import os
 
-import numpy as np
+# one BLAS thread for the package and the references alike, set before numpy loads: on a shared,
+# loaded machine a multi-threaded BLAS oversubscribes the cores and its timings mean nothing
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
 
-from anisorotor.equations import equations
-from anisorotor.io import case_builder
-from anisorotor.stability import GROWTH_TOL, stability_chart
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from anisorotor.equations import equations  # noqa: E402
+from anisorotor.io import case_builder  # noqa: E402
+from anisorotor.stability import GROWTH_TOL, stability_chart  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 N_MU, N_SPEED = (20, 200) if QUICK else (100, 800)
 DELTA_BETAS = (0, 30, 45, 60, 90)
 MU = np.linspace(0.0, 0.99, N_MU)
 SPEEDS = np.linspace(0.0, 3.0, N_SPEED)  # Omega / omega_1 at rest
+REPS = 2 if QUICK else 3
 
 
 def reference(build):
@@ -51,24 +70,37 @@ def compare(a, b):
     return diff.shape[0], bad
 
 
+def best_time(fn, reps):
+    """Minimum wall time of ``reps`` calls, and the last result."""
+    best, out = np.inf, None
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
 def main():
-    t_pkg = t_ref = 0.0
+    t_pkg = t_bf = t_loop = 0.0
     for db in DELTA_BETAS:
         build = case_builder("model3", "sections.flat.anisotropy", [f"elements.1.orientation_deg={db}"])
-        t0 = time.perf_counter()
-        chart = stability_chart(build, "mu_W", MU, SPEEDS, normalized=True)
-        t1 = time.perf_counter()
-        ref = reference(build)
-        t2 = time.perf_counter()
-        t_pkg += t1 - t0
-        t_ref += t2 - t1
-        ndiff, bad = compare(chart.unstable, ref)
-        print(f"delta-beta {db:3d} deg: package {t1 - t0:7.3f} s, loop {t2 - t1:7.3f} s, "
-              f"{int(ref.sum())} unstable points, {ndiff} differ ({bad} not at a boundary)")
-        if bad:
-            raise SystemExit("the package's chart differs from the reference away from boundaries")
-    print(f"total: package {t_pkg:.3f} s, per-point loop {t_ref:.3f} s for {len(DELTA_BETAS)} x {N_MU} x {N_SPEED} points")
-    print(f"speedup: {t_ref / t_pkg:.1f}")
+        tp, chart = best_time(lambda: stability_chart(build, "mu_W", MU, SPEEDS, normalized=True), REPS)
+        tb, brute = best_time(lambda: stability_chart(build, "mu_W", MU, SPEEDS, normalized=True,
+                                                      structured=False), REPS)
+        tl, loop = best_time(lambda: reference(build), 1)
+        t_pkg, t_bf, t_loop = t_pkg + tp, t_bf + tb, t_loop + tl
+        nd_b, bad_b = compare(chart.unstable, brute.unstable)
+        nd_l, bad_l = compare(chart.unstable, loop)
+        print(f"delta-beta {db:3d} deg: structured {tp:7.3f} s, batched brute force {tb:7.3f} s, "
+              f"per-point loop {tl:7.3f} s; {int(loop.sum())} unstable points; differ from brute force "
+              f"{nd_b} ({bad_b} not at a boundary), from the loop {nd_l} ({bad_l} not at a boundary)")
+        if bad_b or bad_l:
+            raise SystemExit("the package's chart differs from a reference away from boundaries")
+    print(f"total for {len(DELTA_BETAS)} x {N_MU} x {N_SPEED} points: structured {t_pkg:.3f} s, "
+          f"batched brute force {t_bf:.3f} s, per-point loop {t_loop:.3f} s")
+    print(f"ratio per-point loop / structured: {t_loop / t_pkg:.1f}")
+    print(f"ratio batched brute force (stability_chart structured=False) / structured: {t_bf / t_pkg:.2f}")
+    print(f"speedup: {t_bf / t_pkg:.2f} (against the batched brute force, the strongest reference)")
 
 
 if __name__ == "__main__":
