@@ -10,10 +10,12 @@ import sys
 import numpy as np
 import pytest
 import scipy.linalg
+from hypothesis import given, settings, strategies as st
 
-from anisorotor import load_case, natural_frequencies
-from anisorotor.equations import equations
-from anisorotor.elements import Material, ShaftElement, timoshenko_shapes
+from anisorotor import Circle, Disk, RigidSupport, Rotor, load_case, natural_frequencies
+from anisorotor.equations import assemble, equations
+from anisorotor.data import reference_rows
+from anisorotor.elements import FlexibleBearing, Material, PointMass, ShaftElement, timoshenko_shapes
 from anisorotor.modal import modal
 from anisorotor.equations import modal_reduction, truncation_error
 from anisorotor.report.sec_distributed import FRISWELL_ROSS, rig_variant
@@ -159,7 +161,9 @@ def test_test_rig_mesh_convergence_and_shaft_mass():
     f = [natural_frequencies(rig_variant(divisions=n))[:4] / (2 * np.pi) for n in (1, 2, 4)]
     assert np.allclose(f[1], f[2], rtol=1e-4) and np.allclose(f[0], f[2], rtol=1e-3)
     massless = natural_frequencies(rig_variant(shaft="massless"))[:4] / (2 * np.pi)
-    assert np.allclose(massless, [26.51, 34.82, 56.20, 73.99], atol=0.01)
+    # the variant, rebuilt with the dampers' nodes, is the test-rig case: extra nodes on a massless
+    # Euler-Bernoulli shaft condense exactly
+    np.testing.assert_allclose(massless, natural_frequencies(load_case("test-rig"))[:4] / (2 * np.pi), rtol=1e-10)
     measured = np.array([21.0, 26.0, 55.0, 68.0])
     # the shaft's mass moves every frequency towards the measured one
     assert np.all(np.abs(f[2] - measured) < np.abs(massless - measured))
@@ -169,14 +173,50 @@ def test_test_rig_mesh_convergence_and_shaft_mass():
     assert np.all(damped < f[2])
 
 
+@settings(max_examples=25, deadline=None)
+@given(m=st.floats(0.5, 20.0), mb=st.floats(0.05, 10.0), kz=st.floats(1e3, 1e6), ky_ratio=st.floats(0.2, 1.0),
+       speed=st.floats(0.0, 400.0), as_point_mass=st.booleans())
+def test_bearing_mass_and_point_mass_against_a_hand_built_two_dof_system(m, mb, kz, ky_ratio, speed,
+                                                                         as_point_mass):
+    """A disk without rotary inertia at the middle of a massless round shaft (pinned at one end, on a
+    flexible bearing with mass mb at the other): per direction, the disk sees the shaft's 48 E I / L^3
+    relative to the chord, w_d - w_b / 2, and the bearing node its spring, so
+    K = [[k_s, -k_s/2], [-k_s/2, k_s/4 + k_b]], M = diag(m, mb), built by hand here.  The bearing's
+    mass and a point mass at its node must both give these frequencies in the fixed frame at any
+    speed (no gyroscopic term), and, on isotropic bearings in the rotating frame, |omega -+ Omega|:
+    the translational mass's Coriolis and centrifugal terms (Eq. 2.71)."""
+    d, length, young = 0.01, 0.6, 200e9
+    ks = 48 * young * (np.pi * d**4 / 64) / length**3
+    elements = [ShaftElement(length / 2, Circle(d), 0.0, Material(young))] * 2
+    for ky in (kz, ky_ratio * kz):
+        if as_point_mass:
+            rotor = Rotor(elements, [Disk(1, m)], [RigidSupport(0), FlexibleBearing(2, kz, ky)],
+                          point_masses=[PointMass(2, mb)])
+        else:
+            rotor = Rotor(elements, [Disk(1, m)], [RigidSupport(0), FlexibleBearing(2, kz, ky, mass=mb)])
+        ref = np.sort(np.concatenate([np.sqrt(scipy.linalg.eigh(
+            [[ks, -ks / 2], [-ks / 2, ks / 4 + kb]], np.diag([m, mb]), eigvals_only=True)) for kb in (kz, ky)]))
+        np.testing.assert_allclose(natural_frequencies(rotor), ref, rtol=1e-9)
+        result = modal(rotor, speed)
+        np.testing.assert_allclose(result.fixed_frame_frequencies, ref, rtol=1e-8)
+        if ky == kz:
+            assert result.frame == "rotating"
+            whirl = np.sort(np.abs(np.concatenate([ref[::2] - speed, ref[::2] + speed])))
+            np.testing.assert_allclose(np.sort(result.damped_frequencies), whirl, rtol=1e-8,
+                                       atol=1e-8 * ref.max())
+
+
 def test_massive_bearings_and_point_masses():
-    # a point mass at a bearing node and a bearing mass give the same system
-    a = load_case("friswell-5.9.1", ["bearings.0.mass=3.0"])
-    raw_b = ["point_masses=[{node = 0, mass = 3.0}]"]
-    b = load_case("friswell-5.9.1", raw_b)
-    wa, wb = natural_frequencies(a), natural_frequencies(b)
-    assert np.allclose(wa, wb, rtol=1e-12)
-    assert wa[0] < natural_frequencies(load_case("friswell-5.9.1"))[0]
+    # the total mass: a rigid translation of every node picks up shaft, disks and bearing (or point) mass
+    base = load_case("friswell-5.9.1")
+    shaft = sum(e.material.density * e.section.area * e.length for e in base.elements)
+    total = shaft + sum(dk.mass for dk in base.disks) + 3.0
+    for extra in (["bearings.0.mass=3.0"], ["point_masses=[{node = 0, mass = 3.0}]"]):
+        rotor = load_case("friswell-5.9.1", extra)
+        full = assemble(rotor, "fixed")
+        u = np.array([1.0 if name == "zeta" else 0.0 for _, name in full.dofs])
+        assert u @ full.mats["M"] @ u == pytest.approx(total, rel=1e-12)
+        assert natural_frequencies(rotor)[0] < natural_frequencies(base)[0]
     # a massless shaft on a massive anisotropic bearing is time-periodic but needs no condensation
     r = load_case("friswell-5.9.1", ["model.shaft='massless'", "bearings.0.mass=1.0", "bearings.1.mass=1.0",
                                      "bearings.0.stiffness_y=2e6", "bearings.1.stiffness_y=2e6"])
@@ -199,8 +239,10 @@ def test_twisted_distributed_unstable_areas_converge():
     fine = unstable_intervals(load_case("twisted3", STEEL + [f"elements.{k}.divisions=2" for k in range(3)]),
                               0.0, 1200.0, n_grid=401)
     assert np.allclose(np.array(fine.unstable), areas[0], rtol=1e-4)
-    # mass lowers the massless areas by about 2 % (seed, 3 elements, mu_W = 0.3: 192.49 rad/s)
-    assert 0.97 < areas[0][0, 0] / 192.49 < 0.995
+    # mass lowers the massless areas by about 2 % (seed, Table C.4, 3 elements, mu_W = 0.3)
+    seed, = [float(r["area1_lower"]) for r in reference_rows("twisted_two_disk_rigid.csv")
+             if (r["elements"], r["mu_w"]) == ("3", "0.3")]
+    assert 0.97 < areas[0][0, 0] / seed < 0.995
 
 
 @pytest.mark.parametrize("shear", [False, True])

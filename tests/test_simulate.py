@@ -11,7 +11,7 @@ from anisorotor import load_case, natural_frequencies
 from anisorotor.equations import equations
 from anisorotor.cli import main
 from anisorotor.modal import modal
-from anisorotor.simulate import harmonic_response, simulate
+from anisorotor.simulate import compile_model, harmonic_response, simulate
 from anisorotor.spectral import spectral_map
 from anisorotor.stability import unstable_intervals
 
@@ -138,18 +138,28 @@ def test_test_rig_runup_diverges_in_unstable_interval():
     Cheaper but faithful: the run starts at 50 Hz on its steady state instead of at rest
     (below 50 Hz the damped rig, D_a = 0.18, is stable except for a 0.5 Hz sliver at
     47.3-47.8 Hz which the slow run-up passes without growth; the full run from rest
-    diverges at the same speed, see docs/time-domain.md)."""
+    diverges at the same speed, see docs/time-domain.md).
+
+    Below the interval the slow run-up stays on its steady state: from 51 to 54 Hz it follows, sample
+    by sample, the harmonic solution (a linear solve in the frequency domain) at the run's
+    instantaneous speed and angle."""
     rotor = load_case("test-rig")
     unstable = unstable_intervals(rotor, 50 * HZ, 90 * HZ).to_dict()["unstable"]
     lo = unstable[-1][0]
     assert 57.0 * HZ < lo < 58.5 * HZ
     res = simulate(rotor, accel=4.71, start_speed=50 * HZ, stop_speed=90 * HZ, limit=1.5e-3)
-    s = res.summary()
-    assert s["diverged"] and s["status"] == "diverged"
-    assert lo < s["diverged_at_speed"] < 58.6 * HZ
-    assert s["diverged_at_time"] == pytest.approx((s["diverged_at_speed"] - 50 * HZ) / 4.71, rel=1e-3)
-    assert max(s["peak_amplitude"]) == pytest.approx(1.5e-3, rel=1e-2)
-    assert np.all(np.isfinite(res.z[0][np.isfinite(res.time[0])]))
+    assert res.status == ["diverged"]
+    assert lo < res.end_speed[0] < 58.6 * HZ
+    ok = np.isfinite(res.time[0])
+    assert np.all(np.isfinite(res.z[0][ok]))
+    comp = compile_model(rotor)
+    w, angle = res.speed[0][ok], res.angle[0][ok]
+    got = np.stack([res.zeta[0][ok], res.eta[0][ok]], axis=-1)  # (samples, disks, 2)
+    for j in np.flatnonzero((w >= 51 * HZ) & (w <= 54 * HZ))[::97]:
+        h = harmonic_response(comp, w[j])
+        x = h.state(angle[j])
+        ref = np.array([[x[h.dofs.index((d, c))] for c in ("zeta", "eta")] for d in res.disk_nodes])
+        assert np.abs(got[j] - ref).max() < 1e-3 * np.abs(ref).max(), w[j] / HZ
 
 
 def test_test_rig_spectral_map_2omega_peaks_table_4_3():
@@ -233,17 +243,23 @@ def test_cli_spectral_map_and_plots(tmp_path, capsys):
 
 
 def test_periodic_bearings_fourier_matches_condensed_at_phase():
-    from anisorotor.simulate import compile_model
+    """The integrator's Fourier series in 2 phi of M^-1 K0 (fitted to the phase-wise condensation) against
+    the condensed stiffness computed without the condensation: the inverse of the retained block of the
+    full flexibility at that phase (a Schur-complement identity), at a phase off the fitting grid."""
+    from anisorotor.equations import assemble
 
     rotor = load_case("flexible3-mu03")  # massless anisotropic bearings: condensed per phase
     c = compile_model(rotor)
     nh = 2 * c.H + 1
-    phi = 0.3
-    w = [1.0] + [f(2 * k * phi) for k in range(1, c.H + 1) for f in (np.cos, np.sin)]
-    pm = equations(rotor).at_phase([phi])
-    k0 = sum(w[h] * c.mats[nh + h] for h in range(nh))
-    ref = np.linalg.inv(pm.M) @ pm.K0[0]
-    assert np.abs(k0 - ref).max() < 1e-8 * np.abs(ref).max()
+    full = assemble(rotor)
+    keep = [full.dofs.index(d) for d in c.system.dofs]
+    assert len(keep) < full.n  # the bearing nodes are condensed away
+    for phi in (0.3, 1.1):
+        w = [1.0] + [f(2 * k * phi) for k in range(1, c.H + 1) for f in (np.cos, np.sin)]
+        k0 = sum(w[h] * c.mats[nh + h] for h in range(nh))
+        flex = np.linalg.inv(full.stiffness(0.0, phase=phi))[np.ix_(keep, keep)]
+        ref = np.linalg.solve(full.mats["M"][np.ix_(keep, keep)], np.linalg.inv(flex))
+        assert np.abs(k0 - ref).max() < 1e-8 * np.abs(ref).max()
     res = simulate(rotor, accel=200.0, stop_speed=100.0, limit=1.0)
     assert res.status == ["reached stop speed"]
 
@@ -251,21 +267,93 @@ def test_periodic_bearings_fourier_matches_condensed_at_phase():
 def test_rig_spectral_map_1_to_80_hz_table_4_3():
     """The whole constant-speed map of Fig. 4.13 (1-80 Hz, 0.25 Hz steps): the 2 Omega component of
     disk 2 has exactly two peaks, within 5 % of 14.6 and 30.8 Hz (Table 4.3); the unstable speeds
-    have no steady state and are left out."""
+    have no steady state and are left out.
+
+    The map marks those speeds from the eigenvalues (its harmonic start hides the growth for a while),
+    so they are checked against the integration itself: free responses (no loads, a random start) at
+    every second map speed from 51 to 79 Hz grow exactly where the map says diverged, at the rate of
+    the largest real part of the eigenvalues, and decay elsewhere."""
     from anisorotor import spectral_map
 
-    smap = spectral_map(load_case("test-rig"), np.arange(1.0, 80.01, 0.25) * HZ, revolutions=16)
+    rotor = load_case("test-rig")
+    smap = spectral_map(rotor, np.arange(1.0, 80.01, 0.25) * HZ, revolutions=16)
     peaks = smap.peak_speeds(2, 1) / HZ
     np.testing.assert_allclose(peaks, [14.6, 30.8], rtol=0.05)
-    assert smap.diverged[(smap.speeds > 58.0 * HZ) & (smap.speeds < 74.0 * HZ)].all()
+    sel = np.array([np.argmin(np.abs(smap.speeds - f * HZ)) for f in np.arange(51.0, 80.0, 2.0)])
+    assert smap.diverged[sel].any() and not smap.diverged[sel].all()
+    x0 = np.random.default_rng(3).normal(size=2 * equations(rotor).n) * 1e-7
+    free = simulate(rotor, speed=smap.speeds[sel], duration=3.0, initial=x0, gravity=False, unbalance=False,
+                    limit=1.0)
+    for k, s in enumerate(sel):
+        t = free.time[k]
+        ok = np.isfinite(t)
+        amp = np.log(np.linalg.norm(np.concatenate([free.zeta[k][ok], free.eta[k][ok]], axis=1), axis=1))
+        late = t[ok] > 0.5 * t[ok][-1]
+        slope = np.polyfit(t[ok][late], amp[late], 1)[0]
+        assert (slope > 0) == smap.diverged[s], smap.speeds[s] / HZ
+        if slope > 0:
+            assert slope == pytest.approx(modal(rotor, smap.speeds[s]).max_growth, rel=1e-5)
 
 
 def test_rig_run_up_from_rest_diverges_in_the_unstable_interval():
     """4.71 rad/s^2 from rest towards 90 Hz: the rotor passes its criticals (25-35 Hz) under the 1.5 mm
     safety-bearing clearance and passes that clearance only once inside the unstable interval
-    (eigenvalues: from 57.65 Hz; seed: grows without bound above 58.5 Hz)."""
-    run = simulate(load_case("test-rig"), accel=4.71, start_speed=0.0, stop_speed=90 * HZ, limit=1.5e-3)
-    s = run.summary()
-    assert s["diverged"]
-    assert 57.65 <= s["diverged_at_speed"] / HZ <= 58.5 * 1.02
-    assert s["diverged_at_time"] == pytest.approx(s["diverged_at_speed"] / 4.71, rel=1e-6)
+    (from its lower boundary by the eigenvalues; seed: grows without bound above 58.5 Hz).
+
+    Seed Sec. 4.2.3 on its simulated run-up (Fig. 4.14): "the moderately higher amplitudes in the
+    numerical results occur at times about 39 and 43 seconds where the rotor runs at rotational speeds
+    of 29 and 32 Hz ... additional moderately higher amplitudes occur in the simulation at times about
+    18 and 20 seconds at rotational speeds 13.5 and 15 Hz".  The envelope of each disk's z (half its
+    range in 0.25 Hz bins of speed) peaks there, 2 % allowed for the readings, and stays below a
+    quarter of the clearance until the unstable interval."""
+    rotor = load_case("test-rig")
+    lo = unstable_intervals(rotor, 50 * HZ, 90 * HZ).unstable[-1][0]
+    run = simulate(rotor, accel=4.71, start_speed=0.0, stop_speed=90 * HZ, limit=1.5e-3)
+    assert run.status == ["diverged"]
+    assert lo <= run.end_speed[0] <= 58.5 * 1.02 * HZ
+    ok = np.isfinite(run.time[0])
+    f = run.speed[0][ok] / HZ
+    bins = np.floor(f / 0.25).astype(int)
+    centre = (np.arange(bins.max() + 1) + 0.5) * 0.25
+    below = centre < lo / HZ - 0.5
+    for k, node in enumerate(run.disk_nodes):
+        top, bottom = np.full(centre.size, -np.inf), np.full(centre.size, np.inf)
+        np.maximum.at(top, bins, run.z[0][ok][:, k])
+        np.minimum.at(bottom, bins, run.z[0][ok][:, k])
+        env = 0.5 * (top - bottom)
+        assert env[below].max() < 1.5e-3 / 4, node
+        for (a, b), band in (((13.5, 15.0), (10.0, 20.0)), ((29.0, 32.0), (25.0, 40.0))):
+            inside = (centre > band[0]) & (centre < band[1])
+            peak = centre[inside][np.argmax(env[inside])]
+            assert 0.98 * a <= peak <= 1.02 * b, (node, peak)
+
+
+@pytest.mark.parametrize("method", ["rk4", "dopri5"])
+def test_rig_free_run_up_passes_the_limit_when_the_eigenvalues_say(method):
+    """A run-up at 4.71 rad/s^2 inside the unstable interval, without loads, started at 58 Hz on the growing
+    eigenvector (its eigenvalue is real: the rotating-frame mode does not oscillate).  The sweep is slow, so
+    the mode follows the speed and grows by exp(int g(Omega(t)) dt), g the largest real part of the
+    eigenvalues at the instantaneous speed: the run must pass the limit at the time T where that integral
+    reaches ln(limit / r0), T found from the eigenvalues alone (1 % allowed for the mode shape changing
+    along the sweep)."""
+    from scipy.integrate import cumulative_trapezoid
+
+    from anisorotor.stability import growth_rate
+
+    rotor = load_case("test-rig")
+    w0, alpha, limit, r0 = 58.0 * HZ, 4.71, 1.5e-3, 1e-8
+    m = modal(rotor, w0)
+    k = int(np.argmax(m.eigenvalues.real))
+    lam, v = m.eigenvalues[k], m.right[:, k]
+    assert lam.real > 0 and abs(lam.imag) <= 1e-12 * abs(lam)
+    x0 = (v * np.exp(-1j * np.angle(v[np.argmax(np.abs(v))]))).real  # the real eigenvector
+    radial = [np.hypot(x0[m.dofs.index((d.node, "zeta"))], x0[m.dofs.index((d.node, "eta"))]) for d in rotor.disks]
+    x0 = x0 * r0 / max(radial)
+    t = np.linspace(0.0, 3.0, 3001)
+    exponent = cumulative_trapezoid(growth_rate(equations(rotor), w0 + alpha * t)[0], t, initial=0.0)
+    assert exponent[-1] > np.log(limit / r0)  # it is reached within 3 s, and the exponent only grows there
+    T = np.interp(np.log(limit / r0), exponent, t)
+    run = simulate(rotor, accel=alpha, start_speed=w0, stop_speed=90 * HZ, initial=x0, gravity=False,
+                   unbalance=False, limit=limit, method=method)
+    assert run.status == ["diverged"]
+    assert run.end_time[0] == pytest.approx(T, rel=1e-2)
