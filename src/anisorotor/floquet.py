@@ -254,10 +254,13 @@ class FloquetResult:
                    "error_estimate": -1.0 if self.error_estimate is None else self.error_estimate,
                    "liouville_error": self.liouville_error})
 
-    def plot(self, path=None, **kw):
+    def plot(self, ax=None, **kw):
+        """The multipliers and the unit circle into ``ax`` or a new figure; returns the Figure, saves nothing.
+
+        Keywords as :func:`anisorotor.plotting_floquet.plot_multipliers` (``title``)."""
         from .plotting_floquet import plot_multipliers
 
-        return plot_multipliers(self, path, **kw)
+        return plot_multipliers(self, ax, **kw)
 
 
 def floquet(model, speed: float, frame: str | None = None, steps: int | None = None,
@@ -413,10 +416,13 @@ class FloquetChartResult(ChartResult):
                          "boundaries": str([[float(b) for b in row] for row in self.boundaries])})
         return ds
 
-    def plot(self, path=None, **kw):
+    def plot(self, ax=None, **kw):
+        """The Floquet stability chart into ``ax`` or a new figure; returns the Figure, saves nothing.
+
+        Keywords as :func:`anisorotor.plotting_floquet.plot_floquet_chart` (``title``, ``label``)."""
         from .plotting_floquet import plot_floquet_chart
 
-        return plot_floquet_chart(self, path, **kw)
+        return plot_floquet_chart(self, ax, **kw)
 
 
 def floquet_chart(build, key: str, values, speeds, normalized: bool = False, progress=None,

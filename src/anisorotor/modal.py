@@ -117,11 +117,14 @@ class ModalResult:
         eta = np.array([amp.get((n, "eta"), 0.0) for n in nodes])
         return np.array(nodes), zeta, eta
 
-    def plot(self, path=None, modes: int = 4):
-        """Mode shapes: |zeta| and |eta| along the shaft for the first ``modes`` eigenvalue pairs."""
+    def plot(self, ax=None, modes: int = 4, **kw):
+        """Mode shapes: |zeta| and |eta| along the shaft for the first ``modes`` eigenvalue pairs.
+
+        One panel per mode, into the sequence of Axes ``ax`` or a new figure; returns the Figure
+        and saves nothing (see :func:`anisorotor.plotting.plot_modes`)."""
         from .plotting import plot_modes
 
-        return plot_modes(self, path, modes)
+        return plot_modes(self, ax, modes, **kw)
 
     @property
     def decay_rates(self) -> np.ndarray:
@@ -178,9 +181,6 @@ class ModalResult:
     def max_growth(self) -> float:
         return float(np.max(self.eigenvalues.real))
 
-    def to_xarray(self):
-        import xarray as xr
-
     def to_dict(self) -> dict:
         """Plain data (what ``anisorotor modal --json`` prints): one entry per eigenvalue pair."""
         p = self.pairs
@@ -190,6 +190,9 @@ class ModalResult:
                 "eigenvalues": [[float(lam.real), float(lam.imag)] for lam in self.eigenvalues],
                 "whirl": ["forward" if self.whirl[i] > 0 else "backward" for i in p],
                 "stable": self.is_stable}
+
+    def to_xarray(self):
+        import xarray as xr
 
         k = np.arange(self.eigenvalues.size)
         return xr.Dataset(
@@ -256,13 +259,13 @@ class CampbellResult:
         """What turns Im(lambda) into a fixed-frame whirl speed: Omega (rotating frame) or 0 (fixed)."""
         return self.speeds if self.frame == "rotating" else np.zeros_like(self.speeds)
 
-    def to_xarray(self):
-        import xarray as xr
-
     def to_dict(self) -> dict:
         """Plain data (what ``anisorotor campbell --json`` prints)."""
         return {"speeds": self.speeds.tolist(), "frame": self.frame, "omega1": self.omega1,
                 "eigenvalues_real": self.eigenvalues.real.tolist(), "eigenvalues_imag": self.eigenvalues.imag.tolist()}
+
+    def to_xarray(self):
+        import xarray as xr
 
         return xr.Dataset(
             {"decay_rate": (("speed", "mode"), self.eigenvalues.real, {"units": "1/s"}),
@@ -272,10 +275,24 @@ class CampbellResult:
             coords={"speed": ("speed", self.speeds, {"units": "rad/s"}), "mode": np.arange(self.eigenvalues.shape[1])},
             attrs={"omega1": self.omega1, "frame": self.frame})
 
-    def plot(self, path=None, **kw):
+    def plot(self, ax=None, **kw):
+        """Campbell diagram into ``ax`` (one Axes, or two with the decay rates) or a new figure.
+
+        Returns the Figure and saves nothing; keywords as :func:`anisorotor.plotting.plot_campbell`.
+
+        Examples
+        --------
+        >>> import matplotlib.pyplot as plt
+        >>> import numpy as np
+        >>> from anisorotor import load_case
+        >>> fig, ax = plt.subplots()
+        >>> campbell(load_case("model3"), np.linspace(0, 300, 31)).plot(ax=ax) is fig
+        True
+        >>> plt.close(fig)
+        """
         from .plotting import plot_campbell
 
-        return plot_campbell(self, path, **kw)
+        return plot_campbell(self, ax, **kw)
 
 
 def campbell(model, speeds, frame: str | None = None) -> CampbellResult:

@@ -1,20 +1,20 @@
 """Figures of the Floquet analysis: multipliers in the complex plane, Floquet stability charts (Fig. 2.18).
 
-Kept apart from :mod:`anisorotor.plotting`; the same conventions (path optional,
-type from the extension, the Figure returned).
+Kept apart from :mod:`anisorotor.plotting`, with the same conventions: each
+function draws into the Axes ``ax`` given, or into a new figure when it is None,
+returns the Figure, and saves nothing.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .plotting import _finish, _plt
+from .plotting import _done, _one_axes
 
 
-def plot_multipliers(res, path=None, title: str | None = None):
-    """Characteristic multipliers with the unit circle (stable inside)."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(4.8, 4.8))
+def plot_multipliers(res, ax=None, title: str | None = None):
+    """Characteristic multipliers with the unit circle (stable inside), into ``ax`` or a new figure."""
+    fig, ax, new = _one_axes(ax, (4.8, 4.8), "the multiplier plot")
     t = np.linspace(0, 2 * np.pi, 361)
     ax.plot(np.cos(t), np.sin(t), color="0.5", lw=0.8)
     mu = res.multipliers
@@ -29,21 +29,17 @@ def plot_multipliers(res, path=None, title: str | None = None):
                  fontsize=9)
     ax.legend(fontsize=8, loc="upper right")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return _finish(fig, path)
+    return _done(fig, new)
 
 
-def plot_floquet_chart(res, path=None, title: str | None = None, ax=None, label: str | None = None):
-    """Floquet stability chart in the style of Figs. 2.18a-b, 3.12a-b, 3.13a-b.
+def plot_floquet_chart(res, ax=None, title: str | None = None, label: str | None = None):
+    """Floquet stability chart in the style of Figs. 2.18a-b, 3.12a-b, 3.13a-b, into ``ax`` or a new figure.
 
     Unstable areas grey; the first two natural frequencies at rest (phase 0) dashed
     and their mean dotted, over the parameter (normalised when the chart is).
+    ``label`` names the parameter's axis (default: the chart's key).
     """
-    plt = _plt()
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    else:
-        fig = ax.figure
+    fig, ax, new = _one_axes(ax, (6.4, 4.8), "the Floquet chart")
     x = res.speeds
     wn = res.natural_frequencies / res.omega1[:, None] if res.normalized else res.natural_frequencies
     u = res.unstable.astype(float)
@@ -58,11 +54,11 @@ def plot_floquet_chart(res, path=None, title: str | None = None, ax=None, label:
         ax.plot(0.5 * (wn[:, 0] + wn[:, 1]), res.values, ":", color="C1", lw=0.9,
                 label=r"$(\omega_1+\omega_2)/2$")
     ax.set_xlim(x[0], x[-1])
-    ax.set_ylim(res.values[0], res.values[-1]) if res.values.size > 1 else None
+    if res.values.size > 1:
+        ax.set_ylim(res.values[0], res.values[-1])
     ax.set_xlabel(r"$\Omega/\omega_1$ at $\Omega = 0$" if res.normalized else r"$\Omega$ [rad/s]")
     ax.set_ylabel(label or res.key)
     if title:
         ax.set_title(title, fontsize=10)
     ax.legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
-    return _finish(fig, path)
+    return _done(fig, new)

@@ -3,18 +3,21 @@
 Time histories with the speed on a second axis (Figs. 2.19, 2.20, 4.14), orbits
 (Fig. 4.8), spectral map as a 3-D waterfall (Figs. 2.14a, 4.4, 4.13a), Omega and
 2 Omega amplitudes against speed (Figs. 2.14b, 4.13b, 4.15), spectrogram of a
-run-up (Fig. 4.10).  Each function returns the matplotlib figure and saves it
-when ``path`` is given.
+run-up (Fig. 4.10).  Each function draws into the Axes ``ax`` given, or into a
+new figure when it is None, returns the Figure, and saves nothing (the same
+conventions as :mod:`anisorotor.plotting`).  The time histories draw the speed on
+a twin of ``ax``; the waterfall needs an Axes made with ``projection="3d"``; the
+spectrogram adds its colour bar beside ``ax``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .plotting import _finish, _plt
+from .plotting import _one_axes
 
-__all__ = ["plot_time_history", "plot_orbit", "plot_waterfall", "plot_components", "plot_spectrogram",
-           "plot_runs"]
+__all__ = ["plot_components", "plot_orbit", "plot_runs", "plot_spectrogram", "plot_time_history",
+           "plot_waterfall"]
 
 
 def _norm(res, normalize):
@@ -24,7 +27,7 @@ def _norm(res, normalize):
     return 1.0, "z [m]"
 
 
-def plot_runs(results, labels, path=None, disk: int = 0, normalize: bool = True, title: str | None = None):
+def plot_runs(results, labels, ax=None, disk: int = 0, normalize: bool = True, title: str | None = None):
     """Several runs' z (fixed frame) against time, the speed of the first on a second axis (Figs. 2.19, 2.20).
 
     Examples
@@ -35,9 +38,16 @@ def plot_runs(results, labels, path=None, disk: int = 0, normalize: bool = True,
     >>> fig = plot_runs([r], ["model 1"])
     >>> len(fig.axes)
     2
+
+    Into Axes of one's own, the speed on their twin:
+
+    >>> import matplotlib.pyplot as plt
+    >>> fig2, ax = plt.subplots()
+    >>> plot_runs([r], ["model 1"], ax=ax) is fig2
+    True
+    >>> plt.close(fig); plt.close(fig2)
     """
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax, _ = _one_axes(ax, (7, 4), "the run plot")
     scale, lab = _norm(results[0], normalize)
     for r, name in zip(results, labels):
         ax.plot(r.time[0], r.z[0, :, disk] / scale, lw=0.6, label=name)
@@ -50,13 +60,12 @@ def plot_runs(results, labels, path=None, disk: int = 0, normalize: bool = True,
     ax.legend(loc="upper left", fontsize=8)
     if title:
         ax.set_title(title)
-    return _finish(fig, path)
+    return fig
 
 
-def plot_time_history(res, path=None, run: int = 0, normalize: bool = True, hz: bool = False):
+def plot_time_history(res, ax=None, run: int = 0, normalize: bool = True, hz: bool = False):
     """z of each disk against time, the speed on a second axis; the divergence point marked."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax, _ = _one_axes(ax, (7, 4), "the time history")
     scale, lab = _norm(res, normalize)
     t = res.time[run]
     for d, node in enumerate(res.disk_nodes):
@@ -72,13 +81,12 @@ def plot_time_history(res, path=None, run: int = 0, normalize: bool = True, hz: 
         ax.set_title(f"diverged at t = {res.end_time[run]:.3g} s, "
                      f"speed {res.end_speed[run]:.4g} rad/s ({res.end_speed[run] / 2 / np.pi:.4g} Hz)", fontsize=9)
     ax.legend(loc="upper left", fontsize=8)
-    return _finish(fig, path)
+    return fig
 
 
-def plot_orbit(res, path=None, run: int = 0, revolutions: float = 5.0, normalize: bool = False):
+def plot_orbit(res, ax=None, run: int = 0, revolutions: float = 5.0, normalize: bool = False):
     """Orbits y-z (fixed frame) of each disk over the last ``revolutions`` revolutions (Fig. 4.8)."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(5, 5))
+    fig, ax, _ = _one_axes(ax, (5, 5), "the orbit plot")
     t = res.time[run]
     ok = np.isfinite(t)
     ang = res.angle[run][ok]
@@ -91,18 +99,19 @@ def plot_orbit(res, path=None, run: int = 0, revolutions: float = 5.0, normalize
     ax.set_ylabel(f"z {unit}")
     ax.set_aspect("equal", adjustable="datalim")
     ax.legend(fontsize=8)
-    return _finish(fig, path)
+    return fig
 
 
-def plot_waterfall(smap, path=None, disk: int = 0, normalize: bool = True, hz: bool = True,
+def plot_waterfall(smap, ax=None, disk: int = 0, normalize: bool = True, hz: bool = True,
                    fmax: float | None = None, component: str = "z", log: bool = False):
     """3-D waterfall: amplitude spectrum of z against frequency, one line per speed.
 
     ``log`` draws log10 of the amplitude (four decades), so that a resonance near the
-    edge of an unstable interval does not flatten every other line."""
-    plt = _plt()
-    fig = plt.figure(figsize=(7, 5))
-    ax = fig.add_subplot(projection="3d")
+    edge of an unstable interval does not flatten every other line.  A given ``ax`` must be
+    3-D (``fig.add_subplot(projection="3d")``)."""
+    fig, ax, _ = _one_axes(ax, (7, 5), "the waterfall", projection="3d")
+    if getattr(ax, "name", None) != "3d":
+        raise ValueError('ax: the waterfall is 3-D: pass an Axes made with projection="3d"')
     eps = float(smap.eccentricity[disk]) if normalize and smap.eccentricity[disk] > 0 else 1.0
     f = 1 / (2 * np.pi) if hz else 1.0
     amp = getattr(smap, component)
@@ -120,13 +129,12 @@ def plot_waterfall(smap, path=None, disk: int = 0, normalize: bool = True, hz: b
     ax.set_ylabel("speed [Hz]" if hz else "speed [rad/s]")
     label = f"{component} / eps" if eps != 1.0 else f"{component} [m]"
     ax.set_zlabel(f"log10 {label}" if log else label)
-    return _finish(fig, path)
+    return fig
 
 
-def plot_components(smap, path=None, disk: int = 0, normalize: bool = True, hz: bool = True, marks=()):
+def plot_components(smap, ax=None, disk: int = 0, normalize: bool = True, hz: bool = True, marks=()):
     """Amplitudes of the Omega and 2 Omega components of z against speed."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax, _ = _one_axes(ax, (7, 4), "the components plot")
     eps = float(smap.eccentricity[disk]) if normalize and smap.eccentricity[disk] > 0 else 1.0
     x = smap.speeds / (2 * np.pi) if hz else smap.speeds
     ax.semilogy(x, smap.z1[:, disk] / eps, "o-", ms=2, label="Omega")
@@ -140,13 +148,12 @@ def plot_components(smap, path=None, disk: int = 0, normalize: bool = True, hz: 
     ax.set_xlabel("speed [Hz]" if hz else "speed [rad/s]")
     ax.set_ylabel("amplitude of z / eps" if eps != 1.0 else "amplitude of z [m]")
     ax.legend(fontsize=8)
-    return _finish(fig, path)
+    return fig
 
 
-def plot_spectrogram(sg, path=None, hz: bool = True, fmax: float | None = None, orders=(1, 2)):
+def plot_spectrogram(sg, ax=None, hz: bool = True, fmax: float | None = None, orders=(1, 2)):
     """Spectrogram of a run: frequency against the run's speed, colour the amplitude (Fig. 4.10)."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax, _ = _one_axes(ax, (7, 4.5), "the spectrogram")
     f = 1 / (2 * np.pi) if hz else 1.0
     x = sg.speeds * f
     y = sg.frequencies * (1.0 if hz else 2 * np.pi)
@@ -154,10 +161,10 @@ def plot_spectrogram(sg, path=None, hz: bool = True, fmax: float | None = None, 
     order = np.argsort(x)
     mesh = ax.pcolormesh(x[order], y, amp[:, order], shading="nearest", cmap="viridis")
     for k in orders:
-        ax.plot(x[order], k * x[order] * (1.0 if hz else 1.0), "w--", lw=0.7)
+        ax.plot(x[order], k * x[order], "w--", lw=0.7)
     if fmax is not None:
         ax.set_ylim(0, fmax)
     ax.set_xlabel("speed [Hz]" if hz else "speed [rad/s]")
     ax.set_ylabel("frequency [Hz]" if hz else "frequency [rad/s]")
     fig.colorbar(mesh, ax=ax, label="log10 amplitude of z [m]")
-    return _finish(fig, path)
+    return fig

@@ -374,17 +374,16 @@ class SimulationResult:
         >>> from anisorotor import load_case
         >>> r = simulate(load_case("model1"), speed=50.0, duration=0.01)
         >>> ds = r.to_xarray()
-        >>> sorted(ds.data_vars)
-        ['angle', 'eta', 'radial', 'speed', 'y', 'z', 'zeta']
+        >>> sorted(ds.data_vars)[:4], ds["z"].dims
+        (['angle', 'end_speed', 'end_time', 'eta'], ('run', 'sample', 'disk'))
         """
         import xarray as xr
 
         attrs = {"mode": self.mode, "limit_m": self.limit, "frame_note":
-                 "zeta, eta rotating frame; z = zeta cos phi - eta sin phi, y = zeta sin phi + eta cos phi (Eq. 2.4)",
-                 "status": ", ".join(self.status)}
+                 "zeta, eta rotating frame; z = zeta cos phi - eta sin phi, y = zeta sin phi + eta cos phi (Eq. 2.4)"}
         attrs.update({k: (int(v) if isinstance(v, bool) else v if v is not None else "none")
                       for k, v in self.params.items() if isinstance(v, (int, float, str)) or v is None})
-        units = {"zeta": "m", "eta": "m", "z": "m", "y": "m", "radial": "m", "angle": "rad", "speed": "rad/s"}
+        units = {"zeta": "m", "eta": "m", "z": "m", "y": "m", "radial": "m"}
         data = {"zeta": self.zeta, "eta": self.eta, "z": self.z, "y": self.y, "radial": self.radial}
         dims = ("run", "sample", "disk")
         vars_ = {k: (dims, v, {"units": units[k]}) for k, v in data.items()}
@@ -401,11 +400,12 @@ class SimulationResult:
         ds.attrs.update({k: (np.asarray(v) if not isinstance(v, str) else v) for k, v in attrs.items()})
         return ds
 
-    def plot(self, path=None, run: int = 0, **kw):
-        """Time history of the fixed-frame z of each disk with the speed on a second axis."""
+    def plot(self, ax=None, run: int = 0, **kw):
+        """Time history of the fixed-frame z of each disk with the speed on a second axis, into ``ax``
+        or a new figure; returns the Figure and saves nothing (:func:`~anisorotor.plotting_time.plot_time_history`)."""
         from .plotting_time import plot_time_history
 
-        return plot_time_history(self, path=path, run=run, **kw)
+        return plot_time_history(self, ax, run=run, **kw)
 
 
 # --------------------------------------------------------------------------- driver
@@ -690,9 +690,9 @@ class Events:
     """
 
     limit: float
-    status: np.ndarray
     disk: np.ndarray
     limits: np.ndarray
+    status: np.ndarray
     t_end: np.ndarray
     peak: np.ndarray
     peak_w: np.ndarray

@@ -137,17 +137,19 @@ class SpectralMap:
         ds.attrs.update({k: v for k, v in self.params.items() if isinstance(v, (int, float, str))})
         return ds
 
-    def plot(self, path=None, **kw):
-        """3-D waterfall (Figs. 2.14a, 4.4, 4.13a)."""
+    def plot(self, ax=None, **kw):
+        """3-D waterfall (Figs. 2.14a, 4.4, 4.13a) into ``ax`` (a 3-D Axes) or a new figure; returns the
+        Figure and saves nothing."""
         from .plotting_time import plot_waterfall
 
-        return plot_waterfall(self, path=path, **kw)
+        return plot_waterfall(self, ax, **kw)
 
-    def plot_components(self, path=None, **kw):
-        """Omega and 2 Omega amplitudes against speed (Figs. 2.14b, 4.13b, 4.15)."""
+    def plot_components(self, ax=None, **kw):
+        """Omega and 2 Omega amplitudes against speed (Figs. 2.14b, 4.13b, 4.15), into ``ax`` or a new
+        figure; returns the Figure and saves nothing."""
         from .plotting_time import plot_components
 
-        return plot_components(self, path=path, **kw)
+        return plot_components(self, ax, **kw)
 
 
 def spectral_map(model, speeds, revolutions: int = 48, samples_per_rev: int = 32, discard: float = 0.25,
@@ -270,14 +272,14 @@ class Spectrogram:
     disk: int
     nperseg: int
 
-    def to_xarray(self):
-        import xarray as xr
     def to_dict(self) -> dict:
         """Plain data: times, speeds, frequencies and the amplitude (frequency x time)."""
         return {"disk": self.disk, "nperseg": self.nperseg, "times": self.times.tolist(),
                 "speeds": self.speeds.tolist(), "frequencies_hz": self.frequencies.tolist(),
                 "amplitude_m": self.amplitude.tolist()}
 
+    def to_xarray(self):
+        import xarray as xr
 
         return xr.Dataset({"amplitude": (("frequency", "time"), self.amplitude, {"units": "m"})},
                           coords={"frequency": ("frequency", self.frequencies, {"units": "Hz"}),
@@ -285,10 +287,11 @@ class Spectrogram:
                                   "speed": ("time", self.speeds, {"units": "rad/s"})},
                           attrs={"disk": self.disk, "nperseg": self.nperseg})
 
-    def plot(self, path=None, **kw):
+    def plot(self, ax=None, **kw):
+        """The spectrogram into ``ax`` or a new figure; returns the Figure and saves nothing."""
         from .plotting_time import plot_spectrogram
 
-        return plot_spectrogram(self, path=path, **kw)
+        return plot_spectrogram(self, ax, **kw)
 
 
 def spectrogram(result: SimulationResult, run: int = 0, disk: int = 0, window_s: float | None = None,

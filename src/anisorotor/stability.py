@@ -98,16 +98,20 @@ class StabilityResult:
     def to_xarray(self):
         import xarray as xr
 
-        return xr.Dataset({"growth_rate": ("speed", self.growth, {"units": "1/s",
-                                                                   "long_name": "max Re(lambda)"})},
+        bounds = np.array(self.unstable, dtype=float).reshape(-1, 2)
+        # the intervals as numbers (attributes: a variable of its own would multiply the CSV by them)
+        return xr.Dataset({"growth_rate": ("speed", self.growth, {"units": "1/s", "long_name": "max Re(lambda)"})},
                           coords={"speed": ("speed", self.speeds, {"units": "rad/s"})},
                           attrs={"method": self.method, "unstable_from_rad_s": bounds[:, 0],
                                  "unstable_to_rad_s": bounds[:, 1]})
 
-    def plot(self, path=None, **kw):
+    def plot(self, ax=None, **kw):
+        """max Re(lambda) over speed, unstable intervals shaded, into ``ax`` or a new figure.
+
+        Returns the Figure and saves nothing (see :func:`anisorotor.plotting.plot_growth`)."""
         from .plotting import plot_growth
 
-        return plot_growth(self, path, **kw)
+        return plot_growth(self, ax, **kw)
 
 
 def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: float = 1e-10,
@@ -169,16 +173,16 @@ class ChartResult:
     normalized: bool = False
     method: str = "eigen"
 
-    def to_xarray(self):
-        import xarray as xr
-
-        data = {"unstable": (("value", "speed"), self.unstable.astype(np.int8),
     def to_dict(self) -> dict:
         """Plain data (what ``anisorotor chart --json`` prints)."""
         return {"key": self.key, "values": self.values.tolist(), "speeds": self.speeds.tolist(),
                 "normalized": bool(self.normalized), "method": self.method,
                 "unstable": self.unstable.astype(int).tolist(), "omega1": np.asarray(self.omega1).tolist()}
 
+    def to_xarray(self):
+        import xarray as xr
+
+        data = {"unstable": (("value", "speed"), self.unstable.astype(np.int8),
                              {"description": "1 where the rotor is unstable"}),
                 "omega1": ("value", self.omega1, {"units": "rad/s"}),
                 "natural_frequencies": (("value", "mode"), self.natural_frequencies, {"units": "rad/s"})}
@@ -189,10 +193,13 @@ class ChartResult:
                                         "speed": ("speed", self.speeds, {"units": sp_units})},
                           attrs={"key": self.key, "method": self.method})
 
-    def plot(self, path=None, **kw):
+    def plot(self, ax=None, **kw):
+        """The stability chart into ``ax`` or a new figure; returns the Figure and saves nothing.
+
+        Keywords as :func:`anisorotor.plotting.plot_chart` (``title``)."""
         from .plotting import plot_chart
 
-        return plot_chart(self, path, **kw)
+        return plot_chart(self, ax, **kw)
 
 
 def _is_gyroscopic(sys: LinearSystem) -> bool:

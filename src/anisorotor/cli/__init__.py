@@ -62,6 +62,11 @@ def main(argv=None) -> int:
 
     parser = build_parser()
     args = parser.parse_args(argv)
+    import matplotlib
+
+    # the command line writes figure files only: a backend without a display, chosen here and only here
+    # (the library never selects one), before any figure is made
+    matplotlib.use("Agg")
     try:
         with np.errstate(all="ignore"):
             return int(args.func(args) or 0)

@@ -7,8 +7,8 @@ import numpy as np
 from ..io import list_cases, load_raw
 from ..modal import natural_frequencies
 from . import QUIET, UsageError
-from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, speed_range,
-                     write_dataset, write_outputs)
+from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, save_figure,
+                     speed_range, write_dataset, write_outputs)
 
 
 def register(sub, common):
@@ -136,7 +136,7 @@ def cmd_modal(args):
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
-        res.plot(args.plot)
+        save_figure(res.plot(), args.plot)
     p = res.pairs
     if args.json:
         print_json(res.to_dict())

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import sys
 import time
 
 from . import QUIET
-from .common import check_plot_path, rotor_from_args
+from .common import check_plot_path, rotor_from_args, save_figure
 
 
 def register(sub, common):
@@ -22,17 +23,24 @@ def register(sub, common):
 
 
 def cmd_reproduce(args):
+    """Build the report; exit status 1, with one line on stderr naming them, when sections failed."""
     from ..progress import Progress
-    from ..report.build import build_report
+    from ..report.build import SectionsFailed, build_report
 
     t0 = time.perf_counter()
-    index = build_report(args.out, quick=args.quick, progress=Progress("reproduce", args.quiet))
+    try:
+        index = build_report(args.out, quick=args.quick, progress=Progress("reproduce", args.quiet))
+    except SectionsFailed as exc:
+        print(f"wrote {exc.index} in {time.perf_counter() - t0:.1f} s")
+        print(f"anisorotor: error: reproduce: {exc}", file=sys.stderr)
+        return 1
     print(f"wrote {index} in {time.perf_counter() - t0:.1f} s")
+    return 0
 
 
 def cmd_draw(args):
     from ..plotting import plot_rotor
 
     check_plot_path(args.plot)
-    plot_rotor(rotor_from_args(args), args.plot)
+    save_figure(plot_rotor(rotor_from_args(args)), args.plot)
     print(f"wrote {args.plot}")

@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from . import QUIET, UsageError
-from .common import check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, write_dataset
+from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, save_figure,
+                     write_dataset)
 
 LIMIT_HELP = ("radial amplitude sqrt(y^2+z^2) of any disk, in m, at which a run counts as diverged and stops "
               "(default: each disk's safety-bearing clearance from the case, e.g. the test rig's 1.5e-3; "
@@ -134,8 +135,8 @@ def cmd_simulate(args):
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
-        res.plot(args.plot)
-    summary = res.summary()
+        save_figure(res.plot(), args.plot)
+    summary = res.to_dict()
     if args.json:
         print_json(summary)
     else:
@@ -175,15 +176,10 @@ def cmd_spectral_map(args):
     if args.out:
         write_dataset(smap.to_xarray(), args.out)
     if args.plot:
-        smap.plot(args.plot, disk=d)
+        save_figure(smap.plot(disk=d), args.plot)
         p = Path(args.plot)
-        smap.plot_components(p.with_name(p.stem + "-components" + p.suffix), disk=d)
-    out = {"disk_node": smap.disk_nodes[d], "rule": smap.rule,
-           "order1_peaks_hz": (smap.peak_speeds(1, d) / 2 / np.pi).tolist(),
-           "order2_peaks_hz": (smap.peak_speeds(2, d) / 2 / np.pi).tolist(),
-           "diverged_speeds": smap.speeds[smap.diverged].tolist(),
-           "speeds": smap.speeds.tolist(), "order1_amplitude_m": smap.z1[:, d].tolist(),
-           "order2_amplitude_m": smap.z2[:, d].tolist()}
+        save_figure(smap.plot_components(disk=d), p.with_name(p.stem + "-components" + p.suffix))
+    out = smap.to_dict(d)
     if args.json:
         print_json(out)
     else:
@@ -215,7 +211,7 @@ def cmd_spectrogram(args):
     if args.out:
         write_dataset(sg.to_xarray(), args.out)
     if args.plot:
-        sg.plot(args.plot, fmax=args.fmax)
+        save_figure(sg.plot(fmax=args.fmax), args.plot)
     print(f"run-up {res.status[0]} at {res.end_speed[0]:.5g} rad/s; spectrogram {sg.amplitude.shape[0]} "
           f"frequencies x {sg.amplitude.shape[1]} windows of {sg.nperseg} samples")
 
@@ -236,6 +232,6 @@ def cmd_orbit(args):
     if args.plot:
         from ..plotting_time import plot_orbit
 
-        plot_orbit(res, args.plot, revolutions=args.show)
+        save_figure(plot_orbit(res, revolutions=args.show), args.plot)
     for node, a in zip(res.disk_nodes, res.peak_amplitude[0]):
         print(f"disk at node {node}: largest radial amplitude {a:.4g} m ({res.status[0]})")

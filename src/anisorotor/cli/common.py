@@ -75,10 +75,20 @@ def print_json(obj) -> None:
     sys.stdout.write("\n")
 
 
+def save_figure(fig, path) -> None:
+    """``--plot``: write the figure a plot function returned (the type from the extension), then close it."""
+    import matplotlib.pyplot as plt
+
+    try:
+        fig.savefig(path, dpi=150, bbox_inches="tight")
+    finally:
+        plt.close(fig)
+
+
 def write_outputs(res, args) -> None:
     """``--plot`` and ``--out`` of a command: the result's figure and its labelled data."""
     if getattr(args, "plot", None):
-        res.plot(args.plot)
+        save_figure(res.plot(), args.plot)
     if getattr(args, "out", None):
         write_dataset(res.to_xarray(), args.out)
 
