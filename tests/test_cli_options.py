@@ -36,7 +36,7 @@ ORBIT = ["orbit", M3, "--speed", "50", "--revolutions", "6", "--out", OUT]
 
 def _with(base, *extra, drop=()):
     out, skip = [], 0
-    for i, a in enumerate(base):
+    for a in base:
         if skip:
             skip -= 1
             continue

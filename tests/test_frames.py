@@ -81,7 +81,8 @@ def test_rotating_and_fixed_frames_agree(kind, data):
 
 def test_fixed_frame_round_shaft_on_anisotropic_bearings_is_time_invariant():
     r = Rotor([ShaftElement(0.25, Rectangle.from_anisotropy(8e-3, 0.0), 0.3, STEEL)] * 2, [Disk(1, 1.0, 2e-3, 1e-3)],
-              [FlexibleBearing(0, 2e4, 1e4), FlexibleBearing(2, 2e4, 1e4)], model={"shaft": "distributed", "shear": True})
+              [FlexibleBearing(0, 2e4, 1e4), FlexibleBearing(2, 2e4, 1e4)],
+              model={"shaft": "distributed", "shear": True})
     assert equations(r, "rotating").is_periodic and not equations(r, "fixed").is_periodic
     assert equations(r).frame == "fixed"  # the default frame is the time-invariant one
 

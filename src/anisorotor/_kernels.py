@@ -30,9 +30,9 @@ try:  # numba is a dependency; the fallback keeps the package importable where n
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover
     HAVE_NUMBA = False
-    prange = range
+    prange = range  # type: ignore[misc]
 
-    def njit(*args, **kwargs):
+    def njit(*args, **kwargs):  # type: ignore[no-redef]
         if args and callable(args[0]):
             return args[0]
         return lambda f: f
@@ -42,7 +42,7 @@ RUNNING, DIVERGED, REACHED, NONFINITE, STEP_UNDERFLOW, DONE = 0, 1, 2, 3, 4, 5
 
 @njit(cache=True)
 def _apply(mats, nrows, H, wv, W, alpha, y, n, out):
-    """out = L(y): sum_h w_h (D0_h v + K0_h q + W K1_h q) + W D1 v + W^2 K2 q + alpha K3 q."""
+    """Out = L(y): sum_h w_h (D0_h v + K0_h q + W K1_h q) + W D1 v + W^2 K2 q + alpha K3 q."""
     nh = 2 * H + 1
     for r in range(nrows):
         acc = 0.0
@@ -102,7 +102,8 @@ def _rhs(y, dy, n, H, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, buf, 
 @njit(cache=True)
 def _rhs_const(y, dy, n, De, Ke, fc, vecs):
     """Right-hand side at constant speed of a time-invariant system: D, C and the unbalance
-    force fixed, only gravity turns with phi (the fast path of :func:`rk4_chunk`)."""
+    force fixed, only gravity turns with phi (the fast path of :func:`rk4_chunk`).
+    """
     phi = y[2 * n]
     c = math.cos(phi)
     s = math.sin(phi)
@@ -150,7 +151,8 @@ def _check(y, disk, limit, peak, peak_w, peak_t, t, b):
 @njit(cache=True)
 def _stop(y, disk, limit, peak, peak_w, peak_t, t, b, wstop, mode):
     """The stop events after an accepted step, shared by both integrators: divergence (and the peaks),
-    the stop speed, and a torque run turning backwards (the model assumes Omega >= 0)."""
+    the stop speed, and a torque run turning backwards (the model assumes Omega >= 0).
+    """
     st = _check(y, disk, limit, peak, peak_w, peak_t, t, b)
     w = y[y.shape[0] - 1]
     if st == RUNNING and (w >= wstop or (mode == 1 and w < 0.0)):

@@ -90,6 +90,7 @@ class Material:
 
 
 STEEL = Material(210e9, 7850.0, 80.8e9)
+_DEFAULT_OPTIONS = ModelOptions()
 
 # Hermite cubic bending stiffness of a unit-EI beam in (w1, w1', w2, w2').
 def _hermite_stiffness(length: float) -> np.ndarray:
@@ -185,7 +186,8 @@ def rigid_body_matrices(mu: float, j=None, tp: float = 0.0) -> tuple[dict, dict 
     (Eq. 2.71: M, Coriolis D1 = 2 mu S, centrifugal K2 = -mu I, K3 = mu S) and, given the transverse
     inertia tensor ``j`` and polar inertia ``tp``, rotation (Eq. 2.75 generalised: D1 = (tr J - tp) S,
     K2 = tp I + S J S, K3 = J S - tp S; for J = Theta_a I these are the seed's disk terms).
-    One definition for disks, shaft slices (per length), point masses and bearing masses."""
+    One definition for disks, shaft slices (per length), point masses and bearing masses.
+    """
     eye = np.eye(2)
     trans = {"M": mu * eye, "D1": 2.0 * mu * SKEW, "K2": -mu * eye, "K3": mu * SKEW}
     if j is None:
@@ -305,7 +307,7 @@ class ShaftElement:
     # ------------------------------------------------- distributed-mass model
     @property
     def poisson_ratio(self) -> float:
-        """nu = E / (2 G) - 1 (needs the material's shear modulus)."""
+        """Nu = E / (2 G) - 1 (needs the material's shear modulus)."""
         g = self.material.shear_modulus
         if g is None:
             raise ValueError("material.shear_modulus: shear deformation needs the shear modulus G")
@@ -314,7 +316,8 @@ class ShaftElement:
     def shear_coefficients(self) -> tuple[float, float]:
         """Timoshenko shear coefficients (kappa_zeta*, kappa_eta*) for shear along the section's
         zeta* and eta* axes: the element's ``shear_coefficient`` if given, else Cowper's (1966)
-        values (:func:`cowper_shear_coefficients`)."""
+        values (:func:`cowper_shear_coefficients`).
+        """
         if self.shear_coefficient is not None:
             return float(self.shear_coefficient), float(self.shear_coefficient)
         return cowper_shear_coefficients(self.section, self.poisson_ratio)
@@ -343,6 +346,8 @@ class ShaftElement:
         _, tw, tv = self.principal_frame()
         kw, kv = self.shear_coefficients()
         g, e, a, L = self.material.shear_modulus, self.material.young_modulus, self.section.area, self.length
+        if g is None:  # a shear coefficient given, but no shear modulus
+            raise ValueError("material.shear_modulus: shear deformation needs the shear modulus G")
         return 12.0 * e * tw / (kw * g * a * L * L), 12.0 * e * tv / (kv * g * a * L * L)
 
     def matrices(self, rotary_inertia: bool = True, lumped: bool = False, shear: bool = False,
@@ -401,6 +406,8 @@ class ShaftElement:
         """Consistent nodal loads (8,) of a unit line load ``rho A`` along zeta and along eta (per m/s^2)."""
         q, tw, tv = self.principal_frame()
         rho, area, L = self.material.density, self.section.area, self.length
+        if rho is None:
+            raise ValueError("material.density: a shaft with distributed mass needs the density")
         phi_w, phi_v = self.shear_parameters() if shear else (0.0, 0.0)
         tr = np.kron(np.eye(4), q)
         out = []
@@ -418,7 +425,7 @@ class ShaftElement:
             out.append(rho * area * (tr @ f))
         return out[0], out[1]
 
-    def terms(self, node_a: int, node_b: int, options: ModelOptions = ModelOptions(),
+    def terms(self, node_a: int, node_b: int, options: ModelOptions = _DEFAULT_OPTIONS,
               gravity: float = 0.0) -> Terms:
         """The element's rotating-frame terms between two nodes, for the ``[model]`` options.
 
@@ -513,6 +520,7 @@ class Disk:
         # M_T, D_T, C_T of Eq. 2.71 and M_G = Theta_a I, D_G = -(Theta_p - 2 Theta_a) S,
         # C_G = (Theta_p - Theta_a) (Omega^2 I - alpha S) of Eq. 2.75
         trans, rot = rigid_body_matrices(self.mass, self.axial_inertia * np.eye(2), self.polar_inertia)
+        assert rot is not None  # a transverse inertia was given
         out = {}
         for key in trans:
             out[key] = np.zeros((4, 4))
@@ -551,7 +559,8 @@ class Disk:
 @dataclass(frozen=True)
 class RigidSupport:
     """A rigid bearing at a node: ``kind='pinned'`` fixes zeta and eta (the seed's
-    self-aligning bearings); ``'clamped'`` fixes the rotations too."""
+    self-aligning bearings); ``'clamped'`` fixes the rotations too.
+    """
 
     node: int
     kind: str = "pinned"
@@ -582,7 +591,8 @@ class FlexibleBearing:
 
     def terms(self, gravity: float = 0.0) -> Terms:
         """The bearing's fixed-frame terms (Eqs. 2.102-2.103): ``diag(c_z, c_y)``, ``diag(d_z, d_y)``
-        and the housing mass; in the rotating frame they become Eqs. 2.104-2.108."""
+        and the housing mass; in the rotating frame they become Eqs. 2.104-2.108.
+        """
         mats = {"K0": np.diag([self.stiffness_z, self.stiffness_y]),
                 "D0": np.diag([self.damping_z, self.damping_y])}
         if self.mass:

@@ -94,7 +94,7 @@ class Floquet:
     def __init__(self, model, frame: str | None = None):
         self.equations = as_equations(model, frame)
         self.frame = self.equations.frame
-        self._grids = {}
+        self._grids: dict[int, tuple] = {}
         pm0 = self.phase_matrices(np.array([0.0]))
         a0 = pm0.state_matrix(0.0)[0]
         self.n_state = a0.shape[0]
@@ -257,7 +257,8 @@ class FloquetResult:
     def plot(self, ax=None, **kw):
         """The multipliers and the unit circle into ``ax`` or a new figure; returns the Figure, saves nothing.
 
-        Keywords as :func:`anisorotor.plotting_floquet.plot_multipliers` (``title``)."""
+        Keywords as :func:`anisorotor.plotting_floquet.plot_multipliers` (``title``).
+        """
         from .plotting_floquet import plot_multipliers
 
         return plot_multipliers(self, ax, **kw)
@@ -419,7 +420,8 @@ class FloquetChartResult(ChartResult):
     def plot(self, ax=None, **kw):
         """The Floquet stability chart into ``ax`` or a new figure; returns the Figure, saves nothing.
 
-        Keywords as :func:`anisorotor.plotting_floquet.plot_floquet_chart` (``title``, ``label``)."""
+        Keywords as :func:`anisorotor.plotting_floquet.plot_floquet_chart` (``title``, ``label``).
+        """
         from .plotting_floquet import plot_floquet_chart
 
         return plot_floquet_chart(self, ax, **kw)

@@ -322,9 +322,10 @@ def _format_validation(err: ValidationError, raw: dict) -> str:
 
 
 def _allowed_keys(loc, raw) -> list[str]:
-    models = {"": CaseSpec, "material": MaterialSpec, "sections": SectionSpec, "elements": ElementSpec,
-              "disks": DiskSpec, "bearings": BearingSpec, "damping": DampingSpec, "model": ModelSpec,
-              "point_masses": PointMassSpec}
+    models: dict[str, type[BaseModel]] = {
+        "": CaseSpec, "material": MaterialSpec, "sections": SectionSpec, "elements": ElementSpec,
+        "disks": DiskSpec, "bearings": BearingSpec, "damping": DampingSpec, "model": ModelSpec,
+        "point_masses": PointMassSpec}
     top = loc[0] if loc else ""
     model = models.get(top, CaseSpec)
     return list(model.model_fields)
@@ -401,7 +402,8 @@ def apply_override(raw: dict, assignment: str) -> dict:
         where = ".".join(parts[: depth + 1])
         if isinstance(node, list):
             if not part.isdigit():
-                raise CaseError(f"--set {key}: {'.'.join(parts[:depth]) or key} is a list; expected an index, got {part!r}")
+                raise CaseError(f"--set {key}: {'.'.join(parts[:depth]) or key} is a list; "
+                                f"expected an index, got {part!r}")
             idx = int(part)
             if idx >= len(node):
                 raise CaseError(f"--set {key}: no item {idx} in {'.'.join(parts[:depth])} (it has {len(node)})")
@@ -488,7 +490,8 @@ def _deg_or_rad(value: float, key: str) -> dict:
 
 def rotor_to_dict(rotor: Rotor) -> dict:
     """The case dictionary of a Rotor; ``build_rotor(validate(rotor_to_dict(r))) == r``."""
-    sections, names = {}, {}
+    sections: dict[str, dict] = {}
+    names: dict[str, str] = {}
     for e in rotor.elements:
         key = repr(e.section)
         if key not in names:
@@ -505,7 +508,7 @@ def rotor_to_dict(rotor: Rotor) -> dict:
         material["density"] = mat.density
     if mat.shear_modulus is not None:
         material["shear_modulus"] = mat.shear_modulus
-    out = {"name": rotor.name, "gravity": rotor.gravity, "material": material, "sections": sections,
+    out: dict = {"name": rotor.name, "gravity": rotor.gravity, "material": material, "sections": sections,
            "elements": [], "disks": [], "bearings": []}
     for e in rotor.elements:
         out["elements"].append({"length": e.length, "section": names[repr(e.section)],

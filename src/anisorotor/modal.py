@@ -106,11 +106,12 @@ class ModalResult:
 
     def shape(self, index: int):
         """Mode ``index``'s complex (zeta, eta) amplitudes at every node, expanded from the
-        condensed coordinates (Eq. 2.118); returns (nodes, zeta, eta)."""
+        condensed coordinates (Eq. 2.118); returns (nodes, zeta, eta).
+        """
         q = self.right[: len(self.dofs), index]
-        labels = self.dofs
+        labels = list(self.dofs)
         if self.expand is not None:
-            q, labels = self.expand @ q, self.all_dofs
+            q, labels = self.expand @ q, list(self.all_dofs or [])
         nodes = sorted({node for node, _ in labels})
         amp = {lab: q[k] for k, lab in enumerate(labels)}
         zeta = np.array([amp.get((n, "zeta"), 0.0) for n in nodes])
@@ -121,7 +122,8 @@ class ModalResult:
         """Mode shapes: |zeta| and |eta| along the shaft for the first ``modes`` eigenvalue pairs.
 
         One panel per mode, into the sequence of Axes ``ax`` or a new figure; returns the Figure
-        and saves nothing (see :func:`anisorotor.plotting.plot_modes`)."""
+        and saves nothing (see :func:`anisorotor.plotting.plot_modes`).
+        """
         from .plotting import plot_modes
 
         return plot_modes(self, ax, modes, **kw)
@@ -138,7 +140,7 @@ class ModalResult:
 
     @property
     def fixed_frame_whirl_speeds(self) -> np.ndarray:
-        """omega = omega* + Omega for every eigenvalue (Eq. 2.145), signed."""
+        """Omega = omega* + Omega for every eigenvalue (Eq. 2.145), signed."""
         return self.eigenvalues.imag + self.speed
 
     @property
@@ -147,17 +149,18 @@ class ModalResult:
         idx = np.flatnonzero(self.eigenvalues.imag >= 0)
         # real pairs (Im = 0 for both): keep one per pair, the larger real part
         reals = idx[self.eigenvalues.imag[idx] == 0]
-        keep = [i for i in idx if self.eigenvalues.imag[i] > 0]
+        chosen = [i for i in idx if self.eigenvalues.imag[i] > 0]
         reals = reals[np.argsort(-self.eigenvalues.real[reals])]
-        keep += list(reals[: len(reals) // 2 + len(reals) % 2])
-        keep = np.array(sorted(keep, key=lambda i: (self.eigenvalues.imag[i], -self.eigenvalues.real[i])),
+        chosen += list(reals[: len(reals) // 2 + len(reals) % 2])
+        keep = np.array(sorted(chosen, key=lambda i: (self.eigenvalues.imag[i], -self.eigenvalues.real[i])),
                         dtype=int)
         return keep[: len(self.eigenvalues) // 2]
 
     @property
     def damped_frequencies(self) -> np.ndarray:
         """|Im(lambda)| of one eigenvalue per pair, ascending (rad/s), in the frame of the equations;
-        damping included (the undamped ones: :func:`natural_frequencies`)."""
+        damping included (the undamped ones: :func:`natural_frequencies`).
+        """
         return np.sort(np.abs(self.eigenvalues.imag[self.pairs]))
 
     @property
@@ -251,7 +254,8 @@ class CampbellResult:
     @property
     def whirl_speeds(self):
         """Fixed-frame whirl speeds: Im(lambda) + Omega of rotating-frame eigenvalues (Eq. 2.146, not
-        normalised), Im(lambda) itself for a fixed-frame analysis."""
+        normalised), Im(lambda) itself for a fixed-frame analysis.
+        """
         return self.eigenvalues.imag + self.frame_shift[:, None]
 
     @property

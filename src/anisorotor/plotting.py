@@ -155,7 +155,7 @@ def _shade(ax, x, mask, color="0.85", label=None):
 
 
 def plot_growth(res, ax=None):
-    """max Re(lambda) over speed with the unstable intervals shaded, into ``ax`` or a new figure."""
+    """Max Re(lambda) over speed with the unstable intervals shaded, into ``ax`` or a new figure."""
     fig, ax, new = _one_axes(ax, (6.4, 3.6), "the growth-rate plot")
     w1 = res.natural_frequencies[0]
     ax.plot(res.speeds / w1, res.growth, color="C0", lw=1)

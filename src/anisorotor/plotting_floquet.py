@@ -25,8 +25,8 @@ def plot_multipliers(res, ax=None, title: str | None = None):
     ax.set_aspect("equal")
     ax.set_xlabel(r"Re $\mu$")
     ax.set_ylabel(r"Im $\mu$")
-    ax.set_title(title or rf"$\Omega$ = {res.speed:.4g} rad/s, $\rho$ = {res.spectral_radius:.6g} ({res.classification})",
-                 fontsize=9)
+    ax.set_title(title or (rf"$\Omega$ = {res.speed:.4g} rad/s, $\rho$ = {res.spectral_radius:.6g} "
+                           f"({res.classification})"), fontsize=9)
     ax.legend(fontsize=8, loc="upper right")
     ax.grid(alpha=0.3)
     return _done(fig, new)

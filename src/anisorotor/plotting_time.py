@@ -64,7 +64,7 @@ def plot_runs(results, labels, ax=None, disk: int = 0, normalize: bool = True, t
 
 
 def plot_time_history(res, ax=None, run: int = 0, normalize: bool = True, hz: bool = False):
-    """z of each disk against time, the speed on a second axis; the divergence point marked."""
+    """Z of each disk against time, the speed on a second axis; the divergence point marked."""
     fig, ax, _ = _one_axes(ax, (7, 4), "the time history")
     scale, lab = _norm(res, normalize)
     t = res.time[run]
@@ -108,7 +108,8 @@ def plot_waterfall(smap, ax=None, disk: int = 0, normalize: bool = True, hz: boo
 
     ``log`` draws log10 of the amplitude (four decades), so that a resonance near the
     edge of an unstable interval does not flatten every other line.  A given ``ax`` must be
-    3-D (``fig.add_subplot(projection="3d")``)."""
+    3-D (``fig.add_subplot(projection="3d")``).
+    """
     fig, ax, _ = _one_axes(ax, (7, 5), "the waterfall", projection="3d")
     if getattr(ax, "name", None) != "3d":
         raise ValueError('ax: the waterfall is 3-D: pass an Axes made with projection="3d"')

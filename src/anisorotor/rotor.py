@@ -125,7 +125,7 @@ class Rotor:
 
     @property
     def mesh_node_positions(self) -> np.ndarray:
-        """x (m) of every mesh node, indexed by its node number (see :meth:`mesh`)."""
+        """X (m) of every mesh node, indexed by its node number (see :meth:`mesh`)."""
         x = np.zeros(self.n_mesh_nodes)
         x[: self.n_nodes] = self.node_positions
         pos = 0.0
@@ -157,7 +157,7 @@ class Rotor:
                 if not (0 <= item.node <= last) or int(item.node) != item.node:
                     raise RotorError(f"{kind}.{k}.node",
                                      f"node {item.node} does not exist (the shaft has nodes 0..{last})")
-        seen = {}
+        seen: dict[int, int] = {}
         for k, d in enumerate(self.disks):
             if not (np.isfinite(d.mass) and d.mass > 0):
                 raise RotorError(f"disks.{k}.mass", f"must be positive, got {d.mass}")
@@ -227,7 +227,7 @@ class Rotor:
         return 4 * node + DOF_NAMES.index(name)
 
     def fixed_dofs(self) -> list[int]:
-        out = []
+        out: list[int] = []
         for b in self.bearings:
             if isinstance(b, RigidSupport):
                 out.extend(4 * b.node + d for d in b.fixed_dofs)

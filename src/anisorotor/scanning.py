@@ -70,7 +70,8 @@ def intervals_from_mask(grid: np.ndarray, bad: np.ndarray, refine) -> list[tuple
 def boundary(indicator, a: float, b: float, rtol: float) -> float:
     """Where the signed ``indicator`` (positive: unstable) changes sign in [a, b], by Brent's method to
     ``rtol`` relative; the midpoint where both ends have one sign (the scan saw a change the
-    indicator does not show), ``a`` where it is exactly zero there."""
+    indicator does not show), ``a`` where it is exactly zero there.
+    """
     fa, fb = indicator(a), indicator(b)
     if fa == 0.0:
         return a

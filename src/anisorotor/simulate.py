@@ -100,7 +100,8 @@ def _harmonics_from_system(sys: LinearSystem):
 
 def _harmonics_from_phase_function(eq, H: int = 6):
     """Fourier coefficients in 2 phi of the phase-wise condensed matrices of periodic equations
-    (:class:`~anisorotor.equations.PeriodicSystem`: massless anisotropic bearings)."""
+    (:class:`~anisorotor.equations.PeriodicSystem`: massless anisotropic bearings).
+    """
     N = 4 * H + 2
     phases = np.arange(N) * np.pi / N  # the matrices have period pi in phi
     pm = eq.at_phase(phases)
@@ -156,12 +157,10 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     minv = np.linalg.inv(m)
     nh = 2 * H + 1
     zero = np.zeros((n, n))
-    full = []
+    blocks: list[np.ndarray] = []
     for key in ("D0", "K0", "K1"):
-        parts = list(harm[key]) + [zero] * (nh - len(harm[key]))
-        full += parts
-    full += [sys.mats["D1"], sys.mats["K2"], sys.mats["K3"]]
-    full = np.array(full)
+        blocks += list(harm[key]) + [zero] * (nh - len(harm[key]))
+    full = np.array(blocks + [sys.mats["D1"], sys.mats["K2"], sys.mats["K3"]])
     mats = np.ascontiguousarray(np.einsum("ij,hjk->hik", minv, full))
     f = sys.forces
     vec_list = [f["f2"] if unbalance else 0 * f["f2"], f["f3"] if unbalance else 0 * f["f3"],
@@ -184,7 +183,7 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
         smat[3 * nh:, :, :] = 0.0  # D1, K2, K3 rows at a disk are its own inertia (Eqs. 2.71, 2.75)
         from .elements import SKEW
 
-        for k, d in enumerate(disks):
+        for k in range(nd):
             r = slice(2 * k, 2 * k + 2)
             cols = [drow[k][0], drow[k][1]]
             smat[0, r][:, cols] -= da * np.eye(2)  # external damping D_a acts on S, not via the shaft
@@ -203,7 +202,8 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
 
 def check_budget(steps: float, record_bytes: float, key: str) -> None:
     """Refuse, naming ``key``, a run that would take more than MAX_STEPS steps (runs x steps)
-    or more than MAX_RECORD_BYTES for its records: a typo must not hang or fill the memory."""
+    or more than MAX_RECORD_BYTES for its records: a typo must not hang or fill the memory.
+    """
     if steps > MAX_STEPS:
         raise ValueError(f"{key}: the run would take {steps:.3g} integration steps (all runs), more than "
                          f"{MAX_STEPS:.0e}; shorten it or use fewer runs")
@@ -402,7 +402,8 @@ class SimulationResult:
 
     def plot(self, ax=None, run: int = 0, **kw):
         """Time history of the fixed-frame z of each disk with the speed on a second axis, into ``ax``
-        or a new figure; returns the Figure and saves nothing (:func:`~anisorotor.plotting_time.plot_time_history`)."""
+        or a new figure; returns the Figure and saves nothing (:func:`~anisorotor.plotting_time.plot_time_history`).
+        """
         from .plotting_time import plot_time_history
 
         return plot_time_history(self, ax, run=run, **kw)
@@ -661,7 +662,7 @@ class Recorder:
             index = index + list(range(2 * n))
         elif record != "disks":
             raise ValueError(f"record: 'disks' or 'state', got {record!r}")
-        index = np.array(index + [2 * n, 2 * n + 1], dtype=np.int64)
+        index_arr = np.array(index + [2 * n, 2 * n + 1], dtype=np.int64)
         nsteps = int(math.ceil(op.duration / solver.h - 1e-9))
         if output_dt is None:
             stride = max(1, int(math.ceil(nsteps / max_records)))
@@ -673,11 +674,11 @@ class Recorder:
                 solver.h = odt / stride  # the step divides the sampling interval
                 nsteps = int(math.ceil(op.duration / solver.h - 1e-9))
         nrec_max = nsteps // stride + 3 if solver.method == "rk4" else int(math.ceil(op.duration / odt)) + 3
-        check_budget(0, 8.0 * op.runs * nrec_max * (index.size + 1), "output_dt")
-        rec = np.full((op.runs, nrec_max, index.size + 1), np.nan)
-        rec[:, 0, :-1] = y0[:, index]
+        check_budget(0, 8.0 * op.runs * nrec_max * (index_arr.size + 1), "output_dt")
+        rec = np.full((op.runs, nrec_max, index_arr.size + 1), np.nan)
+        rec[:, 0, :-1] = y0[:, index_arr]
         rec[:, 0, -1] = 0.0
-        return cls(record, index, rec, np.ones(op.runs, dtype=np.int64), stride, odt, nsteps)
+        return cls(record, index_arr, rec, np.ones(op.runs, dtype=np.int64), stride, odt, nsteps)
 
 
 @dataclass
@@ -739,7 +740,8 @@ def _result(comp, op, solver, out, ev, y, given) -> SimulationResult:
 def _integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
                    progress, disk):
     """Run the compiled RK4 kernel in chunks (a progress report between chunks); ``disk`` the disk table
-    with each disk's bound (:class:`Events`)."""
+    with each disk's bound (:class:`Events`).
+    """
     done = np.zeros(Y.shape[0], dtype=np.int64)
     total = int(nsteps.max())
     chunk = max(2000, total // 100)
@@ -751,7 +753,8 @@ def _integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx,
 
 class _threads:
     """One numba thread for fewer runs than threads (a lone run gains nothing from the pool and
-    suffers from it on a loaded machine); restored afterwards."""
+    suffers from it on a loaded machine); restored afterwards.
+    """
 
     def __init__(self, runs):
         self.runs = runs

@@ -87,7 +87,8 @@ class SpectralMap:
 
     def peak_speeds(self, order: int = 2, disk: int = 0, lo: float = 0.0, hi: float = np.inf) -> np.ndarray:
         """Speeds (rad/s) of the local maxima of the ``order`` x Omega amplitude in [lo, hi],
-        refined by a parabola through the three points around each."""
+        refined by a parabola through the three points around each.
+        """
         a = (self.z1 if order == 1 else self.z2)[:, disk]
         w = self.speeds
         out = []
@@ -103,7 +104,8 @@ class SpectralMap:
 
     def to_dict(self, disk: int = -1) -> dict:
         """Plain data of one disk (what ``anisorotor spectral-map --json`` prints): the Omega and 2 Omega
-        amplitudes at every speed and their peak speeds."""
+        amplitudes at every speed and their peak speeds.
+        """
         d = disk % len(self.disk_nodes)
         return {"disk_node": self.disk_nodes[d], "rule": self.rule,
                 "order1_peaks_hz": (self.peak_speeds(1, d) / 2 / np.pi).tolist(),
@@ -139,14 +141,16 @@ class SpectralMap:
 
     def plot(self, ax=None, **kw):
         """3-D waterfall (Figs. 2.14a, 4.4, 4.13a) into ``ax`` (a 3-D Axes) or a new figure; returns the
-        Figure and saves nothing."""
+        Figure and saves nothing.
+        """
         from .plotting_time import plot_waterfall
 
         return plot_waterfall(self, ax, **kw)
 
     def plot_components(self, ax=None, **kw):
         """Omega and 2 Omega amplitudes against speed (Figs. 2.14b, 4.13b, 4.15), into ``ax`` or a new
-        figure; returns the Figure and saves nothing."""
+        figure; returns the Figure and saves nothing.
+        """
         from .plotting_time import plot_components
 
         return plot_components(self, ax, **kw)
@@ -263,7 +267,8 @@ class _Schedule:
 @dataclass
 class Spectrogram:
     """Short-time amplitude spectra of a run: times (s), speeds (rad/s) at those times,
-    frequencies (Hz), amplitude (frequency, time) of z of one disk."""
+    frequencies (Hz), amplitude (frequency, time) of z of one disk.
+    """
 
     times: np.ndarray
     speeds: np.ndarray

@@ -38,8 +38,8 @@ __all__ = ["growth_rate", "unstable_intervals", "stability_chart", "StabilityRes
 
 
 
-def growth_rate(sys: LinearSystem, speeds) -> np.ndarray:
-    """max Re(lambda) at each speed (batched eigenvalues), and the scale max |lambda|."""
+def growth_rate(sys: LinearSystem, speeds) -> tuple[np.ndarray, np.ndarray]:
+    """Max Re(lambda) at each speed (batched eigenvalues), and the scale max |lambda|."""
     sys = require_time_invariant(sys, "growth_rate", speeds)
     lam = np.linalg.eigvals(sys.state_matrix(np.asarray(speeds, dtype=float)))
     return lam.real.max(axis=-1), np.abs(lam).max(axis=-1)
@@ -106,9 +106,10 @@ class StabilityResult:
                                  "unstable_to_rad_s": bounds[:, 1]})
 
     def plot(self, ax=None, **kw):
-        """max Re(lambda) over speed, unstable intervals shaded, into ``ax`` or a new figure.
+        """Max Re(lambda) over speed, unstable intervals shaded, into ``ax`` or a new figure.
 
-        Returns the Figure and saves nothing (see :func:`anisorotor.plotting.plot_growth`)."""
+        Returns the Figure and saves nothing (see :func:`anisorotor.plotting.plot_growth`).
+        """
         from .plotting import plot_growth
 
         return plot_growth(self, ax, **kw)
@@ -196,7 +197,8 @@ class ChartResult:
     def plot(self, ax=None, **kw):
         """The stability chart into ``ax`` or a new figure; returns the Figure and saves nothing.
 
-        Keywords as :func:`anisorotor.plotting.plot_chart` (``title``)."""
+        Keywords as :func:`anisorotor.plotting.plot_chart` (``title``).
+        """
         from .plotting import plot_chart
 
         return plot_chart(self, ax, **kw)
@@ -235,18 +237,19 @@ def _chart_row(sys: LinearSystem, speeds: np.ndarray, structured: bool = True, s
         return unstable, None
     # runs of consecutive indices that need eigenvalues
     breaks = np.flatnonzero(np.diff(need) != 1) + 1
-    samples, cells = [], []
+    samples: list[np.ndarray] = []
+    cells: list[tuple[int, int]] = []
     for run in np.split(need, breaks):
         idx = np.unique(np.concatenate([run[::stride], run[-1:]]))
         samples.append(idx)
         cells.extend(zip(idx[:-1], idx[1:]))
-    samples = np.concatenate(samples)
-    lam = np.linalg.eigvals(sys.state_matrix(speeds[samples]))
+    sampled = np.concatenate(samples)
+    lam = np.linalg.eigvals(sys.state_matrix(speeds[sampled]))
     scale = np.maximum(np.abs(lam).max(axis=1), 1.0)
     bad = growing(lam.real.max(axis=1), scale)
-    unstable[samples] = bad
+    unstable[sampled] = bad
     im = np.sort(lam.imag, axis=1)
-    pos = {int(i): k for k, i in enumerate(samples)}
+    pos = {int(i): k for k, i in enumerate(sampled)}
     fine = []
     for a, b in cells:
         if b - a < 2:
@@ -259,9 +262,9 @@ def _chart_row(sys: LinearSystem, speeds: np.ndarray, structured: bool = True, s
                 continue  # no meeting of eigenvalues inside: stable throughout
         fine.append(np.arange(a + 1, b))
     if fine:
-        fine = np.concatenate(fine)
-        g, sc = growth_rate(sys, speeds[fine])
-        unstable[fine] = growing(g, sc)
+        inner = np.concatenate(fine)
+        g, sc = growth_rate(sys, speeds[inner])
+        unstable[inner] = growing(g, sc)
     return unstable, None
 
 

@@ -17,7 +17,8 @@ LIMIT_HELP = ("radial amplitude sqrt(y^2+z^2) of any disk, in m, at which a run 
 
 
 def register(sub, common):
-    p = sub.add_parser("simulate", parents=[common, QUIET], help="forced response in time (constant speed, run-up, torque)")
+    p = sub.add_parser("simulate", parents=[common, QUIET],
+                       help="forced response in time (constant speed, run-up, torque)")
     p.add_argument("case")
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--speed", type=float, help="constant speed, rad/s")
@@ -38,7 +39,8 @@ def register(sub, common):
     p.add_argument("--json", action="store_true", help="print a JSON summary (peaks, divergence)")
     p.set_defaults(func=cmd_simulate)
 
-    p = sub.add_parser("spectral-map", parents=[common, QUIET], help="steady-state spectra over a speed range (waterfall)")
+    p = sub.add_parser("spectral-map", parents=[common, QUIET],
+                       help="steady-state spectra over a speed range (waterfall)")
     p.add_argument("case")
     p.add_argument("--from", dest="lo", type=float, required=True, help="rad/s (Hz with --hz)")
     p.add_argument("--to", dest="hi", type=float, required=True, help="rad/s (Hz with --hz)")

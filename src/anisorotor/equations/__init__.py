@@ -18,6 +18,7 @@ from .reduction import condense, modal_reduction, static_condensation, truncatio
 from .system import COEFFICIENTS, FORCES, LinearSystem, PeriodicError, PhaseMatrices
 
 __all__ = ["assemble", "FRAMES", "to_frame", "PeriodicSystem", "as_equations", "default_frame", "equations",
-           "is_equations", "is_time_invariant", "time_invariant_frame", "external_damping_coefficient", "require_time_invariant", "rest_matrices", "add_damping",
-           "condense", "modal_reduction", "static_condensation", "truncation_error", "COEFFICIENTS", "FORCES",
-           "LinearSystem", "PeriodicError", "PhaseMatrices"]
+           "is_equations", "is_time_invariant", "time_invariant_frame", "external_damping_coefficient",
+           "require_time_invariant", "rest_matrices", "add_damping", "condense", "modal_reduction",
+           "static_condensation", "truncation_error", "COEFFICIENTS", "FORCES", "LinearSystem",
+           "PeriodicError", "PhaseMatrices"]

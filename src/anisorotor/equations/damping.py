@@ -82,7 +82,8 @@ def damping_terms(spec, mass, stiffness, dofs, frame, disk_terms) -> tuple[dict,
     (:meth:`~anisorotor.elements.Disk.external_damping_terms`).  Returns matrices
     in ``frame`` (phase parts included) and rotating-frame loads.
     """
-    mats, loads = {}, {}
+    mats: dict[str, np.ndarray] = {}
+    loads: dict[str, np.ndarray] = {}
     if spec.has_internal:
         di = np.zeros_like(mass)
         if spec.internal_ratio:

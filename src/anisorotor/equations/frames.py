@@ -82,7 +82,8 @@ def _exact(x: np.ndarray) -> np.ndarray:
 
 def _speed_terms(mats: dict, sign: float, s: np.ndarray) -> dict:
     """The speed-polynomial coefficients of the other frame, before turning (module notes): for
-    each key the list of the matrices that add up to it."""
+    each key the list of the matrices that add up to it.
+    """
     n = s.shape[0]
     z = np.zeros((n, n))
     m, d0, d1 = mats.get("M", z), mats.get("D0", z), mats.get("D1", z)

@@ -89,7 +89,8 @@ class PeriodicSystem:
 
     def rest(self) -> LinearSystem:
         """The equations frozen at phase 0 (the rotor at rest and t = 0, where the seed reads its
-        natural frequencies, Sec. 2.10.2), with all massless coordinates condensed statically."""
+        natural frequencies, Sec. 2.10.2), with all massless coordinates condensed statically.
+        """
         pm = self.at_phase([0.0])
         fo = pm.first_order
         m = pm.M if pm.M.ndim == 2 else pm.M[0]

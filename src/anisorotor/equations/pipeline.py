@@ -16,8 +16,8 @@ from .periodic import PeriodicSystem
 from .reduction import modal_reduction, needs_phase_condensation, static_condensation
 from .system import LinearSystem, PeriodicError
 
-__all__ = ["time_invariant_frame", "equations", "as_equations", "default_frame", "is_time_invariant", "require_time_invariant",
-           "is_equations", "rest_matrices", "add_damping", "external_damping_coefficient"]
+__all__ = ["time_invariant_frame", "equations", "as_equations", "default_frame", "is_time_invariant",
+           "require_time_invariant", "is_equations", "rest_matrices", "add_damping", "external_damping_coefficient"]
 
 def time_invariant_frame(rotor) -> str | None:
     """The frame in which the rotor's equations are time-invariant (rotating first), or None (Table 1.1)."""
@@ -44,7 +44,8 @@ def rest_matrices(eq) -> tuple[np.ndarray, np.ndarray]:
 
 def add_damping(eq, spec, disk_terms):
     """Condensed equations with a :class:`~anisorotor.damping.Damping` added (module notes of
-    :mod:`anisorotor.equations.damping`)."""
+    :mod:`anisorotor.equations.damping`).
+    """
     if not (spec.has_internal or spec.has_external):
         return eq
     if isinstance(eq, PeriodicSystem):

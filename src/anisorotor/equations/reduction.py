@@ -50,7 +50,8 @@ def massless_sets(full: LinearSystem):
 
 def needs_phase_condensation(full: LinearSystem) -> bool:
     """True when the massless block of ``full`` varies with the phase (Sec. 2.8's warning)
-    or carries damping (first-order bearing states)."""
+    or carries damping (first-order bearing states).
+    """
     keep, s, d = massless_sets(full)
     if d.size:
         return True
@@ -128,7 +129,8 @@ def projected(mats: dict, basis: np.ndarray) -> dict:
 
 def isotropic_part(x: np.ndarray, dofs: list) -> np.ndarray:
     """The part of ``x`` that every rotation about the shaft axis leaves unchanged: ``(X + S^T X S) / 2``
-    (``S`` = :func:`~anisorotor.equations.frames.pair_skew`); it is the same matrix in both frames."""
+    (``S`` = :func:`~anisorotor.equations.frames.pair_skew`); it is the same matrix in both frames.
+    """
     s = pair_skew(dofs)
     return 0.5 * (x + s.T @ x @ s)
 

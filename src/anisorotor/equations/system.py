@@ -235,7 +235,7 @@ class LinearSystem:
                 + a * self._part("K3", phase))
 
     def force(self, speed, accel=0.0, angle=0.0, gravity=True):
-        """p of Eq. 2.77 at a speed, acceleration and rotation angle phi (rotating frame)."""
+        """P of Eq. 2.77 at a speed, acceleration and rotation angle phi (rotating frame)."""
         if not self.forces:
             raise ValueError(f"frame: the {self.frame}-frame equations carry no loads; use the rotating frame")
         f = self.forces
