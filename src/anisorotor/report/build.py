@@ -3,6 +3,12 @@
 ``anisorotor reproduce [--out DIR] [--quick]`` calls :func:`build_report`.
 Figures are embedded as base64 PNG, so ``DIR/index.html`` stands alone; the
 figure files and each table as CSV are written beside it too.
+
+The summary at the top counts what it counts: the dissertation's distinct numerical and
+measured values apart from peer values (ROSS), derived rows and repeated values (each row's
+``kind``, see :data:`anisorotor.report.base.KINDS`); rows that cannot be computed are failures.
+A section that raises is shown on the page, and :func:`build_report` then raises
+:class:`SectionsFailed` once the page is written.
 """
 
 from __future__ import annotations
@@ -16,7 +22,7 @@ import re
 import traceback
 from pathlib import Path
 
-from .base import Figure, Section, Table
+from .base import Figure, Row, Section, Summary, Table
 
 BANDS = (1e-3, 1e-2, 5e-2)
 
@@ -45,10 +51,52 @@ def _png(fig) -> bytes:
     return buf.getvalue()
 
 
+#: the summary's groups of rows: (title, kinds)
+GROUPS = (("distinct numerical values of the dissertation", ("seed",)),
+          ("distinct measured values of the dissertation", ("measured",)),
+          ("peer values (ROSS 2.3, Friswell Ex. 5.9.1)", ("peer",)),
+          (("derived rows (numbers of areas, the 3-element twisted rows that reprint model 7, ratios of "
+            "table values)"), ("derived",)),
+          ("repeated values (measured values against further models, one statement compared twice)",
+           ("repeat",)))
+
+
+class SectionsFailed(RuntimeError):
+    """One or more report sections raised; the page was written all the same (``index``).
+
+    ``sections`` lists (module name, last line of its traceback).
+    """
+
+    def __init__(self, index: Path, sections: list[tuple[str, str]]):
+        self.index, self.sections = index, sections
+        names = "; ".join(f"{name} ({why})" for name, why in sections)
+        super().__init__(f"{len(sections)} report section{'s' if len(sections) > 1 else ''} failed: {names} "
+                         f"(tracebacks in {index})")
+
+
+def _value(row) -> float:
+    """The computed value, NaN where it failed."""
+    return float("nan") if row.computed is None else float(row.computed)
+
+
 def _rel(row):
-    if row.published is None or row.published == 0:
+    if row.published is None or row.published == 0 or row.bound or row.failed:
         return None
-    return abs(row.computed / row.published - 1.0)
+    return abs(_value(row) / row.published - 1.0)
+
+
+def _bound_held(row) -> bool:
+    return row.published is not None and not row.failed and _value(row) >= row.published
+
+
+def _status(row) -> str:
+    """The 'rel. difference' cell: a percentage, a bound held or not, or the failure."""
+    if row.failed:
+        return "not computed" + (f": {html.escape(row.failure)}" if row.failure else "")
+    if row.bound:
+        return "bound held" if _bound_held(row) else "bound not held"
+    rel = _rel(row)
+    return "&ndash;" if rel is None else f"{100 * rel:.3f} %"
 
 
 def _fmt(x):
@@ -85,26 +133,90 @@ SELF_CHECK = """<script>window.addEventListener("load", function () {
 });</script>"""
 
 
+def _row_class(r: Row) -> str:
+    if r.failed:
+        return "off"
+    if r.bound:
+        return "ok" if _bound_held(r) else "off"
+    rel = _rel(r)
+    return "" if rel is None else ("ok" if rel <= 1e-3 else "near" if rel <= 5e-2 else "off")
+
+
 def _render_table(t: Table, rows_out: list) -> str:
     parts = [f'<h3 id="{html.escape(t.label)}">{html.escape(t.label)}</h3>',
              f'<p class="cap">{html.escape(t.caption)}</p>',
-             "<table><tr><th>quantity</th><th>published</th><th>computed</th><th>unit</th>"
-             "<th>rel. difference</th></tr>"]
+             ("<table><tr><th>quantity</th><th>published</th><th>computed</th><th>unit</th>"
+              "<th>rel. difference</th><th>counted as</th></tr>")]
     for r in t.rows:
-        rel = _rel(r)
-        rows_out.append((rel, r.tolerance))
-        cls = "" if rel is None else ("ok" if rel <= 1e-3 else "near" if rel <= 5e-2 else "off")
-        parts.append(f'<tr class="{cls}"><td>{html.escape(r.name)}</td><td>{_fmt(r.published)}</td>'
-                     f"<td>{_fmt(float(r.computed))}</td><td>{html.escape(r.unit)}</td>"
-                     f"<td>{'&ndash;' if rel is None else f'{100 * rel:.3f} %'}</td></tr>")
+        rows_out.append((t.label, r))
+        pub = _fmt(r.published) if not r.bound or r.published is None else f"&ge; {_fmt(r.published)}"
+        got = "failed" if r.failed else _fmt(_value(r))
+        kind = "&ndash;" if r.published is None else r.kind
+        parts.append(f'<tr class="{_row_class(r)}"><td>{html.escape(r.name)}</td><td>{pub}</td>'
+                     f"<td>{got}</td><td>{html.escape(r.unit)}</td><td>{_status(r)}</td><td>{kind}</td></tr>")
     parts.append("</table>")
     if t.note:
         parts.append(f'<p class="note">{html.escape(t.note)}</p>')
     return "\n".join(parts)
 
 
+def _worst(labelled) -> str:
+    rel = [(_rel(r), label, r) for label, r in labelled if _rel(r) is not None]
+    if not rel:
+        return "&ndash;"
+    x, label, r = max(rel, key=lambda t: t[0])
+    return f"{100 * x:.2f} % ({html.escape(label)}: {html.escape(r.name)})"
+
+
+def _counts_table(rows, nfig: int, failures) -> str:
+    """The summary's counts: one line per kind of published value, then bounds, failures, tolerances."""
+    head = ("<table class=summary><tr><th>published values</th><th>rows</th><th>within 0.1 %</th>"
+            "<th>within 1 %</th><th>within 5 %</th><th>worst</th></tr>")
+    lines = [head]
+    for title, kinds in GROUPS:
+        mine = [(label, r) for label, r in rows if r.published is not None and r.kind in kinds and not r.bound]
+        rel = [_rel(r) for _, r in mine]
+        counts = [sum(x is not None and x <= b for x in rel) for b in BANDS]
+        lines.append(f"<tr><th>{html.escape(title)}</th><td>{len(mine)}</td>"
+                     + "".join(f"<td>{c}</td>" for c in counts) + f"<td>{_worst(mine)}</td></tr>")
+    lines.append("</table>")
+    bounds = [r for _, r in rows if r.bound and r.published is not None]
+    held_bounds = sum(_bound_held(r) for r in bounds)
+    failed = [(label, r) for label, r in rows if r.failed]
+    held = [r for _, r in rows if r.published is not None and r.tolerance is not None]
+    kept = sum(not r.failed and _rel(r) is not None and _rel(r) <= r.tolerance + 1e-12 for r in held)
+    lines.append("<table class=summary>"
+                 f"<tr><th>published lower bounds (a chart's top) / held</th><td>{len(bounds)} / {held_bounds}"
+                 "</td></tr>"
+                 f"<tr><th>rows that could not be computed</th><td>{len(failed)}"
+                 + "".join(f"<br>{html.escape(label)}: {html.escape(r.name)}" for label, r in failed)
+                 + "</td></tr>"
+                 f"<tr><th>held to a tolerance by the tests / within it</th><td>{len(held)} / {kept}</td></tr>"
+                 f"<tr><th>figures</th><td>{nfig}</td></tr>"
+                 f"<tr><th>sections failed</th><td>{len(failures)}"
+                 + "".join(f"<br>{html.escape(name)}" for name, _ in failures) + "</td></tr></table>")
+    return "\n".join(lines)
+
+
+def _render_summary(item: Summary) -> str:
+    parts = [f"<p>{html.escape(item.text)}</p>"]
+    if item.rows:
+        parts.append("<table class=summary><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in item.header)
+                     + "</tr>")
+        for row in item.rows:
+            parts.append("<tr>" + "".join(f"<td>{_fmt(c)}</td>" for c in row) + "</tr>")
+        parts.append("</table>")
+    return "\n".join(parts)
+
+
 def build_report(out_dir, quick: bool = False, progress=None, only=None) -> Path:
-    """Run every report section and write ``out_dir/index.html``; returns its path."""
+    """Run every report section and write ``out_dir/index.html``; returns its path.
+
+    Raises
+    ------
+    SectionsFailed
+        When a section raised: the page is written (it shows the traceback) before the exception.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     mods = discover_sections()
@@ -113,12 +225,13 @@ def build_report(out_dir, quick: bool = False, progress=None, only=None) -> Path
     for k, mod in enumerate(mods):
         try:
             sections.extend(sec for sec in mod.sections(quick) if only is None or sec.id in only)
-        except Exception:  # a failing section is shown on the page, the rest still builds
+        except Exception:  # noqa: BLE001 -- a failing section is shown on the page, the rest still builds
             failures.append((mod.__name__, traceback.format_exc(limit=4)))
         if progress is not None:
             progress(k + 1, len(mods))
     sections.sort(key=lambda s: s.order)
-    rows, body, nav = [], [], []
+    rows: list[tuple[str, Row]] = []
+    body, nav = [], []
     nfig = 0
     for sec in sections:
         nav.append(f'<a href="#{sec.id}">{html.escape(sec.title)}</a>')
@@ -140,32 +253,27 @@ def build_report(out_dir, quick: bool = False, progress=None, only=None) -> Path
             elif isinstance(item, Table):
                 body.append(_render_table(item, rows))
                 with open(out / f"{_slug(item.label)}.csv", "w") as fh:
-                    fh.write("quantity,published,computed,unit\n")
+                    fh.write("quantity,published,computed,unit,kind,bound\n")
                     for r in item.rows:
-                        fh.write(f'"{r.name}",{"" if r.published is None else r.published},{r.computed},{r.unit}\n')
+                        got = "" if r.failed else r.computed
+                        fh.write(f'"{r.name}",{"" if r.published is None else r.published},{got},{r.unit},'
+                                 f'{r.kind},{r.bound}\n')
         body.append("</section>")
     for name, tb in failures:
         body.append(f'<section id="failed-{name}"><h2>Failed: {html.escape(name)}</h2>'
                     f'<div class="err">{html.escape(tb)}</div></section>')
-    compared = [r for r, _ in rows if r is not None]
-    counts = [sum(r <= b for r in compared) for b in BANDS]
-    held = [(r, tol) for r, tol in rows if r is not None and tol is not None]
-    kept = sum(r <= tol + 1e-12 for r, tol in held)
-    summary = ("<table class=summary><tr><th>published values compared</th><td>{}</td></tr>"
-               "<tr><th>within 0.1 %</th><td>{}</td></tr><tr><th>within 1 %</th><td>{}</td></tr>"
-               "<tr><th>within 5 %</th><td>{}</td></tr>"
-               "<tr><th>held to a tolerance by the tests / within it</th><td>{} / {}</td></tr>"
-               "<tr><th>figures</th><td>{}</td></tr>"
-               "<tr><th>sections failed</th><td>{}</td></tr></table>").format(
-        len(compared), *counts, len(held), kept, nfig, len(failures))
+    summary = ("".join(_render_summary(item) for sec in sections for item in sec.summary)
+               + _counts_table(rows, nfig, failures))
     from .. import __version__
 
     page = (f"<!doctype html><html lang=en><head><meta charset=utf-8><title>anisorotor reproduction report</title>"
             f"<style>{CSS}</style></head><body><h1>anisorotor {__version__}: reproduction of Malta (2009)</h1>"
             f"<p>Every table and figure of the seed that the package covers, recomputed"
             f"{' (quick: coarse grids)' if quick else ''}. Table rows are coloured by the relative difference: "
-            f"green within 0.1 %, yellow within 5 %, red beyond.</p>{summary}<nav>{' '.join(nav)}</nav>"
+            f"green within 0.1 %, yellow within 5 %, red beyond (and rows that could not be computed).</p>{summary}<nav>{' '.join(nav)}</nav>"
             + "\n".join(body) + SELF_CHECK + "</body></html>")
     index = out / "index.html"
     index.write_text(page)
+    if failures:
+        raise SectionsFailed(index, [(name.rsplit(".", 1)[-1], tb.strip().splitlines()[-1]) for name, tb in failures])
     return index

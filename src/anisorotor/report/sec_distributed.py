@@ -16,7 +16,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from .base import Row, Section, Table
+from .base import Row, Section, Table, fitted_note, sci
+from .sec_rigid import RIG_MEASURED_HZ, RIG_SEED_HZ, TWISTED
 
 __all__ = ["sections", "rig_variant", "FRISWELL_ROSS", "RIG_MEASURED_HZ", "DAMPER_MASS", "BEARING_STIFFNESS",
            "BEARING_MASS"]
@@ -24,8 +25,6 @@ __all__ = ["sections", "rig_variant", "FRISWELL_ROSS", "RIG_MEASURED_HZ", "DAMPE
 #: ROSS 2.3's lateral natural frequencies of Friswell's Example 5.9.1 (rad/s): at rest and at 4000 rpm
 FRISWELL_ROSS = {0.0: [86.66, 86.66, 274.31, 274.31, 716.79, 716.79],
                  4000.0 * np.pi / 30.0: [85.39, 87.80, 251.78, 294.71, 600.18, 827.08]}
-#: Table 4.1: the test rig's measured natural frequencies (Hz)
-RIG_MEASURED_HZ = [21.0, 26.0, 55.0, 68.0]
 #: assumed moving mass of each of the rig's two external dampers (kg); the seed gives none
 DAMPER_MASS = 0.2
 #: assumed radial stiffness (N/m) and moving mass (kg) of each "quasi-rigid" self-aligning ball bearing
@@ -86,7 +85,8 @@ def _friswell() -> Table:
     for speed, ref in FRISWELL_ROSS.items():
         got = modal(rotor, speed).fixed_frame_frequencies[:6]
         rpm = speed * 30.0 / np.pi
-        rows += [Row(f"{rpm:.0f} rpm, mode {k + 1}", r, float(g), "rad/s", 1e-3) for k, (r, g) in enumerate(zip(ref, got))]
+        rows += [Row(f"{rpm:.0f} rpm, mode {k + 1}", r, float(g), "rad/s", 1e-3, kind="peer")
+                 for k, (r, g) in enumerate(zip(ref, got))]
     return Table("Friswell Ex. 5.9.1", "Round steel shaft on 1 MN/m bearings, 6 Timoshenko elements: lateral "
                  "natural frequencies in the fixed frame (published: ROSS 2.3)", rows,
                  "Distributed consistent mass, rotary inertia, Cowper shear coefficient, rotating-frame "
@@ -94,19 +94,25 @@ def _friswell() -> Table:
 
 
 def _mesh_table(quick: bool) -> Table:
-    rows = []
+    rows, consistent, lumped = [], [], []
     for n in ((1, 2, 4) if quick else (1, 2, 4, 8, 16)):
-        f = _hz(rig_variant(divisions=n))
-        rows += [Row(f"consistent, divisions {n}, f{k + 1}", None, float(x), "Hz") for k, x in enumerate(f)]
+        consistent.append(_hz(rig_variant(divisions=n)))
+        rows += [Row(f"consistent, divisions {n}, f{k + 1}", None, float(x), "Hz") for k, x in enumerate(consistent[-1])]
     for n in ((1, 4, 16) if quick else (1, 2, 4, 8, 16, 32)):
         r = rig_variant(divisions=n)
         r = replace(r, model=dict(r.model, mass_matrix="lumped"))
-        rows += [Row(f"lumped, divisions {n}, f{k + 1}", None, float(x), "Hz") for k, x in enumerate(_hz(r))]
+        lumped.append(_hz(r))
+        rows += [Row(f"lumped, divisions {n}, f{k + 1}", None, float(x), "Hz") for k, x in enumerate(lumped[-1])]
+    one = 100 * float(np.max(np.abs(consistent[0] / consistent[-1] - 1.0)))
+    below = [f"f{k + 1}" for k in range(4) if np.all(np.diff(np.array(lumped)[:, k]) >= 0.0)]
+    last = 100 * float(np.max(np.abs(lumped[-1] / consistent[-1] - 1.0)))
     return Table("Mesh convergence", "Test rig with the shaft's mass (steel, 7850 kg/m^3, consistent mass, "
                  "rotary inertia): the first four natural frequencies at rest, undamped, as every element "
                  "is divided into N equal sub-elements", rows,
-                 "The consistent mass matrix is converged to 0.01 % with one element per section; "
-                 "the lumped one (translation and rotary inertia lumped at the nodes) converges from below.")
+                 f"With one element per section the consistent mass matrix is within {one:.2g} % of its finest "
+                 "mesh; the lumped one (translation and rotary inertia lumped at the nodes) comes within "
+                 f"{last:.2g} % of it at the finest lumped mesh"
+                 + (f", {', '.join(below)} from below." if below else ", not monotonically."))
 
 
 def _measured_table() -> Table:
@@ -119,29 +125,37 @@ def _measured_table() -> Table:
     ]
     rows = []
     for name, rotor in variants:
-        rows += [Row(f"{name}: f{k + 1}", m, float(x), "Hz") for k, (m, x) in enumerate(zip(RIG_MEASURED_HZ, _hz(rotor)))]
+        rows += [Row(f"{name}: f{k + 1}", m, float(x), "Hz", kind="repeat")
+                 for k, (m, x) in enumerate(zip(RIG_MEASURED_HZ, _hz(rotor)))]
     return Table("Table 4.1 (extended)", "Test rig: measured natural frequencies (published) against the model "
                  "with the masses the seed names as the cause of its gap", rows,
                  f"Undamped, at rest. The damper ({DAMPER_MASS} kg at 55 mm from each disk) and bearing masses "
-                 "and the bearing stiffness are assumptions (the seed gives none); the seed's own massless "
-                 "values are 25.3, 33.5, 55.7, 72.8 Hz (with D_a = 0.18).")
+                 "and the bearing stiffness are assumptions (the seed gives none), as is the disk inertia, Theta_p = "
+                 f"{sci(variants[0][1].disks[0].polar_inertia)} kg m^2; the seed's own massless values are "
+                 + ", ".join(f"{f:g}" for f in RIG_SEED_HZ) + " Hz (with D_a = 0.18). The measured values are "
+                 "compared in Table 4.1 first: here they count as repeats.")
 
 
 def _twisted_table() -> Table:
     from .. import load_case
     from ..stability import unstable_intervals
 
-    rows = []
+    rows, shift = [], []
     for n in (3, 6, 24):
         ov = ["model.shaft='distributed'", "material.density=7850.0"]
         res = unstable_intervals(load_case(f"twisted{n}", ov), 0.0, 1200.0, n_grid=401)
+        seed = [x for area in TWISTED[n][0.3][1] for x in area]  # the massless areas at mu_W = 0.3
         for k, (a, b) in enumerate(res.unstable[:3]):
             rows += [Row(f"{n} elements, area {k + 1} lower", None, float(a), "rad/s"),
                      Row(f"{n} elements, area {k + 1} upper", None, float(b), "rad/s")]
+        if len(res.unstable) == 3:
+            shift += [100 * (1.0 - x / s) for x, s in zip(np.ravel(res.unstable), seed)]
     return Table("Tables C.4-C.5 (distributed)", "Twisted shaft (0..60 deg, mu_W = 0.3) with the shaft's "
                  "mass: unstable areas as the twist is discretised more finely", rows,
-                 "The seed's massless areas at mu_W = 0.3 move the same way (192.49 -> 190.11 -> 189.40 "
-                 "rad/s for the first lower boundary); the shaft's mass lowers them by about 2 %.")
+                 "The seed's massless areas at mu_W = 0.3 move the same way ("
+                 + " -> ".join(f"{TWISTED[n][0.3][1][0][0]:.2f}" for n in (3, 6, 24))
+                 + f" rad/s for the first lower boundary); the shaft's mass lowers the boundaries by "
+                 f"{min(shift, default=np.nan):.1f} to {max(shift, default=np.nan):.1f} % against them. " + fitted_note())
 
 
 def sections(quick: bool) -> list[Section]:

@@ -12,17 +12,34 @@ from ..io import load_case
 from ..modal import natural_frequencies
 from ..simulate import simulate
 from ..spectral import spectral_map
-from .base import Figure, Row, Section, Table
+from ..stability import unstable_intervals
+from .base import Figure, Row, Section, Table, fitted_note, sci
+from .sec_rigid import main_interval
 
 HZ = 2 * np.pi
 SEC_2_11 = ["damping.internal_ratio=0.001", "damping.external_ratio=0.02"]
+#: the seed's run-up of Sec. 2.11: "a = 0.02 omega_1^2 at Omega = 0 ~ 551 rad/s^2"
+ALPHA = 551.0
 
 
 def _runups(overrides_list):
     """The Sec. 2.11 run-ups of model 1 with each list of overrides, and their peak |z/eps|."""
-    runs = [simulate(load_case("model1", SEC_2_11 + ov), accel=551.0, duration=0.6, limit=1.0)
-            for ov in overrides_list]
-    return runs, [float(np.nanmax(np.abs(r.z[0, :, 0]))) / 1.4e-4 for r in runs]
+    rotors = [load_case("model1", SEC_2_11 + ov) for ov in overrides_list]
+    runs = [simulate(rotor, accel=ALPHA, duration=0.6, limit=1.0) for rotor in rotors]
+    return runs, [float(np.nanmax(np.abs(r.z[0, :, 0]))) / rotor.disks[0].eccentricity for r, rotor in zip(runs, rotors)]
+
+
+def _table_4_3(p1, p2):
+    """Table 4.3: the first 2 Omega peak below 20 Hz and the first between 25 and 40 Hz (disk 2)."""
+    rows = []
+    for k, (peaks, seed, measured) in enumerate(((p1, 14.6, 15.0), (p2, 30.8, 30.0))):
+        name = ("first", "second")[k]
+        got = float(peaks[0]) if len(peaks) else None
+        why = "no 2 Omega peak in the speed range"
+        rows += [Row(f"{name} 2 Omega peak (disk 2)", seed, got, "Hz", 0.05, failure=why),
+                 Row(f"{name} 2 Omega peak (disk 2), measured", measured, got, "Hz", kind="measured", failure=why)]
+    return Table("Table 4.3", "Peaks of the 2 Omega component, numerical and measured (seed) against recomputed",
+                 rows)
 
 
 def sections(quick: bool) -> list[Section]:
@@ -37,10 +54,12 @@ def sections(quick: bool) -> list[Section]:
     fig_a = smap.plot(hz=False, fmax=None)
     fig_b = smap.plot_components(hz=False)
     p2 = smap.peak_speeds(2, hi=w1) / w1
+    area = " and ".join(f"{a / w1:.4f}-{b / w1:.4f}" for a, b in unstable_intervals(m3, 0.0, 2.5 * w1).unstable)
     items.append(Figure("Fig. 2.14a", "Spectral map of the undamped anisotropic rotor with single disk in the "
                         "frequency domain (fixed frame)", fig_a,
-                        note=f"model 3, eps = 1.4e-4 m, gravity; speeds in the unstable area 1.0002-1.3051 omega_1 "
-                             f"diverge and are left out ({int(smap.diverged.sum())} of {len(sp)}). {smap.rule}."))
+                        note=f"model 3, eps = {sci(m3.disks[0].eccentricity, 2)} m, gravity; speeds in the unstable "
+                             f"area {area} omega_1 (eigenvalues) diverge and are left out "
+                             f"({int(smap.diverged.sum())} of {len(sp)}). {smap.rule}."))
     items.append(Figure("Fig. 2.14b", "Dynamic responses of the undamped anisotropic rotor with single disk in the "
                         "frequency domain: Omega and 2 Omega components", fig_b,
                         note="2 Omega (weight-critical) peak at Omega/omega_1 = "
@@ -52,7 +71,8 @@ def sections(quick: bool) -> list[Section]:
                         "D_i = 0.001 and delta-beta = 0) with single disk and various anisotropy coefficients mu_W "
                         "of the shaft accelerated through the range of the critical speeds",
                         plot_runs(runs, [f"mu_W = {m}" for m in mus]),
-                        note="alpha = 551 rad/s^2 from rest; peak |z/eps| = " + ", ".join(f"{p:.1f}" for p in peaks)))
+                        note=f"alpha = {ALPHA:g} rad/s^2 from rest; peak |z/eps| = "
+                             + ", ".join(f"{p:.1f}" for p in peaks)))
     dbs = (0, 30, 45, 60)
     runs, peaks = _runups([[f"elements.1.orientation_deg={d}"] for d in dbs])
     items.append(Figure("Fig. 2.20", "Dynamic responses of the damped anisotropic rotor with single disk and "
@@ -62,6 +82,7 @@ def sections(quick: bool) -> list[Section]:
                         note="peak |z/eps| = " + ", ".join(f"{p:.1f}" for p in peaks)))
     # Fig. 4.13 / 4.15 and Table 4.3: the test rig
     rig = load_case("test-rig")
+    lo, hi = main_interval(unstable_intervals(rig, 0.0, 600.0)) or (np.nan, np.nan)
     if quick:
         sp = np.concatenate([np.linspace(13.0, 16.5, 8), np.linspace(29.0, 32.5, 8)]) * HZ
     else:
@@ -74,16 +95,13 @@ def sections(quick: bool) -> list[Section]:
                             "for rotor with the coefficient of external damping D_a = 0.18",
                             rmap.plot(disk=1, fmax=200.0, normalize=False, log=True),
                             note="log10 of the amplitude (a resonance at the upper edge of the unstable interval, "
-                                 "near 74 Hz, would flatten the rest). " + rmap.rule))
+                                 f"near {hi / HZ:.0f} Hz, would flatten the rest). " + rmap.rule))
     items.append(Figure("Fig. 4.13b / 4.15", "Dynamic response components (Omega, 2 Omega) of disk 2 in the frequency "
                         "domain", rmap.plot_components(disk=1, normalize=False, marks=(14.6, 30.8)),
                         note=("quick: speeds around the two 2 Omega peaks only. " if quick else "")
-                        + "Unstable speeds (57.7-74.2 Hz) diverge and are shaded; the measured curves of Fig. 4.15 "
-                          "are not reproduced."))
-    rows = [Row("first 2 Omega peak (disk 2)", 14.6, float(p1[0]) if len(p1) else float("nan"), "Hz", 0.05),
-            Row("second 2 Omega peak (disk 2)", 30.8, float(p2[0]) if len(p2) else float("nan"), "Hz", 0.05)]
-    items.append(Table("Table 4.3", "Peaks of the 2 Omega component, numerical (seed) against recomputed", rows,
-                       note="measured 15 and 30 Hz"))
+                        + f"Unstable speeds ({lo / HZ:.1f}-{hi / HZ:.1f} Hz, eigenvalues) diverge and are shaded; the "
+                          "measured curves of Fig. 4.15 are not reproduced."))
+    items.append(_table_4_3(p1, p2))
     # Fig. 4.14: run-up of the rig at 4.71 rad/s^2
     start = 50.0 * HZ if quick else 0.0
     run = simulate(rig, accel=4.71, start_speed=start, stop_speed=90 * HZ, limit=1.5e-3)
@@ -93,7 +111,7 @@ def sections(quick: bool) -> list[Section]:
                         note=(f"from {start / HZ:.0f} Hz; " if quick else "from rest; ")
                         + (f"passed the 1.5 mm safety-bearing clearance at t = {s['diverged_at_time']:.2f} s, "
                            f"{s['diverged_at_speed'] / HZ:.2f} Hz (seed: grows without bound above 58.5 Hz; "
-                           "the eigenvalues give instability from 57.65 Hz)" if s["diverged"] else s["status"])))
+                           f"the eigenvalues give instability from {lo / HZ:.2f} Hz)" if s["diverged"] else s["status"])))
     from ..plotting_time import plot_orbit, plot_spectrogram
     from ..spectral import spectrogram
 
@@ -108,11 +126,7 @@ def sections(quick: bool) -> list[Section]:
 
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
     for k, (ax, w) in enumerate(zip(axes, orbit_speeds)):
-        single = plot_orbit(orbits, run=k, revolutions=3.0)
-        src = single.axes[0]
-        for line in src.get_lines():
-            ax.plot(*line.get_data(), lw=0.8, label=line.get_label())
-        plt.close(single)
+        plot_orbit(orbits, ax=ax, run=k, revolutions=3.0)
         ax.set_title(f"Omega/2pi = {w / HZ:g} Hz", fontsize=10)
         ax.set_xlabel("y [m]")
         ax.set_ylabel("z [m]")
@@ -122,8 +136,12 @@ def sections(quick: bool) -> list[Section]:
     items.append(Figure("Fig. 4.8", "Orbits of the disks at rotational speeds 1, 18 and 30 Hz (simulated "
                         "counterpart of the measured orbits; 18 and 30 Hz lie near the 2 Omega peaks)", fig,
                         note="steady state at constant speed, gravity and unbalance, last three revolutions"))
+    w0 = natural_frequencies(load_case("model1", SEC_2_11 + ["sections.flat.anisotropy=0.0"]))[0]
     text = ("Time integration (RK4, numba) of the full equations with unbalance, gravity and damping. Spectral maps "
             "start on the harmonic steady state (no transient), keep an integer number of revolutions and use a "
-            "Hann window. The run-up alpha = 551 rad/s^2 is the seed's 0.02 omega_1^2 with omega_1 = 165.9 rad/s of "
-            "model 1 at mu_W = 0 (the square shaft); it is used for every mu_W, as in the seed.")
+            f"Hann window. The run-up alpha = {ALPHA:g} rad/s^2 is the seed's 0.02 omega_1^2 (here "
+            f"{0.02 * w0 ** 2:.0f} rad/s^2, with omega_1 = {w0:.1f} rad/s of model 1 at mu_W = 0, the square shaft); "
+            "it is used for every mu_W, as in the seed. The eccentricity of models 1 and 3 follows from the seed's "
+            "(eps/kappa)^2 = 1e-5 with kappa^2 = Theta_p/m. " + fitted_note()
+            + f" Test rig: Theta_p = {sci(rig.disks[0].polar_inertia)} kg m^2 assumed (the seed gives none).")
     return [Section("time-response", "Time responses, spectral maps and run-ups", 40, items, text)]
