@@ -114,7 +114,8 @@ h1{font-size:1.7em} h2{border-bottom:2px solid #ddd;padding-bottom:.2em;margin-t
 .fig{display:flex;gap:1.2em;align-items:flex-start;margin:1.4em 0;flex-wrap:wrap}
 .fig img{max-width:640px;width:100%;border:1px solid #eee}
 .cap{flex:1;min-width:260px;font-size:.93em} .cap b{display:block;margin-bottom:.3em}
-table{border-collapse:collapse;margin:1em 0;font-size:.9em} td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}
+table{border-collapse:collapse;margin:1em 0;font-size:.9em}
+td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}
 th{background:#f4f4f4} td:first-child{text-align:left}
 .ok{background:#e8f6e8}.near{background:#fff7db}.off{background:#fde2e2}
 .summary td{text-align:left}.note{color:#555;font-size:.9em}.err{background:#fde2e2;padding:.6em;white-space:pre-wrap}
@@ -270,10 +271,12 @@ def build_report(out_dir, quick: bool = False, progress=None, only=None) -> Path
             f"<style>{CSS}</style></head><body><h1>anisorotor {__version__}: reproduction of Malta (2009)</h1>"
             f"<p>Every table and figure of the seed that the package covers, recomputed"
             f"{' (quick: coarse grids)' if quick else ''}. Table rows are coloured by the relative difference: "
-            f"green within 0.1 %, yellow within 5 %, red beyond (and rows that could not be computed).</p>{summary}<nav>{' '.join(nav)}</nav>"
+            f"green within 0.1 %, yellow within 5 %, red beyond (and rows that could not be computed).</p>"
+            f"{summary}<nav>{' '.join(nav)}</nav>"
             + "\n".join(body) + SELF_CHECK + "</body></html>")
     index = out / "index.html"
     index.write_text(page)
     if failures:
-        raise SectionsFailed(index, [(name.rsplit(".", 1)[-1], tb.strip().splitlines()[-1]) for name, tb in failures])
+        raise SectionsFailed(index, [(name.rsplit(".", 1)[-1], tb.strip().splitlines()[-1])
+                                     for name, tb in failures])
     return index

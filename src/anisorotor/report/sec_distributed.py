@@ -97,7 +97,8 @@ def _mesh_table(quick: bool) -> Table:
     rows, consistent, lumped = [], [], []
     for n in ((1, 2, 4) if quick else (1, 2, 4, 8, 16)):
         consistent.append(_hz(rig_variant(divisions=n)))
-        rows += [Row(f"consistent, divisions {n}, f{k + 1}", None, float(x), "Hz") for k, x in enumerate(consistent[-1])]
+        rows += [Row(f"consistent, divisions {n}, f{k + 1}", None, float(x), "Hz")
+                 for k, x in enumerate(consistent[-1])]
     for n in ((1, 4, 16) if quick else (1, 2, 4, 8, 16, 32)):
         r = rig_variant(divisions=n)
         r = replace(r, model=dict(r.model, mass_matrix="lumped"))
@@ -155,7 +156,8 @@ def _twisted_table() -> Table:
                  "The seed's massless areas at mu_W = 0.3 move the same way ("
                  + " -> ".join(f"{TWISTED[n][0.3][1][0][0]:.2f}" for n in (3, 6, 24))
                  + f" rad/s for the first lower boundary); the shaft's mass lowers the boundaries by "
-                 f"{min(shift, default=np.nan):.1f} to {max(shift, default=np.nan):.1f} % against them. " + fitted_note())
+                 f"{min(shift, default=np.nan):.1f} to {max(shift, default=np.nan):.1f} % against them. "
+                 + fitted_note())
 
 
 def sections(quick: bool) -> list[Section]:
@@ -166,6 +168,8 @@ def sections(quick: bool) -> list[Section]:
     text = ("With [model] shaft = \"distributed\" every shaft element carries its consistent (or lumped) "
             "translational mass rho A and rotary inertia rho T(beta), with the rotating-frame Coriolis, "
             "gyroscopic and centrifugal terms of each slice; shear = true makes it a Timoshenko element. "
-            "The massless model stays the default and is the limit density -> 0.")
+            "The massless model stays the default and is the limit density -> 0. Assumed parameters: the test "
+            f"rig's disk inertia, Theta_p = {sci(rig_variant(shaft='massless').disks[0].polar_inertia)} kg m^2 (the "
+            "seed gives none), and the damper and bearing values named in the tables.")
     return [Section("distributed-shaft", "Beyond the massless shaft: distributed mass and massive supports", 60,
                     items, text)]

@@ -66,7 +66,8 @@ class RegionScan:
 
     def first_join(self) -> tuple[float, str]:
         """(mu_W, "upper" or "lower"): the first scanned mu_W after the last one with exactly three regions
-        that has two, and which neighbouring pair joined; (NaN, "") where the scan does not show it."""
+        that has two, and which neighbouring pair joined; (NaN, "") where the scan does not show it.
+        """
         three = [k for k, c in enumerate(self.counts) if c == 3]
         two = [k for k, c in enumerate(self.counts) if c == 2 and three and k > three[-1]]
         if not two:
@@ -80,7 +81,8 @@ class RegionScan:
 
 def region_scan(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003) -> RegionScan:
     """The unstable regions of ``case`` at each mu_W of ``mus``, in Omega/omega_1 in [lo, hi] on ``n`` speeds;
-    regions narrower than ``min_width`` (tongues) are not counted."""
+    regions narrower than ``min_width`` (tongues) are not counted.
+    """
     from ..floquet import floquet_chart
     from ..io import case_builder
 
@@ -91,7 +93,8 @@ def region_scan(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003) -> RegionScan
 
 def merge_values(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003):
     """Last mu_W with three separate regions and first with one (in Omega/omega_1 in [lo, hi]);
-    regions narrower than ``min_width`` (tongues) are not counted."""
+    regions narrower than ``min_width`` (tongues) are not counted.
+    """
     scan = region_scan(case, mus, lo, hi, n, min_width)
     return scan.last3, scan.first1, scan.counts
 
@@ -102,7 +105,8 @@ def _nan_why(value, why):
 
 def _centre_rows(quick):
     """Region centres at small shaft anisotropy against omega_1, the mean and omega_2 at rest;
-    and the largest relative offset."""
+    and the largest relative offset.
+    """
     from ..floquet import floquet_chart
     from ..io import case_builder
 

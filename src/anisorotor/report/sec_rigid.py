@@ -51,7 +51,8 @@ TWISTED = _two_disk_table("twisted_two_disk_rigid.csv", "elements")  # elements 
 
 def _mu(case, mu, theta=None):
     """The case at shaft anisotropy ``mu``; with ``theta``, every disk's Theta_p set to it (Theta_a follows
-    by the case's ``inertia_ratio``)."""
+    by the case's ``inertia_ratio``).
+    """
     overrides = [f"sections.flat.anisotropy={mu}"]
     if theta is not None:
         overrides += [f"disks.{k}.polar_inertia={theta}" for k in range(len(load_case(case).disks))]
@@ -83,7 +84,8 @@ def _table_2(theta=None):
 
 def _two_disk_rows(case, tag, published, kind="seed"):
     """Rows of one published two-disk row; where the number of unstable areas differs from the seed's,
-    the areas are failures (which computed area is which published one is then unknown)."""
+    the areas are failures (which computed area is which published one is then unknown).
+    """
     (ws, areas) = published
     res = unstable_intervals(case, 0.0, 1200.0)
     rows = [Row(f"{tag}: omega_{k + 1}", w, res.natural_frequencies[k], "rad/s", 1e-3, kind=kind)

@@ -26,7 +26,8 @@ def _runups(overrides_list):
     """The Sec. 2.11 run-ups of model 1 with each list of overrides, and their peak |z/eps|."""
     rotors = [load_case("model1", SEC_2_11 + ov) for ov in overrides_list]
     runs = [simulate(rotor, accel=ALPHA, duration=0.6, limit=1.0) for rotor in rotors]
-    return runs, [float(np.nanmax(np.abs(r.z[0, :, 0]))) / rotor.disks[0].eccentricity for r, rotor in zip(runs, rotors)]
+    return runs, [float(np.nanmax(np.abs(r.z[0, :, 0]))) / rotor.disks[0].eccentricity
+                  for r, rotor in zip(runs, rotors)]
 
 
 def _table_4_3(p1, p2):
@@ -111,7 +112,8 @@ def sections(quick: bool) -> list[Section]:
                         note=(f"from {start / HZ:.0f} Hz; " if quick else "from rest; ")
                         + (f"passed the 1.5 mm safety-bearing clearance at t = {s['diverged_at_time']:.2f} s, "
                            f"{s['diverged_at_speed'] / HZ:.2f} Hz (seed: grows without bound above 58.5 Hz; "
-                           f"the eigenvalues give instability from {lo / HZ:.2f} Hz)" if s["diverged"] else s["status"])))
+                           f"the eigenvalues give instability from {lo / HZ:.2f} Hz)"
+                           if s["diverged"] else s["status"])))
     from ..plotting_time import plot_orbit, plot_spectrogram
     from ..spectral import spectrogram
 
