@@ -170,6 +170,11 @@ def test_full_report_builds_every_section(tmp_path):
     assert "Failed:" not in html
     held = re.search(r"held to a tolerance by the tests / within it</th><td>(\d+) / (\d+)<", html)
     assert held and held.group(1) == held.group(2) and int(held.group(1)) > 300
+    # every one of the 276 values of the shipped tables is on the page, with the shipped value as published
+    shipped = _published_in_data()
+    shown = [(name, pub) for _, name, pub, _, _ in _table_rows(html) if name in shipped]
+    assert {name for name, _ in shown} == set(shipped) and len(shipped) == 276
+    assert all(float(pub) == shipped[name] for name, pub in shown)
     # the summary names the fitted Theta_p and compares both on all 276 values of Tables 2.2-2.4, C.1-C.5
     summary = _summary(html)
     assert "Theta_p = 2.028e-3 kg m^2" in summary and "fitted to Tables 2.2-2.4 and C.1-C.3" in summary
