@@ -33,12 +33,7 @@ ratio at the package's accuracy setting (the conservative one).
 
 from __future__ import annotations
 
-import os
-
-# one BLAS thread for the package and the references alike, set before numpy loads: on a shared,
-# loaded machine a multi-threaded BLAS oversubscribes the cores and its timings mean nothing
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("MKL_NUM_THREADS", "1")
+from _timing import best_time  # noqa: E402,F401  (first: it sets one BLAS thread before numpy loads)
 
 import argparse  # noqa: E402
 import time  # noqa: E402

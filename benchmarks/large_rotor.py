@@ -36,15 +36,9 @@ Run: ``python benchmarks/large_rotor.py [--quick]``.
 
 from __future__ import annotations
 
-import os
-
-# one BLAS thread for the package and the references alike, set before numpy loads: on a shared,
-# loaded machine a multi-threaded BLAS oversubscribes the cores and its timings mean nothing
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("MKL_NUM_THREADS", "1")
+from _timing import best_time  # noqa: E402,F401  (first: it sets one BLAS thread before numpy loads)
 
 import sys  # noqa: E402
-import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
@@ -77,15 +71,6 @@ FLOOR = 1e-11  # the finest error asked of a reference (the tight solution is go
 LADDER = 10.0 ** (-np.arange(4, 23) / 2.0)  # rtol 1e-2 .. 1e-11, half decades
 REPS = 2 if QUICK else 3
 
-
-def best_time(fn, reps=REPS):
-    """Minimum wall time of ``reps`` calls, and the last result."""
-    best, out = np.inf, None
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def ross_campbell(speeds):
@@ -130,7 +115,7 @@ def campbell_part():
     t_red = {}
     for modes in (MODES, MODES_CAMPBELL):
         red_iso = modal_reduction(iso, modes)
-        t_red[modes] = best_time(lambda: campbell(red_iso, speeds))[0]
+        t_red[modes] = best_time(lambda: campbell(red_iso, speeds), REPS)[0]
         err = truncation_error(iso, red_iso, speeds[::20], n_pairs=MODES // 2)
         print(f"campbell (package, modal reduction to {modes} modes, {speeds.size} speeds): {t_red[modes]:.3f} s, "
               f"error of the lowest {MODES // 2} pairs {err:.2e}")
@@ -151,7 +136,7 @@ def floquet_part():
     fspeeds = np.linspace(300.0, 1500.0, 10 if QUICK else 50)
     fq = Floquet(red)
     fq.monodromy(fspeeds[:2], None, ACCURACY)  # compile / load the kernel
-    t_fq, (psi, steps) = best_time(lambda: fq.monodromy(fspeeds, None, ACCURACY))
+    t_fq, (psi, steps) = best_time(lambda: fq.monodromy(fspeeds, None, ACCURACY), REPS)
     rho = np.abs(np.linalg.eigvals(psi)).max(axis=-1)
     print(f"floquet (package, accuracy {ACCURACY:g}, {MODES_FLOQUET} modes, truncation error at rest {err:.2e}, "
           f"{fspeeds.size} speeds, {int(steps.min())}-{int(steps.max())} steps/period): {t_fq:.3f} s; "
@@ -180,7 +165,7 @@ def floquet_part():
                 continue
             rtol = found[label]
             t_ref, ref = best_time(lambda: np.array([reference_radius(red, w, method, rtol, 1e-2 * rtol)
-                                                     for w in sub]))
+                                                     for w in sub]), REPS)
             t_ref *= scale
             what = ("the package's accuracy setting" if label == "setting" else "the package's measured error")
             print(f"floquet (reference {name} at {what} {target:.0e}: rtol {rtol:.2g}, atol {1e-2 * rtol:.2g}, "

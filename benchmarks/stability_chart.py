@@ -22,15 +22,9 @@ Run: python benchmarks/stability_chart.py [--quick]
 
 from __future__ import annotations
 
-import os
-
-# one BLAS thread for the package and the references alike, set before numpy loads: on a shared,
-# loaded machine a multi-threaded BLAS oversubscribes the cores and its timings mean nothing
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("MKL_NUM_THREADS", "1")
+from _timing import best_time  # noqa: E402,F401  (first: it sets one BLAS thread before numpy loads)
 
 import sys  # noqa: E402
-import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -69,15 +63,6 @@ def compare(a, b):
             bad += 1
     return diff.shape[0], bad
 
-
-def best_time(fn, reps):
-    """Minimum wall time of ``reps`` calls, and the last result."""
-    best, out = np.inf, None
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def main():

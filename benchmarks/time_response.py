@@ -26,12 +26,7 @@ Run: ``python benchmarks/time_response.py [--quick]``
 
 from __future__ import annotations
 
-import os
-
-# one BLAS thread for the package and the references alike, set before numpy loads: on a shared,
-# loaded machine a multi-threaded BLAS oversubscribes the cores and its timings mean nothing
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-os.environ.setdefault("MKL_NUM_THREADS", "1")
+from _timing import best_time  # noqa: E402,F401  (first: it sets one BLAS thread before numpy loads)
 
 import sys  # noqa: E402
 import time  # noqa: E402
@@ -49,15 +44,6 @@ IMPLICIT = ("LSODA", "Radau", "BDF")
 DECADES = 10.0 ** -np.arange(3, 12)  # rtol 1e-3 .. 1e-11, then refined by quarter decades
 REPS = 2 if QUICK else 3
 
-
-def best_time(fn, reps):
-    """Minimum wall time of ``reps`` calls, and the last result."""
-    best, out = np.inf, None
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def main(speed: float = 150.0, duration: float = 1.0) -> float:
