@@ -50,6 +50,7 @@ def report(tmp_path_factory):
     proc = subprocess.run([sys.executable, "-m", "anisorotor", "reproduce", "--quick", "--out", str(out)],
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
+    assert "More than 20 figures" not in proc.stderr  # every figure is closed once it is rendered
     return out / "index.html"
 
 

@@ -12,12 +12,28 @@ from dataclasses import dataclass, field
 
 @dataclass
 class Figure:
-    """A matplotlib figure with the seed's label and caption (and a note on what was computed)."""
+    """A matplotlib figure with the seed's label and caption (and a note on what was computed).
+
+    The figure is rendered to PNG and closed as soon as it is wrapped, so a report never holds more
+    than the figures of the item being drawn (``png``; ``fig`` is None afterwards).
+    """
 
     label: str  # e.g. "Fig. 2.13"
     caption: str  # the seed's caption (or a short paraphrase)
     fig: object  # matplotlib.figure.Figure
     note: str = ""
+    png: bytes = b""
+
+    def __post_init__(self):
+        if self.fig is not None:
+            import io
+
+            import matplotlib.pyplot as plt
+
+            buf = io.BytesIO()
+            self.fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+            plt.close(self.fig)
+            self.png, self.fig = buf.getvalue(), None
 
 
 #: what a row's published value is, as the summary counts it

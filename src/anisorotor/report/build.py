@@ -16,7 +16,6 @@ from __future__ import annotations
 import base64
 import html
 import importlib
-import io
 import pkgutil
 import re
 import traceback
@@ -40,15 +39,6 @@ def discover_sections():
 def _slug(label: str) -> str:
     """A file name from a label such as "Fig. 4.13b/4.15"."""
     return re.sub(r"[^A-Za-z0-9]+", "_", label).strip("_")
-
-
-def _png(fig) -> bytes:
-    import matplotlib.pyplot as plt
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return buf.getvalue()
 
 
 #: the summary's groups of rows: (title, kinds)
@@ -242,7 +232,7 @@ def build_report(out_dir, quick: bool = False, progress=None, only=None) -> Path
         for item in sec.items:
             if isinstance(item, Figure):
                 nfig += 1
-                png = _png(item.fig)
+                png = item.png
                 name = f"fig{nfig:02d}_{_slug(item.label)}.png"
                 (out / name).write_bytes(png)
                 b64 = base64.b64encode(png).decode()
