@@ -413,8 +413,12 @@ class FloquetChartResult(ChartResult):
         ds["spectral_radius"] = (("value", "speed"), self.spectral_radius,
                                  {"long_name": "max |mu| (Floquet multipliers)"})
         ds["steps"] = (("value", "speed"), self.steps, {"long_name": "Magnus steps per period"})
-        ds.attrs.update({"tolerance": self.tolerance, "frame": self.frame,
-                         "boundaries": str([[float(b) for b in row] for row in self.boundaries])})
+        if any(len(row) for row in self.boundaries):  # refined boundaries per value, NaN-padded
+            from .stability import padded
+
+            ds["boundaries"] = (("value", "boundary"), padded(self.boundaries),
+                                {"long_name": "refined stability boundaries along each row (speed units)"})
+        ds.attrs.update({"tolerance": self.tolerance, "frame": self.frame})
         return ds
 
     def plot(self, ax=None, **kw):

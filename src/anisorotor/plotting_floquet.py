@@ -47,7 +47,9 @@ def plot_floquet_chart(res, ax=None, title: str | None = None, label: str | None
         ax.contourf(x, res.values, u, levels=[0.5, 1.5], colors=["0.6"])
         ax.contour(x, res.values, u, levels=[0.5], colors="k", linewidths=0.5)
     else:
-        ax.pcolormesh(x, [res.values[0] - 0.5, res.values[0] + 0.5], u, cmap="Greys", vmin=0, vmax=2)
+        # one parameter value: a band of cells centred on the speeds (shading "nearest": C has X's shape)
+        ax.pcolormesh(x, [res.values[0] - 0.5, res.values[0] + 0.5], np.vstack([u, u]), shading="nearest",
+                      cmap="Greys", vmin=0, vmax=2)
     if wn.shape[1] >= 2:
         ax.plot(wn[:, 0], res.values, "--", color="C0", lw=0.9, label=r"$\omega_1$, $\omega_2$ at $\Omega = 0$")
         ax.plot(wn[:, 1], res.values, "--", color="C0", lw=0.9)

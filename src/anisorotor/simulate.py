@@ -264,6 +264,45 @@ class HarmonicResponse:
         # z = Re(z + i y): amplitudes of z at 1 and 2 Omega
         return {"static": b, "order1": ru, "order2": a, "z1": abs(ru), "z2": abs(a)}
 
+    def _labels(self):
+        return [f"{node}:{name}" for node, name in self.dofs]
+
+    def to_dict(self) -> dict:
+        """Plain data: the speed, and per coordinate the constant (unbalance) part and the complex
+        amplitude of the gravity part (real and imaginary).
+        """
+        return {"speed": self.speed, "dofs": self._labels(), "q_unbalance": self.q_unbalance.tolist(),
+                "q_gravity_real": self.q_gravity.real.tolist(), "q_gravity_imag": self.q_gravity.imag.tolist()}
+
+    def to_xarray(self):
+        """Dataset with dim ``dof`` (labels ``node:name``, rotating frame)."""
+        import xarray as xr
+
+        return xr.Dataset({"q_unbalance": ("dof", self.q_unbalance, {"long_name": "constant part (unbalance)"}),
+                           "q_gravity_real": ("dof", self.q_gravity.real),
+                           "q_gravity_imag": ("dof", self.q_gravity.imag)},
+                          coords={"dof": self._labels()}, attrs={"speed": self.speed, "speed_units": "rad/s"})
+
+    def plot(self, ax=None, revolutions: float = 1.0, **kw):
+        """The steady fixed-frame orbit (y against z) of every disk node over ``revolutions``, into ``ax``
+        or a new figure; returns the Figure and saves nothing.
+        """
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(5, 5)) if ax is None else (ax.figure, ax)
+        phi = np.linspace(0.0, 2 * np.pi * revolutions, 400)
+        for node in sorted({n for n, name in self.dofs if name == "zeta"}):
+            iz, ie = self.dofs.index((node, "zeta")), self.dofs.index((node, "eta"))
+            zeta = self.q_unbalance[iz] + (self.q_gravity[iz] * np.exp(1j * phi)).real
+            eta = self.q_unbalance[ie] + (self.q_gravity[ie] * np.exp(1j * phi)).real
+            z, y = zeta * np.cos(phi) - eta * np.sin(phi), zeta * np.sin(phi) + eta * np.cos(phi)  # Eq. 2.4
+            ax.plot(z, y, label=f"node {node}", **kw)
+        ax.set_xlabel("z [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(fontsize=8)
+        return fig
+
 
 def harmonic_response(model, speed: float, gravity: bool = True, unbalance: bool = True) -> HarmonicResponse:
     """Solve the steady constant-speed response of a time-invariant system directly.
