@@ -14,7 +14,7 @@ from .damping import damping_terms
 from .frames import FRAMES, check_frame
 from .periodic import PeriodicSystem
 from .reduction import modal_reduction, needs_phase_condensation, static_condensation
-from .system import LinearSystem, PeriodicError
+from .system import COEFFICIENTS, LinearSystem, PeriodicError
 
 __all__ = ["time_invariant_frame", "equations", "as_equations", "default_frame", "is_time_invariant",
            "require_time_invariant", "is_equations", "rest_matrices", "add_damping", "external_damping_coefficient"]
@@ -158,7 +158,5 @@ def require_time_invariant(eq, what: str, speeds=None):
 def _frozen(eq: LinearSystem) -> LinearSystem:
     pm = eq.at_phase([0.0])
     m = pm.M if pm.M.ndim == 2 else pm.M[0]
-    from .system import COEFFICIENTS
-
     mats = {"M": m, **{k: getattr(pm, k)[0] for k in COEFFICIENTS[1:]}}
     return LinearSystem(mats, dict(eq.forces), list(eq.dofs), eq.expand, eq.frame, eq.all_dofs)
