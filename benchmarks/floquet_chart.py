@@ -33,7 +33,7 @@ ratio at the package's accuracy setting (the conservative one).
 
 from __future__ import annotations
 
-from _timing import best_time  # noqa: E402,F401  (first: it sets one BLAS thread before numpy loads)
+from _support.timing import best_time  # noqa: E402,F401  (first: it sets one BLAS thread before numpy loads)
 
 import argparse  # noqa: E402
 import time  # noqa: E402

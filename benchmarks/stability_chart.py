@@ -22,7 +22,7 @@ Run: python benchmarks/stability_chart.py [--quick]
 
 from __future__ import annotations
 
-from _timing import best_time  # noqa: E402,F401  (first: it sets one BLAS thread before numpy loads)
+from _support.timing import best_time  # noqa: E402,F401  (first: it sets one BLAS thread before numpy loads)
 
 import sys  # noqa: E402
 
