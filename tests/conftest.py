@@ -22,3 +22,35 @@ def pytest_runtest_makereport(item, call):
         report.outcome = "failed"
         report.longrepr = (f"{item.nodeid} skipped in CI, which must run it ({reason}); "
                            "install its dependency in .ci/run")
+
+
+@pytest.fixture(scope="session")
+def results():
+    """One of every result type, small, shared by the plotting and result-interface tests."""
+    import numpy as np
+
+    from anisorotor import (campbell, floquet, floquet_chart, load_case, modal, simulate, spectral_map,
+                            spectrogram, stability_chart, unstable_intervals)
+    from anisorotor.io import case_builder
+    from anisorotor.simulate import harmonic_response
+
+    m3, f3 = load_case("model3"), load_case("flexible3-mu03")
+    run = simulate(load_case("model1"), accel=551.0, stop_speed=100.0, limit=1.0)
+    floquet_build = case_builder("flexible3-mu03", "sections.flat.anisotropy")
+    return {
+        "ModalResult": modal(load_case("friswell-5.9.1"), 300.0),
+        "CampbellResult": campbell(m3, np.linspace(0, 300, 11)),
+        "StabilityResult": unstable_intervals(m3, 0.0, 400.0, n_grid=201),
+        "ChartResult": stability_chart(case_builder("model3", "sections.flat.anisotropy"), "mu_W", [0.2, 0.4],
+                                       np.linspace(0.5, 1.5, 11), normalized=True),
+        "FloquetResult": floquet(f3, 140.0),
+        "FloquetChartResult": floquet_chart(floquet_build, "mu_W", [0.2, 0.4], np.linspace(0.5, 1.5, 5),
+                                            normalized=True, accuracy=1e-4),
+        # one parameter value: the chart is a band (this shape once failed to plot)
+        "FloquetChartResult, one value": floquet_chart(floquet_build, "mu_W", [0.3], [0.9, 1.0, 1.1],
+                                                       normalized=True, accuracy=1e-4),
+        "SimulationResult": run,
+        "SpectralMap": spectral_map(load_case("model7"), np.linspace(30, 60, 3), revolutions=8),
+        "Spectrogram": spectrogram(run),
+        "HarmonicResponse": harmonic_response(load_case("model1"), 50.0),
+    }

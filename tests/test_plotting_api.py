@@ -9,13 +9,9 @@ import pytest
 from matplotlib.figure import Figure
 
 from anisorotor import load_case
-from anisorotor.floquet import floquet, floquet_chart
-from anisorotor.io import case_builder
-from anisorotor.modal import campbell, modal
+from anisorotor.modal import campbell
 from anisorotor.plotting import plot_campbell, plot_modes, plot_rotor
-from anisorotor.simulate import simulate
-from anisorotor.spectral import spectral_map, spectrogram
-from anisorotor.stability import stability_chart, unstable_intervals
+from anisorotor.stability import unstable_intervals
 
 
 @pytest.fixture
@@ -28,25 +24,6 @@ def svg():
     yield plt
     plt.close("all")
     matplotlib.use(old)
-
-
-@pytest.fixture(scope="module")
-def results():
-    m3, f3 = load_case("model3"), load_case("flexible3-mu03")
-    run = simulate(load_case("model1"), accel=551.0, stop_speed=100.0, limit=1.0)
-    return {
-        "ModalResult": modal(load_case("friswell-5.9.1"), 300.0),
-        "CampbellResult": campbell(m3, np.linspace(0, 300, 11)),
-        "StabilityResult": unstable_intervals(m3, 0.0, 400.0, n_grid=201),
-        "ChartResult": stability_chart(case_builder("model3", "sections.flat.anisotropy"), "mu_W", [0.2, 0.4],
-                                       np.linspace(0.5, 1.5, 11), normalized=True),
-        "FloquetResult": floquet(f3, 140.0),
-        "FloquetChartResult": floquet_chart(case_builder("flexible3-mu03", "sections.flat.anisotropy"), "mu_W",
-                                            [0.2, 0.4], np.linspace(0.5, 1.5, 5), normalized=True, accuracy=1e-4),
-        "SimulationResult": run,
-        "SpectralMap": spectral_map(load_case("model7"), np.linspace(30, 60, 3), revolutions=8),
-        "Spectrogram": spectrogram(run),
-    }
 
 
 #: (result class, method, keywords): every plot method of every result

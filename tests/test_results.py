@@ -6,47 +6,19 @@ from __future__ import annotations
 import json
 
 import matplotlib
-import numpy as np
 import pytest
 
-from anisorotor import (campbell, floquet, floquet_chart, load_case, modal, simulate, spectral_map, spectrogram,
-                        stability_chart, unstable_intervals)
-from anisorotor.io import case_builder
-from anisorotor.simulate import harmonic_response
-
-
-def _results():
-    m3, f3 = load_case("model3"), load_case("flexible3-mu03")
-    run = simulate(load_case("model1"), accel=551.0, stop_speed=100.0)
-    return {
-        "ModalResult": modal(m3, 100.0),
-        "CampbellResult": campbell(m3, np.linspace(0, 300, 7)),
-        "StabilityResult": unstable_intervals(m3, 0.0, 400.0, n_grid=51),
-        "ChartResult": stability_chart(case_builder("model3", "sections.flat.anisotropy"), "mu", [0.2, 0.3],
-                                       np.linspace(0.5, 1.5, 5), normalized=True),
-        "FloquetResult": floquet(f3, 140.0),
-        "FloquetChartResult": floquet_chart(case_builder("flexible3-mu03", "sections.flat.anisotropy"), "mu",
-                                            [0.3], [0.9, 1.0, 1.1], normalized=True),
-        "SimulationResult": run,
-        "SpectralMap": spectral_map(m3, [40.0, 50.0], revolutions=8),
-        "Spectrogram": spectrogram(run),
-        "HarmonicResponse": harmonic_response(load_case("model1"), 50.0),
-    }
-
-
-@pytest.fixture(scope="module")
-def results():
-    return _results()
+from anisorotor import load_case, simulate
 
 
 @pytest.mark.parametrize("name", ["ModalResult", "CampbellResult", "StabilityResult", "ChartResult",
-                                  "FloquetResult", "FloquetChartResult", "SimulationResult", "SpectralMap",
-                                  "Spectrogram", "HarmonicResponse"])
+                                  "FloquetResult", "FloquetChartResult", "FloquetChartResult, one value",
+                                  "SimulationResult", "SpectralMap", "Spectrogram", "HarmonicResponse"])
 def test_result_has_the_three_methods(name, results, tmp_path, monkeypatch):
     import matplotlib.pyplot as plt
 
     res = results[name]
-    assert type(res).__name__ == name
+    assert type(res).__name__ == name.split(",")[0]
     json.dumps(res.to_dict(), default=float)  # plain data
     ds = res.to_xarray()
     ds.to_netcdf(tmp_path / "r.nc", engine="h5netcdf")
