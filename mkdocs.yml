@@ -39,6 +39,8 @@ nav:
           - elements: api/elements.md
           - damping: api/damping.md
           - options: api/options.md
+          - speed_table: api/speed_table.md
+          - journal: api/journal.md
           - rotor: api/rotor.md
           - io: api/io.md
       - Equations:
@@ -50,6 +52,7 @@ nav:
           - equations.system: api/equations.system.md
           - equations.periodic: api/equations.periodic.md
           - equations.pipeline: api/equations.pipeline.md
+          - equations.tabulated: api/equations.tabulated.md
       - Analyses:
           - modal: api/modal.md
           - stability: api/stability.md

@@ -29,10 +29,11 @@ import numpy as np
 
 from .options import ModelOptions
 from .sections import Section
+from .speed_table import SpeedTable
 
 __all__ = ["Material", "ShaftElement", "Disk", "RigidSupport", "FlexibleBearing",
            "DOF_NAMES", "twisted_shaft", "STEEL", "PointMass", "cowper_shear_coefficients",
-           "timoshenko_shapes", "Terms", "node_dofs"]
+           "timoshenko_shapes", "Terms", "node_dofs", "BEARING_COEFFICIENTS"]
 
 DOF_NAMES = ("zeta", "eta", "phi_zeta", "phi_eta")
 ZETA, ETA, PHI_ZETA, PHI_ETA = range(4)
@@ -505,6 +506,21 @@ class Disk:
         Radial clearance (m) of a safety (catcher) bearing around the disk, as on the seed's
         test rig (Sec. 4.1.1): a simulation stops as diverged when the disk's radial amplitude
         reaches it.  None: no safety bearing.
+    axial_inertia_y : float or None
+        An asymmetric disk (a two-bladed rotor, a two-pole generator's pole body): the
+        diametral inertia about the disk's second principal axis eta*; ``axial_inertia``
+        is then the one about zeta*.  None: a round disk (both equal).
+    principal_angle : float
+        Angle (rad) of the disk's principal axis zeta* from the rotating frame's zeta axis.
+
+    Examples
+    --------
+    A two-bladed rotor: the blades along zeta* have no inertia about it.
+
+    >>> d = Disk.bladed(1, hub_mass=2.0, hub_polar_inertia=0.01, blades=2, blade_mass=1.0,
+    ...                 root_radius=0.1, tip_radius=0.7)
+    >>> round(d.mass, 3), round(d.axial_inertia, 4), round(d.axial_inertia_y, 4), round(d.polar_inertia, 4)
+    (4.0, 0.005, 0.385, 0.39)
     """
 
     node: int
@@ -514,12 +530,50 @@ class Disk:
     eccentricity: float = 0.0
     eccentricity_angle: float = 0.0
     clearance: float | None = None
+    axial_inertia_y: float | None = None
+    principal_angle: float = 0.0
+
+    @classmethod
+    def bladed(cls, node: int, hub_mass: float, hub_polar_inertia: float, blades: int, blade_mass: float,
+               root_radius: float, tip_radius: float, hub_axial_inertia: float | None = None,
+               principal_angle: float = 0.0, **kw) -> "Disk":
+        """A hub with ``blades`` rigid slender blades, evenly spaced, blade 0 along zeta*.
+
+        Each blade is a uniform rod of ``blade_mass`` from ``root_radius`` to ``tip_radius``;
+        its inertia about the shaft axis is ``I_b = m (r0^2 + r0 r1 + r1^2) / 3``.  A blade at
+        angle theta_k = 2 pi k / n adds ``I_b sin^2 theta_k`` about zeta*, ``I_b cos^2 theta_k``
+        about eta* and ``I_b`` about the shaft: two blades make the disk asymmetric, three or
+        more leave it round.  The hub is a round disk (``hub_axial_inertia``: default half
+        its polar inertia, a thin disk).
+        """
+        if blades < 1 or not (0.0 <= root_radius < tip_radius):
+            raise ValueError(f"blades: need at least one blade and 0 <= root_radius < tip_radius, got {blades}, "
+                             f"{root_radius}, {tip_radius}")
+        ib = blade_mass * (root_radius**2 + root_radius * tip_radius + tip_radius**2) / 3.0
+        theta = 2.0 * np.pi * np.arange(blades) / blades
+        hub_a = 0.5 * hub_polar_inertia if hub_axial_inertia is None else hub_axial_inertia
+        return cls(node, hub_mass + blades * blade_mass, hub_polar_inertia + blades * ib,
+                   hub_a + ib * float(np.sum(np.sin(theta) ** 2)), axial_inertia_y=hub_a + ib * float(
+                       np.sum(np.cos(theta) ** 2)), principal_angle=principal_angle, **kw)
+
+    @property
+    def is_round(self) -> bool:
+        """Equal diametral inertias: the disk looks the same in every direction."""
+        return self.axial_inertia_y is None or self.axial_inertia_y == self.axial_inertia
+
+    def inertia_tensor(self) -> np.ndarray:
+        """The transverse inertia tensor J on (phi_zeta, phi_eta), rotating frame: ``R diag(J_z*, J_y*) R^T``."""
+        jy = self.axial_inertia if self.axial_inertia_y is None else self.axial_inertia_y
+        c, s = math.cos(self.principal_angle), math.sin(self.principal_angle)
+        r = np.array([[c, -s], [s, c]])
+        return r @ np.diag([self.axial_inertia, jy]) @ r.T
 
     def matrices(self) -> dict[str, np.ndarray]:
         """The disk's 4 x 4 coefficient matrices at its node (Eqs. 2.71 and 2.75)."""
         # M_T, D_T, C_T of Eq. 2.71 and M_G = Theta_a I, D_G = -(Theta_p - 2 Theta_a) S,
-        # C_G = (Theta_p - Theta_a) (Omega^2 I - alpha S) of Eq. 2.75
-        trans, rot = rigid_body_matrices(self.mass, self.axial_inertia * np.eye(2), self.polar_inertia)
+        # C_G = (Theta_p - Theta_a) (Omega^2 I - alpha S) of Eq. 2.75; an asymmetric disk has the
+        # general J of rigid_body_matrices (constant in the rotating frame, periodic in the fixed one)
+        trans, rot = rigid_body_matrices(self.mass, self.inertia_tensor(), self.polar_inertia)
         assert rot is not None  # a transverse inertia was given
         out = {}
         for key in trans:
@@ -570,12 +624,37 @@ class RigidSupport:
         return (ZETA, ETA) if self.kind == "pinned" else (ZETA, ETA, PHI_ZETA, PHI_ETA)
 
 
+#: a bearing's coefficients, in the case file's names: stiffness (N/m) and damping (N s/m) on (z, y)
+BEARING_COEFFICIENTS = ("stiffness_z", "stiffness_y", "stiffness_zy", "stiffness_yz",
+                        "damping_z", "damping_y", "damping_zy", "damping_yz")
+
+
 @dataclass(frozen=True)
 class FlexibleBearing:
-    """An anisotropic flexible bearing at a node, given in the fixed frame (Eqs. 2.102-2.103).
+    """A linear bearing or seal at a node, in the fixed frame (Eqs. 2.102-2.103, generalised).
 
-    ``stiffness_z``, ``stiffness_y`` in N/m, ``damping_z``, ``damping_y`` in N s/m,
-    ``mass`` in kg (a bearing housing that moves with the node; 0 for a massless bearing).
+    The force on the shaft is ``-K q - C q'`` on the node's fixed-frame pair ``q = (z, y)`` with
+
+    ``K = [[stiffness_z, stiffness_zy], [stiffness_yz, stiffness_y]]`` (N/m) and
+    ``C = [[damping_z, damping_zy], [damping_yz, damping_y]]`` (N s/m):
+
+    full 2 x 2 matrices whose cross terms are independent (an oil film's are not
+    symmetric).  The seed's bearing is the diagonal case.  ``mass`` (kg) is a
+    bearing housing that moves with the node.  ``table`` tabulates any of the
+    coefficients over speed (:class:`~anisorotor.speed_table.SpeedTable`,
+    interpolated linearly, no extrapolation); the bearing's other coefficients are
+    the constant fields.  Equations are built from a bearing at one speed
+    (:meth:`at_speed`).
+
+    Examples
+    --------
+    >>> from anisorotor.speed_table import SpeedTable
+    >>> b = FlexibleBearing(0, 1e6, 1e6, 50.0, 50.0, stiffness_zy=2e5, stiffness_yz=-2e5)
+    >>> b.stiffness_matrix().tolist(), b.is_isotropic
+    ([[1000000.0, 200000.0], [-200000.0, 1000000.0]], True)
+    >>> t = SpeedTable((0.0, 1000.0), (("stiffness_zy", (0.0, 4e5)), ("stiffness_yz", (0.0, -4e5))))
+    >>> FlexibleBearing(0, 1e6, 1e6, table=t).at_speed(500.0).stiffness_zy
+    200000.0
     """
 
     node: int
@@ -584,17 +663,76 @@ class FlexibleBearing:
     damping_z: float = 0.0
     damping_y: float = 0.0
     mass: float = 0.0
+    stiffness_zy: float = 0.0
+    stiffness_yz: float = 0.0
+    damping_zy: float = 0.0
+    damping_yz: float = 0.0
+    table: SpeedTable | None = None
+
+    def __post_init__(self):
+        if self.table is not None:
+            unknown = [n for n in self.table.names if n not in BEARING_COEFFICIENTS]
+            if unknown:
+                raise ValueError(f"{unknown[0]}: not a bearing coefficient (one of {', '.join(BEARING_COEFFICIENTS)})")
+            object.__setattr__(self, "table", replace(self.table, owner=f"the bearing at node {self.node}"))
+        for name in BEARING_COEFFICIENTS:
+            for v in self._values(name):
+                if not math.isfinite(v):
+                    raise ValueError(f"{name}: must be finite, got {v}")
+                if name in ("stiffness_z", "stiffness_y") and v <= 0:
+                    raise ValueError(f"{name}: a direct stiffness must be positive, got {v}")
+                if name in ("damping_z", "damping_y") and v < 0:
+                    raise ValueError(f"{name}: a direct damping must not be negative, got {v}")
+        if not (math.isfinite(self.mass) and self.mass >= 0):
+            raise ValueError(f"mass: must be finite and not negative, got {self.mass}")
+
+    def _values(self, name: str) -> np.ndarray:
+        """A coefficient's values: its table column, or its constant."""
+        if self.table is not None and name in self.table.names:
+            return self.table.column(name)
+        return np.array([float(getattr(self, name))])
+
+    @property
+    def is_speed_dependent(self) -> bool:
+        return self.table is not None
+
+    def at_speed(self, speed: float) -> "FlexibleBearing":
+        """The bearing with its tabulated coefficients interpolated at ``speed`` (rad/s): constant."""
+        if self.table is None:
+            return self
+        return replace(self, table=None, **self.table.at(speed))  # type: ignore[arg-type]
+
+    def stiffness_matrix(self) -> np.ndarray:
+        """``K`` on (z, y), N/m (at one speed)."""
+        self._require_constant()
+        return np.array([[self.stiffness_z, self.stiffness_zy], [self.stiffness_yz, self.stiffness_y]], dtype=float)
+
+    def damping_matrix(self) -> np.ndarray:
+        """``C`` on (z, y), N s/m (at one speed)."""
+        self._require_constant()
+        return np.array([[self.damping_z, self.damping_zy], [self.damping_yz, self.damping_y]], dtype=float)
+
+    def _require_constant(self):
+        if self.table is not None:
+            raise ValueError(f"speeds: the bearing at node {self.node} has speed-dependent coefficients; "
+                             "take it at a speed first (at_speed)")
 
     @property
     def is_isotropic(self) -> bool:
-        return self.stiffness_z == self.stiffness_y and self.damping_z == self.damping_y
+        """Whether K and C commute with every rotation about the shaft (``a I + b S``), at every
+        tabulated speed: then the bearing is time-invariant in the rotating frame too.
+        Direct terms equal and cross terms opposite (``k_zy = -k_yz``): the classic cross-coupling.
+        """
+        v = self._values
+        return bool(np.all(v("stiffness_z") == v("stiffness_y")) and np.all(v("damping_z") == v("damping_y"))
+                    and np.all(v("stiffness_zy") == -v("stiffness_yz"))
+                    and np.all(v("damping_zy") == -v("damping_yz")))
 
     def terms(self, gravity: float = 0.0) -> Terms:
-        """The bearing's fixed-frame terms (Eqs. 2.102-2.103): ``diag(c_z, c_y)``, ``diag(d_z, d_y)``
-        and the housing mass; in the rotating frame they become Eqs. 2.104-2.108.
+        """The bearing's fixed-frame terms (Eqs. 2.102-2.103): ``K``, ``C`` and the housing mass;
+        in the rotating frame they become Eqs. 2.104-2.108 (periodic unless :attr:`is_isotropic`).
         """
-        mats = {"K0": np.diag([self.stiffness_z, self.stiffness_y]),
-                "D0": np.diag([self.damping_z, self.damping_y])}
+        mats = {"K0": self.stiffness_matrix(), "D0": self.damping_matrix()}
         if self.mass:
             mats["M"] = self.mass * np.eye(2)
         return Terms("fixed", node_dofs(self.node, DOF_NAMES[:2]), mats,

@@ -303,6 +303,8 @@ def floquet(model, speed: float, frame: str | None = None, steps: int | None = N
         raise ValueError(f"tol: must be finite and not negative, got {tol}")
     if not (np.isfinite(accuracy) and accuracy > 0):
         raise ValueError(f"accuracy: must be positive, got {accuracy}")
+    if getattr(model, "is_speed_dependent", False):  # a rotor with tabulated coefficients: those at this speed
+        model = model.at_speed(speed)
     fq = model if isinstance(model, Floquet) else Floquet(model, frame)
     psi, n = fq.monodromy([speed], steps, accuracy)
     psi, n = psi[0], int(n[0])

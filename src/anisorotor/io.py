@@ -21,9 +21,10 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, model_validator
 
 from .damping import Damping
-from .elements import Disk, FlexibleBearing, Material, RigidSupport, ShaftElement
+from .elements import BEARING_COEFFICIENTS, Disk, FlexibleBearing, Material, RigidSupport, ShaftElement
 from .rotor import GRAVITY, Rotor, RotorError
 from .sections import Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
+from .speed_table import SpeedTable
 
 __all__ = ["CaseError", "load_case", "load_raw", "save_case", "list_cases", "case_builder",
            "apply_override", "build_rotor", "rotor_to_dict", "dumps_case", "CaseSpec"]
@@ -150,12 +151,37 @@ class ElementSpec(_Strict):
         return math.radians(self.orientation_deg or 0.0)
 
 
+class BladesSpec(_Strict):
+    """Rigid slender blades on a hub (elements.Disk.bladed): two make the disk asymmetric."""
+
+    count: int
+    mass: float  # kg, each blade
+    root_radius: float = 0.0  # m
+    tip_radius: float  # m
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.count < 1:
+            raise ValueError(f"count: need at least one blade, got {self.count}")
+        if not (math.isfinite(self.mass) and self.mass > 0):
+            raise ValueError(f"mass: must be positive, got {self.mass}")
+        if not (math.isfinite(self.tip_radius) and 0 <= self.root_radius < self.tip_radius):
+            raise ValueError(f"tip_radius: need 0 <= root_radius < tip_radius, got {self.root_radius} and "
+                             f"{self.tip_radius}")
+        return self
+
+
 class DiskSpec(_Strict):
     node: int
-    mass: float  # kg
+    mass: float  # kg (with blades: the hub's)
     polar_inertia: float = 0.0  # kg m^2
     inertia_ratio: float | None = None  # Theta_p / Theta_a
-    axial_inertia: float | None = None  # kg m^2
+    axial_inertia: float | None = None  # kg m^2, a round disk
+    axial_inertia_z: float | None = None  # kg m^2, an asymmetric disk: about its principal axis zeta*
+    axial_inertia_y: float | None = None  # kg m^2, ... and about eta*
+    principal_angle_deg: float | None = None  # deg, zeta* from the rotating zeta axis
+    principal_angle: float | None = None  # rad
+    blades: BladesSpec | None = None
     eccentricity: float = 0.0  # m
     eccentricity_angle_deg: float | None = None  # deg
     eccentricity_angle: float | None = None  # rad
@@ -167,58 +193,95 @@ class DiskSpec(_Strict):
             raise ValueError(f"clearance: must be a positive length in m, got {self.clearance}")
         if math.isfinite(self.mass) and self.mass <= 0:
             raise ValueError(f"mass: must be positive, got {self.mass}")
-        for k in ("polar_inertia", "eccentricity", "axial_inertia"):
+        for k in ("polar_inertia", "eccentricity", "axial_inertia", "axial_inertia_z", "axial_inertia_y"):
             v = getattr(self, k)
             if v is not None and math.isfinite(v) and v < 0:
                 raise ValueError(f"{k}: must not be negative, got {v}")
-        if self.inertia_ratio is not None and self.axial_inertia is not None:
-            raise ValueError("inertia_ratio: give 'inertia_ratio' or 'axial_inertia', not both")
+        pair = (self.axial_inertia_z is not None, self.axial_inertia_y is not None)
+        if any(pair) and not all(pair):
+            raise ValueError(f"{'axial_inertia_y' if pair[0] else 'axial_inertia_z'}: an asymmetric disk needs "
+                             "both 'axial_inertia_z' and 'axial_inertia_y'")
+        given = [k for k in ("inertia_ratio", "axial_inertia", "axial_inertia_z") if getattr(self, k) is not None]
+        if len(given) > 1:
+            raise ValueError(f"{given[0]}: give one of 'inertia_ratio', 'axial_inertia' or the pair "
+                             "'axial_inertia_z'/'axial_inertia_y', not several")
         if self.inertia_ratio is not None and not (self.inertia_ratio > 0):
             raise ValueError(f"inertia_ratio: must be positive, got {self.inertia_ratio}")
-        if self.eccentricity_angle is not None and self.eccentricity_angle_deg is not None:
-            raise ValueError("eccentricity_angle: give it in degrees or radians, not both")
+        for base in ("eccentricity_angle", "principal_angle"):
+            if getattr(self, base) is not None and getattr(self, base + "_deg") is not None:
+                raise ValueError(f"{base}: give it in degrees or radians, not both")
         return self
 
+    @staticmethod
+    def _angle(rad, deg) -> float:
+        return rad if rad is not None else math.radians(deg or 0.0)
+
     def build(self) -> Disk:
-        ta = self.axial_inertia if self.axial_inertia is not None else (
-            self.polar_inertia / self.inertia_ratio if self.inertia_ratio else 0.0)
-        angle = self.eccentricity_angle if self.eccentricity_angle is not None else math.radians(
-            self.eccentricity_angle_deg or 0.0)
-        return Disk(self.node, self.mass, self.polar_inertia, ta, self.eccentricity, angle, self.clearance)
+        ecc: dict = dict(eccentricity=self.eccentricity, clearance=self.clearance,
+                         eccentricity_angle=self._angle(self.eccentricity_angle, self.eccentricity_angle_deg))
+        angle = self._angle(self.principal_angle, self.principal_angle_deg)
+        ta: float | None
+        ty: float | None = None
+        if self.axial_inertia_z is not None:
+            ta, ty = self.axial_inertia_z, self.axial_inertia_y
+        else:
+            ta = self.axial_inertia if self.axial_inertia is not None else (
+                self.polar_inertia / self.inertia_ratio if self.inertia_ratio else None)
+        if self.blades is not None:
+            b = self.blades
+            return Disk.bladed(self.node, self.mass, self.polar_inertia, b.count, b.mass, b.root_radius,
+                               b.tip_radius, hub_axial_inertia=ta, principal_angle=angle, **ecc)
+        return Disk(self.node, self.mass, self.polar_inertia, ta or 0.0, axial_inertia_y=ty, principal_angle=angle,
+                    **ecc)
+
+
+#: a bearing coefficient in a case file: a number, or a list over the bearing's ``speeds``
+Coefficient = float | list[float]
 
 
 class BearingSpec(_Strict):
     node: int
     kind: Literal["rigid", "pinned", "clamped", "flexible"] = "rigid"
-    stiffness_z: float | None = None  # N/m, fixed frame
-    stiffness_y: float | None = None  # N/m
-    damping_z: float = 0.0  # N s/m
-    damping_y: float = 0.0  # N s/m
+    # N/m and N s/m on the fixed-frame pair (z, y); force -K q - C q' (elements.FlexibleBearing)
+    stiffness_z: Coefficient | None = None
+    stiffness_y: Coefficient | None = None
+    stiffness_zy: Coefficient = 0.0
+    stiffness_yz: Coefficient = 0.0
+    damping_z: Coefficient = 0.0
+    damping_y: Coefficient = 0.0
+    damping_zy: Coefficient = 0.0
+    damping_yz: Coefficient = 0.0
+    speeds: list[float] | None = None  # rad/s, ascending: the table of the coefficients given as lists
     mass: float = 0.0  # kg
 
     @model_validator(mode="after")
     def _check(self):
-        if self.kind == "flexible":
-            for k in ("stiffness_z", "stiffness_y"):
-                v = getattr(self, k)
-                if v is None:
-                    raise ValueError(f"{k}: a flexible bearing needs '{k}' (N/m)")
-                if math.isfinite(v) and v <= 0:
-                    raise ValueError(f"{k}: must be positive, got {v}")
-            for k in ("damping_z", "damping_y", "mass"):
-                if getattr(self, k) < 0:
-                    raise ValueError(f"{k}: must not be negative, got {getattr(self, k)}")
-        else:
-            for k in ("stiffness_z", "stiffness_y"):
-                if getattr(self, k) is not None:
-                    raise ValueError(f"{k}: a {self.kind} bearing takes no stiffness (use kind = \"flexible\")")
+        given = {k: getattr(self, k) for k in BEARING_COEFFICIENTS}
+        if self.kind != "flexible":
+            extra = [k for k, v in given.items() if v not in (None, 0.0)] + (["speeds"] if self.speeds else [])
+            if extra:
+                raise ValueError(f"{extra[0]}: a {self.kind} bearing takes no coefficients (use kind = \"flexible\")")
+            return self
+        for k in ("stiffness_z", "stiffness_y"):
+            if given[k] is None:
+                raise ValueError(f"{k}: a flexible bearing needs '{k}' (N/m)")
+        tabulated = [k for k, v in given.items() if isinstance(v, list)]
+        if tabulated and self.speeds is None:
+            raise ValueError(f"speeds: '{tabulated[0]}' is a list, so the bearing needs 'speeds' (rad/s), "
+                             "one per value")
+        if self.speeds is not None and not tabulated:
+            raise ValueError("speeds: given, but no coefficient is a list over them")
+        self.build()  # the bearing checks its coefficients and the table ("key: reason")
         return self
 
     def build(self):
-        if self.kind == "flexible":
-            return FlexibleBearing(self.node, self.stiffness_z, self.stiffness_y, self.damping_z,
-                                   self.damping_y, self.mass)
-        return RigidSupport(self.node, "clamped" if self.kind == "clamped" else "pinned")
+        if self.kind != "flexible":
+            return RigidSupport(self.node, "clamped" if self.kind == "clamped" else "pinned")
+        given = {k: getattr(self, k) for k in BEARING_COEFFICIENTS}
+        table = tuple((k, tuple(v)) for k, v in given.items() if isinstance(v, list))
+        consts = {k: (v[0] if v else 0.0) if isinstance(v, list) else v for k, v in given.items()}
+        return FlexibleBearing(self.node, mass=self.mass, table=SpeedTable(tuple(self.speeds or ()), table)
+                               if table else None, **consts)
 
 
 class DampingSpec(_Strict):
@@ -327,7 +390,7 @@ def _allowed_keys(loc, raw) -> list[str]:
         "disks": DiskSpec, "bearings": BearingSpec, "damping": DampingSpec, "model": ModelSpec,
         "point_masses": PointMassSpec}
     top = loc[0] if loc else ""
-    model = models.get(top, CaseSpec)
+    model = BladesSpec if top == "disks" and "blades" in loc else models.get(top, CaseSpec)
     return list(model.model_fields)
 
 
@@ -514,15 +577,16 @@ def rotor_to_dict(rotor: Rotor) -> dict:
         out["elements"].append({"length": e.length, "section": names[repr(e.section)],
                                 **_deg_or_rad(e.orientation, "orientation")})
     for d in rotor.disks:
+        inertia = {"axial_inertia": d.axial_inertia} if d.is_round else {
+            "axial_inertia_z": d.axial_inertia, "axial_inertia_y": d.axial_inertia_y,
+            **_deg_or_rad(d.principal_angle, "principal_angle")}
         out["disks"].append({"node": d.node, "mass": d.mass, "polar_inertia": d.polar_inertia,
-                             "axial_inertia": d.axial_inertia, "eccentricity": d.eccentricity,
+                             **inertia, "eccentricity": d.eccentricity,
                              **_deg_or_rad(d.eccentricity_angle, "eccentricity_angle"),
                              **({"clearance": d.clearance} if d.clearance is not None else {})})
     for b in rotor.bearings:
         if isinstance(b, FlexibleBearing):
-            out["bearings"].append({"node": b.node, "kind": "flexible", "stiffness_z": b.stiffness_z,
-                                    "stiffness_y": b.stiffness_y, "damping_z": b.damping_z,
-                                    "damping_y": b.damping_y, "mass": b.mass})
+            out["bearings"].append(_bearing_dict(b))
         else:
             out["bearings"].append({"node": b.node, "kind": "rigid" if b.kind == "pinned" else "clamped"})
     if rotor.point_masses:
@@ -537,6 +601,20 @@ def rotor_to_dict(rotor: Rotor) -> dict:
     for el, div in zip(out["elements"], rotor.model.get("divisions", [])):
         if div != 1:
             el["divisions"] = div
+    return out
+
+
+def _bearing_dict(b: FlexibleBearing) -> dict:
+    """A flexible bearing as case-file keys: direct terms always, cross terms where non-zero, tables as lists."""
+    out: dict = {"node": b.node, "kind": "flexible"}
+    tab = dict(b.table.values) if b.table is not None else {}
+    for k in BEARING_COEFFICIENTS:
+        v = list(tab[k]) if k in tab else getattr(b, k)
+        if k in tab or k in ("stiffness_z", "stiffness_y", "damping_z", "damping_y") or v != 0.0:
+            out[k] = v
+    if b.table is not None:
+        out["speeds"] = list(b.table.speeds)
+    out["mass"] = b.mass
     return out
 
 

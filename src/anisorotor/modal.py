@@ -23,9 +23,11 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
-from .equations import LinearSystem, as_equations, equations, is_equations, require_time_invariant, rest_matrices
+from .equations import (LinearSystem, TabulatedSystem, as_equations, equations, is_equations, require_time_invariant,
+                        rest_matrices)
 from .equations.damping import rest_modes
 from .scanning import growing
+from .speed_table import SpeedTableError
 
 __all__ = ["modal", "campbell", "ModalResult", "CampbellResult", "natural_frequencies",
            "time_invariant_equations"]
@@ -140,8 +142,10 @@ class ModalResult:
 
     @property
     def fixed_frame_whirl_speeds(self) -> np.ndarray:
-        """Omega = omega* + Omega for every eigenvalue (Eq. 2.145), signed."""
-        return self.eigenvalues.imag + self.speed
+        """Omega = omega* + Omega for every eigenvalue (Eq. 2.145), signed; Im(lambda) itself for
+        fixed-frame equations.
+        """
+        return self.eigenvalues.imag + (0.0 if self.frame == "fixed" else self.speed)
 
     @property
     def pairs(self) -> np.ndarray:
@@ -184,12 +188,40 @@ class ModalResult:
     def max_growth(self) -> float:
         return float(np.max(self.eigenvalues.real))
 
+    def _fixed_pairs(self) -> tuple[np.ndarray, np.ndarray]:
+        """(sigma, fixed-frame whirl frequency) of each pair, in ascending fixed-frame frequency."""
+        p = self.pairs
+        w = np.abs(self.eigenvalues.imag[p])
+        if self.frame != "fixed":
+            w = np.abs(w + self.whirl[p] * self.speed)
+        order = np.argsort(w, kind="stable")
+        return self.eigenvalues.real[p][order], w[order]
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """Zeta = -sigma / |lambda| of each pair in the fixed frame, in the order of
+        :attr:`fixed_frame_frequencies` (positive: decaying).
+        """
+        sigma, w = self._fixed_pairs()
+        return -sigma / np.hypot(sigma, w)
+
+    @property
+    def log_decrements(self) -> np.ndarray:
+        """Delta = -2 pi sigma / omega of each pair, omega its fixed-frame whirl frequency (the decay
+        per cycle a probe on the casing sees, ``2 pi zeta / sqrt(1 - zeta^2)``), in the order of
+        :attr:`fixed_frame_frequencies`; positive: decaying; infinite for a non-oscillating mode.
+        """
+        sigma, w = self._fixed_pairs()
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(w > 0, -2.0 * np.pi * sigma / np.where(w > 0, w, 1.0), -np.sign(sigma) * np.inf)
+
     def to_dict(self) -> dict:
         """Plain data (what ``anisorotor modal --json`` prints): one entry per eigenvalue pair."""
         p = self.pairs
         return {"speed": self.speed, "frame": self.frame,
                 "damped_frequencies": self.damped_frequencies.tolist(),
                 "fixed_frame_frequencies": self.fixed_frame_frequencies.tolist(),
+                "log_decrements": self.log_decrements.tolist(), "damping_ratios": self.damping_ratios.tolist(),
                 "eigenvalues": [[float(lam.real), float(lam.imag)] for lam in self.eigenvalues],
                 "whirl": ["forward" if self.whirl[i] > 0 else "backward" for i in p],
                 "stable": self.is_stable}
@@ -220,6 +252,8 @@ def modal(model, speed: float = 0.0, accel: float = 0.0, frame: str | None = Non
     [104.29, 142.12]
     """
     sys = time_invariant_equations(model, speed, "modal", frame)
+    if isinstance(sys, TabulatedSystem):
+        sys = sys.at_speed(speed)  # one speed: the equations with the coefficients there
     a = sys.state_matrix(speed, accel)
     lam, vl, vr = scipy.linalg.eig(a, left=True, right=True)
     order = np.lexsort((-lam.imag, np.round(np.abs(lam.imag), 9)))
@@ -259,6 +293,21 @@ class CampbellResult:
         return self.eigenvalues.imag + self.frame_shift[:, None]
 
     @property
+    def log_decrements(self):
+        """-2 pi sigma / |omega| of every tracked eigenvalue, omega its fixed-frame whirl speed
+        (as :attr:`ModalResult.log_decrements`; infinite where omega = 0).
+        """
+        w = np.abs(self.whirl_speeds)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(w > 0, -2.0 * np.pi * self.decay_rates / np.where(w > 0, w, 1.0),
+                            -np.sign(self.decay_rates) * np.inf)
+
+    @property
+    def damping_ratios(self):
+        """-sigma / |lambda| of every tracked eigenvalue in the fixed frame."""
+        return -self.decay_rates / np.hypot(self.decay_rates, self.whirl_speeds)
+
+    @property
     def frame_shift(self):
         """What turns Im(lambda) into a fixed-frame whirl speed: Omega (rotating frame) or 0 (fixed)."""
         return self.speeds if self.frame == "rotating" else np.zeros_like(self.speeds)
@@ -266,7 +315,8 @@ class CampbellResult:
     def to_dict(self) -> dict:
         """Plain data (what ``anisorotor campbell --json`` prints)."""
         return {"speeds": self.speeds.tolist(), "frame": self.frame, "omega1": self.omega1,
-                "eigenvalues_real": self.eigenvalues.real.tolist(), "eigenvalues_imag": self.eigenvalues.imag.tolist()}
+                "eigenvalues_real": self.eigenvalues.real.tolist(), "eigenvalues_imag": self.eigenvalues.imag.tolist(),
+                "log_decrements": self.log_decrements.tolist()}
 
     def to_xarray(self):
         import xarray as xr
@@ -275,6 +325,8 @@ class CampbellResult:
             {"decay_rate": (("speed", "mode"), self.eigenvalues.real, {"units": "1/s"}),
              "whirl_speed_rotating": (("speed", "mode"), self.eigenvalues.imag, {"units": "rad/s"}),
              "whirl_speed_fixed": (("speed", "mode"), self.whirl_speeds, {"units": "rad/s"}),
+             "log_decrement": (("speed", "mode"), self.log_decrements, {"units": "1"}),
+             "damping_ratio": (("speed", "mode"), self.damping_ratios, {"units": "1"}),
              "whirl": (("speed", "mode"), self.whirl)},
             coords={"speed": ("speed", self.speeds, {"units": "rad/s"}), "mode": np.arange(self.eigenvalues.shape[1])},
             attrs={"omega1": self.omega1, "frame": self.frame})
@@ -343,4 +395,8 @@ def campbell(model, speeds, frame: str | None = None) -> CampbellResult:
 
 
 def _omega1(sys) -> float:
-    return float(natural_frequencies(sys)[0])
+    """The first natural frequency at rest; NaN where a coefficient table does not reach speed 0."""
+    try:
+        return float(natural_frequencies(sys)[0])
+    except SpeedTableError:
+        return float("nan")

@@ -161,10 +161,12 @@ class Rotor:
         for k, d in enumerate(self.disks):
             if not (np.isfinite(d.mass) and d.mass > 0):
                 raise RotorError(f"disks.{k}.mass", f"must be positive, got {d.mass}")
-            for attr in ("polar_inertia", "axial_inertia", "eccentricity"):
+            for attr in ("polar_inertia", "axial_inertia", "axial_inertia_y", "eccentricity"):
                 v = getattr(d, attr)
-                if not (np.isfinite(v) and v >= 0):
+                if v is not None and not (np.isfinite(v) and v >= 0):
                     raise RotorError(f"disks.{k}.{attr}", f"must be finite and not negative, got {v}")
+            if not np.isfinite(d.principal_angle):
+                raise RotorError(f"disks.{k}.principal_angle_deg", f"must be finite, got {d.principal_angle}")
             if d.clearance is not None and not (np.isfinite(d.clearance) and d.clearance > 0):
                 raise RotorError(f"disks.{k}.clearance", f"must be a positive length in m, got {d.clearance}")
             if d.node in seen:
@@ -175,15 +177,8 @@ class Rotor:
             if b.node in seen:
                 raise RotorError(f"bearings.{k}.node", f"node {b.node} already has bearing {seen[b.node]}")
             seen[b.node] = k
-            if isinstance(b, FlexibleBearing):
-                for attr in ("stiffness_z", "stiffness_y", "damping_z", "damping_y", "mass"):
-                    v = getattr(b, attr)
-                    if not (np.isfinite(v) and v >= 0):
-                        raise RotorError(f"bearings.{k}.{attr}", f"must be finite and not negative, got {v}")
-                if b.stiffness_z <= 0 or b.stiffness_y <= 0:
-                    raise RotorError(f"bearings.{k}.stiffness_z" if b.stiffness_z <= 0 else
-                                     f"bearings.{k}.stiffness_y", "a flexible bearing needs a positive stiffness")
-            elif isinstance(b, RigidSupport):
+            # a FlexibleBearing checks its own coefficients when it is made
+            if isinstance(b, RigidSupport):
                 if b.kind not in ("pinned", "clamped"):
                     raise RotorError(f"bearings.{k}.kind", f"unknown rigid support kind {b.kind!r}")
         for k, d in enumerate(self.disks):
@@ -194,6 +189,9 @@ class Rotor:
             raise RotorError(key, "internal damping together with flexible bearings is not supported: its modal "
                              "and Rayleigh forms are built on the stiffness at rest, which would damp the bearing "
                              "springs too, not only the shaft's deformation")
+        if self.is_speed_dependent and self.damping.external_ratio:
+            raise RotorError("damping.external_ratio", "with speed-tabulated bearing coefficients the ratio D_a "
+                             "has no single first mode at rest to refer to; give external_coefficient (N s/m)")
         self._check_rigid_body()
 
     def _check_rigid_body(self) -> None:
@@ -242,6 +240,26 @@ class Rotor:
     def options(self) -> ModelOptions:
         """The ``[model]`` options, typed (:class:`~anisorotor.options.ModelOptions`)."""
         return ModelOptions.from_dict(self.model)
+
+    @property
+    def is_speed_dependent(self) -> bool:
+        """Whether a part's coefficients are tabulated over speed (a journal bearing, a seal)."""
+        return any(isinstance(b, FlexibleBearing) and b.is_speed_dependent for b in self.bearings)
+
+    def at_speed(self, speed: float) -> "Rotor":
+        """The rotor with every tabulated coefficient taken at ``speed`` (rad/s): constant parts.
+
+        Examples
+        --------
+        >>> from anisorotor import load_case
+        >>> r = load_case("model3")
+        >>> r.is_speed_dependent, r.at_speed(100.0) is r
+        (False, True)
+        """
+        if not self.is_speed_dependent:
+            return self
+        return replace(self, bearings=[b.at_speed(speed) if isinstance(b, FlexibleBearing) else b
+                                       for b in self.bearings])
 
     def with_damping(self, damping: Damping) -> "Rotor":
         return replace(self, damping=damping)

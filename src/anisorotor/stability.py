@@ -29,9 +29,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from .equations import LinearSystem, require_time_invariant
+from .equations import LinearSystem, TabulatedSystem, require_time_invariant
 from .modal import natural_frequencies, time_invariant_equations
 from .scanning import GROWTH_TOL, boundary, growing, intervals_from_mask  # noqa: F401  (GROWTH_TOL: public here too)
+from .speed_table import SpeedTableError
 
 __all__ = ["growth_rate", "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
            "divergence_speeds"]
@@ -54,9 +55,13 @@ def divergence_speeds(sys: LinearSystem, lo: float = 0.0, hi: float = np.inf) ->
     """Speeds in [lo, hi] where det C(Omega) = 0 (a real eigenvalue crosses zero).
 
     ``(K0 + Omega K1 + Omega^2 K2) v = 0`` is a quadratic eigenproblem in Omega,
-    solved through its companion linearisation.
+    solved through its companion linearisation.  Coefficients tabulated over speed
+    are not a polynomial in Omega: for them there are none to add (empty), and a
+    scan finds their divergence on its grid like any other boundary.
     """
     sys = require_time_invariant(sys, "divergence_speeds")
+    if isinstance(sys, TabulatedSystem):
+        return np.zeros(0)
     k0, k1, k2 = sys.mats["K0"], sys.mats["K1"], sys.mats["K2"]
     n = sys.n
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-k0, -k1]])
@@ -90,9 +95,18 @@ class StabilityResult:
     method: str = "eigen"
     extra: dict = field(default_factory=dict)
 
+    @property
+    def onset(self) -> float | None:
+        """The onset speed of instability: the lowest speed above ``lo`` where the rotor turns unstable
+        (a root-found boundary); None if it is stable throughout or already unstable at ``lo``.
+        """
+        if not self.unstable or self.unstable[0][0] <= self.lo:
+            return None
+        return float(self.unstable[0][0])
+
     def to_dict(self) -> dict:
         return {"natural_frequencies": [float(w) for w in self.natural_frequencies],
-                "unstable": [[float(a), float(b)] for a, b in self.unstable],
+                "unstable": [[float(a), float(b)] for a, b in self.unstable], "onset": self.onset,
                 "range": [self.lo, self.hi], "method": self.method, **self.extra}
 
     def to_xarray(self):
@@ -141,18 +155,61 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     g, scale = growth_rate(sys, grid)
     bad = growing(g, scale)
     intervals = intervals_from_mask(grid, bad, lambda a, b: _refine(sys, a, b, rtol))
-    return StabilityResult(intervals, rest_frequencies(sys), grid, g, float(lo), float(hi))
+    extra = {}
+    if isinstance(sys, TabulatedSystem):
+        extra["note"] = ("coefficients tabulated over speed: boundaries from the grid and root finding (no "
+                         "divergence polynomial)")
+    return StabilityResult(intervals, rest_frequencies(sys), grid, g, float(lo), float(hi), extra=extra)
 
 
 def rest_frequencies(sys: LinearSystem) -> np.ndarray:
-    """Natural frequencies as the seed reads them: Im(lambda) > 0 at rest, damping included, ascending."""
+    """Natural frequencies as the seed reads them: Im(lambda) > 0 at rest, damping included, ascending
+    (empty where a coefficient table does not reach speed 0).
+    """
     from .modal import modal
 
-    return modal(sys, 0.0).damped_frequencies
+    try:
+        return modal(sys, 0.0).damped_frequencies
+    except SpeedTableError:
+        return np.zeros(0)
 
 
 def _refine(sys, a, b, rtol):
-    return boundary(lambda w: _indicator(sys, w), a, b, rtol)
+    """A boundary of instability in [a, b]: Brent's method on the indicator, then the crossing itself.
+
+    The indicator changes sign where ``max Re(lambda) = GROWTH_TOL max |lambda|``, a threshold
+    set by the fastest mode; where one damped mode crosses the imaginary axis that is a
+    shift of about ``GROWTH_TOL max|lambda| / (d sigma / d Omega)``.  The crossing mode is then
+    followed (the eigenvalue nearest it) and the zero of its own real part found by the secant
+    method.  Only a clean crossing is polished: an oscillating mode well apart from every other
+    eigenvalue (not a collision, where flutter or divergence starts and the real part grows like
+    a square root), and only a move below 1e-4 relative is kept; else the indicator's root stands.
+    """
+    x = boundary(lambda w: _indicator(sys, w), a, b, rtol)
+    lam_x = np.linalg.eigvals(sys.state_matrix(x))
+    target = lam_x[np.argmax(lam_x.real)]
+    others = np.abs(lam_x - target)
+    others = others[(others > 0) & (np.abs(lam_x - target.conjugate()) > 0)]
+    if target.imag == 0 or (others.size and others.min() < 1e-3 * abs(target)):
+        return x
+
+    def sigma(w):
+        lam = np.linalg.eigvals(sys.state_matrix(w))
+        return float(lam[np.argmin(np.abs(lam - target))].real)
+
+    lo, hi = min(a, b), max(a, b)
+    w0, w1 = x, x - 1e-3 * (hi - lo)
+    f0, f1 = float(target.real), sigma(w1)
+    for _ in range(30):
+        if f1 == f0:
+            break
+        w0, w1, f0 = w1, w1 - f1 * (w1 - w0) / (f1 - f0), f1
+        if not (lo <= w1 <= hi and abs(w1 - x) <= 1e-4 * max(abs(x), 1.0)):
+            return x
+        f1 = sigma(w1)
+        if abs(w1 - w0) <= rtol * max(abs(w1), 1.0):
+            return float(w1)
+    return x
 
 
 # --------------------------------------------------------------------- charts
@@ -205,6 +262,8 @@ class ChartResult:
 
 
 def _is_gyroscopic(sys: LinearSystem) -> bool:
+    if not isinstance(sys, LinearSystem):
+        return False
     m = sys.mats
     zero = lambda x: not np.any(x)  # noqa: E731
     return (zero(m["D0"]) and zero(m["K1"]) and np.allclose(m["D1"], -m["D1"].T)
@@ -268,6 +327,19 @@ def _chart_row(sys: LinearSystem, speeds: np.ndarray, structured: bool = True, s
     return unstable, None
 
 
+def _chart_rest_frequencies(sys, normalized: bool) -> np.ndarray:
+    """The natural frequencies at rest of a chart row (NaN where a coefficient table does not reach speed 0,
+    which a normalised chart cannot do without).
+    """
+    try:
+        return natural_frequencies(sys)
+    except SpeedTableError as exc:
+        if normalized:
+            raise SpeedTableError(f"normalized: speeds in units of omega_1 at rest need the bearing coefficients "
+                                  f"at speed 0 ({exc})") from None
+        return np.array([np.nan])
+
+
 def padded(rows) -> np.ndarray:
     """Rows of different lengths (natural frequencies per parameter value) as one array, NaN-padded."""
     out = np.full((len(rows), max(len(r) for r in rows)), np.nan)
@@ -310,7 +382,7 @@ def stability_chart(build, key: str, values, speeds, normalized: bool = False, s
     keep_growth = True
     for i, v in enumerate(values):
         sys = time_invariant_equations(build(v), speeds, "stability_chart")
-        w = natural_frequencies(sys)
+        w = _chart_rest_frequencies(sys, normalized)
         sp = speeds * w[0] if normalized else speeds
         u, g = _chart_row(sys, sp, structured)
         rows.append(u)

@@ -148,7 +148,7 @@ def cmd_modal(args):
         lam = res.eigenvalues[i]
         lam = complex(0.0 if abs(lam.real) < tiny else lam.real, lam.imag)  # round-off shown as 0
         w = abs(lam.imag)
-        ff = abs(w + res.whirl[i] * args.speed)
+        ff = w if res.frame == "fixed" else abs(w + res.whirl[i] * args.speed)
         print(f"{k + 1:4d}  {lam.real:16.6g}  {lam.imag:18.6g}  {'forward' if res.whirl[i] > 0 else 'backward':8s}  "
               f"{ff:12.6g}")
     print("stable" if res.is_stable else f"UNSTABLE: max Re(lambda) = {res.max_growth:.4g} 1/s")

@@ -5,6 +5,7 @@
 * :mod:`.damping`: internal and external damping as functions of matrices;
 * :mod:`.reduction`: reductors (condensation, modal reduction);
 * :class:`LinearSystem` and :class:`PeriodicSystem`: the two kinds of equations, one protocol;
+* :class:`TabulatedSystem` (:mod:`.tabulated`): equations built at each speed, for speed-tabulated parts;
 * :func:`equations` and :func:`as_equations` (:mod:`.pipeline`): rotor -> equations.
 """
 
@@ -16,9 +17,10 @@ from .pipeline import (add_damping, as_equations, default_frame, equations, exte
                        time_invariant_frame)
 from .reduction import condense, modal_reduction, static_condensation, truncation_error
 from .system import COEFFICIENTS, FORCES, LinearSystem, PeriodicError, PhaseMatrices
+from .tabulated import TabulatedSystem
 
 __all__ = ["assemble", "FRAMES", "to_frame", "PeriodicSystem", "as_equations", "default_frame", "equations",
            "is_equations", "is_time_invariant", "time_invariant_frame", "external_damping_coefficient",
            "require_time_invariant", "rest_matrices", "add_damping", "condense", "modal_reduction",
            "static_condensation", "truncation_error", "COEFFICIENTS", "FORCES", "LinearSystem",
-           "PeriodicError", "PhaseMatrices"]
+           "PeriodicError", "PhaseMatrices", "TabulatedSystem"]

@@ -42,8 +42,9 @@ def _shaft_is_round(rotor) -> bool:
 def is_time_invariant(rotor, frame: str) -> bool:
     """Whether the rotor's equations are time-invariant in ``frame`` (Table 1.1).
 
-    Rotating frame: no anisotropic flexible bearing.  Fixed frame: a round shaft
-    (then internal damping, built from the rotor at rest, is isotropic too).
+    Rotating frame: no anisotropic flexible bearing (one whose K and C are not of
+    the form ``a I + b S``).  Fixed frame: a round shaft and round disks (then
+    internal damping, built from the rotor at rest, is isotropic too).
 
     Examples
     --------
@@ -55,7 +56,7 @@ def is_time_invariant(rotor, frame: str) -> bool:
     check_frame(frame)
     if frame == "rotating":
         return not any(isinstance(b, FlexibleBearing) and not b.is_isotropic for b in rotor.bearings)
-    return _shaft_is_round(rotor)
+    return _shaft_is_round(rotor) and all(d.is_round for d in rotor.disks)
 
 
 def part_terms(rotor) -> list[Terms]:

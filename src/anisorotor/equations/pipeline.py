@@ -15,6 +15,7 @@ from .frames import FRAMES, check_frame
 from .periodic import PeriodicSystem
 from .reduction import modal_reduction, needs_phase_condensation, static_condensation
 from .system import COEFFICIENTS, LinearSystem, PeriodicError
+from .tabulated import TabulatedSystem
 
 __all__ = ["time_invariant_frame", "equations", "as_equations", "default_frame", "is_time_invariant",
            "require_time_invariant", "is_equations", "rest_matrices", "add_damping", "external_damping_coefficient"]
@@ -37,7 +38,11 @@ def default_frame(rotor) -> str:
 
 
 def rest_matrices(eq) -> tuple[np.ndarray, np.ndarray]:
-    """``(M, K)`` of condensed equations at rest, phase 0: the matrices of the natural frequencies."""
+    """``(M, K)`` of condensed equations at rest, phase 0: the matrices of the natural frequencies
+    (tabulated coefficients taken at speed 0, which the table must hold).
+    """
+    if isinstance(eq, TabulatedSystem):
+        eq = eq.at_speed(0.0)
     rest = eq.rest() if isinstance(eq, PeriodicSystem) else eq
     return rest.mass(0.0), rest.stiffness(0.0, 0.0, 0.0)
 
@@ -65,7 +70,7 @@ def add_damping(eq, spec, disk_terms):
 
 
 def equations(rotor, frame: str | None = None, *, condense: bool = True, damping: bool = True,
-              modes: int | None | str = "model"):
+              modes: int | None | str = "model", speed: float | None = None):
     """The equations of motion of ``rotor`` in ``frame``: the one pipeline.
 
     Parameters
@@ -81,10 +86,16 @@ def equations(rotor, frame: str | None = None, *, condense: bool = True, damping
     modes : int, None or "model"
         Modal reduction to this many modes; ``"model"`` (default): the case's
         ``[model] modes``; None: none.
+    speed : float, optional
+        For a rotor with coefficients tabulated over speed
+        (:attr:`~anisorotor.rotor.Rotor.is_speed_dependent`): the equations at this
+        speed.  Without it such a rotor gives a
+        :class:`~anisorotor.equations.tabulated.TabulatedSystem`, which builds them
+        at each speed asked for.  Ignored for other rotors (nothing depends on it).
 
     Returns
     -------
-    LinearSystem or PeriodicSystem
+    LinearSystem, PeriodicSystem or TabulatedSystem
 
     Examples
     --------
@@ -96,6 +107,11 @@ def equations(rotor, frame: str | None = None, *, condense: bool = True, damping
     True
     """
     frame = check_frame(frame or default_frame(rotor))
+    if rotor.is_speed_dependent:
+        if speed is None:
+            return TabulatedSystem(rotor, frame, lambda r: equations(r, frame, condense=condense, damping=damping,
+                                                                     modes=modes), not is_time_invariant(rotor, frame))
+        rotor = rotor.at_speed(speed)
     full = assemble(rotor, frame)
     disk_terms = disk_damping_terms(rotor)
     spec = rotor.damping if damping else None
@@ -123,7 +139,7 @@ def external_damping_coefficient(rotor) -> float:
 
 
 def is_equations(obj) -> bool:
-    return isinstance(obj, (LinearSystem, PeriodicSystem))
+    return isinstance(obj, (LinearSystem, PeriodicSystem, TabulatedSystem))
 
 
 def as_equations(model, frame: str | None = None):
@@ -149,9 +165,11 @@ def require_time_invariant(eq, what: str, speeds=None):
     if not eq.is_periodic:
         return eq
     if speeds is not None and np.all(np.asarray(speeds, dtype=float) == 0.0):
+        if isinstance(eq, TabulatedSystem):
+            eq = eq.at_speed(0.0)
         return eq.rest() if isinstance(eq, PeriodicSystem) else _frozen(eq)
     raise PeriodicError(f"{what}: the equations are periodic in the {eq.frame} frame (anisotropic bearings in "
-                        "the rotating frame, an asymmetric shaft in the fixed frame), so eigenvalues at speed "
+                        "the rotating frame, an asymmetric shaft or disk in the fixed frame), so eigenvalues at speed "
                         "mean nothing; use floquet (or the frame where the rotor is time-invariant, if any)")
 
 

@@ -1,0 +1,189 @@
+"""Full linear bearings: cross-coupled 2 x 2 stiffness and damping, tabulated over speed."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from anisorotor import Disk, RigidSupport, Rotor, ShaftElement, load_case
+from anisorotor.elements import STEEL, FlexibleBearing
+from anisorotor.equations import equations
+from anisorotor.floquet import floquet
+from anisorotor.io import dumps_case, rotor_to_dict
+from anisorotor.modal import modal
+from anisorotor.sections import Circle
+from anisorotor.speed_table import SpeedTable, SpeedTableError
+from anisorotor.stability import unstable_intervals
+
+M, K, C, A, L, D = 10.0, 1e6, 500.0, 1000.0, 0.5, 0.05
+
+
+def _cross_coupled(table=True, q=0.0):
+    """A disk at mid-span of a round massless shaft, pinned at both ends, on a bearing at the disk's
+    own node with K = [[k, q], [-q, k]] and C = c I; q = A Omega tabulated over speed."""
+    sec = Circle(D)
+    els = [ShaftElement(L / 2, sec, 0.0, STEEL), ShaftElement(L / 2, sec, 0.0, STEEL)]
+    t = SpeedTable((0.0, 2000.0), (("stiffness_zy", (0.0, 2000 * A)), ("stiffness_yz", (0.0, -2000 * A))))
+    b = (FlexibleBearing(1, K, K, C, C, table=t) if table else
+         FlexibleBearing(1, K, K, C, C, stiffness_zy=q, stiffness_yz=-q))
+    return Rotor(els, [Disk(1, M, 1e-3, 1e-3)], [RigidSupport(0), b, RigidSupport(2)])
+
+
+def _onset_closed_form():
+    """m u'' + c u' + (K_d - i q) u = 0 with u = z + i y and K_d = k + 48 E I / L^3 (the pinned
+    shaft's stiffness at mid-span, exact for the Hermite elements): lambda = i omega is a root when
+    omega = q / c and m omega^2 = K_d, so the rotor is unstable exactly when q > c sqrt(K_d / m);
+    with q = A Omega the onset speed is c sqrt(K_d / m) / A."""
+    kd = K + 48 * STEEL.young_modulus * Circle(D).principal_moments[0] / L**3
+    return C * np.sqrt(kd / M) / A, C * np.sqrt(kd / M)
+
+
+@pytest.mark.parametrize("frame", ["rotating", "fixed"])
+def test_cross_coupling_onset_is_the_closed_form(frame):
+    exact, _ = _onset_closed_form()
+    res = unstable_intervals(_cross_coupled(), 0.0, 2000.0, frame=frame)
+    assert res.onset == pytest.approx(exact, rel=1e-6)
+    assert res.unstable[0][1] == 2000.0
+
+
+def test_cross_coupling_threshold_in_q():
+    """Constant q just below and above c sqrt(K_d / m): stable, then unstable (at any speed)."""
+    _, q_crit = _onset_closed_form()
+    for q, stable in ((0.999 * q_crit, True), (1.001 * q_crit, False)):
+        assert modal(_cross_coupled(table=False, q=q), 300.0, frame="fixed").is_stable is stable
+
+
+def test_table_interpolates_linearly_and_refuses_outside():
+    t = SpeedTable((100.0, 200.0, 400.0), (("damping_z", (1.0, 3.0, 2.0)),))
+    assert t.at(100.0)["damping_z"] == 1.0 and t.at(400.0)["damping_z"] == 2.0
+    assert t.at(150.0)["damping_z"] == pytest.approx(2.0) and t.at(300.0)["damping_z"] == pytest.approx(2.5)
+    for w in (99.0, 401.0, float("nan")):
+        with pytest.raises(SpeedTableError, match="outside the coefficient table"):
+            t.at(w)
+
+
+def test_speed_dependent_rotor_is_the_constant_rotor_at_each_speed():
+    """The tabulated bearing at a speed gives the same equations as a constant bearing with those values."""
+    r = _cross_coupled()
+    for w in (0.0, 333.0, 1999.0):
+        const = _cross_coupled(table=False, q=A * w)
+        a = equations(r).state_matrix(np.array([w]))[0]
+        b = equations(const).state_matrix(w)
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=0)
+
+
+def _anisotropic_cross_coupled():
+    """A round shaft on two cross-coupled, anisotropic, damped bearings with housings: periodic in the
+    rotating frame, time-invariant in the fixed one."""
+    sec = Circle(0.04)
+    els = [ShaftElement(0.3, sec, 0.0, STEEL) for _ in range(3)]
+    bearings = [FlexibleBearing(n, 2e6, 1e6, 300.0, 150.0, mass=2.0, stiffness_zy=3e5, stiffness_yz=-1e5,
+                                damping_zy=20.0, damping_yz=-35.0) for n in (0, 3)]
+    return Rotor(els, [Disk(1, 8.0, 0.05, 0.03), Disk(2, 5.0, 0.03, 0.02)], bearings)
+
+
+def test_cross_coupled_anisotropic_bearings_frames_agree():
+    """Fixed-frame eigenvalues and rotating-frame Floquet multipliers: |mu| = exp(Re(lambda) pi / Omega)."""
+    r = _anisotropic_cross_coupled()
+    assert not equations(r, "fixed").is_periodic and equations(r, "rotating").is_periodic
+    for w in (150.0, 420.0):
+        lam = modal(r, w, frame="fixed").eigenvalues
+        mu = np.sort(np.abs(floquet(r, w, frame="rotating").multipliers))
+        np.testing.assert_allclose(mu, np.sort(np.exp(lam.real * np.pi / w)), rtol=1e-6)
+
+
+def test_case_file_keys_round_trip():
+    r = load_case("journal-generator")
+    b = [x for x in r.bearings if isinstance(x, FlexibleBearing)][0]
+    assert b.is_speed_dependent and b.table.names
+    again = load_case_from_text(dumps_case(rotor_to_dict(r)))
+    assert again.bearings == r.bearings
+
+
+def load_case_from_text(text, tmp=None):
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as d:
+        p = Path(d) / "case.toml"
+        p.write_text(text)
+        return load_case(p)
+
+
+#: the generator's body made round: a round shaft on the journal bearings, time-invariant in the fixed frame
+ROUND = "sections.body.thickness=0.5"
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "anisorotor", *args], capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.parametrize("override, key", [
+    ("bearings.0.stiffness_z=-5", "bearings.0.stiffness_z"),
+    ("bearings.0.stiffness_y=nan", "bearings.0.stiffness_y"),
+    ("bearings.0.damping_z=-1", "bearings.0.damping_z"),
+    ("bearings.0.speeds=[100.0, 200.0]", "bearings.0.stiffness_z"),
+    ("bearings.0.speeds=[300.0, 200.0, 500.0, 700.0, 900.0]", "bearings.0.speeds"),
+])
+def test_bad_bearing_input_is_one_line(override, key):
+    out = _cli("modal", "journal-generator", "--speed", "300", "--set", ROUND, "--set", override)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and key in lines[0], out.stderr
+
+
+def test_speed_outside_the_table_is_one_line():
+    out = _cli("modal", "journal-generator", "--speed", "5000", "--set", ROUND)
+    assert out.returncode == 2 and "outside the coefficient table" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_modal_json_has_log_decrements():
+    out = _cli("modal", "journal-generator", "--speed", "300", "--json", "--set", ROUND)
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert len(data["log_decrements"]) == len(data["fixed_frame_frequencies"])
+    res = modal(load_case("journal-generator", [ROUND]), 300.0)
+    sigma, w = res._fixed_pairs()
+    osc = w > 0  # the massless damped bearings' first-order states do not oscillate: no log decrement (null)
+    assert all(v is None for v, o in zip(data["log_decrements"], osc) if not o) and osc.sum() >= 6
+    np.testing.assert_allclose(np.array(data["log_decrements"])[osc].astype(float), -2 * np.pi * sigma[osc] / w[osc])
+    np.testing.assert_allclose(res.damping_ratios, -sigma / np.hypot(sigma, w))
+    # the two definitions agree: delta = 2 pi zeta / sqrt(1 - zeta^2)
+    z = res.damping_ratios[osc]
+    np.testing.assert_allclose(res.log_decrements[osc], 2 * np.pi * z / np.sqrt(1 - z**2), rtol=1e-10)
+
+
+def test_generator_case_tables_are_the_short_bearing_theory():
+    """The built-in case's tables are what anisorotor.journal gives for the parameters its reference states."""
+    from anisorotor.journal import short_bearing_table
+
+    b = load_case("journal-generator").bearings[0]
+    t = short_bearing_table(b.table.speeds, load=1.6e4, diameter=0.25, length=0.15, clearance=2.0e-4,
+                            viscosity=0.03)
+    for name, vals in t.values:
+        np.testing.assert_allclose(b.table.column(name), vals, rtol=1e-8)
+
+
+def test_short_bearing_destabilises_the_forward_mode():
+    """The journal bearing's cross-coupling (k_zy - k_yz > 0 with the shaft turning from z to y) feeds the
+    forward whirl: the least damped flexible mode at high speed whirls forward."""
+    res = modal(load_case("journal-generator", [ROUND]), 500.0, frame="fixed")
+    osc = res.pairs[np.abs(res.eigenvalues.imag[res.pairs]) > 1.0]
+    least = osc[np.argmax(res.eigenvalues.real[osc])]
+    assert res.whirl[least] > 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(0.02, 0.95))
+def test_eccentricity_inverts_the_short_bearing_load_capacity(e):
+    """The quartic's root is the eccentricity whose load capacity f = eta Omega R L^3 e sqrt(pi^2 (1 - e^2)
+    + 16 e^2) / (4 c^2 (1 - e^2)^2) carries the load: S_s from that formula gives e back."""
+    from anisorotor.journal import eccentricity_ratio
+
+    s = (1 - e * e) ** 2 / (e * np.sqrt(np.pi**2 * (1 - e * e) + 16 * e * e))
+    assert eccentricity_ratio(s) == pytest.approx(e, rel=1e-9)
