@@ -498,6 +498,7 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
     >>> r.status, round(float(r.end_speed[0]))
     (['reached stop speed'], 60)
     """
+    model = _at_constant_speed(model, speed, accel, torque)
     comp = _compiled(model, compiled, gravity, unbalance)
     op = operation(comp, speed=speed, accel=accel, torque=torque, start_speed=start_speed,
                    stop_speed=stop_speed, duration=duration)
@@ -511,6 +512,20 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
 
 
 # ------------------------------------------------------------------ the pieces of a simulation
+def _at_constant_speed(model, speed, accel, torque):
+    """A rotor with speed-tabulated coefficients, taken at its one constant speed; a run-up is refused
+    (the integrator's matrices are polynomials in Omega, a table is not).
+    """
+    if not getattr(model, "is_speed_dependent", False):
+        return model
+    speeds = np.unique(np.atleast_1d(np.asarray(speed, dtype=float))) if speed is not None else np.zeros(0)
+    if accel is not None or torque is not None or speeds.size != 1:
+        raise ValueError("speeds: a run-up, a driving torque or a batch of speeds with bearing coefficients "
+                         "tabulated over speed is not supported (the time integration needs them as polynomials "
+                         "in Omega); simulate one constant speed")
+    return model.at_speed(float(speeds[0]))
+
+
 def _compiled(model, compiled, gravity, unbalance) -> Compiled:
     """The packed equations, with the loads asked for (a packed model given must carry the same)."""
     if compiled is not None and (compiled.gravity, compiled.unbalance) != (bool(gravity), bool(unbalance)):
