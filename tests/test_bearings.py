@@ -187,3 +187,23 @@ def test_eccentricity_inverts_the_short_bearing_load_capacity(e):
 
     s = (1 - e * e) ** 2 / (e * np.sqrt(np.pi**2 * (1 - e * e) + 16 * e * e))
     assert eccentricity_ratio(s) == pytest.approx(e, rel=1e-9)
+
+
+def test_builtin_case_is_the_closed_form_case():
+    """The built-in 'cross-coupled' case is the rotor above, so the CLI's onset is the closed form."""
+    out = _cli("stability", "cross-coupled", "--from", "0", "--to", "2000", "--json")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["onset"] == pytest.approx(_onset_closed_form()[0], rel=1e-6)
+
+
+def test_chart_over_a_cross_coupled_stiffness_cell_by_cell():
+    """A stability map over bearings.1.stiffness_zy equals per-cell eigenvalue stability (fixed frame)."""
+    from anisorotor.io import case_builder
+    from anisorotor.stability import stability_chart
+
+    build = case_builder("cross-coupled", "bearings.1.stiffness_zy")
+    values, speeds = np.array([-2e6, 0.0, 1e6, 3e6]), np.linspace(100.0, 1900.0, 6)
+    chart = stability_chart(build, "bearings.1.stiffness_zy", values, speeds)
+    cells = np.array([[not modal(build(v), w, frame="fixed").is_stable for w in speeds] for v in values])
+    np.testing.assert_array_equal(chart.unstable, cells)
+    assert cells.any() and not cells.all()
