@@ -7,33 +7,15 @@ from anisorotor import load_case
 from anisorotor.equations import equations
 from anisorotor.floquet import floquet
 from anisorotor.modal import campbell, modal
+from anisorotor.report.sec_machines import two_bladed_band
 from anisorotor.simulate import simulate
 from anisorotor.stability import unstable_intervals
 
-E, D, SPAN, OVERHANG = 211.0e9, 0.06, 0.6, 0.3  # the two-bladed case's shaft
 
 
 def _band_closed_form(disk):
-    """The divergence band of an overhung disk with unequal diametral inertias on a massless shaft.
-
-    The overhang's flexibility at the disk (supports pinned at 0 and a, the disk at a + b; beam
-    formulas): deflection and slope from a force F and a moment M,
-    ``[[b^2 (a+b) / 3, b (2a+3b) / 6], [b (2a+3b) / 6, (a+3b) / 3]] / EI``; its inverse is the stiffness
-    k.  In the rotating frame each plane (a translation with the tilt about the other axis) has the
-    stiffness ``[[k11 - m Omega^2, k12], [k12, k22 + (Theta_p - Theta) Omega^2]]`` (Theta the diametral
-    inertia about that plane's tilt axis' partner, Eq. 2.75 with J anisotropic).  Its determinant
-    vanishes at one speed per plane; between the two speeds one eigenvalue of the stiffness is negative,
-    an odd count, so the rotor diverges there, whatever the gyroscopic terms."""
-    ei = E * np.pi * D**4 / 64
-    a, b = SPAN, OVERHANG
-    f = np.array([[b * b * (a + b) / 3, b * (2 * a + 3 * b) / 6], [b * (2 * a + 3 * b) / 6, (a + 3 * b) / 3]]) / ei
-    k = np.linalg.inv(f)
-    speeds = []
-    for theta in (disk.axial_inertia, disk.axial_inertia_y):
-        c = disk.polar_inertia - theta
-        roots = np.roots([-disk.mass * c, k[0, 0] * c - disk.mass * k[1, 1], k[0, 0] * k[1, 1] - k[0, 1] ** 2])
-        speeds.append(float(np.sqrt(roots[(roots.real > 0) & (np.abs(roots.imag) == 0)].real.max())))
-    return sorted(speeds)
+    """The closed form from the overhung beam's flexibility coefficients (derived in its docstring)."""
+    return two_bladed_band(disk, load_case("two-bladed").elements[0])
 
 
 def test_two_bladed_band_is_the_closed_form():
