@@ -207,3 +207,62 @@ def test_chart_over_a_cross_coupled_stiffness_cell_by_cell():
     cells = np.array([[not modal(build(v), w, frame="fixed").is_stable for w in speeds] for v in values])
     np.testing.assert_array_equal(chart.unstable, cells)
     assert cells.any() and not cells.all()
+
+
+def _on_pedestals(**pedestal):
+    sec = Circle(0.04)
+    els = [ShaftElement(0.3, sec, 0.0, STEEL) for _ in range(3)]
+    bearings = [FlexibleBearing(n, 4e6, 2e6, **pedestal) for n in (0, 3)]
+    return Rotor(els, [Disk(1, 8.0, 0.05, 0.03), Disk(2, 5.0, 0.03, 0.02)], bearings)
+
+
+def test_massless_pedestal_is_springs_in_series():
+    """A massless, undamped pedestal on supports k_s: the bearing and the support in series,
+    k = k_b k_s / (k_b + k_s) per direction (the pedestal's coordinates condense out exactly)."""
+    from anisorotor.modal import natural_frequencies
+
+    ks_z, ks_y = 6e6, 3e6
+    with_pedestal = _on_pedestals(support_stiffness_z=ks_z, support_stiffness_y=ks_y)
+    series = _on_pedestals()
+    series = Rotor(series.elements, series.disks, [FlexibleBearing(b.node, 4e6 * ks_z / (4e6 + ks_z),
+                                                                   2e6 * ks_y / (2e6 + ks_y)) for b in series.bearings])
+    np.testing.assert_allclose(natural_frequencies(with_pedestal), natural_frequencies(series), rtol=1e-10)
+
+
+def test_pedestal_mass_adds_modes_and_frames_agree():
+    """A massive, damped, anisotropic pedestal: two more modes per pedestal, and the fixed frame's eigenvalues
+    equal the rotating frame's Floquet multipliers (|mu| = exp(Re(lambda) pi / Omega))."""
+    r = _on_pedestals(pedestal_mass=20.0, support_stiffness_z=5e7, support_stiffness_y=2e7,
+                      support_damping_z=800.0, support_damping_y=300.0, damping_z=100.0, damping_y=100.0)
+    plain = _on_pedestals(damping_z=100.0, damping_y=100.0)
+    assert equations(r, "fixed").n == equations(plain, "fixed").n + 4
+    w = 250.0
+    lam = modal(r, w, frame="fixed").eigenvalues
+    mu = np.sort(np.abs(floquet(r, w, frame="rotating").multipliers))
+    # the massless damped bearings' first-order states decay within the period to round-off (1e-17..1e-16)
+    np.testing.assert_allclose(mu, np.sort(np.exp(lam.real * np.pi / w)), rtol=1e-6, atol=1e-15)
+
+
+def test_pedestal_keys_in_a_case_file():
+    over = ["bearings.0.pedestal_mass=15", "bearings.0.support_stiffness_z=4e7", "bearings.0.support_stiffness_y=4e7"]
+    r = load_case("cross-coupled", ["bearings.0.kind=flexible", "bearings.0.stiffness_z=1e7",
+                                    "bearings.0.stiffness_y=1e7"] + over)
+    assert r.bearings[0].has_pedestal and load_case_from_text(dumps_case(rotor_to_dict(r))).bearings == r.bearings
+    out = _cli("modal", "cross-coupled", "--speed", "100", "--set", "bearings.1.pedestal_mass=3")
+    assert out.returncode == 2 and "support_stiffness_z" in out.stderr
+
+
+def test_damped_massless_isotropic_bearing_is_time_invariant():
+    """Damped massless bearings (first-order states) on an isotropic layout stay time-invariant: modal
+    answers, and its eigenvalues are the Floquet exponents (|mu| = exp(Re(lambda) pi / Omega))."""
+    over = ["bearings.0.kind=flexible", "bearings.0.stiffness_z=1e5", "bearings.0.stiffness_y=1e5",
+            "bearings.0.damping_z=10", "bearings.0.damping_y=10"]
+    r = load_case("model3", over)
+    assert not equations(r).is_periodic
+    for w in (60.0, 120.0):
+        lam = modal(r, w).eigenvalues
+        mu = np.sort(np.abs(floquet(r, w).multipliers))
+        np.testing.assert_allclose(mu, np.sort(np.exp(lam.real * np.pi / w)), rtol=1e-6, atol=1e-15)
+    res = modal(r, 120.0)
+    nodes, z, y = res.shape(int(np.argmax(res.eigenvalues.real)))
+    assert nodes.size == 3 and np.all(np.isfinite(z))

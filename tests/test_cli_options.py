@@ -26,6 +26,7 @@ MODAL = ["modal", FR, "--speed", "300", "--json"]
 STAB = ["stability", M3, "--from", "0", "--to", "400", "--json"]
 STAB_F = ["stability", F3, "--from", "80", "--to", "100", "--grid", "21", "--json"]
 CAMP = ["campbell", M3, "--from", "0", "--to", "300", "--steps", "11", "--json"]
+CAMP_FR = ["campbell", FR, "--from", "0", "--to", "300", "--steps", "5", "--json"]
 CHART = ["chart", M3, "--vary", "sections.flat.anisotropy=0.2:0.4:2", "--from", "0.5", "--to", "1.5", "--steps", "11",
          "--normalized", "--json"]
 SIM = ["simulate", M1, "--accelerate", "551", "--to", "60", "--json"]
@@ -70,6 +71,9 @@ ROWS = {
     ("modal", "--json"): (_with(MODAL, drop=["--json"]), MODAL, "differs"),
     ("modal", "--out"): (MODAL, MODAL + ["--out", OUT], "file"),
     ("modal", "--plot"): (MODAL, MODAL + ["--plot", PLOT], "file"),
+    ("modal", "--modes"): (MODAL, MODAL + ["--modes", "2"], "differs"),
+    ("modal", "--near"): (MODAL + ["--modes", "2"], MODAL + ["--modes", "2", "--near", "700"], "differs"),
+    ("modal", "--solver"): (MODAL, MODAL + ["--solver", "sparse"], "refused"),
     ("stability", "--set"): (STAB, STAB + ["--set", "sections.flat.anisotropy=0.5"], "differs"),
     ("stability", "--from"): (STAB, _set(STAB, "--from", "120"), "differs"),
     ("stability", "--to"): (STAB, _set(STAB, "--to", "120"), "differs"),
@@ -88,6 +92,9 @@ ROWS = {
     ("campbell", "--json"): (_with(CAMP, drop=["--json"]), CAMP, "differs"),
     ("campbell", "--plot"): (CAMP, CAMP + ["--plot", PLOT], "file"),
     ("campbell", "--out"): (CAMP, CAMP + ["--out", OUT], "file"),
+    ("campbell", "--modes"): (CAMP_FR, CAMP_FR + ["--modes", "2"], "differs"),
+    ("campbell", "--below"): (CAMP_FR, CAMP_FR + ["--below", "300"], "differs"),
+    ("campbell", "--solver"): (CAMP_FR, CAMP_FR + ["--solver", "dense"], "refused"),
     ("chart", "--set"): (CHART, CHART + ["--set", "disks.0.mass=2"], "differs"),
     ("chart", "--vary"): (CHART, _set(CHART, "--vary", "sections.flat.anisotropy=0.5:0.6:2"), "differs"),
     ("chart", "--from"): (CHART, _set(CHART, "--from", "0.8"), "differs"),

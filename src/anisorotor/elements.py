@@ -33,9 +33,11 @@ from .speed_table import SpeedTable
 
 __all__ = ["Material", "ShaftElement", "Disk", "RigidSupport", "FlexibleBearing",
            "DOF_NAMES", "twisted_shaft", "STEEL", "PointMass", "cowper_shear_coefficients",
-           "timoshenko_shapes", "Terms", "node_dofs", "BEARING_COEFFICIENTS"]
+           "timoshenko_shapes", "Terms", "node_dofs", "BEARING_COEFFICIENTS", "PEDESTAL_NAMES"]
 
 DOF_NAMES = ("zeta", "eta", "phi_zeta", "phi_eta")
+#: the coordinates of a bearing's pedestal at its node (a turning pair like zeta, eta)
+PEDESTAL_NAMES = ("pedestal_zeta", "pedestal_eta")
 ZETA, ETA, PHI_ZETA, PHI_ETA = range(4)
 
 #: 2 x 2 skew matrix [[0, -1], [1, 0]]: the rotating frame's cross product in (zeta, eta)
@@ -668,6 +670,11 @@ class FlexibleBearing:
     damping_zy: float = 0.0
     damping_yz: float = 0.0
     table: SpeedTable | None = None
+    pedestal_mass: float = 0.0
+    support_stiffness_z: float = 0.0
+    support_stiffness_y: float = 0.0
+    support_damping_z: float = 0.0
+    support_damping_y: float = 0.0
 
     def __post_init__(self):
         if self.table is not None:
@@ -683,8 +690,16 @@ class FlexibleBearing:
                     raise ValueError(f"{name}: a direct stiffness must be positive, got {v}")
                 if name in ("damping_z", "damping_y") and v < 0:
                     raise ValueError(f"{name}: a direct damping must not be negative, got {v}")
-        if not (math.isfinite(self.mass) and self.mass >= 0):
-            raise ValueError(f"mass: must be finite and not negative, got {self.mass}")
+        for name in ("mass", "pedestal_mass", "support_damping_z", "support_damping_y"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name}: must be finite and not negative, got {v}")
+        if self.has_pedestal:
+            for name in ("support_stiffness_z", "support_stiffness_y"):
+                v = getattr(self, name)
+                if not (math.isfinite(v) and v > 0):
+                    raise ValueError(f"{name}: a pedestal needs a positive support stiffness in both directions, "
+                                     f"got {v}")
 
     def _values(self, name: str) -> np.ndarray:
         """A coefficient's values: its table column, or its constant."""
@@ -695,6 +710,14 @@ class FlexibleBearing:
     @property
     def is_speed_dependent(self) -> bool:
         return self.table is not None
+
+    @property
+    def has_pedestal(self) -> bool:
+        """A pedestal: the bearing's K and C act between the node and a pedestal of ``pedestal_mass``
+        on its own coordinates, which stands on the ground through the support stiffness and damping.
+        """
+        return bool(self.pedestal_mass or self.support_stiffness_z or self.support_stiffness_y
+                    or self.support_damping_z or self.support_damping_y)
 
     def at_speed(self, speed: float) -> "FlexibleBearing":
         """The bearing with its tabulated coefficients interpolated at ``speed`` (rad/s): constant."""
@@ -726,17 +749,33 @@ class FlexibleBearing:
         v = self._values
         return bool(np.all(v("stiffness_z") == v("stiffness_y")) and np.all(v("damping_z") == v("damping_y"))
                     and np.all(v("stiffness_zy") == -v("stiffness_yz"))
-                    and np.all(v("damping_zy") == -v("damping_yz")))
+                    and np.all(v("damping_zy") == -v("damping_yz"))
+                    and self.support_stiffness_z == self.support_stiffness_y
+                    and self.support_damping_z == self.support_damping_y)
 
     def terms(self, gravity: float = 0.0) -> Terms:
         """The bearing's fixed-frame terms (Eqs. 2.102-2.103): ``K``, ``C`` and the housing mass;
         in the rotating frame they become Eqs. 2.104-2.108 (periodic unless :attr:`is_isotropic`).
+
+        With a pedestal the bearing acts on the relative motion of the node ``q`` and the pedestal
+        ``p`` (coordinates :data:`PEDESTAL_NAMES` of the node): ``[[K, -K], [-K, K + K_s]]`` on
+        ``(q, p)`` and the same for damping, with the pedestal's mass and weight on ``p``.
         """
-        mats = {"K0": self.stiffness_matrix(), "D0": self.damping_matrix()}
-        if self.mass:
-            mats["M"] = self.mass * np.eye(2)
-        return Terms("fixed", node_dofs(self.node, DOF_NAMES[:2]), mats,
-                     _weight(self.mass, gravity) if self.mass else {})
+        kb, cb = self.stiffness_matrix(), self.damping_matrix()
+        dofs = node_dofs(self.node, DOF_NAMES[:2])
+        loads = _weight(self.mass, gravity) if self.mass else {}
+        if not self.has_pedestal:
+            mats = {"K0": kb, "D0": cb}
+            if self.mass:
+                mats["M"] = self.mass * np.eye(2)
+            return Terms("fixed", dofs, mats, loads)
+        ks = np.diag([self.support_stiffness_z, self.support_stiffness_y])
+        cs = np.diag([self.support_damping_z, self.support_damping_y])
+        mats = {"K0": np.block([[kb, -kb], [-kb, kb + ks]]), "D0": np.block([[cb, -cb], [-cb, cb + cs]]),
+                "M": np.diag([self.mass, self.mass, self.pedestal_mass, self.pedestal_mass])}
+        wq, wp = _weight(self.mass, gravity), _weight(self.pedestal_mass, gravity)
+        loads = {k: np.r_[wq[k], wp[k]] for k in wq}
+        return Terms("fixed", dofs + node_dofs(self.node, PEDESTAL_NAMES), mats, loads)
 
 
 @dataclass(frozen=True)

@@ -235,6 +235,8 @@ class DiskSpec(_Strict):
                     **ecc)
 
 
+_PEDESTAL_KEYS = ("pedestal_mass", "support_stiffness_z", "support_stiffness_y", "support_damping_z",
+                  "support_damping_y")
 #: a bearing coefficient in a case file: a number, or a list over the bearing's ``speeds``
 Coefficient = float | list[float]
 
@@ -252,11 +254,16 @@ class BearingSpec(_Strict):
     damping_zy: Coefficient = 0.0
     damping_yz: Coefficient = 0.0
     speeds: list[float] | None = None  # rad/s, ascending: the table of the coefficients given as lists
-    mass: float = 0.0  # kg
+    mass: float = 0.0  # kg, a housing moving with the node
+    pedestal_mass: float = 0.0  # kg: a pedestal on its own coordinates, between the bearing and the ground
+    support_stiffness_z: float = 0.0  # N/m, pedestal to ground
+    support_stiffness_y: float = 0.0  # N/m
+    support_damping_z: float = 0.0  # N s/m
+    support_damping_y: float = 0.0  # N s/m
 
     @model_validator(mode="after")
     def _check(self):
-        given = {k: getattr(self, k) for k in BEARING_COEFFICIENTS}
+        given = {k: getattr(self, k) for k in BEARING_COEFFICIENTS + _PEDESTAL_KEYS}
         if self.kind != "flexible":
             extra = [k for k, v in given.items() if v not in (None, 0.0)] + (["speeds"] if self.speeds else [])
             if extra:
@@ -281,7 +288,7 @@ class BearingSpec(_Strict):
         table = tuple((k, tuple(v)) for k, v in given.items() if isinstance(v, list))
         consts = {k: (v[0] if v else 0.0) if isinstance(v, list) else v for k, v in given.items()}
         return FlexibleBearing(self.node, mass=self.mass, table=SpeedTable(tuple(self.speeds or ()), table)
-                               if table else None, **consts)
+                               if table else None, **consts, **{k: getattr(self, k) for k in _PEDESTAL_KEYS})
 
 
 class DampingSpec(_Strict):
@@ -615,6 +622,8 @@ def _bearing_dict(b: FlexibleBearing) -> dict:
     if b.table is not None:
         out["speeds"] = list(b.table.speeds)
     out["mass"] = b.mass
+    if b.has_pedestal:
+        out.update({k: getattr(b, k) for k in _PEDESTAL_KEYS})
     return out
 
 

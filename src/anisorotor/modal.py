@@ -17,15 +17,18 @@ for a round shaft and the dominant component otherwise.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse.linalg
 from scipy.optimize import linear_sum_assignment
 
 from .equations import (LinearSystem, TabulatedSystem, as_equations, equations, is_equations, require_time_invariant,
-                        rest_matrices)
+                        rest_matrices, sparse_equations)
+from .equations.assembly import free_dofs, is_time_invariant
 from .equations.damping import rest_modes
+from .few_modes import DENSE_LIMIT, quadratic_modes
 from .scanning import growing
 from .speed_table import SpeedTableError
 
@@ -98,19 +101,20 @@ class ModalResult:
     speed: float
     eigenvalues: np.ndarray
     right: np.ndarray
-    left: np.ndarray
+    left: np.ndarray | None  # None from the sparse few-modes solver
     whirl: np.ndarray
     dofs: list
     frame: str = "rotating"
     expand: np.ndarray | None = None
     all_dofs: list | None = None
     positions: np.ndarray | None = None
+    displacement: np.ndarray | None = None  # the coordinates q of each eigenvector (None: right[:n])
 
     def shape(self, index: int):
         """Mode ``index``'s complex (zeta, eta) amplitudes at every node, expanded from the
         condensed coordinates (Eq. 2.118); returns (nodes, zeta, eta).
         """
-        q = self.right[: len(self.dofs), index]
+        q = (self.right[: len(self.dofs)] if self.displacement is None else self.displacement)[:, index]
         labels = list(self.dofs)
         if self.expand is not None:
             q, labels = self.expand @ q, list(self.all_dofs or [])
@@ -237,12 +241,21 @@ class ModalResult:
             coords={"mode": k}, attrs={"speed": self.speed, "speed_units": "rad/s", "frame": self.frame})
 
 
-def modal(model, speed: float = 0.0, accel: float = 0.0, frame: str | None = None) -> ModalResult:
+def modal(model, speed: float = 0.0, accel: float = 0.0, frame: str | None = None, modes: int | None = None,
+          near: float = 0.0, solver: str = "auto") -> ModalResult:
     """Eigenvalues, right and left eigenvectors at speed ``speed`` (rad/s).
 
     ``model`` is a Rotor (its equations in ``frame``, default the frame where it
     is time-invariant) or time-invariant equations; periodic equations are refused
     at a speed (:func:`time_invariant_equations`).
+
+    ``modes``: only the ``modes`` eigenvalue pairs whose frequencies are nearest ``near``
+    (rad/s; 0: the lowest), by ``solver`` "dense" (every eigenvalue, then the nearest),
+    "sparse" (shift-invert Arnoldi on the sparse equations, :mod:`anisorotor.few_modes`; no
+    left eigenvectors) or "auto" (sparse above :data:`~anisorotor.few_modes.DENSE_LIMIT`
+    states).  Both give the same modes.  Where the rotor is time-invariant in the fixed frame
+    that is the default frame here: its lowest modes are what a probe sees, the same modes
+    at every speed.
 
     Examples
     --------
@@ -251,16 +264,101 @@ def modal(model, speed: float = 0.0, accel: float = 0.0, frame: str | None = Non
     >>> [round(float(w), 2) for w in res.damped_frequencies[:2]]
     [104.29, 142.12]
     """
+    if modes is not None:
+        if not np.isfinite(near) or near < 0:
+            raise ValueError(f"near: must be a frequency >= 0 rad/s, got {near}")
+        return _few_modes(model, speed, accel, frame, _pairs_asked(modes), float(near), solver)
     sys = time_invariant_equations(model, speed, "modal", frame)
     if isinstance(sys, TabulatedSystem):
         sys = sys.at_speed(speed)  # one speed: the equations with the coefficients there
     a = sys.state_matrix(speed, accel)
     lam, vl, vr = scipy.linalg.eig(a, left=True, right=True)
-    order = np.lexsort((-lam.imag, np.round(np.abs(lam.imag), 9)))
+    order = _modal_order(lam)
     lam, vl, vr = lam[order], vl[:, order], vr[:, order]
-    whirl = _whirl(sys, vr[: sys.n])
+    q = sys.displacements(vr)  # first-order bearing states included where there are any
+    whirl = _whirl(sys, q)
     positions = getattr(model, "node_positions", None)
-    return ModalResult(float(speed), lam, vr, vl, whirl, sys.dofs, sys.frame, sys.expand, sys.all_dofs, positions)
+    return ModalResult(float(speed), lam, vr, vl, whirl, sys.dofs, sys.frame, sys.expand, sys.all_dofs, positions,
+                       q)
+
+
+def _modal_order(lam) -> np.ndarray:
+    """ModalResult's order: ascending |Im|, the positive one of a pair first."""
+    return np.lexsort((-lam.imag, np.round(np.abs(lam.imag), 9)))
+
+
+def _pairs_asked(modes) -> int:
+    if int(modes) != modes or modes < 1:
+        raise ValueError(f"modes: need a positive whole number of modes (eigenvalue pairs), got {modes}")
+    return int(modes)
+
+
+def _route(model, solver: str) -> str:
+    """"dense" or "sparse" for the few-modes eigensolver (``solver`` "auto": by the model's size)."""
+    if solver not in ("auto", "dense", "sparse"):
+        raise ValueError(f"solver: must be 'auto', 'dense' or 'sparse', got {solver!r}")
+    if solver != "auto":
+        return solver
+    if is_equations(model):
+        return "dense"
+    return "dense" if 2 * len(free_dofs(model)) <= DENSE_LIMIT else "sparse"
+
+
+def _few_frame(model, frame):
+    """The frame of a few-modes analysis: the fixed frame where the rotor is time-invariant there (its
+    lowest modes are the lowest whirl frequencies a probe sees, and they stay the same modes over speed),
+    else the default.
+    """
+    if frame is None and not is_equations(model) and is_time_invariant(model, "fixed"):
+        return "fixed"
+    return frame
+
+
+def _pair_distance(lam, near: float) -> np.ndarray:
+    """How far each eigenvalue's pair is from the frequency ``near``: ``|Re + i (|Im| - near)|``."""
+    return np.abs(lam.real + 1j * (np.abs(lam.imag) - near))
+
+
+def _nearest(lam, k: int, near: float) -> np.ndarray:
+    """The ``k`` eigenvalues (whole pairs) whose frequencies are nearest ``near``."""
+    return np.lexsort((-lam.imag, np.round(_pair_distance(lam, near), 9)))[:k]
+
+
+def _sparse_at(sys, speed: float, accel: float = 0.0):
+    """(M, D, C) of sparse equations at a speed."""
+    x = sys.mats
+    return x["M"], x["D0"] + speed * x["D1"], x["K0"] + speed * x["K1"] + speed * speed * x["K2"] + accel * x["K3"]
+
+
+def _few_modes(model, speed, accel, frame, pairs: int, near: float, solver: str) -> ModalResult:
+    """The ``pairs`` eigenvalue pairs whose frequency is nearest ``near`` (see :func:`modal`)."""
+    frame = _few_frame(model, frame)
+    if _route(model, solver) == "dense":
+        full = modal(model, speed, accel, frame)
+        idx = _nearest(full.eigenvalues, 2 * pairs, near)
+        idx = idx[_modal_order(full.eigenvalues[idx])]
+        q = full.displacement if full.displacement is not None else full.right[: len(full.dofs)]
+        left = None if full.left is None else full.left[:, idx]
+        return replace(full, eigenvalues=full.eigenvalues[idx], right=full.right[:, idx], left=left,
+                       whirl=full.whirl[idx], displacement=q[:, idx])
+    if is_equations(model):
+        raise ValueError("solver: the sparse few-modes solver takes a Rotor (it assembles sparse equations)")
+    sys = sparse_equations(model, frame, speed)
+    m, d, c = _sparse_at(sys, speed, accel)
+    if near == 0.0:  # a real shift at 0: real arithmetic, the pairs come together
+        lam, z = quadratic_modes(m, d, c, 2 * pairs, 0.0)
+    else:  # shift i near; each pair's conjugate completes it (real matrices)
+        lam, z = quadratic_modes(m, d, c, min(2 * pairs, 2 * sys.n - 2), 1j * near)
+        up = lam.imag >= 0
+        lam, z = np.where(up, lam, lam.conj()), np.where(up, z, z.conj())
+        keep = np.unique(np.round(lam, 8), return_index=True)[1]
+        keep = keep[np.argsort(_pair_distance(lam[keep], near), kind="stable")][:pairs]
+        lam, z = np.concatenate([lam[keep], lam[keep].conj()]), np.concatenate([z[:, keep], z[:, keep].conj()], 1)
+    order = _modal_order(lam)
+    lam, z = lam[order], z[:, order]
+    q = z[: sys.n]
+    return ModalResult(float(speed), lam, z, None, _whirl(sys, q), sys.dofs, sys.frame, None, sys.all_dofs,
+                       getattr(model, "node_positions", None), q)
 
 
 @dataclass
@@ -351,7 +449,8 @@ class CampbellResult:
         return plot_campbell(self, ax, **kw)
 
 
-def campbell(model, speeds, frame: str | None = None) -> CampbellResult:
+def campbell(model, speeds, frame: str | None = None, modes: int | None = None, below: float | None = None,
+             solver: str = "auto") -> CampbellResult:
     """Campbell diagram: eigenvalues at each speed, modes tracked across speeds.
 
     Modes are followed by matching eigenvectors of neighbouring speeds (modal
@@ -360,6 +459,10 @@ def campbell(model, speeds, frame: str | None = None) -> CampbellResult:
 
     Eigenvalues are computed in chunks of 32 speeds, so a large rotor does not
     hold every speed's state matrix and eigenvectors in memory at once.
+
+    ``modes`` (and/or ``below``, rad/s): only the lowest ``modes`` eigenvalue pairs, or as many
+    as have ``|lambda| < below`` at the first speed, at every speed (``solver`` as in
+    :func:`modal`; the sparse route starts each speed's Arnoldi from the last speed's modes).
 
     Examples
     --------
@@ -370,18 +473,80 @@ def campbell(model, speeds, frame: str | None = None) -> CampbellResult:
     (31, 8)
     """
     speeds = np.asarray(speeds, dtype=float)
-    sys = time_invariant_equations(model, speeds, "campbell", frame)
+    if modes is None and below is None:
+        sys = time_invariant_equations(model, speeds, "campbell", frame)
+        lam, q = _dense_sweep(sys, speeds)
+        w1 = _omega1(sys)
+    elif _route(model, solver) == "dense":
+        sys = time_invariant_equations(model, speeds, "campbell", _few_frame(model, frame))
+        lam, q = _dense_sweep(sys, speeds)
+        idx = np.array([_nearest(row, 2 * _sweep_pairs(modes, below, lam[0]), 0.0) for row in lam])
+        lam, q = np.take_along_axis(lam, idx, 1), np.take_along_axis(q, idx[:, None, :], 2)
+        w1 = _omega1(sys)
+    else:
+        sys, lam, q = _sparse_sweep(model, speeds, _few_frame(model, frame), modes, below)
+        w1 = float(np.sqrt(scipy.sparse.linalg.eigsh(sys.mats["K0"], k=1, M=sys.mats["M"], sigma=0.0)[0][0]))
+    out, outq = _track(lam, q / np.linalg.norm(q, axis=1, keepdims=True).clip(1e-300))
+    return CampbellResult(speeds, out, _whirl(sys, outq), w1, sys.frame)
+
+
+def _dense_sweep(sys, speeds):
+    """Every eigenvalue and the coordinates q of every eigenvector at each speed (chunks of 32)."""
     n = sys.n
-    lam = np.empty((speeds.size, 2 * n), complex)
-    q = np.empty((speeds.size, n, 2 * n), complex)
+    size = sys.state_matrix(speeds[:1]).shape[-1]  # 2n, less the first-order bearing states' n
+    lam = np.empty((speeds.size, size), complex)
+    q = np.empty((speeds.size, n, size), complex)
     for c in range(0, speeds.size, 32):
         lam[c:c + 32], vecs = np.linalg.eig(sys.state_matrix(speeds[c:c + 32]))
-        q[c:c + 32] = vecs[:, :n, :]
-    q = q / np.linalg.norm(q, axis=1, keepdims=True).clip(1e-300)
+        q[c:c + 32] = np.moveaxis(sys.displacements(np.moveaxis(vecs, 1, 0)), 0, 1)
+    return lam, q
+
+
+def _sweep_pairs(modes, below, lam0) -> int:
+    """Pairs to follow: ``modes``, or those with |lambda| < ``below`` in ``lam0`` (the first speed's)."""
+    if below is None:
+        return _pairs_asked(modes)
+    if not (np.isfinite(below) and below > 0):
+        raise ValueError(f"below: must be a positive frequency in rad/s, got {below}")
+    count = int(np.ceil(np.sum(np.abs(lam0) < below) / 2))
+    if count == 0:
+        raise ValueError(f"below: no mode below {below:g} rad/s at the first speed")
+    return count if modes is None else min(count, _pairs_asked(modes))
+
+
+def _sparse_sweep(model, speeds, frame, modes, below):
+    """Few modes at each speed by shift-invert Arnoldi, each started from the last speed's modes."""
+    sys = sparse_equations(model, frame, speeds[0])
+    if below is not None:  # grow the count until the farthest mode found is above ``below``
+        pairs = 4 if modes is None else _pairs_asked(modes)
+        while True:
+            m, d, c = _sparse_at(sys, speeds[0])
+            lam0, _ = quadratic_modes(m, d, c, 2 * pairs, 0.0)
+            if np.max(np.abs(lam0)) >= below or 2 * pairs + 2 >= 2 * sys.n - 2:
+                break
+            pairs *= 2
+        pairs = _sweep_pairs(modes, below, lam0)
+    else:
+        pairs = _pairs_asked(modes)
+    lam = np.empty((speeds.size, 2 * pairs), complex)
+    q = np.empty((speeds.size, sys.n, 2 * pairs), complex)
+    v0 = None
+    for i, w in enumerate(speeds):
+        if model.is_speed_dependent and i:
+            sys = sparse_equations(model, frame, w)
+        m, d, c = _sparse_at(sys, w)
+        lam[i], z = quadratic_modes(m, d, c, 2 * pairs, 0.0, v0=v0)
+        q[i] = z[: sys.n]
+        v0 = np.real(z.sum(axis=1))
+    return sys, lam, q
+
+
+def _track(lam, q):
+    """Columns reordered so that each follows one mode across speeds (MAC and eigenvalue distance)."""
     out = np.empty_like(lam)
     outq = np.empty_like(q)
     out[0], outq[0] = lam[0], q[0]
-    for k in range(1, speeds.size):
+    for k in range(1, lam.shape[0]):
         mac = np.abs(outq[k - 1].conj().T @ q[k]) ** 2
         scale = max(1.0, np.max(np.abs(lam[k])))
         dist = np.abs(out[k - 1][:, None] - lam[k][None, :]) / scale
@@ -389,9 +554,7 @@ def campbell(model, speeds, frame: str | None = None) -> CampbellResult:
         _, cols = linear_sum_assignment(cost)  # rows come back as 0..m-1
         out[k] = lam[k, cols]
         outq[k] = q[k][:, cols]
-    whirl = _whirl(sys, outq)
-    w1 = _omega1(sys)
-    return CampbellResult(speeds, out, whirl, w1, sys.frame)
+    return out, outq
 
 
 def _omega1(sys) -> float:

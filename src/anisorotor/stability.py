@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from .equations import LinearSystem, TabulatedSystem, require_time_invariant
+from .equations import LinearSystem, require_time_invariant
 from .modal import natural_frequencies, time_invariant_equations
 from .scanning import GROWTH_TOL, boundary, growing, intervals_from_mask  # noqa: F401  (GROWTH_TOL: public here too)
 from .speed_table import SpeedTableError
@@ -55,12 +55,13 @@ def divergence_speeds(sys: LinearSystem, lo: float = 0.0, hi: float = np.inf) ->
     """Speeds in [lo, hi] where det C(Omega) = 0 (a real eigenvalue crosses zero).
 
     ``(K0 + Omega K1 + Omega^2 K2) v = 0`` is a quadratic eigenproblem in Omega,
-    solved through its companion linearisation.  Coefficients tabulated over speed
-    are not a polynomial in Omega: for them there are none to add (empty), and a
-    scan finds their divergence on its grid like any other boundary.
+    solved through its companion linearisation.  Coefficients tabulated over speed,
+    and damped massless bearings (first-order states, condensed per phase), give no
+    such polynomial: for them there are none to add (empty), and a scan finds their
+    divergence on its grid like any other boundary.
     """
     sys = require_time_invariant(sys, "divergence_speeds")
-    if isinstance(sys, TabulatedSystem):
+    if not isinstance(sys, LinearSystem):
         return np.zeros(0)
     k0, k1, k2 = sys.mats["K0"], sys.mats["K1"], sys.mats["K2"]
     n = sys.n
@@ -156,9 +157,9 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     bad = growing(g, scale)
     intervals = intervals_from_mask(grid, bad, lambda a, b: _refine(sys, a, b, rtol))
     extra = {}
-    if isinstance(sys, TabulatedSystem):
-        extra["note"] = ("coefficients tabulated over speed: boundaries from the grid and root finding (no "
-                         "divergence polynomial)")
+    if not isinstance(sys, LinearSystem):
+        extra["note"] = ("tabulated coefficients or damped massless bearings: boundaries from the grid and root "
+                         "finding (no divergence polynomial)")
     return StabilityResult(intervals, rest_frequencies(sys), grid, g, float(lo), float(hi), extra=extra)
 
 
@@ -169,9 +170,10 @@ def rest_frequencies(sys: LinearSystem) -> np.ndarray:
     from .modal import modal
 
     try:
-        return modal(sys, 0.0).damped_frequencies
+        w = modal(sys, 0.0).damped_frequencies
     except SpeedTableError:
         return np.zeros(0)
+    return w[w > 0]  # not the first-order states of damped massless bearings (real eigenvalues)
 
 
 def _refine(sys, a, b, rtol):

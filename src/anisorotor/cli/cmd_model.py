@@ -32,6 +32,7 @@ def register(sub, common):
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", help="write the eigenvalues (.nc or .csv)")
     p.add_argument("--plot", help="mode shapes (.png, .svg, .pdf)")
+    _few_modes_options(p, below=False)
     p.set_defaults(func=cmd_modal)
 
     p = sub.add_parser("stability", parents=[common, QUIET], help="unstable speed intervals in a range")
@@ -59,6 +60,7 @@ def register(sub, common):
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", help="figure file (.png, .svg, .pdf)")
     p.add_argument("--out", help="write the data (.nc or .csv)")
+    _few_modes_options(p, below=True)
     p.set_defaults(func=cmd_campbell)
 
     p = sub.add_parser("chart", parents=[common, QUIET], help="stability chart: a case key against speed")
@@ -125,14 +127,47 @@ def cmd_check(args):
     print("                             " + ", ".join(f"{w / 2 / np.pi:.2f}" for w in wn) + " Hz")
 
 
+def _few_modes_options(p, below: bool):
+    p.add_argument("--modes", type=int, default=None, metavar="K",
+                   help="only the K lowest modes (eigenvalue pairs): shift-invert Arnoldi on the sparse equations "
+                        "for a large model, dense below 600 states (--solver)")
+    if below:
+        p.add_argument("--below", type=float, default=None, metavar="F",
+                       help="only the modes below F rad/s at the first speed")
+    else:
+        p.add_argument("--near", type=float, default=0.0, metavar="F",
+                       help="with --modes: the K modes whose frequencies are nearest F rad/s (default 0: the lowest)")
+    p.add_argument("--solver", choices=["auto", "dense", "sparse"], default="auto",
+                   help="with --modes: the eigensolver (default: by size)")
+
+
+def _few_modes_args(args) -> dict:
+    """The few-modes keywords given, checked (an option without --modes would be ignored: refused)."""
+    below = getattr(args, "below", None)
+    near = getattr(args, "near", 0.0)
+    if args.modes is None and below is None:
+        if args.solver != "auto" or near != 0.0:
+            raise UsageError("--solver/--near: need --modes" + (" or --below" if hasattr(args, "below") else ""))
+        return {}
+    if args.modes is not None:
+        count(args.modes, "--modes", 1, 100_000)
+    if hasattr(args, "below"):  # campbell
+        if below is not None:
+            finite_speed(below, "--below", positive=True)
+        return {"modes": args.modes, "below": below, "solver": args.solver}
+    finite_speed(near, "--near")
+    return {"modes": args.modes, "near": near, "solver": args.solver}
+
+
 def cmd_modal(args):
     from ..modal import modal
 
     finite_speed(args.speed, "--speed")
     check_out_path(args.out)
     check_plot_path(args.plot)
+    few = _few_modes_args(args)
     rotor = rotor_from_args(args)
-    res = modal(rotor, args.speed, frame=args.frame)
+    res = modal(rotor, args.speed, frame=args.frame, **few)
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
@@ -200,8 +235,10 @@ def cmd_campbell(args):
     check_plot_path(args.plot)
     check_out_path(args.out)
     count(args.steps, "--steps", 2, 100_000)
+    few = _few_modes_args(args)
     rotor = rotor_from_args(args)
-    res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame)  # refuses a rotor periodic in both frames
+    # refuses a rotor periodic in both frames
+    res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame, **few)
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())

@@ -13,7 +13,7 @@ from .assembly import assemble
 from .frames import FRAMES, to_frame
 from .periodic import PeriodicSystem
 from .pipeline import (add_damping, as_equations, default_frame, equations, external_damping_coefficient,
-                       is_equations, is_time_invariant, require_time_invariant, rest_matrices,
+                       is_equations, is_time_invariant, require_time_invariant, rest_matrices, sparse_equations,
                        time_invariant_frame)
 from .reduction import condense, modal_reduction, static_condensation, truncation_error
 from .system import COEFFICIENTS, FORCES, LinearSystem, PeriodicError, PhaseMatrices
@@ -23,4 +23,4 @@ __all__ = ["assemble", "FRAMES", "to_frame", "PeriodicSystem", "as_equations", "
            "is_equations", "is_time_invariant", "time_invariant_frame", "external_damping_coefficient",
            "require_time_invariant", "rest_matrices", "add_damping", "condense", "modal_reduction",
            "static_condensation", "truncation_error", "COEFFICIENTS", "FORCES", "LinearSystem",
-           "PeriodicError", "PhaseMatrices", "TabulatedSystem"]
+           "PeriodicError", "PhaseMatrices", "TabulatedSystem", "sparse_equations"]

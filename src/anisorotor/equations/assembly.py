@@ -21,8 +21,9 @@ DOFs of rigid supports are removed.  Where each matrix comes from, in one look:
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse
 
-from ..elements import DOF_NAMES, FlexibleBearing, RigidSupport, Terms
+from ..elements import DOF_NAMES, PEDESTAL_NAMES, FlexibleBearing, RigidSupport, Terms
 from .frames import check_frame, clean_phase_parts, to_frame
 from .system import COEFFICIENTS, FORCES, LinearSystem
 
@@ -74,11 +75,15 @@ def disk_damping_terms(rotor) -> list[Terms]:
     return [d.external_damping_terms(1.0) for d in rotor.disks]
 
 
-def scatter(terms: list[Terms], dofs: list, frame: str) -> tuple[dict, dict]:
-    """Sum ``terms`` into matrices on the coordinates ``dofs`` in ``frame`` (their loads: rotating frame)."""
+def scatter(terms: list[Terms], dofs: list, frame: str, sparse: bool = False) -> tuple[dict, dict]:
+    """Sum ``terms`` into matrices on the coordinates ``dofs`` in ``frame`` (their loads: rotating frame).
+
+    Each part's block is collected as triplets and summed once: dense arrays, or with ``sparse``
+    scipy.sparse CSR matrices (every coefficient and phase part; a large model's matrices are banded).
+    """
     index = {d: i for i, d in enumerate(dofs)}
     n = len(dofs)
-    mats = {k: np.zeros((n, n)) for k in COEFFICIENTS}
+    triplets: dict[str, list] = {k: [] for k in COEFFICIENTS}
     loads = {k: np.zeros(n) for k in FORCES}
     for t in terms:
         idx = [index.get(d, -1) for d in t.dofs]
@@ -86,13 +91,18 @@ def scatter(terms: list[Terms], dofs: list, frame: str) -> tuple[dict, dict]:
         rows = np.array([idx[i] for i in keep], dtype=int)
         if keep.size == 0:
             continue
-        ix, loc = np.ix_(rows, rows), np.ix_(keep, keep)
+        r, c = (x.ravel() for x in np.meshgrid(rows, rows, indexing="ij"))
+        loc = np.ix_(keep, keep)
         for key, m in to_frame(t.mats, t.dofs, t.frame, frame).items():
-            if key not in mats:
-                mats[key] = np.zeros((n, n))
-            mats[key][ix] += m[loc]
+            triplets.setdefault(key, []).append((r, c, m[loc].ravel()))
         for key, f in t.loads.items():
             loads[key][rows] += np.asarray(f)[keep]
+    mats = {}
+    for key, parts in triplets.items():
+        r, c, v = (np.concatenate(x) for x in zip(*parts)) if parts else (np.zeros(0, int), np.zeros(0, int),
+                                                                          np.zeros(0))
+        x = scipy.sparse.coo_matrix((v, (r, c)), shape=(n, n))
+        mats[key] = x.tocsr() if sparse else x.toarray()
     return clean_phase_parts(mats), loads
 
 
@@ -102,18 +112,20 @@ def all_node_dofs(rotor) -> list[tuple[int, str]]:
 
 
 def free_dofs(rotor) -> list[tuple[int, str]]:
-    """The node DOFs that no rigid support holds."""
+    """The node DOFs that no rigid support holds, then the coordinates of bearing pedestals."""
     fixed = {(b.node, DOF_NAMES[d]) for b in rotor.bearings if isinstance(b, RigidSupport) for d in b.fixed_dofs}
-    return [d for d in all_node_dofs(rotor) if d not in fixed]
+    pedestals = [(b.node, name) for b in rotor.bearings if isinstance(b, FlexibleBearing) and b.has_pedestal
+                 for name in PEDESTAL_NAMES]
+    return [d for d in all_node_dofs(rotor) if d not in fixed] + pedestals
 
 
-def assemble(rotor, frame: str = "rotating") -> LinearSystem:
+def assemble(rotor, frame: str = "rotating", sparse: bool = False) -> LinearSystem:
     """The full equations of ``rotor`` in ``frame``: every part, supports applied, nothing condensed.
 
     Bearing damping is a part's term and is included; the rotor's internal and
     external :class:`~anisorotor.damping.Damping` is added after condensation
     (:func:`anisorotor.equations.pipeline.add_damping`).  Loads are carried in the
-    rotating frame only.
+    rotating frame only.  ``sparse``: the matrices as scipy.sparse CSR (see :func:`scatter`).
 
     Examples
     --------
@@ -124,5 +136,5 @@ def assemble(rotor, frame: str = "rotating") -> LinearSystem:
     """
     check_frame(frame)
     dofs = free_dofs(rotor)
-    mats, loads = scatter(part_terms(rotor), dofs, frame)
+    mats, loads = scatter(part_terms(rotor), dofs, frame, sparse)
     return LinearSystem(mats, loads if frame == "rotating" else {}, dofs, None, frame, list(dofs))

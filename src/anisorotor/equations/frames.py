@@ -28,13 +28,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from .system import absmax
 
 __all__ = ["FRAMES", "check_frame", "rotation", "pair_skew", "to_frame", "clean_phase_parts", "PHASE_TOL"]
 
 FRAMES = ("rotating", "fixed")
 #: phase parts below this fraction of a matrix's largest entry are round-off (a round shaft turned by phi)
 PHASE_TOL = 1e-12
-_PAIR = {"zeta": "eta", "phi_zeta": "phi_eta"}
+_PAIR = {"zeta": "eta", "phi_zeta": "phi_eta", "pedestal_zeta": "pedestal_eta"}
 
 
 def check_frame(frame: str) -> str:
@@ -132,13 +133,14 @@ def to_frame(mats: dict, dofs: list, source: str, target: str) -> dict:
 
 
 def clean_phase_parts(mats: dict) -> dict:
-    """Zero the phase parts (``Xc``, ``Xs``) that are round-off against ``X`` and its phase parts."""
+    """Zero the phase parts (``Xc``, ``Xs``) that are round-off against ``X`` and its phase parts
+    (dense or scipy.sparse matrices).
+    """
     for k in [k for k in mats if k + "c" in mats]:
-        scale = max(float(np.max(np.abs(mats[k]), initial=0.0)), float(np.max(np.abs(mats[k + "c"]), initial=0.0)),
-                    float(np.max(np.abs(mats[k + "s"]), initial=0.0)), 1e-300)
+        scale = max(absmax(mats[k]), absmax(mats[k + "c"]), absmax(mats[k + "s"]), 1e-300)
         for s in "cs":
-            if np.max(np.abs(mats[k + s]), initial=0.0) <= PHASE_TOL * scale:
-                mats[k + s] = np.zeros_like(mats[k + s])
-        if not np.any(mats[k + "c"]) and not np.any(mats[k + "s"]):
+            if absmax(mats[k + s]) <= PHASE_TOL * scale:
+                mats[k + s] = mats[k + s] * 0.0
+        if absmax(mats[k + "c"]) == 0.0 and absmax(mats[k + "s"]) == 0.0:
             del mats[k + "c"], mats[k + "s"]
     return mats

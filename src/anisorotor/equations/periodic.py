@@ -55,11 +55,30 @@ class PeriodicSystem:
     extra_loads: dict = field(default_factory=dict)
     basis: np.ndarray | None = None
 
-    is_periodic = True
+    @property
+    def is_periodic(self) -> bool:
+        """Whether the matrices vary with the phase.  Damped massless bearings make a PeriodicSystem
+        (first-order states) of equations that may still be time-invariant (isotropic bearings in the
+        rotating frame, a round rotor in the fixed one).
+        """
+        return self.full.is_periodic or any(k[-1] in "cs" and np.any(v) for k, v in self.extra.items())
 
     @property
     def frame(self) -> str:
         return self.full.frame
+
+    @property
+    def expand(self) -> np.ndarray:
+        """The map to all unconstrained DOFs at phase 0 (the one map where the equations are time-invariant)."""
+        return self.at_phase([0.0]).expand[0]
+
+    @property
+    def all_dofs(self) -> list:
+        return self.at_phase([0.0]).all_dofs
+
+    def displacements(self, states: np.ndarray) -> np.ndarray:
+        """The coordinates q (n, ...) of state vectors (N, ...) ``x = (q_m, q_m', q_d)`` at phase 0."""
+        return self.at_phase([0.0]).displacements(states)
 
     def at_phase(self, phases) -> PhaseMatrices:
         """Condensed (damped, projected) coefficient matrices at each of ``phases`` (batched)."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .assembly import assemble, disk_damping_terms, is_time_invariant
+from .assembly import assemble, disk_damping_terms, is_time_invariant, scatter
 from .damping import damping_terms
 from .frames import FRAMES, check_frame
 from .periodic import PeriodicSystem
@@ -17,8 +17,9 @@ from .reduction import modal_reduction, needs_phase_condensation, static_condens
 from .system import COEFFICIENTS, LinearSystem, PeriodicError
 from .tabulated import TabulatedSystem
 
-__all__ = ["time_invariant_frame", "equations", "as_equations", "default_frame", "is_time_invariant",
-           "require_time_invariant", "is_equations", "rest_matrices", "add_damping", "external_damping_coefficient"]
+__all__ = ["time_invariant_frame", "equations", "sparse_equations", "as_equations", "default_frame",
+           "is_time_invariant", "require_time_invariant", "is_equations", "rest_matrices", "add_damping",
+           "external_damping_coefficient"]
 
 def time_invariant_frame(rotor) -> str | None:
     """The frame in which the rotor's equations are time-invariant (rotating first), or None (Table 1.1)."""
@@ -124,6 +125,37 @@ def equations(rotor, frame: str | None = None, *, condense: bool = True, damping
     if n_modes:
         eq = modal_reduction(eq, int(n_modes))
     return eq
+
+
+def sparse_equations(rotor, frame: str | None = None, speed: float | None = None) -> LinearSystem:
+    """The rotor's equations with scipy.sparse CSR matrices, for the few-modes eigensolver.
+
+    The same assembly as :func:`equations`, kept sparse: for a time-invariant rotor whose every
+    coordinate carries inertia (a distributed shaft; bearings on shaft nodes), which needs no
+    condensation.  Bearing damping is a part's; the rotor's damping may be an external coefficient
+    ``d_a`` (sparse, on the disks).  Anything else (massless coordinates, modal internal damping,
+    ``D_a``, periodic equations) is refused with the reason: the dense :func:`equations` takes it.
+    """
+    frame = check_frame(frame or default_frame(rotor))
+    if rotor.is_speed_dependent:
+        if speed is None:
+            raise ValueError("speed: the bearing coefficients are tabulated over speed; give the speed")
+        rotor = rotor.at_speed(speed)
+    full = assemble(rotor, frame, sparse=True)
+    if full.is_periodic:
+        raise PeriodicError(f"modes: the equations are periodic in the {frame} frame; the few-modes solver needs "
+                            "time-invariant ones")
+    if np.any(full.mats["M"].getnnz(axis=1) == 0):
+        raise ValueError("modes: the few-modes solver needs inertia on every coordinate (a distributed shaft, "
+                         "bearings with no massless coordinates of their own); this model needs condensation")
+    spec = rotor.damping
+    if spec.has_internal or spec.external_ratio:
+        raise ValueError("modes: the few-modes solver takes bearing damping and damping.external_coefficient only "
+                         "(internal damping and D_a are built on dense modes at rest)")
+    if spec.external_coefficient:
+        mats, _ = scatter(disk_damping_terms(rotor), full.dofs, frame, sparse=True)
+        full.mats["D0"] = full.mats["D0"] + spec.external_coefficient * mats["D0"]
+    return full
 
 
 def external_damping_coefficient(rotor) -> float:

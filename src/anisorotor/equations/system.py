@@ -20,11 +20,19 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+import scipy.sparse
 
-__all__ = ["LinearSystem", "PhaseMatrices", "COEFFICIENTS", "FORCES", "phase_value", "PeriodicError"]
+__all__ = ["LinearSystem", "PhaseMatrices", "COEFFICIENTS", "FORCES", "phase_value", "PeriodicError", "absmax"]
 
 COEFFICIENTS = ("M", "D0", "D1", "K0", "K1", "K2", "K3")
 FORCES = ("f2", "f3", "f1", "g_c", "g_s")
+
+
+def absmax(x) -> float:
+    """Max |x| of a dense or a scipy.sparse matrix (0 for an empty one)."""
+    if scipy.sparse.issparse(x):
+        return float(abs(x).max()) if x.nnz else 0.0
+    return float(np.max(np.abs(x), initial=0.0))
 
 
 class PeriodicError(ValueError):
@@ -151,6 +159,15 @@ class PhaseMatrices:
         a[..., nm:2 * nm, :] = -minv @ (rhs + d[..., md[0], md[1]] @ g)
         return a
 
+    def displacements(self, states: np.ndarray) -> np.ndarray:
+        """The coordinates q (n, ...) of state vectors (N, ...) ``x = (q_m, q_m', q_d)`` (rows in ``dofs`` order)."""
+        fo = self.first_order
+        m = np.setdiff1d(np.arange(self.n), fo)
+        q = np.zeros((self.n,) + states.shape[1:], dtype=states.dtype)
+        q[m] = states[: m.size]
+        q[fo] = states[2 * m.size:]
+        return q
+
     def state_coefficients(self):
         """A0, A1, A2 (P, N, N) with ``A(Omega) = A0 + Omega A1 + Omega^2 A2`` at zero acceleration.
 
@@ -198,7 +215,7 @@ class LinearSystem:
 
     @property
     def is_periodic(self) -> bool:
-        return any(k + s in self.mats and np.any(self.mats[k + s]) for k in COEFFICIENTS for s in "cs")
+        return any(k + s in self.mats and absmax(self.mats[k + s]) > 0 for k in COEFFICIENTS for s in "cs")
 
     def at_phase(self, phases) -> PhaseMatrices:
         """The coefficient matrices on a grid of phases (the protocol shared with PeriodicSystem)."""
@@ -256,6 +273,10 @@ class LinearSystem:
         a[..., n:, :n] = -minv @ c
         a[..., n:, n:] = -minv @ d
         return a
+
+    def displacements(self, states: np.ndarray) -> np.ndarray:
+        """The coordinates q (n, ...) of state vectors (2n, ...) ``x = (q, q')``."""
+        return states[: self.n]
 
     def with_mats(self, **changes) -> "LinearSystem":
         mats = dict(self.mats)

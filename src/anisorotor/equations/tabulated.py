@@ -72,6 +72,9 @@ class TabulatedSystem:
     def all_dofs(self) -> list:
         return getattr(self._any(), "all_dofs", None) or self.dofs
 
+    def displacements(self, states):
+        return self._any().displacements(states)
+
     def state_matrix(self, speed, accel=0.0, phase=0.0):
         """A at each speed (batched over ``speed``, each from the equations at that speed)."""
         w = np.asarray(speed, dtype=float)

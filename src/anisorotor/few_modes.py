@@ -1,0 +1,92 @@
+"""A few modes of a large rotor, fast: shift-invert Arnoldi on the quadratic eigenproblem.
+
+``(lambda^2 M + lambda D + C) x = 0`` (Eq. 2.123 without its first-order form) is
+linearised as ``A z = lambda B z`` with ``z = (x, lambda x)``,
+
+``A = [[0, I], [-C, -D]]``, ``B = [[I, 0], [0, M]]``,
+
+and the eigenvalues nearest a shift ``sigma`` are the largest of
+``(A - sigma B)^-1 B``, which ARPACK (:func:`scipy.sparse.linalg.eigs`) finds from
+products with it alone.  Each product is one solve with the n x n sparse
+dynamic stiffness ``Q(sigma) = C + sigma D + sigma^2 M`` (factored once, banded
+for a shaft): with ``(A - sigma B) w = b``, ``w1 = -Q^-1 (b2 + (D + sigma M) b1)``
+and ``w2 = b1 + sigma w1``.  No state matrix, no inverse of M and nothing dense
+of the model's size is formed.  A real shift keeps the arithmetic real and the
+eigenvalues in conjugate pairs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse
+import scipy.sparse.linalg
+
+__all__ = ["quadratic_modes", "DENSE_LIMIT"]
+
+#: state size up to which the dense eigensolver is used (it is faster there, and gives every mode)
+DENSE_LIMIT = 600
+
+
+def _shift_invert(m, d, c, sigma: complex):
+    n = m.shape[0]
+    q = scipy.sparse.csc_matrix(c + sigma * d + sigma * sigma * m)
+    try:
+        lu = scipy.sparse.linalg.splu(q)
+    except RuntimeError:  # exactly singular: an eigenvalue at the shift
+        raise np.linalg.LinAlgError(f"shift: the dynamic stiffness is singular at the shift {sigma}") from None
+    dm = scipy.sparse.csr_matrix(d + sigma * m)
+
+    def matvec(z):
+        z = np.asarray(z).ravel()
+        b1, b2 = z[:n], m @ z[n:]
+        w1 = -lu.solve(b2 + dm @ b1)
+        return np.concatenate([w1, b1 + sigma * w1])
+
+    return scipy.sparse.linalg.LinearOperator((2 * n, 2 * n), matvec=matvec, dtype=np.result_type(float, sigma))
+
+
+def quadratic_modes(m, d, c, k: int, sigma: complex = 0.0, v0=None, tol: float = 0.0):
+    """The ``k`` eigenvalues of ``lambda^2 M + lambda D + C`` nearest ``sigma`` and their vectors.
+
+    Parameters
+    ----------
+    m, d, c : sparse or dense (n, n)
+        Mass, damping and stiffness at one speed (real).
+    k : int
+        How many eigenvalues (a conjugate pair counts two); at most ``2 n - 2``.
+    sigma : float or complex
+        The shift (real: real arithmetic and conjugate pairs; ``i omega``: the modes near the
+        frequency omega, in complex arithmetic).
+    v0 : ndarray (2n,), optional
+        ARPACK's start vector (a neighbouring speed's modes: a warm start).
+    tol : float
+        ARPACK's relative accuracy (0: machine precision).
+
+    Returns
+    -------
+    lam : ndarray (k,) complex
+        Sorted by distance from ``sigma``.
+    z : ndarray (2n, k) complex
+        The eigenvectors of the linearisation, ``(x, lambda x)``, unit 2-norm.
+
+    Examples
+    --------
+    One mass on a spring and a dashpot: lambda = -c/2m +- i sqrt(k/m - (c/2m)^2).
+
+    >>> lam, _ = quadratic_modes(np.eye(2), 0.2 * np.eye(2), 4.0 * np.eye(2) + np.diag([0.0, 5.0]), 2)
+    >>> np.round(lam, 6).tolist()
+    [(-0.1+1.997498j), (-0.1-1.997498j)]
+    """
+    n = m.shape[0]
+    if not 1 <= k <= 2 * n - 2:
+        raise ValueError(f"modes: need 1 <= k <= {2 * n - 2} eigenvalues for {n} coordinates, got {k}")
+    sigma = complex(sigma) if np.iscomplexobj(sigma) and complex(sigma).imag else float(np.real(sigma))
+    op = _shift_invert(scipy.sparse.csr_matrix(m), scipy.sparse.csr_matrix(d), scipy.sparse.csr_matrix(c), sigma)
+    if v0 is not None:
+        v0 = np.asarray(v0, dtype=op.dtype)
+    nu, z = scipy.sparse.linalg.eigs(op, k=k, which="LM", v0=v0, tol=tol,
+                                     ncv=min(2 * n, max(2 * k + 1, 20)))
+    lam = sigma + 1.0 / nu
+    order = np.lexsort((-lam.imag, np.round(np.abs(lam - sigma), 9)))
+    z = z[:, order]
+    return lam[order], z / np.linalg.norm(z, axis=0)
