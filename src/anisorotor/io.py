@@ -26,7 +26,8 @@ from .rotor import GRAVITY, Rotor, RotorError
 from .sections import Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
 
 __all__ = ["CaseError", "load_case", "load_raw", "save_case", "list_cases", "case_builder",
-           "apply_override", "build_rotor", "rotor_to_dict", "dumps_case", "CaseSpec"]
+           "apply_override", "build_rotor", "loads_raw", "raw_builder", "builtin_text", "validate",
+           "rotor_to_dict", "dumps_case", "CaseSpec"]
 
 
 MAX_DIVISIONS = 1000
@@ -355,24 +356,38 @@ def _resolve(case) -> tuple[str, str]:
         if p.is_dir():
             raise CaseError(f"{case}: is a directory, not a case file")
         return str(p), p.read_text()
-    builtin = _cases_dir() / f"{case}.toml"
-    if builtin.is_file():
-        return str(case), builtin.read_text()
-    hint = difflib.get_close_matches(str(case), list(list_cases()), n=1)
-    raise CaseError(f"{case}: no such file or built-in case" + (f" (did you mean {hint[0]!r}?)" if hint else
-                                                                  " (see 'anisorotor cases')"))
+    return str(case), builtin_text(str(case), "no such file or built-in case")
+
+
+def builtin_text(name: str, what: str = "no such built-in case") -> str:
+    """The TOML text of the built-in case ``name`` (one of :func:`list_cases`; never a path)."""
+    cases = list_cases()
+    if name in cases:
+        return (_cases_dir() / f"{name}.toml").read_text()
+    hint = difflib.get_close_matches(name, list(cases), n=1)
+    raise CaseError(f"{name}: {what}" + (f" (did you mean {hint[0]!r}?)" if hint else " (see 'anisorotor cases')"))
 
 
 def load_raw(case) -> tuple[str, dict]:
     """(label, raw TOML dict) of a case name or file."""
     label, text = _resolve(case)
+    return label, loads_raw(text, label)
+
+
+def loads_raw(text: str, label: str = "case") -> dict:
+    """The raw TOML dictionary of a case file's text (TOML only: nothing else is parsed or run).
+
+    Examples
+    --------
+    >>> loads_raw('gravity = 0.0')
+    {'gravity': 0.0}
+    """
     if not text.strip():
         raise CaseError(f"{label}: the file is empty")
     try:
-        raw = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise CaseError(f"{label}: invalid TOML: {exc}") from None
-    return label, raw
 
 
 def _parse_value(text: str):
@@ -471,6 +486,11 @@ def case_builder(case, key: str, overrides=()):
     label, raw = load_raw(case)
     for o in overrides:
         raw = apply_override(raw, o)
+    return raw_builder(raw, key, label)
+
+
+def raw_builder(raw: dict, key: str, label: str = "case"):
+    """A function ``value -> Rotor`` that sets ``key`` of the raw case dictionary ``raw`` (validated first)."""
     validate(raw, label)
 
     def build(value):

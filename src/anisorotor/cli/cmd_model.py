@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..frontend import chart, check_chart_size, parse_vary, stability_scan, wants_floquet
 from ..io import list_cases, load_raw
 from ..modal import natural_frequencies
-from . import QUIET, UsageError
+from . import QUIET
 from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, save_figure,
                      speed_range, write_dataset, write_outputs)
 
@@ -154,19 +155,8 @@ def cmd_modal(args):
     print("stable" if res.is_stable else f"UNSTABLE: max Re(lambda) = {res.max_growth:.4g} 1/s")
 
 
-def _wants_floquet(rotor, method):
-    if method == "eigen":
-        return False
-    if method == "floquet":
-        return True
-    from ..equations import time_invariant_frame
-
-    return time_invariant_frame(rotor) is None  # eigenvalues wherever a frame is time-invariant
-
-
 def cmd_stability(args):
     from ..progress import Progress
-    from ..stability import unstable_intervals
 
     lo, hi = speed_range(args)
     check_plot_path(args.plot)
@@ -174,13 +164,8 @@ def cmd_stability(args):
     if args.grid is not None:
         count(args.grid, "--grid", 3, 1_000_000)
     rotor = rotor_from_args(args)
-    if _wants_floquet(rotor, args.method):
-        from ..floquet import floquet_unstable_intervals
-
-        res = floquet_unstable_intervals(rotor, lo, hi, progress=Progress("floquet", args.quiet),
-                                         n_grid=args.grid or 401, frame=args.frame)
-    else:  # refuses a rotor periodic in both frames
-        res = unstable_intervals(rotor, lo, hi, n_grid=args.grid or 2001, frame=args.frame)
+    res = stability_scan(rotor, lo, hi, args.method, args.grid, args.frame, progress=Progress("floquet", args.quiet)
+                         if wants_floquet(rotor, args.method) else None)
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
@@ -209,20 +194,6 @@ def cmd_campbell(args):
         print(f"{args.steps} speeds, {res.eigenvalues.shape[1]} eigenvalues; use --plot, --out or --json")
 
 
-def parse_vary(text: str):
-    key, sep, rng = text.partition("=")
-    parts = rng.split(":")
-    if not sep or not key or len(parts) != 3:
-        raise UsageError(f"--vary: expected KEY=START:STOP:N, got {text!r}")
-    try:
-        start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
-    except ValueError:
-        raise UsageError(f"--vary: expected numbers in START:STOP:N, got {rng!r}") from None
-    if n < 1 or not (np.isfinite(start) and np.isfinite(stop)):
-        raise UsageError(f"--vary: need finite START, STOP and N >= 1, got {rng!r}")
-    return key.strip(), np.linspace(start, stop, n)
-
-
 def cmd_chart(args):
     from ..io import case_builder
     from ..progress import Progress
@@ -233,19 +204,12 @@ def cmd_chart(args):
     check_out_path(args.out)
     count(args.steps, "--steps", 2, 100_000)
     count(values.size, "--vary N", 1, 100_000)
+    check_chart_size(values.size, args.steps, "--vary N x --steps")
     build = case_builder(args.case, key, args.overrides)
     build(values[0])  # validates the key with the first value: one clear line if it is wrong
     speeds = np.linspace(lo, hi, args.steps)
-    progress = Progress("chart", args.quiet)
-    # Floquet as soon as one value's rotor has no time-invariant frame (a round shaft at mu_W = 0 has one)
-    if any(_wants_floquet(build(v), args.method) for v in values):
-        from ..floquet import floquet_chart
-
-        res = floquet_chart(build, key, values, speeds, normalized=args.normalized, progress=progress)
-    else:
-        from ..stability import stability_chart
-
-        res = stability_chart(build, key, values, speeds, normalized=args.normalized, progress=progress)
+    res = chart(build, key, values, speeds, normalized=args.normalized, method=args.method,
+                progress=Progress("chart", args.quiet))
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..frontend import positive as _positive
 from . import QUIET, UsageError
 from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, save_figure,
                      write_dataset)
@@ -75,12 +76,6 @@ def register(sub, common):
     p.add_argument("--plot", help="figure (.png, .svg, .pdf)")
     p.add_argument("--out", help="write the time histories (.nc or .csv)")
     p.set_defaults(func=cmd_orbit)
-
-
-def _positive(value, name):
-    if value is None or not math.isfinite(value) or value <= 0:
-        raise UsageError(f"{name}: must be a positive number, got {value}")
-    return value
 
 
 def _progress(args, label):

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-import math
 import sys
 from pathlib import Path
 
-import numpy as np
 
+from ..frontend import count, finite_speed, plain, write_dataset  # noqa: F401  (for the subcommands)
 from ..io import load_case
 from . import UsageError
 
@@ -17,14 +16,6 @@ PLOT_SUFFIXES = (".png", ".svg", ".pdf")
 
 def rotor_from_args(args):
     return load_case(args.case, args.overrides)
-
-
-def finite_speed(value: float, name: str, positive: bool = False, allow_zero: bool = True) -> float:
-    if not math.isfinite(value):
-        raise UsageError(f"{name}: must be a finite number, got {value}")
-    if value < 0 or (positive and value == 0):
-        raise UsageError(f"{name}: must be {'positive' if positive else 'zero or positive'}, got {value}")
-    return value
 
 
 def speed_range(args) -> tuple[float, float]:
@@ -44,34 +35,8 @@ def check_out_path(path) -> None:
         raise UsageError(f"--out: {path}: the extension must be .nc (NetCDF) or .csv")
 
 
-def write_dataset(ds, path) -> None:
-    """Write an xarray Dataset as NetCDF (.nc) or CSV (.csv)."""
-    path = Path(path)
-    if path.suffix.lower() == ".nc":
-        ds.to_netcdf(path, engine="h5netcdf")
-    else:
-        ds.to_dataframe().to_csv(path)
-
-
-def _clean(obj):
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, (np.floating, float)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    if isinstance(obj, np.ndarray):
-        return _clean(obj.tolist())
-    return obj
-
-
 def print_json(obj) -> None:
-    json.dump(_clean(obj), sys.stdout, indent=2)
+    json.dump(plain(obj), sys.stdout, indent=2)
     sys.stdout.write("\n")
 
 
@@ -91,10 +56,3 @@ def write_outputs(res, args) -> None:
         save_figure(res.plot(), args.plot)
     if getattr(args, "out", None):
         write_dataset(res.to_xarray(), args.out)
-
-
-def count(value: int, name: str, lo: int, hi: int) -> int:
-    """A count option within [lo, hi] (the upper bound keeps a typo from filling the memory)."""
-    if not lo <= value <= hi:
-        raise UsageError(f"{name}: must be between {lo} and {hi}, got {value}")
-    return value

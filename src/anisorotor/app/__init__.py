@@ -1,0 +1,70 @@
+"""A local web app over the package: ``anisorotor serve`` (the ``app`` extra: ``pip install anisorotor[app]``).
+
+The case on screen (opened, uploaded or started empty; edited in forms checked by the command line's
+case schema; drawn; downloaded as TOML) and every analysis a click away, run in background workers
+with progress and cancel; see ``docs/app.md``. :func:`serve` runs it; :func:`create_app` is the ASGI
+application (for tests and for other servers).
+"""
+
+from __future__ import annotations
+
+import secrets
+import sys
+
+__all__ = ["create_app", "serve", "is_local", "server_token"]
+
+LOCAL = ("127.0.0.1", "localhost", "::1")
+
+
+def is_local(host: str) -> bool:
+    """Whether ``host`` is this computer only (the loopback addresses).
+
+    Examples
+    --------
+    >>> is_local("127.0.0.1"), is_local("0.0.0.0")
+    (True, False)
+    """
+    return host in LOCAL
+
+
+def server_token(host: str, token: str | None) -> tuple[str | None, bool]:
+    """(token, generated): off localhost a token is required; none given, one is generated."""
+    if token is not None:
+        if len(token) < 8:
+            raise ValueError("--token: at least 8 characters")
+        return token, False
+    if is_local(host):
+        return None, False
+    return secrets.token_urlsafe(24), True
+
+
+def create_app(token: str | None = None, local: bool = True):
+    """The Starlette application (see :mod:`anisorotor.app.server`)."""
+    from .server import create_app as _create
+
+    return _create(token, local)
+
+
+def serve(host: str = "127.0.0.1", port: int = 8050, open_browser: bool = True, token: str | None = None,
+          stream=None) -> None:
+    """Run the app with uvicorn until interrupted; print the address (with the token, if any) first."""
+    import uvicorn
+
+    stream = stream or sys.stdout
+    token, generated = server_token(host, token)
+    shown = "localhost" if host == "127.0.0.1" else (f"[{host}]" if ":" in host else host)
+    url = f"http://{shown}:{port}/" + (f"?token={token}" if token else "")
+    if not is_local(host):
+        print(f"anisorotor serve: listening on {host}:{port}, reachable from other computers; every request "
+              f"needs the token{' (generated; pass --token to choose one)' if generated else ''}", file=stream)
+    print(f"anisorotor serve: open {url}  (Ctrl-C stops)", file=stream, flush=True)
+    app = create_app(token, is_local(host))
+    if open_browser:
+        import threading
+        import webbrowser
+
+        threading.Timer(1.0, webbrowser.open, args=(url,)).start()
+    try:
+        uvicorn.run(app, host=host, port=port, log_level="warning")
+    finally:
+        app.state.app.jobs.shutdown()

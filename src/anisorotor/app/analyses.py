@@ -1,0 +1,217 @@
+"""The analyses the page offers: each takes the raw case and the form's parameters, checks them as the
+command line checks its options (the same limits, from :mod:`anisorotor.frontend`), and returns
+``work(progress) -> (results, view)`` for a worker: the library's result objects (for the downloads)
+and the plain data the page draws (:mod:`anisorotor.app.views`).
+
+Parameters arrive as text or numbers from the forms; they are read with ``float``/``int`` and
+compared with lists of choices, never evaluated.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..frontend import RequestError, check_chart_size, count, finite_speed, positive, stability_scan
+from ..frontend import chart as stability_or_floquet_chart
+from ..io import raw_builder
+from . import views
+from .cases import LABEL, rotor_of, without_nulls
+
+FRAMES = ("auto", "rotating", "fixed")
+METHODS = ("auto", "eigen", "floquet")
+
+
+# ----------------------------------------------------------------- reading the form
+def number(params: dict, key: str, default: float | None = None) -> float:
+    """Parameter ``key`` as a float (``default`` when empty; refused when missing without one)."""
+    value = params.get(key)
+    if value is None or (isinstance(value, str) and not value.strip()):
+        if default is None:
+            raise RequestError(f"{key}: needed")
+        return default
+    if isinstance(value, bool):
+        raise RequestError(f"{key}: expected a number, got {value!r}")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise RequestError(f"{key}: expected a number, got {value!r}") from None
+
+
+def optional_number(params: dict, key: str) -> float | None:
+    value = params.get(key)
+    if value is None or (isinstance(value, str) and not value.strip()):
+        return None
+    return number(params, key)
+
+
+def integer(params: dict, key: str, default: int | None = None) -> int:
+    value = number(params, key, None if default is None else float(default))
+    if not (math.isfinite(value) and value == int(value)):
+        raise RequestError(f"{key}: expected a whole number, got {params.get(key)!r}")
+    return int(value)
+
+
+def choice(params: dict, key: str, options, default: str) -> str:
+    value = params.get(key) or default
+    if value not in options:
+        raise RequestError(f"{key}: one of {', '.join(options)}, got {value!r}")
+    return str(value)
+
+
+def flag(params: dict, key: str) -> bool:
+    value = params.get(key, False)
+    if value in (True, False, "true", "false", "on", "", None):
+        return value in (True, "true", "on")
+    raise RequestError(f"{key}: expected true or false, got {value!r}")
+
+
+def frame(params: dict) -> str | None:
+    f = choice(params, "frame", FRAMES, "auto")
+    return None if f == "auto" else f
+
+
+def speed_range(params: dict) -> tuple[float, float]:
+    lo, hi = finite_speed(number(params, "from"), "from"), finite_speed(number(params, "to"), "to")
+    if not lo < hi:
+        raise RequestError(f"to: need from < to, got {lo} and {hi}")
+    return lo, hi
+
+
+# ----------------------------------------------------------------- the analyses
+def modal_job(raw: dict, params: dict):
+    from ..modal import modal
+
+    speed = finite_speed(number(params, "speed", 0.0), "speed")
+    fr = frame(params)
+    rotor = rotor_of(raw)
+
+    def work(progress):
+        res = modal(rotor, speed, frame=fr)
+        return {"modal": res}, views.modal_view(res)
+
+    return work
+
+
+def campbell_job(raw: dict, params: dict):
+    from ..modal import campbell
+
+    lo, hi = speed_range(params)
+    steps = count(integer(params, "steps", 101), "steps", 2, 100_000)  # the command line's --steps
+    fr = frame(params)
+    rotor = rotor_of(raw)
+
+    def work(progress):
+        res = campbell(rotor, np.linspace(lo, hi, steps), frame=fr)
+        return {"campbell": res}, views.campbell_view(res)
+
+    return work
+
+
+def stability_job(raw: dict, params: dict):
+    lo, hi = speed_range(params)
+    grid = None if optional_number(params, "grid") is None else count(integer(params, "grid"), "grid", 3, 1_000_000)
+    method = choice(params, "method", METHODS, "auto")
+    fr = frame(params)
+    rotor = rotor_of(raw)
+
+    def work(progress):
+        res = stability_scan(rotor, lo, hi, method, grid, fr, progress=progress)
+        return {"stability": res}, views.stability_view(res)
+
+    return work
+
+
+def chart_job(raw: dict, params: dict, method: str | None = None):
+    key = str(params.get("key") or "").strip()
+    if not key:
+        raise RequestError("key: the case key to vary, e.g. sections.flat.anisotropy")
+    start, stop = number(params, "start"), number(params, "stop")
+    n = count(integer(params, "values", 5), "values", 1, 100_000)  # the command line's --vary N
+    steps = count(integer(params, "steps", 101), "steps", 2, 100_000)  # and --steps
+    check_chart_size(n, steps, "steps")
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise RequestError(f"start: need finite start and stop, got {start} and {stop}")
+    values = np.linspace(start, stop, n)
+    normalized = flag(params, "normalized")
+    lo, hi = speed_range(params)
+    method = method or choice(params, "method", METHODS, "auto")
+    build = raw_builder(without_nulls(raw), key, LABEL)
+    build(values[0])  # the key checked with the first value: one clear message if it is wrong
+
+    def work(progress):
+        res = stability_or_floquet_chart(build, key, values, np.linspace(lo, hi, steps), normalized=normalized,
+                                         method=method, progress=progress)
+        return {"chart": res}, views.chart_view(res)
+
+    return work
+
+
+def floquet_job(raw: dict, params: dict):
+    from ..floquet import floquet
+
+    speed = finite_speed(number(params, "speed"), "speed", positive=True)
+    accuracy = positive(number(params, "accuracy", 1e-8), "accuracy")
+    fr = frame(params)
+    rotor = rotor_of(raw)
+
+    def work(progress):
+        res = floquet(rotor, speed, frame=fr, accuracy=accuracy)
+        return {"floquet": res}, views.floquet_view(res)
+
+    return work
+
+
+def simulation_job(raw: dict, params: dict):
+    mode = choice(params, "mode", ("speed", "run-up"), "speed")
+    limit = optional_number(params, "limit")
+    if limit is not None:
+        positive(limit, "limit")
+    if mode == "speed":
+        w = finite_speed(number(params, "speed"), "speed", positive=True)
+        kw = dict(speed=w, duration=positive(number(params, "duration"), "duration"))
+    else:
+        accel = number(params, "accel")
+        lo, hi = finite_speed(number(params, "from", 0.0), "from"), finite_speed(number(params, "to"), "to")
+        if not math.isfinite(accel) or (hi - lo) * accel <= 0:
+            raise RequestError(f"accel: a run at {accel} rad/s^2 from {lo} never reaches {hi}")
+        kw = dict(accel=accel, start_speed=lo, stop_speed=hi)
+    rotor = rotor_of(raw)
+    if not rotor.disks:
+        raise RequestError("disks: the simulation records the disks; the case has none")
+    disk = integer(params, "disk", -1)
+    if not -len(rotor.disks) <= disk < len(rotor.disks):
+        raise RequestError(f"disk: the case has {len(rotor.disks)} disk(s), got {disk}")
+
+    def work(progress):
+        from ..simulate import simulate  # refuses a run of too many steps (its own budget), naming the key
+
+        res = simulate(rotor, limit=limit, progress=progress, **kw)
+        return views.simulation_results(res, disk % len(rotor.disks), mode)
+
+    return work
+
+
+#: analysis name -> the function that checks a request and returns its work
+ANALYSES = {
+    "modal": modal_job,
+    "campbell": campbell_job,
+    "stability": stability_job,
+    "chart": chart_job,
+    "floquet": floquet_job,
+    "floquet-chart": lambda raw, params: chart_job(raw, params, method="floquet"),
+    "simulation": simulation_job,
+    # "response": the steady-state (harmonic) response of periodic rotors, issue 12 (periodic-rotors):
+    # to be added here, with its form in static/index.html (the placeholder tab "Steady-state response"),
+    # once anisorotor's library has it; not built yet.
+}
+
+
+def prepare(analysis: str, raw, params):
+    """The checked work of one analysis request (raises ``ValueError`` naming the field at fault)."""
+    if analysis not in ANALYSES:
+        raise RequestError(f"analysis: one of {', '.join(ANALYSES)}, got {analysis!r}")
+    if not isinstance(params, dict):
+        raise RequestError("params: expected a table of parameters")
+    return ANALYSES[analysis](raw, params)

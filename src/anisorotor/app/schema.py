@@ -1,0 +1,60 @@
+"""The forms of the case editor, read off the case schema of :mod:`anisorotor.io` (its pydantic models):
+one field per key, with its kind (number, whole number, text, choice, true/false), choices, default and
+unit (the units of ``docs/case-files.md``). A key the schema gains appears in the forms by itself.
+"""
+
+from __future__ import annotations
+
+import typing
+
+from ..io import (BearingSpec, CaseSpec, DampingSpec, DiskSpec, ElementSpec, MaterialSpec, ModelSpec,
+                  PointMassSpec, SectionSpec)
+
+#: units of the case keys (docs/case-files.md)
+UNITS = {
+    "gravity": "m/s^2", "young_modulus": "Pa", "density": "kg/m^3", "shear_modulus": "Pa",
+    "width": "m", "thickness": "m", "diameter": "m", "anisotropy": "mu_W", "i_eta": "m^4", "i_zeta": "m^4",
+    "i_eta_zeta": "m^4", "area": "m^2", "length": "m", "orientation_deg": "deg", "orientation": "rad",
+    "mass": "kg", "polar_inertia": "kg m^2", "axial_inertia": "kg m^2", "inertia_ratio": "Theta_p/Theta_a",
+    "eccentricity": "m", "eccentricity_angle_deg": "deg", "eccentricity_angle": "rad", "clearance": "m",
+    "stiffness_z": "N/m", "stiffness_y": "N/m", "damping_z": "N s/m", "damping_y": "N s/m",
+    "internal_alpha_m": "1/s", "internal_alpha_c": "s", "external_coefficient": "N s/m",
+}
+
+#: the tables of a case and their models; ``many``: a list of items, ``named``: a table of named items
+TABLES = {
+    "": (CaseSpec, "one"), "material": (MaterialSpec, "one"), "sections": (SectionSpec, "named"),
+    "elements": (ElementSpec, "many"), "disks": (DiskSpec, "many"), "bearings": (BearingSpec, "many"),
+    "point_masses": (PointMassSpec, "many"), "damping": (DampingSpec, "one"), "model": (ModelSpec, "one"),
+}
+
+
+def _kind(annotation) -> tuple[str, list]:
+    if typing.get_origin(annotation) in (dict, list):
+        return "other", []
+    args = [a for a in typing.get_args(annotation) if a is not type(None)]
+    if typing.get_origin(annotation) is typing.Literal:
+        return "choice", list(typing.get_args(annotation))
+    if args and typing.get_origin(args[0]) is typing.Literal:
+        return "choice", list(typing.get_args(args[0]))
+    base = args[0] if args else annotation
+    return {float: "number", int: "integer", bool: "bool", str: "text"}.get(base, "other"), []
+
+
+def fields(model) -> list[dict]:
+    """The form fields of one table (scalars only: nested tables are forms of their own)."""
+    out = []
+    for name, info in model.model_fields.items():
+        kind, options = _kind(info.annotation)
+        if kind == "other":
+            continue
+        default = None if info.is_required() else info.default
+        out.append({"name": name, "kind": kind, "options": options, "required": info.is_required(),
+                    "default": default if isinstance(default, (int, float, str, bool)) else None,
+                    "unit": UNITS.get(name, "")})
+    return out
+
+
+def schema() -> dict:
+    """Every table's fields and shape (one, named or many), for the page."""
+    return {table: {"fields": fields(model), "shape": shape} for table, (model, shape) in TABLES.items()}

@@ -1,0 +1,167 @@
+"""What the page draws of each result: plain data for Plotly.js figures (``{"data": [...], "layout":
+{...}}``, zoom and hover in the browser), a summary for the page, and the result's ``to_dict()``
+(what the command line prints with ``--json``). Long series are thinned for the browser only: the
+downloads carry every point.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..frontend import plain
+
+#: the most points of one trace sent to the browser
+MAX_POINTS = 4000
+
+
+def _thin(*arrays, limit: int = MAX_POINTS):
+    n = len(arrays[0])
+    step = max(1, int(np.ceil(n / limit)))
+    return [np.asarray(a)[::step] for a in arrays]
+
+
+def figure(data, title: str, xlabel: str, ylabel: str, **layout) -> dict:
+    base = {"title": {"text": title, "font": {"size": 14}}, "xaxis": {"title": {"text": xlabel}},
+            "yaxis": {"title": {"text": ylabel}}, "margin": {"l": 60, "r": 20, "t": 40, "b": 50},
+            "hovermode": "closest", "legend": {"font": {"size": 10}}}
+    for k, v in layout.items():
+        base[k] = {**base.get(k, {}), **v} if isinstance(v, dict) and isinstance(base.get(k), dict) else v
+    return plain({"data": data, "layout": base})
+
+
+def _shade(intervals, ymax: float = 1.0) -> list:
+    """Unstable intervals as shaded rectangles over the whole height of a Plotly plot."""
+    return [{"type": "rect", "xref": "x", "yref": "paper", "x0": a, "x1": b, "y0": 0, "y1": ymax,
+             "fillcolor": "rgba(214,39,40,0.18)", "line": {"width": 0}} for a, b in intervals]
+
+
+def modal_view(res, modes: int = 6) -> dict:
+    p = res.pairs
+    rows = []
+    for k, i in enumerate(p):
+        lam = res.eigenvalues[i]
+        rows.append({"mode": k + 1, "re": lam.real, "im": lam.imag, "whirl": "forward" if res.whirl[i] > 0
+                     else "backward", "fixed": abs(abs(lam.imag) + res.whirl[i] * res.speed)})
+    n = min(modes, len(p))
+    data, layout = [], {}
+    for k, i in enumerate(p[:n]):
+        nodes, z, e = res.shape(i)
+        x = res.positions[nodes] if res.positions is not None else nodes
+        scale = max(float(np.max(np.abs(z))), float(np.max(np.abs(e))), 1e-300)
+        ax = "" if k == 0 else str(k + 1)
+        for amp, name, dash in ((z, "|zeta|", "solid"), (e, "|eta|", "dash")):
+            data.append({"x": x, "y": np.abs(amp) / scale, "mode": "lines+markers", "name": f"mode {k + 1} {name}",
+                         "xaxis": f"x{ax}", "yaxis": f"y{ax}", "line": {"dash": dash},
+                         "legendgroup": str(k)})
+        top = 1 - k / n
+        layout[f"yaxis{ax}"] = {"domain": [top - 1 / n + 0.06, top], "range": [-0.05, 1.1],
+                                "title": {"text": f"mode {k + 1}", "font": {"size": 10}}}
+        layout[f"xaxis{ax}"] = {"anchor": f"y{ax}", "matches": "x" if k else None,
+                                "showticklabels": k == n - 1, "title": {"text": "x [m]" if k == n - 1 else ""}}
+    fig = figure(data, f"mode shapes at Omega = {res.speed:g} rad/s ({res.frame} frame)", "x [m]", "", **layout)
+    fig["layout"]["height"] = 150 * n + 80
+    return {"summary": {"rows": rows, "stable": res.is_stable, "max_growth": res.max_growth, "frame": res.frame},
+            "figures": {"modes": fig}, "json": plain(res.to_dict())}
+
+
+def campbell_view(res) -> dict:
+    w = res.whirl_speeds
+    fwd = res.whirl > 0
+    data = []
+    for j in range(w.shape[1]):
+        if np.all(res.eigenvalues[:, j].imag < 0):
+            continue  # one of each conjugate pair
+        color = "#1f77b4" if fwd[len(fwd) // 2, j] else "#d62728"
+        data.append({"x": res.speeds, "y": np.abs(w[:, j]), "mode": "lines", "line": {"color": color, "width": 1.5},
+                     "name": f"mode {j} ({'forward' if color == '#1f77b4' else 'backward'})"})
+    data.append({"x": res.speeds, "y": res.speeds, "mode": "lines", "name": "Omega", "line": {"color": "gray",
+                 "dash": "dot"}})
+    decay = [{"x": res.speeds, "y": res.eigenvalues[:, j].real, "mode": "lines", "name": f"mode {j}",
+              "line": {"width": 1}} for j in range(w.shape[1]) if not np.all(res.eigenvalues[:, j].imag < 0)]
+    return {"summary": {"speeds": len(res.speeds), "omega1": res.omega1, "frame": res.frame},
+            "figures": {"campbell": figure(data, "Campbell diagram (fixed-frame whirl speeds; blue forward, red "
+                                                 "backward)", "Omega [rad/s]", "whirl speed [rad/s]"),
+                        "decay": figure(decay, "decay rates", "Omega [rad/s]", "Re(lambda) [1/s]")},
+            "json": None}
+
+
+def stability_view(res) -> dict:
+    fig = figure([{"x": res.speeds, "y": res.growth, "mode": "lines", "name": "max Re(lambda)"}],
+                 f"largest real part over speed ({res.method}); unstable intervals shaded", "Omega [rad/s]",
+                 "max Re(lambda) [1/s]", shapes=_shade(res.unstable))
+    w1 = res.natural_frequencies[0] if len(res.natural_frequencies) else float("nan")
+    return {"summary": {"unstable": [[a, b, a / w1, b / w1] for a, b in res.unstable], "method": res.method,
+                        "natural_frequencies": res.natural_frequencies, "range": [res.lo, res.hi]},
+            "figures": {"growth": fig}, "json": plain(res.to_dict())}
+
+
+def chart_view(res) -> dict:
+    unit = "Omega / omega_1" if res.normalized else "Omega [rad/s]"
+    z = res.unstable.astype(int)
+    data = [{"type": "heatmap", "x": res.speeds, "y": res.values, "z": z, "zmin": 0, "zmax": 1, "showscale": False,
+             "colorscale": [[0, "#f4f4f4"], [1, "#d62728"]], "name": "unstable",
+             "hovertemplate": "speed %{x}<br>value %{y}<br>unstable %{z}<extra></extra>"}]
+    rho = getattr(res, "spectral_radius", None)
+    extra = {}
+    if rho is not None or res.growth is not None:
+        what, vals = ("spectral radius", rho) if rho is not None else ("max Re(lambda) [1/s]", res.growth)
+        extra = {"measure": figure([{"type": "heatmap", "x": res.speeds, "y": res.values, "z": vals,
+                                     "colorbar": {"title": {"text": what}}}], what, unit, res.key)}
+    return {"summary": {"values": len(res.values), "speeds": len(res.speeds), "unstable_points":
+                        int(res.unstable.sum()), "method": res.method},
+            "figures": {"chart": figure(data, f"stability chart ({res.method}): red unstable", unit, res.key),
+                        **extra},
+            "json": None}
+
+
+def floquet_view(res) -> dict:
+    t = np.linspace(0, 2 * np.pi, 181)
+    mu = res.multipliers
+    data = [{"x": np.cos(t), "y": np.sin(t), "mode": "lines", "name": "unit circle", "line": {"color": "gray"}},
+            {"x": mu.real, "y": mu.imag, "mode": "markers", "name": "multipliers mu", "marker": {"size": 8},
+             "text": [f"|mu| = {abs(m):.9f}" for m in mu]}]
+    fig = figure(data, f"Floquet multipliers at Omega = {res.speed:g} rad/s: {res.classification}", "Re(mu)",
+                 "Im(mu)", yaxis={"scaleanchor": "x"})
+    rows = [{"k": k + 1, "re": m.real, "im": m.imag, "abs": abs(m), "lre": lam.real, "lim": lam.imag}
+            for k, (m, lam) in enumerate(zip(mu, res.exponents))]
+    return {"summary": {"rows": rows, "spectral_radius": res.spectral_radius, "classification": res.classification,
+                        "period": res.period, "steps": res.steps, "frame": res.frame},
+            "figures": {"multipliers": fig}, "json": plain(res.to_dict())}
+
+
+def simulation_results(res, disk: int, mode: str):
+    """(results, view) of a simulation: the run, its orbit and its spectrum (a constant-speed run's amplitude
+    spectrum of z over its last three quarters; a run-up's spectrogram).
+    """
+    from ..spectral import amplitude_spectrum, spectrogram
+
+    t = res.time[0]
+    ok = np.isfinite(t)
+    t, z, y, w = t[ok], res.z[0][ok][:, disk], res.y[0][ok][:, disk], res.speed[0][ok]
+    r = np.hypot(z, y)
+    tt, rr, ww = _thin(t, r, w)
+    hist = figure([{"x": tt, "y": rr, "mode": "lines", "name": "radial amplitude [m]"},
+                   {"x": tt, "y": ww, "mode": "lines", "name": "Omega [rad/s]", "yaxis": "y2",
+                    "line": {"color": "gray", "dash": "dot"}}],
+                  f"disk at node {res.disk_nodes[disk]}: {res.status[0]}", "t [s]", "sqrt(y^2 + z^2) [m]",
+                  yaxis2={"overlaying": "y", "side": "right", "title": {"text": "Omega [rad/s]"}})
+    sel = slice(len(t) // 4, None) if mode == "speed" else slice(None)
+    oy, oz = _thin(y[sel], z[sel])
+    orbit = figure([{"x": oy, "y": oz, "mode": "lines", "name": "orbit", "line": {"width": 1}}],
+                   "orbit, fixed frame" + (" (last three quarters of the run)" if mode == "speed" else ""),
+                   "y [m]", "z [m]", yaxis={"scaleanchor": "x"})
+    results = {"simulation": res}
+    if mode == "speed" and len(t) >= 32:
+        zs = z[len(t) // 4:]
+        f, a = amplitude_spectrum(zs, float(np.median(np.diff(t))))
+        spec = figure([{"x": f, "y": a, "mode": "lines", "name": "|Z(f)|"}], "amplitude spectrum of z",
+                      "f [Hz]", "amplitude [m]", yaxis={"type": "log"})
+    else:
+        sg = spectrogram(res, disk=disk)
+        results["spectrogram"] = sg
+        spec = figure([{"type": "heatmap", "x": sg.speeds, "y": sg.frequencies, "z": np.log10(sg.amplitude + 1e-30),
+                        "colorbar": {"title": {"text": "log10 amplitude [m]"}}}], "spectrogram of z",
+                      "Omega [rad/s]", "f [Hz]")
+    view = {"summary": plain(res.to_dict()), "figures": {"history": hist, "orbit": orbit, "spectrum": spec},
+            "json": plain(res.to_dict())}
+    return results, view

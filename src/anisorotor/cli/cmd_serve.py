@@ -1,0 +1,33 @@
+"""Subcommand ``serve``: the local web app (the ``app`` extra)."""
+
+from __future__ import annotations
+
+from . import UsageError
+from .common import count
+
+
+def register(sub, common):
+    p = sub.add_parser("serve", help="a local web app: the case on screen, every analysis a click away")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="address to listen on (default 127.0.0.1, this computer only; any other needs a token)")
+    p.add_argument("--port", type=int, default=8050, help="port (default 8050)")
+    p.add_argument("--no-browser", action="store_true", help="do not open a browser tab")
+    p.add_argument("--token", default=None,
+                   help="a secret every request must carry (required off localhost; generated when not given)")
+    p.set_defaults(func=cmd_serve)
+
+
+def cmd_serve(args):
+    count(args.port, "--port", 1, 65535)
+    try:
+        import starlette  # noqa: F401
+        import uvicorn  # noqa: F401
+    except ImportError:
+        raise UsageError("serve: needs the 'app' extra: pip install 'anisorotor[app]'") from None
+    from ..app import serve
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    serve(args.host, args.port, open_browser=not args.no_browser, token=args.token)
+    return 0
