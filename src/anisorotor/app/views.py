@@ -154,8 +154,9 @@ def simulation_results(res, disk: int, mode: str):
     if mode == "speed" and len(t) >= 32:
         zs = z[len(t) // 4:]
         f, a = amplitude_spectrum(zs, float(np.median(np.diff(t))))
-        spec = figure([{"x": f, "y": a, "mode": "lines", "name": "|Z(f)|"}], "amplitude spectrum of z",
-                      "f [Hz]", "amplitude [m]", yaxis={"type": "log"})
+        keep = f <= 10 * w[-1] / (2 * np.pi)  # up to the tenth order of the speed
+        spec = figure([{"x": f[keep], "y": a[keep], "mode": "lines", "name": "|Z(f)|"}],
+                      "amplitude spectrum of z (up to 10 x Omega)", "f [Hz]", "amplitude [m]", yaxis={"type": "log"})
     else:
         sg = spectrogram(res, disk=disk)
         results["spectrogram"] = sg

@@ -24,8 +24,15 @@ def cmd_serve(args):
         import uvicorn  # noqa: F401
     except ImportError:
         raise UsageError("serve: needs the 'app' extra: pip install 'anisorotor[app]'") from None
+    import socket
+
     from ..app import serve
 
+    try:  # a port in use or not allowed: one line now, not a server log later
+        with socket.socket(socket.AF_INET6 if ":" in args.host else socket.AF_INET) as probe:
+            probe.bind((args.host, args.port))
+    except OSError as exc:
+        raise UsageError(f"--port: cannot listen on {args.host}:{args.port} ({exc.strerror or exc})") from None
     import matplotlib
 
     matplotlib.use("Agg")

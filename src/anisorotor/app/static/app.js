@@ -183,6 +183,8 @@ function renameSection(old, name) {
   renderEditor();
 }
 
+const ONE = { elements: "element", disks: "disk", bearings: "bearing", point_masses: "point mass" };
+
 const NEW_ITEM = {
   elements: () => ({ length: 0.1, section: Object.keys(S.case.sections || {})[0] || "" }),
   disks: () => ({ node: 1, mass: 1.0 }),
@@ -217,7 +219,7 @@ function listForm(legend, table) {
     tr.append(extra);
     tbl.append(tr);
   });
-  fs.append(tbl, el("button", { type: "button", text: `+ ${table.replace("_", " ").replace(/s$/, "")}`,
+  fs.append(tbl, el("button", { type: "button", text: `+ ${ONE[table]}`,
     onclick: () => { S.case[table] = [...items, NEW_ITEM[table]()]; setPath([table], S.case[table]); renderEditor(); } }));
   return fs;
 }

@@ -1,0 +1,200 @@
+"""The web app's server, over HTTP: the case handling is the command line's (same schema errors, same
+numbers), the limits are the command line's, nothing typed reads a file or runs, tabs are kept apart.
+The browser itself: tests/test_app_browser.py.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+import tomllib
+import urllib.request
+
+import pytest
+
+pytest.importorskip("starlette", reason="the web app needs the 'app' extra")
+pytest.importorskip("uvicorn", reason="the web app needs the 'app' extra")
+
+from app_server import LiveServer, free_port  # noqa: E402
+
+from anisorotor.app.cases import MAX_UPLOAD_BYTES  # noqa: E402
+from anisorotor.io import load_case, load_raw  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def server():
+    with LiveServer() as s:
+        yield s
+
+
+def cli_json(*argv):
+    out = subprocess.run([sys.executable, "-m", "anisorotor", *argv, "--json"], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+def run_job(server, analysis, case, params, session="testsession0001"):
+    status, job = server.request("/api/jobs", {"session": session, "analysis": analysis, "case": case,
+                                               "params": params}, session=session)
+    assert status == 200, job
+    return server.wait(job["id"], session)
+
+
+def test_page_and_plotly_are_served_locally(server):
+    status, page = server.request("/")
+    assert status == 200 and b"/static/plotly.min.js" in page and b"https://" not in page
+    status, js = server.request("/static/plotly.min.js")
+    assert status == 200 and len(js) > 1_000_000
+
+
+def test_stability_equals_the_cli(server):
+    raw = server.request("/api/cases/model3")[1]["case"]
+    raw["sections"]["flat"]["anisotropy"] = 0.5
+    job = run_job(server, "stability", raw, {"from": "0", "to": "400"})
+    assert job["state"] == "done", job
+    want = cli_json("stability", "model3", "--from", "0", "--to", "400", "--set", "sections.flat.anisotropy=0.5")
+    assert job["view"]["json"] == want
+
+
+def test_modal_and_floquet_equal_the_cli(server):
+    raw = load_raw("friswell-5.9.1")[1]
+    job = run_job(server, "modal", raw, {"speed": "300"})
+    assert job["view"]["json"] == cli_json("modal", "friswell-5.9.1", "--speed", "300")
+    raw = load_raw("flexible3-mu03")[1]
+    job = run_job(server, "floquet", raw, {"speed": "140"})
+    assert job["view"]["json"] == cli_json("floquet", "flexible3-mu03", "--speed", "140")
+
+
+def test_schema_error_is_the_cli_one_with_its_key(server):
+    text = load_raw("model3")[1]
+    text["material"] = {"young_modulous": 2.1e11}
+    status, out = server.request("/api/check", {"case": text})
+    assert status == 200 and not out["ok"]
+    assert out["error"] == {"key": "material.young_modulous", "message": "unknown key (did you mean 'young_modulus'?)"}
+
+
+def test_download_loads_in_the_cli_unchanged(server, tmp_path):
+    raw = server.request("/api/cases/model3")[1]["case"]
+    raw["sections"]["flat"]["anisotropy"] = 0.5
+    status, text = server.request("/api/toml", {"case": json.loads(json.dumps(raw))})
+    assert status == 200
+    path = tmp_path / "case.toml"
+    path.write_bytes(text)
+    assert load_case(str(path)) == load_case("model3", ["sections.flat.anisotropy=0.5"])
+    assert tomllib.loads(text.decode())["material"]["young_modulus"] == 210e9
+
+
+def test_no_path_reads_a_file(server, tmp_path):
+    secret = tmp_path / "secret.toml"
+    secret.write_text('name = "secret"\n')
+    for name in (str(secret), "../cases/model3", "..%2F..%2Fetc%2Fpasswd", "model3.toml"):
+        status, out = server.request(f"/api/cases/{name}")
+        assert status in (400, 404), (name, out)
+    status, out = server.request(f"/api/cases/{secret.stem}")  # a file in the working directory is no case
+    assert status == 400 and "no such built-in case" in out["error"]["message"]
+    for name in ("../app/server.py", "index.html", "..%2F__init__.py"):
+        assert server.request(f"/static/{name}")[0] == 404
+
+
+def test_upload_is_size_limited_and_toml_only(server):
+    status, out = server.request("/api/upload", {"text": "x" * (MAX_UPLOAD_BYTES + 1)})
+    assert status == 400 and f"more than the {MAX_UPLOAD_BYTES // 1024} kB" in out["error"]["message"]
+    status, out = server.request("/api/upload", {"text": "import os\nos.system('echo hi')\n"})
+    assert status == 400 and "invalid TOML" in out["error"]["message"]
+
+
+def test_unreasonable_requests_are_refused_like_the_cli(server):
+    raw = load_raw("model3")[1]
+    params = {"key": "sections.flat.anisotropy", "start": "0.1", "stop": "0.5", "values": "100000",
+              "from": "0", "to": "400", "steps": "10000"}  # 1e9 points
+    status, out = server.request("/api/jobs", {"session": "testsession0001", "analysis": "chart", "case": raw,
+                                               "params": params})
+    assert status == 400 and out["error"]["key"] == "steps" and "1e+09 points" in out["error"]["message"]
+    status, out = server.request("/api/jobs", {"session": "testsession0001", "analysis": "campbell", "case": raw,
+                                               "params": {"from": "0", "to": "1", "steps": "1000000"}})
+    assert out["error"] == {"key": "steps", "message": "must be between 2 and 100000, got 1000000"}
+    job = run_job(server, "simulation", raw, {"mode": "speed", "speed": "100", "duration": "1e9"})
+    assert job["state"] == "error" and "integration steps" in job["error"]["message"]
+    status, out = server.request("/api/jobs", {"session": "testsession0001", "analysis": "modal", "case": raw,
+                                               "params": {"speed": "__import__('os')"}})
+    assert out["error"]["key"] == "speed" and "expected a number" in out["error"]["message"]
+
+
+def test_requests_from_elsewhere_are_refused(server):
+    raw = load_raw("model3")[1]
+    assert server.request("/", headers={"Host": "evil.example"})[0] == 403
+    assert server.request("/api/check", {"case": raw}, headers={"Origin": "http://evil.example"})[0] == 403
+    req = urllib.request.Request(server.url + "/api/check", data=json.dumps({"case": raw}).encode(),
+                                 headers={"Content-Type": "text/plain"}, method="POST")
+    with pytest.raises(urllib.error.HTTPError) as err:
+        urllib.request.urlopen(req, timeout=10)
+    assert err.value.code == 415
+
+
+def test_tabs_do_not_see_each_others_jobs(server):
+    raw = load_raw("model3")[1]
+    a = run_job(server, "modal", raw, {"speed": "0"}, session="tabaaaaaaaaaaaa")
+    status, out = server.request(f"/api/jobs/{a['id']}", session="tabbbbbbbbbbbbb")
+    assert status == 400 and "no job" in out["error"]["message"]
+    assert server.request(f"/api/jobs/{a['id']}/modal.csv?session=tabbbbbbbbbbbbb", session="x" * 12)[0] == 400
+
+
+def test_cancel_stops_a_chart_at_its_next_step(server):
+    raw = load_raw("model3")[1]
+    params = {"key": "sections.flat.anisotropy", "start": "0.05", "stop": "0.6", "values": "400", "from": "0.5",
+              "to": "1.5", "steps": "400", "normalized": True}
+    status, job = server.request("/api/jobs", {"session": "testsession0002", "analysis": "chart", "case": raw,
+                                               "params": params}, session="testsession0002")
+    time.sleep(0.3)
+    status, out = server.request("/api/jobs", {"session": "testsession0002", "analysis": "modal", "case": raw,
+                                               "params": {}}, session="testsession0002")
+    assert status == 400 and "still running" in out["error"]["message"]
+    server.request(f"/api/jobs/{job['id']}/cancel", {}, session="testsession0002")
+    done = server.wait(job["id"], "testsession0002")
+    assert done["state"] == "cancelled" and done["done"] < done["total"]
+
+
+def test_token_required_off_localhost():
+    from anisorotor.app import server_token
+
+    assert server_token("127.0.0.1", None) == (None, False)
+    token, generated = server_token("0.0.0.0", None)
+    assert generated and len(token) >= 24
+    with LiveServer(token="s3cret-token") as s:
+        assert s.request("/api/info")[0] == 401
+        assert s.request("/api/info", headers={"X-Anisorotor-Token": "s3cret-token"})[0] == 200
+
+
+def test_serve_answers_within_30_seconds(tmp_path):
+    port = free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "anisorotor", "serve", "--no-browser", "--port", str(port)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline, page = time.time() + 30, None
+        while time.time() < deadline and page is None:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2) as r:
+                    page = r.read().decode()
+            except OSError:
+                time.sleep(0.2)
+        assert page is not None and "<title>anisorotor</title>" in page
+    finally:
+        proc.terminate()
+        out, err = proc.communicate(timeout=10)
+    assert f"http://localhost:{port}/" in out, (out, err)
+
+
+def test_serve_off_localhost_prints_a_token(tmp_path):
+    port = free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "anisorotor", "serve", "--no-browser", "--host", "0.0.0.0",
+                             "--port", str(port)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        first = proc.stdout.readline()
+        second = proc.stdout.readline()
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=10)
+    assert "needs the token" in first and "?token=" in second

@@ -1,0 +1,172 @@
+"""The web app in a real headless browser (Playwright driving the system Chromium, as CI installs it):
+the scenarios of the issue, each checked against the command line. The screenshots of docs/app.md are
+taken here, so that they show the page as it is.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("starlette", reason="the web app needs the 'app' extra")
+sync_api = pytest.importorskip("playwright.sync_api", reason="the browser tests need playwright (the test extra)")
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+pytestmark = [pytest.mark.browser,
+              pytest.mark.skipif(CHROMIUM is None, reason="no Chromium on this machine (CI installs it with apt)")]
+
+from app_server import LiveServer  # noqa: E402
+
+IMG = Path(__file__).resolve().parents[1] / "docs" / "img"
+
+
+@pytest.fixture(scope="module")
+def server():
+    with LiveServer() as s:
+        yield s
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with sync_api.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=["--no-sandbox"])
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def page(browser, server):
+    context = browser.new_context(viewport={"width": 1400, "height": 1000}, accept_downloads=True)
+    pg = context.new_page()
+    pg.set_default_timeout(30_000)
+    pg.goto(server.url + "/")
+    pg.wait_for_selector("body[data-ready=true]")
+    yield pg
+    context.close()
+
+
+def cli_json(*argv):
+    out = subprocess.run([sys.executable, "-m", "anisorotor", *argv, "--json"], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+def open_case(page, name):
+    page.select_option("#builtin", name)
+    page.click("#open")
+    page.wait_for_selector("#case-status[data-valid=true]")
+
+
+def edit(page, path, value):
+    page.fill(f'[data-path="{path}"]', value)
+    page.wait_for_function("document.getElementById('case-status').textContent !== 'checking...'")
+
+
+def run(page, tab, **params):
+    page.click(f'#tabs button[data-tab="{tab}"]')
+    form = page.locator(f'form.panel[data-analysis="{tab}"]')
+    for name, value in params.items():
+        form.locator(f'[name="{name}"]').fill(str(value))
+    form.locator("button[type=submit]").click()
+
+
+def shot(page, name, selector=None):
+    IMG.mkdir(exist_ok=True)
+    (page.locator(selector) if selector else page).screenshot(path=str(IMG / f"app-{name}.png"))
+
+
+def test_model3_at_half_anisotropy_unstable_interval_equals_the_cli(page):
+    open_case(page, "model3")
+    edit(page, "sections.flat.anisotropy", "0.5")
+    page.wait_for_selector('span.mu[data-section=flat]:has-text("mu_W = 0.5000")')
+    shot(page, "case")
+    run(page, "stability", **{"from": 0, "to": 400})
+    page.wait_for_selector("#unstable-intervals li.interval")
+    shown = [[float(li.get_attribute("data-from")), float(li.get_attribute("data-to"))]
+             for li in page.locator("#unstable-intervals li.interval").all()]
+    want = cli_json("stability", "model3", "--from", "0", "--to", "400", "--set", "sections.flat.anisotropy=0.5")
+    assert shown == want["unstable"]
+    page.wait_for_selector("#plot-stability-growth .main-svg")  # the interactive plot is drawn
+    shot(page, "stability", "#analyses")
+
+
+def test_misspelt_key_in_an_upload_shows_did_you_mean_beside_it(page):
+    text = Path(__file__).resolve().parents[1].joinpath("src/anisorotor/cases/model3.toml").read_text()
+    text = text.replace("young_modulus", "young_modulous")
+    page.set_input_files("#upload", files=[{"name": "typo.toml", "mimeType": "text/plain", "buffer": text.encode()}])
+    err = page.wait_for_selector('.field-error[data-for="material.young_modulous"]')
+    assert "did you mean 'young_modulus'?" in err.text_content()
+    beside = err.evaluate("e => e.previousElementSibling.dataset.path")
+    assert beside == "material.young_modulous"
+    shot(page, "error", "#form-material")
+
+
+def test_chart_cancelled_then_run_to_the_end_with_progress(page):
+    open_case(page, "model3")
+    params = {"key": "sections.flat.anisotropy", "start": 0.05, "stop": 0.6, "values": 800, "from": 0.5,
+              "to": 1.5, "steps": 400}
+    run(page, "chart", **params)
+    page.wait_for_function("document.getElementById('progress').value > 0")
+    page.click("#cancel")
+    page.wait_for_selector("#job-status[data-state=cancelled]")
+    assert page.eval_on_selector("#progress", "p => p.value") < 1
+    page.locator('form.panel[data-analysis="chart"] button[type=submit]').click()
+    seen, deadline = set(), time.time() + 120
+    while page.get_attribute("#job-status", "data-state") != "done" and time.time() < deadline:
+        seen.add(round(page.eval_on_selector("#progress", "p => p.value"), 3))
+        time.sleep(0.05)
+    assert page.get_attribute("#job-status", "data-state") == "done"
+    assert any(0 < v < 1 for v in seen), seen  # the progress bar moved while the chart ran
+    assert page.eval_on_selector("#progress", "p => p.value") == 1
+    page.wait_for_selector("#plot-chart-chart .main-svg")
+    shot(page, "chart", "#analyses")
+
+
+def test_downloaded_case_loads_in_the_cli(page, tmp_path):
+    open_case(page, "model3")
+    edit(page, "sections.flat.anisotropy", "0.5")
+    with page.expect_download() as dl:
+        page.click("#download")
+    path = tmp_path / "downloaded.toml"
+    dl.value.save_as(path)
+    got = cli_json("check", str(path))
+    assert got == cli_json("check", "model3", "--set", "sections.flat.anisotropy=0.5")
+
+
+def test_two_tabs_keep_their_own_case_and_results(browser, server):
+    context = browser.new_context(viewport={"width": 1400, "height": 1000})
+    try:
+        a, b = context.new_page(), context.new_page()
+        for pg, case in ((a, "model3"), (b, "friswell-5.9.1")):
+            pg.goto(server.url + "/")
+            pg.wait_for_selector("body[data-ready=true]")
+            open_case(pg, case)
+        run(a, "modal", speed=0)
+        run(b, "modal", speed=300)
+        for pg in (a, b):
+            pg.wait_for_selector("#job-status[data-state=done]")
+        assert "model 3" in a.text_content("#case-status")
+        assert "model 3" not in b.text_content("#case-status")
+        want_a = cli_json("modal", "model3", "--speed", "0")
+        want_b = cli_json("modal", "friswell-5.9.1", "--speed", "300")
+        assert json.loads(a.text_content("#json-modal")) == want_a
+        assert json.loads(b.text_content("#json-modal")) == want_b
+    finally:
+        context.close()
+
+
+def test_simulation_orbit_and_spectrum_on_screen(page):
+    open_case(page, "model3")
+    run(page, "simulation", speed=50, duration=1)
+    page.wait_for_selector("#job-status[data-state=done]")
+    for name in ("history", "orbit", "spectrum"):
+        page.wait_for_selector(f"#plot-simulation-{name} .main-svg")
+    links = [a.get_attribute("href") for a in page.locator("#result-simulation .downloads a").all()]
+    assert any(h.split("?")[0].endswith("simulation.nc") for h in links)
+    shot(page, "simulation", "#analyses")
