@@ -159,7 +159,9 @@ ROWS = {
     ("orbit", "--quiet"): (ORBIT, ORBIT + ["--quiet"], "quiet"),
 }
 #: options checked elsewhere: reproduce's (test_reproduce_options below) and the positional case
-ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick")}
+ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick"),
+             # serve runs until stopped: test_serve_options below (and tests/test_app.py, the real server)
+             ("serve", "--host"), ("serve", "--port"), ("serve", "--no-browser"), ("serve", "--token")}
 
 
 class _Terminal(io.StringIO):
@@ -261,3 +263,32 @@ def test_periodic_equations_are_refused_by_every_route():
         with pytest.raises(PeriodicError):
             unstable_intervals(model, 0.0, 200.0)
         assert modal(model, 0.0).eigenvalues.size  # at rest the phase stands still: frozen at phase 0
+
+
+def test_serve_options(monkeypatch):
+    """``serve`` hands --host, --port, --no-browser and --token to the app (which tests/test_app.py runs for
+    real) and refuses what it cannot serve, in one line."""
+    pytest.importorskip("uvicorn", reason="the web app needs the 'app' extra")
+    import socket
+
+    import anisorotor.app as app
+
+    seen = {}
+    monkeypatch.setattr(app, "serve", lambda host, port, open_browser, token: seen.update(
+        host=host, port=port, open_browser=open_browser, token=token))
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    assert main(["serve", "--port", str(port)]) == 0
+    assert seen == {"host": "127.0.0.1", "port": port, "open_browser": True, "token": None}
+    assert main(["serve", "--port", str(port), "--no-browser", "--token", "abcdefgh1", "--host", "0.0.0.0"]) == 0
+    assert seen == {"host": "0.0.0.0", "port": port, "open_browser": False, "token": "abcdefgh1"}
+    err = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", err)
+    assert main(["serve", "--port", "0"]) == 2 and "--port: must be between 1 and 65535" in err.getvalue()
+    assert main(["serve", "--port", str(port), "--token", "short"]) == 2 and "--token: at least 8" in err.getvalue()
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        assert main(["serve", "--port", str(busy.getsockname()[1])]) == 2
+    assert "--port: cannot listen on 127.0.0.1" in err.getvalue()

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import math
+from typing import Any
 
 import numpy as np
 
@@ -77,11 +78,11 @@ def field_error(exc: Exception) -> dict:
     return {"key": "", "message": text}
 
 
-def check(raw: dict) -> dict:
+def check(raw):
     """What the page shows of a case as it is edited: valid or the first schema error, the rotor sketch
     (PNG, the library's :func:`~anisorotor.plotting.plot_rotor`), each section drawn with mu_W, a summary.
     """
-    out: dict = {"ok": False, "error": None, "sections": sections_view(raw), "sketch": None, "summary": None}
+    out = {"ok": False, "error": None, "sections": sections_view(raw), "sketch": None, "summary": None}
     try:
         rotor = rotor_of(raw)
     except (CaseError, ValueError) as exc:
@@ -116,7 +117,7 @@ def sections_view(raw) -> dict:
     return out
 
 
-def outline(spec: SectionSpec, built) -> list:
+def outline(spec, built):
     """Outline of a section in its (eta*, zeta*) frame, mm: width along eta*, thickness along zeta*.
     A general section (moments only) is drawn as the rectangle with its principal moments, turned to
     its principal axes.
@@ -143,7 +144,7 @@ def outline(spec: SectionSpec, built) -> list:
     return (1e3 * pts).round(6).tolist()
 
 
-def to_toml(raw: dict) -> str:
+def to_toml(raw):
     """The TOML text of a (valid) raw case, in the layout of the docs, every float to its last digit:
     what the command line loads unchanged.
     """
@@ -187,8 +188,12 @@ def typed(raw: dict) -> dict:
 def section_keys() -> dict:
     """The keys each section shape takes (the schema's own table), for the section forms."""
     out = {}
-    for shape, (need, alternatives) in _SECTION_KEYS.items():
-        keys = sorted(need) + sorted(set().union(*alternatives) - need) + ["area", "shear_coefficient"]
+    table: dict[str, Any] = _SECTION_KEYS
+    for shape, (need, alternatives) in table.items():
+        extra: set[str] = set()
+        for alt in alternatives:
+            extra |= alt
+        keys = sorted(need) + sorted(extra - need) + ["area", "shear_coefficient"]
         if shape == "general":
             keys.insert(2, "i_eta_zeta")
         out[shape] = list(dict.fromkeys(keys))

@@ -21,7 +21,7 @@ def _thin(*arrays, limit: int = MAX_POINTS):
 
 
 def figure(data, title: str, xlabel: str, ylabel: str, **layout) -> dict:
-    base = {"title": {"text": title, "font": {"size": 14}}, "xaxis": {"title": {"text": xlabel}},
+    base: dict = {"title": {"text": title, "font": {"size": 14}}, "xaxis": {"title": {"text": xlabel}},
             "yaxis": {"title": {"text": ylabel}}, "margin": {"l": 60, "r": 20, "t": 40, "b": 50},
             "hovermode": "closest", "legend": {"font": {"size": 10}}}
     for k, v in layout.items():
@@ -43,7 +43,8 @@ def modal_view(res, modes: int = 6) -> dict:
         rows.append({"mode": k + 1, "re": lam.real, "im": lam.imag, "whirl": "forward" if res.whirl[i] > 0
                      else "backward", "fixed": abs(abs(lam.imag) + res.whirl[i] * res.speed)})
     n = min(modes, len(p))
-    data, layout = [], {}
+    data: list = []
+    layout: dict = {}
     for k, i in enumerate(p[:n]):
         nodes, z, e = res.shape(i)
         x = res.positions[nodes] if res.positions is not None else nodes

@@ -19,6 +19,8 @@ def register(sub, common):
 
 def cmd_serve(args):
     count(args.port, "--port", 1, 65535)
+    if args.token is not None and (len(args.token) < 8 or not all(c.isalnum() or c in "-_.~" for c in args.token)):
+        raise UsageError("--token: at least 8 letters, digits or -_.~ (it goes into the page's address)")
     try:
         import starlette  # noqa: F401
         import uvicorn  # noqa: F401
