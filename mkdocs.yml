@@ -31,6 +31,7 @@ nav:
       - Floquet stability: floquet.md
       - Time domain: time-domain.md
       - Distributed mass and ROSS: distributed.md
+      - The web app: app.md
   - API reference:
       - Overview: api/index.md
       - anisorotor: api/anisorotor.md
@@ -61,6 +62,16 @@ nav:
           - plotting: api/plotting.md
           - plotting_floquet: api/plotting_floquet.md
           - plotting_time: api/plotting_time.md
+      - Front ends:
+          - frontend: api/frontend.md
+          - app: api/app.md
+          - app.server: api/app.server.md
+          - app.cases: api/app.cases.md
+          - app.analyses: api/app.analyses.md
+          - app.views: api/app.views.md
+          - app.jobs: api/app.jobs.md
+          - app.render: api/app.render.md
+          - app.schema: api/app.schema.md
 
 markdown_extensions:
   - admonition
