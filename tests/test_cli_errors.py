@@ -126,6 +126,9 @@ def test_exit_status_from_a_real_process():
     (["floquet", "flexible3-mu03", "--speed", "87", "--steps", "100000000"], "steps"),
     (["chart", "model3", "--vary", "sections.flat.anisotropy=0:0.5:3", "--from", "0", "--to", "2",
       "--steps", "1000000000"], "--steps"),
+    # each count within its bound, the chart (1e9 points) not: refused before any rotor is built
+    (["chart", "model3", "--vary", "sections.flat.anisotropy=0:0.5:100000", "--from", "0", "--to", "2",
+      "--steps", "10000"], "--vary N x --steps"),
     (["spectral-map", "model1", "--from", "10", "--to", "100", "--steps", "5", "--revolutions", "1000000000"],
      "--revolutions"),
     (["modal", "model3", "--set", "model.shaft=\"distributed\"", "--set", "material.density=7800",

@@ -14,8 +14,22 @@ from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
-#: worker threads: the analyses use the cores themselves (numba, LAPACK)
+#: worker threads where numba's parallel kernels may run in two threads at once (the analyses use the
+#: cores themselves: numba, LAPACK); else one, and other tabs' jobs wait their turn ("queued")
 WORKERS = 2
+
+
+def threadsafe_numba() -> bool:
+    """Whether numba has a thread-safe threading layer here (OpenMP or TBB): its fallback, the workqueue
+    layer, aborts the process when two threads launch parallel kernels at once.
+    """
+    for layer in ("omppool", "tbbpool"):
+        try:
+            __import__(f"numba.np.ufunc.{layer}")
+            return True
+        except ImportError:
+            continue
+    return False
 #: finished jobs kept for their downloads
 KEEP = 64
 
@@ -61,7 +75,9 @@ class Job:
 class JobManager:
     """Jobs of every tab, run on :data:`WORKERS` threads."""
 
-    def __init__(self, workers: int = WORKERS, keep: int = KEEP, describe_error=None):
+    def __init__(self, workers: int | None = None, keep: int = KEEP, describe_error=None):
+        if workers is None:
+            workers = WORKERS if threadsafe_numba() else 1
         self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="anisorotor-job")
         self._jobs: OrderedDict[str, Job] = OrderedDict()
         self._lock = threading.Lock()

@@ -194,6 +194,8 @@ def _endpoint(app: App, method):
         except (CaseError, RotorError, JobError, ValueError, KeyError, TypeError) as exc:
             # bad input (the command line's exit status 2): the field and the reason, never a traceback
             return JSONResponse({"error": describe(exc)}, 400)
+        except Exception as exc:  # a bug, not bad input: one line, as the command line's internal error
+            return JSONResponse({"error": {"key": "", "message": f"internal error: {type(exc).__name__}: {exc}"}}, 500)
         return JSONResponse(plain(out)) if isinstance(out, dict) else out
 
     return handle
