@@ -161,6 +161,21 @@ def test_two_tabs_keep_their_own_case_and_results(browser, server):
         context.close()
 
 
+def test_modes_and_floquet_multipliers_on_screen(page):
+    open_case(page, "friswell-5.9.1")
+    run(page, "modal", speed=300)
+    page.wait_for_selector("#job-status[data-state=done]")
+    page.wait_for_selector("#plot-modal-modes .main-svg")
+    assert json.loads(page.text_content("#json-modal")) == cli_json("modal", "friswell-5.9.1", "--speed", "300")
+    shot(page, "modal", "#analyses")
+    open_case(page, "flexible3-mu03")
+    run(page, "floquet", speed=140)
+    page.wait_for_selector("#result-floquet")
+    page.wait_for_selector("#plot-floquet-multipliers .main-svg")
+    assert "spectral radius" in page.text_content("#result-floquet")
+    shot(page, "floquet", "#analyses")
+
+
 def test_simulation_orbit_and_spectrum_on_screen(page):
     open_case(page, "model3")
     run(page, "simulation", speed=50, duration=1)

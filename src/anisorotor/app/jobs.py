@@ -30,8 +30,8 @@ def threadsafe_numba() -> bool:
         except ImportError:
             continue
     return False
-#: finished jobs kept for their downloads
-KEEP = 64
+#: finished jobs kept for their downloads (a simulation's records can take tens of MB)
+KEEP = 16
 
 
 class Cancelled(Exception):

@@ -4,16 +4,12 @@
 
 const S = { info: null, case: null, job: null, poll: null, checkTimer: null, session: tabSession() };
 
-// one id per browser tab (sessionStorage is per tab): the server keeps each tab's jobs apart
+// one id per page load, kept in memory only: the server keeps each tab's jobs apart (a tab duplicated by the
+// browser copies its sessionStorage, so the id cannot live there; the case does, for a reload)
 function tabSession() {
-  let s = sessionStorage.getItem("anisorotor-session");
-  if (!s) {
-    const b = new Uint8Array(16);
-    crypto.getRandomValues(b);
-    s = Array.from(b, (x) => x.toString(16).padStart(2, "0")).join("");
-    sessionStorage.setItem("anisorotor-session", s);
-  }
-  return s;
+  const b = new Uint8Array(16);
+  crypto.getRandomValues(b);
+  return Array.from(b, (x) => x.toString(16).padStart(2, "0")).join("");
 }
 
 function el(tag, attrs = {}, ...children) {
