@@ -107,6 +107,22 @@ def test_misspelt_key_in_an_upload_shows_did_you_mean_beside_it(page):
     shot(page, "error", "#form-material")
 
 
+def test_a_rotor_built_from_an_empty_case_in_the_forms(page):
+    page.click("#empty")
+    err = page.wait_for_selector(".field-error")
+    assert page.get_attribute("#case-status", "data-valid") == "false"
+    assert err.evaluate("e => e.parentElement.dataset.path") in ("sections", "elements", "bearings")
+    page.click("#form-sections button:has-text('+ section')")
+    for _ in range(2):
+        page.click("#form-elements button:has-text('+ element')")
+        page.click("#form-bearings button:has-text('+ bearing')")
+    edit(page, "bearings.1.node", "2")
+    page.wait_for_selector("#case-status[data-valid=true]")
+    assert page.get_attribute("#sketch", "src").startswith("data:image/png;base64,")
+    assert "mu_W = 0.0000" in page.text_content("span.mu[data-section=section0]")  # a circle
+    assert "2 elements, 0 disks, 2 bearings" in page.text_content("#summary")
+
+
 def test_chart_cancelled_then_run_to_the_end_with_progress(page):
     open_case(page, "model3")
     params = {"key": "sections.flat.anisotropy", "start": 0.05, "stop": 0.6, "values": 800, "from": 0.5,

@@ -118,7 +118,8 @@ function tableFields(table) { return S.info.schema[table].fields; }
 
 function scalarsForm(legend, table, path, fieldsFilter) {
   const obj = getPath(path) || {};
-  const fs = el("fieldset", { id: `form-${table || "general"}` }, el("legend", { text: legend }));
+  const fs = el("fieldset", { id: `form-${table || "general"}`, "data-path": table || null },
+    el("legend", { text: legend }));
   const fields = tableFields(table).filter(fieldsFilter || (() => true));
   const known = new Set(tableFields(table).map((f) => f.name));
   for (const f of fields) fs.append(fieldBox([...path, f.name], f, obj[f.name]));
@@ -129,7 +130,7 @@ function scalarsForm(legend, table, path, fieldsFilter) {
 }
 
 function sectionsForm() {
-  const fs = el("fieldset", { id: "form-sections" }, el("legend", { text: "Sections" }));
+  const fs = el("fieldset", { id: "form-sections", "data-path": "sections" }, el("legend", { text: "Sections" }));
   const secs = S.case.sections || {};
   const fields = Object.fromEntries(tableFields("sections").map((f) => [f.name, f]));
   for (const [name, sec] of Object.entries(secs)) {
@@ -189,7 +190,7 @@ const NEW_ITEM = {
 };
 
 function listForm(legend, table) {
-  const fs = el("fieldset", { id: `form-${table}` }, el("legend", { text: legend }));
+  const fs = el("fieldset", { id: `form-${table}`, "data-path": table }, el("legend", { text: legend }));
   const items = S.case[table] || [];
   const fields = tableFields(table);
   const head = el("tr", {}, el("th", { text: "#" }),
@@ -260,8 +261,9 @@ function showError(err) {
     const target = document.querySelector(`#editor [data-path="${CSS.escape(parts.join("."))}"]`);
     if (target) {
       const span = el("span", { class: "field-error", "data-for": err.key, text: err.message });
+      const inside = target.tagName === "TR" || target.tagName === "FIELDSET";
       (target.tagName === "TR" ? target.lastElementChild : target).insertAdjacentElement(
-        target.tagName === "TR" ? "beforeend" : "afterend", span);
+        inside ? "beforeend" : "afterend", span);
       break;
     }
     parts = parts.slice(0, -1);
