@@ -41,8 +41,9 @@ def modal_view(res, modes: int = 6) -> dict:
     tiny = 1e-9 * max(1.0, float(np.max(np.abs(res.eigenvalues))))  # round-off shown as 0, as `anisorotor modal`
     for k, i in enumerate(p):
         lam = res.eigenvalues[i]
-        rows.append({"mode": k + 1, "re": 0.0 if abs(lam.real) < tiny else lam.real, "im": lam.imag, "whirl": "forward" if res.whirl[i] > 0
-                     else "backward", "fixed": abs(abs(lam.imag) + res.whirl[i] * res.speed)})
+        rows.append({"mode": k + 1, "re": 0.0 if abs(lam.real) < tiny else lam.real, "im": lam.imag,
+                     "whirl": "forward" if res.whirl[i] > 0 else "backward",
+                     "fixed": abs(abs(lam.imag) + res.whirl[i] * res.speed)})
     n = min(modes, len(p))
     data: list = []
     layout: dict = {}
