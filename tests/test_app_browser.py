@@ -155,6 +155,15 @@ def test_downloaded_case_loads_in_the_cli(page, tmp_path):
     assert got == cli_json("check", "model3", "--set", "sections.flat.anisotropy=0.5")
 
 
+def test_an_unreasonable_request_is_refused_beside_its_field(page):
+    open_case(page, "model3")
+    run(page, "chart", key="sections.flat.anisotropy", values=100000, steps=10000)  # 1e9 points
+    err = page.wait_for_selector('form.panel[data-analysis=chart] .field-error[data-for="steps"]')
+    assert "1e+09 points, more than 1e+07" in err.text_content()
+    assert err.evaluate("e => e.previousElementSibling.name") == "steps"
+    assert page.get_attribute("#job-status", "data-state") == "refused"
+
+
 def test_two_tabs_keep_their_own_case_and_results(browser, server):
     context = browser.new_context(viewport={"width": 1400, "height": 1000})
     try:

@@ -367,9 +367,9 @@ async function run(form) {
     status.textContent = `refused: ${err.key ? err.key + ": " : ""}${err.message}`;
     status.dataset.state = "refused";
     const target = err.key && form.querySelector(`[name="${CSS.escape(err.key)}"]`);
-    form.append(el("span", { class: "field-error", "data-for": err.key || "", text:
-      `${err.key ? err.key + ": " : ""}${err.message}` }));
-    if (target) target.focus();
+    const span = el("span", { class: "field-error", "data-for": err.key || "", text:
+      `${err.key ? err.key + ": " : ""}${err.message}` });
+    if (target) { target.insertAdjacentElement("afterend", span); target.focus(); } else form.append(span);
   }
 }
 
@@ -395,8 +395,10 @@ function showJob(job) {
   if (job.state === "error") {
     const form = document.querySelector(`form.panel[data-analysis="${job.analysis}"]`);
     form.querySelectorAll(".field-error").forEach((e) => e.remove());
-    form.append(el("span", { class: "field-error", "data-for": job.error.key, text:
-      `${job.error.key ? job.error.key + ": " : ""}${job.error.message}` }));
+    const target = job.error.key && form.querySelector(`[name="${CSS.escape(job.error.key)}"]`);
+    const span = el("span", { class: "field-error", "data-for": job.error.key, text:
+      `${job.error.key ? job.error.key + ": " : ""}${job.error.message}` });
+    if (target) target.insertAdjacentElement("afterend", span); else form.append(span);
   }
   if (job.state === "done" && job.view) showResult(job);
 }
