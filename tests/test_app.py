@@ -144,7 +144,7 @@ def test_tabs_do_not_see_each_others_jobs(server):
 
 def test_cancel_stops_a_chart_at_its_next_step(server):
     raw = load_raw("model3")[1]
-    params = {"key": "sections.flat.anisotropy", "start": "0.05", "stop": "0.6", "values": "400", "from": "0.5",
+    params = {"key": "sections.flat.anisotropy", "start": "0.05", "stop": "0.6", "values": "4000", "from": "0.5",
               "to": "1.5", "steps": "400", "normalized": True}
     status, job = server.request("/api/jobs", {"session": "testsession0002", "analysis": "chart", "case": raw,
                                                "params": params}, session="testsession0002")
