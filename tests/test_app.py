@@ -154,7 +154,8 @@ def test_cancel_stops_a_chart_at_its_next_step(server):
     assert status == 400 and "still running" in out["error"]["message"]
     server.request(f"/api/jobs/{job['id']}/cancel", {}, session="testsession0002")
     done = server.wait(job["id"], "testsession0002")
-    assert done["state"] == "cancelled" and done["done"] < done["total"]
+    # stopped before its last row (or before its first: the chart builds every value's rotor first)
+    assert done["state"] == "cancelled" and (done["total"] == 0 or done["done"] < done["total"])
 
 
 def test_token_required_off_localhost():
