@@ -82,10 +82,18 @@ def quadratic_modes(m, d, c, k: int, sigma: complex = 0.0, v0=None, tol: float =
         raise ValueError(f"modes: need 1 <= k <= {2 * n - 2} eigenvalues for {n} coordinates, got {k}")
     sigma = complex(sigma) if np.iscomplexobj(sigma) and complex(sigma).imag else float(np.real(sigma))
     op = _shift_invert(scipy.sparse.csr_matrix(m), scipy.sparse.csr_matrix(d), scipy.sparse.csr_matrix(c), sigma)
-    if v0 is not None:
-        v0 = np.asarray(v0, dtype=op.dtype)
-    nu, z = scipy.sparse.linalg.eigs(op, k=k, which="LM", v0=v0, tol=tol,
-                                     ncv=min(2 * n, max(2 * k + 1, 20)))
+    # a fixed start vector where none is given: the same modes on every run (ARPACK's own is random)
+    v0 = np.random.default_rng(0).standard_normal(2 * n) if v0 is None else np.asarray(v0)
+    v0 = v0.astype(op.dtype)
+    for ncv in (max(2 * k + 1, 20), max(4 * k + 1, 60)):  # more Lanczos vectors if a cluster stalls it
+        try:
+            nu, z = scipy.sparse.linalg.eigs(op, k=k, which="LM", v0=v0, tol=tol, ncv=min(2 * n, ncv),
+                                             maxiter=max(1000, 20 * n))
+            break
+        except scipy.sparse.linalg.ArpackNoConvergence:
+            continue
+    else:
+        raise np.linalg.LinAlgError(f"modes: the Arnoldi iteration did not converge to {k} eigenvalues near {sigma}")
     lam = sigma + 1.0 / nu
     order = np.lexsort((-lam.imag, np.round(np.abs(lam - sigma), 9)))
     z = z[:, order]
