@@ -210,3 +210,16 @@ def test_simulation_orbit_and_spectrum_on_screen(page):
     links = [a.get_attribute("href") for a in page.locator("#result-simulation .downloads a").all()]
     assert any(h.split("?")[0].endswith("simulation.nc") for h in links)
     shot(page, "simulation", "#analyses")
+
+
+def test_tabulated_bearing_coefficients_edit_as_lists(page):
+    """A coefficient tabulated over speed shows as "a, b, c" and is edited as a list; a list of the wrong
+    length is refused beside its field."""
+    open_case(page, "journal-generator")
+    speeds = page.input_value('[data-path="bearings.0.speeds"]')
+    assert [float(x) for x in speeds.split(", ")[:2]] == [100.0, 150.0] and len(speeds.split(", ")) == 9
+    edit(page, "bearings.0.damping_zy", ", ".join(["-500"] * 9))
+    page.wait_for_selector("#case-status[data-valid=true]")
+    edit(page, "bearings.0.damping_zy", "-500, -400")
+    err = page.wait_for_selector('.field-error[data-for="bearings.0.damping_zy"]')
+    assert "'speeds' has 9" in err.text_content()

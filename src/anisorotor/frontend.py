@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 __all__ = ["RequestError", "finite_speed", "positive", "count", "write_dataset", "parse_vary", "check_chart_size",
-           "wants_floquet", "stability_scan", "chart", "plain", "DEFAULT_GRID", "MAX_CHART_POINTS"]
+           "wants_floquet", "stability_scan", "chart", "plain", "DEFAULT_GRID", "MAX_CHART_POINTS",
+           "rest_frequencies"]
 
 #: scan points before refinement when none are given: eigenvalues are cheap, Floquet multipliers are not
 DEFAULT_GRID = {"eigen": 2001, "floquet": 401}
@@ -168,3 +169,16 @@ def plain(obj):
     if isinstance(obj, np.ndarray):
         return plain(obj.tolist())
     return obj
+
+
+def rest_frequencies(rotor) -> tuple[list[float], str]:
+    """The natural frequencies at rest (rad/s) for a case summary, and a note where there are none:
+    a bearing table that does not reach speed 0 has no coefficients at rest.
+    """
+    from .modal import natural_frequencies
+    from .speed_table import SpeedTableError
+
+    try:
+        return [float(w) for w in natural_frequencies(rotor)], ""
+    except SpeedTableError as exc:
+        return [], f"no natural frequencies at rest: {exc}"

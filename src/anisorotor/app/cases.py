@@ -17,7 +17,7 @@ import numpy as np
 
 from ..io import (_SECTION_KEYS, CaseError, SectionSpec, build_rotor, builtin_text, dumps_case, list_cases,
                   loads_raw, validate)
-from ..modal import natural_frequencies
+from ..frontend import rest_frequencies
 from .render import figure_bytes
 
 #: the largest TOML upload, bytes (the built-in cases are 1 to 3 kB)
@@ -92,10 +92,10 @@ def check(raw):
 
     out["ok"] = True
     out["sketch"] = "data:image/png;base64," + base64.b64encode(figure_bytes(lambda: plot_rotor(rotor), "png")).decode()
-    wn = natural_frequencies(rotor)
+    wn, note = rest_frequencies(rotor)
     out["summary"] = {"name": rotor.name, "total_length": rotor.total_length, "elements": len(rotor.elements),
                       "disks": len(rotor.disks), "bearings": len(rotor.bearings), "nodes": len(rotor.node_positions),
-                      "natural_frequencies": [float(w) for w in wn[:6]]}
+                      "natural_frequencies": wn[:6], **({"note": note} if note else {})}
     return out
 
 

@@ -18,6 +18,10 @@ UNITS = {
     "mass": "kg", "polar_inertia": "kg m^2", "axial_inertia": "kg m^2", "inertia_ratio": "Theta_p/Theta_a",
     "eccentricity": "m", "eccentricity_angle_deg": "deg", "eccentricity_angle": "rad", "clearance": "m",
     "stiffness_z": "N/m", "stiffness_y": "N/m", "damping_z": "N s/m", "damping_y": "N s/m",
+    "stiffness_zy": "N/m", "stiffness_yz": "N/m", "damping_zy": "N s/m", "damping_yz": "N s/m", "speeds": "rad/s",
+    "pedestal_mass": "kg", "support_stiffness_z": "N/m", "support_stiffness_y": "N/m",
+    "support_damping_z": "N s/m", "support_damping_y": "N s/m", "axial_inertia_z": "kg m^2",
+    "axial_inertia_y": "kg m^2", "principal_angle_deg": "deg", "principal_angle": "rad",
     "internal_alpha_m": "1/s", "internal_alpha_c": "s", "external_coefficient": "N s/m",
 }
 
@@ -30,9 +34,11 @@ TABLES = {
 
 
 def _kind(annotation) -> tuple[str, list]:
-    if typing.get_origin(annotation) in (dict, list):
+    if typing.get_origin(annotation) is dict:
         return "other", []
     args = [a for a in typing.get_args(annotation) if a is not type(None)]
+    if all(typing.get_origin(a) is list for a in (args or [annotation])):
+        return "numbers", []  # a list of numbers (a bearing's speeds)
     if typing.get_origin(annotation) is typing.Literal:
         return "choice", list(typing.get_args(annotation))
     if args and typing.get_origin(args[0]) is typing.Literal:
@@ -42,12 +48,15 @@ def _kind(annotation) -> tuple[str, list]:
 
 
 def fields(model) -> list[dict]:
-    """The form fields of one table (scalars only: nested tables are forms of their own)."""
+    """The form fields of one table: numbers (or a list of them, written "a, b, c", where the key takes
+    one: a coefficient tabulated over speed), whole numbers, text, choices, true/false; a nested table
+    (a disk's blades) is a field of kind "other", edited as JSON.
+    """
     out = []
     for name, info in model.model_fields.items():
         kind, options = _kind(info.annotation)
-        if kind == "other":
-            continue
+        if kind == "other" and typing.get_origin(info.annotation) is dict:
+            continue  # the case's own tables (sections, ...) are forms of their own
         default = None if info.is_required() else info.default
         out.append({"name": name, "kind": kind, "options": options, "required": info.is_required(),
                     "default": default if isinstance(default, (int, float, str, bool)) else None,
@@ -57,4 +66,6 @@ def fields(model) -> list[dict]:
 
 def schema() -> dict:
     """Every table's fields and shape (one, named or many), for the page."""
-    return {table: {"fields": fields(model), "shape": shape} for table, (model, shape) in TABLES.items()}
+    # the case's top level lists its own scalars only: its tables (sections, elements, ...) have forms of their own
+    return {table: {"fields": [f for f in fields(model) if table or f["name"] not in TABLES], "shape": shape}
+            for table, (model, shape) in TABLES.items()}

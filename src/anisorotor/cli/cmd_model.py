@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..frontend import chart, check_chart_size, parse_vary, stability_scan, wants_floquet
+from ..frontend import chart, check_chart_size, parse_vary, rest_frequencies, stability_scan, wants_floquet
 from ..io import list_cases, load_raw
-from ..modal import natural_frequencies
 from . import QUIET, UsageError
 from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, save_figure,
                      speed_range, write_dataset, write_outputs)
@@ -98,12 +97,12 @@ def cmd_check(args):
 
     rotor = rotor_from_args(args)
     label, raw = load_raw(args.case)
-    wn = natural_frequencies(rotor)
+    wn, note = rest_frequencies(rotor)
     pos = rotor.node_positions
     if args.json:
         print_json({"name": rotor.name, "elements": len(rotor.elements), "disks": len(rotor.disks),
                     "bearings": len(rotor.bearings), "total_length": rotor.total_length,
-                    "natural_frequencies": wn})
+                    "natural_frequencies": wn, **({"note": note} if note else {})})
         return 0
     print(f"{label}: {rotor.name or '(unnamed)'}: valid")
     print(f"total length {rotor.total_length:.4g} m, {len(rotor.elements)} elements, "
@@ -121,11 +120,17 @@ def cmd_check(args):
                   f"{d.axial_inertia:16.4e}  {d.eccentricity:.3e}")
     print("\nbearing  node  x [m]    kind")
     for k, b in enumerate(rotor.bearings):
-        kind = (f"flexible c_z={b.stiffness_z:.4g} c_y={b.stiffness_y:.4g} N/m" if isinstance(b, FlexibleBearing)
-                else b.kind)
+        kind = b.kind if not isinstance(b, FlexibleBearing) else (
+            "flexible, {} tabulated over {:g}..{:g} rad/s".format(", ".join(b.table.names), *b.table.range)
+            if b.is_speed_dependent else f"flexible c_z={b.stiffness_z:.4g} c_y={b.stiffness_y:.4g} N/m"
+            + (" cross-coupled" if b.stiffness_zy or b.stiffness_yz or b.damping_zy or b.damping_yz else "")
+            + (" on a pedestal" if b.has_pedestal else ""))
         print(f"{k:7d}  {b.node:4d}  {pos[b.node]:7.4f}  {kind}")
-    print("\nnatural frequencies at rest: " + ", ".join(f"{w:.2f}" for w in wn) + " rad/s")
-    print("                             " + ", ".join(f"{w / 2 / np.pi:.2f}" for w in wn) + " Hz")
+    if note:
+        print("\n" + note)
+    else:
+        print("\nnatural frequencies at rest: " + ", ".join(f"{w:.2f}" for w in wn) + " rad/s")
+        print("                             " + ", ".join(f"{w / 2 / np.pi:.2f}" for w in wn) + " Hz")
 
 
 def _few_modes_options(p, below: bool):
@@ -205,12 +210,16 @@ def cmd_stability(args):
     if args.json:
         print_json(res.to_dict())
         return 0
-    w1 = res.natural_frequencies[0]
-    print("natural frequencies at rest [rad/s]: " + ", ".join(f"{w:.2f}" for w in res.natural_frequencies))
+    if len(res.natural_frequencies):
+        print("natural frequencies at rest [rad/s]: " + ", ".join(f"{w:.2f}" for w in res.natural_frequencies))
+    else:
+        print("natural frequencies at rest: none (a bearing table does not reach speed 0)")
     if not res.unstable:
         print(f"stable in [{lo:g}, {hi:g}] rad/s ({res.method})")
     for a, b in res.unstable:
-        print(f"unstable {a:.6g} .. {b:.6g} rad/s  ({a / w1:.4f} .. {b / w1:.4f} omega_1)")
+        units = (f"  ({a / res.natural_frequencies[0]:.4f} .. {b / res.natural_frequencies[0]:.4f} omega_1)"
+                 if len(res.natural_frequencies) else "")
+        print(f"unstable {a:.6g} .. {b:.6g} rad/s{units}")
 
 
 def cmd_campbell(args):

@@ -74,7 +74,18 @@ function parseValue(field, text) {
   if (field.kind === "text") return text;
   const t = text.trim();
   if (t === "") return undefined;
+  if (field.kind === "other") { try { return JSON.parse(t); } catch (e) { return text; } }
+  if (field.kind === "numbers" || t.includes(",")) {  // a list: "a, b, c" (brackets optional)
+    const parts = t.replace(/^\[|\]$/g, "").split(",").map((x) => x.trim());
+    return parts.every((x) => NUMBER.test(x)) ? parts.map(Number) : text;
+  }
   return NUMBER.test(t) ? Number(t) : text;  // not a number: sent as text, and the schema says why
+}
+
+function shown(field, value) {
+  if (value === undefined) return "";
+  if (field.kind === "other") return JSON.stringify(value);
+  return Array.isArray(value) ? value.join(", ") : String(value);
 }
 
 function fieldInput(path, field, value) {
@@ -91,7 +102,7 @@ function fieldInput(path, field, value) {
       input.value = String(value);
     }
   } else {
-    input = el("input", { "data-path": key, value: value === undefined ? "" : String(value),
+    input = el("input", { "data-path": key, value: shown(field, value),
       placeholder: field.default !== null && field.default !== undefined ? String(field.default) : "" });
   }
   const onEdit = () => setPath(path, parseValue(field, input.value));
