@@ -50,7 +50,7 @@ from .scanning import RHO_TOL, boundary, growing, intervals_from_mask, outside_u
 from .stability import ChartResult, StabilityResult
 
 __all__ = ["floquet", "FloquetResult", "floquet_unstable_intervals", "floquet_chart", "FloquetChartResult",
-           "steps_per_period", "Floquet", "TOL", "ACCURACY"]
+           "steps_per_period", "Floquet", "TOL", "ACCURACY", "needs_floquet", "rho_indicator"]
 
 #: default tolerance on the spectral radius for the classification
 TOL = RHO_TOL
@@ -331,6 +331,35 @@ def _spectral_radius(fq, speeds, steps=None, accuracy=ACCURACY):
     return np.abs(np.linalg.eigvals(psi)).max(axis=-1), n
 
 
+def rho_indicator(fq, steps=None, accuracy: float = ACCURACY, tol: float = TOL):
+    """``Omega -> rho(Omega) - 1 - tol``, the signed indicator of instability (positive: unstable) that
+    :func:`anisorotor.scanning.boundary` refines; ``fq`` a :class:`Floquet`, speeds in rad/s (> 0).
+    """
+    def f(w):
+        return float(_spectral_radius(fq, [w], steps, accuracy)[0][0]) - 1.0 - tol
+
+    return f
+
+
+def needs_floquet(rotor, method: str = "auto") -> bool:
+    """Whether a stability analysis of ``rotor`` takes the Floquet route: ``method`` "floquet", or "auto" and
+    the rotor has no frame in which its equations are time-invariant (eigenvalues wherever there is one).
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> needs_floquet(load_case("model3")), needs_floquet(load_case("flexible3-mu03"))
+    (False, True)
+    """
+    if method not in ("auto", "eigen", "floquet"):
+        raise ValueError(f"method: expected auto, eigen or floquet, got {method!r}")
+    if method != "auto":
+        return method == "floquet"
+    from .equations import time_invariant_frame
+
+    return time_invariant_frame(rotor) is None
+
+
 def _rest_growth(fq):
     a = fq.phase_matrices(np.array([0.0])).state_matrix(0.0)[0]
     return float(np.max(np.linalg.eigvals(a).real))
@@ -477,8 +506,8 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
         bad = outside_unit_circle(rho, tol)
         row_b = []
         if refine:
-            def f(x, fq=fq, scale=(w[0] if normalized else 1.0)):
-                return float(_spectral_radius(fq, [x * scale], steps, accuracy)[0][0]) - 1.0 - tol
+            def f(x, rho=rho_indicator(fq, steps, accuracy, tol), scale=(w[0] if normalized else 1.0)):
+                return rho(x * scale)
 
             for j in np.flatnonzero(np.diff(bad.astype(int))):
                 if speeds[j] > 0:

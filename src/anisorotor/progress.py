@@ -13,6 +13,8 @@ class Progress:
     --------
     >>> p = Progress("chart", quiet=True)
     >>> p(1, 2); p(2, 2)
+
+    ``progress(done, total, note)`` shows ``note`` (e.g. a rate) after the bar.
     """
 
     def __init__(self, label: str = "", quiet: bool = False, stream=None):
@@ -22,7 +24,7 @@ class Progress:
         self.start = time.perf_counter()
         self._last = 0.0
 
-    def __call__(self, done: int, total: int) -> None:
+    def __call__(self, done: int, total: int, note: str = "") -> None:
         if not self.enabled or total <= 0:
             return
         now = time.perf_counter()
@@ -33,7 +35,8 @@ class Progress:
         elapsed = now - self.start
         left = elapsed / frac - elapsed if frac > 0 else float("nan")
         bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
-        self.stream.write(f"\r{self.label} [{bar}] {100 * frac:5.1f}%  {elapsed:5.1f} s, ~{left:5.1f} s left ")
+        self.stream.write(f"\r{self.label} [{bar}] {100 * frac:5.1f}%  {elapsed:5.1f} s, ~{left:5.1f} s left "
+                          + (f" {note} " if note else ""))
         if done >= total:
             self.stream.write("\n")
         self.stream.flush()

@@ -34,7 +34,7 @@ from .modal import natural_frequencies, time_invariant_equations
 from .scanning import GROWTH_TOL, boundary, growing, intervals_from_mask  # noqa: F401  (GROWTH_TOL: public here too)
 
 __all__ = ["growth_rate", "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
-           "divergence_speeds"]
+           "divergence_speeds", "growth_indicator"]
 
 
 
@@ -48,6 +48,13 @@ def growth_rate(sys: LinearSystem, speeds) -> tuple[np.ndarray, np.ndarray]:
 def _indicator(sys, speed):
     g, s = growth_rate(sys, np.array([speed]))
     return float(g[0] - GROWTH_TOL * max(s[0], 1.0))
+
+
+def growth_indicator(sys: LinearSystem):
+    """``Omega -> max Re(lambda) - GROWTH_TOL max(|lambda|_max, 1)``, the signed indicator of instability
+    (positive: unstable) that :func:`anisorotor.scanning.boundary` refines, for time-invariant equations.
+    """
+    return lambda speed: _indicator(sys, speed)
 
 
 def divergence_speeds(sys: LinearSystem, lo: float = 0.0, hi: float = np.inf) -> np.ndarray:
@@ -152,7 +159,7 @@ def rest_frequencies(sys: LinearSystem) -> np.ndarray:
 
 
 def _refine(sys, a, b, rtol):
-    return boundary(lambda w: _indicator(sys, w), a, b, rtol)
+    return boundary(growth_indicator(sys), a, b, rtol)
 
 
 # --------------------------------------------------------------------- charts

@@ -155,13 +155,9 @@ def cmd_modal(args):
 
 
 def _wants_floquet(rotor, method):
-    if method == "eigen":
-        return False
-    if method == "floquet":
-        return True
-    from ..equations import time_invariant_frame
+    from ..floquet import needs_floquet
 
-    return time_invariant_frame(rotor) is None  # eigenvalues wherever a frame is time-invariant
+    return needs_floquet(rotor, method)  # eigenvalues wherever a frame is time-invariant
 
 
 def cmd_stability(args):
