@@ -1,0 +1,146 @@
+"""Subcommand ``sweep``: a grid and/or Monte Carlo of case keys against speed, on Dask, into Zarr."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import numpy as np
+
+from . import QUIET, UsageError
+from .common import check_plot_path, count, print_json, save_figure, speed_range
+
+_MEMORY = ("A worker holds one chunk: its results take about CHUNK x STEPS x 21 bytes (Floquet; 9 for eigen), "
+           "plus one point's working set (for Floquet the phase grid, 48 n^2 N bytes for n states and N steps); "
+           "the client holds only the list of chunks.")
+
+
+def register(sub, common):
+    p = sub.add_parser(
+        "sweep", parents=[common, QUIET],
+        help="stability over a grid and/or random samples of case keys, against speed, into a Zarr store",
+        description="Today's chart analysis (eigenvalues or Floquet, chosen as by 'chart') at every point of a "
+                    "grid of --vary keys times --samples draws of --sample keys, in chunks on Dask, written "
+                    "chunk by chunk into a Zarr store (xarray.open_zarr reads it). " + _MEMORY)
+    p.add_argument("case")
+    p.add_argument("--vary", action="append", default=[], metavar="KEY=START:STOP:N",
+                   help="a grid dimension (repeatable)")
+    p.add_argument("--sample", action="append", default=[], metavar="KEY=DIST",
+                   help="a sampled key: normal:MEAN:SD, uniform:A:B or lognormal:MU:SIGMA (repeatable)")
+    p.add_argument("--samples", type=int, default=0, help="draws of the --sample keys (the dimension 'sample')")
+    p.add_argument("--seed", type=int, default=0, help="draw s comes from numpy default_rng([SEED, s])")
+    p.add_argument("--from", dest="lo", type=float, required=True,
+                   help="speed (rad/s, or Omega/omega_1 with --normalized)")
+    p.add_argument("--to", dest="hi", type=float, required=True)
+    p.add_argument("--steps", type=int, default=100, help="speed points")
+    p.add_argument("--normalized", action="store_true", help="speeds in units of each point's omega_1 at rest")
+    p.add_argument("--method", choices=["auto", "eigen", "floquet"], default="auto")
+    p.add_argument("--what", choices=["chart", "onset"], default="chart",
+                   help="onset: also the first unstable speed of each point, refined by Brent's method")
+    p.add_argument("--store", required=True, metavar="DIR.zarr", help="the Zarr store (a folder)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="a LocalCluster of K worker processes (default: one per core unless --scheduler)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on an existing Dask cluster")
+    p.add_argument("--connect-timeout", type=float, default=10.0, help="seconds to wait for --scheduler")
+    p.add_argument("--in-process", action="store_true", help="no Dask cluster: run the chunks in this process")
+    p.add_argument("--chunk", type=int, default=None, help="at most P parameter points per chunk (default 100)")
+    p.add_argument("--resume", action="store_true", help="compute only the chunks missing from the store")
+    p.add_argument("--plot", help="summary figure (.png, .svg, .pdf): P(unstable) and onsets, or the chart")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=cmd_sweep)
+
+
+def _parse(args):
+    from ..sweeps import parse_distribution, parse_grid
+
+    vary, sample = {}, {}
+    for text in args.vary:
+        try:
+            key, values = parse_grid(text)
+        except ValueError as exc:
+            raise UsageError(f"--vary: {exc}") from None
+        count(values.size, "--vary N", 1, 1_000_000)
+        vary[key] = values
+    for text in args.sample:
+        key, sep, dist = text.partition("=")
+        if not sep or not key.strip():
+            raise UsageError(f"--sample: expected KEY=DIST, got {text!r}")
+        try:
+            sample[key.strip()] = parse_distribution(dist)
+        except ValueError as exc:
+            raise UsageError(f"--sample {key.strip()}: {exc}") from None
+    return vary, sample
+
+
+def _checked(args):
+    lo, hi = speed_range(args)
+    check_plot_path(args.plot)
+    count(args.steps, "--steps", 2, 1_000_000)
+    count(args.samples, "--samples", 0, 10**9)
+    if args.seed < 0:
+        raise UsageError(f"--seed: must be an integer >= 0, got {args.seed}")
+    if args.chunk is not None:
+        count(args.chunk, "--chunk", 1, 10**7)
+    if args.workers is not None:
+        count(args.workers, "--workers", 1, 4096)
+    given = [o for o, v in (("--workers", args.workers is not None), ("--scheduler", args.scheduler),
+                            ("--in-process", args.in_process)) if v]
+    if len(given) > 1:
+        raise UsageError(f"{given[1]}: give one of --workers, --scheduler and --in-process")
+    if not (np.isfinite(args.connect_timeout) and args.connect_timeout > 0):
+        raise UsageError(f"--connect-timeout: must be a positive number of seconds, got {args.connect_timeout}")
+    return np.linspace(lo, hi, args.steps)
+
+
+def _start(args, info):
+    if args.quiet:
+        return
+    where = info.where + (f", dashboard {info.dashboard}" if info.dashboard else "")
+    print(f"sweep {info.store}: {info.n_chunks} chunks ({info.done_before} done already), {where}",
+          file=sys.stderr)
+
+
+def cmd_sweep(args):
+    import contextlib
+
+    from ..progress import Progress
+    from ..sweeps import DEFAULT_CHUNK, local_client, run_sweep
+
+    speeds = _checked(args)
+    vary, sample = _parse(args)
+    if args.scheduler:
+        where = contextlib.nullcontext(args.scheduler)
+    elif args.in_process:
+        where = contextlib.nullcontext(None)
+    else:
+        where = local_client(args.workers or os.cpu_count() or 1)
+    with where as client:
+        info = run_sweep(args.case, vary, speeds, args.store, sample=sample, samples=args.samples, seed=args.seed,
+                         client=client, method=args.method, what=args.what, normalized=args.normalized,
+                         chunk=args.chunk or DEFAULT_CHUNK, resume=args.resume, overrides=args.overrides,
+                         progress=Progress("sweep", args.quiet), connect_timeout=args.connect_timeout,
+                         on_start=lambda info: _start(args, info))
+    return _report(args, info)
+
+
+def _report(args, info):
+    from ..sweeps import chart, monte_carlo, open_sweep
+
+    ds = open_sweep(args.store)
+    res = monte_carlo(ds) if args.samples else chart(ds)
+    if args.plot:
+        save_figure(res.plot(), args.plot)
+    run = {"store": info.store, "chunks": info.n_chunks, "done_before": info.done_before,
+           "computed": info.computed, "points": info.points, "seconds": round(info.seconds, 3), "where": info.where}
+    if args.json:
+        print_json({"run": run, "summary": res.to_dict()})
+        return 0
+    unstable = int((ds["unstable"] == 1).sum())
+    total = int(np.prod(ds["unstable"].shape))
+    print(f"{info.store}: {info.n_chunks} chunks ({info.done_before} were done, {info.computed} computed "
+          f"{info.where}), method {ds.attrs['method']}; unstable at {unstable} of {total} points")
+    if args.samples:
+        p = res.probability.max(axis=1)
+        print("max P(unstable) over speed: " + ", ".join(f"{x:.3f}" + (f" ({lab})" if lab else "")
+                                                          for x, lab in zip(p, res.labels)))
+    return 0
