@@ -6,7 +6,7 @@ moments, internal and external damping, gravity and unbalance, rigid or
 anisotropic flexible bearings, in the rotating or the fixed frame; eigenvalues,
 Campbell diagrams, stability charts, Floquet stability of periodic equations,
 time response at constant speed, in a run-up and under a driving torque,
-spectral maps and spectrograms.
+spectral maps and spectrograms; sweeps of case keys (grids, Monte Carlo) on Dask into Zarr.
 """
 
 from .damping import Damping
@@ -21,13 +21,9 @@ from .io import load_case, save_case, list_cases, CaseError
 from .floquet import floquet, floquet_chart, floquet_unstable_intervals, FloquetResult
 from .simulate import simulate, harmonic_response, SimulationResult
 from .spectral import spectral_map, spectrogram
+from .sweeps import sweep
 
-from importlib.metadata import PackageNotFoundError, version as _version
-
-try:  # one source for the version: pyproject.toml, through the installed metadata
-    __version__ = _version("anisorotor")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree that was never installed
-    __version__ = "0+unknown"
+from ._version import __version__  # noqa: F401  (anisorotor.__version__)
 
 __all__ = [
     "ModelOptions", "LinearSystem", "PeriodicSystem", "as_equations", "default_frame",
@@ -37,5 +33,5 @@ __all__ = [
     "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
     "load_case", "save_case", "list_cases", "CaseError", "PointMass",
     "floquet", "floquet_chart", "floquet_unstable_intervals", "FloquetResult",
-    "simulate", "harmonic_response", "SimulationResult", "spectral_map", "spectrogram",
+    "simulate", "harmonic_response", "SimulationResult", "spectral_map", "spectrogram", "sweep",
 ]

@@ -506,7 +506,9 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
         bad = outside_unit_circle(rho, tol)
         row_b = []
         if refine:
-            def f(x, rho=rho_indicator(fq, steps, accuracy, tol), scale=(w[0] if normalized else 1.0)):
+            rho_ind = rho_indicator(fq, steps, accuracy, tol)
+
+            def f(x, rho=rho_ind, scale=(w[0] if normalized else 1.0)):
                 return rho(x * scale)
 
             for j in np.flatnonzero(np.diff(bad.astype(int))):

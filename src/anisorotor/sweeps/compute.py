@@ -31,7 +31,8 @@ ONSET_RTOL = {"eigen": 1e-10, "floquet": 1e-6}
 @dataclass(frozen=True)
 class Plan:
     """What every chunk needs: the case (a raw dictionary, overrides applied), the space, the speeds,
-    the analysis (``method`` "eigen" or "floquet", resolved) and ``what`` ("chart" or "onset")."""
+    the analysis (``method`` "eigen" or "floquet", resolved) and ``what`` ("chart" or "onset").
+    """
 
     raw: dict
     label: str
@@ -116,17 +117,19 @@ def _onset(plan: Plan, rotor, unstable: np.ndarray, omega1: float) -> float:
 
 def point_row(plan: Plan, rotor) -> dict[str, np.ndarray | float]:
     """One point's values over the speeds: today's chart of this one rotor."""
+    from ..floquet import floquet_chart
+    from ..stability import ChartResult, stability_chart
+
     speeds = plan.speeds
+    row: dict[str, np.ndarray | float] = {}
+    ch: ChartResult
     if plan.method == "floquet":
-        from ..floquet import floquet_chart
-
-        ch = floquet_chart(lambda _: rotor, "point", [0.0], speeds, normalized=plan.normalized)
-        row: dict[str, np.ndarray | float] = {"spectral_radius": ch.spectral_radius[0], "steps": ch.steps[0]}
+        fc = floquet_chart(lambda _: rotor, "point", [0.0], speeds, normalized=plan.normalized)
+        assert fc.spectral_radius is not None and fc.steps is not None
+        row.update(spectral_radius=fc.spectral_radius[0], steps=fc.steps[0])
+        ch = fc
     else:
-        from ..stability import stability_chart
-
         ch = stability_chart(lambda _: rotor, "point", [0.0], speeds, normalized=plan.normalized)
-        row = {}
     row["unstable"] = ch.unstable[0]
     row["growth_rate"] = ch.growth[0] if ch.growth is not None else np.full(speeds.size, np.nan)
     row["omega1"] = float(ch.omega1[0])

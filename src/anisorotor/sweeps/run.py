@@ -99,7 +99,8 @@ def _space(vary, sample, samples, seed, chunk) -> Space:
 def _check_points(plan: Plan, method: str) -> str:
     """Build the points at the corners of the grid (the first sample's draws): every key is checked
     (an unknown one named, with a near match) before any work starts; the analysis as ``chart`` picks it:
-    Floquet as soon as one of these rotors has no time-invariant frame."""
+    Floquet as soon as one of these rotors has no time-invariant frame.
+    """
     from itertools import product
 
     from ..floquet import needs_floquet
@@ -124,7 +125,8 @@ def _speeds(speeds, normalized: bool) -> np.ndarray:
 
 def connect(client, timeout: float = CONNECT_TIMEOUT):
     """A Dask client for ``client``: None (in-process), a ``distributed.Client`` or a scheduler address
-    (connected here: a ValueError naming the address if nothing answers within ``timeout`` seconds)."""
+    (connected here: a ValueError naming the address if nothing answers within ``timeout`` seconds).
+    """
     if client is None or not isinstance(client, str):
         return client
     from distributed import Client
@@ -170,8 +172,9 @@ def run_sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples
               chunk: int = DEFAULT_CHUNK, resume: bool = False, overrides=(), progress=None,
               connect_timeout: float = CONNECT_TIMEOUT, on_start=None) -> SweepRun:
     """Run (or resume) a sweep into ``store``; what it did.  The arguments as :func:`sweep`;
-    ``on_start(run)`` is called once the store is ready, before any chunk is computed."""
-    from .. import __version__
+    ``on_start(run)`` is called once the store is ready, before any chunk is computed.
+    """
+    from .._version import __version__
     from ..io import dumps_case
 
     if store is None or speeds is None:

@@ -121,7 +121,7 @@ def prepare(path, plan: Plan, ident: dict, resume: bool) -> tuple[int, np.ndarra
             shutil.rmtree(tmp, ignore_errors=True)
         g = zarr.open_group(str(path), mode="r+")
         done = np.zeros(plan.space.n_chunks, bool)
-    run = int(g.attrs.get("runs", 0)) + 1
+    run = int(g.attrs.get("runs", 0)) + 1  # type: ignore[arg-type]
     g.attrs["runs"] = run  # the client's own bookkeeping: only it writes the attributes
     return run, done
 
@@ -133,8 +133,8 @@ def write_chunk(path, plan: Plan, k: int, arrays: dict[str, np.ndarray], run: in
     g = zarr.open_group(str(path), mode="r+")
     block = plan.space.chunk_slices(k)
     for name, a in arrays.items():
-        g[name][block] = a
-    g["chunk_run"][int(k)] = int(run)
+        g[name][block] = a  # type: ignore[index]
+    g["chunk_run"][int(k)] = int(run)  # type: ignore[index]
 
 
 def chunk_runs(path) -> np.ndarray:

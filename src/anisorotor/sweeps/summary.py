@@ -74,7 +74,8 @@ class MonteCarloSummary:
 
     def plot(self, ax=None, **kw):
         """P(unstable) over speed (solid) and the onset speeds' distribution, P(onset <= speed) (dashed),
-        per grid point (at most six), into ``ax`` or a new figure; returns the Figure, saves nothing."""
+        per grid point (at most six), into ``ax`` or a new figure; returns the Figure, saves nothing.
+        """
         from ..plotting import _done, _one_axes
 
         fig, ax, new = _one_axes(ax, (6.4, 4.2), "the Monte Carlo summary")
@@ -146,7 +147,8 @@ def _select(ds, keep, at):
 def chart(ds, key: str | None = None, at=None) -> ChartResult:
     """Today's stability chart (``anisorotor chart``) of one grid key against speed, the other keys (and the
     sample) fixed at the nearest values ``at`` (default: their first).  A Floquet sweep gives a
-    :class:`~anisorotor.floquet.FloquetChartResult`, drawn like ``chart`` draws it."""
+    :class:`~anisorotor.floquet.FloquetChartResult`, drawn like ``chart`` draws it.
+    """
     keys = _grid_keys(ds)
     key = key or (keys[0] if keys else None)
     if key not in keys:
