@@ -25,7 +25,7 @@ def pytest_runtest_makereport(item, call):
 
 
 @pytest.fixture(scope="session")
-def results():
+def results(tmp_path_factory):
     """One of every result type, small, shared by the plotting and result-interface tests."""
     import numpy as np
 
@@ -37,7 +37,16 @@ def results():
     m3, f3 = load_case("model3"), load_case("flexible3-mu03")
     run = simulate(load_case("model1"), accel=551.0, stop_speed=100.0, limit=1.0)
     floquet_build = case_builder("flexible3-mu03", "sections.flat.anisotropy")
+    from anisorotor.sweeps import monte_carlo, plane, sweep
+
+    mu = "sections.flat.anisotropy"
+    mc = sweep("model3", {mu: [0.2, 0.3]}, np.linspace(0.9, 1.4, 6), tmp_path_factory.mktemp("sw") / "mc.zarr",
+               sample={"disks.0.mass": "uniform:1:2"}, samples=3, normalized=True, what="onset")
+    grid = sweep("model3", {mu: [0.2, 0.3], "disks.0.mass": [1.0, 2.0]}, np.linspace(0.9, 1.4, 6),
+                 tmp_path_factory.mktemp("sw") / "grid.zarr", normalized=True)
     return {
+        "MonteCarloSummary": monte_carlo(mc),
+        "PlaneResult": plane(grid, mu, "disks.0.mass", 1.1),
         "ModalResult": modal(load_case("friswell-5.9.1"), 300.0),
         "CampbellResult": campbell(m3, np.linspace(0, 300, 11)),
         "StabilityResult": unstable_intervals(m3, 0.0, 400.0, n_grid=201),

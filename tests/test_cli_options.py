@@ -31,6 +31,9 @@ CHART = ["chart", M3, "--vary", "sections.flat.anisotropy=0.2:0.4:2", "--from", 
 SIM = ["simulate", M1, "--accelerate", "551", "--to", "60", "--json"]
 SMAP = ["spectral-map", M7, "--from", "30", "--to", "60", "--steps", "3", "--revolutions", "8", "--json"]
 SGRAM = ["spectrogram", M1, "--accelerate", "551", "--to", "100", "--limit", "1", "--out", OUT]
+SW = ["sweep", M3, "--vary", "sections.flat.anisotropy=0.2:0.4:2", "--from", "0.5", "--to", "1.5", "--steps", "11",
+      "--normalized", "--json", "--in-process", "--store", "{tmp}/a.zarr"]
+MC = SW + ["--sample", "disks.0.mass=uniform:1:2", "--samples", "3", "--what", "onset"]
 ORBIT = ["orbit", M3, "--speed", "50", "--revolutions", "6", "--out", OUT]
 
 
@@ -41,7 +44,7 @@ def _with(base, *extra, drop=()):
             skip -= 1
             continue
         if a in drop:
-            skip = 0 if a in ("--json", "--normalized") else 1
+            skip = 0 if a in ("--json", "--normalized", "--in-process") else 1
             continue
         out.append(a)
     return out + list(extra)
@@ -50,6 +53,11 @@ def _with(base, *extra, drop=()):
 def _set(base, opt, value):
     i = base.index(opt)
     return base[:i + 1] + [value] + base[i + 2:]
+
+
+def _b(argv):
+    """The same sweep into a second store (the first belongs to the base run)."""
+    return _set(argv, "--store", "{tmp}/b.zarr")
 
 
 ROWS = {
@@ -149,6 +157,29 @@ ROWS = {
     ("spectrogram", "--plot"): (SGRAM, SGRAM + ["--plot", PLOT], "file"),
     ("spectrogram", "--out"): (_with(SGRAM, "--plot", PLOT, drop=["--out"]), SGRAM + ["--plot", PLOT], "file"),
     ("spectrogram", "--quiet"): (SGRAM, SGRAM + ["--quiet"], "quiet"),
+    ("sweep", "--set"): (SW, _b(SW) + ["--set", "disks.0.mass=2"], "differs"),
+    ("sweep", "--vary"): (SW, _b(_set(SW, "--vary", "sections.flat.anisotropy=0.5:0.6:2")), "differs"),
+    ("sweep", "--sample"): (SW, _b(SW) + ["--sample", "disks.0.mass=uniform:1:2", "--samples", "2"], "differs"),
+    ("sweep", "--samples"): (MC, _b(_set(MC, "--samples", "4")), "differs"),
+    ("sweep", "--seed"): (MC, _b(MC) + ["--seed", "1"], "differs"),
+    ("sweep", "--from"): (SW, _b(_set(SW, "--from", "0.8")), "differs"),
+    ("sweep", "--to"): (SW, _b(_set(SW, "--to", "1.2")), "differs"),
+    ("sweep", "--steps"): (SW, _b(_set(SW, "--steps", "5")), "differs"),
+    ("sweep", "--normalized"): (_with(SW, "--from", "50", "--to", "150", drop=["--normalized", "--from", "--to"]),
+                                _b(_with(SW, "--from", "0.5", "--to", "1.5", drop=["--from", "--to"])), "differs"),
+    ("sweep", "--method"): (SW, _b(SW) + ["--method", "floquet"], "differs"),
+    ("sweep", "--what"): (SW, _b(SW) + ["--what", "onset"], "differs"),
+    ("sweep", "--store"): (SW, _set(SW, "--store", "{tmp}"), "refused"),  # a folder that is not a sweep store
+    ("sweep", "--workers"): (SW, _b(_with(SW, "--workers", "1", drop=["--in-process"])), "differs"),
+    ("sweep", "--scheduler"): (SW, _b(_with(SW, "--scheduler", "tcp://127.0.0.1:9", "--connect-timeout", "1",
+                                             drop=["--in-process"])), "refused"),
+    ("sweep", "--connect-timeout"): (SW, _b(SW) + ["--connect-timeout", "0"], "refused"),
+    ("sweep", "--in-process"): (_with(SW, "--workers", "1", drop=["--in-process"]), _b(SW), "differs"),
+    ("sweep", "--chunk"): (SW, _b(SW) + ["--chunk", "1"], "differs"),
+    ("sweep", "--resume"): (SW, SW + ["--resume"], "differs"),  # the second run finds every chunk done
+    ("sweep", "--plot"): (SW, _b(SW) + ["--plot", PLOT], "file"),
+    ("sweep", "--json"): (_with(SW, drop=["--json"]), _b(SW), "differs"),
+    ("sweep", "--quiet"): (_with(SW, drop=["--json"]), _b(_with(SW, "--quiet", drop=["--json"])), "quiet"),
     ("orbit", "--set"): (ORBIT, ORBIT + ["--set", "disks.0.mass=2"], "differs"),
     ("orbit", "--speed"): (ORBIT, _set(ORBIT, "--speed", "80"), "differs"),
     ("orbit", "--revolutions"): (ORBIT, _set(ORBIT, "--revolutions", "8"), "differs"),

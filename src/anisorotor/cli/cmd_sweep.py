@@ -130,15 +130,19 @@ def _report(args, info):
     res = monte_carlo(ds) if args.samples else chart(ds)
     if args.plot:
         save_figure(res.plot(), args.plot)
-    run = {"store": info.store, "chunks": info.n_chunks, "done_before": info.done_before,
-           "computed": info.computed, "points": info.points, "seconds": round(info.seconds, 3), "where": info.where}
-    if args.json:
-        print_json({"run": run, "summary": res.to_dict()})
+    if args.json:  # what was computed, not how long it took: the same sweep prints the same JSON
+        run = {"chunks": info.n_chunks, "done_before": info.done_before, "computed": info.computed,
+               "points": info.points, "where": info.where}
+        summary = res.to_dict()
+        if not args.samples and "onset_speed" in ds:
+            summary["onset_speed"] = ds["onset_speed"].values
+        print_json({"run": run, "summary": summary})
         return 0
     unstable = int((ds["unstable"] == 1).sum())
     total = int(np.prod(ds["unstable"].shape))
     print(f"{info.store}: {info.n_chunks} chunks ({info.done_before} were done, {info.computed} computed "
-          f"{info.where}), method {ds.attrs['method']}; unstable at {unstable} of {total} points")
+          f"{info.where} in {info.seconds:.1f} s), method {ds.attrs['method']}; unstable at {unstable} of {total} "
+          "points")
     if args.samples:
         p = res.probability.max(axis=1)
         print("max P(unstable) over speed: " + ", ".join(f"{x:.3f}" + (f" ({lab})" if lab else "")
