@@ -31,6 +31,7 @@ nav:
       - Floquet stability: floquet.md
       - Time domain: time-domain.md
       - Distributed mass and ROSS: distributed.md
+      - "Sweeps: from a laptop to a cluster": sweeps.md
   - API reference:
       - Overview: api/index.md
       - anisorotor: api/anisorotor.md
@@ -57,6 +58,13 @@ nav:
           - floquet: api/floquet.md
           - simulate: api/simulate.md
           - spectral: api/spectral.md
+      - Sweeps:
+          - sweeps: api/sweeps.md
+          - sweeps.space: api/sweeps.space.md
+          - sweeps.compute: api/sweeps.compute.md
+          - sweeps.store: api/sweeps.store.md
+          - sweeps.run: api/sweeps.run.md
+          - sweeps.summary: api/sweeps.summary.md
       - Plotting:
           - plotting: api/plotting.md
           - plotting_floquet: api/plotting_floquet.md
