@@ -120,7 +120,7 @@ class Space:
     >>> sp = Space((("a", np.array([1.0, 2.0, 3.0])),), (("b", parse_distribution("normal:0:1")),), 4, 7, 5)
     >>> sp.dims, sp.shape, sp.chunk_shape, sp.n_chunks
     (('a', 'sample'), (3, 4), (1, 4), 3)
-    >>> [s.start for s in sp.chunk_slices(2)]
+    >>> [int(s.start) for s in sp.chunk_slices(2)]
     [2, 0]
     """
 
@@ -176,7 +176,7 @@ class Space:
     def chunk_slices(self, k: int) -> tuple[slice, ...]:
         """The block of chunk ``k`` (C order over the blocks), one slice per point dimension."""
         idx = np.unravel_index(int(k), self.blocks)
-        return tuple(slice(i * c, min((i + 1) * c, n)) for i, c, n in zip(idx, self.chunk_shape, self.shape))
+        return tuple(slice(int(i) * c, min((int(i) + 1) * c, n)) for i, c, n in zip(idx, self.chunk_shape, self.shape))
 
     def draws(self, s: int) -> dict[str, float]:
         """The sampled keys' values of sample ``s``: from the seed and ``s`` alone."""
