@@ -66,8 +66,11 @@ def test_kill_one_worker_mid_run(reference, tmp_path):
         deadline = time.time() + 60
         while time.time() < deadline and not (store.exists() and (chunk_runs(store) > 0).any()):
             time.sleep(0.02)
+        at_kill = chunk_runs(store)
         os.kill(pids[0], signal.SIGKILL)
         t.join(120)
+        assert pids[0] not in client.run(os.getpid).values()  # the nanny started a new worker
+    assert (at_kill == 0).sum() >= 2, "the sweep was not caught mid-run"
     assert "ds" in out and _bytes(out["ds"]) == reference
 
 
@@ -109,9 +112,9 @@ def test_sigkill_then_resume(tmp_path):
     after = chunk_runs(store)
     assert np.array_equal(after[before > 0], before[before > 0]) and set(before[before > 0]) == {1}
     assert set(after[before == 0]) == {2}  # computed by the second run only: nothing computed twice
-    full = tmp_path / "full.zarr"
-    subprocess.run(_cli(*SLOW, "--store", str(full))[0], env=env, check=True, timeout=300)
-    assert _bytes(open_sweep(store)) == _bytes(open_sweep(full))
+    full = sweep(F3, {MU: "0.2:0.4:2"}, SPEEDS, tmp_path / "full.zarr", sample={KZ: "normal:13763:1000"},
+                 samples=10, seed=3, chunk=1)  # the same sweep uninterrupted, by the API
+    assert _bytes(open_sweep(store)) == _bytes(full)
 
 
 def test_grid_rows_are_todays_charts(tmp_path):
@@ -141,6 +144,21 @@ def test_onset_agrees_with_floquet_unstable_intervals(tmp_path):
     ds = sweep(F3, {MU: [0.3]}, SPEEDS, tmp_path / "o.zarr", what="onset")
     lo = floquet_unstable_intervals(load_case(F3), 80.0, 100.0, n_grid=21).unstable[0][0]
     assert abs(float(ds["onset_speed"].values[0]) - lo) < 1e-4 * lo
+
+
+def test_eigen_onset_agrees_with_unstable_intervals(tmp_path):
+    from anisorotor import unstable_intervals
+
+    ds = sweep("model3", {MU: [0.3]}, np.linspace(0.0, 400.0, 41), tmp_path / "e.zarr", what="onset")
+    lo = unstable_intervals(load_case("model3"), 0.0, 400.0).unstable[0][0]
+    assert ds.attrs["method"] == "eigen" and abs(float(ds["onset_speed"].values[0]) - lo) < 1e-8 * lo
+
+
+def test_resume_without_chunk_takes_the_stores(tmp_path, capsys):
+    store = str(tmp_path / "c.zarr")
+    assert main(BASE + ["--store", store, "--chunk", "1"]) == 0
+    assert main(BASE + ["--store", store, "--resume", "--json"]) == 0
+    assert "computed" in capsys.readouterr().out
 
 
 def test_samples_come_from_the_seed_and_the_index(tmp_path):
