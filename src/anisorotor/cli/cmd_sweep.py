@@ -100,7 +100,7 @@ def _stored_chunk(store):
     try:
         import zarr
 
-        return int(zarr.open_group(str(store), mode="r").attrs["options"]["chunk"])  # type: ignore[index]
+        return int(zarr.open_group(str(store), mode="r").attrs["options"]["chunk"])
     except Exception:  # noqa: BLE001 - no such store, or not ours: the sweep itself says which
         return None
 
