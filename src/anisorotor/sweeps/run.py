@@ -97,7 +97,7 @@ def _space(vary, sample, samples, seed, chunk) -> Space:
 
 
 def _check_points(plan: Plan, method: str) -> str:
-    """Build the points at the corners of the grid (the first sample's draws): every key is checked
+    """Build the points at the corners of the grid (the first and last samples' draws): every key is checked
     (an unknown one named, with a near match) before any work starts; the analysis as ``chart`` picks it:
     Floquet as soon as one of these rotors has no time-invariant frame.
     """
@@ -107,8 +107,11 @@ def _check_points(plan: Plan, method: str) -> str:
 
     space = plan.space
     corners = [(0, n - 1) if n > 1 else (0,) for n in space.shape]
+    points = list(product(*corners)) if len(space.shape) <= 6 else [  # else each dimension's ends alone
+        tuple(c[-1] if d == i else 0 for d, c in enumerate(corners)) for i in range(len(corners))] + [
+        tuple(0 for _ in corners), tuple(c[-1] for c in corners)]
     floquet = False
-    for index in product(*corners):
+    for index in points:
         rotor = build_point(plan, space.point_values(index))
         floquet |= needs_floquet(rotor, method)
     return "floquet" if floquet else "eigen"
@@ -161,9 +164,12 @@ def local_client(workers: int):
 def _dask_run(client, plan: Plan, path: str, run: int, todo, report) -> None:
     from distributed import as_completed
 
+    import uuid
+
     plan_f = client.scatter(plan, broadcast=True, hash=False)
+    token = uuid.uuid4().hex[:12]  # keys of this run only: a key still known to the scheduler is not recomputed
     futures = client.map(run_chunk, list(todo), plan=plan_f, path=path, run=run, pure=False,
-                         key=[f"anisorotor-sweep-r{run}-c{k}" for k in todo])
+                         key=[f"anisorotor-sweep-{token}-r{run}-c{k}" for k in todo])
     try:
         for fut in as_completed(futures, loop=client.loop):
             report(*fut.result())  # a task's exception is raised here, as in-process
