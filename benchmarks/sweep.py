@@ -15,7 +15,10 @@ without Dask.  Printed:
   (numba's cached kernels loaded) are timed apart, by a warm-up sweep;
 * parallel efficiency of 2 workers, T_1 / (2 T_2), and ``speedup:`` T_1 / T_2, 2 workers against 1
   (the conservative ratio: against in-process it would be larger by the 1-worker overhead);
-* an estimate of a 10^7-point sweep on 100 cores from the measured per-point cost and chunk overhead.
+* an estimate of a 10^7-point sweep on 100 cores from the measured per-point cost (wall time here, and the
+  CPU time of the in-process run: what a core of its own would take) and chunk overhead.
+
+Each configuration runs ``--reps`` times (2) and the fastest run counts.
 
 The machine is shared with other jobs: its load average is printed with the numbers.
 
@@ -56,6 +59,7 @@ def main():
     ap.add_argument("--stiffness", type=int, default=None, help="bearing stiffness values")
     ap.add_argument("--speeds", type=int, default=None)
     ap.add_argument("--chunk", type=int, default=20, help="parameter points per chunk")
+    ap.add_argument("--reps", type=int, default=2, help="runs of each configuration (the fastest counts)")
     args = ap.parse_args()
     nv = args.values or (8 if args.quick else 20)
     nk = args.stiffness or (8 if args.quick else 20)
@@ -70,10 +74,12 @@ def main():
           "(the machine is shared with other jobs)")
 
     run_sweep(CASE, {MU: [0.3]}, speeds[:4], tmp / "warm.zarr", **kw)  # numba's kernel loaded here
-    cpu0 = time.process_time()
-    inproc = run_sweep(CASE, vary, speeds, tmp / "in.zarr", **kw)
-    cpu_pp = (time.process_time() - cpu0) / n_pts
-    t_in = inproc.seconds
+    t_in, cpu_pp = float("inf"), float("inf")
+    for r in range(args.reps):
+        cpu0 = time.process_time()
+        inproc = run_sweep(CASE, vary, speeds, tmp / f"in{r}.zarr", **kw)
+        cpu_pp = min(cpu_pp, (time.process_time() - cpu0) / n_pts)
+        t_in = min(t_in, inproc.seconds)
     chunks = inproc.n_chunks
     pp = t_in / n_pts
     print(f"in-process (1 core): {t_in:.2f} s, {1e3 * pp:.3f} ms per point wall, {1e3 * cpu_pp:.3f} ms CPU "
@@ -88,12 +94,12 @@ def main():
             run_sweep(CASE, {MU: np.linspace(0.3, 0.4, k)}, speeds[:4], tmp / f"warm{k}.zarr", client=client,
                       chunk=1, normalized=True)
             t_warm = time.perf_counter() - t1
-            run = run_sweep(CASE, vary, speeds, tmp / f"w{k}.zarr", client=client, **kw)
-        times[k] = run.seconds
-        print(f"{k} worker{'s' if k > 1 else ''}: {run.seconds:.2f} s ({n_pts / run.seconds:.0f} points/s); "
+            times[k] = min(run_sweep(CASE, vary, speeds, tmp / f"w{k}-{r}.zarr", client=client, **kw).seconds
+                           for r in range(args.reps))
+        print(f"{k} worker{'s' if k > 1 else ''}: {times[k]:.2f} s ({n_pts / times[k]:.0f} points/s); "
               f"cluster start {t_start:.1f} s, warm-up task {t_warm:.1f} s (not counted); load average now "
               f"{os.getloadavg()[0]:.2f}")
-        assert stored(tmp / f"w{k}.zarr") == stored(tmp / "in.zarr"), "stores differ"
+        assert stored(tmp / f"w{k}-0.zarr") == stored(tmp / "in0.zarr"), "stores differ"
     print("stores of in-process, 1 and 2 workers: bitwise equal")
     overhead = (times[1] - t_in) / chunks
     eff = times[1] / (2 * times[2])
