@@ -175,7 +175,7 @@ ROWS = {
                                              drop=["--in-process"])), "refused"),
     ("sweep", "--connect-timeout"): (SW, _b(SW) + ["--connect-timeout", "0"], "refused"),
     ("sweep", "--in-process"): (_with(SW, "--workers", "1", drop=["--in-process"]), _b(SW), "differs"),
-    ("sweep", "--chunk"): (SW, _b(SW) + ["--chunk", "1"], "differs"),
+    ("sweep", "--chunk"): (SW, _b(SW) + ["--chunk", "2"], "differs"),  # one chunk, not two
     ("sweep", "--resume"): (SW, SW + ["--resume"], "differs"),  # the second run finds every chunk done
     ("sweep", "--plot"): (SW, _b(SW) + ["--plot", PLOT], "file"),
     ("sweep", "--json"): (_with(SW, drop=["--json"]), _b(SW), "differs"),

@@ -44,7 +44,8 @@ def register(sub, common):
     p.add_argument("--connect-timeout", type=float, default=10.0, help="seconds to wait for --scheduler")
     p.add_argument("--in-process", action="store_true", help="no Dask cluster: run the chunks in this process")
     p.add_argument("--chunk", type=int, default=None,
-                   help="at most P parameter points per chunk (default 100; with --resume, the store's)")
+                   help="at most P parameter points per chunk (default: at most 100, at least 16 chunks; "
+                        "with --resume, the store's)")
     p.add_argument("--resume", action="store_true", help="compute only the chunks missing from the store")
     p.add_argument("--plot", help="summary figure (.png, .svg, .pdf): P(unstable) and the onset speeds of a "
                                   "Monte Carlo; for a grid the chart of the first --vary key, the others at their "
@@ -95,16 +96,6 @@ def _checked(args):
     return np.linspace(lo, hi, args.steps)
 
 
-def _stored_chunk(store):
-    """The chunk size a store was laid out with (--resume without --chunk takes it), or None."""
-    try:
-        import zarr
-
-        return int(zarr.open_group(str(store), mode="r").attrs["options"]["chunk"])
-    except Exception:  # noqa: BLE001 - no such store, or not ours: the sweep itself says which
-        return None
-
-
 def _start(args, info):
     if args.quiet:
         return
@@ -117,11 +108,10 @@ def cmd_sweep(args):
     import contextlib
 
     from ..progress import Progress
-    from ..sweeps import DEFAULT_CHUNK, local_client, run_sweep
+    from ..sweeps import local_client, run_sweep
 
     speeds = _checked(args)
     vary, sample = _parse(args)
-    chunk = args.chunk or (args.resume and _stored_chunk(args.store)) or DEFAULT_CHUNK
     if args.scheduler:
         where = contextlib.nullcontext(args.scheduler)
     elif args.in_process:
@@ -131,7 +121,7 @@ def cmd_sweep(args):
     with where as client:
         info = run_sweep(args.case, vary, speeds, args.store, sample=sample, samples=args.samples, seed=args.seed,
                          client=client, method=args.method, what=args.what, normalized=args.normalized,
-                         chunk=chunk, resume=args.resume, overrides=args.overrides,
+                         chunk=args.chunk, resume=args.resume, overrides=args.overrides,
                          progress=Progress("sweep", args.quiet), connect_timeout=args.connect_timeout,
                          on_start=lambda info: _start(args, info))
     return _report(args, info)

@@ -30,8 +30,12 @@ __all__ = ["sweep", "run_sweep", "SweepRun", "run_chunk", "local_client", "conne
 
 #: seconds to wait for a Dask scheduler to answer before giving up with a clear error
 CONNECT_TIMEOUT = 10.0
-#: parameter points per chunk (each with every speed): a few seconds of Floquet work for ~100 speeds
+#: the most parameter points a chunk gets by default (each with every speed): seconds of Floquet work
+#: for ~100 speeds
 DEFAULT_CHUNK = 100
+#: chunks a sweep is cut into at least by default (for the progress bar and the balance between workers),
+#: as long as chunks stay above one point; from the sweep alone, never from the number of workers
+MIN_CHUNKS = 16
 
 
 @dataclass
@@ -126,6 +130,17 @@ def _speeds(speeds, normalized: bool) -> np.ndarray:
     return speeds
 
 
+def _stored_chunk(store) -> int | None:
+    """The chunk size a store was laid out with, or None (no such store, or not a sweep's)."""
+    try:
+        import zarr
+
+        options = zarr.open_group(str(store), mode="r").attrs["options"]
+        return int(options["chunk"])  # type: ignore[index, call-overload, arg-type]
+    except Exception:  # noqa: BLE001 - whatever it is, the store check says what is wrong with it
+        return None
+
+
 def connect(client, timeout: float = CONNECT_TIMEOUT):
     """A Dask client for ``client``: None (in-process), a ``distributed.Client`` or a scheduler address
     (connected here: a ValueError naming the address if nothing answers within ``timeout`` seconds).
@@ -179,7 +194,7 @@ def _dask_run(client, plan: Plan, path: str, run: int, todo, report) -> None:
 
 def run_sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples: int = 0, seed: int = 0,
               client=None, method: str = "auto", what: str = "chart", normalized: bool = False,
-              chunk: int = DEFAULT_CHUNK, resume: bool = False, overrides=(), progress=None,
+              chunk: int | None = None, resume: bool = False, overrides=(), progress=None,
               connect_timeout: float = CONNECT_TIMEOUT, on_start=None) -> SweepRun:
     """Run (or resume) a sweep into ``store``; what it did.  The arguments as :func:`sweep`;
     ``on_start(run)`` is called once the store is ready, before any chunk is computed.
@@ -192,6 +207,9 @@ def run_sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples
     if what not in ("chart", "onset"):
         raise ValueError(f"what: expected 'chart' or 'onset', got {what!r}")
     raw, label = _case(model, overrides)
+    if chunk is None:  # on --resume the store's; else at most DEFAULT_CHUNK points, at least MIN_CHUNKS chunks
+        n = _space(vary, sample, samples, seed, 1).n_points
+        chunk = (resume and _stored_chunk(store)) or max(1, min(DEFAULT_CHUNK, -(-n // MIN_CHUNKS)))
     plan = Plan(raw, label, _space(vary, sample, samples, seed, chunk), _speeds(speeds, normalized), "eigen",
                 what, bool(normalized))
     plan = Plan(raw, label, plan.space, plan.speeds, _check_points(plan, method), what, bool(normalized))
@@ -245,7 +263,7 @@ def open_sweep(store):
 
 def sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples: int = 0, seed: int = 0,
           client=None, method: str = "auto", what: str = "chart", normalized: bool = False,
-          chunk: int = DEFAULT_CHUNK, resume: bool = False, overrides=(), progress=None,
+          chunk: int | None = None, resume: bool = False, overrides=(), progress=None,
           connect_timeout: float = CONNECT_TIMEOUT):
     """Stability over a grid of case keys and/or random samples of others, against speed, into a Zarr store.
 
@@ -270,10 +288,11 @@ def sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples: in
         As ``anisorotor chart``: auto takes Floquet when a rotor of the sweep has no time-invariant frame.
     what : {"chart", "onset"}
         "onset" also stores each point's first unstable speed, refined by Brent's method.
-    chunk : int
+    chunk : int, optional
         At most this many parameter points per chunk (blocks of the grid, see
-        :mod:`anisorotor.sweeps.space`).  A worker holds one chunk: its results take about
-        ``chunk * len(speeds) * 21`` bytes (Floquet; 9 for eigen), besides one point's working set.
+        :mod:`anisorotor.sweeps.space`); default: the store's with ``resume``, else
+        ``min(DEFAULT_CHUNK, ceil(points / MIN_CHUNKS))``.  A worker holds one chunk: its results take
+        about ``chunk * len(speeds) * 21`` bytes (Floquet; 9 for eigen), besides one point's working set.
     resume : bool
         Complete the sweep already in ``store``: only missing chunks are computed, after checking that
         the case and the options are the store's.

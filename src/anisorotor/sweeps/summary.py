@@ -78,23 +78,23 @@ class MonteCarloSummary:
         """
         from ..plotting import _done, _one_axes
 
-        fig, ax, new = _one_axes(ax, (6.4, 4.2), "the Monte Carlo summary")
+        fig, ax, new = _one_axes(ax, (7.2, 4.2), "the Monte Carlo summary")
         for g in range(min(6, self.probability.shape[0])):
-            label = f" ({self.labels[g]})" if self.labels[g] else ""
-            (line,) = ax.step(self.speeds, self.probability[g], where="mid", label=f"P(unstable){label}")
+            (line,) = ax.step(self.speeds, self.probability[g], where="mid", label=self.labels[g] or "P(unstable)")
             o = np.sort(self.onset[g][np.isfinite(self.onset[g])])
             n = max(int(self.counts[g]), 1)
             if o.size:
                 x = np.concatenate([[self.speeds[0]], o, [self.speeds[-1]]])
                 y = np.concatenate([[0.0], np.arange(1, o.size + 1) / n, [o.size / n]])
-                ax.step(x, y, where="post", ls="--", color=line.get_color(), label=f"P(onset <= speed){label}")
+                ax.step(x, y, where="post", ls="--", lw=0.9, color=line.get_color())
         ax.set_xlim(self.speeds[0], self.speeds[-1])
         ax.set_ylim(-0.02, 1.02)
         ax.set_xlabel(r"$\Omega/\omega_1$ at $\Omega = 0$" if self.normalized else r"$\Omega$ [rad/s]")
         ax.set_ylabel("probability")
-        ax.set_title(kw.get("title") or f"{int(self.counts.max(initial=0))} samples ({self.onset_source} onset)",
-                     fontsize=10)
-        ax.legend(fontsize=8, loc="best")
+        ax.set_title(kw.get("title") or f"solid: P(unstable), dashed: P(onset <= speed); "
+                     f"{int(self.counts.max(initial=0))} samples, {self.onset_source} onset", fontsize=9)
+        if any(self.labels):
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         ax.grid(alpha=0.3)
         return _done(fig, new)
 
