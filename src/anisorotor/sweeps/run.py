@@ -209,7 +209,7 @@ def run_sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples
     raw, label = _case(model, overrides)
     if chunk is None:  # on --resume the store's; else at most DEFAULT_CHUNK points, at least MIN_CHUNKS chunks
         n = _space(vary, sample, samples, seed, 1).n_points
-        chunk = (resume and _stored_chunk(store)) or max(1, min(DEFAULT_CHUNK, -(-n // MIN_CHUNKS)))
+        chunk = (resume and _stored_chunk(store)) or min(DEFAULT_CHUNK, max(1, n // MIN_CHUNKS))
     plan = Plan(raw, label, _space(vary, sample, samples, seed, chunk), _speeds(speeds, normalized), "eigen",
                 what, bool(normalized))
     plan = Plan(raw, label, plan.space, plan.speeds, _check_points(plan, method), what, bool(normalized))
@@ -291,7 +291,7 @@ def sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples: in
     chunk : int, optional
         At most this many parameter points per chunk (blocks of the grid, see
         :mod:`anisorotor.sweeps.space`); default: the store's with ``resume``, else
-        ``min(DEFAULT_CHUNK, ceil(points / MIN_CHUNKS))``.  A worker holds one chunk: its results take
+        ``min(DEFAULT_CHUNK, max(1, points // MIN_CHUNKS))``.  A worker holds one chunk: its results take
         about ``chunk * len(speeds) * 21`` bytes (Floquet; 9 for eigen), besides one point's working set.
     resume : bool
         Complete the sweep already in ``store``: only missing chunks are computed, after checking that
