@@ -199,6 +199,8 @@ def test_bad_input_is_one_line(tmp_path, capsys):
     (tmp_path / "mine").mkdir()
     (tmp_path / "mine" / "notes.txt").write_text("not a sweep")
     _fails(BASE + ["--store", str(tmp_path / "mine")], capsys, "not an anisorotor sweep store")
+    _fails(["sweep", F3, "--vary", f"{MU}=0.2:0.4:2", "--from", "50", "--to", "100", "--method", "eigen",
+            "--in-process", "--store", store], capsys, "periodic equations in both frames")
     assert [p.name for p in (tmp_path / "mine").iterdir()] == ["notes.txt"]
     assert not Path(store).exists()
     t0 = time.time()

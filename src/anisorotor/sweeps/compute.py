@@ -154,7 +154,12 @@ def compute_chunk(plan: Plan, k: int) -> dict[str, np.ndarray]:
         index = tuple(s.start + i for s, i in zip(slices, local))
         values = space.point_values(index)
         rotor = build_point(plan, values)
-        for name, x in point_row(plan, rotor).items():
+        try:
+            row = point_row(plan, rotor)
+        except ValueError as exc:  # e.g. eigenvalues asked of a point whose equations are periodic
+            at = ", ".join(f"{k}={v:.6g}" for k, v in values.items())
+            raise type(exc)(f"{str(exc).splitlines()[0]} (at the sweep point {at}; --method)") from None
+        for name, x in row.items():
             out[name][local] = x
         for key, _ in space.sample:
             out[key][local] = values[key]

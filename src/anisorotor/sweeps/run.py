@@ -116,7 +116,12 @@ def _check_points(plan: Plan, method: str) -> str:
         tuple(0 for _ in corners), tuple(c[-1] for c in corners)]
     floquet = False
     for index in points:
-        rotor = build_point(plan, space.point_values(index))
+        values = space.point_values(index)
+        rotor = build_point(plan, values)
+        if method == "eigen" and needs_floquet(rotor, "auto"):
+            at = ", ".join(f"{k}={v:.6g}" for k, v in values.items())
+            raise ValueError(f"--method: eigen, but the rotor at {at} has periodic equations in both frames "
+                             "(use floquet or auto)")
         floquet |= needs_floquet(rotor, method)
     return "floquet" if floquet else "eigen"
 
