@@ -85,7 +85,7 @@ def main():
     print(f"in-process (1 core): {t_in:.2f} s, {1e3 * pp:.3f} ms per point wall, {1e3 * cpu_pp:.3f} ms CPU "
           f"(what a core of its own would take), {chunks} chunks; load average now {os.getloadavg()[0]:.2f}")
 
-    times = {}
+    times, cpu = {}, {}
     for k in (1, 2):
         t0 = time.perf_counter()
         with local_client(k) as client:
@@ -94,18 +94,29 @@ def main():
             run_sweep(CASE, {MU: np.linspace(0.3, 0.4, k)}, speeds[:4], tmp / f"warm{k}.zarr", client=client,
                       chunk=1, normalized=True)
             t_warm = time.perf_counter() - t1
-            times[k] = min(run_sweep(CASE, vary, speeds, tmp / f"w{k}-{r}.zarr", client=client, **kw).seconds
-                           for r in range(args.reps))
-        print(f"{k} worker{'s' if k > 1 else ''}: {times[k]:.2f} s ({n_pts / times[k]:.0f} points/s); "
+            best = (float("inf"), 0.0, 0.0)
+            for r in range(args.reps):
+                w0, c0 = sum(client.run(time.process_time).values()), time.process_time()
+                wall = run_sweep(CASE, vary, speeds, tmp / f"w{k}-{r}.zarr", client=client, **kw).seconds
+                w1, c1 = sum(client.run(time.process_time).values()), time.process_time()
+                best = min(best, (wall, w1 - w0, c1 - c0))
+        times[k], cpu[k] = best[0], best[1:]
+        print(f"{k} worker{'s' if k > 1 else ''}: {times[k]:.2f} s ({n_pts / times[k]:.0f} points/s); CPU "
+              f"{cpu[k][0]:.2f} s in the workers, {cpu[k][1]:.2f} s in this process (client and scheduler); "
               f"cluster start {t_start:.1f} s, warm-up task {t_warm:.1f} s (not counted); load average now "
               f"{os.getloadavg()[0]:.2f}")
         assert stored(tmp / f"w{k}-0.zarr") == stored(tmp / "in0.zarr"), "stores differ"
     print("stores of in-process, 1 and 2 workers: bitwise equal")
+    cpu_in = cpu_pp * n_pts
     overhead = (times[1] - t_in) / chunks
+    cpu_over = (cpu[1][0] - cpu_in) / chunks
     eff = times[1] / (2 * times[2])
-    print(f"overhead per chunk, 1 worker against in-process: {1e3 * overhead:.1f} ms "
-          f"({100 * (times[1] - t_in) / t_in:.1f} % of the in-process time; chunk work {1e3 * t_in / chunks:.0f} ms)")
-    print(f"parallel efficiency, 2 workers: T_1 / (2 T_2) = {eff:.2f}")
+    print(f"overhead per chunk, 1 worker against in-process: {1e3 * overhead:.1f} ms wall "
+          f"({100 * (times[1] - t_in) / t_in:.1f} % of the in-process time; chunk work {1e3 * t_in / chunks:.0f} ms); "
+          f"{1e3 * cpu_over:.1f} ms CPU in the worker and {1e3 * cpu[1][1] / chunks:.1f} ms in the client and "
+          "scheduler (CPU time does not count the other jobs' share of the cores)")
+    print(f"parallel efficiency, 2 workers: T_1 / (2 T_2) = {eff:.2f} (wall; CPU in the workers: 1 worker "
+          f"{cpu[1][0]:.1f} s, 2 workers {cpu[2][0]:.1f} s)")
     print(f"ratio in-process / 2 workers: {t_in / times[2]:.2f}")
 
     # 10^7 points on 100 cores: the same per-point cost and per-chunk overhead, chunks of this size
@@ -113,12 +124,13 @@ def main():
     chunk_pts = args.chunk * ns
     n_chunks_big = math.ceil(n_big / chunk_pts)
     per_core = math.ceil(n_chunks_big / cores)
-    for label, cost in (("wall time per point here", pp), ("CPU time per point (a core of its own)", cpu_pp)):
-        est = per_core * (chunk_pts * cost + max(overhead, 0.0))
-        print(f"estimate, 10^7 points on {cores} cores from the {label}, {1e3 * cost:.3f} ms (chunks of "
-              f"{args.chunk} x {ns} = {chunk_pts} points): {n_chunks_big} chunks, {per_core} per core, each "
-              f"{chunk_pts * cost:.2f} s of work + {max(overhead, 0):.3f} s overhead -> {est / 60:.1f} min "
-              f"({est:.0f} s) plus the cluster's start; the scheduler then sees {n_chunks_big / est:.0f} tasks/s")
+    for label, cost, over in (("wall times here", pp, max(overhead, 0.0)),
+                              ("CPU times (a core of its own)", cpu_pp, max(cpu_over, 0.0))):
+        est = per_core * (chunk_pts * cost + over)
+        print(f"estimate, 10^7 points on {cores} cores from the {label}, {1e3 * cost:.3f} ms a point and "
+              f"{1e3 * over:.0f} ms a chunk (chunks of {args.chunk} x {ns} = {chunk_pts} points): {n_chunks_big} "
+              f"chunks, {per_core} per core -> {est / 60:.1f} min ({est:.0f} s) plus the cluster's start; the "
+              f"scheduler then sees {n_chunks_big / est:.0f} tasks/s")
     print(f"speedup: {times[1] / times[2]:.2f} (2 workers against 1 worker, same sweep, this shared 2-core machine)")
 
 

@@ -170,11 +170,7 @@ def local_client(workers: int):
     """
     from distributed import Client, LocalCluster
 
-    # no statistical profiler sampling the task's thread every 10 ms; and glibc's own trim threshold rather than
-    # the nanny's 64 KiB: the per-point work allocates many small arrays, and with the eager trim 4 chunks took
-    # 6.2 s against 4.0 s (a noisy shared 2-core machine; a chunk holds little memory, nothing to give back)
-    env = {"DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False", "MALLOC_TRIM_THRESHOLD_": str(2**30),
-           "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
     with LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, dashboard_address=":0",
                       silence_logs=logging.ERROR, env=env) as cluster, \
             Client(cluster, set_as_default=False) as client:

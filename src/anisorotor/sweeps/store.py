@@ -96,9 +96,8 @@ def prepare(path, plan: Plan, ident: dict, resume: bool) -> tuple[int, np.ndarra
 
     path = Path(path)
     if path.exists() and not (path.is_dir() and not any(path.iterdir())):
-        try:
-            g = zarr.open_group(str(path), mode="r+")
-            stored = dict(g.attrs)
+        try:  # read-only until it is known to be this sweep's store
+            stored = dict(zarr.open_group(str(path), mode="r").attrs)
         except Exception:  # noqa: BLE001 - whatever it is, it is not ours
             stored = {}
         if stored.get("anisorotor_sweep") != SWEEP_FORMAT:
@@ -110,6 +109,7 @@ def prepare(path, plan: Plan, ident: dict, resume: bool) -> tuple[int, np.ndarra
         if not resume:
             raise StoreError(f"--store: {path} already holds this sweep ({int(done.sum())} of {done.size} chunks "
                              "done); add --resume to complete it, or choose another store")
+        g = zarr.open_group(str(path), mode="r+")
     else:
         tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.partial")
         try:
