@@ -128,6 +128,14 @@ def test_grid_rows_are_todays_charts(tmp_path):
         assert np.array_equal(ds["unstable"].values[:, j] == 1, ch.unstable)
         assert np.array_equal(ds["omega1"].values[:, j], ch.omega1)
     assert ds.attrs["method"] == "eigen"
+    import warnings
+
+    import xarray as xr
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a plain open_zarr reads it without a word (consolidated metadata)
+        plain = xr.open_zarr(tmp_path / "e.zarr")
+    assert plain["unstable"].dims == (MU, "disks.0.mass", "speed") and plain.attrs["runs"] == 1
     res = chart(ds, MU, at={"disks.0.mass": 1.5})
     assert type(res).__name__ == "ChartResult" and res.unstable.shape == (3, 11)
     fq = sweep(F3, {MU: [0.2, 0.5]}, [0.5, 0.975, 1.0, 1.05, 1.08, 1.135, 1.5], tmp_path / "f.zarr",

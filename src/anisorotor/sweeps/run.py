@@ -259,7 +259,7 @@ def open_sweep(store):
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return xr.open_zarr(str(store), consolidated=False)
+        return xr.open_zarr(str(store))
 
 
 def sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples: int = 0, seed: int = 0,

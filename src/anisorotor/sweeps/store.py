@@ -22,6 +22,7 @@ import json
 import os
 import shutil
 import uuid
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -123,6 +124,9 @@ def prepare(path, plan: Plan, ident: dict, resume: bool) -> tuple[int, np.ndarra
         done = np.zeros(plan.space.n_chunks, bool)
     run = int(g.attrs.get("runs", 0)) + 1  # type: ignore[arg-type]
     g.attrs["runs"] = run  # the client's own bookkeeping: only it writes the attributes
+    with warnings.catch_warnings():  # zarr notes that format 3 has no consolidated metadata in its spec yet
+        warnings.simplefilter("ignore")
+        zarr.consolidate_metadata(str(path))  # xarray.open_zarr(path) then reads it without a warning
     return run, done
 
 
