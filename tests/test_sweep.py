@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from anisorotor import floquet_chart, floquet_unstable_intervals, load_case, stability_chart
 from anisorotor.cli import main
@@ -239,3 +241,20 @@ def _with_steps(argv, n):
 def test_run_reports_what_it_did(tmp_path):
     info = run_sweep("model3", {MU: [0.2, 0.3, 0.4]}, [50.0, 100.0], tmp_path / "r.zarr", chunk=1)
     assert (info.n_chunks, info.done_before, info.computed, info.points) == (3, 0, 3, 3)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.integers(1, 7), min_size=1, max_size=4), st.integers(0, 5), st.integers(1, 60))
+def test_chunks_tile_the_points_once(shape, samples, chunk):
+    """However a sweep is chunked, its chunks cover every point exactly once, at most ``chunk`` each."""
+    from anisorotor.sweeps.space import Space, parse_distribution
+
+    grid = tuple((f"k{i}", np.arange(float(n))) for i, n in enumerate(shape))
+    sample = (("s", parse_distribution("normal:0:1")),) if samples else ()
+    space = Space(grid, sample, samples, 0, chunk)
+    seen = np.zeros(space.shape, int)
+    for k in range(space.n_chunks):
+        block = space.chunk_slices(k)
+        assert 1 <= int(np.prod([s.stop - s.start for s in block])) <= chunk
+        seen[block] += 1
+    assert (seen == 1).all()
