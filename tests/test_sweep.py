@@ -47,7 +47,7 @@ def reference(tmp_path_factory):
 def test_local_cluster_equals_in_process_bitwise(reference, tmp_path):
     """2 worker processes in chunks of 1 point, 1 worker in chunks of 4: the in-process store, bit for bit."""
     with local_client(2) as client:
-        assert len(client.scheduler_info()["workers"]) == 2
+        assert len(client.nthreads()) == 2
         two = sweep(F3, store=tmp_path / "two.zarr", client=client, chunk=1, **KW)
         assert chunk_runs(tmp_path / "two.zarr").size == 6
     assert _bytes(two) == reference

@@ -227,7 +227,7 @@ def run_sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples
 def _execute(plan: Plan, path: str, client, resume: bool, progress, on_start, version: str, case: str):
     run, done = prepare(path, plan, identity(plan, case, version), resume)
     todo = [int(k) for k in np.flatnonzero(~done)]
-    where = "in-process" if client is None else f"on {len(client.scheduler_info().get('workers', {}))} Dask workers"
+    where = "in-process" if client is None else f"on {len(client.nthreads())} Dask workers"
     info = SweepRun(path, run, int(done.size), int(done.sum()), 0, 0, 0.0, where,
                     None if client is None else client.dashboard_link)
     if on_start is not None:
