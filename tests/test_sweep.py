@@ -219,6 +219,37 @@ def test_bad_input_is_one_line(tmp_path, capsys):
     assert time.time() - t0 < 15 and not Path(store).exists()
 
 
+def test_an_address_that_speaks_no_dask_is_one_line(tmp_path):
+    """A port on this machine that answers with other bytes (Dask would read a frame length of exabytes from
+    them) and an address without a port: one line each, exit 2, no store, no complaint of a half-made Client."""
+    import socket
+
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen(4)
+    port = srv.getsockname()[1]
+
+    def serve():
+        srv.settimeout(30)
+        for _ in range(4):
+            try:
+                conn, _ = srv.accept()
+            except OSError:
+                return
+            conn.sendall(b"HTTP/1.1 200 OK\r\n\r\nnot dask" * 8)
+            conn.close()
+
+    threading.Thread(target=serve, daemon=True).start()
+    store = tmp_path / "n.zarr"
+    for address, needle in ((f"tcp://127.0.0.1:{port}", "no Dask scheduler answered there"),
+                            ("foo", "is not a scheduler address")):
+        cmd, env = _cli(*BASE[:-2], "--scheduler", address, "--connect-timeout", "2", "--store", str(store))
+        rc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+        assert rc.returncode == 2 and rc.stderr.count("\n") == 1 and needle in rc.stderr, rc.stderr
+    srv.close()
+    assert not store.exists()
+
+
 def test_foreign_or_finished_store_is_left_alone(tmp_path, capsys):
     store = tmp_path / "a.zarr"
     assert main(BASE + ["--store", str(store)]) == 0

@@ -146,20 +146,53 @@ def _stored_chunk(store) -> int | None:
         return None
 
 
+def _probe(address: str, timeout: float) -> None:
+    """Refuse an address that cannot be a scheduler's, or a tcp:// one whose port does not accept a
+    connection within ``timeout`` s, before a Client is made (a Client that fails to connect is slow to go).
+    """
+    import socket
+
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, loc = parse_address(address)
+        if scheme != "tcp":
+            return
+        host, port = parse_host_port(loc)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"--scheduler: {address!r} is not a scheduler address like tcp://host:8786 ({exc})") from None
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as exc:
+        raise ValueError(f"--scheduler: no Dask scheduler answered at {address} within {timeout:g} s "
+                         f"({exc.strerror or type(exc).__name__})") from None
+
+
 def connect(client, timeout: float = CONNECT_TIMEOUT):
     """A Dask client for ``client``: None (in-process), a ``distributed.Client`` or a scheduler address
     (connected here: a ValueError naming the address if nothing answers within ``timeout`` seconds).
     """
     if client is None or not isinstance(client, str):
         return client
+    import gc
+    import sys
+
     from distributed import Client
 
+    _probe(client, timeout)
+    why = None
     try:
         return Client(client, timeout=f"{float(timeout)}s", set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
+    except Exception as exc:  # noqa: BLE001 - refused, timed out, or something that speaks no Dask
         why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise ValueError(f"--scheduler: no Dask scheduler answered at {client} within {timeout:g} s "
-                         f"({why[:120]})") from None
+    hook = sys.unraisablehook
+    sys.unraisablehook = lambda *_: None  # the half-made Client's __del__ complains as it goes
+    try:
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
+    raise ValueError(f"--scheduler: {client} accepts connections but no Dask scheduler answered there within "
+                     f"{timeout:g} s ({why[:120]})")
 
 
 @contextlib.contextmanager
