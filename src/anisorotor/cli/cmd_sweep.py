@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 
 import numpy as np
 
@@ -96,7 +97,8 @@ def _checked(args):
     return np.linspace(lo, hi, args.steps)
 
 
-def _start(args, info):
+def _start(args, info, progress):
+    progress.start = time.perf_counter()  # the bar's clock from the first chunk on, not the cluster's start
     if args.quiet:
         return
     where = info.where + (f", dashboard {info.dashboard}" if info.dashboard else "")
@@ -118,12 +120,13 @@ def cmd_sweep(args):
         where = contextlib.nullcontext(None)
     else:
         where = local_client(args.workers or os.cpu_count() or 1)
+    progress = Progress("sweep", args.quiet)
     with where as client:
         info = run_sweep(args.case, vary, speeds, args.store, sample=sample, samples=args.samples, seed=args.seed,
                          client=client, method=args.method, what=args.what, normalized=args.normalized,
                          chunk=args.chunk, resume=args.resume, overrides=args.overrides,
-                         progress=Progress("sweep", args.quiet), connect_timeout=args.connect_timeout,
-                         on_start=lambda info: _start(args, info))
+                         progress=progress, connect_timeout=args.connect_timeout,
+                         on_start=lambda info: _start(args, info, progress))
     return _report(args, info)
 
 
