@@ -260,7 +260,8 @@ def run_sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples
 def _execute(plan: Plan, path: str, client, resume: bool, progress, on_start, version: str, case: str):
     run, done = prepare(path, plan, identity(plan, case, version), resume)
     todo = [int(k) for k in np.flatnonzero(~done)]
-    where = "in-process" if client is None else f"on {len(client.nthreads())} Dask workers"
+    n = 0 if client is None else len(client.nthreads())
+    where = "in-process" if client is None else f"on {n} Dask worker{'' if n == 1 else 's'}"
     info = SweepRun(path, run, int(done.size), int(done.sum()), 0, 0, 0.0, where,
                     None if client is None else client.dashboard_link)
     if on_start is not None:
