@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from anisorotor import Disk, Rotor, ShaftElement, load_case
 from anisorotor.elements import STEEL, FlexibleBearing
 from anisorotor.equations import assemble, equations, sparse_equations
+from anisorotor.few_modes import DENSE_LIMIT
 from anisorotor.modal import campbell, modal
 from anisorotor.sections import Circle
 
@@ -35,7 +36,7 @@ def test_sparse_assembly_equals_dense():
 
 def test_sparse_and_dense_modes_agree():
     r = load_case("friswell-5.9.1", REFINED + ["damping.external_coefficient=50"])
-    assert 2 * equations(r).n > 600  # the automatic choice is the sparse route here
+    assert 2 * equations(r).n > DENSE_LIMIT  # the automatic choice is the sparse route here
     for speed in (0.0, 400.0, 1200.0):
         a = modal(r, speed, modes=6, solver="dense")
         b = modal(r, speed, modes=6)

@@ -24,7 +24,7 @@ import scipy.sparse.linalg
 __all__ = ["quadratic_modes", "DENSE_LIMIT"]
 
 #: state size up to which the dense eigensolver is used (it is faster there, and gives every mode)
-DENSE_LIMIT = 600
+DENSE_LIMIT = 100
 
 
 def _shift_invert(m, d, c, sigma: complex):

@@ -136,7 +136,7 @@ def cmd_check(args):
 def _few_modes_options(p, below: bool):
     p.add_argument("--modes", type=int, default=None, metavar="K",
                    help="only the K lowest modes (eigenvalue pairs): shift-invert Arnoldi on the sparse equations "
-                        "for a large model, dense below 600 states (--solver)")
+                        "for a large model, dense up to 100 states (--solver)")
     if below:
         p.add_argument("--below", type=float, default=None, metavar="F",
                        help="only the modes below F rad/s at the first speed")
