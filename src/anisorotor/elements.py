@@ -197,54 +197,90 @@ def rigid_body_matrices(mu: float, j=None, tp: float = 0.0) -> tuple[dict, dict 
     return trans, rot
 
 
-def _consistent(slices, L, phi_w, phi_v) -> dict:
-    trans, rot = slices
-    out = {k: np.zeros((8, 8)) for k in trans}
+def _consistent(slices_at, L, phi_w, phi_v) -> dict:
+    """Slice matrices ``slices_at(xi) = (trans, rot)`` integrated against the shape functions
+    (5-point Gauss: exact for a uniform element, and for a linear taper of a round section, whose
+    ``A(x)`` is quadratic and ``I(x)`` quartic, degree 8 with the cubic shape functions)."""
     x, w = _GAUSS
+    out: dict = {}
     for xi, wi in zip(x, w):
+        trans, rot = slices_at(xi)
         nt, nr = _interpolation(xi, L, phi_w, phi_v)
-        for k in out:
-            out[k] += wi * L * (nt.T @ trans[k] @ nt)
+        for k in trans:
+            out[k] = out.get(k, np.zeros((8, 8))) + wi * L * (nt.T @ trans[k] @ nt)
             if rot is not None:
                 out[k] += wi * L * (nr.T @ rot[k] @ nr)
     return out
 
 
-def _lumped(slices, L) -> dict:
-    """Half of the element's slice matrices at each node (a disk-like lump)."""
-    trans, rot = slices
-    out = {k: np.zeros((8, 8)) for k in trans}
-    for node in range(2):
-        o = 4 * node
-        for k in out:
-            out[k][o:o + 2, o:o + 2] += 0.5 * L * trans[k]
-            if rot is not None:
-                out[k][o + 2:o + 4, o + 2:o + 4] += 0.5 * L * rot[k]
+def _lumped(slices_at, L) -> dict:
+    """Half of the element's slice matrices (integrated over its length) at each node (a disk-like lump)."""
+    x, w = _GAUSS
+    out: dict = {}
+    for xi, wi in zip(x, w):
+        trans, rot = slices_at(xi)
+        for k in trans:
+            out.setdefault(k, np.zeros((8, 8)))
+            for o in (0, 4):
+                out[k][o:o + 2, o:o + 2] += 0.5 * wi * L * trans[k]
+                if rot is not None:
+                    out[k][o + 2:o + 4, o + 2:o + 4] += 0.5 * wi * L * rot[k]
     return out
+
+
+def _rotation_slope(xi: float, L: float, f: float) -> np.ndarray:
+    """d N_psi / dx of :func:`timoshenko_shapes` (the bending curvature of the cross-section rotation)."""
+    return np.array([6 * (-1 + 2 * xi) / L, -4 + 6 * xi - f, 6 * (1 - 2 * xi) / L, -2 + 6 * xi + f]) / ((1 + f) * L)
+
+
+def _tapered_plane_stiffness(e: float, moment_at, shear_area: float, L: float, f: float) -> np.ndarray:
+    """One plane's stiffness of a tapered element from its strain energy,
+    ``int E I(x) psi'^2 dx + kappa G int A(x) dx gamma^2``, with the Timoshenko shape functions
+    of ``f`` (Phi of the mid-element section); the shear strain ``gamma = w' - psi`` of those
+    functions is constant, ``f / (1 + f) (-1/L, -1/2, 1/L, -1/2)``.  ``shear_area`` is
+    ``kappa G int A dx``.  For a uniform element this is exactly :func:`_plane_stiffness`.
+    """
+    x, w = _GAUSS
+    k = np.zeros((4, 4))
+    for xi, wi in zip(x, w):
+        dp = _rotation_slope(xi, L, f)
+        k += wi * L * e * moment_at(xi) * np.outer(dp, dp)
+    if f:
+        gamma = f / (1 + f) * np.array([-1.0 / L, -0.5, 1.0 / L, -0.5])
+        k += shear_area * np.outer(gamma, gamma)
+    return k
 
 
 def cowper_shear_coefficients(section: Section, poisson: float) -> tuple[float, float]:
     """Cowper's (1966) shear coefficients (kappa for shear along zeta*, along eta*).
 
-    Circle ``6(1+nu)/(7+6nu)``, rectangle ``10(1+nu)/(12+11nu)`` (both directions),
-    ellipse ``12(1+nu) m^2 (3m^2+1) / ((40+37nu) m^4 + (16+10nu) m^2 + nu)`` with
+    Circle ``6(1+nu)/(7+6nu)``, hollow circle (annulus, bore ratio ``m = d / D``)
+    ``6(1+nu)(1+m^2)^2 / ((7+6nu)(1+m^2)^2 + (20+12nu)m^2)`` (ROSS's ``cowper``),
+    rectangle ``10(1+nu)/(12+11nu)`` (both directions), ellipse
+    ``12(1+nu) m^2 (3m^2+1) / ((40+37nu) m^4 + (16+10nu) m^2 + nu)`` with
     ``m`` the semi-axis along the shear over the other one.  A flatted circle
-    takes the circle's value (an approximation: Cowper gives none); a general
-    section needs ``shear_coefficient``.
+    (or flatted annulus) takes the round section's value (an approximation: Cowper
+    gives none); a general section needs ``shear_coefficient``.
 
     Examples
     --------
-    >>> from anisorotor.sections import Circle, Rectangle
+    >>> from anisorotor.sections import Annulus, Circle, Rectangle
     >>> round(cowper_shear_coefficients(Circle(0.05), 0.3)[0], 4)
+    0.8864
+    >>> round(cowper_shear_coefficients(Annulus(0.05, 0.0), 0.3)[0], 4)
     0.8864
     >>> round(cowper_shear_coefficients(Rectangle(0.02, 0.01), 0.3)[1], 4)
     0.8497
     """
-    from .sections import Circle, Ellipse, FlattedCircle, Rectangle
+    from .sections import Annulus, Circle, Ellipse, FlattedCircle, Rectangle
 
     nu = poisson
     if isinstance(section, (Circle, FlattedCircle)):
         k = 6 * (1 + nu) / (7 + 6 * nu)
+        return k, k
+    if isinstance(section, Annulus):
+        m2 = (section.inner_diameter / section.diameter) ** 2
+        k = 6 * (1 + m2) ** 2 * (1 + nu) / ((7 + 6 * nu) * (1 + m2) ** 2 + (20 + 12 * nu) * m2)
         return k, k
     if isinstance(section, Rectangle):
         k = 10 * (1 + nu) / (12 + 11 * nu)
@@ -258,19 +294,26 @@ def cowper_shear_coefficients(section: Section, poisson: float) -> tuple[float, 
 
 @dataclass(frozen=True)
 class ShaftElement:
-    """A massless Euler-Bernoulli shaft element with an asymmetric cross-section.
+    """A shaft element with an asymmetric cross-section, uniform or tapered.
 
     Parameters
     ----------
     length : float
         Element length in m.
     section : Section
-        Cross-section in its principal frame.
+        Cross-section in its principal frame (at the left end of a tapered element).
     orientation : float
         Angle beta (rad) of the section's principal axes from the rotating frame
         (Eq. 2.3).
     material : Material
         Young's modulus (and, for later models, density).
+    shear_coefficient : float or None
+        Timoshenko shear coefficient kappa (both principal directions); None: Cowper's value.
+    section_right : Section or None
+        The section at the right end of a tapered element (same kind as ``section``; every
+        dimension runs linearly along the element, :meth:`Section.interpolate`); None: uniform.
+    shear, rotary_inertia : bool or None
+        This element's shear deformation and slice rotary inertia; None: the ``[model]`` options.
 
     Examples
     --------
@@ -287,8 +330,21 @@ class ShaftElement:
     section: Section
     orientation: float = 0.0
     material: Material = Material()
-    #: Timoshenko shear coefficient kappa (both principal directions); None: Cowper's value
     shear_coefficient: float | None = None
+    section_right: Section | None = None
+    shear: bool | None = None
+    rotary_inertia: bool | None = None
+
+    @property
+    def tapered(self) -> bool:
+        return self.section_right is not None and self.section_right != self.section
+
+    def section_at(self, xi: float) -> Section:
+        """The cross-section at ``xi = x / L`` along the element."""
+        if not self.tapered:
+            return self.section
+        assert self.section_right is not None
+        return self.section.interpolate(self.section_right, xi)
 
     def stiffness(self) -> np.ndarray:
         """Element stiffness in (node 1, node 2) x (zeta, eta, phi_zeta, phi_eta).
@@ -297,8 +353,11 @@ class ShaftElement:
         ``U = 1/2 int E (I_eta w''^2 + I_zeta v''^2 - 2 I_eta_zeta w'' v'') dx``.
         The cubic Hermite shape functions are exact for a massless uniform element
         loaded at its nodes, so this stiffness equals the inverse of the seed's
-        flexibility route (Eqs. 2.46-2.53) after condensation.
+        flexibility route (Eqs. 2.46-2.53) after condensation.  A tapered element
+        integrates ``E I(x)`` by Gauss quadrature (:meth:`matrices`).
         """
+        if self.tapered:
+            return self.matrices(with_mass=False)["K0"]
         kh = self.material.young_modulus * _hermite_stiffness(self.length)
         t = self.section.tensor(self.orientation)  # [[I_eta, -I_eta_zeta], [-I_eta_zeta, I_zeta]]
         return (t[0, 0] * _TW.T @ kh @ _TW + t[1, 1] * _TV.T @ kh @ _TV
@@ -316,22 +375,28 @@ class ShaftElement:
     def shear_coefficients(self) -> tuple[float, float]:
         """Timoshenko shear coefficients (kappa_zeta*, kappa_eta*) for shear along the section's
         zeta* and eta* axes: the element's ``shear_coefficient`` if given, else Cowper's (1966)
-        values (:func:`cowper_shear_coefficients`).
+        values (:func:`cowper_shear_coefficients`) of the mid-element section.
         """
         if self.shear_coefficient is not None:
             return float(self.shear_coefficient), float(self.shear_coefficient)
-        return cowper_shear_coefficients(self.section, self.poisson_ratio)
+        return cowper_shear_coefficients(self.section_at(0.5), self.poisson_ratio)
 
     def principal_frame(self) -> tuple[np.ndarray, float, float]:
         """``(Q, t_w, t_v)``: ``tensor(beta) = Q diag(t_w, t_v) Q^T`` with ``Q`` a proper rotation
         taking principal (zeta*, eta*) components to rotating-frame (zeta, eta) components.
 
         ``t_w = int zeta*^2 dA`` weights the bending in the zeta*-plane (deflection w),
-        ``t_v = int eta*^2 dA`` the eta*-plane (deflection v), Eqs. 2.5-2.7.
+        ``t_v = int eta*^2 dA`` the eta*-plane (deflection v), Eqs. 2.5-2.7.  A tapered
+        element keeps its principal axes along its length (both ends on their own axes).
         """
         c, s = math.cos(self.orientation), math.sin(self.orientation)
         rot = np.array([[c, -s], [s, c]])  # tensor(beta) = rot tensor(0) rot^T
         t0 = self.section.tensor(0.0)
+        if self.tapered:
+            assert self.section_right is not None
+            if t0[0, 1] != 0.0 or self.section_right.tensor(0.0)[0, 1] != 0.0:
+                raise ValueError("section_right: a tapered element needs both end sections on their principal "
+                                 "axes (i_eta_zeta = 0)")
         if t0[0, 1] == 0.0:
             p, tw, tv = np.eye(2), t0[0, 0], t0[1, 1]
         else:  # a general section given off its principal axes
@@ -341,14 +406,38 @@ class ShaftElement:
             tw, tv = w
         return rot @ p, float(tw), float(tv)
 
+    def _principal_props(self, xi: float) -> tuple[float, float, float]:
+        """(t_w, t_v, area) of the section at ``xi``, in the element's principal frame."""
+        if not self.tapered:
+            _, tw, tv = self.principal_frame()
+            return tw, tv, self.section.area
+        sec = self.section_at(xi)
+        return sec.i_eta_star, sec.i_zeta_star, sec.area
+
     def shear_parameters(self) -> tuple[float, float]:
-        """Phi = 12 E I / (kappa G A L^2) of the two principal planes (w, v), Friswell Eq. 5.x."""
-        _, tw, tv = self.principal_frame()
+        """Phi = 12 E I / (kappa G A L^2) of the two principal planes (w, v), Friswell Eq. 5.x;
+        of the mid-element section for a tapered element (as ROSS does)."""
+        tw, tv, a = self._principal_props(0.5)
         kw, kv = self.shear_coefficients()
-        g, e, a, L = self.material.shear_modulus, self.material.young_modulus, self.section.area, self.length
+        g, e, L = self.material.shear_modulus, self.material.young_modulus, self.length
         if g is None:  # a shear coefficient given, but no shear modulus
             raise ValueError("material.shear_modulus: shear deformation needs the shear modulus G")
         return 12.0 * e * tw / (kw * g * a * L * L), 12.0 * e * tv / (kv * g * a * L * L)
+
+    def _stiffness_principal(self, phi_w: float, phi_v: float) -> np.ndarray:
+        e, L = self.material.young_modulus, self.length
+        if not self.tapered:
+            _, tw, tv = self.principal_frame()
+            return _principal_stiffness(e, L, tw, tv, phi_w, phi_v)
+        tw, tv, a = self._principal_props(0.5)
+        x, w = _GAUSS
+        mean_area = float(sum(wi * self._principal_props(xi)[2] for xi, wi in zip(x, w)))
+        # kappa G int A dx from Phi: kappa G = 12 E I_mid / (Phi A_mid L^2)
+        ga_w = 12.0 * e * tw / (phi_w * a * L * L) * mean_area * L if phi_w else 0.0
+        ga_v = 12.0 * e * tv / (phi_v * a * L * L) * mean_area * L if phi_v else 0.0
+        kw = _tapered_plane_stiffness(e, lambda xi: self._principal_props(xi)[0], ga_w, L, phi_w)
+        kv = _tapered_plane_stiffness(e, lambda xi: self._principal_props(xi)[1], ga_v, L, phi_v)
+        return _TW.T @ kw @ _TW + _TV.T @ kv @ _TV
 
     def matrices(self, rotary_inertia: bool = True, lumped: bool = False, shear: bool = False,
                  with_mass: bool = True) -> dict[str, np.ndarray]:
@@ -371,7 +460,9 @@ class ShaftElement:
         frame and the centrifugal term is ``J``.  The matrices are the integrals of
         the slice matrices weighted with the (Timoshenko) shape functions, formed
         in the section's principal frame (where the two bending planes decouple)
-        and turned into the rotating frame.
+        and turned into the rotating frame.  A tapered element takes ``A(x)``,
+        ``T(x)`` of its section at each Gauss point and the stiffness
+        ``int E I(x) psi'^2 + kappa G A(x) gamma^2 dx`` (:func:`_tapered_plane_stiffness`).
 
         Examples
         --------
@@ -383,46 +474,46 @@ class ShaftElement:
         >>> bool(np.allclose(e.matrices(shear=False)["K0"], e.stiffness()))
         True
         """
-        q, tw, tv = self.principal_frame()
+        q, _, _ = self.principal_frame()
         L = self.length
         phi_w, phi_v = self.shear_parameters() if shear else (0.0, 0.0)
-        out = {"K0": _principal_stiffness(self.material.young_modulus, L, tw, tv, phi_w, phi_v)}
+        out = {"K0": self._stiffness_principal(phi_w, phi_v)}
         if with_mass:
             rho = self.material.density
             if rho is None:
                 raise ValueError("material.density: a shaft with distributed mass needs the density")
-            area = self.section.area
-            jt = rho * np.diag([tv, tw])  # J in (phi_zeta, phi_eta) order, principal frame
-            slices = rigid_body_matrices(rho * area, jt if rotary_inertia else None, rho * (tw + tv))
-            if lumped:
-                mats = _lumped(slices, L)
-            else:
-                mats = _consistent(slices, L, phi_w, phi_v)
-            out.update(mats)
+
+            def slices_at(xi):
+                tw, tv, area = self._principal_props(xi)
+                jt = rho * np.diag([tv, tw])  # J in (phi_zeta, phi_eta) order, principal frame
+                return rigid_body_matrices(rho * area, jt if rotary_inertia else None, rho * (tw + tv))
+
+            out.update(_lumped(slices_at, L) if lumped else _consistent(slices_at, L, phi_w, phi_v))
         tr = np.kron(np.eye(4), q)  # principal -> rotating, per (zeta, eta) and (phi_zeta, phi_eta) pair
         return {k: tr @ v @ tr.T for k, v in out.items()}
 
     def gravity_loads(self, lumped: bool = False, shear: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """Consistent nodal loads (8,) of a unit line load ``rho A`` along zeta and along eta (per m/s^2)."""
-        q, tw, tv = self.principal_frame()
-        rho, area, L = self.material.density, self.section.area, self.length
+        q, _, _ = self.principal_frame()
+        rho, L = self.material.density, self.length
         if rho is None:
             raise ValueError("material.density: a shaft with distributed mass needs the density")
         phi_w, phi_v = self.shear_parameters() if shear else (0.0, 0.0)
         tr = np.kron(np.eye(4), q)
+        x, w = _GAUSS
         out = []
         for u in (np.array([1.0, 0.0]), np.array([0.0, 1.0])):
             up = q.T @ u
-            if lumped:
-                f = np.zeros(8)
-                f[0:2] = f[4:6] = 0.5 * L * up
-            else:
-                x, w = _GAUSS
-                f = np.zeros(8)
-                for xi, wi in zip(x, w):
+            f = np.zeros(8)
+            for xi, wi in zip(x, w):
+                area = self._principal_props(xi)[2]
+                if lumped:
+                    f[0:2] += 0.5 * wi * L * area * up
+                    f[4:6] += 0.5 * wi * L * area * up
+                else:
                     nt, _ = _interpolation(xi, L, phi_w, phi_v)
-                    f += wi * L * nt.T @ up
-            out.append(rho * area * (tr @ f))
+                    f += wi * L * area * (nt.T @ up)
+            out.append(rho * (tr @ f))
         return out[0], out[1]
 
     def terms(self, node_a: int, node_b: int, options: ModelOptions = _DEFAULT_OPTIONS,
@@ -432,6 +523,7 @@ class ShaftElement:
         The massless shaft gives its stiffness only (Euler-Bernoulli, or Timoshenko
         with ``shear``); the distributed shaft adds the mass, gyroscopic,
         centrifugal and angular-acceleration terms of :meth:`matrices` and its weight.
+        The element's own ``shear`` and ``rotary_inertia``, where given, override the options.
 
         Examples
         --------
@@ -441,17 +533,20 @@ class ShaftElement:
         ('rotating', ['K0'], 8)
         """
         dofs = node_dofs(node_a) + node_dofs(node_b)
+        shear = options.shear if self.shear is None else self.shear
+        rotary = options.rotary_inertia if self.rotary_inertia is None else self.rotary_inertia
         if not options.distributed:
-            k0 = self.matrices(with_mass=False, shear=True)["K0"] if options.shear else self.stiffness()
+            k0 = self.matrices(with_mass=False, shear=True)["K0"] if shear else self.stiffness()
             return Terms("rotating", dofs, {"K0": k0}, {})
         lumped = options.mass_matrix == "lumped"
-        mats = self.matrices(rotary_inertia=options.rotary_inertia, lumped=lumped, shear=options.shear)
-        gz, ge = self.gravity_loads(lumped=lumped, shear=options.shear)
+        mats = self.matrices(rotary_inertia=rotary, lumped=lumped, shear=shear)
+        gz, ge = self.gravity_loads(lumped=lumped, shear=shear)
         # gravity along +z, Eq. 2.44: q = rho A g (cos phi e_zeta - sin phi e_eta)
         return Terms("rotating", dofs, mats, {"g_c": gravity * gz, "g_s": -gravity * ge})
 
     def subdivide(self, n: int) -> list["ShaftElement"]:
-        """``n`` equal sub-elements with this element's section, orientation and material.
+        """``n`` equal sub-elements with this element's orientation and material; a tapered
+        element's sub-elements take the sections at ``k / n`` and ``(k + 1) / n``.
 
         Examples
         --------
@@ -461,7 +556,10 @@ class ShaftElement:
         """
         if n < 1:
             raise ValueError("divisions: must be at least 1")
-        return [replace(self, length=self.length / n) for _ in range(n)]
+        if not self.tapered:
+            return [replace(self, length=self.length / n) for _ in range(n)]
+        return [replace(self, length=self.length / n, section=self.section_at(k / n),
+                        section_right=self.section_at((k + 1) / n)) for k in range(n)]
 
 
 def twisted_shaft(length: float, section: Section, n: int, start: float, stop: float,

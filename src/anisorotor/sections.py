@@ -14,7 +14,7 @@ moments ordered so that it lies in [0, 1).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -24,6 +24,7 @@ __all__ = [
     "Circle",
     "Ellipse",
     "FlattedCircle",
+    "Annulus",
     "GeneralSection",
     "rotated_moments",
 ]
@@ -110,6 +111,35 @@ class Section:
 
     def to_dict(self) -> dict:  # pragma: no cover - overridden
         raise NotImplementedError
+
+    def interpolate(self, other: "Section", xi: float) -> "Section":
+        """The section a fraction ``xi`` of the way from this one to ``other`` (a tapered element).
+
+        Both must be of the same kind; every dimension (diameters, widths, flat spacings, or a
+        general section's moments and area) runs linearly, ``(1 - xi) a + xi b``, as ROSS's
+        tapered elements do with ``idl, odl -> idr, odr``.
+
+        Examples
+        --------
+        >>> mid = Annulus(0.05, 0.01).interpolate(Annulus(0.07, 0.03), 0.5)
+        >>> round(mid.diameter, 12), round(mid.inner_diameter, 12), mid.thickness
+        (0.06, 0.02, None)
+        """
+        if type(other) is not type(self):
+            raise ValueError(f"section_right: a tapered element joins two sections of one kind, got "
+                             f"{type(self).__name__} and {type(other).__name__}")
+        values = {}
+        for f in fields(self):
+            if not f.init or not f.compare:
+                continue
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            if a is None or b is None:
+                if (a is None) != (b is None):
+                    raise ValueError(f"section_right: {f.name} is given at one end of the taper only")
+                values[f.name] = None
+            else:
+                values[f.name] = (1.0 - xi) * a + xi * b
+        return type(self)(**values)
 
 
 @dataclass(frozen=True)
@@ -248,6 +278,99 @@ class FlattedCircle(Section):
 
     def to_dict(self) -> dict:
         return {"shape": "flatted_circle", "diameter": self.diameter, "thickness": self.thickness}
+
+
+def _flatted_disk(radius: float, half_spacing: float) -> tuple[float, float, float]:
+    """(area, int zeta*^2 dA, int eta*^2 dA) of a solid disk of ``radius`` cut by flats at
+    ``zeta* = +-half_spacing`` (the disk itself when the flats miss it): the circular-segment
+    integrals of :class:`FlattedCircle`, with alpha = asin(t / d).
+    """
+    if radius <= 0.0:
+        return 0.0, 0.0, 0.0
+    a = math.asin(min(1.0, half_spacing / radius))
+    r4 = radius**4
+    return (radius * radius * (2.0 * a + math.sin(2.0 * a)),
+            r4 / 8.0 * (4.0 * a - math.sin(4.0 * a)),
+            2.0 / 3.0 * r4 * (0.75 * a + 0.5 * math.sin(2.0 * a) + math.sin(4.0 * a) / 16.0))
+
+
+@dataclass(frozen=True)
+class Annulus(Section):
+    """A hollow round section (ROSS's ``idl``/``odl``), optionally with two flats: a flatted hollow shaft.
+
+    ``diameter`` D outside, ``inner_diameter`` d of the bore (0: solid), and ``thickness`` t, the
+    spacing of two parallel flats normal to zeta* (None: round).  The flatted section is the outer
+    disk cut by the flats less the bore cut by the same flats, so its moments are differences of two
+    :class:`FlattedCircle` integrals (closed form; when ``t < d`` the flats cut into the bore and the
+    section falls into two pieces, which the same difference still describes).  Round:
+    ``A = pi (D^2 - d^2) / 4``, ``I = pi (D^4 - d^4) / 64``.
+
+    Examples
+    --------
+    >>> a = Annulus(0.05, 0.02)
+    >>> round(a.i_eta_star / (math.pi * (0.05**4 - 0.02**4) / 64), 12), a.anisotropy
+    (1.0, 0.0)
+    >>> round(Annulus.from_anisotropy(0.05, 0.02, 0.2).anisotropy, 10)
+    0.2
+    """
+
+    diameter: float
+    inner_diameter: float = 0.0
+    thickness: float | None = None
+    #: the mu_W the flats were cut for, if any (kept so that saving writes it back)
+    given_anisotropy: float | None = field(default=None, compare=False, repr=False)
+    shape: str = field(default="annulus", init=False, repr=False)
+
+    def __post_init__(self):
+        if not 0.0 <= self.inner_diameter < self.diameter:
+            raise ValueError(f"inner_diameter: must lie in [0, diameter), got {self.inner_diameter}")
+        if self.thickness is not None and not 0.0 < self.thickness <= self.diameter:
+            raise ValueError(f"thickness: the flats must lie in (0, diameter], got {self.thickness}")
+
+    @classmethod
+    def from_anisotropy(cls, diameter: float, inner_diameter: float, anisotropy: float) -> "Annulus":
+        """The flatted annulus whose flat spacing gives ``mu_W = anisotropy`` (Eq. 2.142), by root finding.
+
+        mu_W falls from 1 (flats closing on the centre) to 0 (flats at the rim) as the spacing grows.
+        """
+        from scipy.optimize import brentq
+
+        if not 0.0 <= anisotropy < 1.0:
+            raise ValueError(f"anisotropy: mu_W must lie in [0, 1), got {anisotropy}")
+        if anisotropy == 0.0:
+            return cls(diameter, inner_diameter, None, given_anisotropy=0.0)
+        t = brentq(lambda t: cls(diameter, inner_diameter, t).anisotropy - anisotropy,
+                   1e-9 * diameter, diameter, xtol=1e-15 * diameter, rtol=1e-15)
+        return cls(diameter, inner_diameter, float(t), given_anisotropy=anisotropy)
+
+    def _integrals(self) -> tuple[float, float, float]:
+        if self.thickness is None:
+            r4 = (self.diameter**4 - self.inner_diameter**4) / 16.0
+            return math.pi * (self.diameter**2 - self.inner_diameter**2) / 4.0, math.pi * r4 / 4.0, math.pi * r4 / 4.0
+        h = self.thickness / 2.0
+        outer = _flatted_disk(self.diameter / 2.0, h)
+        inner = _flatted_disk(self.inner_diameter / 2.0, h)
+        return outer[0] - inner[0], outer[1] - inner[1], outer[2] - inner[2]
+
+    @property
+    def area(self) -> float:
+        return self._integrals()[0]
+
+    @property
+    def i_eta_star(self) -> float:
+        return self._integrals()[1]
+
+    @property
+    def i_zeta_star(self) -> float:
+        return self._integrals()[2]
+
+    def to_dict(self) -> dict:
+        out: dict = {"shape": "annulus", "diameter": self.diameter, "inner_diameter": self.inner_diameter}
+        if self.given_anisotropy is not None:
+            out["anisotropy"] = self.given_anisotropy
+        elif self.thickness is not None:
+            out["thickness"] = self.thickness
+        return out
 
 
 @dataclass(frozen=True)
