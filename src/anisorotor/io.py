@@ -23,7 +23,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, mo
 from .damping import Damping
 from .elements import Disk, FlexibleBearing, Material, RigidSupport, ShaftElement
 from .rotor import GRAVITY, Rotor, RotorError
-from .sections import Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
+from .sections import Annulus, Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
 
 __all__ = ["CaseError", "load_case", "load_raw", "save_case", "list_cases", "case_builder",
            "apply_override", "build_rotor", "rotor_to_dict", "dumps_case", "CaseSpec"]
@@ -63,7 +63,8 @@ class MaterialSpec(_Strict):
 
 _SECTION_KEYS = {
     "rectangle": ({"width"}, [{"thickness"}, {"anisotropy"}]),
-    "circle": ({"diameter"}, [set()]),
+    "circle": ({"diameter"}, [set(), {"anisotropy"}]),
+    "annulus": ({"diameter"}, [set(), {"inner_diameter", "thickness", "anisotropy"}]),
     "ellipse": ({"width", "thickness"}, [set()]),
     "flatted_circle": ({"diameter", "thickness"}, [set()]),
     "general": ({"i_eta", "i_zeta"}, [set()]),
@@ -71,11 +72,12 @@ _SECTION_KEYS = {
 
 
 class SectionSpec(_Strict):
-    shape: Literal["rectangle", "circle", "ellipse", "flatted_circle", "general"]
+    shape: Literal["rectangle", "circle", "annulus", "ellipse", "flatted_circle", "general"]
     width: float | None = None  # m
-    thickness: float | None = None  # m
-    anisotropy: float | None = None  # mu_W, Eq. 2.142
-    diameter: float | None = None  # m
+    thickness: float | None = None  # m (rectangle, ellipse; flat spacing of a flatted circle or annulus)
+    anisotropy: float | None = None  # mu_W, Eq. 2.142 (rectangle; circle and annulus: flats cut to it)
+    diameter: float | None = None  # m (outer)
+    inner_diameter: float | None = None  # m, bore of an annulus (0: solid)
     i_eta: float | None = None  # m^4, principal frame
     i_zeta: float | None = None  # m^4
     i_eta_zeta: float | None = None  # m^4
@@ -98,6 +100,16 @@ class SectionSpec(_Strict):
             chosen = [alt for alt in alternatives if alt <= given]
             if len(chosen) != 1:
                 raise ValueError("thickness: a rectangle needs exactly one of 'thickness' or 'anisotropy'")
+        if self.shape == "annulus":
+            if self.thickness is not None and self.anisotropy is not None:
+                raise ValueError("anisotropy: an annulus takes flats by 'thickness' or by 'anisotropy', not both")
+            if self.inner_diameter is not None and math.isfinite(self.inner_diameter) and \
+                    not 0.0 <= self.inner_diameter < (self.diameter or 0.0):
+                raise ValueError(f"inner_diameter: the bore must lie in [0, diameter = {self.diameter}), "
+                                 f"got {self.inner_diameter}")
+            if self.thickness is not None and math.isfinite(self.thickness) and self.thickness > self.diameter:
+                raise ValueError(f"thickness: the flats ({self.thickness}) cannot be further apart than the "
+                                 f"diameter ({self.diameter})")
         for k in ("width", "thickness", "diameter", "i_eta", "i_zeta", "area"):
             v = getattr(self, k)
             if v is not None and math.isfinite(v) and v <= 0:
@@ -118,7 +130,13 @@ class SectionSpec(_Strict):
                 return Rectangle.from_anisotropy(self.width, self.anisotropy)
             return Rectangle(self.width, self.thickness)
         if self.shape == "circle":
+            if self.anisotropy is not None:  # a flatted circle cut to mu_W
+                return Annulus.from_anisotropy(self.diameter, 0.0, self.anisotropy)
             return Circle(self.diameter)
+        if self.shape == "annulus":
+            if self.anisotropy is not None:
+                return Annulus.from_anisotropy(self.diameter, self.inner_diameter or 0.0, self.anisotropy)
+            return Annulus(self.diameter, self.inner_diameter or 0.0, self.thickness)
         if self.shape == "ellipse":
             return Ellipse(self.width, self.thickness)
         if self.shape == "flatted_circle":
@@ -129,6 +147,10 @@ class SectionSpec(_Strict):
 class ElementSpec(_Strict):
     length: float  # m
     section: str
+    section_right: str | None = None  # a tapered element: the section at its right end
+    material: str | None = None  # a key of [materials] (default: the case's [material])
+    shear: bool | None = None  # this element's shear deformation (default: [model] shear)
+    rotary_inertia: bool | None = None  # this element's rotary inertia (default: [model] rotary_inertia)
     orientation_deg: float | None = None  # deg
     orientation: float | None = None  # rad (written by save_case when degrees would round)
     divisions: int = 1
@@ -272,6 +294,7 @@ class CaseSpec(_Strict):
     reference: str = ""
     gravity: float = GRAVITY  # m/s^2, along +z
     material: MaterialSpec = MaterialSpec()
+    materials: dict[str, MaterialSpec] = {}  # named materials that elements choose by 'material'
     sections: dict[str, SectionSpec]
     elements: list[ElementSpec]
     disks: list[DiskSpec] = []
@@ -287,6 +310,17 @@ class CaseSpec(_Strict):
                 hint = difflib.get_close_matches(e.section, list(self.sections), n=1)
                 more = f" (did you mean {hint[0]!r}?)" if hint else f" (defined: {', '.join(self.sections)})"
                 raise ValueError(f"elements.{k}.section: unknown section {e.section!r}{more}")
+            for key, table in (("section_right", self.sections), ("material", self.materials)):
+                name = getattr(e, key)
+                if name is not None and name not in table:
+                    hint = difflib.get_close_matches(name, list(table), n=1)
+                    more = f" (did you mean {hint[0]!r}?)" if hint else f" (defined: {', '.join(table) or 'none'})"
+                    raise ValueError(f"elements.{k}.{key}: unknown {'section' if key != 'material' else key} "
+                                     f"{name!r}{more}")
+            if e.section_right is not None and \
+                    self.sections[e.section_right].shape != self.sections[e.section].shape:
+                raise ValueError(f"elements.{k}.section_right: a tapered element joins two sections of one shape, "
+                                 f"got {self.sections[e.section].shape} and {self.sections[e.section_right].shape}")
         if not self.elements:
             raise ValueError("elements: a rotor needs at least one shaft element")
         if not self.bearings:
@@ -323,7 +357,7 @@ def _format_validation(err: ValidationError, raw: dict) -> str:
 
 def _allowed_keys(loc, raw) -> list[str]:
     models: dict[str, type[BaseModel]] = {
-        "": CaseSpec, "material": MaterialSpec, "sections": SectionSpec, "elements": ElementSpec,
+        "": CaseSpec, "material": MaterialSpec, "materials": MaterialSpec, "sections": SectionSpec, "elements": ElementSpec,
         "disks": DiskSpec, "bearings": BearingSpec, "damping": DampingSpec, "model": ModelSpec,
         "point_masses": PointMassSpec}
     top = loc[0] if loc else ""
@@ -434,10 +468,19 @@ def validate(raw: dict, label: str = "case") -> CaseSpec:
 
 def build_rotor(spec: CaseSpec, label: str = "case") -> Rotor:
     """The :class:`Rotor` of a validated case."""
-    mat = Material(spec.material.young_modulus, spec.material.density, spec.material.shear_modulus)
-    sections = {name: s.build() for name, s in spec.sections.items()}
-    elements = [ShaftElement(e.length, sections[e.section], e.beta, mat,
-                             shear_coefficient=spec.sections[e.section].shear_coefficient)
+    def material(m: MaterialSpec) -> Material:
+        return Material(m.young_modulus, m.density, m.shear_modulus)
+
+    mats = {name: material(m) for name, m in spec.materials.items()}
+    mat = material(spec.material)
+    try:
+        sections = {name: s.build() for name, s in spec.sections.items()}
+    except ValueError as exc:
+        raise CaseError(f"{label}: sections: {exc}") from None
+    elements = [ShaftElement(e.length, sections[e.section], e.beta, mats.get(e.material or "", mat),
+                             shear_coefficient=spec.sections[e.section].shear_coefficient,
+                             section_right=sections[e.section_right] if e.section_right else None,
+                             shear=e.shear, rotary_inertia=e.rotary_inertia)
                 for e in spec.elements]
     damping = Damping(**spec.damping.model_dump())
     from .elements import PointMass
@@ -492,27 +535,39 @@ def rotor_to_dict(rotor: Rotor) -> dict:
     """The case dictionary of a Rotor; ``build_rotor(validate(rotor_to_dict(r))) == r``."""
     sections: dict[str, dict] = {}
     names: dict[str, str] = {}
-    for e in rotor.elements:
-        key = repr(e.section)
+
+    def name_of(section, shear_coefficient) -> str:
+        key = repr((section, shear_coefficient))
         if key not in names:
             names[key] = f"section{len(names)}"
-            sections[names[key]] = e.section.to_dict()
-            if e.shear_coefficient is not None:
-                sections[names[key]]["shear_coefficient"] = e.shear_coefficient
-    mats = {e.material for e in rotor.elements}
-    if len(mats) != 1:
-        raise ValueError("save: a case file has one material; this rotor has several")
-    mat = mats.pop()
-    material = {"young_modulus": mat.young_modulus}
-    if mat.density is not None:
-        material["density"] = mat.density
-    if mat.shear_modulus is not None:
-        material["shear_modulus"] = mat.shear_modulus
-    out: dict = {"name": rotor.name, "gravity": rotor.gravity, "material": material, "sections": sections,
-           "elements": [], "disks": [], "bearings": []}
+            sections[names[key]] = section.to_dict()
+            if shear_coefficient is not None:
+                sections[names[key]]["shear_coefficient"] = shear_coefficient
+        return names[key]
+
+    def material_dict(mat: Material) -> dict:
+        out = {"young_modulus": mat.young_modulus}
+        if mat.density is not None:
+            out["density"] = mat.density
+        if mat.shear_modulus is not None:
+            out["shear_modulus"] = mat.shear_modulus
+        return out
+
+    mats = list(dict.fromkeys(e.material for e in rotor.elements))
+    out: dict = {"name": rotor.name, "gravity": rotor.gravity, "material": material_dict(mats[0]),
+                 "sections": sections, "elements": [], "disks": [], "bearings": []}
+    if len(mats) > 1:  # several materials: each element names its own
+        out["materials"] = {f"material{k}": material_dict(m) for k, m in enumerate(mats)}
     for e in rotor.elements:
-        out["elements"].append({"length": e.length, "section": names[repr(e.section)],
-                                **_deg_or_rad(e.orientation, "orientation")})
+        el = {"length": e.length, "section": name_of(e.section, e.shear_coefficient)}
+        if e.tapered:
+            el["section_right"] = name_of(e.section_right, e.shear_coefficient)
+        if len(mats) > 1:
+            el["material"] = f"material{mats.index(e.material)}"
+        for key in ("shear", "rotary_inertia"):
+            if getattr(e, key) is not None:
+                el[key] = getattr(e, key)
+        out["elements"].append(el | _deg_or_rad(e.orientation, "orientation"))
     for d in rotor.disks:
         out["disks"].append({"node": d.node, "mass": d.mass, "polar_inertia": d.polar_inertia,
                              "axial_inertia": d.axial_inertia, "eccentricity": d.eccentricity,
@@ -540,7 +595,7 @@ def rotor_to_dict(rotor: Rotor) -> dict:
     return out
 
 
-_TABLES = ("material", "damping", "model")
+_TABLES = ("material", "materials", "damping", "model")
 _ARRAYS = ("elements", "disks", "bearings", "point_masses")
 
 
@@ -558,6 +613,8 @@ def dumps_case(data: dict) -> str:
     parts = [kv({k: v for k, v in data.items() if k not in known})]
     if "material" in data:
         parts.append("[material]\n" + kv(data["material"]))
+    for name, mat in data.get("materials", {}).items():
+        parts.append(f"[materials.{tomli_w.dumps({name: 0}).split(' =')[0]}]\n" + kv(mat))
     for name, sec in data.get("sections", {}).items():
         parts.append(f"[sections.{tomli_w.dumps({name: 0}).split(' =')[0]}]\n" + kv(sec))
     for key in _ARRAYS:
