@@ -202,7 +202,7 @@ def _shaft(shafts: list[tuple[str, dict]]):
     materials: dict[tuple, tuple[str, dict]] = {}
     elements = []
     for key, el in shafts:
-        where = f"[{key!r}]"
+        where = f"[{key}]"
         for k in _SHAFT_KEYS:
             _get(el, k, where)
         for k in ("axial_force", "torque", "alpha", "beta"):
@@ -277,7 +277,7 @@ def _bearing_tables(items: list[tuple[str, dict]], version: int, speed, resample
     grid: np.ndarray = np.array([])
     linear = True
     for key, el in items:
-        where = f"[{key!r}]"
+        where = f"[{key}]"
         if el.get("n_link") is not None:
             raise ValueError(f"{where}.n_link: bearings on a support node (n_link) are not supported")
         for part in ("k", "c", "m"):
@@ -319,7 +319,7 @@ def _bearing_tables(items: list[tuple[str, dict]], version: int, speed, resample
         out["speeds"] = grid.tolist()
     m = {ij: table("m" + ij) for ij in ("xx", "yy", "xy", "yx")}
     if np.any(m["xy"]) or np.any(m["yx"]) or np.any(m["xx"] != m["yy"]) or np.any(m["xx"] != m["xx"][0]):
-        raise ValueError(f"[{items[0][0]!r}].mxx: bearing mass must be isotropic and constant "
+        raise ValueError(f"[{items[0][0]}].mxx: bearing mass must be isotropic and constant "
                          f"(mxx = myy, mxy = myx = 0) to be imported")
     if m["xx"][0]:
         out["mass"] = float(m["xx"][0])
@@ -378,14 +378,14 @@ def _to_case(data: dict, label: str, speed, resample: int) -> dict:
         elif "kxx" in el:  # BearingElement, SealElement and their kinds: coefficient tables
             groups["bearing"].append((key, el))
         else:
-            raise ValueError(f"[{key!r}]: a ROSS {cls} cannot be imported (shaft elements, disks, bearings, "
+            raise ValueError(f"[{key}]: a ROSS {cls} cannot be imported (shaft elements, disks, bearings, "
                              f"seals and point masses can)")
     sections, materials, elements = _shaft(groups["shaft"])
     model, material, extra = _options(elements, materials)
     n_nodes = len(elements) + 1
     disks: dict[int, dict] = {}
     for key, el in groups["disk"]:
-        where = f"[{key!r}]"
+        where = f"[{key}]"
         node = int(_get(el, "n", where))
         d = disks.setdefault(node, {"node": node, "mass": 0.0, "polar_inertia": 0.0, "axial_inertia": 0.0})
         d["mass"] += _number(el, "m", where)
@@ -393,11 +393,11 @@ def _to_case(data: dict, label: str, speed, resample: int) -> dict:
         d["axial_inertia"] += _number(el, "Id", where)
     by_node: dict[int, list] = {}
     for key, el in groups["bearing"]:
-        by_node.setdefault(int(_get(el, "n", f"[{key!r}]")), []).append((key, el))
+        by_node.setdefault(int(_get(el, "n", f"[{key}]")), []).append((key, el))
     bearings = [_bearing_tables(by_node[n], version, speed, resample) for n in sorted(by_node)]
     point_masses = []
     for key, el in groups["mass"]:
-        where = f"[{key!r}]"
+        where = f"[{key}]"
         node = int(_get(el, "n", where))
         mx, my = _number(el, "mx", where, el.get("m")), _number(el, "my", where, el.get("m"))
         if mx != my:

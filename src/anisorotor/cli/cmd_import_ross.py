@@ -1,0 +1,36 @@
+"""``anisorotor import-ross FILE --out CASE.toml``: a rotor saved by ROSS as an anisorotor case."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+from . import UsageError
+
+
+def register(sub, common):
+    p = sub.add_parser("import-ross", help="write a rotor saved by ROSS (Rotor.save, .toml) as an anisorotor case")
+    p.add_argument("file", help="the ROSS rotor file (ROSS 2.3 or 3.1)")
+    p.add_argument("--out", help="the case file to write (.toml; default: print it)")
+    p.add_argument("--speed", type=float, default=None,
+                   help="freeze every bearing and seal coefficient at this speed (rad/s), as ROSS evaluates it")
+    p.add_argument("--resample", type=int, default=10,
+                   help="points added per interval of a coefficient table that ROSS interpolates non-linearly "
+                        "(default 10)")
+    p.set_defaults(func=cmd_import_ross)
+
+
+def cmd_import_ross(args):
+    from ..io import dumps_case
+    from ..ross_import import import_ross
+
+    if args.speed is not None and not math.isfinite(args.speed):
+        raise UsageError(f"--speed: must be a finite number, got {args.speed}")
+    if args.resample < 0:
+        raise UsageError(f"--resample: must not be negative, got {args.resample}")
+    if args.out is not None and not args.out.lower().endswith(".toml"):
+        raise UsageError(f"--out: {args.out}: a case file ends in .toml")
+    case = import_ross(args.file, args.out, speed=args.speed, resample=args.resample)
+    if args.out is None:
+        sys.stdout.write(dumps_case(case))
+    return 0

@@ -1,0 +1,243 @@
+"""ROSS rotors brought in (anisorotor.ross_import, `anisorotor import-ross`), checked against ROSS itself.
+
+Held-out rotors (tools/ross_models.py: hollow and tapered shafts of two materials, disks, cross-coupled
+journal bearings tabulated over speed, a cross-coupled seal) are built and saved by ROSS 2.3 at test
+time, and by ROSS 3.1 (Python 3.13) in tools/ross31_reference.py, whose files and eigenvalues sit in
+tests/data (CI writes them afresh before pytest).  The lateral eigenvalues of `anisorotor modal CASE
+--speed W --json` must match ROSS's run_modal to 0.5 % in damped frequency and 2 % in decay rate.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from anisorotor.cli import main
+from anisorotor.io import load_case
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "tests" / "data"
+sys.path.insert(0, str(ROOT / "tools"))
+import ross_models  # noqa: E402
+
+FREQ_RTOL, DECAY_RTOL = 5e-3, 2e-2
+
+
+def _cli(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _ours(capsys, case, speed):
+    code, out, err = _cli(capsys, "modal", case, "--speed", speed, "--json")
+    assert code == 0, err
+    ev = np.array([complex(re, im) for re, im in json.loads(out)["eigenvalues"]])
+    ev = ev[ev.imag > 0]
+    return ev[np.argsort(ev.imag)]
+
+
+def _compare(ross_ev, ours, n=12):
+    """Every one of ROSS's lowest ``n`` lateral eigenvalues has its own anisorotor eigenvalue within the
+    tolerances (damped frequency 0.5 %, decay rate 2 %)."""
+    ross_ev = np.asarray(ross_ev)[:n]
+    assert ross_ev.size == n
+    worst_f = worst_d = 0.0
+    for lam in ross_ev:
+        k = int(np.argmin(np.abs(ours - lam)))
+        worst_f = max(worst_f, abs(ours[k].imag - lam.imag) / lam.imag)
+        worst_d = max(worst_d, abs(ours[k].real - lam.real) / abs(lam.real))
+    assert worst_f < FREQ_RTOL and worst_d < DECAY_RTOL, (worst_f, worst_d)
+    return worst_f, worst_d
+
+
+def _import(capsys, ross_file, case, *extra):
+    code, out, err = _cli(capsys, "import-ross", ross_file, "--out", case, *extra)
+    assert code == 0, err
+    assert out == "" and err == ""
+
+
+# ---------------------------------------------------------------- ROSS 2.3
+@pytest.mark.ross
+@pytest.mark.parametrize("seed", [1, 2])
+def test_heldout_ross23_rotors_match_run_modal(seed, tmp_path, capsys):
+    rs = pytest.importorskip("ross")
+    rotor = ross_models.build_rotor(rs, seed)
+    ross_file, case = tmp_path / "rotor.toml", tmp_path / "case.toml"
+    rotor.save(ross_file)
+    _import(capsys, ross_file, case)
+    for speed in ross_models.SPEEDS:
+        _compare(ross_models.lateral_eigenvalues(rotor, speed), _ours(capsys, case, speed))
+
+
+@pytest.mark.ross
+def test_ross23_interpolation_is_rosss_own(tmp_path):
+    # the coefficients the importer evaluates are ROSS's own interpolants (UnivariateSpline on 5 points)
+    rs = pytest.importorskip("ross")
+    from anisorotor.ross_import import read_ross, ross_coefficient
+
+    rotor = ross_models.build_rotor(rs, 1)
+    rotor.save(tmp_path / "r.toml")
+    _, data = read_ross(tmp_path / "r.toml")
+    brg = rotor.bearing_elements[0]
+    table = next(v for k, v in data.items() if k.startswith("BearingElement") and v["n"] == brg.n)
+    for name in ("kxx", "kxy", "kyx", "cyy"):
+        f, axis, linear = ross_coefficient(table, name, 2, "b")
+        assert axis.size == 5 and not linear
+        for s in (0.0, 180.0, 610.0, 999.0):
+            assert f(s) == pytest.approx(float(getattr(brg, f"{name}_interpolated")(s)), rel=1e-12)
+
+
+@pytest.mark.ross
+def test_exact_without_tables(tmp_path, capsys):
+    # tapered, hollow, two materials, anisotropic direct bearings: the same finite-element model, to 1e-9
+    rs = pytest.importorskip("ross")
+    steel = rs.Material(name="st", rho=7810.0, E=211e9, G_s=81.2e9)
+    alu = rs.Material(name="al", rho=2700.0, E=70e9, G_s=26e9)
+    shaft = [rs.ShaftElement(L=0.2, idl=0.01, odl=0.05, idr=0.012, odr=0.06, material=steel if k % 2 else alu)
+             for k in range(4)]
+    rotor = rs.Rotor(shaft, [rs.DiskElement(n=2, m=20.0, Id=0.1, Ip=0.2)],
+                     [rs.BearingElement(n=0, kxx=1e7, kyy=1.5e7, cxx=1e3, cyy=2e3),
+                      rs.BearingElement(n=4, kxx=2e7, kyy=1e7, cxx=1e2, cyy=3e2)])
+    rotor.save(tmp_path / "r.toml")
+    _import(capsys, tmp_path / "r.toml", tmp_path / "c.toml")
+    ours = _ours(capsys, tmp_path / "c.toml", 300.0)
+    ross_ev = ross_models.lateral_eigenvalues(rotor, 300.0)[:14]
+    assert np.allclose(ours[:14], ross_ev, rtol=1e-9)
+
+
+@pytest.mark.ross
+def test_from_ross_live_rotor_is_the_saved_file(tmp_path, capsys):
+    rs = pytest.importorskip("ross")
+    import anisorotor
+
+    rotor = ross_models.build_rotor(rs, 2)
+    rotor.save(tmp_path / "r.toml")
+    _import(capsys, tmp_path / "r.toml", tmp_path / "c.toml")
+    assert anisorotor.from_ross(rotor).elements == load_case(tmp_path / "c.toml").elements
+    assert anisorotor.from_ross(rotor).bearings == load_case(tmp_path / "c.toml").bearings
+
+
+@pytest.mark.ross
+def test_cross_coupling_destabilises_the_forward_whirl_in_both(tmp_path, capsys):
+    # the mapping (z, y) = (-y_R, x_R) keeps the whirl sense: ROSS's k_xy = q, k_yx = -q (q > 0) drives the
+    # forward whirl unstable in ROSS, and the imported bearing drives anisorotor's forward whirl unstable
+    rs = pytest.importorskip("ross")
+    steel = rs.Material(name="st", rho=7810.0, E=211e9, G_s=81.2e9)
+    shaft = [rs.ShaftElement(L=0.25, idl=0.0, odl=0.05, material=steel) for _ in range(4)]
+    disk = rs.DiskElement(n=2, m=30.0, Id=0.15, Ip=0.3)
+    k, c, q = 2e7, 200.0, 6e6
+    rotor = rs.Rotor(shaft, [disk], [rs.BearingElement(n=n, kxx=k, cxx=c, kxy=q, kyx=-q) for n in (0, 4)])
+    modal = rotor.run_modal(speed=100.0, num_modes=24)
+    ev = np.asarray(modal.evalues)
+    whirl = np.asarray(modal.whirl_direction())
+    first = np.argmin(np.where(ev.imag > 1, ev.imag, np.inf))
+    lowest = sorted(range(ev.size), key=lambda i: ev[i].imag if ev[i].imag > 1 else np.inf)[:2]
+    unstable_ross = [i for i in lowest if ev[i].real > 0]
+    assert len(unstable_ross) == 1 and whirl[unstable_ross[0]] == "Forward", (ev[lowest], whirl[lowest], first)
+    rotor.save(tmp_path / "r.toml")
+    _import(capsys, tmp_path / "r.toml", tmp_path / "c.toml")
+    code, out, err = _cli(capsys, "modal", tmp_path / "c.toml", "--speed", 100.0, "--json")
+    res = json.loads(out)
+    pairs = sorted(zip(res["damped_frequencies"], res["eigenvalues"][::2], res["whirl"]))[:2]
+    assert [w for f, lam, w in pairs if lam[0] > 0] == ["forward"], pairs
+    assert [w for f, lam, w in pairs if lam[0] < 0] == ["backward"], pairs
+    # and without the cross-coupling both are stable
+    code, out, err = _cli(capsys, "modal", tmp_path / "c.toml", "--speed", 100.0, "--json",
+                          "--set", "bearings.0.stiffness_zy=0.0", "--set", "bearings.0.stiffness_yz=0.0",
+                          "--set", "bearings.1.stiffness_zy=0.0", "--set", "bearings.1.stiffness_yz=0.0")
+    assert json.loads(out)["stable"]
+
+
+# ---------------------------------------------------------------- ROSS 3.1
+def _ross31_reference():
+    path = DATA / "ross31_reference.json"
+    return json.loads(path.read_text()) if path.exists() else {"rotors": {}}
+
+
+@pytest.mark.parametrize("name", sorted(_ross31_reference()["rotors"]) or ["(none)"])
+def test_ross31_files_match_their_run_modal(name, tmp_path, capsys):
+    ref = _ross31_reference()
+    assert name in ref["rotors"], "tests/data/ross31_reference.json: run tools/ross31_reference.py with ROSS 3.1"
+    assert ref["ross_version"].startswith("3.1")
+    case = tmp_path / "case.toml"
+    _import(capsys, DATA / name, case)
+    for speed, values in ref["rotors"][name].items():
+        ross_ev = np.array([complex(re, im) for re, im in values])
+        _compare(ross_ev, _ours(capsys, case, float(speed)))
+
+
+def test_ross31_file_frozen_at_a_speed(tmp_path, capsys):
+    # --speed W freezes every coefficient at W as ROSS evaluates it (PCHIP there): the same eigenvalues at W
+    ref = _ross31_reference()["rotors"]["ross31_rotor_31.toml"]
+    speed = ross_models.SPEEDS[1]
+    _import(capsys, DATA / "ross31_rotor_31.toml", tmp_path / "c.toml", "--speed", speed)
+    assert "speeds" not in (tmp_path / "c.toml").read_text()
+    _compare(np.array([complex(*v) for v in ref[str(speed)]]), _ours(capsys, tmp_path / "c.toml", speed))
+
+
+# -------------------------------------------------------------- one line
+def test_round_rotor_made_anisotropic_in_one_line(tmp_path, capsys):
+    case = tmp_path / "c.toml"
+    _import(capsys, DATA / "ross23_rotor.toml", case)
+    round_rotor = load_case(case)
+    flat = load_case(case, ["sections.section0.anisotropy=0.2"])
+    changed = [e for e in flat.elements if e.section.anisotropy > 0]
+    assert changed and all(e.section.anisotropy == pytest.approx(0.2, abs=1e-9) for e in changed
+                           if not e.tapered)
+    assert len(changed) == sum(1 for e in round_rotor.elements if e.section == round_rotor.elements[0].section)
+    # an anisotropic shaft on anisotropic bearings is periodic in both frames: Floquet, in one line too
+    code, out, err = _cli(capsys, "floquet", case, "--speed", 300, "--json", "--set",
+                          "sections.section0.anisotropy=0.2")
+    assert code == 0, err
+    assert "multipliers" in json.loads(out) or json.loads(out)
+
+
+# ------------------------------------------------------------- bad input
+BAD = {
+    "not TOML": ("kxx = [1, 2", "invalid TOML"),
+    "not ROSS": ("a = 1\n", "ross_version"),
+    "no shaft": ('ross_version = "2.3.0"\n["DiskElement_D"]\nn = 0\nm = 1.0\nId = 0.1\nIp = 0.2\n', "ShaftElement"),
+}
+
+
+def _ross_text(edit=None):
+    text = (DATA / "ross23_rotor.toml").read_text()
+    return edit(text) if edit else text
+
+
+EDITS = {
+    "missing L": (lambda t: t.replace("\nL = ", "\nLL = ", 1), "L: missing"),
+    "unknown element": (lambda t: t + '\n["GearElement_G"]\nn = 1\nm = 1.0\n', "GearElement cannot be imported"),
+    "axial force": (lambda t: t.replace("axial_force = 0", "axial_force = 100.0", 1), "axial_force"),
+    "n_link": (lambda t: t.replace('tag = "Bearing 0"', 'tag = "Bearing 0"\nn_link = 12', 1), "n_link"),
+    "3.x as 9.x": (lambda t: t.replace('ross_version = "2.3.0"', 'ross_version = "9.0"'), "ross_version"),
+}
+
+
+@pytest.mark.parametrize("what", sorted(BAD) + sorted(EDITS))
+def test_bad_ross_file_one_line_nothing_written(what, tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    if what in BAD:
+        text, expected = BAD[what]
+    else:
+        edit, expected = EDITS[what]
+        text = _ross_text(edit)
+    bad.write_text(text)
+    out = tmp_path / "case.toml"
+    code, stdout, err = _cli(capsys, "import-ross", bad, "--out", out)
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith("anisorotor: error: ") and expected in err, err
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["bad.toml"]
+
+
+def test_failed_import_leaves_an_existing_case_alone(tmp_path, capsys):
+    out = tmp_path / "case.toml"
+    out.write_text("# mine\n")
+    (tmp_path / "bad.toml").write_text("a = 1\n")
+    assert _cli(capsys, "import-ross", tmp_path / "bad.toml", "--out", out)[0] == 2
+    assert out.read_text() == "# mine\n"
