@@ -233,22 +233,50 @@ def _rotation_slope(xi: float, L: float, f: float) -> np.ndarray:
     return np.array([6 * (-1 + 2 * xi) / L, -4 + 6 * xi - f, 6 * (1 - 2 * xi) / L, -2 + 6 * xi + f]) / ((1 + f) * L)
 
 
-def _tapered_plane_stiffness(e: float, moment_at, shear_area: float, L: float, f: float) -> np.ndarray:
-    """One plane's stiffness of a tapered element from its strain energy,
-    ``int E I(x) psi'^2 dx + kappa G int A(x) dx gamma^2``, with the Timoshenko shape functions
-    of ``f`` (Phi of the mid-element section); the shear strain ``gamma = w' - psi`` of those
-    functions is constant, ``f / (1 + f) (-1/L, -1/2, 1/L, -1/2)``.  ``shear_area`` is
-    ``kappa G int A dx``.  For a uniform element this is exactly :func:`_plane_stiffness`.
+def _tapered_plane_stiffness_shapes(bending_rigidity, shear_rigidity_total: float, L: float, f: float) -> np.ndarray:
+    """One plane's stiffness of a tapered element from its strain energy with the Timoshenko shape
+    functions of ``f`` (Phi of the mid-element section), ``int EI(x) psi'^2 dx + kappa G int A dx gamma^2``
+    (the shear strain ``gamma = w' - psi`` of those functions is constant,
+    ``f / (1 + f) (-1/L, -1/2, 1/L, -1/2)``); ``shear_rigidity_total`` is ``kappa G int A dx``.
+    This is ROSS's tapered element (equal to 1e-12).  For a uniform element it is
+    :func:`_plane_stiffness`; for a taper it is not exact (Hermite / constant-shear assumptions).
     """
     x, w = _GAUSS
     k = np.zeros((4, 4))
     for xi, wi in zip(x, w):
         dp = _rotation_slope(xi, L, f)
-        k += wi * L * e * moment_at(xi) * np.outer(dp, dp)
+        k += wi * L * bending_rigidity(xi) * np.outer(dp, dp)
     if f:
         gamma = f / (1 + f) * np.array([-1.0 / L, -0.5, 1.0 / L, -0.5])
-        k += shear_area * np.outer(gamma, gamma)
+        k += shear_rigidity_total * np.outer(gamma, gamma)
     return k
+
+
+#: 16-point Gauss-Legendre rule on [0, 1] for the flexibility integrals of a tapered element (1 / I(x) is not
+#: a polynomial; for a linear taper this rule is exact to about 1e-14)
+_GAUSS16 = ((np.polynomial.legendre.leggauss(16)[0] + 1.0) / 2.0, np.polynomial.legendre.leggauss(16)[1] / 2.0)
+
+
+def _tapered_plane_stiffness(bending_rigidity, shear_rigidity, L: float) -> np.ndarray:
+    """One plane's exact static stiffness of a tapered Timoshenko element, by the flexibility route
+    (the seed's route to the massless shaft, Eqs. 2.46-2.53, with the section varying).
+
+    Node 1 clamped, node 2 loaded by a shear force V and a moment M_2: the bending moment is
+    ``M_2 + V (L - x)``, the shear force V, so the flexibility of (w_2, psi_2) is
+    ``F = int [[(L-x)^2, L-x], [L-x, 1]] / EI(x) dx + [[int 1 / kGA(x) dx, 0], [0, 0]]``, and the element
+    stiffness is ``H F^-1 H^T`` with the equilibrium map ``H`` of (V, M_2) to the four nodal forces.
+    ``bending_rigidity(xi)``, ``shear_rigidity(xi)`` give EI and kappa G A at ``xi = x / L``
+    (``shear_rigidity`` None: Euler-Bernoulli).  For a uniform element this is :func:`_plane_stiffness`.
+    """
+    x, w = _GAUSS16
+    f = np.zeros((2, 2))
+    for xi, wi in zip(x, w):
+        arm = L * (1.0 - xi)
+        f += wi * L / bending_rigidity(xi) * np.array([[arm * arm, arm], [arm, 1.0]])
+        if shear_rigidity is not None:
+            f[0, 0] += wi * L / shear_rigidity(xi)
+    h = np.array([[-1.0, 0.0], [-L, -1.0], [1.0, 0.0], [0.0, 1.0]])
+    return h @ np.linalg.inv(f) @ h.T
 
 
 def cowper_shear_coefficients(section: Section, poisson: float) -> tuple[float, float]:
@@ -346,7 +374,7 @@ class ShaftElement:
         assert self.section_right is not None
         return self.section.interpolate(self.section_right, xi)
 
-    def stiffness(self) -> np.ndarray:
+    def stiffness(self, taper: str = "shapes") -> np.ndarray:
         """Element stiffness in (node 1, node 2) x (zeta, eta, phi_zeta, phi_eta).
 
         From the strain energy of asymmetric bending, Eq. 2.35:
@@ -354,10 +382,11 @@ class ShaftElement:
         The cubic Hermite shape functions are exact for a massless uniform element
         loaded at its nodes, so this stiffness equals the inverse of the seed's
         flexibility route (Eqs. 2.46-2.53) after condensation.  A tapered element
-        integrates ``E I(x)`` by Gauss quadrature (:meth:`matrices`).
+        integrates ``E I(x)`` against the shape functions, or with ``taper="flexibility"``
+        takes the flexibility route with ``E I(x)`` (see :meth:`matrices`).
         """
         if self.tapered:
-            return self.matrices(with_mass=False)["K0"]
+            return self.matrices(with_mass=False, taper=taper)["K0"]
         kh = self.material.young_modulus * _hermite_stiffness(self.length)
         t = self.section.tensor(self.orientation)  # [[I_eta, -I_eta_zeta], [-I_eta_zeta, I_zeta]]
         return (t[0, 0] * _TW.T @ kh @ _TW + t[1, 1] * _TV.T @ kh @ _TV
@@ -424,23 +453,33 @@ class ShaftElement:
             raise ValueError("material.shear_modulus: shear deformation needs the shear modulus G")
         return 12.0 * e * tw / (kw * g * a * L * L), 12.0 * e * tv / (kv * g * a * L * L)
 
-    def _stiffness_principal(self, phi_w: float, phi_v: float) -> np.ndarray:
+    def _stiffness_principal(self, phi_w: float, phi_v: float, taper: str = "shapes") -> np.ndarray:
         e, L = self.material.young_modulus, self.length
         if not self.tapered:
             _, tw, tv = self.principal_frame()
             return _principal_stiffness(e, L, tw, tv, phi_w, phi_v)
-        tw, tv, a = self._principal_props(0.5)
+        if taper not in ("shapes", "flexibility"):
+            raise ValueError(f"model.taper: 'shapes' or 'flexibility', got {taper!r}")
+        kappa = self.shear_coefficients() if phi_w or phi_v else (0.0, 0.0)
+        g = self.material.shear_modulus or 0.0
         x, w = _GAUSS
-        mean_area = float(sum(wi * self._principal_props(xi)[2] for xi, wi in zip(x, w)))
-        # kappa G int A dx from Phi: kappa G = 12 E I_mid / (Phi A_mid L^2)
-        ga_w = 12.0 * e * tw / (phi_w * a * L * L) * mean_area * L if phi_w else 0.0
-        ga_v = 12.0 * e * tv / (phi_v * a * L * L) * mean_area * L if phi_v else 0.0
-        kw = _tapered_plane_stiffness(e, lambda xi: self._principal_props(xi)[0], ga_w, L, phi_w)
-        kv = _tapered_plane_stiffness(e, lambda xi: self._principal_props(xi)[1], ga_v, L, phi_v)
-        return _TW.T @ kw @ _TW + _TV.T @ kv @ _TV
+
+        def plane(k: int, phi: float) -> np.ndarray:
+            def ei(xi):
+                return e * self._principal_props(xi)[k]
+
+            def ga(xi):
+                return kappa[k] * g * self._principal_props(xi)[2]
+
+            if taper == "flexibility":
+                return _tapered_plane_stiffness(ei, ga if phi else None, L)
+            total = float(sum(wi * L * ga(xi) for xi, wi in zip(x, w))) if phi else 0.0
+            return _tapered_plane_stiffness_shapes(ei, total, L, phi)
+
+        return _TW.T @ plane(0, phi_w) @ _TW + _TV.T @ plane(1, phi_v) @ _TV
 
     def matrices(self, rotary_inertia: bool = True, lumped: bool = False, shear: bool = False,
-                 with_mass: bool = True) -> dict[str, np.ndarray]:
+                 with_mass: bool = True, taper: str = "shapes") -> dict[str, np.ndarray]:
         """The element's 8 x 8 rotating-frame coefficient matrices with distributed mass.
 
         ``K0`` (stiffness, Timoshenko with ``shear``) and, with ``with_mass``, ``M``,
@@ -461,8 +500,12 @@ class ShaftElement:
         the slice matrices weighted with the (Timoshenko) shape functions, formed
         in the section's principal frame (where the two bending planes decouple)
         and turned into the rotating frame.  A tapered element takes ``A(x)``,
-        ``T(x)`` of its section at each Gauss point and the stiffness
-        ``int E I(x) psi'^2 + kappa G A(x) gamma^2 dx`` (:func:`_tapered_plane_stiffness`).
+        ``T(x)`` of its section at each Gauss point (with the shape functions of the
+        mid-element Phi, as ROSS does) and, with ``taper="shapes"`` (default), the
+        stiffness from the same shape functions (:func:`_tapered_plane_stiffness_shapes`,
+        ROSS's element), or with ``taper="flexibility"`` the exact static stiffness
+        (:func:`_tapered_plane_stiffness`), which converges much faster for steep
+        tapers with shear.
 
         Examples
         --------
@@ -477,7 +520,7 @@ class ShaftElement:
         q, _, _ = self.principal_frame()
         L = self.length
         phi_w, phi_v = self.shear_parameters() if shear else (0.0, 0.0)
-        out = {"K0": self._stiffness_principal(phi_w, phi_v)}
+        out = {"K0": self._stiffness_principal(phi_w, phi_v, taper)}
         if with_mass:
             rho = self.material.density
             if rho is None:
@@ -536,10 +579,11 @@ class ShaftElement:
         shear = options.shear if self.shear is None else self.shear
         rotary = options.rotary_inertia if self.rotary_inertia is None else self.rotary_inertia
         if not options.distributed:
-            k0 = self.matrices(with_mass=False, shear=True)["K0"] if shear else self.stiffness()
+            k0 = (self.matrices(with_mass=False, shear=True, taper=options.taper)["K0"] if shear
+                  else self.stiffness(options.taper))
             return Terms("rotating", dofs, {"K0": k0}, {})
         lumped = options.mass_matrix == "lumped"
-        mats = self.matrices(rotary_inertia=rotary, lumped=lumped, shear=shear)
+        mats = self.matrices(rotary_inertia=rotary, lumped=lumped, shear=shear, taper=options.taper)
         gz, ge = self.gravity_loads(lumped=lumped, shear=shear)
         # gravity along +z, Eq. 2.44: q = rho A g (cos phi e_zeta - sin phi e_eta)
         return Terms("rotating", dofs, mats, {"g_c": gravity * gz, "g_s": -gravity * ge})

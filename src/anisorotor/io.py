@@ -279,6 +279,7 @@ class ModelSpec(_Strict):
     rotary_inertia: bool = True
     mass_matrix: Literal["consistent", "lumped"] = "consistent"
     modes: int | None = None  # modal reduction to this many modes (None: keep all DOFs)
+    taper: Literal["shapes", "flexibility"] = "shapes"  # tapered elements' stiffness (ROSS's, or exact static)
 
     @field_validator("modes")
     @classmethod

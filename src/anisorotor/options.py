@@ -25,6 +25,9 @@ class ModelOptions:
         Sub-elements per case element (default 1 each).
     modes : int or None
         A request to the equations pipeline: modal reduction to this many modes.
+    taper : {"shapes", "flexibility"}
+        Stiffness of tapered elements: from the (Timoshenko) shape functions, as ROSS forms it
+        (default), or the exact static stiffness by the flexibility route.
 
     Examples
     --------
@@ -38,6 +41,7 @@ class ModelOptions:
     mass_matrix: str = "consistent"
     divisions: tuple = ()
     modes: int | None = None
+    taper: str = "shapes"
 
     @property
     def distributed(self) -> bool:
@@ -55,4 +59,6 @@ class ModelOptions:
             raise ValueError(f"model.shaft: must be 'massless' or 'distributed', got {d['shaft']!r}")
         if d.get("mass_matrix", "consistent") not in ("consistent", "lumped"):
             raise ValueError(f"model.mass_matrix: must be 'consistent' or 'lumped', got {d['mass_matrix']!r}")
+        if d.get("taper", "shapes") not in ("shapes", "flexibility"):
+            raise ValueError(f"model.taper: must be 'shapes' or 'flexibility', got {d['taper']!r}")
         return cls(**d)
