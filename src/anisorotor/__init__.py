@@ -12,12 +12,13 @@ spectral maps and spectrograms.
 from .damping import Damping
 from .elements import Disk, FlexibleBearing, Material, PointMass, RigidSupport, ShaftElement, twisted_shaft
 from .rotor import Rotor, RotorError
-from .sections import Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
+from .sections import Annulus, Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
 from .options import ModelOptions
 from .equations import LinearSystem, PeriodicSystem, as_equations, default_frame
 from .modal import modal, campbell, natural_frequencies, ModalResult, CampbellResult
 from .stability import unstable_intervals, stability_chart, StabilityResult, ChartResult
 from .io import load_case, save_case, list_cases, CaseError
+from .ross_import import from_ross, import_ross
 from .floquet import floquet, floquet_chart, floquet_unstable_intervals, FloquetResult
 from .simulate import simulate, harmonic_response, SimulationResult
 from .spectral import spectral_map, spectrogram
@@ -35,7 +36,7 @@ __all__ = [
     "twisted_shaft", "Rotor", "RotorError", "Circle", "Ellipse", "FlattedCircle",
     "GeneralSection", "Rectangle", "modal", "campbell", "ModalResult", "CampbellResult",
     "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
-    "load_case", "save_case", "list_cases", "CaseError", "PointMass",
+    "load_case", "save_case", "list_cases", "CaseError", "PointMass", "from_ross", "import_ross", "Annulus",
     "floquet", "floquet_chart", "floquet_unstable_intervals", "FloquetResult",
     "simulate", "harmonic_response", "SimulationResult", "spectral_map", "spectrogram",
 ]
