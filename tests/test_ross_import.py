@@ -194,7 +194,13 @@ def test_round_rotor_made_anisotropic_in_one_line(tmp_path, capsys):
     code, out, err = _cli(capsys, "floquet", case, "--speed", 300, "--json", "--set",
                           "sections.section0.anisotropy=0.2")
     assert code == 0, err
-    assert "multipliers" in json.loads(out) or json.loads(out)
+    flat_mu = np.abs(np.array(json.loads(out)["multipliers"]) @ [1, 1j])
+    code, out, err = _cli(capsys, "floquet", case, "--speed", 300, "--json")
+    round_mu = np.abs(np.array(json.loads(out)["multipliers"]) @ [1, 1j])
+    assert flat_mu.shape == round_mu.shape and not np.allclose(np.sort(flat_mu), np.sort(round_mu), rtol=1e-3)
+    # and the time-invariant eigen-analysis refuses the periodic equations, in one line
+    code, out, err = _cli(capsys, "modal", case, "--speed", 300, "--set", "sections.section0.anisotropy=0.2")
+    assert code == 2 and err.count("\n") == 1
 
 
 # ------------------------------------------------------------- bad input
