@@ -93,9 +93,9 @@ def test_tapered_plane_stiffness_of_a_uniform_beam_is_the_closed_form():
         L, ei = 0.3, 2.1e4
         ga = 12 * ei / (f * L * L) if f else None  # kappa G A from Phi
         want = _plane_stiffness(ei, L, f)
-        got = _tapered_plane_stiffness_shapes(lambda xi: ei, ga * L if f else 0.0, L, f)
+        got = _tapered_plane_stiffness_shapes(lambda xi, ei=ei: ei, ga * L if f else 0.0, L, f)
         assert np.allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
-        got = _tapered_plane_stiffness(lambda xi: ei, (lambda xi: ga) if f else None, L)
+        got = _tapered_plane_stiffness(lambda xi, ei=ei: ei, (lambda xi, ga=ga: ga) if f else None, L)
         assert np.allclose(got, want, rtol=1e-10, atol=1e-12 * np.abs(want).max())
 
 

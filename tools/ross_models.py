@@ -72,7 +72,8 @@ def build_rotor(rs, seed: int):
 
 def lateral_eigenvalues(rotor, speed):
     """ROSS's eigenvalues at ``speed`` whose modes are lateral (x, y, alpha, beta carry most of the
-    mode's amplitude, not the axial z or torsion theta), with positive imaginary part, ascending."""
+    mode's amplitude, not the axial z or torsion theta), with positive imaginary part, ascending.
+    """
     modal = rotor.run_modal(speed=speed, num_modes=2 * rotor.ndof, sparse=False)
     ev, vec = np.asarray(modal.evalues), np.asarray(modal.evectors)
     nd = rotor.ndof

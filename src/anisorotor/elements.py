@@ -201,7 +201,8 @@ def rigid_body_matrices(mu: float, j=None, tp: float = 0.0) -> tuple[dict, dict 
 def _consistent(slices_at, L, phi_w, phi_v) -> dict:
     """Slice matrices ``slices_at(xi) = (trans, rot)`` integrated against the shape functions
     (5-point Gauss: exact for a uniform element, and for a linear taper of a round section, whose
-    ``A(x)`` is quadratic and ``I(x)`` quartic, degree 8 with the cubic shape functions)."""
+    ``A(x)`` is quadratic and ``I(x)`` quartic, degree 8 with the cubic shape functions).
+    """
     x, w = _GAUSS
     out: dict = {}
     for xi, wi in zip(x, w):
@@ -230,7 +231,7 @@ def _lumped(slices_at, L) -> dict:
 
 
 def _rotation_slope(xi: float, L: float, f: float) -> np.ndarray:
-    """d N_psi / dx of :func:`timoshenko_shapes` (the bending curvature of the cross-section rotation)."""
+    """The slope dN_psi/dx of :func:`timoshenko_shapes` (the curvature of the cross-section rotation)."""
     return np.array([6 * (-1 + 2 * xi) / L, -4 + 6 * xi - f, 6 * (1 - 2 * xi) / L, -2 + 6 * xi + f]) / ((1 + f) * L)
 
 
@@ -446,7 +447,8 @@ class ShaftElement:
 
     def shear_parameters(self) -> tuple[float, float]:
         """Phi = 12 E I / (kappa G A L^2) of the two principal planes (w, v), Friswell Eq. 5.x;
-        of the mid-element section for a tapered element (as ROSS does)."""
+        of the mid-element section for a tapered element (as ROSS does).
+        """
         tw, tv, a = self._principal_props(0.5)
         kw, kv = self.shear_coefficients()
         g, e, L = self.material.shear_modulus, self.material.young_modulus, self.length

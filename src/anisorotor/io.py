@@ -421,7 +421,8 @@ def _format_validation(err: ValidationError, raw: dict) -> str:
 
 def _allowed_keys(loc, raw) -> list[str]:
     models: dict[str, type[BaseModel]] = {
-        "": CaseSpec, "material": MaterialSpec, "materials": MaterialSpec, "sections": SectionSpec, "elements": ElementSpec,
+        "": CaseSpec, "material": MaterialSpec, "materials": MaterialSpec, "sections": SectionSpec,
+        "elements": ElementSpec,
         "disks": DiskSpec, "bearings": BearingSpec, "damping": DampingSpec, "model": ModelSpec,
         "point_masses": PointMassSpec}
     top = loc[0] if loc else ""

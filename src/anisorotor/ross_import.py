@@ -406,7 +406,8 @@ def _to_case(data: dict, label: str, speed, resample: int) -> dict:
             raise ValueError(f"{where}.n: point mass on node {node} off the shaft (nodes 0..{n_nodes - 1}): "
                              f"support nodes (n_link) are not supported")
         point_masses.append({"node": node, "mass": mx})
-    case: dict = {"name": Path(label).stem, "description": f"imported from ROSS {data['ross_version']} ({Path(label).name})",
+    case: dict = {"name": Path(label).stem,
+                  "description": f"imported from ROSS {data['ross_version']} ({Path(label).name})",
                   "reference": "ROSS Rotor.save file; anisorotor import-ross", "material": material, **extra,
                   "sections": sections, "elements": elements, "disks": list(disks.values()), "bearings": bearings,
                   "model": model}

@@ -128,7 +128,7 @@ class Section:
         if type(other) is not type(self):
             raise ValueError(f"section_right: a tapered element joins two sections of one kind, got "
                              f"{type(self).__name__} and {type(other).__name__}")
-        values = {}
+        values: dict = {}
         for f in fields(self):
             if not f.init or not f.compare:
                 continue
