@@ -32,6 +32,8 @@ SIM = ["simulate", M1, "--accelerate", "551", "--to", "60", "--json"]
 SMAP = ["spectral-map", M7, "--from", "30", "--to", "60", "--steps", "3", "--revolutions", "8", "--json"]
 SGRAM = ["spectrogram", M1, "--accelerate", "551", "--to", "100", "--limit", "1", "--out", OUT]
 ORBIT = ["orbit", M3, "--speed", "50", "--revolutions", "6", "--out", OUT]
+# a rotor saved by ROSS 2.3 (tests/data; its bearing tables are ROSS splines over 5 speeds)
+IMP = ["import-ross", str(__import__("pathlib").Path(__file__).parent / "data" / "ross23_rotor.toml")]
 
 
 def _with(base, *extra, drop=()):
@@ -157,6 +159,10 @@ ROWS = {
     ("orbit", "--plot"): (ORBIT, ORBIT + ["--plot", PLOT], "file"),
     ("orbit", "--out"): (_with(ORBIT, "--plot", PLOT, drop=["--out"]), ORBIT + ["--plot", PLOT], "file"),
     ("orbit", "--quiet"): (ORBIT, ORBIT + ["--quiet"], "quiet"),
+    ("import-ross", "--out"): (IMP, IMP + ["--out", "{tmp}/case.toml"], "file"),
+    ("import-ross", "--speed"): (IMP, IMP + ["--speed", "300"], "differs"),
+    ("import-ross", "--resample"): (IMP, IMP + ["--resample", "3"], "differs"),
+    ("import-ross", "--speed nan"): (IMP, IMP + ["--speed", "nan"], "refused"),
 }
 #: options checked elsewhere: reproduce's (test_reproduce_options below) and the positional case
 ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick")}

@@ -26,13 +26,14 @@ def speed_axis(n=5):
     return np.linspace(0.0, 1000.0, n).tolist()
 
 
-def build_rotor(rs, seed: int):
-    """ROSS rotor number ``seed`` (rs: the imported ``ross`` package)."""
+def build_rotor(rs, seed: int, n_elements: int | None = None):
+    """ROSS rotor number ``seed`` (rs: the imported ``ross`` package); ``n_elements`` fixes the mesh."""
     rng = np.random.default_rng(seed)
     steel = rs.Material(name="steel_ref", rho=7810.0, E=211e9, G_s=81.2e9)
     alloy = rs.Material(name="alloy_ref", rho=rng.uniform(4400, 8900), E=rng.uniform(1.1e11, 2.0e11),
                         G_s=rng.uniform(4.2e10, 7.7e10))
     n_el = int(rng.integers(6, 10))
+    n_el = n_elements or n_el
     length = rng.uniform(0.8, 1.4) / n_el
     shaft = []
     for k in range(n_el):

@@ -22,6 +22,7 @@ them into whichever frame is asked for (:mod:`anisorotor.equations.frames`).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
@@ -581,13 +582,11 @@ class ShaftElement:
         dofs = node_dofs(node_a) + node_dofs(node_b)
         shear = options.shear if self.shear is None else self.shear
         rotary = options.rotary_inertia if self.rotary_inertia is None else self.rotary_inertia
+        mats, gz, ge = _shaft_terms(self, shear, rotary, options.distributed, options.mass_matrix == "lumped",
+                                    options.taper)
+        mats = {k: v.copy() for k, v in mats.items()}
         if not options.distributed:
-            k0 = (self.matrices(with_mass=False, shear=True, taper=options.taper)["K0"] if shear
-                  else self.stiffness(options.taper))
-            return Terms("rotating", dofs, {"K0": k0}, {})
-        lumped = options.mass_matrix == "lumped"
-        mats = self.matrices(rotary_inertia=rotary, lumped=lumped, shear=shear, taper=options.taper)
-        gz, ge = self.gravity_loads(lumped=lumped, shear=shear)
+            return Terms("rotating", dofs, mats, {})
         # gravity along +z, Eq. 2.44: q = rho A g (cos phi e_zeta - sin phi e_eta)
         return Terms("rotating", dofs, mats, {"g_c": gravity * gz, "g_s": -gravity * ge})
 
@@ -607,6 +606,18 @@ class ShaftElement:
             return [replace(self, length=self.length / n) for _ in range(n)]
         return [replace(self, length=self.length / n, section=self.section_at(k / n),
                         section_right=self.section_at((k + 1) / n)) for k in range(n)]
+
+
+@functools.lru_cache(maxsize=4096)
+def _shaft_terms(element: ShaftElement, shear: bool, rotary: bool, distributed: bool, lumped: bool, taper: str):
+    """An element's rotating-frame matrices and unit gravity loads, kept: they do not depend on the speed,
+    and the pipeline of a tabulated rotor assembles it anew at every speed (elements are frozen)."""
+    if not distributed:
+        k0 = element.matrices(with_mass=False, shear=True, taper=taper)["K0"] if shear else element.stiffness(taper)
+        return {"K0": k0}, None, None
+    mats = element.matrices(rotary_inertia=rotary, lumped=lumped, shear=shear, taper=taper)
+    gz, ge = element.gravity_loads(lumped=lumped, shear=shear)
+    return mats, gz, ge
 
 
 def twisted_shaft(length: float, section: Section, n: int, start: float, stop: float,
