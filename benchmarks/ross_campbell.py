@@ -55,12 +55,12 @@ def main() -> None:
     print(f"rotor: {N_EL} elements, {len(SPEEDS)} speeds 0..1000 rad/s; ROSS {rs.__version__}")
 
     # ROSS keeps the results of run_modal / run_campbell by their arguments (methodtools.lru_cache): every
-    # timed call gets speeds shifted by a new 1e-9 rad/s, so none is answered from that cache
+    # timed call gets speeds scaled by a new (1 - k 1e-12), so none is answered from that cache
     shift = iter(range(1, 100))
     ross_rotor.run_campbell(SPEEDS[:2] + 0.5, frequencies=12)  # untimed first call
 
     def ross_run():
-        return ross_rotor.run_campbell(SPEEDS + 1e-9 * next(shift), frequencies=12)
+        return ross_rotor.run_campbell(SPEEDS * (1.0 - 1e-12 * next(shift)), frequencies=12)
 
     t_ross, _ = best_time(ross_run, REPS)
     t_ours, result = best_time(lambda: campbell(rotor, SPEEDS), REPS)
