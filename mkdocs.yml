@@ -31,6 +31,7 @@ nav:
       - Floquet stability: floquet.md
       - Time domain: time-domain.md
       - Distributed mass and ROSS: distributed.md
+      - ROSS models in: ross.md
   - API reference:
       - Overview: api/index.md
       - anisorotor: api/anisorotor.md
@@ -43,6 +44,7 @@ nav:
           - journal: api/journal.md
           - rotor: api/rotor.md
           - io: api/io.md
+          - ross_import: api/ross_import.md
       - Equations:
           - equations: api/equations.md
           - equations.assembly: api/equations.assembly.md
