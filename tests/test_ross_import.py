@@ -61,10 +61,10 @@ def _import(capsys, ross_file, case, *extra):
     assert out == "" and err == ""
 
 
-# ---------------------------------------------------------------- ROSS 2.3
+# ------------------------------------------- the installed ROSS (2.3 on 3.11; 3.1 on 3.13)
 @pytest.mark.ross
 @pytest.mark.parametrize("seed", [1, 2])
-def test_heldout_ross23_rotors_match_run_modal(seed, tmp_path, capsys):
+def test_heldout_ross_rotors_match_run_modal(seed, tmp_path, capsys):
     rs = pytest.importorskip("ross")
     rotor = ross_models.build_rotor(rs, seed)
     ross_file, case = tmp_path / "rotor.toml", tmp_path / "case.toml"
@@ -75,8 +75,9 @@ def test_heldout_ross23_rotors_match_run_modal(seed, tmp_path, capsys):
 
 
 @pytest.mark.ross
-def test_ross23_interpolation_is_rosss_own(tmp_path):
-    # the coefficients the importer evaluates are ROSS's own interpolants (UnivariateSpline on 5 points)
+def test_interpolation_is_rosss_own(tmp_path):
+    # the coefficients the importer evaluates are ROSS's own interpolants (2.3: UnivariateSpline on 5 points;
+    # 3.1: PCHIP), compared with the installed ROSS's bearing evaluated synchronously
     rs = pytest.importorskip("ross")
     from anisorotor.ross_import import read_ross, ross_coefficient
 
@@ -86,7 +87,7 @@ def test_ross23_interpolation_is_rosss_own(tmp_path):
     brg = rotor.bearing_elements[0]
     table = next(v for k, v in data.items() if k.startswith("BearingElement") and v["n"] == brg.n)
     for name in ("kxx", "kxy", "kyx", "cyy"):
-        f, axis, linear = ross_coefficient(table, name, 2, "b")
+        f, axis, linear = ross_coefficient(table, name, int(rs.__version__.split(".")[0]), "b")
         assert axis.size == 5 and not linear
         for s in (0.0, 180.0, 610.0, 999.0):
             assert f(s) == pytest.approx(float(getattr(brg, f"{name}_interpolated")(s)), rel=1e-12)
