@@ -192,11 +192,12 @@ def test_round_rotor_made_anisotropic_in_one_line(tmp_path, capsys):
                            if not e.tapered)
     assert len(changed) == sum(1 for e in round_rotor.elements if e.section == round_rotor.elements[0].section)
     # an anisotropic shaft on anisotropic bearings is periodic in both frames: Floquet, in one line too
+    # (on the lowest 8 modes, to keep the test fast)
     code, out, err = _cli(capsys, "floquet", case, "--speed", 300, "--json", "--set",
-                          "sections.section0.anisotropy=0.2")
+                          "sections.section0.anisotropy=0.2", "--set", "model.modes=8")
     assert code == 0, err
     flat_mu = np.abs(np.array(json.loads(out)["multipliers"]) @ [1, 1j])
-    code, out, err = _cli(capsys, "floquet", case, "--speed", 300, "--json")
+    code, out, err = _cli(capsys, "floquet", case, "--speed", 300, "--json", "--set", "model.modes=8")
     round_mu = np.abs(np.array(json.loads(out)["multipliers"]) @ [1, 1j])
     assert flat_mu.shape == round_mu.shape and not np.allclose(np.sort(flat_mu), np.sort(round_mu), rtol=1e-3)
     # and the time-invariant eigen-analysis refuses the periodic equations, in one line
