@@ -611,7 +611,8 @@ class ShaftElement:
 @functools.lru_cache(maxsize=4096)
 def _shaft_terms(element: ShaftElement, shear: bool, rotary: bool, distributed: bool, lumped: bool, taper: str):
     """An element's rotating-frame matrices and unit gravity loads, kept: they do not depend on the speed,
-    and the pipeline of a tabulated rotor assembles it anew at every speed (elements are frozen)."""
+    and the pipeline of a tabulated rotor assembles it anew at every speed (elements are frozen).
+    """
     if not distributed:
         k0 = element.matrices(with_mass=False, shear=True, taper=taper)["K0"] if shear else element.stiffness(taper)
         return {"K0": k0}, None, None
