@@ -26,6 +26,7 @@ MODAL = ["modal", FR, "--speed", "300", "--json"]
 STAB = ["stability", M3, "--from", "0", "--to", "400", "--json"]
 STAB_F = ["stability", F3, "--from", "80", "--to", "100", "--grid", "21", "--json"]
 CAMP = ["campbell", M3, "--from", "0", "--to", "300", "--steps", "11", "--json"]
+CAMP_FR = ["campbell", FR, "--from", "0", "--to", "300", "--steps", "5", "--json"]
 CHART = ["chart", M3, "--vary", "sections.flat.anisotropy=0.2:0.4:2", "--from", "0.5", "--to", "1.5", "--steps", "11",
          "--normalized", "--json"]
 SIM = ["simulate", M1, "--accelerate", "551", "--to", "60", "--json"]
@@ -72,6 +73,9 @@ ROWS = {
     ("modal", "--json"): (_with(MODAL, drop=["--json"]), MODAL, "differs"),
     ("modal", "--out"): (MODAL, MODAL + ["--out", OUT], "file"),
     ("modal", "--plot"): (MODAL, MODAL + ["--plot", PLOT], "file"),
+    ("modal", "--modes"): (MODAL, MODAL + ["--modes", "2"], "differs"),
+    ("modal", "--near"): (MODAL + ["--modes", "2"], MODAL + ["--modes", "2", "--near", "700"], "differs"),
+    ("modal", "--solver"): (MODAL, MODAL + ["--solver", "sparse"], "refused"),
     ("stability", "--set"): (STAB, STAB + ["--set", "sections.flat.anisotropy=0.5"], "differs"),
     ("stability", "--from"): (STAB, _set(STAB, "--from", "120"), "differs"),
     ("stability", "--to"): (STAB, _set(STAB, "--to", "120"), "differs"),
@@ -90,6 +94,9 @@ ROWS = {
     ("campbell", "--json"): (_with(CAMP, drop=["--json"]), CAMP, "differs"),
     ("campbell", "--plot"): (CAMP, CAMP + ["--plot", PLOT], "file"),
     ("campbell", "--out"): (CAMP, CAMP + ["--out", OUT], "file"),
+    ("campbell", "--modes"): (CAMP_FR, CAMP_FR + ["--modes", "2"], "differs"),
+    ("campbell", "--below"): (CAMP_FR, CAMP_FR + ["--below", "300"], "differs"),
+    ("campbell", "--solver"): (CAMP_FR, CAMP_FR + ["--solver", "dense"], "refused"),
     ("chart", "--set"): (CHART, CHART + ["--set", "disks.0.mass=2"], "differs"),
     ("chart", "--vary"): (CHART, _set(CHART, "--vary", "sections.flat.anisotropy=0.5:0.6:2"), "differs"),
     ("chart", "--from"): (CHART, _set(CHART, "--from", "0.8"), "differs"),
@@ -165,7 +172,9 @@ ROWS = {
     ("import-ross", "--speed nan"): (IMP, IMP + ["--speed", "nan"], "refused"),
 }
 #: options checked elsewhere: reproduce's (test_reproduce_options below) and the positional case
-ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick")}
+ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick"),
+             # serve runs until stopped: test_serve_options below (and tests/test_app.py, the real server)
+             ("serve", "--host"), ("serve", "--port"), ("serve", "--no-browser"), ("serve", "--token")}
 
 
 class _Terminal(io.StringIO):
@@ -267,3 +276,32 @@ def test_periodic_equations_are_refused_by_every_route():
         with pytest.raises(PeriodicError):
             unstable_intervals(model, 0.0, 200.0)
         assert modal(model, 0.0).eigenvalues.size  # at rest the phase stands still: frozen at phase 0
+
+
+def test_serve_options(monkeypatch):
+    """``serve`` hands --host, --port, --no-browser and --token to the app (which tests/test_app.py runs for
+    real) and refuses what it cannot serve, in one line."""
+    pytest.importorskip("uvicorn", reason="the web app needs the 'app' extra")
+    import socket
+
+    import anisorotor.app as app
+
+    seen = {}
+    monkeypatch.setattr(app, "serve", lambda host, port, open_browser, token: seen.update(
+        host=host, port=port, open_browser=open_browser, token=token))
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    assert main(["serve", "--port", str(port)]) == 0
+    assert seen == {"host": "127.0.0.1", "port": port, "open_browser": True, "token": None}
+    assert main(["serve", "--port", str(port), "--no-browser", "--token", "abcdefgh1", "--host", "0.0.0.0"]) == 0
+    assert seen == {"host": "0.0.0.0", "port": port, "open_browser": False, "token": "abcdefgh1"}
+    err = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", err)
+    assert main(["serve", "--port", "0"]) == 2 and "--port: must be between 1 and 65535" in err.getvalue()
+    assert main(["serve", "--port", str(port), "--token", "short"]) == 2 and "--token: at least 8" in err.getvalue()
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        assert main(["serve", "--port", str(busy.getsockname()[1])]) == 2
+    assert "--port: cannot listen on 127.0.0.1" in err.getvalue()

@@ -27,7 +27,8 @@ from .sections import Annulus, Circle, Ellipse, FlattedCircle, GeneralSection, R
 from .speed_table import SpeedTable
 
 __all__ = ["CaseError", "load_case", "load_raw", "save_case", "list_cases", "case_builder",
-           "apply_override", "build_rotor", "rotor_to_dict", "dumps_case", "CaseSpec"]
+           "apply_override", "build_rotor", "loads_raw", "raw_builder", "builtin_text", "validate",
+           "rotor_to_dict", "dumps_case", "CaseSpec"]
 
 
 MAX_DIVISIONS = 1000
@@ -257,6 +258,8 @@ class DiskSpec(_Strict):
                     **ecc)
 
 
+_PEDESTAL_KEYS = ("pedestal_mass", "support_stiffness_z", "support_stiffness_y", "support_damping_z",
+                  "support_damping_y")
 #: a bearing coefficient in a case file: a number, or a list over the bearing's ``speeds``
 Coefficient = float | list[float]
 
@@ -274,11 +277,16 @@ class BearingSpec(_Strict):
     damping_zy: Coefficient = 0.0
     damping_yz: Coefficient = 0.0
     speeds: list[float] | None = None  # rad/s, ascending: the table of the coefficients given as lists
-    mass: float = 0.0  # kg
+    mass: float = 0.0  # kg, a housing moving with the node
+    pedestal_mass: float = 0.0  # kg: a pedestal on its own coordinates, between the bearing and the ground
+    support_stiffness_z: float = 0.0  # N/m, pedestal to ground
+    support_stiffness_y: float = 0.0  # N/m
+    support_damping_z: float = 0.0  # N s/m
+    support_damping_y: float = 0.0  # N s/m
 
     @model_validator(mode="after")
     def _check(self):
-        given = {k: getattr(self, k) for k in BEARING_COEFFICIENTS}
+        given = {k: getattr(self, k) for k in BEARING_COEFFICIENTS + _PEDESTAL_KEYS}
         if self.kind != "flexible":
             extra = [k for k, v in given.items() if v not in (None, 0.0)] + (["speeds"] if self.speeds else [])
             if extra:
@@ -303,7 +311,7 @@ class BearingSpec(_Strict):
         table = tuple((k, tuple(v)) for k, v in given.items() if isinstance(v, list))
         consts = {k: (v[0] if v else 0.0) if isinstance(v, list) else v for k, v in given.items()}
         return FlexibleBearing(self.node, mass=self.mass, table=SpeedTable(tuple(self.speeds or ()), table)
-                               if table else None, **consts)
+                               if table else None, **consts, **{k: getattr(self, k) for k in _PEDESTAL_KEYS})
 
 
 class DampingSpec(_Strict):
@@ -454,24 +462,38 @@ def _resolve(case) -> tuple[str, str]:
         if p.is_dir():
             raise CaseError(f"{case}: is a directory, not a case file")
         return str(p), p.read_text()
-    builtin = _cases_dir() / f"{case}.toml"
-    if builtin.is_file():
-        return str(case), builtin.read_text()
-    hint = difflib.get_close_matches(str(case), list(list_cases()), n=1)
-    raise CaseError(f"{case}: no such file or built-in case" + (f" (did you mean {hint[0]!r}?)" if hint else
-                                                                  " (see 'anisorotor cases')"))
+    return str(case), builtin_text(str(case), "no such file or built-in case")
+
+
+def builtin_text(name: str, what: str = "no such built-in case") -> str:
+    """The TOML text of the built-in case ``name`` (one of :func:`list_cases`; never a path)."""
+    cases = list_cases()
+    if name in cases:
+        return (_cases_dir() / f"{name}.toml").read_text()
+    hint = difflib.get_close_matches(name, list(cases), n=1)
+    raise CaseError(f"{name}: {what}" + (f" (did you mean {hint[0]!r}?)" if hint else " (see 'anisorotor cases')"))
 
 
 def load_raw(case) -> tuple[str, dict]:
     """(label, raw TOML dict) of a case name or file."""
     label, text = _resolve(case)
+    return label, loads_raw(text, label)
+
+
+def loads_raw(text: str, label: str = "case") -> dict:
+    """The raw TOML dictionary of a case file's text (TOML only: nothing else is parsed or run).
+
+    Examples
+    --------
+    >>> loads_raw('gravity = 0.0')
+    {'gravity': 0.0}
+    """
     if not text.strip():
         raise CaseError(f"{label}: the file is empty")
     try:
-        raw = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise CaseError(f"{label}: invalid TOML: {exc}") from None
-    return label, raw
 
 
 def _parse_value(text: str):
@@ -579,6 +601,11 @@ def case_builder(case, key: str, overrides=()):
     label, raw = load_raw(case)
     for o in overrides:
         raw = apply_override(raw, o)
+    return raw_builder(raw, key, label)
+
+
+def raw_builder(raw: dict, key: str, label: str = "case"):
+    """A function ``value -> Rotor`` that sets ``key`` of the raw case dictionary ``raw`` (validated first)."""
     validate(raw, label)
 
     def build(value):
@@ -672,6 +699,8 @@ def _bearing_dict(b: FlexibleBearing) -> dict:
     if b.table is not None:
         out["speeds"] = list(b.table.speeds)
     out["mass"] = b.mass
+    if b.has_pedestal:
+        out.update({k: getattr(b, k) for k in _PEDESTAL_KEYS})
     return out
 
 

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..frontend import chart, check_chart_size, parse_vary, stability_scan, wants_floquet
 from ..io import list_cases, load_raw
 from ..modal import natural_frequencies
-from . import QUIET, UsageError
+from . import QUIET
 from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, save_figure,
                      speed_range, write_dataset, write_outputs)
 
@@ -32,6 +33,7 @@ def register(sub, common):
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", help="write the eigenvalues (.nc or .csv)")
     p.add_argument("--plot", help="mode shapes (.png, .svg, .pdf)")
+    _few_modes_options(p, below=False)
     p.set_defaults(func=cmd_modal)
 
     p = sub.add_parser("stability", parents=[common, QUIET], help="unstable speed intervals in a range")
@@ -59,6 +61,7 @@ def register(sub, common):
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", help="figure file (.png, .svg, .pdf)")
     p.add_argument("--out", help="write the data (.nc or .csv)")
+    _few_modes_options(p, below=True)
     p.set_defaults(func=cmd_campbell)
 
     p = sub.add_parser("chart", parents=[common, QUIET], help="stability chart: a case key against speed")
@@ -125,14 +128,47 @@ def cmd_check(args):
     print("                             " + ", ".join(f"{w / 2 / np.pi:.2f}" for w in wn) + " Hz")
 
 
+def _few_modes_options(p, below: bool):
+    p.add_argument("--modes", type=int, default=None, metavar="K",
+                   help="only the K lowest modes (eigenvalue pairs): shift-invert Arnoldi on the sparse equations "
+                        "for a large model, dense below 600 states (--solver)")
+    if below:
+        p.add_argument("--below", type=float, default=None, metavar="F",
+                       help="only the modes below F rad/s at the first speed")
+    else:
+        p.add_argument("--near", type=float, default=0.0, metavar="F",
+                       help="with --modes: the K modes whose frequencies are nearest F rad/s (default 0: the lowest)")
+    p.add_argument("--solver", choices=["auto", "dense", "sparse"], default="auto",
+                   help="with --modes: the eigensolver (default: by size)")
+
+
+def _few_modes_args(args) -> dict:
+    """The few-modes keywords given, checked (an option without --modes would be ignored: refused)."""
+    below = getattr(args, "below", None)
+    near = getattr(args, "near", 0.0)
+    if args.modes is None and below is None:
+        if args.solver != "auto" or near != 0.0:
+            raise UsageError("--solver/--near: need --modes" + (" or --below" if hasattr(args, "below") else ""))
+        return {}
+    if args.modes is not None:
+        count(args.modes, "--modes", 1, 100_000)
+    if hasattr(args, "below"):  # campbell
+        if below is not None:
+            finite_speed(below, "--below", positive=True)
+        return {"modes": args.modes, "below": below, "solver": args.solver}
+    finite_speed(near, "--near")
+    return {"modes": args.modes, "near": near, "solver": args.solver}
+
+
 def cmd_modal(args):
     from ..modal import modal
 
     finite_speed(args.speed, "--speed")
     check_out_path(args.out)
     check_plot_path(args.plot)
+    few = _few_modes_args(args)
     rotor = rotor_from_args(args)
-    res = modal(rotor, args.speed, frame=args.frame)
+    res = modal(rotor, args.speed, frame=args.frame, **few)
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
@@ -154,19 +190,8 @@ def cmd_modal(args):
     print("stable" if res.is_stable else f"UNSTABLE: max Re(lambda) = {res.max_growth:.4g} 1/s")
 
 
-def _wants_floquet(rotor, method):
-    if method == "eigen":
-        return False
-    if method == "floquet":
-        return True
-    from ..equations import time_invariant_frame
-
-    return time_invariant_frame(rotor) is None  # eigenvalues wherever a frame is time-invariant
-
-
 def cmd_stability(args):
     from ..progress import Progress
-    from ..stability import unstable_intervals
 
     lo, hi = speed_range(args)
     check_plot_path(args.plot)
@@ -174,13 +199,8 @@ def cmd_stability(args):
     if args.grid is not None:
         count(args.grid, "--grid", 3, 1_000_000)
     rotor = rotor_from_args(args)
-    if _wants_floquet(rotor, args.method):
-        from ..floquet import floquet_unstable_intervals
-
-        res = floquet_unstable_intervals(rotor, lo, hi, progress=Progress("floquet", args.quiet),
-                                         n_grid=args.grid or 401, frame=args.frame)
-    else:  # refuses a rotor periodic in both frames
-        res = unstable_intervals(rotor, lo, hi, n_grid=args.grid or 2001, frame=args.frame)
+    res = stability_scan(rotor, lo, hi, args.method, args.grid, args.frame, progress=Progress("floquet", args.quiet)
+                         if wants_floquet(rotor, args.method) else None)
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
@@ -200,27 +220,15 @@ def cmd_campbell(args):
     check_plot_path(args.plot)
     check_out_path(args.out)
     count(args.steps, "--steps", 2, 100_000)
+    few = _few_modes_args(args)
     rotor = rotor_from_args(args)
-    res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame)  # refuses a rotor periodic in both frames
+    # refuses a rotor periodic in both frames
+    res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame, **few)
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
     elif not (args.plot or args.out):
         print(f"{args.steps} speeds, {res.eigenvalues.shape[1]} eigenvalues; use --plot, --out or --json")
-
-
-def parse_vary(text: str):
-    key, sep, rng = text.partition("=")
-    parts = rng.split(":")
-    if not sep or not key or len(parts) != 3:
-        raise UsageError(f"--vary: expected KEY=START:STOP:N, got {text!r}")
-    try:
-        start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
-    except ValueError:
-        raise UsageError(f"--vary: expected numbers in START:STOP:N, got {rng!r}") from None
-    if n < 1 or not (np.isfinite(start) and np.isfinite(stop)):
-        raise UsageError(f"--vary: need finite START, STOP and N >= 1, got {rng!r}")
-    return key.strip(), np.linspace(start, stop, n)
 
 
 def cmd_chart(args):
@@ -233,19 +241,12 @@ def cmd_chart(args):
     check_out_path(args.out)
     count(args.steps, "--steps", 2, 100_000)
     count(values.size, "--vary N", 1, 100_000)
+    check_chart_size(values.size, args.steps, "--vary N x --steps")
     build = case_builder(args.case, key, args.overrides)
     build(values[0])  # validates the key with the first value: one clear line if it is wrong
     speeds = np.linspace(lo, hi, args.steps)
-    progress = Progress("chart", args.quiet)
-    # Floquet as soon as one value's rotor has no time-invariant frame (a round shaft at mu_W = 0 has one)
-    if any(_wants_floquet(build(v), args.method) for v in values):
-        from ..floquet import floquet_chart
-
-        res = floquet_chart(build, key, values, speeds, normalized=args.normalized, progress=progress)
-    else:
-        from ..stability import stability_chart
-
-        res = stability_chart(build, key, values, speeds, normalized=args.normalized, progress=progress)
+    res = chart(build, key, values, speeds, normalized=args.normalized, method=args.method,
+                progress=Progress("chart", args.quiet))
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
