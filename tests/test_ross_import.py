@@ -154,6 +154,30 @@ def test_cross_coupling_destabilises_the_forward_whirl_in_both(tmp_path, capsys)
     assert json.loads(out)["stable"]
 
 
+@pytest.mark.ross
+def test_pedestals_on_support_nodes(tmp_path, capsys):
+    # ROSS's pedestal chain, bearing (n, n_link=p) + PointMass(p) + BearingElement(p) to the ground, is
+    # anisorotor's bearing with pedestal_mass and support stiffness / damping (mapped like every bearing)
+    rs = pytest.importorskip("ross")
+    steel = rs.Material(name="st", rho=7810.0, E=211e9, G_s=81.2e9)
+    shaft = [rs.ShaftElement(L=0.25, idl=0.0, odl=0.05, material=steel) for _ in range(4)]
+    brg = [rs.BearingElement(n=0, n_link=5, kxx=[2e7, 3e7], kyy=[2.5e7, 3.2e7], kxy=[1e6, 3e6], kyx=[-2e6, -5e6],
+                             cxx=500.0, cyy=700.0, **{"frequency" if rs.__version__ < "3" else "speed": [0, 1000]}),
+           rs.BearingElement(n=5, kxx=5e7, kyy=8e7, cxx=2e3, cyy=3e3),
+           rs.BearingElement(n=4, n_link=6, kxx=3e7, cxx=300.0, kxy=2e6, kyx=-2e6),
+           rs.BearingElement(n=6, kxx=6e7, kyy=4e7, cxx=1e3, cyy=1e3)]
+    rotor = rs.Rotor(shaft, [rs.DiskElement(n=2, m=30.0, Id=0.15, Ip=0.3)], brg,
+                     [rs.PointMass(n=5, m=8.0), rs.PointMass(n=6, m=5.0)])
+    rotor.save(tmp_path / "r.toml")
+    _import(capsys, tmp_path / "r.toml", tmp_path / "c.toml")
+    case = load_case(tmp_path / "c.toml")
+    assert [b.pedestal_mass for b in case.bearings] == [8.0, 5.0]
+    assert (case.bearings[0].support_stiffness_z, case.bearings[0].support_stiffness_y) == (8e7, 5e7)
+    for speed in (0.0, 400.0):
+        ross_ev = ross_models.lateral_eigenvalues(rotor, speed)[:12]
+        assert np.allclose(_ours(capsys, tmp_path / "c.toml", speed)[:12], ross_ev, rtol=1e-9)
+
+
 # ---------------------------------------------------------------- ROSS 3.1
 def _ross31_reference():
     path = DATA / "ross31_reference.json"
@@ -222,7 +246,10 @@ EDITS = {
     "missing L": (lambda t: t.replace("\nL = ", "\nLL = ", 1), "L: missing"),
     "unknown element": (lambda t: t + '\n["GearElement_G"]\nn = 1\nm = 1.0\n', "GearElement cannot be imported"),
     "axial force": (lambda t: t.replace("axial_force = 0", "axial_force = 100.0", 1), "axial_force"),
-    "n_link": (lambda t: t.replace('tag = "Bearing 0"', 'tag = "Bearing 0"\nn_link = 12', 1), "n_link"),
+    "n_link": (lambda t: t.replace('tag = "Bearing 0"', 'tag = "Bearing 0"\nn_link = 12', 1),
+               "node 12 has neither a support bearing nor a point mass"),
+    "support node": (lambda t: t + '\n["PointMass_P"]\nn = 30\nm = 1.0\nmx = 1.0\nmy = 1.0\n',
+                     "no bearing links to it"),
     "3.x as 9.x": (lambda t: t.replace('ross_version = "2.3.0"', 'ross_version = "9.0"'), "ross_version"),
 }
 

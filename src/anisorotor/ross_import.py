@@ -19,7 +19,8 @@ coefficient matrix maps as ``K = P^T K_R P``:
 so a ROSS cross-coupling ``k_xy = q, k_yx = -q`` (destabilising the forward whirl) becomes
 ``k_zy = q, k_yz = -q``, which destabilises the forward whirl here too.  Nodes keep their
 numbers; axial and torsional coefficients (``kzz``, ``czz``, ``mzz``) are ignored, as anisorotor
-models lateral motion only.
+models lateral motion only.  A bearing linked (``n_link``) to a support node with a point mass and a
+support bearing to the ground is a bearing with a pedestal (``pedestal_mass``, ``support_*``).
 
 Speed-dependent coefficients are evaluated as ROSS evaluates them at a running speed (synchronous,
 whirl frequency = speed): ROSS 2.3 fits ``scipy.interpolate.UnivariateSpline`` to four or more
@@ -278,8 +279,6 @@ def _bearing_tables(items: list[tuple[str, dict]], version: int, speed, resample
     linear = True
     for key, el in items:
         where = f"[{key}]"
-        if el.get("n_link") is not None:
-            raise ValueError(f"{where}.n_link: bearings on a support node (n_link) are not supported")
         for part in ("k", "c", "m"):
             for ij in ("xx", "yy", "xy", "yx"):
                 name = part + ij
@@ -323,6 +322,33 @@ def _bearing_tables(items: list[tuple[str, dict]], version: int, speed, resample
                          f"(mxx = myy, mxy = myx = 0) to be imported")
     if m["xx"][0]:
         out["mass"] = float(m["xx"][0])
+    return out
+
+
+def _pedestal(items: list[tuple[str, dict]], mass: float, version: int) -> dict:
+    """The pedestal keys of a bearing whose ``n_link`` is a support node: the point mass there and the
+    supports from it to the ground (constant, direct: anisorotor's pedestal), mapped like every bearing.
+    """
+    out = {"pedestal_mass": mass, "support_stiffness_z": 0.0, "support_stiffness_y": 0.0,
+           "support_damping_z": 0.0, "support_damping_y": 0.0}
+    for key, el in items:
+        where = f"[{key}]"
+        if el.get("n_link") is not None:
+            raise ValueError(f"{where}.n_link: a chain of supports (a support on a support) is not imported")
+        for part, ours in (("k", "support_stiffness"), ("c", "support_damping")):
+            for ij in ("xx", "yy", "xy", "yx", "m"):
+                name = part + ij if ij != "m" else "m" + ("xx" if part == "k" else "yy")
+                f, axis, _ = ross_coefficient(el, name if name in el or ij in ("xy", "yx", "m") else part + "xx",
+                                              version, where)
+                if axis.size:
+                    raise ValueError(f"{where}.{name}: a pedestal's support to the ground must be constant")
+                value = f(0.0)
+                if ij in ("xy", "yx", "m"):
+                    if value:
+                        raise ValueError(f"{where}.{name}: a pedestal's support is direct and massless "
+                                         f"(cross-coupled or massive supports are not imported)")
+                    continue
+                out[f"{ours}_{'z' if ij == 'yy' else 'y'}"] += value  # (z, y) = (-y_R, x_R)
     return out
 
 
@@ -394,18 +420,39 @@ def _to_case(data: dict, label: str, speed, resample: int) -> dict:
     by_node: dict[int, list] = {}
     for key, el in groups["bearing"]:
         by_node.setdefault(int(_get(el, "n", f"[{key}]")), []).append((key, el))
-    bearings = [_bearing_tables(by_node[n], version, speed, resample) for n in sorted(by_node)]
-    point_masses = []
+    point_masses, pedestal_mass = [], {}
     for key, el in groups["mass"]:
         where = f"[{key}]"
         node = int(_get(el, "n", where))
         mx, my = _number(el, "mx", where, el.get("m")), _number(el, "my", where, el.get("m"))
         if mx != my:
             raise ValueError(f"{where}.mx: an anisotropic point mass (mx != my) cannot be imported")
-        if not 0 <= node < n_nodes:
-            raise ValueError(f"{where}.n: point mass on node {node} off the shaft (nodes 0..{n_nodes - 1}): "
-                             f"support nodes (n_link) are not supported")
-        point_masses.append({"node": node, "mass": mx})
+        if 0 <= node < n_nodes:
+            point_masses.append({"node": node, "mass": mx})
+        else:  # on a support node: a pedestal's mass
+            pedestal_mass[node] = pedestal_mass.get(node, 0.0) + mx
+    bearings, linked = [], set()
+    for n in sorted(k for k in by_node if k < n_nodes):
+        links = {el.get("n_link") for _, el in by_node[n]}
+        if len(links) > 1:
+            raise ValueError(f"[{by_node[n][0][0]}].n_link: the bearings at node {n} link to different nodes")
+        bearing = _bearing_tables(by_node[n], version, speed, resample)
+        link = links.pop()
+        if link is not None:
+            link = int(link)
+            if link < n_nodes or link in linked:
+                raise ValueError(f"[{by_node[n][0][0]}].n_link: a support node off the shaft, one per bearing, "
+                                 f"is imported (got node {link})")
+            if link not in by_node and link not in pedestal_mass:
+                raise ValueError(f"[{by_node[n][0][0]}].n_link: node {link} has neither a support bearing nor a "
+                                 f"point mass")
+            linked.add(link)
+            bearing.update(_pedestal(by_node.get(link, []), pedestal_mass.get(link, 0.0), version))
+        bearings.append(bearing)
+    for n in sorted(set(by_node) | set(pedestal_mass)):
+        if n >= n_nodes and n not in linked:
+            raise ValueError(f"n: node {n} is off the shaft (nodes 0..{n_nodes - 1}) and no bearing links to it "
+                             f"(n_link)")
     case: dict = {"name": Path(label).stem,
                   "description": f"imported from ROSS {data['ross_version']} ({Path(label).name})",
                   "reference": "ROSS Rotor.save file; anisorotor import-ross", "material": material, **extra,

@@ -7,7 +7,7 @@ import numpy as np
 from ..frontend import chart, check_chart_size, parse_vary, stability_scan, wants_floquet
 from ..io import list_cases, load_raw
 from ..modal import natural_frequencies
-from . import QUIET
+from . import QUIET, UsageError
 from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, save_figure,
                      speed_range, write_dataset, write_outputs)
 
