@@ -420,7 +420,8 @@ def _to_case(data: dict, label: str, speed, resample: int) -> dict:
     by_node: dict[int, list] = {}
     for key, el in groups["bearing"]:
         by_node.setdefault(int(_get(el, "n", f"[{key}]")), []).append((key, el))
-    point_masses, pedestal_mass = [], {}
+    point_masses: list[dict] = []
+    pedestal_mass: dict[int, float] = {}
     for key, el in groups["mass"]:
         where = f"[{key}]"
         node = int(_get(el, "n", where))
