@@ -3,7 +3,8 @@
 Pure ROSS (no anisorotor): ``tests/test_ross_import.py`` builds them with ROSS 2.3 at test time and
 ``tools/ross31_reference.py`` with ROSS 3.1 in a Python 3.13 environment.  Each rotor has hollow and
 tapered shaft elements of two materials, disks, two cross-coupled journal bearings whose eight
-coefficients are tabulated over speed (five points) and a seal with cross-coupled stiffness; the
+coefficients are tabulated over speed (five points) and a seal with cross-coupled stiffness (with
+ROSS 3.1 tabulated over speed and whirl frequency, a 2-D table); the
 random draw is fixed by the seed.  (No point mass: ROSS runs a PointMass only on a support node, an
 ``n_link`` of a bearing, which anisorotor does not import.)
 """
@@ -66,8 +67,16 @@ def build_rotor(rs, seed: int, n_elements: int | None = None):
     while seal_node in nodes:
         seal_node = int(rng.integers(1, n_el))
     ks = 10 ** rng.uniform(5.5, 6.3)
-    bearings.append(rs.SealElement(n=seal_node, kxx=ks, kyy=ks, kxy=0.5 * ks, kyx=-0.5 * ks,
-                                   cxx=ks * 1e-4, cyy=ks * 1e-4))
+    if version < 3:
+        bearings.append(rs.SealElement(n=seal_node, kxx=ks, kyy=ks, kxy=0.5 * ks, kyx=-0.5 * ks,
+                                       cxx=ks * 1e-4, cyy=ks * 1e-4))
+    else:  # ROSS 3.1's 2-D table, over speed and whirl frequency (evaluated on its diagonal)
+        grid = {"speed": speed_axis(), "frequency": speed_axis()}
+        s, f = np.meshgrid(np.linspace(0, 1, 5), np.linspace(0, 1, 5), indexing="ij")
+        direct = (ks * (1 + 0.5 * s + 0.2 * f ** 2)).tolist()
+        cross = (0.5 * ks * (1 + s) * (1 + 0.3 * f)).tolist()
+        bearings.append(rs.SealElement(n=seal_node, kxx=direct, kyy=direct, kxy=cross,
+                                       kyx=(-np.asarray(cross)).tolist(), cxx=ks * 1e-4, cyy=ks * 1e-4, **grid))
     return rs.Rotor(shaft, disks, bearings)
 
 
