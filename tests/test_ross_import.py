@@ -112,6 +112,31 @@ def test_exact_without_tables(tmp_path, capsys):
 
 
 @pytest.mark.ross
+def test_element_options_come_across(tmp_path, capsys):
+    # Hutchinson's shear coefficient (written as the section's shear_coefficient) and elements that differ
+    # from the rest in shear and rotary inertia (their own keys; ROSS keeps the gyroscopic moments of an
+    # element without rotary inertia: gyroscopic = true): ROSS's model, to 1e-9
+    rs = pytest.importorskip("ross")
+    steel = rs.Material(name="st", rho=7810.0, E=211e9, G_s=81.2e9)
+    flags = [(True, True, "hutchinson"), (False, True, "cowper"), (True, False, "cowper"), (True, True, "cowper"),
+             (True, True, "hutchinson")]
+    shaft = [rs.ShaftElement(L=0.2, idl=0.02, odl=0.06, idr=0.02, odr=0.05 if k == 4 else 0.06, material=steel,
+                             shear_effects=sh, rotary_inertia=ri, shear_method_calc=how)
+             for k, (sh, ri, how) in enumerate(flags)]
+    rotor = rs.Rotor(shaft, [rs.DiskElement(n=2, m=15.0, Id=0.08, Ip=0.15)],
+                     [rs.BearingElement(n=0, kxx=3e7, kyy=4e7, cxx=300.0), rs.BearingElement(n=5, kxx=3e7, cxx=300.0)])
+    rotor.save(tmp_path / "r.toml")
+    _import(capsys, tmp_path / "r.toml", tmp_path / "c.toml")
+    case = load_case(tmp_path / "c.toml")
+    assert [e.shear for e in case.elements] == [None, False, None, None, None]
+    assert [e.rotary_inertia for e in case.elements] == [None, None, False, None, None]
+    assert [e.gyroscopic for e in case.elements] == [None, None, True, None, None]
+    assert case.elements[0].shear_coefficient is not None and case.elements[3].shear_coefficient is None
+    ours = _ours(capsys, tmp_path / "c.toml", 500.0)
+    assert np.allclose(ours[:12], ross_models.lateral_eigenvalues(rotor, 500.0)[:12], rtol=1e-9)
+
+
+@pytest.mark.ross
 def test_from_ross_live_rotor_is_the_saved_file(tmp_path, capsys):
     rs = pytest.importorskip("ross")
     import anisorotor

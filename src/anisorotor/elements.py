@@ -347,6 +347,10 @@ class ShaftElement:
         dimension runs linearly along the element, :meth:`Section.interpolate`); None: uniform.
     shear, rotary_inertia : bool or None
         This element's shear deformation and slice rotary inertia; None: the ``[model]`` options.
+    gyroscopic : bool or None
+        With ``rotary_inertia`` off, ``True`` keeps the slices' polar inertia (their gyroscopic moments)
+        without their diametral inertia, as ROSS does with ``rotary_inertia=False, gyroscopic=True``;
+        None: the gyroscopic moments go with the rotary inertia.
 
     Examples
     --------
@@ -367,6 +371,7 @@ class ShaftElement:
     section_right: Section | None = None
     shear: bool | None = None
     rotary_inertia: bool | None = None
+    gyroscopic: bool | None = None
 
     @property
     def tapered(self) -> bool:
@@ -535,7 +540,13 @@ class ShaftElement:
             def slices_at(xi):
                 tw, tv, area = self._principal_props(xi)
                 jt = rho * np.diag([tv, tw])  # J in (phi_zeta, phi_eta) order, principal frame
+                if not rotary_inertia and self.gyroscopic:  # polar inertia only: J = 0, Theta_p kept
+                    return rigid_body_matrices(rho * area, np.zeros((2, 2)), rho * (tw + tv))
                 return rigid_body_matrices(rho * area, jt if rotary_inertia else None, rho * (tw + tv))
+
+            if lumped and not rotary_inertia and self.gyroscopic:
+                raise ValueError("gyroscopic: gyroscopic moments without rotary inertia need the consistent mass "
+                                 "matrix (lumped, the rotations have no mass)")
 
             out.update(_lumped(slices_at, L) if lumped else _consistent(slices_at, L, phi_w, phi_v))
         tr = np.kron(np.eye(4), q)  # principal -> rotating, per (zeta, eta) and (phi_zeta, phi_eta) pair

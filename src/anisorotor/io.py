@@ -153,6 +153,7 @@ class ElementSpec(_Strict):
     material: str | None = None  # a key of [materials] (default: the case's [material])
     shear: bool | None = None  # this element's shear deformation (default: [model] shear)
     rotary_inertia: bool | None = None  # this element's rotary inertia (default: [model] rotary_inertia)
+    gyroscopic: bool | None = None  # true: the slices' gyroscopic moments without their rotary inertia (ROSS)
     orientation_deg: float | None = None  # deg
     orientation: float | None = None  # rad (written by save_case when degrees would round)
     divisions: int = 1
@@ -567,7 +568,7 @@ def build_rotor(spec: CaseSpec, label: str = "case") -> Rotor:
     elements = [ShaftElement(e.length, sections[e.section], e.beta, mats.get(e.material or "", mat),
                              shear_coefficient=spec.sections[e.section].shear_coefficient,
                              section_right=sections[e.section_right] if e.section_right else None,
-                             shear=e.shear, rotary_inertia=e.rotary_inertia)
+                             shear=e.shear, rotary_inertia=e.rotary_inertia, gyroscopic=e.gyroscopic)
                 for e in spec.elements]
     damping = Damping(**spec.damping.model_dump())
     from .elements import PointMass
@@ -656,7 +657,7 @@ def rotor_to_dict(rotor: Rotor) -> dict:
             el["section_right"] = name_of(e.section_right, e.shear_coefficient)
         if len(mats) > 1:
             el["material"] = f"material{mats.index(e.material)}"
-        for key in ("shear", "rotary_inertia"):
+        for key in ("shear", "rotary_inertia", "gyroscopic"):
             if getattr(e, key) is not None:
                 el[key] = getattr(e, key)
         out["elements"].append(el | _deg_or_rad(e.orientation, "orientation"))

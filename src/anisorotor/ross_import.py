@@ -210,8 +210,9 @@ def _shaft(shafts: list[tuple[str, dict]]):
             if _number(el, k, where, 0.0) != 0.0:
                 raise ValueError(f"{where}.{k}: {k.replace('_', ' ')} is not modelled by anisorotor "
                                  f"(only 0 can be imported)")
-        if not el.get("gyroscopic", True):
-            raise ValueError(f"{where}.gyroscopic: anisorotor always keeps the shaft's gyroscopic moments")
+        if not el.get("gyroscopic", True) and el.get("rotary_inertia", True):
+            raise ValueError(f"{where}.gyroscopic: anisorotor drops the gyroscopic moments only together with the "
+                             f"rotary inertia (rotary_inertia = false)")
         mat = el["material"]
         if not isinstance(mat, dict):
             raise ValueError(f"{where}.material: expected the material table (name, rho, E, G_s)")
@@ -243,7 +244,8 @@ def _shaft(shafts: list[tuple[str, dict]]):
             return name
 
         item = {"length": _number(el, "L", where), "section": section(odl, idl), "_material": mkey,
-                "_shear": shear, "_rotary": bool(el.get("rotary_inertia", True))}
+                "_shear": shear, "_rotary": bool(el.get("rotary_inertia", True)),
+                "_gyro": bool(el.get("gyroscopic", True))}
         if (idr, odr) != (idl, odl):
             item["section_right"] = section(odr, idr)
         elements.append(item)
@@ -264,6 +266,9 @@ def _options(elements: list[dict], materials: dict) -> tuple[dict, dict, dict]:
     first = next(iter(materials.values()))[1]
     extra = {"materials": {n: m for n, m in materials.values()}} if len(materials) > 1 else {}
     for el in elements:
+        if not el["_rotary"] and el.pop("_gyro"):  # ROSS keeps the gyroscopic moments without rotary inertia
+            el["gyroscopic"] = True
+        el.pop("_gyro", None)
         mkey = el.pop("_material")
         el.pop("_shear"), el.pop("_rotary")
         if extra:
