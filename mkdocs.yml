@@ -33,6 +33,7 @@ nav:
       - Distributed mass and ROSS: distributed.md
       - ROSS models in: ross.md
       - The web app: app.md
+      - "Sweeps: from a laptop to a cluster": sweeps.md
   - API reference:
       - Overview: api/index.md
       - anisorotor: api/anisorotor.md
@@ -63,6 +64,13 @@ nav:
           - floquet: api/floquet.md
           - simulate: api/simulate.md
           - spectral: api/spectral.md
+      - Sweeps:
+          - sweeps: api/sweeps.md
+          - sweeps.space: api/sweeps.space.md
+          - sweeps.compute: api/sweeps.compute.md
+          - sweeps.store: api/sweeps.store.md
+          - sweeps.run: api/sweeps.run.md
+          - sweeps.summary: api/sweeps.summary.md
       - Plotting:
           - plotting: api/plotting.md
           - plotting_floquet: api/plotting_floquet.md

@@ -89,16 +89,12 @@ def check_chart_size(n_values: int, n_speeds: int, name: str) -> None:
 
 
 def wants_floquet(rotor, method: str) -> bool:
-    """Whether ``method`` ("auto", "eigen" or "floquet") means Floquet for this rotor: "auto" picks
-    eigenvalues wherever a frame is time-invariant.
+    """Whether ``method`` ("auto", "eigen" or "floquet") means Floquet for this rotor
+    (:func:`anisorotor.floquet.needs_floquet`: "auto" picks eigenvalues wherever a frame is time-invariant).
     """
-    if method == "eigen":
-        return False
-    if method == "floquet":
-        return True
-    from .equations import time_invariant_frame
+    from .floquet import needs_floquet
 
-    return time_invariant_frame(rotor) is None
+    return needs_floquet(rotor, method)
 
 
 def stability_scan(rotor, lo: float, hi: float, method: str = "auto", grid: int | None = None,

@@ -35,7 +35,7 @@ from .scanning import GROWTH_TOL, boundary, growing, intervals_from_mask  # noqa
 from .speed_table import SpeedTableError
 
 __all__ = ["growth_rate", "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
-           "divergence_speeds"]
+           "divergence_speeds", "growth_indicator", "instability_boundary"]
 
 
 
@@ -49,6 +49,13 @@ def growth_rate(sys: LinearSystem, speeds) -> tuple[np.ndarray, np.ndarray]:
 def _indicator(sys, speed):
     g, s = growth_rate(sys, np.array([speed]))
     return float(g[0] - GROWTH_TOL * max(s[0], 1.0))
+
+
+def growth_indicator(sys: LinearSystem):
+    """``Omega -> max Re(lambda) - GROWTH_TOL max(|lambda|_max, 1)``, the signed indicator of instability
+    (positive: unstable) that :func:`anisorotor.scanning.boundary` refines, for time-invariant equations.
+    """
+    return lambda speed: _indicator(sys, speed)
 
 
 def divergence_speeds(sys: LinearSystem, lo: float = 0.0, hi: float = np.inf) -> np.ndarray:
@@ -155,7 +162,7 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     grid = np.unique(np.clip(np.concatenate([grid, div - eps, div + eps]), lo, hi))
     g, scale = growth_rate(sys, grid)
     bad = growing(g, scale)
-    intervals = intervals_from_mask(grid, bad, lambda a, b: _refine(sys, a, b, rtol))
+    intervals = intervals_from_mask(grid, bad, lambda a, b: instability_boundary(sys, a, b, rtol))
     extra = {}
     if not isinstance(sys, LinearSystem):
         extra["note"] = ("tabulated coefficients or damped massless bearings: boundaries from the grid and root "
@@ -176,7 +183,7 @@ def rest_frequencies(sys: LinearSystem) -> np.ndarray:
     return w[w > 0]  # not the first-order states of damped massless bearings (real eigenvalues)
 
 
-def _refine(sys, a, b, rtol):
+def instability_boundary(sys, a, b, rtol):
     """A boundary of instability in [a, b]: Brent's method on the indicator, then the crossing itself.
 
     The indicator changes sign where ``max Re(lambda) = GROWTH_TOL max |lambda|``, a threshold
@@ -187,7 +194,7 @@ def _refine(sys, a, b, rtol):
     eigenvalue (not a collision, where flutter or divergence starts and the real part grows like
     a square root), and only a move below 1e-4 relative is kept; else the indicator's root stands.
     """
-    x = boundary(lambda w: _indicator(sys, w), a, b, rtol)
+    x = boundary(growth_indicator(sys), a, b, rtol)
     lam_x = np.linalg.eigvals(sys.state_matrix(x))
     target = lam_x[np.argmax(lam_x.real)]
     others = np.abs(lam_x - target)
