@@ -31,6 +31,7 @@ nav:
       - Floquet stability: floquet.md
       - Time domain: time-domain.md
       - Distributed mass and ROSS: distributed.md
+      - ROSS models in: ross.md
       - The web app: app.md
       - "Sweeps: from a laptop to a cluster": sweeps.md
   - API reference:
@@ -45,6 +46,7 @@ nav:
           - journal: api/journal.md
           - rotor: api/rotor.md
           - io: api/io.md
+          - ross_import: api/ross_import.md
       - Equations:
           - equations: api/equations.md
           - equations.assembly: api/equations.assembly.md

@@ -36,6 +36,8 @@ SW = ["sweep", M3, "--vary", "sections.flat.anisotropy=0.2:0.4:2", "--from", "0.
       "--normalized", "--json", "--in-process", "--store", "{tmp}/a.zarr"]
 MC = SW + ["--sample", "disks.0.mass=uniform:1:2", "--samples", "3", "--what", "onset"]
 ORBIT = ["orbit", M3, "--speed", "50", "--revolutions", "6", "--out", OUT]
+# a rotor saved by ROSS 2.3 (tests/data; its bearing tables are ROSS splines over 5 speeds)
+IMP = ["import-ross", str(__import__("pathlib").Path(__file__).parent / "data" / "ross23_rotor.toml")]
 
 
 def _with(base, *extra, drop=()):
@@ -195,6 +197,10 @@ ROWS = {
     ("orbit", "--plot"): (ORBIT, ORBIT + ["--plot", PLOT], "file"),
     ("orbit", "--out"): (_with(ORBIT, "--plot", PLOT, drop=["--out"]), ORBIT + ["--plot", PLOT], "file"),
     ("orbit", "--quiet"): (ORBIT, ORBIT + ["--quiet"], "quiet"),
+    ("import-ross", "--out"): (IMP, IMP + ["--out", "{tmp}/case.toml"], "file"),
+    ("import-ross", "--speed"): (IMP, IMP + ["--speed", "300"], "differs"),
+    ("import-ross", "--resample"): (IMP, IMP + ["--resample", "3"], "differs"),
+    ("import-ross", "--speed nan"): (IMP, IMP + ["--speed", "nan"], "refused"),
 }
 #: options checked elsewhere: reproduce's (test_reproduce_options below) and the positional case
 ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick"),
