@@ -8,12 +8,13 @@ in ROSS 2.3 (the 'ross' extra).
 Timed (one BLAS thread, best of repeated runs; the machine is shared, so the times are noisy but each
 ratio is measured in the same run):
 
-* the lowest ``MODES`` = 12 whirl frequencies at one speed: anisorotor's ``modal(..., modes=12)``
+* the lowest ``MODES`` = 12 lateral whirl frequencies at one speed: anisorotor's ``modal(..., modes=12)``
   (shift-invert Arnoldi on the sparse quadratic eigenproblem, :mod:`anisorotor.few_modes`; dense
-  up to 100 states) against ROSS's ``run_modal(speed, num_modes=24)`` (its 24 eigenvalues are those 12
-  frequencies; ROSS forms the dense state matrix and runs ARPACK shift-invert on it);
+  up to 100 states) against ROSS's ``run_modal(speed, num_modes=2 F)`` with F the frequencies that hold
+  the lowest 12 lateral ones (ROSS 2.3's elements have 6 DOF per node: axial and torsional modes come
+  among them; ROSS forms the dense state matrix and runs ARPACK shift-invert on it);
 * a Campbell diagram over ``SPEEDS`` = 50 speeds: ``campbell(..., modes=12)`` (warm-started Arnoldi,
-  modes tracked) against ``run_campbell(speeds, frequencies=12)``.  ROSS's Campbell is timed on every
+  modes tracked) against ``run_campbell(speeds, frequencies=F)``.  ROSS's Campbell is timed on every
   tenth speed and scaled to 50 (its cost per speed does not depend on the speed); so is anisorotor's
   dense route where it is timed.
 
@@ -63,8 +64,17 @@ def build_ross(n: int):
     return rs.Rotor(shaft, disks, brg)
 
 
-def lowest(freqs, k=MODES):
-    return np.sort(np.asarray(freqs))[:k]
+def ross_lateral(ross, speed, num_modes):
+    """ROSS's damped frequencies at ``speed`` among its ``num_modes`` eigenvalues, split into lateral ones
+    (x, y and the two tilts carry most of the mode; ROSS 2.3's elements have 6 DOF per node, with axial and
+    torsional modes among the lowest) and the count of the others."""
+    res = ross.run_modal(speed, num_modes=num_modes)
+    ev, vec = np.asarray(res.evalues), np.asarray(res.evectors)
+    disp = vec[: ross.ndof]
+    lateral = np.isin(np.arange(ross.ndof) % ross.number_dof, [0, 1, 3, 4])
+    share = np.sum(np.abs(disp[lateral]) ** 2, axis=0) / np.sum(np.abs(disp) ** 2, axis=0)
+    up = ev.imag > 1e-6
+    return np.sort(ev.imag[up & (share > 0.5)]), int(np.sum(up & (share <= 0.5)))
 
 
 def main():
@@ -76,16 +86,18 @@ def main():
     for n in SIZES:
         rotor = build(n)
         ross = build_ross(n)
-        ross.run_modal(SPEED * 0.5, num_modes=2 * MODES)  # ROSS's first call carries a one-off set-up
+        # ROSS asked for as many frequencies as hold the lowest MODES lateral ones (its axial and torsional
+        # modes come among them); its first call carries a one-off set-up, not timed
+        theirs, other = ross_lateral(ross, SPEED, 2 * MODES + 16)
+        freqs = MODES + other
         t_mod = best_time(lambda: modal(rotor, SPEED, modes=MODES), 3 if n <= 200 else 2)[0]
         # ROSS caches run_modal per speed (methodtools.lru_cache): each timed call at a speed of its own
         fresh = iter(SPEED * (1.0 + 1e-9 * np.arange(1, 10)))
-        t_rmod = best_time(lambda: ross.run_modal(next(fresh), num_modes=2 * MODES), 2 if n <= 200 else 1)[0]
-        ours = modal(rotor, SPEED, modes=MODES).fixed_frame_frequencies
-        theirs = ross.run_modal(SPEED, num_modes=2 * MODES).wd
-        diff = float(np.max(np.abs(lowest(ours) / lowest(theirs) - 1.0)))
+        t_rmod = best_time(lambda: ross.run_modal(next(fresh), num_modes=2 * freqs), 2 if n <= 200 else 1)[0]
+        ours = np.sort(modal(rotor, SPEED, modes=MODES).fixed_frame_frequencies)
+        diff = float(np.max(np.abs(ours / theirs[:MODES] - 1.0)))
         t_cb = best_time(lambda: campbell(rotor, speeds, modes=MODES), 1)[0]
-        t_rcb = best_time(lambda: ross.run_campbell(sub, frequencies=MODES), 1)[0] * speeds.size / sub.size
+        t_rcb = best_time(lambda: ross.run_campbell(sub, frequencies=freqs), 1)[0] * speeds.size / sub.size
         campbell_ratio[n] = t_rcb / t_cb
         rows.append((n, t_mod, t_rmod, t_cb, t_rcb))
         print(f"{n:8d} {4 * (n + 1):5d} {t_mod:10.3f} {t_rmod:11.3f} {t_rmod / t_mod:6.1f} {t_cb:13.2f} "
