@@ -48,6 +48,7 @@ from .equations import as_equations
 from .modal import natural_frequencies
 from .scanning import RHO_TOL, boundary, growing, intervals_from_mask, outside_unit_circle
 from .stability import ChartResult, StabilityResult
+from .tongues import RESOLUTION, refine_scan
 
 __all__ = ["floquet", "FloquetResult", "floquet_unstable_intervals", "floquet_chart", "FloquetChartResult",
            "steps_per_period", "Floquet", "TOL", "ACCURACY"]
@@ -326,26 +327,57 @@ def floquet(model, speed: float, frame: str | None = None, steps: int | None = N
 
 
 # --------------------------------------------------------------- intervals
-def _spectral_radius(fq, speeds, steps=None, accuracy=ACCURACY):
-    psi, n = fq.monodromy(speeds, steps, accuracy)
-    return np.abs(np.linalg.eigvals(psi)).max(axis=-1), n
-
-
 def _rest_growth(fq):
     a = fq.phase_matrices(np.array([0.0])).state_matrix(0.0)[0]
     return float(np.max(np.linalg.eigvals(a).real))
 
 
+METHODS = ("monodromy", "hill")
+
+
+def _multipliers(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds=None):
+    """``speeds -> (S, N)`` multipliers of ``fq``: batched monodromy matrices, or Hill's method
+    (:mod:`anisorotor.hill`) with the truncation chosen at the lowest of ``speeds`` and kept.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method: one of {', '.join(METHODS)}, got {method!r}")
+    if method == "hill":
+        from .hill import HillSystem, hill
+
+        hs = HillSystem(fq.equations)
+        lowest = float(np.min(speeds[speeds > 0])) if speeds is not None and np.any(speeds > 0) else 1.0
+        n = hill(hs, lowest).truncation
+
+        def mult_hill(sp):
+            out = [hill(hs, float(w), truncation=n, check=False).multipliers for w in np.atleast_1d(sp)]
+            return np.array(out).reshape(-1, fq.n_state)
+
+        return mult_hill
+
+    def mult(speeds):
+        psi, _ = fq.monodromy(speeds, steps, accuracy)
+        return np.linalg.eigvals(psi) if len(psi) else np.zeros((0, fq.n_state), complex)
+
+    return mult
+
+
 def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_grid: int = 401,
                                frame: str | None = None, steps: int | None = None, accuracy: float = 1e-7,
-                               tol: float = TOL, rtol: float = 1e-6) -> StabilityResult:
+                               tol: float = TOL, rtol: float = 1e-6,
+                               resolution: float = RESOLUTION, method: str = "monodromy") -> StabilityResult:
     """Speed intervals in [lo, hi] (rad/s) where a periodic rotor is unstable (Floquet).
 
-    A grid of ``n_grid`` speeds is scanned (batched monodromy matrices); every
-    boundary is refined by root finding (Brent) on ``rho(Omega) - 1 - tol`` to
-    ``rtol``.  ``growth`` of the result is ``ln(rho) / T``, the largest real part
-    of the Floquet exponents.  At zero speed the rotor is a time-invariant system
-    at phase 0 (its eigenvalues decide).
+    A grid of ``n_grid`` speeds is scanned (batched monodromy matrices) and refined
+    wherever the multiplier structure changes between neighbouring points
+    (:mod:`anisorotor.tongues`) down to ``resolution`` omega_1 (first natural frequency
+    at rest); every boundary is then refined by root finding (Brent) on
+    ``rho(Omega) - 1 - tol`` to ``rtol``.  ``growth`` of the result is ``ln(rho) / T``,
+    the largest real part of the Floquet exponents, on all evaluated speeds.  The
+    result's ``extra["scan"]`` reports the guaranteed resolution (rad/s and omega_1):
+    no stable gap or unstable region wider than it is missed.  At zero speed the
+    rotor is a time-invariant system at phase 0 (its eigenvalues decide).
+    ``method="hill"`` takes the multipliers from Hill's method instead of the
+    monodromy matrix (:mod:`anisorotor.hill`; the result's method says which).
 
     Examples
     --------
@@ -353,42 +385,51 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     >>> rotor = load_case("flexible3-mu03")
     >>> w1 = natural_frequencies(rotor)[0]
     >>> res = floquet_unstable_intervals(rotor, 0.9 * w1, 1.1 * w1, n_grid=21)
-    >>> len(res.unstable), res.method
-    (1, 'floquet')
+    >>> [(round(float(a / w1), 3), round(float(b / w1), 3)) for a, b in res.unstable]  # gaps of 0.008, 0.005
+    [(0.94, 1.01), (1.019, 1.083), (1.088, 1.1)]
+    >>> res.method, res.extra["scan"]["resolution_omega1"] <= 1e-3
+    ('floquet', True)
     """
     if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo < hi):
         raise ValueError(f"speed range: need 0 <= from < to, got [{lo}, {hi}]")
     if n_grid < 3:
         raise ValueError(f"n_grid: need at least 3 points, got {n_grid}")
+    if not (np.isfinite(resolution) and resolution > 0):
+        raise ValueError(f"resolution: must be a positive number (in omega_1), got {resolution}")
+    from .stability import rest_frequencies
+
     fq = Floquet(rotor, frame)
+    wn = rest_frequencies(fq.equations)
+    w1 = float(wn[0]) if wn.size else 1.0
     grid = np.linspace(lo, hi, n_grid)
-    pos = grid > 0
-    growth = np.empty(grid.size)
-    bad = np.zeros(grid.size, bool)
-    chunks = np.array_split(np.flatnonzero(pos), max(1, min(20, int(pos.sum()))))
-    for k, idx in enumerate(chunks):
-        if idx.size:
-            rho, _ = _spectral_radius(fq, grid[idx], steps, accuracy)
-            growth[idx] = np.log(rho) * grid[idx] / np.pi
-            bad[idx] = outside_unit_circle(rho, tol)
+    rest = grid[0] == 0.0
+    mult = _multipliers(fq, steps, accuracy, method, grid)
+    chunks = np.array_split(grid[1:] if rest else grid, max(1, min(20, n_grid)))
+    mu = []
+    for k, c in enumerate(chunks):
+        mu.append(mult(c))
         if progress is not None:
             progress(k + 1, len(chunks))
-    if not pos[0]:
-        growth[0] = _rest_growth(fq)
-        bad[0] = bool(growing(growth[0], fq.w_max))
+    scan = refine_scan(mult, np.concatenate(chunks), resolution * w1, tol, mu=np.concatenate(mu))
+    rho = scan.spectral_radius
+    speeds, growth, bad = scan.speeds, np.log(rho) * scan.speeds / np.pi, outside_unit_circle(rho, tol)
+    if rest:
+        g0 = _rest_growth(fq)
+        speeds, growth = np.concatenate([[0.0], speeds]), np.concatenate([[g0], growth])
+        bad = np.concatenate([[bool(growing(g0, fq.w_max))], bad])
 
     def f(w):
         if w <= 0:
             return -1.0
-        return float(_spectral_radius(fq, [w], steps, accuracy)[0][0]) - 1.0 - tol
+        return float(np.abs(mult([w])).max()) - 1.0 - tol
 
-    from .stability import rest_frequencies
-
-    intervals = intervals_from_mask(grid, bad, lambda a, b: boundary(f, a, b, rtol))
-
-    wn = rest_frequencies(fq.equations)
-    return StabilityResult(intervals, wn, grid, growth, float(lo), float(hi), "floquet",
-                           {"frame": fq.frame, "tolerance": tol})
+    intervals = intervals_from_mask(speeds, bad, lambda a, b: boundary(f, a, b, rtol))
+    summary = scan.summary()
+    summary["resolution_omega1"] = summary["resolution"] / w1
+    summary["target_omega1"] = float(resolution)
+    return StabilityResult(intervals, wn, speeds, growth, float(lo), float(hi),
+                           "floquet" if method == "monodromy" else "hill",
+                           {"frame": fq.frame, "tolerance": tol, "scan": summary})
 
 
 # ------------------------------------------------------------------- charts
@@ -400,6 +441,10 @@ class FloquetChartResult(ChartResult):
     ``growth`` holds ``ln(rho) / T``; ``boundaries[i]`` lists the speeds (in the
     units of ``speeds``) where ``rho - 1 - tol`` changes sign along row ``i``,
     refined by root finding when the chart was asked to (else empty).
+    ``intervals[i]`` are the unstable intervals of row ``i`` from its scan refined
+    where the multiplier structure changes (:mod:`anisorotor.tongues`): they show
+    gaps and regions narrower than the grid; ``resolution[i]`` is the width (speed
+    units) above which none is missed, ``points[i]`` the speeds evaluated.
     """
 
     spectral_radius: np.ndarray | None = None
@@ -407,6 +452,17 @@ class FloquetChartResult(ChartResult):
     boundaries: list = field(default_factory=list)
     tolerance: float = TOL
     frame: str = "rotating"
+    intervals: list = field(default_factory=list)
+    resolution: np.ndarray | None = None
+    points: np.ndarray | None = None
+    target_resolution: float = RESOLUTION
+
+    def to_dict(self) -> dict:
+        out = super().to_dict()
+        out.update({"intervals": [[[float(a), float(b)] for a, b in row] for row in self.intervals],
+                    "resolution": np.asarray(self.resolution).tolist(), "points": np.asarray(self.points).tolist(),
+                    "target_resolution": self.target_resolution, "tolerance": self.tolerance})
+        return out
 
     def to_xarray(self):
         ds = super().to_xarray()
@@ -418,7 +474,18 @@ class FloquetChartResult(ChartResult):
 
             ds["boundaries"] = (("value", "boundary"), padded(self.boundaries),
                                 {"long_name": "refined stability boundaries along each row (speed units)"})
-        ds.attrs.update({"tolerance": self.tolerance, "frame": self.frame})
+        if self.resolution is not None:
+            ds["resolution"] = ("value", np.asarray(self.resolution, dtype=float),
+                                {"long_name": "guaranteed resolution of the row's refined scan (speed units)"})
+            ds["points"] = ("value", np.asarray(self.points), {"long_name": "speeds evaluated in the row"})
+        if any(len(row) for row in self.intervals):
+            from .stability import padded
+
+            flat = [[x for ab in row for x in ab] for row in self.intervals]
+            ds["intervals"] = (("value", "interval_edge"), padded(flat),
+                               {"long_name": "unstable intervals of each row (from, to, from, to, ...; speed units)"})
+        ds.attrs.update({"tolerance": self.tolerance, "frame": self.frame,
+                         "target_resolution": self.target_resolution})
         return ds
 
     def plot(self, ax=None, **kw):
@@ -433,7 +500,8 @@ class FloquetChartResult(ChartResult):
 
 def floquet_chart(build, key: str, values, speeds, normalized: bool = False, progress=None,
                   frame: str | None = None, steps: int | None = None, accuracy: float = 1e-6,
-                  tol: float = TOL, refine: bool = False, rtol: float = 1e-6) -> FloquetChartResult:
+                  tol: float = TOL, refine: bool = False, rtol: float = 1e-6,
+                  resolution: float = RESOLUTION, method: str = "monodromy") -> FloquetChartResult:
     """Floquet stability chart of a case parameter against speed (Figs. 2.18a-b, 3.12a-b, 3.13a-b).
 
     For every parameter value the condensed matrices are evaluated once per
@@ -443,7 +511,13 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     the stability boundaries along each row are found by root finding on
     ``rho - 1 - tol``.  The default ``accuracy`` of 1e-6 on the multipliers is
     ample for the classification: the integrator keeps undamped multipliers on
-    the unit circle.
+    the unit circle.  Each row is also refined wherever the multiplier structure
+    changes between neighbouring speeds (:mod:`anisorotor.tongues`), down to
+    ``resolution`` omega_1 of its value: ``intervals[i]`` are the unstable intervals
+    of row ``i`` that scan finds (boundaries to the final cell, or by root finding
+    with ``refine``) and ``resolution[i]`` the width (speed units) below which a gap
+    or region inside a grid cell may be missed.  ``method="hill"``: multipliers by
+    Hill's method (:mod:`anisorotor.hill`) instead of the monodromy matrix.
 
     Examples
     --------
@@ -458,37 +532,21 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     """
     values = np.asarray(values, dtype=float)
     speeds = np.asarray(speeds, dtype=float)
-    rows, rho_rows, n_rows, w1, wn, bounds = [], [], [], [], [], []
+    if not (np.isfinite(resolution) and resolution > 0):
+        raise ValueError(f"resolution: must be a positive number (in omega_1), got {resolution}")
+    rows, rho_rows, n_rows, w1, wn, bounds, ivals, reso, npts = [], [], [], [], [], [], [], [], []
     frames = set()
     for i, v in enumerate(values):
         rotor = build(v)
         fq = Floquet(rotor, frame)
         frames.add(fq.frame)
         w = natural_frequencies(rotor)
-        sp = speeds * w[0] if normalized else speeds
-        rho = np.full(sp.size, np.nan)
-        nst = np.zeros(sp.size, dtype=int)
-        pos = sp > 0
-        if pos.any():
-            rho[pos], nst[pos] = _spectral_radius(fq, sp[pos], steps, accuracy)
-        if (~pos).any():
-            g = _rest_growth(fq)
-            rho[~pos] = 1.0 + growing(g, fq.w_max)
-        bad = outside_unit_circle(rho, tol)
-        row_b = []
-        if refine:
-            def f(x, fq=fq, scale=(w[0] if normalized else 1.0)):
-                return float(_spectral_radius(fq, [x * scale], steps, accuracy)[0][0]) - 1.0 - tol
-
-            for j in np.flatnonzero(np.diff(bad.astype(int))):
-                if speeds[j] > 0:
-                    row_b.append(float(boundary(f, speeds[j], speeds[j + 1], rtol)))
-        rows.append(bad)
-        rho_rows.append(rho)
-        n_rows.append(nst)
+        row = _chart_row(fq, speeds, w[0] if normalized else 1.0, w[0], steps, accuracy, tol, refine, rtol,
+                         resolution, method)
+        for acc, x in zip((rows, rho_rows, n_rows, bounds, ivals, reso, npts), row):
+            acc.append(x)
         w1.append(w[0])
         wn.append(w)
-        bounds.append(row_b)
         if progress is not None:
             progress(i + 1, values.size)
     from .stability import padded
@@ -499,4 +557,42 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     with np.errstate(divide="ignore", invalid="ignore"):
         growth = np.log(rho_arr) * sp_rad / np.pi
     return FloquetChartResult(key, values, speeds, np.array(rows), growth, np.array(w1), wn_arr, normalized,
-                              "floquet", rho_arr, np.array(n_rows), bounds, tol, "/".join(sorted(frames)))
+                              "floquet" if method == "monodromy" else "hill", rho_arr, np.array(n_rows), bounds,
+                              tol, "/".join(sorted(frames)),
+                              ivals, np.array(reso), np.array(npts), float(resolution))
+
+
+def _chart_row(fq, speeds, scale, w1, steps, accuracy, tol, refine, rtol, resolution, method):
+    """One row of a Floquet chart: the grid's classification, and the row refined where the multiplier
+    structure changes (:mod:`anisorotor.tongues`) for its unstable intervals and guaranteed resolution.
+    """
+    sp = speeds * scale
+    rho = np.full(sp.size, np.nan)
+    nst = np.zeros(sp.size, dtype=int)
+    pos = sp > 0
+    mult = _multipliers(fq, steps, accuracy, method, sp)
+    scan = None
+    if pos.any():
+        if method == "monodromy":
+            psi, nst[pos] = fq.monodromy(sp[pos], steps, accuracy)
+            mu = np.linalg.eigvals(psi)
+        else:
+            mu = mult(sp[pos])
+        rho[pos] = np.abs(mu).max(axis=1)
+        scan = refine_scan(mult, sp[pos], resolution * w1, tol, mu=mu)
+    if (~pos).any():
+        rho[~pos] = 1.0 + growing(_rest_growth(fq), fq.w_max)
+    bad = outside_unit_circle(rho, tol)
+    intervals, row_b, reso, npts = [], [], 0.0, int(pos.sum())
+    if scan is not None:
+        def f(x):
+            return float(np.abs(mult([x])).max()) - 1.0 - tol
+
+        x = scan.speeds
+        fine = outside_unit_circle(scan.spectral_radius, tol)
+        edge = (lambda a, b: boundary(f, a, b, rtol * scale)) if refine else (lambda a, b: 0.5 * (a + b))
+        intervals = [(a / scale, b / scale) for a, b in intervals_from_mask(x, fine, edge)]
+        if refine:
+            row_b = [float(edge(x[j], x[j + 1]) / scale) for j in np.flatnonzero(np.diff(fine.astype(int)))]
+        reso, npts = scan.resolution / scale, int(x.size)
+    return bad, rho, nst, row_b, intervals, reso, npts

@@ -38,10 +38,14 @@ def register(sub, common):
     p.add_argument("case")
     p.add_argument("--from", dest="lo", type=float, required=True, help="rad/s")
     p.add_argument("--to", dest="hi", type=float, required=True, help="rad/s")
-    p.add_argument("--method", choices=["auto", "eigen", "floquet"], default="auto",
-                   help="eigenvalues (time-invariant) or Floquet (periodic); auto picks by the case")
+    p.add_argument("--method", choices=["auto", "eigen", "floquet", "hill"], default="auto",
+                   help="eigenvalues (time-invariant), Floquet (monodromy) or Hill's method (periodic); auto picks "
+                        "by the case")
     p.add_argument("--grid", type=int, default=None,
-                   help="scan points before refinement (default: 2001 eigen, 401 Floquet)")
+                   help="scan points before refinement (default: 2001 eigen, 401 Floquet and Hill)")
+    p.add_argument("--resolution", type=float, default=None,
+                   help="Floquet/Hill: refine where the multipliers change structure down to this width in omega_1 "
+                        "(default 1e-3): no wider gap or region is missed")
     p.add_argument("--frame", choices=["rotating", "fixed"], default=None,
                    help="frame of the equations (default: the time-invariant one, if any; else rotating)")
     p.add_argument("--json", action="store_true")
@@ -69,7 +73,10 @@ def register(sub, common):
     p.add_argument("--to", dest="hi", type=float, required=True)
     p.add_argument("--steps", type=int, default=400, help="speed points")
     p.add_argument("--normalized", action="store_true", help="speeds in units of omega_1 at rest")
-    p.add_argument("--method", choices=["auto", "eigen", "floquet"], default="auto")
+    p.add_argument("--method", choices=["auto", "eigen", "floquet", "hill"], default="auto")
+    p.add_argument("--resolution", type=float, default=None,
+                   help="Floquet/Hill: refine each row's cells where the multipliers change structure down to this "
+                        "width in omega_1 (default 1e-3)")
     p.add_argument("--plot", help="figure file (.png, .svg, .pdf)")
     p.add_argument("--out", help="write the chart (.nc or .csv)")
     p.add_argument("--json", action="store_true")
@@ -157,7 +164,7 @@ def cmd_modal(args):
 def _wants_floquet(rotor, method):
     if method == "eigen":
         return False
-    if method == "floquet":
+    if method in ("floquet", "hill"):
         return True
     from ..equations import time_invariant_frame
 
@@ -174,11 +181,14 @@ def cmd_stability(args):
     if args.grid is not None:
         count(args.grid, "--grid", 3, 1_000_000)
     rotor = rotor_from_args(args)
-    if _wants_floquet(rotor, args.method):
+    periodic = _wants_floquet(rotor, args.method)
+    resolution = _resolution(args, periodic)
+    if periodic:
         from ..floquet import floquet_unstable_intervals
 
-        res = floquet_unstable_intervals(rotor, lo, hi, progress=Progress("floquet", args.quiet),
-                                         n_grid=args.grid or 401, frame=args.frame)
+        res = floquet_unstable_intervals(rotor, lo, hi, progress=Progress(args.method, args.quiet),
+                                         n_grid=args.grid or 401, frame=args.frame, resolution=resolution,
+                                         method="hill" if args.method == "hill" else "monodromy")
     else:  # refuses a rotor periodic in both frames
         res = unstable_intervals(rotor, lo, hi, n_grid=args.grid or 2001, frame=args.frame)
     write_outputs(res, args)
@@ -191,6 +201,25 @@ def cmd_stability(args):
         print(f"stable in [{lo:g}, {hi:g}] rad/s ({res.method})")
     for a, b in res.unstable:
         print(f"unstable {a:.6g} .. {b:.6g} rad/s  ({a / w1:.4f} .. {b / w1:.4f} omega_1)")
+    scan = res.extra.get("scan")
+    if scan:
+        print(f"scan: {scan['points']} speeds ({scan['grid_points']} on the grid, the rest where the multipliers "
+              f"change structure); no stable gap or unstable region wider than {scan['resolution']:.3g} rad/s "
+              f"({scan['resolution_omega1']:.2g} omega_1) is missed")
+
+
+def _resolution(args, periodic: bool) -> float:
+    """``--resolution`` (omega_1) for a Floquet or Hill scan; refused for an eigenvalue scan, which has none."""
+    from ..tongues import RESOLUTION
+
+    if args.resolution is None:
+        return RESOLUTION
+    if not periodic:
+        raise UsageError("--resolution: only the Floquet and Hill scans of periodic rotors refine by it; this "
+                         "scan uses eigenvalues (use --method floquet or hill)")
+    if not (np.isfinite(args.resolution) and args.resolution > 0):
+        raise UsageError(f"--resolution: must be a positive number (omega_1), got {args.resolution}")
+    return float(args.resolution)
 
 
 def cmd_campbell(args):
@@ -238,10 +267,13 @@ def cmd_chart(args):
     speeds = np.linspace(lo, hi, args.steps)
     progress = Progress("chart", args.quiet)
     # Floquet as soon as one value's rotor has no time-invariant frame (a round shaft at mu_W = 0 has one)
-    if any(_wants_floquet(build(v), args.method) for v in values):
+    periodic = any(_wants_floquet(build(v), args.method) for v in values)
+    resolution = _resolution(args, periodic)
+    if periodic:
         from ..floquet import floquet_chart
 
-        res = floquet_chart(build, key, values, speeds, normalized=args.normalized, progress=progress)
+        res = floquet_chart(build, key, values, speeds, normalized=args.normalized, progress=progress,
+                            resolution=resolution, method="hill" if args.method == "hill" else "monodromy")
     else:
         from ..stability import stability_chart
 

@@ -80,15 +80,18 @@ class RegionScan:
 
 
 def region_scan(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003) -> RegionScan:
-    """The unstable regions of ``case`` at each mu_W of ``mus``, in Omega/omega_1 in [lo, hi] on ``n`` speeds;
-    regions narrower than ``min_width`` (tongues) are not counted.
+    """The unstable regions of ``case`` at each mu_W of ``mus``, in Omega/omega_1 in [lo, hi] on ``n`` speeds
+    refined where the multiplier structure changes (:mod:`anisorotor.tongues`); regions narrower than
+    ``min_width`` (tongues) are not counted.
     """
     from ..floquet import floquet_chart
     from ..io import case_builder
 
     x = np.linspace(lo, hi, n)
     ch = floquet_chart(case_builder(case, KEY), KEY, mus, x, normalized=True)
-    return RegionScan(np.asarray(mus, float), [_regions(r, x, min_width) for r in ch.unstable])
+    # the rows' intervals from their scans refined where the multipliers change structure (no gap missed)
+    return RegionScan(np.asarray(mus, float), [[(float(a), float(b)) for a, b in row if b - a >= min_width]
+                                               for row in ch.intervals])
 
 
 def merge_values(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003):

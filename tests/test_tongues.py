@@ -1,0 +1,101 @@
+"""No tongue or gap missed silently: Floquet scans refined where the multiplier structure changes (issue 12)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from anisorotor import load_case
+from anisorotor.cli import main
+from anisorotor.floquet import Floquet, floquet, floquet_chart, floquet_unstable_intervals
+from anisorotor.io import case_builder
+from anisorotor.modal import natural_frequencies
+from anisorotor.tongues import cell_flags, refine_scan
+
+W1 = natural_frequencies(load_case("flexible3-mu03"))[0]
+
+
+def test_issue_case_three_regions_gap_found_at_default_settings():
+    """Fig. 2.17 rotor, [0.3, 3] omega_1: the stable gap between the second and third regions is 0.0049
+    omega_1 wide, narrower than the default grid's spacing (0.0068 omega_1), and is found."""
+    res = floquet_unstable_intervals(load_case("flexible3-mu03"), 26.13, 261.28)
+    assert len(res.unstable) == 3, res.unstable
+    (_, b2), (a3, _) = res.unstable[1], res.unstable[2]
+    # the gap, located independently on a fine grid of direct evaluations (spacing 1e-4 omega_1)
+    fq = Floquet(load_case("flexible3-mu03"))
+    x = np.arange(94.2, 94.9, 1e-4 * W1)
+    rho = np.array([floquet(fq, w, check=False, accuracy=1e-9).spectral_radius for w in x])
+    stable = x[rho <= 1 + 1e-6]
+    assert abs(b2 - stable[0]) < 1e-3 * W1 and abs(a3 - stable[-1]) < 1e-3 * W1, (b2, a3, stable[[0, -1]])
+    scan = res.extra["scan"]
+    assert scan["resolution_omega1"] <= 1e-3 and scan["points"] > scan["grid_points"] == 401
+
+
+def test_plain_grid_misses_the_gap_and_says_its_resolution():
+    """Without refinement (a target wider than the grid) the gap is missed, and the result says so: its
+    resolution is the grid's spacing, wider than the gap."""
+    res = floquet_unstable_intervals(load_case("flexible3-mu03"), 26.13, 261.28, resolution=1.0)
+    assert len(res.unstable) == 2
+    assert res.extra["scan"]["resolution"] > 0.5  # rad/s: the gap (0.42 rad/s) may hide in such a cell
+
+
+@pytest.mark.parametrize("width", [2e-3, 1.1e-3])
+def test_synthetic_gap_and_region_narrower_than_grid(width):
+    """A stable gap and an isolated unstable region, each ``width`` omega_1 wide, on a grid of spacing 0.1:
+    both are found at the default resolution (1e-3).  As in a Hamiltonian system, a tongue opens where two
+    multipliers on the circle meet (and pass each other)."""
+    def mult(w):
+        w = np.asarray(w)
+        r1 = (w > 0.3) & (w < 0.55)
+        r2 = (w > 0.55 + width) & (w < 0.9)
+        r3 = (w > 1.4321) & (w < 1.4321 + width)
+        # pair 1: a +1 tongue and a complex one, a gap between them; apart on the circle, closing in
+        # towards the tongues' outer edges
+        r = 1 + np.where(r1, 0.1, np.where(r2, 0.05, 0.0))
+        ang = np.where(r1, 0.0, 0.2 + 0.3 * w)
+        edge = np.minimum(1.2, 3.0 * np.minimum(np.abs(w - 0.3), np.abs(w - 0.9)))
+        m1 = np.where(r > 1, r * np.exp(1j * ang), np.exp(1j * ang))
+        m2 = np.where(r > 1, np.exp(1j * ang) / r, np.exp(1j * (ang + edge)))
+        # pair 2: passing each other on the circle at 1.4331, where the narrow tongue opens
+        off = np.clip(3.0 * (w - 1.4331), -1.2, 1.2)
+        m3 = np.where(r3, 1.05 * np.exp(2j), np.exp(1j * (2.0 + off / 2)))
+        m4 = np.where(r3, np.exp(2j) / 1.05, np.exp(1j * (2.0 - off / 2)))
+        return np.stack([m1, np.conj(m1), m2, np.conj(m2), m3, np.conj(m3), m4, np.conj(m4)], 1)
+
+    scan = refine_scan(mult, np.linspace(0.0, 2.0, 21), 1e-3)
+    bad = scan.spectral_radius > 1 + 1e-6
+    assert int(np.sum(np.diff(bad.astype(int)) != 0)) == 6
+    assert scan.resolution <= 1e-3
+
+
+def test_collision_on_the_circle_is_flagged_and_distant_motion_is_not():
+    z = lambda a: np.exp(1j * np.array(a))  # noqa: E731
+    far = np.array([z([0.5, -0.5, 2.0, -2.0]), z([0.52, -0.52, 1.98, -1.98])])
+    assert cell_flags(far).tolist() == [False]
+    meet = np.array([z([0.5, -0.5, 0.7, -0.7]), z([0.62, -0.62, 0.58, -0.58])])  # they pass each other
+    assert cell_flags(meet).tolist() == [True]
+    at_minus_one = np.array([z([3.05, -3.05]), z([3.13, -3.13])])  # a conjugate pair closing in on -1
+    assert cell_flags(at_minus_one).tolist() == [True]
+
+
+def test_chart_cells_refined_like_scans():
+    """A Floquet chart row on the issue's coarse grid carries the three regions in its intervals, and the
+    resolution per row is at most 1e-3 (Omega/omega_1)."""
+    build = case_builder("flexible3-mu03", "sections.flat.anisotropy")
+    x = np.linspace(0.9, 1.3, 41)  # spacing 0.01 omega_1: the gap (0.0049) falls between points
+    ch = floquet_chart(build, "mu_W", [0.3], x, normalized=True)
+    assert len(ch.intervals[0]) == 3, ch.intervals
+    assert ch.resolution[0] <= 1e-3 and ch.points[0] > x.size
+    assert "intervals" in ch.to_dict() and "resolution" in ch.to_xarray()
+
+
+def test_cli_grid_and_resolution_change_the_floquet_scan(capsys):
+    args = ["stability", "flexible3-mu03", "--from", "80", "--to", "100", "--json", "--quiet"]
+    assert main(args + ["--grid", "11", "--resolution", "10"]) == 0
+    coarse = json.loads(capsys.readouterr().out)
+    assert main(args + ["--grid", "401", "--resolution", "10"]) == 0
+    fine = json.loads(capsys.readouterr().out)
+    assert coarse["scan"]["grid_points"] == 11 and fine["scan"]["grid_points"] == 401
+    assert main(args + ["--grid", "11"]) == 0
+    default = json.loads(capsys.readouterr().out)
+    assert len(default["unstable"]) == 3 and default["scan"]["resolution_omega1"] <= 1e-3
