@@ -32,6 +32,7 @@ def results():
     from anisorotor import (campbell, floquet, floquet_chart, load_case, modal, simulate, spectral_map,
                             spectrogram, stability_chart, unstable_intervals)
     from anisorotor.io import case_builder
+    from anisorotor.hill import hill
     from anisorotor.simulate import harmonic_response
 
     m3, f3 = load_case("model3"), load_case("flexible3-mu03")
@@ -53,4 +54,5 @@ def results():
         "SpectralMap": spectral_map(load_case("model7"), np.linspace(30, 60, 3), revolutions=8),
         "Spectrogram": spectrogram(run),
         "HarmonicResponse": harmonic_response(load_case("model1"), 50.0),
+        "HillResult": hill(f3, 140.0),
     }

@@ -13,7 +13,8 @@ from anisorotor import load_case, simulate
 
 @pytest.mark.parametrize("name", ["ModalResult", "CampbellResult", "StabilityResult", "ChartResult",
                                   "FloquetResult", "FloquetChartResult", "FloquetChartResult, one value",
-                                  "SimulationResult", "SpectralMap", "Spectrogram", "HarmonicResponse"])
+                                  "SimulationResult", "SpectralMap", "Spectrogram", "HarmonicResponse",
+                                  "HillResult"])
 def test_result_has_the_three_methods(name, results, tmp_path, monkeypatch):
     import matplotlib.pyplot as plt
 

@@ -1,0 +1,96 @@
+"""Hill's method against the monodromy matrix: two routes to the same Floquet exponents (issue 12)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from anisorotor import Disk, FlexibleBearing, Material, Rectangle, Rotor, ShaftElement, load_case
+from anisorotor.equations import time_invariant_frame
+from anisorotor.floquet import floquet
+from anisorotor.hill import HillSystem, hill
+from anisorotor.io import list_cases
+from anisorotor.modal import natural_frequencies
+
+
+def _exponent_error(h, f):
+    """Largest |lambda_hill - lambda_floquet| (1/s), matched, modulo 2 Omega i, over the exponents whose
+    multipliers the monodromy resolves (|mu| > 1e-6: a fast-decaying bearing state's log is noise)."""
+    from scipy.optimize import linear_sum_assignment
+
+    keep = np.abs(f.multipliers) > 1e-6
+    lf = np.log(f.multipliers[keep].astype(complex)) / f.period
+    cost = np.abs(np.expm1((h.exponents[:, None] - lf[None, :]) * f.period)) / f.period
+    i, j = linear_sum_assignment(cost)
+    assert len(j) == keep.sum()
+    return float(cost[i, j].max())
+
+
+def _periodic_cases():
+    out = []
+    for case in list_cases():
+        if case == "friswell-5.9.1":  # stiff: the monodromy needs a phase grid of GiBs at omega_1 (Hill: 0.9 s)
+            continue
+        frames = ["rotating", "fixed"] if time_invariant_frame(load_case(case)) is None else ["fixed"]
+        out += [(case, fr) for fr in frames]
+    return out
+
+
+@pytest.mark.parametrize("case, frame", _periodic_cases())
+def test_hill_equals_floquet_on_every_builtin_periodic_case(case, frame):
+    rotor = load_case(case)
+    w1 = natural_frequencies(rotor)[0]
+    speed = 1.02 * w1  # inside the first unstable area of the asymmetric shafts and of Fig. 2.18a
+    h = hill(rotor, speed, frame=frame)
+    f = floquet(rotor, speed, frame=frame, accuracy=1e-9, check=False)
+    assert h.exponents.size == f.multipliers.size
+    assert h.truncation_change < 1e-8 and h.truncation >= 4
+    assert _exponent_error(h, f) < 1e-6
+    assert abs(h.spectral_radius - f.spectral_radius) < 1e-8 and h.classification == f.classification
+
+
+@settings(max_examples=8, deadline=None)
+@given(mu_w=st.floats(0.05, 0.6), beta=st.floats(0.0, np.pi / 2), kz=st.floats(5e3, 5e4),
+       ratio=st.floats(0.3, 0.95), damping=st.sampled_from([0.0, 20.0]), mass=st.sampled_from([0.0, 0.5]),
+       x=st.floats(0.4, 2.5))
+def test_hill_equals_floquet_on_random_periodic_rotors(mu_w, beta, kz, ratio, damping, mass, x):
+    """Random asymmetric shafts on random anisotropic bearings, massless or with mass, undamped or damped
+    (damped massless bearings: first-order states and a singular Hill mass matrix), at a random speed."""
+    sec = Rectangle.from_anisotropy(0.008, mu_w)
+    mat = Material(2.1e11)
+    rotor = Rotor([ShaftElement(0.25, sec, 0.0, mat), ShaftElement(0.25, sec, beta, mat)],
+                  [Disk(1, 1.0, 2.0e-3, 1.0e-3)],
+                  [FlexibleBearing(0, kz, ratio * kz, damping, damping, mass),
+                   FlexibleBearing(2, kz, ratio * kz, damping, damping, mass)])
+    speed = x * natural_frequencies(rotor)[0]
+    h = hill(rotor, speed)
+    f = floquet(rotor, speed, accuracy=1e-10, check=False)
+    assert h.truncation_change < 1e-8
+    assert _exponent_error(h, f) < 1e-6, (h.truncation, h.exponents)
+
+
+def test_block_tridiagonal_where_the_parts_are_affine():
+    """An asymmetric shaft in the fixed frame is affine in cos 2phi, sin 2phi: one harmonic each side."""
+    assert HillSystem(load_case("model3"), "fixed").bandwidth == 1
+    assert HillSystem(load_case("flexible3-mu03")).bandwidth > 1  # condensed phase by phase: rational
+
+
+def test_sparse_shift_invert_finds_the_exponents_near_a_shift():
+    rotor = load_case("flexible3-mu03")
+    w = natural_frequencies(rotor)[0]
+    dense = hill(rotor, w, truncation=16)
+    target = dense.exponents[0]  # the unstable one
+    sp = hill(rotor, w, truncation=16, solver="sparse", shifts=[target + 0.5], k=4)
+    assert np.min(np.abs(sp.exponents - target)) < 1e-8
+
+
+def test_result_interface_and_errors(tmp_path):
+    h = hill(load_case("model3"), 120.0, frame="fixed")
+    d = h.to_dict()
+    assert d["method"] == "hill" and d["truncation"] == h.truncation and len(d["exponents"]) == 8
+    ds = h.to_xarray()
+    assert ds.attrs["truncation"] == h.truncation and ds.sizes["exponent"] == 8
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="speed"):
+            hill(load_case("model3"), bad, frame="fixed")
+    with pytest.raises(ValueError, match="shifts"):
+        hill(load_case("model3"), 100.0, frame="fixed", solver="sparse")
