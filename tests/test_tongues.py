@@ -99,3 +99,21 @@ def test_cli_grid_and_resolution_change_the_floquet_scan(capsys):
     assert main(args + ["--grid", "11"]) == 0
     default = json.loads(capsys.readouterr().out)
     assert len(default["unstable"]) == 3 and default["scan"]["resolution_omega1"] <= 1e-3
+
+
+def test_cli_resolution_refused_for_eigenvalue_scans_and_bad_values(capsys):
+    base = ["stability", "model3", "--from", "0", "--to", "400", "--json"]
+    assert main(base + ["--resolution", "1e-3"]) == 2
+    assert "--resolution" in capsys.readouterr().err
+    assert main(["stability", "flexible3-mu03", "--from", "80", "--to", "90", "--resolution", "0"]) == 2
+    assert "--resolution" in capsys.readouterr().err
+
+
+def test_cli_hill_method_agrees_with_floquet(capsys):
+    args = ["stability", "flexible3-mu03", "--from", "85", "--to", "97", "--grid", "25", "--json", "--quiet"]
+    assert main(args + ["--method", "hill"]) == 0
+    h = json.loads(capsys.readouterr().out)
+    assert main(args + ["--method", "floquet"]) == 0
+    f = json.loads(capsys.readouterr().out)
+    assert h["method"] == "hill" and f["method"] == "floquet" and len(h["unstable"]) == len(f["unstable"]) == 3
+    assert np.allclose(h["unstable"], f["unstable"], rtol=1e-6)
