@@ -17,7 +17,7 @@ import numpy as np
 from .plotting import _one_axes
 
 __all__ = ["plot_components", "plot_orbit", "plot_runs", "plot_spectrogram", "plot_time_history",
-           "plot_waterfall"]
+           "plot_waterfall", "plot_steady_state"]
 
 
 def _norm(res, normalize):
@@ -168,4 +168,69 @@ def plot_spectrogram(sg, ax=None, hz: bool = True, fmax: float | None = None, or
     ax.set_xlabel("speed [Hz]" if hz else "speed [rad/s]")
     ax.set_ylabel("frequency [Hz]" if hz else "frequency [rad/s]")
     fig.colorbar(mesh, ax=ax, label="log10 amplitude of z [m]")
+    return fig
+
+
+STEADY_KINDS = ("bode", "polar", "orbit")
+
+
+def plot_steady_state(res, ax=None, kind: str = "bode", node=None, orders=None, speed=None, **kw):
+    """The periodic steady state (:class:`~anisorotor.response.SteadyStateResult`): ``"bode"`` (one-sided
+    amplitude of each order in z, solid, and y, dashed, against speed; unstable speeds shaded), ``"polar"``
+    (each order's z coefficient in the complex plane, the speed as a path) or ``"orbit"`` (y against z over a
+    revolution at ``speed``, default the first, for every disk).  ``node``: one disk (default: the first;
+    every disk for the orbit); ``orders``: the orders drawn (default 1..3, 0..3 in Bode).
+    """
+    if kind not in STEADY_KINDS:
+        raise ValueError(f"kind: one of {', '.join(STEADY_KINDS)}, got {kind!r}")
+    fig, ax, _ = _one_axes(ax, (6.5, 4.5) if kind == "bode" else (5.5, 5), "plot_steady_state")
+    if node is not None and node not in res.nodes:
+        raise ValueError(f"node: no disk at node {node} (disks at {res.nodes})")
+    d = res.nodes.index(node) if node is not None else 0
+    if kind == "orbit":
+        s = 0 if speed is None else int(np.argmin(np.abs(res.speeds - speed)))
+        for k, n in enumerate(res.nodes):
+            if node is not None and n != node:
+                continue
+            z, y = res.orbit(s, k)
+            ax.plot(z, y, label=f"node {n}", **kw)
+        state = "" if res.stable[s] else " (unstable: no steady state)"
+        ax.set_title(f"orbit at {res.speeds[s]:g} rad/s{state}")
+        ax.set_xlabel("z [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(fontsize=8)
+        return fig
+    orders = list(orders) if orders is not None else list(range(0 if kind == "bode" else 1, min(4, res.z.shape[-1])))
+    amp = 2.0 * np.abs(res.z[:, d])
+    amp[:, 0] = np.abs(res.z[:, d, 0])
+    amp_y = 2.0 * np.abs(res.y[:, d])
+    amp_y[:, 0] = np.abs(res.y[:, d, 0])
+    mk = "." if res.speeds.size < 30 else None
+    for k, p in enumerate(orders):
+        if kind == "bode":
+            ax.semilogy(res.speeds, amp[:, p], color=f"C{k}", marker=mk, label=f"{p}x z", **kw)
+            ax.semilogy(res.speeds, amp_y[:, p], color=f"C{k}", ls="--", marker=mk, label=f"{p}x y", **kw)
+        else:
+            c = 2.0 * res.z[:, d, p]
+            ax.plot(c.real, c.imag, color=f"C{k}", label=f"{p}x z", **kw)
+    if kind == "bode":
+        bad = ~np.asarray(res.stable)
+        for s in np.flatnonzero(bad):
+            lo = res.speeds[max(s - 1, 0)] if s else res.speeds[s]
+            hi = res.speeds[min(s + 1, res.speeds.size - 1)]
+            ax.axvspan(0.5 * (lo + res.speeds[s]), 0.5 * (hi + res.speeds[s]), color="0.85", lw=0)
+        top = np.nanmax(np.r_[amp[:, orders].ravel(), amp_y[:, orders].ravel(), 0.0])
+        if top > 0:
+            ax.set_ylim(top * 1e-6, top * 3)  # round-off (a static y of 1e-20 m) would stretch the axis
+        ax.set_xlabel("Omega [rad/s]")
+        ax.set_ylabel("one-sided amplitude [m]")
+    else:
+        ax.axhline(0.0, color="0.7", lw=0.6)
+        ax.axvline(0.0, color="0.7", lw=0.6)
+        ax.set_xlabel("Re [m]")
+        ax.set_ylabel("Im [m]")
+        ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(f"steady state, disk at node {res.nodes[d]}")
+    ax.legend(fontsize=7, ncol=2)
     return fig

@@ -50,7 +50,8 @@ import numpy as np
 from . import _kernels as K
 from .equations import LinearSystem, PeriodicSystem, as_equations, external_damping_coefficient, is_equations
 
-__all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicResponse", "compile_model",
+__all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicResponse", "harmonic_table", "one_sided",
+           "compile_model",
            "default_step", "DIVERGENCE_BOUND"]
 
 #: radial amplitude (m) past which a disk without a safety bearing stops a run as diverged: numerical
@@ -264,6 +265,27 @@ class HarmonicResponse:
         # z = Re(z + i y): amplitudes of z at 1 and 2 Omega
         return {"static": b, "order1": ru, "order2": a, "z1": abs(ru), "z2": abs(a)}
 
+    def rotating_harmonics(self, node: int):
+        """Coefficients of ``e^(i m phi)``, ``m = -1, 0, 1``, of ``zeta`` and ``eta`` at ``node`` (unbalance: the
+        constant part; gravity: ``Re(Q e^(i phi))``), in the form :func:`anisorotor.periodic_response` uses.
+        """
+        out = []
+        for name in ("zeta", "eta"):
+            i = self.dofs.index((node, name))
+            g = self.q_gravity[i]
+            out.append(np.array([0.5 * np.conj(g), self.q_unbalance[i], 0.5 * g]))
+        return out[0], out[1]
+
+    def disk_harmonics(self, node: int, orders: int = 3) -> list:
+        """Fixed-frame ``z``, ``y`` harmonics at ``node``, orders 0..``orders``: ``[{"order": p, "z": [amplitude,
+        phase], "y": [...]}]`` (one-sided amplitudes in m, ``z = A cos(p phi + theta)``; order 0 static),
+        the form of :meth:`anisorotor.response.SteadyStateResult.to_dict`.
+        """
+        from .equations.frames import fixed_frame_harmonics
+
+        z, y = fixed_frame_harmonics(*self.rotating_harmonics(node), orders)
+        return harmonic_table(z, y)
+
     def _labels(self):
         return [f"{node}:{name}" for node, name in self.dofs]
 
@@ -302,6 +324,26 @@ class HarmonicResponse:
         ax.set_aspect("equal", adjustable="datalim")
         ax.legend(fontsize=8)
         return fig
+
+
+def one_sided(c: np.ndarray):
+    """One-sided amplitudes and phases (rad) of fixed-frame coefficients ``c_p``, ``p = 0..P`` (last axis):
+    ``2 |c_p|`` and ``arg c_p`` for ``p >= 1``; ``|c_0|`` and 0 or pi (its sign) for the static part.
+    """
+    c = np.asarray(c, dtype=complex)
+    amp = 2.0 * np.abs(c)
+    amp[..., 0] = np.abs(c[..., 0])
+    phase = np.angle(c)
+    phase[..., 0] = np.where(c[..., 0].real < 0, np.pi, 0.0)
+    return amp, phase
+
+
+def harmonic_table(z, y) -> list:
+    """``[{"order": p, "z": [amplitude, phase], "y": [amplitude, phase]}, ...]`` from coefficients (P + 1,)."""
+    az, pz = one_sided(z)
+    ay, py = one_sided(y)
+    return [{"order": p, "z": [float(az[p]), float(pz[p])], "y": [float(ay[p]), float(py[p])]}
+            for p in range(len(az))]
 
 
 def harmonic_response(model, speed: float, gravity: bool = True, unbalance: bool = True) -> HarmonicResponse:

@@ -29,7 +29,8 @@ from __future__ import annotations
 import numpy as np
 
 
-__all__ = ["FRAMES", "check_frame", "rotation", "pair_skew", "to_frame", "clean_phase_parts", "PHASE_TOL"]
+__all__ = ["FRAMES", "check_frame", "rotation", "pair_skew", "to_frame", "clean_phase_parts", "PHASE_TOL",
+           "fixed_frame_harmonics"]
 
 FRAMES = ("rotating", "fixed")
 #: phase parts below this fraction of a matrix's largest entry are round-off (a round shaft turned by phi)
@@ -142,3 +143,49 @@ def clean_phase_parts(mats: dict) -> dict:
         if not np.any(mats[k + "c"]) and not np.any(mats[k + "s"]):
             del mats[k + "c"], mats[k + "s"]
     return mats
+
+
+def fixed_frame_harmonics(zeta, eta, orders: int):
+    """Fixed-frame harmonics of a node's periodic motion given in the rotating frame (Eq. 2.4).
+
+    Parameters
+    ----------
+    zeta, eta : ndarray (..., 2H + 1) complex
+        Fourier coefficients of ``e^(i m phi)``, ``m = -H..H``, of the rotating-frame
+        displacements (real signals: the coefficient of ``-m`` is the conjugate of ``m``'s).
+    orders : int
+        Highest fixed-frame order ``p`` wanted.
+
+    Returns
+    -------
+    z, y : ndarray (..., orders + 1) complex
+        Coefficients of ``e^(i p phi)``, ``p = 0..orders``: ``z = sum_p Re(c_p e^(i p phi)) (2 - delta_p0)``,
+        so that the one-sided amplitude of order ``p >= 1`` is ``2 |c_p|`` and its phase ``arg c_p``
+        (``z = A cos(p phi + theta)``); order 0 is the static value ``c_0`` (real).
+
+    Notes
+    -----
+    ``z + i y = (zeta + i eta) e^(i phi)`` (Eq. 2.4), so with ``R_m = zeta_m + i eta_m`` the fixed-frame
+    order ``p`` collects ``R_(p-1)`` (forward) and ``conj(R_(-p-1))`` (backward):
+    ``z_p = (R_(p-1) + conj(R_(-p-1))) / 2``, ``y_p = (R_(p-1) - conj(R_(-p-1))) / (2 i)``.
+
+    Examples
+    --------
+    A constant rotating-frame offset (an unbalance response) whirls forward at order 1:
+
+    >>> import numpy as np
+    >>> z, y = fixed_frame_harmonics(np.array([0, 1e-5, 0]), np.array([0, 0, 0]), 2)
+    >>> np.round(2 * np.abs(z) * 1e5, 12).tolist(), np.round(np.angle(y[1]), 6)
+    ([0.0, 1.0, 0.0], np.float64(-1.570796))
+    """
+    zeta, eta = np.asarray(zeta, dtype=complex), np.asarray(eta, dtype=complex)
+    h = (zeta.shape[-1] - 1) // 2
+    r = zeta + 1j * eta
+
+    def at(m):
+        ok = (m >= -h) & (m <= h)
+        return np.where(ok, r[..., np.clip(m + h, 0, 2 * h)], 0.0)
+
+    p = np.arange(orders + 1)
+    fwd, bwd = at(p - 1), np.conj(at(-p - 1))
+    return 0.5 * (fwd + bwd), (fwd - bwd) / 2j

@@ -1,0 +1,103 @@
+"""Subcommand ``response``: the periodic steady state (unbalance and gravity) by harmonic balance."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import QUIET, UsageError
+from .common import check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, save_figure
+
+KINDS = ("bode", "polar", "orbit")
+
+
+def register(sub, common):
+    p = sub.add_parser("response", parents=[common, QUIET],
+                       help="periodic steady state of the disks (unbalance, gravity): harmonics in z and y")
+    p.add_argument("case")
+    g = p.add_mutually_exclusive_group(required=True)
+    g.add_argument("--speed", type=float, help="one speed, rad/s (> 0)")
+    g.add_argument("--from", dest="lo", type=float, help="sweep from this speed, rad/s (> 0; with --to)")
+    p.add_argument("--to", dest="hi", type=float, help="sweep to this speed, rad/s")
+    p.add_argument("--steps", type=int, default=None, help="speeds of the sweep (default 101)")
+    p.add_argument("--orders", type=int, default=3, help="fixed-frame orders reported, 0..N (default 3)")
+    p.add_argument("--harmonics", type=int, default=None,
+                   help="harmonic-balance truncation H in the rotating frame (default: doubled until converged)")
+    p.add_argument("--no-gravity", action="store_true", help="unbalance only")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--out", help="write the harmonics (.nc or .csv)")
+    p.add_argument("--plot", help="figure (.png, .svg, .pdf): Bode over a sweep, the orbit at one speed")
+    p.add_argument("--kind", choices=KINDS, default=None, help="what --plot draws (default: bode; orbit at one speed)")
+    p.add_argument("--node", type=int, default=None, help="the disk node --plot draws (default: the first)")
+    p.set_defaults(func=cmd_response)
+
+
+def _speeds(args) -> np.ndarray:
+    if args.speed is not None:
+        if args.hi is not None or args.steps is not None:
+            raise UsageError("--speed: give one speed or a sweep (--from, --to, --steps), not both")
+        return np.array([finite_speed(args.speed, "--speed", positive=True)])
+    if args.hi is None:
+        raise UsageError("--to: a sweep needs --from and --to")
+    lo = finite_speed(args.lo, "--from", positive=True)
+    hi = finite_speed(args.hi, "--to", positive=True)
+    if not lo < hi:
+        raise UsageError(f"--from/--to: need from < to, got {lo} and {hi}")
+    return np.linspace(lo, hi, count(args.steps if args.steps is not None else 101, "--steps", 2, 100_000))
+
+
+def cmd_response(args):
+    from ..progress import Progress
+    from ..response import steady_state
+
+    speeds = _speeds(args)
+    count(args.orders, "--orders", 0, 64)
+    if args.harmonics is not None:
+        count(args.harmonics, "--harmonics", 1, 512)
+    check_plot_path(args.plot)
+    check_out_path(args.out)
+    if (args.kind or args.node is not None) and not args.plot:
+        raise UsageError(f"{'--kind' if args.kind else '--node'}: says what --plot draws; give --plot")
+    rotor = rotor_from_args(args)
+    if args.node is not None and args.node not in [d.node for d in rotor.disks]:
+        raise UsageError(f"--node: no disk at node {args.node} (disks at {[d.node for d in rotor.disks]})")
+    res = steady_state(rotor, speeds, orders=args.orders, harmonics=args.harmonics, gravity=not args.no_gravity,
+                       progress=Progress("response", args.quiet))
+    if args.plot:
+        save_figure(res.plot(kind=args.kind, node=args.node), args.plot)
+    if args.out:
+        from .common import write_dataset
+
+        write_dataset(res.to_xarray(), args.out)
+    if args.json:
+        print_json(res.to_dict())
+        return 0
+    _print(res)
+    return 0
+
+
+def _print(res):
+    if res.speeds.size == 1:
+        w = res.speeds[0]
+        if not res.stable[0]:
+            print(f"speed {w:g} rad/s: UNSTABLE (spectral radius {res.spectral_radius[0]:.6g}): the motion grows, "
+                  "there is no steady state")
+            return
+        print(f"speed {w:g} rad/s: stable (spectral radius {res.spectral_radius[0]:.6g}); harmonic balance with "
+              f"H = {res.harmonics[0]} (change from H/2: {res.convergence[0]:.1e})")
+        for d in res.at(0)["disks"]:
+            print(f"disk at node {d['node']}: peak radial amplitude {d['peak']:.6g} m")
+            print("  order   z amplitude [m]  z phase [rad]   y amplitude [m]  y phase [rad]")
+            for h in d["harmonics"]:
+                (az, pz), (ay, py) = h["z"], h["y"]
+                print(f"  {h['order']:5d}   {az:15.6e}  {pz:+13.6f}   {ay:15.6e}  {py:+13.6f}")
+        return
+    print(f"{res.speeds.size} speeds from {res.speeds[0]:g} to {res.speeds[-1]:g} rad/s, "
+          f"{int((~res.stable).sum())} unstable (no steady state there)")
+    print("speed [rad/s]  " + "  ".join(f"node {n}: peak [m]   1x z [m]" for n in res.nodes))
+    for s, w in enumerate(res.speeds):
+        if not res.stable[s]:
+            print(f"{w:13.6g}  unstable")
+            continue
+        cells = [f"{res.peak[s, d]:15.6e} {2 * abs(res.z[s, d, 1]) if res.z.shape[-1] > 1 else 0.0:11.4e}"
+                 for d in range(len(res.nodes))]
+        print(f"{w:13.6g}  " + "  ".join(cells))
