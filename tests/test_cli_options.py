@@ -32,6 +32,8 @@ SIM = ["simulate", M1, "--accelerate", "551", "--to", "60", "--json"]
 SMAP = ["spectral-map", M7, "--from", "30", "--to", "60", "--steps", "3", "--revolutions", "8", "--json"]
 SGRAM = ["spectrogram", M1, "--accelerate", "551", "--to", "100", "--limit", "1", "--out", OUT]
 ORBIT = ["orbit", M3, "--speed", "50", "--revolutions", "6", "--out", OUT]
+RESP = ["response", F3, "--speed", "60", "--json"]
+RESP_S = ["response", M7, "--from", "30", "--to", "60", "--steps", "4", "--json"]
 
 
 def _with(base, *extra, drop=()):
@@ -160,6 +162,20 @@ ROWS = {
     ("orbit", "--plot"): (ORBIT, ORBIT + ["--plot", PLOT], "file"),
     ("orbit", "--out"): (_with(ORBIT, "--plot", PLOT, drop=["--out"]), ORBIT + ["--plot", PLOT], "file"),
     ("orbit", "--quiet"): (ORBIT, ORBIT + ["--quiet"], "quiet"),
+    ("response", "--set"): (RESP, RESP + ["--set", "disks.0.mass=2"], "differs"),
+    ("response", "--speed"): (RESP, _set(RESP, "--speed", "70"), "differs"),
+    ("response", "--from"): (RESP_S, _set(RESP_S, "--from", "40"), "differs"),
+    ("response", "--to"): (RESP_S, _set(RESP_S, "--to", "50"), "differs"),
+    ("response", "--steps"): (RESP_S, _set(RESP_S, "--steps", "3"), "differs"),
+    ("response", "--orders"): (RESP, RESP + ["--orders", "5"], "differs"),
+    ("response", "--harmonics"): (RESP, RESP + ["--harmonics", "2"], "differs"),
+    ("response", "--no-gravity"): (RESP, RESP + ["--no-gravity"], "differs"),
+    ("response", "--json"): (_with(RESP, drop=["--json"]), RESP, "differs"),
+    ("response", "--out"): (RESP, RESP + ["--out", OUT], "file"),
+    ("response", "--plot"): (RESP, RESP + ["--plot", PLOT], "file"),
+    ("response", "--kind"): (RESP + ["--plot", PLOT], RESP + ["--plot", PLOT, "--kind", "polar"], "differs"),
+    ("response", "--node"): (RESP_S + ["--plot", PLOT], RESP_S + ["--plot", PLOT, "--node", "2"], "differs"),
+    ("response", "--quiet"): (_with(RESP_S, drop=["--json"]), _with(RESP_S, "--quiet", drop=["--json"]), "quiet"),
 }
 #: options checked elsewhere: reproduce's (test_reproduce_options below) and the positional case
 ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick")}
