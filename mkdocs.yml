@@ -55,6 +55,9 @@ nav:
           - stability: api/stability.md
           - scanning: api/scanning.md
           - floquet: api/floquet.md
+          - tongues: api/tongues.md
+          - hill: api/hill.md
+          - response: api/response.md
           - simulate: api/simulate.md
           - spectral: api/spectral.md
       - Plotting:
