@@ -33,6 +33,7 @@ def results():
                             spectrogram, stability_chart, unstable_intervals)
     from anisorotor.io import case_builder
     from anisorotor.hill import hill
+    from anisorotor.response import steady_state
     from anisorotor.simulate import harmonic_response
 
     m3, f3 = load_case("model3"), load_case("flexible3-mu03")
@@ -55,4 +56,6 @@ def results():
         "Spectrogram": spectrogram(run),
         "HarmonicResponse": harmonic_response(load_case("model1"), 50.0),
         "HillResult": hill(f3, 140.0),
+        "SteadyStateResult": steady_state(f3, np.linspace(40.0, 70.0, 4)),
+        "SteadyStateResult, one speed": steady_state(f3, [60.0]),
     }

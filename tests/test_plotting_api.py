@@ -30,7 +30,9 @@ def svg():
 METHODS = [("ModalResult", "plot", {}), ("CampbellResult", "plot", {}), ("StabilityResult", "plot", {}),
            ("ChartResult", "plot", {}), ("FloquetResult", "plot", {}), ("FloquetChartResult", "plot", {}),
            ("SimulationResult", "plot", {}), ("SpectralMap", "plot", {"fmax": 200.0}),
-           ("SpectralMap", "plot_components", {}), ("Spectrogram", "plot", {"fmax": 100.0})]
+           ("SpectralMap", "plot_components", {}), ("Spectrogram", "plot", {"fmax": 100.0}),
+           ("HillResult", "plot", {}), ("SteadyStateResult", "plot", {}),
+           ("SteadyStateResult", "plot", {"kind": "polar"}), ("SteadyStateResult", "plot", {"kind": "orbit"})]
 
 
 def _lines(ax):

@@ -14,7 +14,7 @@ from anisorotor import load_case, simulate
 @pytest.mark.parametrize("name", ["ModalResult", "CampbellResult", "StabilityResult", "ChartResult",
                                   "FloquetResult", "FloquetChartResult", "FloquetChartResult, one value",
                                   "SimulationResult", "SpectralMap", "Spectrogram", "HarmonicResponse",
-                                  "HillResult"])
+                                  "HillResult", "SteadyStateResult", "SteadyStateResult, one speed"])
 def test_result_has_the_three_methods(name, results, tmp_path, monkeypatch):
     import matplotlib.pyplot as plt
 
