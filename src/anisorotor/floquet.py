@@ -534,7 +534,15 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     speeds = np.asarray(speeds, dtype=float)
     if not (np.isfinite(resolution) and resolution > 0):
         raise ValueError(f"resolution: must be a positive number (in omega_1), got {resolution}")
-    rows, rho_rows, n_rows, w1, wn, bounds, ivals, reso, npts = [], [], [], [], [], [], [], [], []
+    rows: list = []
+    rho_rows: list = []
+    n_rows: list = []
+    bounds: list = []
+    ivals: list = []
+    reso: list = []
+    npts: list = []
+    w1: list = []
+    wn: list = []
     frames = set()
     for i, v in enumerate(values):
         rotor = build(v)

@@ -185,7 +185,7 @@ def _select(lam, weights, count, period):
     """
     centre = weights.shape[0] // 2
     w0 = weights[centre]
-    keep: list[int] = []
+    keep = []
     taken = np.zeros(0, complex)
     for i in np.argsort(-w0, kind="stable"):
         if taken.size and np.min(np.abs(np.expm1((lam[i] - taken) * period))) <= SAME_EXPONENT:

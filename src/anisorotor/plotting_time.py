@@ -216,10 +216,10 @@ def plot_steady_state(res, ax=None, kind: str = "bode", node=None, orders=None, 
             ax.plot(c.real, c.imag, color=f"C{k}", label=f"{p}x z", **kw)
     if kind == "bode":
         bad = ~np.asarray(res.stable)
-        for s in np.flatnonzero(bad):
-            lo = res.speeds[max(s - 1, 0)] if s else res.speeds[s]
-            hi = res.speeds[min(s + 1, res.speeds.size - 1)]
-            ax.axvspan(0.5 * (lo + res.speeds[s]), 0.5 * (hi + res.speeds[s]), color="0.85", lw=0)
+        for j in np.flatnonzero(bad).tolist():
+            lo = res.speeds[max(j - 1, 0)]
+            hi = res.speeds[min(j + 1, res.speeds.size - 1)]
+            ax.axvspan(0.5 * (lo + res.speeds[j]), 0.5 * (hi + res.speeds[j]), color="0.85", lw=0)
         top = np.nanmax(np.r_[amp[:, orders].ravel(), amp_y[:, orders].ravel(), 0.0])
         if top > 0:
             ax.set_ylim(top * 1e-6, top * 3)  # round-off (a static y of 1e-20 m) would stretch the axis

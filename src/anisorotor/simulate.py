@@ -283,7 +283,8 @@ class HarmonicResponse:
         """
         from .equations.frames import fixed_frame_harmonics
 
-        z, y = fixed_frame_harmonics(*self.rotating_harmonics(node), orders)
+        zeta, eta = self.rotating_harmonics(node)
+        z, y = fixed_frame_harmonics(zeta, eta, orders)
         return harmonic_table(z, y)
 
     def _labels(self):
