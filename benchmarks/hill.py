@@ -118,7 +118,7 @@ def main():
     print(f"full {full.n} DOF: Hill sparse {t_f:.2f} s, largest growth rate found {lead:.4g} 1/s; monodromy {why}")
     worst = min(ratios, key=ratios.get)
     print(f"speedup: {ratios[worst]:.1f} (Hill sparse shift-invert against the monodromy matrix, at {worst} modes, "
-          f"the smallest ratio; both of the same equations at about 1e-8)")
+          f"the smallest matched ratio: the monodromy at the loosest setting as accurate as Hill, same equations)")
 
 
 if __name__ == "__main__":
