@@ -28,13 +28,19 @@ FIGURES = [
 ]
 
 
+#: resolution (omega_1) of the figures' rows: a picture of the chart; the merge table scans to 1e-3
+FIGURE_RESOLUTION = 1e-2
+
+
 def _chart(case, top, n_values, n_speeds, accuracy):
     from ..floquet import floquet_chart
     from ..io import case_builder
 
     build = case_builder(case, KEY)
+    # the fast modes' multipliers cross often at low speed (combination tongues of high order): refining
+    # every such cell of a 16-state chart to 1e-3 costs 20 times the grid, for a figure that cannot show it
     return floquet_chart(build, KEY, np.linspace(0.0, 0.8, n_values), np.linspace(0.3, top, n_speeds),
-                         normalized=True, accuracy=accuracy)
+                         normalized=True, accuracy=accuracy, resolution=FIGURE_RESOLUTION)
 
 
 def _regions(row, x, min_width=0.003):
@@ -197,7 +203,8 @@ def sections(quick: bool) -> list[Section]:
         plt.close(fig)
         items.append(Figure(label, caption, fig,
                             note=f"Computed: {nv} x {ns} points (mu_W x Omega/omega_1), Floquet multipliers "
-                                 f"from Magnus-4 monodromy matrices, unstable where rho > 1 + 1e-6; omega_1, "
+                                 f"from Magnus-4 monodromy matrices, unstable where rho > 1 + 1e-6, each row refined "
+                                 f"where the multipliers change structure to {FIGURE_RESOLUTION:g} omega_1; omega_1, "
                                  f"omega_2 at Omega = 0 and t = 0. Reproduce: anisorotor chart {case} --vary "
                                  f"{KEY}=0:0.8:81 --from 0.3 --to {top:g} --normalized --steps 271 --plot f.png "
                                  "--out f.nc"))
