@@ -32,7 +32,7 @@ FIGURES = [
 FIGURE_RESOLUTION = 1e-2
 
 
-def _chart(case, top, n_values, n_speeds, accuracy):
+def _chart(case, top, n_values, n_speeds, accuracy, resolution):
     from ..floquet import floquet_chart
     from ..io import case_builder
 
@@ -40,7 +40,7 @@ def _chart(case, top, n_values, n_speeds, accuracy):
     # the fast modes' multipliers cross often at low speed (combination tongues of high order): refining
     # every such cell of a 16-state chart to 1e-3 costs 20 times the grid, for a figure that cannot show it
     return floquet_chart(build, KEY, np.linspace(0.0, 0.8, n_values), np.linspace(0.3, top, n_speeds),
-                         normalized=True, accuracy=accuracy, resolution=FIGURE_RESOLUTION)
+                         normalized=True, accuracy=accuracy, resolution=resolution)
 
 
 def _regions(row, x, min_width=0.003):
@@ -196,7 +196,9 @@ def sections(quick: bool) -> list[Section]:
             nv, ns, acc = (9, 46, 1e-5) if single else (5, 25, 1e-5)
         else:
             nv, ns, acc = (41, 271, 1e-6) if single else (21, 151, 1e-5)
-        ch = _chart(case, top, nv, ns, acc)
+        # quick: the grid alone (its spacing as resolution: nothing refined)
+        reso = 1.01 * (top - 0.3) / (ns - 1) if quick else FIGURE_RESOLUTION
+        ch = _chart(case, top, nv, ns, acc, reso)
         fig = plot_floquet_chart(ch, label=r"anisotropy $\mu_W$", title=f"{label}: {case}")
         import matplotlib.pyplot as plt
 
@@ -204,7 +206,7 @@ def sections(quick: bool) -> list[Section]:
         items.append(Figure(label, caption, fig,
                             note=f"Computed: {nv} x {ns} points (mu_W x Omega/omega_1), Floquet multipliers "
                                  f"from Magnus-4 monodromy matrices, unstable where rho > 1 + 1e-6, each row refined "
-                                 f"where the multipliers change structure to {FIGURE_RESOLUTION:g} omega_1; omega_1, "
+                                 f"where the multipliers change structure to {reso:.2g} omega_1; omega_1, "
                                  f"omega_2 at Omega = 0 and t = 0. Reproduce: anisorotor chart {case} --vary "
                                  f"{KEY}=0:0.8:81 --from 0.3 --to {top:g} --normalized --steps 271 --plot f.png "
                                  "--out f.nc"))
