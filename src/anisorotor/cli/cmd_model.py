@@ -284,3 +284,6 @@ def cmd_chart(args):
     elif not (args.plot or args.out):
         print(f"{values.size} x {speeds.size} chart ({res.method}): {int(res.unstable.sum())} unstable points; "
               "use --plot, --out or --json")
+        if getattr(res, "resolution", None) is not None:
+            print(f"rows refined where the multipliers change structure: {int(np.sum(res.points))} speeds evaluated; "
+                  f"no gap or region wider than {float(np.max(res.resolution)):.3g} (speed units) is missed")
