@@ -35,8 +35,10 @@ def plot_multipliers(res, ax=None, title: str | None = None):
 def plot_floquet_chart(res, ax=None, title: str | None = None, label: str | None = None):
     """Floquet stability chart in the style of Figs. 2.18a-b, 3.12a-b, 3.13a-b, into ``ax`` or a new figure.
 
-    Unstable areas grey; the first two natural frequencies at rest (phase 0) dashed
-    and their mean dotted, over the parameter (normalised when the chart is).
+    Unstable areas grey (grid points), each row's unstable intervals from its scan refined where the
+    multipliers change structure as black lines (a gap narrower than the grid shows as a break); the first
+    two natural frequencies at rest (phase 0) dashed and their mean dotted, over the parameter (normalised
+    when the chart is).
     ``label`` names the parameter's axis (default: the chart's key).
     """
     fig, ax, new = _one_axes(ax, (6.4, 4.8), "the Floquet chart")
@@ -50,6 +52,11 @@ def plot_floquet_chart(res, ax=None, title: str | None = None, label: str | None
         # one parameter value: a band of cells centred on the speeds (shading "nearest": C has X's shape)
         ax.pcolormesh(x, [res.values[0] - 0.5, res.values[0] + 0.5], np.vstack([u, u]), shading="nearest",
                       cmap="Greys", vmin=0, vmax=2)
+    rows = getattr(res, "intervals", None) or []
+    segs = [(v, a, b) for v, row in zip(res.values, rows) for a, b in row]
+    if segs:  # each row's unstable intervals from its refined scan: gaps narrower than the grid show as breaks
+        v, a, b = (np.array(t) for t in zip(*segs))
+        ax.hlines(v, a, b, colors="k", lw=0.8, label="unstable (refined scan)")
     if wn.shape[1] >= 2:
         ax.plot(wn[:, 0], res.values, "--", color="C0", lw=0.9, label=r"$\omega_1$, $\omega_2$ at $\Omega = 0$")
         ax.plot(wn[:, 1], res.values, "--", color="C0", lw=0.9)
