@@ -27,6 +27,8 @@ def test_issue_case_three_regions_gap_found_at_default_settings():
     rho = np.array([floquet(fq, w, check=False, accuracy=1e-9).spectral_radius for w in x])
     stable = x[rho <= 1 + 1e-6]
     assert abs(b2 - stable[0]) < 1e-3 * W1 and abs(a3 - stable[-1]) < 1e-3 * W1, (b2, a3, stable[[0, -1]])
+    # and the issue's reading of it, 94.39-94.82 rad/s, to 1e-3 omega_1 (found: 94.333-94.757)
+    assert abs(b2 - 94.39) < 1e-3 * W1 and abs(a3 - 94.82) < 1e-3 * W1
     scan = res.extra["scan"]
     assert scan["resolution_omega1"] <= 1e-3 and scan["points"] > scan["grid_points"] == 401
 
