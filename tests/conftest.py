@@ -32,6 +32,8 @@ def results(tmp_path_factory):
     from anisorotor import (campbell, floquet, floquet_chart, load_case, modal, simulate, spectral_map,
                             spectrogram, stability_chart, unstable_intervals)
     from anisorotor.io import case_builder
+    from anisorotor.hill import hill
+    from anisorotor.response import steady_state
     from anisorotor.simulate import harmonic_response
 
     m3, f3 = load_case("model3"), load_case("flexible3-mu03")
@@ -62,4 +64,7 @@ def results(tmp_path_factory):
         "SpectralMap": spectral_map(load_case("model7"), np.linspace(30, 60, 3), revolutions=8),
         "Spectrogram": spectrogram(run),
         "HarmonicResponse": harmonic_response(load_case("model1"), 50.0),
+        "HillResult": hill(f3, 140.0),
+        "SteadyStateResult": steady_state(f3, np.linspace(40.0, 70.0, 4)),
+        "SteadyStateResult, one speed": steady_state(f3, [60.0]),
     }

@@ -38,6 +38,8 @@ MC = SW + ["--sample", "disks.0.mass=uniform:1:2", "--samples", "3", "--what", "
 ORBIT = ["orbit", M3, "--speed", "50", "--revolutions", "6", "--out", OUT]
 # a rotor saved by ROSS 2.3 (tests/data; its bearing tables are ROSS splines over 5 speeds)
 IMP = ["import-ross", str(__import__("pathlib").Path(__file__).parent / "data" / "ross23_rotor.toml")]
+RESP = ["response", F3, "--speed", "60", "--json"]
+RESP_S = ["response", M7, "--from", "30", "--to", "60", "--steps", "4", "--json"]
 
 
 def _with(base, *extra, drop=()):
@@ -90,6 +92,7 @@ ROWS = {
     ("stability", "--method"): (STAB, STAB + ["--method", "floquet", "--from", "100", "--grid", "11"], "differs"),
     ("stability", "--grid"): (_with(STAB_F, drop=["--grid"]), STAB_F, "differs"),
     ("stability", "--frame"): (STAB, STAB + ["--frame", "fixed"], "refused"),
+    ("stability", "--resolution"): (STAB_F, STAB_F + ["--resolution", "0.1"], "differs"),
     ("stability", "--quiet"): (STAB_F, STAB_F + ["--quiet"], "quiet"),
     ("stability", "--json"): (_with(STAB, drop=["--json"]), STAB, "differs"),
     ("stability", "--plot"): (STAB, STAB + ["--plot", PLOT], "file"),
@@ -115,6 +118,8 @@ ROWS = {
                                                                                                   "--from", "--to"]),
                                 "differs"),
     ("chart", "--method"): (CHART, CHART + ["--method", "floquet"], "differs"),
+    ("chart", "--resolution"): (CHART + ["--method", "floquet"], CHART + ["--method", "floquet", "--resolution", "0.1"],
+                                "differs"),
     ("chart", "--quiet"): (CHART, CHART + ["--quiet"], "quiet"),
     ("chart", "--json"): (_with(CHART, drop=["--json"]), CHART, "differs"),
     ("chart", "--plot"): (CHART, CHART + ["--plot", PLOT], "file"),
@@ -201,6 +206,20 @@ ROWS = {
     ("import-ross", "--speed"): (IMP, IMP + ["--speed", "300"], "differs"),
     ("import-ross", "--resample"): (IMP, IMP + ["--resample", "3"], "differs"),
     ("import-ross", "--speed nan"): (IMP, IMP + ["--speed", "nan"], "refused"),
+    ("response", "--set"): (RESP, RESP + ["--set", "disks.0.mass=2"], "differs"),
+    ("response", "--speed"): (RESP, _set(RESP, "--speed", "70"), "differs"),
+    ("response", "--from"): (RESP_S, _set(RESP_S, "--from", "40"), "differs"),
+    ("response", "--to"): (RESP_S, _set(RESP_S, "--to", "50"), "differs"),
+    ("response", "--steps"): (RESP_S, _set(RESP_S, "--steps", "3"), "differs"),
+    ("response", "--orders"): (RESP, RESP + ["--orders", "5"], "differs"),
+    ("response", "--harmonics"): (RESP, RESP + ["--harmonics", "2"], "differs"),
+    ("response", "--no-gravity"): (RESP, RESP + ["--no-gravity"], "differs"),
+    ("response", "--json"): (_with(RESP, drop=["--json"]), RESP, "differs"),
+    ("response", "--out"): (RESP, RESP + ["--out", OUT], "file"),
+    ("response", "--plot"): (RESP, RESP + ["--plot", PLOT], "file"),
+    ("response", "--kind"): (RESP + ["--plot", PLOT], RESP + ["--plot", PLOT, "--kind", "polar"], "differs"),
+    ("response", "--node"): (RESP_S + ["--plot", PLOT], RESP_S + ["--plot", PLOT, "--node", "2"], "differs"),
+    ("response", "--quiet"): (_with(RESP_S, drop=["--json"]), _with(RESP_S, "--quiet", drop=["--json"]), "quiet"),
 }
 #: options checked elsewhere: reproduce's (test_reproduce_options below) and the positional case
 ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick"),

@@ -31,7 +31,9 @@ METHODS = [("ModalResult", "plot", {}), ("CampbellResult", "plot", {}), ("Stabil
            ("ChartResult", "plot", {}), ("FloquetResult", "plot", {}), ("FloquetChartResult", "plot", {}),
            ("SimulationResult", "plot", {}), ("SpectralMap", "plot", {"fmax": 200.0}),
            ("SpectralMap", "plot_components", {}), ("Spectrogram", "plot", {"fmax": 100.0}),
-           ("MonteCarloSummary", "plot", {}), ("PlaneResult", "plot", {})]
+           ("MonteCarloSummary", "plot", {}), ("PlaneResult", "plot", {}),
+           ("HillResult", "plot", {}), ("SteadyStateResult", "plot", {}),
+           ("SteadyStateResult", "plot", {"kind": "polar"}), ("SteadyStateResult", "plot", {"kind": "orbit"})]
 
 
 def _lines(ax):

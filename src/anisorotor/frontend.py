@@ -89,7 +89,7 @@ def check_chart_size(n_values: int, n_speeds: int, name: str) -> None:
 
 
 def wants_floquet(rotor, method: str) -> bool:
-    """Whether ``method`` ("auto", "eigen" or "floquet") means Floquet for this rotor
+    """Whether ``method`` ("auto", "eigen", "floquet" or "hill") means the periodic route for this rotor
     (:func:`anisorotor.floquet.needs_floquet`: "auto" picks eigenvalues wherever a frame is time-invariant).
     """
     from .floquet import needs_floquet
@@ -98,15 +98,19 @@ def wants_floquet(rotor, method: str) -> bool:
 
 
 def stability_scan(rotor, lo: float, hi: float, method: str = "auto", grid: int | None = None,
-                   frame: str | None = None, progress=None):
-    """Unstable speed intervals in [lo, hi] rad/s by eigenvalues or Floquet multipliers (``method``),
-    on ``grid`` points (default :data:`DEFAULT_GRID`): what ``anisorotor stability`` computes.
+                   frame: str | None = None, progress=None, resolution: float | None = None):
+    """Unstable speed intervals in [lo, hi] rad/s by eigenvalues, Floquet multipliers or Hill's method
+    (``method``), on ``grid`` points (default :data:`DEFAULT_GRID`), the periodic scans refined to
+    ``resolution`` (omega_1; default :data:`anisorotor.tongues.RESOLUTION`): what ``anisorotor stability``
+    computes.
     """
     if wants_floquet(rotor, method):
         from .floquet import floquet_unstable_intervals
+        from .tongues import RESOLUTION
 
         return floquet_unstable_intervals(rotor, lo, hi, progress=progress, n_grid=grid or DEFAULT_GRID["floquet"],
-                                          frame=frame)
+                                          frame=frame, resolution=resolution or RESOLUTION,
+                                          method="hill" if method == "hill" else "monodromy")
     from .stability import unstable_intervals  # refuses a rotor periodic in both frames
 
     if progress is not None:
@@ -117,14 +121,18 @@ def stability_scan(rotor, lo: float, hi: float, method: str = "auto", grid: int 
     return res
 
 
-def chart(build, key: str, values, speeds, normalized: bool = False, method: str = "auto", progress=None):
-    """Stability chart of ``key`` (``build(value) -> Rotor``) against speed: Floquet as soon as one
-    value's rotor has no time-invariant frame (a round shaft at mu_W = 0 has one), else eigenvalues.
+def chart(build, key: str, values, speeds, normalized: bool = False, method: str = "auto", progress=None,
+          resolution: float | None = None):
+    """Stability chart of ``key`` (``build(value) -> Rotor``) against speed: the periodic route (Floquet or
+    Hill, rows refined to ``resolution``) as soon as one value's rotor has no time-invariant frame (a round
+    shaft at mu_W = 0 has one), else eigenvalues.
     """
     if any(wants_floquet(build(v), method) for v in values):
         from .floquet import floquet_chart
+        from .tongues import RESOLUTION
 
-        return floquet_chart(build, key, values, speeds, normalized=normalized, progress=progress)
+        return floquet_chart(build, key, values, speeds, normalized=normalized, progress=progress,
+                             resolution=resolution or RESOLUTION, method="hill" if method == "hill" else "monodromy")
     from .stability import stability_chart
 
     return stability_chart(build, key, values, speeds, normalized=normalized, progress=progress)

@@ -39,10 +39,14 @@ def register(sub, common):
     p.add_argument("case")
     p.add_argument("--from", dest="lo", type=float, required=True, help="rad/s")
     p.add_argument("--to", dest="hi", type=float, required=True, help="rad/s")
-    p.add_argument("--method", choices=["auto", "eigen", "floquet"], default="auto",
-                   help="eigenvalues (time-invariant) or Floquet (periodic); auto picks by the case")
+    p.add_argument("--method", choices=["auto", "eigen", "floquet", "hill"], default="auto",
+                   help="eigenvalues (time-invariant), Floquet (monodromy) or Hill's method (periodic); auto picks "
+                        "by the case")
     p.add_argument("--grid", type=int, default=None,
-                   help="scan points before refinement (default: 2001 eigen, 401 Floquet)")
+                   help="scan points before refinement (default: 2001 eigen, 401 Floquet and Hill)")
+    p.add_argument("--resolution", type=float, default=None,
+                   help="Floquet/Hill: refine where the multipliers change structure down to this width in omega_1 "
+                        "(default 1e-3): no wider gap or region is missed")
     p.add_argument("--frame", choices=["rotating", "fixed"], default=None,
                    help="frame of the equations (default: the time-invariant one, if any; else rotating)")
     p.add_argument("--json", action="store_true")
@@ -71,7 +75,10 @@ def register(sub, common):
     p.add_argument("--to", dest="hi", type=float, required=True)
     p.add_argument("--steps", type=int, default=400, help="speed points")
     p.add_argument("--normalized", action="store_true", help="speeds in units of omega_1 at rest")
-    p.add_argument("--method", choices=["auto", "eigen", "floquet"], default="auto")
+    p.add_argument("--method", choices=["auto", "eigen", "floquet", "hill"], default="auto")
+    p.add_argument("--resolution", type=float, default=None,
+                   help="Floquet/Hill: refine each row's cells where the multipliers change structure down to this "
+                        "width in omega_1 (default 1e-3)")
     p.add_argument("--plot", help="figure file (.png, .svg, .pdf)")
     p.add_argument("--out", help="write the chart (.nc or .csv)")
     p.add_argument("--json", action="store_true")
@@ -204,8 +211,10 @@ def cmd_stability(args):
     if args.grid is not None:
         count(args.grid, "--grid", 3, 1_000_000)
     rotor = rotor_from_args(args)
-    res = stability_scan(rotor, lo, hi, args.method, args.grid, args.frame, progress=Progress("floquet", args.quiet)
-                         if wants_floquet(rotor, args.method) else None)
+    periodic = wants_floquet(rotor, args.method)
+    progress = Progress("hill" if args.method == "hill" else "floquet", args.quiet) if periodic else None
+    res = stability_scan(rotor, lo, hi, args.method, args.grid, args.frame, progress=progress,
+                         resolution=_resolution(args, periodic))
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
@@ -220,6 +229,25 @@ def cmd_stability(args):
         units = (f"  ({a / res.natural_frequencies[0]:.4f} .. {b / res.natural_frequencies[0]:.4f} omega_1)"
                  if len(res.natural_frequencies) else "")
         print(f"unstable {a:.6g} .. {b:.6g} rad/s{units}")
+    scan = res.extra.get("scan")
+    if scan:
+        print(f"scan: {scan['points']} speeds ({scan['grid_points']} on the grid, the rest where the multipliers "
+              f"change structure); no stable gap or unstable region wider than {scan['resolution']:.3g} rad/s "
+              f"({scan['resolution_omega1']:.2g} omega_1) is missed")
+
+
+def _resolution(args, periodic: bool) -> float:
+    """``--resolution`` (omega_1) for a Floquet or Hill scan; refused for an eigenvalue scan, which has none."""
+    from ..tongues import RESOLUTION
+
+    if args.resolution is None:
+        return RESOLUTION
+    if not periodic:
+        raise UsageError("--resolution: only the Floquet and Hill scans of periodic rotors refine by it; this "
+                         "scan uses eigenvalues (use --method floquet or hill)")
+    if not (np.isfinite(args.resolution) and args.resolution > 0):
+        raise UsageError(f"--resolution: must be a positive number (omega_1), got {args.resolution}")
+    return float(args.resolution)
 
 
 def cmd_campbell(args):
@@ -254,11 +282,16 @@ def cmd_chart(args):
     build = case_builder(args.case, key, args.overrides)
     build(values[0])  # validates the key with the first value: one clear line if it is wrong
     speeds = np.linspace(lo, hi, args.steps)
-    res = chart(build, key, values, speeds, normalized=args.normalized, method=args.method,
-                progress=Progress("chart", args.quiet))
+    progress = Progress("chart", args.quiet)
+    periodic = any(wants_floquet(build(v), args.method) for v in values)
+    res = chart(build, key, values, speeds, normalized=args.normalized, method=args.method, progress=progress,
+                resolution=_resolution(args, periodic))
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
     elif not (args.plot or args.out):
         print(f"{values.size} x {speeds.size} chart ({res.method}): {int(res.unstable.sum())} unstable points; "
               "use --plot, --out or --json")
+        if getattr(res, "resolution", None) is not None:
+            print(f"rows refined where the multipliers change structure: {int(np.sum(res.points))} speeds evaluated; "
+                  f"no gap or region wider than {float(np.max(res.resolution)):.3g} (speed units) is missed")

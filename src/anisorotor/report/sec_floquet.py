@@ -28,13 +28,19 @@ FIGURES = [
 ]
 
 
-def _chart(case, top, n_values, n_speeds, accuracy):
+#: resolution (omega_1) of the figures' rows: a picture of the chart; the merge table scans to 1e-3
+FIGURE_RESOLUTION = 1e-2
+
+
+def _chart(case, top, n_values, n_speeds, accuracy, resolution):
     from ..floquet import floquet_chart
     from ..io import case_builder
 
     build = case_builder(case, KEY)
+    # the fast modes' multipliers cross often at low speed (combination tongues of high order): refining
+    # every such cell of a 16-state chart to 1e-3 costs 20 times the grid, for a figure that cannot show it
     return floquet_chart(build, KEY, np.linspace(0.0, 0.8, n_values), np.linspace(0.3, top, n_speeds),
-                         normalized=True, accuracy=accuracy)
+                         normalized=True, accuracy=accuracy, resolution=resolution)
 
 
 def _regions(row, x, min_width=0.003):
@@ -80,15 +86,18 @@ class RegionScan:
 
 
 def region_scan(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003) -> RegionScan:
-    """The unstable regions of ``case`` at each mu_W of ``mus``, in Omega/omega_1 in [lo, hi] on ``n`` speeds;
-    regions narrower than ``min_width`` (tongues) are not counted.
+    """The unstable regions of ``case`` at each mu_W of ``mus``, in Omega/omega_1 in [lo, hi] on ``n`` speeds
+    refined where the multiplier structure changes (:mod:`anisorotor.tongues`); regions narrower than
+    ``min_width`` (tongues) are not counted.
     """
     from ..floquet import floquet_chart
     from ..io import case_builder
 
     x = np.linspace(lo, hi, n)
     ch = floquet_chart(case_builder(case, KEY), KEY, mus, x, normalized=True)
-    return RegionScan(np.asarray(mus, float), [_regions(r, x, min_width) for r in ch.unstable])
+    # the rows' intervals from their scans refined where the multipliers change structure (no gap missed)
+    return RegionScan(np.asarray(mus, float), [[(float(a), float(b)) for a, b in row if b - a >= min_width]
+                                               for row in ch.intervals])
 
 
 def merge_values(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003):
@@ -187,14 +196,17 @@ def sections(quick: bool) -> list[Section]:
             nv, ns, acc = (9, 46, 1e-5) if single else (5, 25, 1e-5)
         else:
             nv, ns, acc = (41, 271, 1e-6) if single else (21, 151, 1e-5)
-        ch = _chart(case, top, nv, ns, acc)
+        # quick: the grid alone (its spacing as resolution: nothing refined)
+        reso = 1.01 * (top - 0.3) / (ns - 1) if quick else FIGURE_RESOLUTION
+        ch = _chart(case, top, nv, ns, acc, reso)
         fig = plot_floquet_chart(ch, label=r"anisotropy $\mu_W$", title=f"{label}: {case}")
         import matplotlib.pyplot as plt
 
         plt.close(fig)
         items.append(Figure(label, caption, fig,
                             note=f"Computed: {nv} x {ns} points (mu_W x Omega/omega_1), Floquet multipliers "
-                                 f"from Magnus-4 monodromy matrices, unstable where rho > 1 + 1e-6; omega_1, "
+                                 f"from Magnus-4 monodromy matrices, unstable where rho > 1 + 1e-6, each row refined "
+                                 f"where the multipliers change structure to {reso:.2g} omega_1; omega_1, "
                                  f"omega_2 at Omega = 0 and t = 0. Reproduce: anisorotor chart {case} --vary "
                                  f"{KEY}=0:0.8:81 --from 0.3 --to {top:g} --normalized --steps 271 --plot f.png "
                                  "--out f.nc"))
