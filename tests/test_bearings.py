@@ -266,3 +266,22 @@ def test_damped_massless_isotropic_bearing_is_time_invariant():
     res = modal(r, 120.0)
     nodes, z, y = res.shape(int(np.argmax(res.eigenvalues.real)))
     assert nodes.size == 3 and np.all(np.isfinite(z))
+
+
+def test_floquet_scan_with_a_bearing_table_is_the_scan_at_each_speed():
+    """A Floquet scan of a periodic rotor whose bearing is a (constant-valued, linear-in-speed) table builds the
+    equations at each speed: the same intervals as the rotor with the bearing's values at the scan's speeds.
+    The table's stiffness_zy grows with speed, so a rotor frozen at any one speed would differ."""
+    from anisorotor.floquet import floquet_unstable_intervals
+
+    table = ["bearings.0.speeds=[0.0, 200.0]", "bearings.0.stiffness_zy=[0.0, 2000.0]",
+             "bearings.0.stiffness_yz=[0.0, -2000.0]"]
+    tab = load_case("flexible3-mu03", table)
+    res = floquet_unstable_intervals(tab, 80.0, 110.0, n_grid=11, resolution=1e-2)
+    assert res.unstable
+    for a, b in res.unstable:  # each boundary: rho = 1 of the constant rotor at that speed
+        for w in (a, b):
+            const = load_case("flexible3-mu03", [f"bearings.0.stiffness_zy={10.0 * w}",
+                                                 f"bearings.0.stiffness_yz={-10.0 * w}"])
+            if 80.0 < w < 110.0:
+                assert abs(floquet(const, w).spectral_radius - 1.0) < 1e-5

@@ -50,8 +50,8 @@ from .scanning import RHO_TOL, boundary, growing, intervals_from_mask, outside_u
 from .stability import ChartResult, StabilityResult
 from .tongues import RESOLUTION, refine_scan
 
-__all__ = ["floquet", "FloquetResult", "floquet_unstable_intervals", "floquet_chart", "FloquetChartResult",
-           "steps_per_period", "Floquet", "TOL", "ACCURACY", "needs_floquet", "rho_indicator"]
+__all__ = ["TabulatedFloquet", "prepare", "floquet", "FloquetResult", "floquet_unstable_intervals", "floquet_chart",
+           "FloquetChartResult", "steps_per_period", "Floquet", "TOL", "ACCURACY", "needs_floquet", "rho_indicator"]
 
 #: default tolerance on the spectral radius for the classification
 TOL = RHO_TOL
@@ -320,6 +320,21 @@ def floquet(model, speed: float, frame: str | None = None, steps: int | None = N
         psi2, _ = fq.monodromy([speed], max(1, n // 2))
         change = _match_change(mu, np.linalg.eigvals(psi2[0]))
         est = change / 15.0
+        # error control: the step rule is set by the fastest mode at rest; where A(t) varies faster (a
+        # periodic mass matrix: an asymmetric disk in the fixed frame) it can fall short of ``accuracy``,
+        # which the halving estimate (4th order: change / 15) shows; the steps double until it is met
+        while steps is None and est > accuracy:
+            try:
+                finer, _ = fq.monodromy([speed], 2 * n)
+            except ValueError:  # the phase grid would not fit in memory: keep what there is, estimate reported
+                break
+            mu_f = np.linalg.eigvals(finer[0])
+            change = _match_change(mu_f, mu)
+            est, psi, n = change / 15.0, finer[0], 2 * n
+            mu = mu_f[np.argsort(-np.abs(mu_f), kind="stable")]
+        with np.errstate(divide="ignore"):
+            expo = np.log(mu.astype(complex)) / period
+        rho = float(np.abs(mu).max())
     tr = float(fq.trace_integral([speed], np.array([n]))[0])
     # |det Psi - exp(tr)| / exp(tr) in logarithms: fast first-order bearing states put exp(tr) below 1e-300
     sign = float(np.real(np.prod(mu / np.abs(mu)))) if np.all(mu != 0) else 0.0
@@ -364,6 +379,71 @@ def needs_floquet(rotor, method: str = "auto") -> bool:
     return time_invariant_frame(rotor) is None
 
 
+def _chart_frequencies(rotor, fq, normalized: bool) -> np.ndarray:
+    """Natural frequencies at rest of a chart row; for a bearing table that does not reach speed 0, those at
+    the table's first speed (the scale of the row's resolution), which a normalised chart cannot take.
+    """
+    from .speed_table import SpeedTableError
+
+    try:
+        return natural_frequencies(rotor)
+    except SpeedTableError as exc:
+        if normalized or not isinstance(fq, TabulatedFloquet):
+            raise SpeedTableError(f"normalized: speeds in units of omega_1 at rest need the bearing coefficients "
+                                  f"at speed 0 ({exc})") from None
+        return natural_frequencies(rotor.at_speed(fq.reference_speed))
+
+
+class TabulatedFloquet:
+    """Floquet analysis of a rotor whose bearing coefficients are tabulated over speed: a :class:`Floquet`
+    of the rotor at each speed asked for (the same interface: monodromy matrices batched over speeds).
+    """
+
+    def __init__(self, rotor, frame: str | None = None):
+        from .equations import equations
+
+        self.rotor = rotor
+        self.equations = equations(rotor, frame)
+        self.frame = self.equations.frame
+        self._at: dict[float, Floquet] = {}
+        lo = min(b.table.range[0] for b in rotor.bearings if getattr(b, "is_speed_dependent", False))
+        ref = self.at(lo)
+        self.n_state, self.dofs, self.w_max, self.reference_speed = ref.n_state, ref.dofs, ref.w_max, lo
+
+    def at(self, speed: float) -> Floquet:
+        """The Floquet analysis of the rotor with its coefficients at ``speed``."""
+        w = float(speed)
+        if w not in self._at:
+            if len(self._at) > 256:
+                self._at.clear()
+            self._at[w] = Floquet(self.rotor.at_speed(w), self.frame)
+        return self._at[w]
+
+    def steps(self, speeds, accuracy=ACCURACY):
+        return np.array([int(self.at(w).steps([w], accuracy)[0]) for w in np.atleast_1d(speeds)])
+
+    def monodromy(self, speeds, steps=None, accuracy: float = ACCURACY, backend: str = "auto"):
+        out = [self.at(w).monodromy([w], steps, accuracy, backend) for w in np.atleast_1d(speeds)]
+        if not out:
+            return np.zeros((0, self.n_state, self.n_state)), np.zeros(0, dtype=int)
+        return np.concatenate([p for p, _ in out]), np.concatenate([n for _, n in out])
+
+    def trace_integral(self, speeds, nsteps):
+        return np.concatenate([self.at(w).trace_integral([w], [n]) for w, n in zip(speeds, nsteps)])
+
+    def phase_matrices(self, phases):
+        return self.at(0.0).phase_matrices(phases)  # at rest: the table must reach speed 0
+
+
+def prepare(model, frame: str | None = None):
+    """A :class:`Floquet` of ``model``, or a :class:`TabulatedFloquet` for a rotor with speed tables."""
+    if isinstance(model, (Floquet, TabulatedFloquet)):
+        return model
+    if getattr(model, "is_speed_dependent", False):
+        return TabulatedFloquet(model, frame)
+    return Floquet(model, frame)
+
+
 def _rest_growth(fq):
     a = fq.phase_matrices(np.array([0.0])).state_matrix(0.0)[0]
     return float(np.max(np.linalg.eigvals(a).real))
@@ -381,12 +461,19 @@ def _multipliers(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds=N
     if method == "hill":
         from .hill import HillSystem, hill
 
-        hs = HillSystem(fq.equations)
         lowest = float(np.min(speeds[speeds > 0])) if speeds is not None and np.any(speeds > 0) else 1.0
-        n = hill(hs, lowest).truncation
+        if isinstance(fq, TabulatedFloquet):  # a Hill system per speed, the coefficients there
+            def system(w):
+                return HillSystem(fq.rotor.at_speed(w), fq.frame)
+        else:
+            shared = HillSystem(fq.equations)
+
+            def system(w):
+                return shared
+        n = hill(system(lowest), lowest).truncation
 
         def mult_hill(sp):
-            out = [hill(hs, float(w), truncation=n, check=False).multipliers for w in np.atleast_1d(sp)]
+            out = [hill(system(float(w)), float(w), truncation=n, check=False).multipliers for w in np.atleast_1d(sp)]
             return np.array(out).reshape(-1, fq.n_state)
 
         return mult_hill
@@ -435,8 +522,10 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
         raise ValueError(f"resolution: must be a positive number (in omega_1), got {resolution}")
     from .stability import rest_frequencies
 
-    fq = Floquet(rotor, frame)
+    fq = prepare(rotor, frame)
     wn = rest_frequencies(fq.equations)
+    if not wn.size and isinstance(fq, TabulatedFloquet):  # no coefficients at rest: omega_1 at the table's start
+        wn = rest_frequencies(fq.at(fq.reference_speed).equations)
     w1 = float(wn[0]) if wn.size else 1.0
     grid = np.linspace(lo, hi, n_grid)
     rest = grid[0] == 0.0
@@ -583,9 +672,9 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     frames = set()
     for i, v in enumerate(values):
         rotor = build(v)
-        fq = Floquet(rotor, frame)
+        fq = prepare(rotor, frame)
         frames.add(fq.frame)
-        w = natural_frequencies(rotor)
+        w = _chart_frequencies(rotor, fq, normalized)
         row = _chart_row(fq, speeds, w[0] if normalized else 1.0, w[0], steps, accuracy, tol, refine, rtol,
                          resolution, method)
         for acc, x in zip((rows, rho_rows, n_rows, bounds, ivals, reso, npts), row):

@@ -346,6 +346,8 @@ def hill(model, speed: float, frame: str | None = None, truncation: int | None =
         raise ValueError(f"solver: 'dense' or 'sparse', got {solver!r}")
     if truncation is not None and int(truncation) < 1:
         raise ValueError(f"truncation: need at least one harmonic, got {truncation}")
+    if getattr(model, "is_speed_dependent", False):  # a rotor with tabulated coefficients: those at this speed
+        model = model.at_speed(speed)
     hs = model if isinstance(model, HillSystem) else HillSystem(model, frame)
     period = math.pi / speed
     count = hs.n_state

@@ -98,9 +98,9 @@ def _onset(plan: Plan, rotor, unstable: np.ndarray, omega1: float) -> float:
         return float(plan.speeds[0])
     scale = omega1 if plan.normalized else 1.0
     if plan.method == "floquet":
-        from ..floquet import Floquet, rho_indicator
+        from ..floquet import prepare, rho_indicator
 
-        rho = rho_indicator(Floquet(rotor), accuracy=1e-6)  # floquet_chart's accuracy
+        rho = rho_indicator(prepare(rotor), accuracy=1e-6)  # floquet_chart's accuracy
 
         def ind(x):
             return rho(x * scale) if x > 0 else -1.0  # at rest: stable, as the row found it
