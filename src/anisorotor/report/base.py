@@ -45,6 +45,8 @@ KINDS = {
                "a ratio of table values",
     "repeat": "a published value already compared in another row (against another model, or one "
               "statement compared twice)",
+    "check": "not a published value: an independent route to the same quantity (a closed form, the other "
+             "frame), for the parts the dissertation does not cover",
 }
 
 

@@ -48,7 +48,8 @@ GROUPS = (("distinct numerical values of the dissertation", ("seed",)),
           (("derived rows (numbers of areas, the 3-element twisted rows that reprint model 7, ratios of "
             "table values)"), ("derived",)),
           ("repeated values (measured values against further models, one statement compared twice)",
-           ("repeat",)))
+           ("repeat",)),
+          ("independent checks beyond the dissertation (closed forms, the other frame)", ("check",)))
 
 
 class SectionsFailed(RuntimeError):

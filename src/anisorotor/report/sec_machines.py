@@ -27,7 +27,7 @@ def _cross_coupled() -> Table:
     slope = bearing.table.column("stiffness_zy")[-1] / bearing.table.speeds[-1]
     exact = bearing.damping_z * np.sqrt(kd / disk.mass) / slope
     rows = [Row(f"onset speed, {frame} frame", exact, unstable_intervals(r, 0.0, 2000.0, frame=frame).onset,
-                "rad/s", 1e-6, "derived") for frame in ("rotating", "fixed")]
+                "rad/s", 1e-6, "check") for frame in ("rotating", "fixed")]
     return Table("Cross-coupled bearing", "A 10 kg disk on a bearing with K = [[k, q], [-q, k]], c I and "
                  "q = 1000 Omega (case cross-coupled): the onset of instability against the closed form "
                  "q = c sqrt(K/m), K = k + 48 EI/L^3", rows,
@@ -75,10 +75,10 @@ def _two_bladed() -> list:
     mid = 0.5 * (lo + hi)
     lam = modal(r, mid, frame="rotating").eigenvalues
     rho = floquet(r, mid, frame="fixed").spectral_radius
-    rows = [Row("band lower end", lo, a, "rad/s", 1e-8, "derived"),
-            Row("band upper end", hi, b, "rad/s", 1e-8, "derived"),
+    rows = [Row("band lower end", lo, a, "rad/s", 1e-8, "check"),
+            Row("band upper end", hi, b, "rad/s", 1e-8, "check"),
             Row(f"fixed-frame Floquet rho at {mid:.1f} rad/s vs exp(max Re(lambda) pi/Omega), rotating frame",
-                float(np.exp(lam.real.max() * np.pi / mid)), rho, "", 1e-6, "derived")]
+                float(np.exp(lam.real.max() * np.pi / mid)), rho, "", 1e-6, "check")]
     table = Table("Two-bladed rotor", "Two rigid blades (3 kg, 0.1-1.0 m) on a 5 kg hub, overhung 0.3 m on a "
                   "60 mm shaft (case two-bladed; undamped for the band, d_a = 20 N s/m for the frames): the "
                   "divergence band between the two planes' "
