@@ -60,10 +60,7 @@ def _parse(args):
 
     vary, sample = {}, {}
     for text in args.vary:
-        try:
-            key, values = parse_grid(text)
-        except ValueError as exc:
-            raise UsageError(f"--vary: {exc}") from None
+        key, values = parse_grid(text)  # a ValueError "--vary: ..." on bad input
         count(values.size, "--vary N", 1, 1_000_000)
         vary[key] = values
     for text in args.sample:

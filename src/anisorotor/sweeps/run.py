@@ -84,7 +84,7 @@ def _space(vary, sample, samples, seed, chunk) -> Space:
     grid = []
     for key, values in (vary or {}).items():
         if isinstance(values, str):
-            values = parse_grid(f"{key}={values}")[1]
+            values = parse_grid(f"{key}={values}", name=f"vary.{key}")[1]
         values = np.atleast_1d(np.asarray(values, dtype=float))
         if values.size < 1 or not np.all(np.isfinite(values)):
             raise ValueError(f"{key}: the values to vary must be finite, at least one")

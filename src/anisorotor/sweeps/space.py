@@ -79,25 +79,18 @@ def parse_distribution(text: str) -> Distribution:
     return Distribution(kind, a, b)
 
 
-def parse_grid(text: str) -> tuple[str, np.ndarray]:
-    """``KEY=START:STOP:N`` -> (KEY, N equally spaced values); ValueError naming what is wrong.
+def parse_grid(text: str, name: str = "--vary") -> tuple[str, np.ndarray]:
+    """``KEY=START:STOP:N`` -> (KEY, N equally spaced values); a ValueError naming ``name`` and what is wrong
+    (the front ends' :func:`anisorotor.frontend.parse_vary`, the one parser of such ranges).
 
     Examples
     --------
     >>> parse_grid("sections.flat.anisotropy=0.2:0.4:3")
     ('sections.flat.anisotropy', array([0.2, 0.3, 0.4]))
     """
-    key, sep, rng = text.partition("=")
-    parts = rng.split(":")
-    if not sep or not key.strip() or len(parts) != 3:
-        raise ValueError(f"expected KEY=START:STOP:N, got {text!r}")
-    try:
-        start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
-    except ValueError:
-        raise ValueError(f"expected numbers in START:STOP:N, got {rng!r}") from None
-    if n < 1 or not (np.isfinite(start) and np.isfinite(stop)):
-        raise ValueError(f"need finite START, STOP and N >= 1, got {rng!r}")
-    return key.strip(), np.linspace(start, stop, n)
+    from ..frontend import parse_vary
+
+    return parse_vary(text, name)
 
 
 def _chunk_shape(shape: tuple[int, ...], chunk: int) -> tuple[int, ...]:
