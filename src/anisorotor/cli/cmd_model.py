@@ -283,7 +283,9 @@ def cmd_chart(args):
     build(values[0])  # validates the key with the first value: one clear line if it is wrong
     speeds = np.linspace(lo, hi, args.steps)
     progress = Progress("chart", args.quiet)
-    periodic = any(wants_floquet(build(v), args.method) for v in values)
+    # whether the chart is periodic matters only to refuse --resolution on an eigenvalue chart; chart() decides
+    # the route itself, so every value's rotor is built twice only when --resolution is given
+    periodic = args.resolution is None or any(wants_floquet(build(v), args.method) for v in values)
     res = chart(build, key, values, speeds, normalized=args.normalized, method=args.method, progress=progress,
                 resolution=_resolution(args, periodic))
     write_outputs(res, args)
