@@ -35,13 +35,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .equations import as_equations
+from .equations import LinearSystem, as_equations
 from .equations.frames import fixed_frame_harmonics
 from .hill import HillSystem, hill
 from .scanning import RHO_TOL, outside_unit_circle
 from .simulate import harmonic_table, one_sided
 
-__all__ = ["steady_state", "SteadyStateResult", "H_START", "harmonic_balance"]
+__all__ = ["steady_state", "SteadyStateResult", "H_START", "harmonic_balance", "SparseHarmonics"]
 
 #: first truncation (harmonics of phi, -H..H)
 H_START = 4
@@ -49,15 +49,93 @@ _H_MAX = 256
 _PEAK_POINTS = 2048
 
 
-def harmonic_balance(hs: HillSystem, forces: dict, speed: float, harmonics: int, gravity: bool = True,
+class SparseHarmonics:
+    """The Fourier coefficients of equations whose phase parts are exact (:class:`~anisorotor.equations.LinearSystem`:
+    bearings with mass, a distributed shaft), as scipy.sparse matrices: ``X_0 = X``, ``X_(+-k) = (Xc -+ i Xs) / 2``
+    for each part ``Xc cos(r k phi) + Xs sin(r k phi)``, ``r = 2 pi / period``.  What
+    :func:`harmonic_balance` assembles from without a dense matrix (a 500-element rotor: 0.15 s a solve, where
+    the dense :class:`~anisorotor.hill.HillSystem` blocks take minutes).
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> from anisorotor.equations import as_equations
+    >>> rotor = load_case("flexible3-mu03", ['model.shaft="distributed"', "material.density=7800"])
+    >>> sh = SparseHarmonics(as_equations(rotor, "rotating"))
+    >>> sh.n, sh.bandwidth, sh.order
+    (12, 1, 2)
+    """
+
+    _KEYS = ("M", "D0", "D1", "K0", "K1", "K2")
+
+    def __init__(self, eq):
+        import scipy.sparse as sp
+
+        from .equations import phase
+
+        if not isinstance(eq, LinearSystem):
+            raise ValueError("response: phase-wise condensed equations have no exact sparse Fourier series")
+        self.order = int(round(2.0 * np.pi / float(eq.phase_period)))
+        self.n, self.dofs = eq.n, eq.dofs
+        self.parts = {}
+        for base in self._KEYS:
+            d = {0: sp.csr_matrix(eq.mats[base], dtype=complex)}
+            for key in phase.parts(eq.mats, base):
+                _, order, kind, gate = phase.parse(key)
+                if gate is not None or order % self.order:
+                    raise ValueError("response: a switching part has no finite Fourier series")
+                x = sp.csr_matrix(eq.mats[key], dtype=complex)
+                k, c = order // self.order, (0.5 if kind == "c" else -0.5j)
+                d[k] = d.get(k, 0) + c * x
+                d[-k] = d.get(-k, 0) + np.conj(c) * x
+            self.parts[base] = d
+        self.bandwidth = max(abs(k) for d in self.parts.values() for k in d)
+
+    def matrix(self, speed: float, harmonics: int):
+        """The balance matrix (sparse CSC, ``n (2H + 1)``) of the module notes."""
+        import scipy.sparse as sp
+
+        h, p = int(harmonics), self.parts
+        blocks = [[None] * (2 * h + 1) for _ in range(2 * h + 1)]
+        for m in range(-h, h + 1):
+            for k in range(-self.bandwidth, self.bandwidth + 1):
+                mp = m - self.order * k
+                if not -h <= mp <= h:
+                    continue
+                w = mp * speed
+                a = None
+                for key, c in (("M", -w * w), ("D0", 1j * w), ("D1", 1j * w * speed), ("K0", 1.0), ("K1", speed),
+                               ("K2", speed * speed)):
+                    if k in p[key] and c != 0:
+                        a = c * p[key][k] if a is None else a + c * p[key][k]
+                blocks[m + h][mp + h] = a
+        return sp.bmat(blocks, format="csc", dtype=complex)
+
+
+def _loads(forces, speed, n, h, gravity, unbalance):
+    rhs = np.zeros((2 * h + 1, n), complex)
+    if unbalance:
+        rhs[h] = speed**2 * forces["f2"] + speed * forces["f1"]
+    if gravity and h >= 1:
+        rhs[h + 1] = 0.5 * (forces["g_c"] - 1j * forces["g_s"])
+        rhs[h - 1] = np.conj(rhs[h + 1])
+    return rhs
+
+
+def harmonic_balance(hs, forces: dict, speed: float, harmonics: int, gravity: bool = True,
                      unbalance: bool = True) -> np.ndarray:
-    """Rotating-frame coefficients ``Q`` (2H + 1, n) of ``e^(i m phi)``, ``m = -H..H`` (module notes)."""
+    """Rotating-frame coefficients ``Q`` (2H + 1, n) of ``e^(i m phi)``, ``m = -H..H`` (module notes); ``hs`` a
+    :class:`SparseHarmonics` (sparse blocks) or a :class:`~anisorotor.hill.HillSystem` (dense blocks).
+    """
     import scipy.sparse as sp
     import scipy.sparse.linalg as sla
 
+    n, h = hs.n, int(harmonics)
+    rhs = _loads(forces, speed, n, h, gravity, unbalance).ravel()
+    if isinstance(hs, SparseHarmonics):
+        return np.asarray(sla.spsolve(hs.matrix(speed, h), rhs)).reshape(2 * h + 1, n)
     m_k, d_k, c_k = hs.blocks(speed)
-    n, b, h = hs.n, hs.bandwidth, int(harmonics)
-    size = 2 * h + 1
+    b, size = hs.bandwidth, 2 * h + 1
     rows, cols, vals = [], [], []
     for m in range(-h, h + 1):
         for k in range(-b, b + 1):
@@ -71,18 +149,18 @@ def harmonic_balance(hs: HillSystem, forces: dict, speed: float, harmonics: int,
     a = sp.bsr_matrix((np.array(vals)[order], np.array(cols)[order],
                        np.r_[0, np.cumsum(np.bincount(np.array(rows), minlength=size))]),
                       shape=(n * size, n * size)).tocsc()
-    rhs = np.zeros((size, n), complex)
-    if unbalance:
-        rhs[h] = speed**2 * forces["f2"] + speed * forces["f1"]
-    if gravity and h >= 1:
-        rhs[h + 1] = 0.5 * (forces["g_c"] - 1j * forces["g_s"])
-        rhs[h - 1] = np.conj(rhs[h + 1])
-    q = sla.spsolve(a, rhs.ravel()) if n * size > 1500 else np.linalg.solve(a.toarray(), rhs.ravel())
+    q = sla.spsolve(a, rhs) if n * size > 1500 else np.linalg.solve(a.toarray(), rhs)
     return np.asarray(q).reshape(size, n)
 
 
 def _disk_rows(eq, nodes):
     """Rows of the map from the coordinates to each disk's ``zeta, eta`` (constant: the disks carry mass)."""
+    if isinstance(eq, LinearSystem):  # one expansion for every phase (none: the coordinates themselves)
+        full = eq.all_dofs or eq.dofs
+        e = eq.expand if eq.expand is not None else None
+        return np.array([[e[full.index((node, name))] if e is not None else
+                          np.eye(1, eq.n, full.index((node, name)))[0] for name in ("zeta", "eta")]
+                         for node in nodes])
     pm = eq.at_phase(np.array([0.0, 0.4, 1.1]))
     rows = []
     for node in nodes:
@@ -97,25 +175,28 @@ def _disk_rows(eq, nodes):
     return np.array(rows)  # (D, 2, n)
 
 
-def _stability(model, eq, speeds, tol):
-    """Spectral radius of the multipliers at each speed: from the eigenvalues where a frame is
-    time-invariant (``rho = exp(max Re(lambda) T)``), else batched monodromy matrices (accuracy 1e-6: the
-    classification's), else Hill's method where the monodromy's phase grid would be too large.
+def _stability(model, eq, speeds, tol, reduce):
+    """Spectral radius of the multipliers at each speed, the Floquet basis size (0: not reduced) and its
+    estimate: from the eigenvalues where a frame is time-invariant (``rho = exp(max Re(lambda) T)``), else
+    Floquet multipliers (accuracy 1e-6: the classification's; above :data:`~anisorotor.floquet.REDUCE_ABOVE`
+    states on a modal basis sized to it unless ``reduce`` is False), else Hill's method where the monodromy's
+    phase grid would be too large.
     """
     from .equations import equations, time_invariant_frame
-    from .floquet import Floquet
+    from .floquet import prepare
     from .stability import growth_rate
 
+    none = np.zeros(speeds.size, dtype=int), np.full(speeds.size, np.nan)
     frame = time_invariant_frame(model)
     if frame is not None:
         g, _ = growth_rate(equations(model, frame), speeds)
-        return np.exp(g * eq.phase_period / speeds)
+        return (np.exp(g * eq.phase_period / speeds), *none)
     try:
-        psi, _ = Floquet(eq).monodromy(speeds, accuracy=1e-6)
-        return np.abs(np.linalg.eigvals(psi)).max(axis=1)
+        res = prepare(eq, reduce=reduce).multipliers(speeds, accuracy=1e-6)
+        return res.spectral_radius, res.basis.astype(int), np.where(res.basis > 0, res.reduction_estimate, np.nan)
     except ValueError:
         hs = HillSystem(eq)
-        return np.array([hill(hs, float(w), tol=tol).spectral_radius for w in speeds])
+        return (np.array([hill(hs, float(w), tol=tol).spectral_radius for w in speeds]), *none)
 
 
 @dataclass
@@ -146,6 +227,10 @@ class SteadyStateResult:
     bandwidth : int
         Harmonics of ``2 phi`` in the coefficients (of ``phi`` with a breathing crack; 0: a time-invariant
         rotor).
+    basis, reduction_estimate : ndarray (S,)
+        The stability check's modal basis (coordinates; 0: not reduced) and the change of its spectral radius
+        from the next smaller basis (NaN: not reduced).  The harmonic balance itself is never reduced: it is
+        one sparse solve of the full equations (module notes).
     """
 
     speeds: np.ndarray
@@ -161,14 +246,20 @@ class SteadyStateResult:
     bandwidth: int
     gravity: bool = True
     unbalance: bool = True
+    basis: np.ndarray | None = None
+    reduction_estimate: np.ndarray | None = None
 
     @property
     def orders(self) -> np.ndarray:
         return np.arange(self.z.shape[-1])
 
     def at(self, s: int) -> dict:
-        """Speed ``s`` as ``{"speed", "stable", "disks": [{"node", "peak", "harmonics": [...]}]}``."""
+        """Speed ``s`` as ``{"speed", "stable", "disks": [{"node", "peak", "harmonics": [...]}]}``; where the
+        stability check was reduced also ``"basis"`` and ``"reduction_estimate"`` (of the spectral radius).
+        """
         out = {"speed": float(self.speeds[s]), "stable": bool(self.stable[s]), "disks": []}
+        if self.basis is not None and self.basis[s] > 0:
+            out.update(basis=int(self.basis[s]), reduction_estimate=float(self.reduction_estimate[s]))
         if self.stable[s]:
             out["disks"] = [{"node": int(node), "peak": float(self.peak[s, d]),
                              "harmonics": harmonic_table(self.z[s, d], self.y[s, d])}
@@ -198,7 +289,11 @@ class SteadyStateResult:
              "stable": ("speed", self.stable.astype(np.int8)),
              "spectral_radius": ("speed", self.spectral_radius),
              "harmonics": ("speed", self.harmonics, {"long_name": "truncation H (rotating frame)"}),
-             "convergence": ("speed", self.convergence)},
+             "convergence": ("speed", self.convergence),
+             **({} if self.basis is None else {
+                 "basis": ("speed", self.basis, {"long_name": "stability check's modal basis (0: not reduced)"}),
+                 "reduction_estimate": ("speed", self.reduction_estimate,
+                                        {"long_name": "change of the spectral radius from the next smaller basis"})})},
             coords={"speed": ("speed", self.speeds, {"units": "rad/s"}), "disk": ("disk", np.asarray(self.nodes)),
                     "order": ("order", self.orders)},
             attrs={"bandwidth": self.bandwidth, "gravity": int(self.gravity), "unbalance": int(self.unbalance)})
@@ -225,7 +320,7 @@ class SteadyStateResult:
 
 def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, gravity: bool = True,
                  unbalance: bool = True, rtol: float = 1e-10, tol: float = RHO_TOL,
-                 progress=None) -> SteadyStateResult:
+                 progress=None, reduce: bool | None = None) -> SteadyStateResult:
     """The periodic steady state at each of ``speeds`` by harmonic balance (module notes).
 
     Parameters
@@ -238,6 +333,10 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
         Fixed-frame orders reported, 0..``orders`` (at least 3 by default).
     harmonics : int, optional
         Truncation ``H`` in the rotating frame; default: doubled from :data:`H_START` to ``rtol``.
+    reduce : bool, optional
+        The stability check's modal reduction with error control (:func:`anisorotor.floquet.prepare`; default:
+        above :data:`~anisorotor.floquet.REDUCE_ABOVE` states); False: the unreduced monodromy.  The
+        response is the full equations' in either case.
 
     Examples
     --------
@@ -260,6 +359,8 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
         raise ValueError(f"orders: must be >= 0, got {orders}")
     if harmonics is not None and harmonics < 1:
         raise ValueError(f"harmonics: need at least 1, got {harmonics}")
+    if reduce is not None and not isinstance(reduce, (bool, np.bool_)):
+        raise ValueError(f"reduce: True, False or None (by size), got {reduce!r}")
     if not hasattr(model, "disks"):
         raise TypeError("steady_state: needs a Rotor (its disks carry the unbalance)")
     eq = as_equations(model, "rotating")  # the loads are written in the rotating frame
@@ -267,21 +368,31 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
     if not nodes:
         raise ValueError("disks: the steady state of the disks needs at least one disk")
     try:
-        hs = HillSystem(eq)
+        hs = _harmonics(eq)
     except ValueError as err:  # a switching crack: no finite Fourier series for the balance
         reason = str(err).split(": ", 1)[-1].split("): ")[0]
         raise ValueError(f"response: {reason}); the harmonic balance needs a finite Fourier series: use "
                          "simulate (the time integration takes the switch itself)") from None
-    forces = eq.at_phase([0.0]).forces
+    forces = eq.forces if isinstance(eq, LinearSystem) else eq.at_phase([0.0]).forces
     rows = _disk_rows(eq, nodes)
-    rho = _stability(model, eq, speeds, tol)
+    rho, basis, estimate = _stability(model, eq, speeds, tol, reduce)
     stable = ~outside_unit_circle(rho, tol)
     sols = []
     for s, w in enumerate(speeds):
         sols.append(_solve(hs, forces, rows, float(w), harmonics, gravity, unbalance, rtol) if stable[s] else None)
         if progress is not None:
             progress(s + 1, speeds.size)
-    return _assemble(speeds, stable, rho, nodes, sols, orders, hs.bandwidth, gravity, unbalance)
+    res = _assemble(speeds, stable, rho, nodes, sols, orders, hs.bandwidth, gravity, unbalance)
+    res.basis, res.reduction_estimate = basis, estimate
+    return res
+
+
+def _harmonics(eq):
+    """Sparse Fourier coefficients where the phase parts are exact, else the dense Hill harmonics."""
+    try:
+        return SparseHarmonics(eq)
+    except ValueError:
+        return HillSystem(eq)
 
 
 def _solve(hs, forces, rows, speed, harmonics, gravity, unbalance, rtol):
