@@ -53,7 +53,7 @@ from .equations import LinearSystem, PeriodicSystem, as_equations, external_damp
 
 __all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicResponse", "harmonic_table", "one_sided",
            "compile_model",
-           "default_step", "DIVERGENCE_BOUND"]
+           "default_step", "DIVERGENCE_BOUND", "Reduction", "REDUCE_ABOVE", "REDUCE_ACCURACY"]
 
 #: radial amplitude (m) past which a disk without a safety bearing stops a run as diverged: numerical
 #: growth of an unstable rotor, far beyond any linear model's validity (module notes)
@@ -136,14 +136,16 @@ def _harmonics_from_phase_function(eq, H: int = 6):
     return out, suffixes, base
 
 
-def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics: int = 6) -> Compiled:
+def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics: int = 6,
+                  equations=None) -> Compiled:
     """Pack a rotor's equations for the compiled integrators.
 
     Time-invariant systems (rigid or isotropic bearings) and periodic systems whose
     matrices are affine in ``cos 2phi, sin 2phi`` (bearings with mass) are exact;
     periodic systems with massless anisotropic bearings are condensed per phase by
     phase by phase (:class:`~anisorotor.equations.PeriodicSystem`) and expanded in ``harmonics``
-    Fourier terms of ``2 phi``.
+    Fourier terms of ``2 phi``.  ``equations``: the rotor's equations to pack instead of its own (a reduced
+    system whose first coordinates are the disks' ``zeta, eta``, :func:`reduced_equations`).
 
     Examples
     --------
@@ -152,7 +154,8 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     >>> c.n, c.H, c.disk_nodes
     (4, 0, [1])
     """
-    eq = as_equations(model, "rotating")  # the time integration is written in the rotating frame
+    # the time integration is written in the rotating frame
+    eq = as_equations(model, "rotating") if equations is None else equations
     rotor = None if is_equations(model) else model
     disks = list(rotor.disks) if rotor is not None else []
     if isinstance(eq, PeriodicSystem):  # massless anisotropic bearings: condensed per phase, Fourier series
@@ -399,6 +402,10 @@ class SimulationResult:
     peak_amplitude, peak_speed, peak_time : ndarray (R, disks)
         largest radial amplitude sqrt(y^2 + z^2) over every step, and when.
     end_time, end_speed : ndarray (R,)   where each run stopped
+    basis : int   coordinates of the reduced equations integrated (0: the equations as they are)
+    reduction_estimate : ndarray (R,) or None
+        reduced runs: largest change of the disk histories from the next smaller basis, relative to their
+        largest amplitude (the a-posteriori estimate of the reduction, ``simulate(reduce=...)``)
     """
 
     time: np.ndarray
@@ -419,6 +426,8 @@ class SimulationResult:
     state: np.ndarray | None = None  # (R, S, 2n) when record="state"
     eccentricity: np.ndarray | None = None
     limits: np.ndarray | None = None  # each disk's bound (m): its safety bearing's clearance, limit or the bound
+    basis: int = 0  # coordinates of the reduced equations integrated (0: not reduced)
+    reduction_estimate: np.ndarray | None = None  # (R,): the change from the next smaller basis (reduced runs)
 
     @property
     def z(self):
@@ -458,6 +467,8 @@ class SimulationResult:
             "diverged_at_speed": float(self.end_speed[run]) if div else None,
             "end_time": float(self.end_time[run]), "end_speed": float(self.end_speed[run]),
             "limit": self.limit, **{k: v for k, v in self.params.items() if np.isscalar(v) or v is None},
+            "basis": int(self.basis), "reduction_estimate": (float(self.reduction_estimate[run])
+                                                            if self.reduction_estimate is not None else None),
         }
 
     def to_xarray(self):
@@ -489,6 +500,10 @@ class SimulationResult:
         vars_["end_time"] = (("run",), self.end_time, {"units": "s"})
         vars_["end_speed"] = (("run",), self.end_speed, {"units": "rad/s"})
         vars_["status"] = (("run",), np.array(self.status, dtype=object))
+        if self.reduction_estimate is not None:
+            vars_["reduction_estimate"] = (("run",), self.reduction_estimate, {
+                "long_name": "change of the disk histories from the next smaller basis (relative)"})
+        attrs["basis"] = int(self.basis)
         ds = xr.Dataset(vars_, coords={"time": (("run", "sample"), self.time, {"units": "s"}),
                                        "disk": ("disk", np.array(self.disk_nodes), {"long_name": "disk node"}),
                                        "run": ("run", np.arange(self.n_runs))})
@@ -514,7 +529,8 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
              dt: float | None = None, points_per_period: float = 40.0, output_dt: float | None = None,
              max_records: int = 200_000, limit: float | None = None, initial="auto", start_angle: float = 0.0,
              gravity: bool = True, unbalance: bool = True, rtol: float | None = None, atol=None,
-             record: str = "disks", progress=None, compiled: Compiled | None = None) -> SimulationResult:
+             record: str = "disks", progress=None, compiled: Compiled | None = None, reduce: bool | None = None,
+             accuracy: float | None = None) -> SimulationResult:
     """Integrate the forced response in time.
 
     Parameters
@@ -546,6 +562,12 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
     record : {"disks", "state"}
         Also keep the full state (q, q') with ``"state"``.
     progress : callable(done, total) or None
+    reduce : bool, optional
+        Integrate on a modal basis with error control (:class:`Reduction`): the basis grows until the disk
+        histories change by at most ``accuracy`` (default :data:`REDUCE_ACCURACY`, relative to their largest
+        amplitude) from those of the next smaller basis on the same steps; the result's ``basis`` and
+        ``reduction_estimate`` say what it took.  Default: above :data:`REDUCE_ABOVE` states (a rotor with
+        disks, not under a driving torque, not packed already); False: the equations as they are.
 
     Examples
     --------
@@ -555,16 +577,100 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
     (['reached stop speed'], 60)
     """
     model = _at_constant_speed(model, speed, accel, torque)
-    comp = _compiled(model, compiled, gravity, unbalance)
-    op = operation(comp, speed=speed, accel=accel, torque=torque, start_speed=start_speed,
-                   stop_speed=stop_speed, duration=duration)
-    solver = Solver.make(comp, op, method, dt, points_per_period, rtol, atol)
-    y0, init = initial_state(comp, op, initial, start_angle)
-    out = Recorder.make(comp, op, solver, output_dt, max_records, record, y0)
-    events = Events.make(comp, op, limit, y0)
-    solver.run(comp, op, y0, out, events, progress)
-    return _result(comp, op, solver, out, events, y0, dict(gravity=gravity, unbalance=unbalance, accel=accel,
-                                                         torque=torque, speed=speed, init=init))
+    opts = dict(speed=speed, accel=accel, torque=torque, start_speed=start_speed, stop_speed=stop_speed,
+                duration=duration, method=method, dt=dt, points_per_period=points_per_period, output_dt=output_dt,
+                max_records=max_records, limit=limit, initial=initial, start_angle=start_angle, gravity=gravity,
+                unbalance=unbalance, rtol=rtol, atol=atol, record=record, progress=progress)
+    if _reduce_choice(model, reduce, compiled, torque):
+        return _reduced(model, opts, REDUCE_ACCURACY if accuracy is None else accuracy)
+    if accuracy is not None:
+        raise ValueError("accuracy: the accuracy of a reduced run; this one is not reduced (reduce=True to ask)")
+    return _run(_compiled(model, compiled, gravity, unbalance), opts)
+
+
+def _run(comp, o, initial=None, progress=None) -> SimulationResult:
+    """One integration of packed equations with the options ``o`` of :func:`simulate` (``initial`` and
+    ``progress`` replace theirs where given).
+    """
+    op = operation(comp, speed=o["speed"], accel=o["accel"], torque=o["torque"], start_speed=o["start_speed"],
+                   stop_speed=o["stop_speed"], duration=o["duration"])
+    solver = Solver.make(comp, op, o["method"], o["dt"], o["points_per_period"], o["rtol"], o["atol"])
+    y0, init = initial_state(comp, op, o["initial"] if initial is None else initial, o["start_angle"])
+    out = Recorder.make(comp, op, solver, o["output_dt"], o["max_records"], o["record"], y0)
+    events = Events.make(comp, op, o["limit"], y0)
+    solver.run(comp, op, y0, out, events, o["progress"] if progress is None else progress)
+    res = _result(comp, op, solver, out, events, y0, dict(gravity=o["gravity"], unbalance=o["unbalance"],
+                                                          accel=o["accel"], torque=o["torque"], speed=o["speed"],
+                                                          init=init))
+    res.basis = 0
+    return res
+
+
+def _reduced(model, o, accuracy) -> SimulationResult:
+    """A run on the smallest basis of a :class:`Reduction` whose disk histories change by at most ``accuracy``
+    (relative to their largest amplitude) from those of the next smaller basis, on the same steps.
+    """
+    if not (np.isfinite(accuracy) and accuracy > 0):
+        raise ValueError(f"accuracy: must be a positive relative change, got {accuracy}")
+    red = Reduction(model)
+    op = operation(None, speed=o["speed"], accel=o["accel"], torque=None, start_speed=o["start_speed"],
+                   stop_speed=o["stop_speed"], duration=o["duration"])
+    speeds = np.unique(op.bounds)
+    comps, steps, runs = {}, {}, {}
+
+    def comp(lv):
+        if lv not in comps:
+            comps[lv] = compile_model(model, o["gravity"], o["unbalance"],
+                                      equations=red.equations(red.sizes[lv]))
+            steps[lv] = default_step(comps[lv], speeds, o["points_per_period"])
+        return comps[lv]
+
+    def run(lv, h, quiet):
+        if (lv, h) not in runs:
+            c = comp(lv)
+            start = o["initial"] if isinstance(o["initial"], str) else _project_state(red, red.sizes[lv],
+                                                                                      o["initial"])
+            runs[lv, h] = _run(c, dict(o, dt=h), start, (lambda *a: None) if quiet else None)
+        return runs[lv, h]
+
+    lv = red.start(float(np.max(speeds)))
+    while True:
+        comp(lv), comp(lv - 1)
+        h = o["dt"] if o["dt"] is not None else min(steps[lv], steps[lv - 1])
+        cur, prev = run(lv, h, False), run(lv - 1, h, True)
+        est = _history_change(cur, prev) if red.sizes[lv] < red.space.n else np.zeros(cur.n_runs)
+        if np.all(est <= accuracy) or lv == len(red.sizes) - 1:
+            break
+        lv += 1
+    cur.basis, cur.reduction_estimate = comps[lv].n, est
+    cur.params["accuracy"] = float(accuracy)
+    if cur.state is not None:
+        t = red.basis(red.sizes[lv])
+        cur.state = np.concatenate([cur.state[..., :t.shape[1]] @ t.T, cur.state[..., t.shape[1]:] @ t.T], axis=-1)
+    return cur
+
+
+def _project_state(red, k, state):
+    """A full start state ``(q, q')`` ((runs,) 2 n) on the basis of size ``k`` (mass-orthogonal projection)."""
+    t = red.basis(k)
+    mt = red.full.mats["M"] @ t
+    x = np.atleast_2d(np.asarray(state, dtype=float))
+    n = t.shape[0]
+    if x.shape[-1] != 2 * n:
+        raise ValueError(f"initial: a start state needs 2 x {n} values (q, q'), got {x.shape[-1]}")
+    a = t.T @ mt
+    return np.hstack([np.linalg.solve(a, mt.T @ x[:, :n].T).T, np.linalg.solve(a, mt.T @ x[:, n:].T).T])
+
+
+def _history_change(cur: SimulationResult, prev: SimulationResult) -> np.ndarray:
+    """Largest change of the disks' ``zeta, eta`` from ``prev`` to ``cur`` per run, relative to the largest of
+    ``cur`` (over the samples both hold).
+    """
+    s = min(cur.time.shape[1], prev.time.shape[1])
+    a = np.concatenate([cur.zeta[:, :s], cur.eta[:, :s]], axis=-1)
+    b = np.concatenate([prev.zeta[:, :s], prev.eta[:, :s]], axis=-1)
+    scale = np.maximum(np.nanmax(np.abs(a), axis=(1, 2)), 1e-300)
+    return np.nanmax(np.abs(a - b), axis=(1, 2)) / scale
 
 
 # ------------------------------------------------------------------ the pieces of a simulation
@@ -588,6 +694,135 @@ def _compiled(model, compiled, gravity, unbalance) -> Compiled:
         raise ValueError(f"compiled: packed with gravity={compiled.gravity}, unbalance={compiled.unbalance}; "
                          f"asked for gravity={bool(gravity)}, unbalance={bool(unbalance)} (compile it again)")
     return compiled or compile_model(model, gravity, unbalance)
+
+
+# ------------------------------------------------------------------ reduction with error control
+#: state size above which :func:`simulate` reduces by default (that of :data:`anisorotor.floquet.REDUCE_ABOVE`)
+REDUCE_ABOVE = 100
+#: default accuracy of a reduced run: the change of the disk histories from the next smaller basis, relative
+#: to their largest amplitude
+REDUCE_ACCURACY = 1e-3
+#: the first basis holds at least this many modes, and every mode up to REDUCED_FREQUENCY x the top speed
+REDUCED_START, REDUCED_FREQUENCY = 8, 4.0
+
+
+class Reduction:
+    """A rotor's equations on a ladder of modal bases (:class:`~anisorotor.equations.reduction.ModalSpace`):
+    the lowest modes of the phase-mean equations at rest, the least damped others, and the residual static
+    responses to the unbalance, gravity, unit loads at the disks and at the coordinates the phase variation
+    touches (the bearings).  Each basis is turned so that its first coordinates are the disks' ``zeta, eta``
+    themselves (the rest vanish there): the integrator's records, clearances and peaks work unchanged.
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> rotor = load_case("friswell-5.9.1")
+    >>> red = Reduction(rotor)
+    >>> eq = red.equations(red.sizes[0])
+    >>> eq.dofs[:2], eq.n < red.space.n
+    ([(2, 'zeta'), (2, 'eta')], True)
+    """
+
+    def __init__(self, rotor):
+        from .equations.reduction import ModalSpace
+
+        eq = as_equations(rotor, "rotating")
+        if not isinstance(eq, LinearSystem):
+            raise ValueError("reduce: phase-wise condensed equations (massless anisotropic bearings) are not "
+                             "reduced for the time integration; reduce=False")
+        self.full = eq
+        self.disks = [(d.node, name) for d in rotor.disks for name in ("zeta", "eta")]
+        self.index = [eq.dofs.index(x) for x in self.disks]
+        unit = np.zeros((eq.n, len(self.index)))
+        unit[self.index, np.arange(len(self.index))] = 1.0
+        loads = np.column_stack([eq.forces[k] for k in ("f2", "f1", "g_c", "g_s")] + [unit])
+        self.space = ModalSpace(eq)
+        self._loads = self.space.modes.T @ np.hstack([loads, np.eye(eq.n)[:, self.space.varying]])
+        n, sizes, k = self.space.n, [], REDUCED_START
+        while self._chosen(k).size + self._static(self._chosen(k)).shape[1] < n:
+            sizes.append(k)
+            k = 2 * math.ceil(0.75 * k)  # x 1.5, even
+        self.sizes = sizes + [n]  # the last: every mode (exact)
+        self._eqs: dict = {}
+
+    def start(self, top_speed: float) -> int:
+        """The first level: every mode up to :data:`REDUCED_FREQUENCY` times the top speed, at least 1."""
+        need = int(np.sum(self.space.frequencies <= REDUCED_FREQUENCY * top_speed))
+        return max(1, next((j for j, k in enumerate(self.sizes) if k >= need), len(self.sizes) - 1))
+
+    def _chosen(self, k: int) -> np.ndarray:
+        """The lowest ``k`` modes and their partners (:meth:`~anisorotor.equations.reduction.ModalSpace.partners`;
+        not the least damped high ones a Floquet basis adds: they would set the step).
+        """
+        low = np.arange(min(k, self.space.n))
+        p = self.space.partner[low]
+        return np.union1d(low, p[p >= 0])
+
+    def _static(self, chosen) -> np.ndarray:
+        """Modal coordinates (n, s) of the residual static responses to the loads over the modes not chosen, as
+        the Ritz vectors of their span up to twice the highest Rayleigh frequency of one of them (their
+        near-dependent differences are the high modes again, and would set the step).
+        """
+        rest = np.setdiff1d(np.arange(self.space.n), chosen)
+        w2 = self.space.frequencies[rest] ** 2
+        if not rest.size or not np.all(w2 > 0):
+            return np.zeros((self.space.n, 0))
+        c = self._loads[rest] / w2[:, None]
+        c = c[:, np.linalg.norm(c, axis=0) > 0]
+        if not c.shape[1]:
+            return np.zeros((self.space.n, 0))
+        cap = 4.0 * float(np.max(np.sum(c * c * w2[:, None], axis=0) / np.sum(c * c, axis=0)))
+        u, sv, _ = np.linalg.svd(c, full_matrices=False)
+        u = u[:, sv > 1e-8 * sv.max()]
+        theta, y = np.linalg.eigh(u.T @ (w2[:, None] * u))
+        out = np.zeros((self.space.n, int(np.sum(theta <= cap))))
+        out[rest] = u @ y[:, theta <= cap]
+        return out
+
+    def basis(self, k: int) -> np.ndarray:
+        """The basis of size ``k`` on the full coordinates, its first columns unit at one disk coordinate each."""
+        chosen = self._chosen(k)
+        v = (self.space.modes @ np.hstack([np.eye(self.space.n)[:, chosen], self._static(chosen)])
+             if k < self.space.n else self.space.modes)
+        b = v[self.index]
+        u, sv, vt = np.linalg.svd(b)
+        if sv.min(initial=1.0) < 1e-10 * sv.max(initial=1.0):
+            raise ValueError("reduce: the basis does not move every disk on its own")
+        null = vt[b.shape[0]:].T  # zero at the disks
+        return np.hstack([v @ np.linalg.pinv(b), v @ null])
+
+    def equations(self, k: int) -> LinearSystem:
+        if k not in self._eqs:
+            from dataclasses import replace
+
+            from .equations.reduction import project
+
+            t = self.basis(k)
+            red = project(self.full, t)
+            dofs = self.disks + [(j, "mode") for j in range(t.shape[1] - len(self.disks))]
+            self._eqs[k] = replace(red, dofs=dofs)
+        return self._eqs[k]
+
+
+def _reduce_choice(model, reduce, compiled, torque) -> bool:
+    """Whether :func:`simulate` reduces: ``reduce`` True / False, or None: above :data:`REDUCE_ABOVE` states
+    for a rotor with disks, not packed already, not under a driving torque.
+    """
+    if reduce is not None and not isinstance(reduce, (bool, np.bool_)):
+        raise ValueError(f"reduce: True, False or None (by size), got {reduce!r}")
+    if reduce is False or (reduce is None and (compiled is not None or torque is not None or is_equations(model)
+                                               or not getattr(model, "disks", None))):
+        return False
+    why = ("a packed model (compiled=) is integrated as packed" if compiled is not None else
+           "a driving torque takes the shaft forces at the disks, which a reduced model does not keep"
+           if torque is not None else "it needs a rotor with disks (their response is what is controlled)"
+           if is_equations(model) or not getattr(model, "disks", None) else None)
+    if why is not None:
+        raise ValueError(f"reduce: {why}; reduce=False")
+    if reduce:
+        return True
+    eq = as_equations(model, "rotating")
+    return isinstance(eq, LinearSystem) and 2 * eq.n > REDUCE_ABOVE
 
 
 @dataclass
