@@ -43,6 +43,11 @@ ORBIT = ["orbit", M3, "--speed", "50", "--revolutions", "6", "--out", OUT]
 IMP = ["import-ross", str(__import__("pathlib").Path(__file__).parent / "data" / "ross23_rotor.toml")]
 RESP = ["response", F3, "--speed", "60", "--json"]
 RESP_S = ["response", M7, "--from", "30", "--to", "60", "--steps", "4", "--json"]
+# above 100 states (reduced by default): a distributed model1 (time-invariant) and flexible3 (periodic)
+SIM_L = ["simulate", M1, "--speed", "50", "--duration", "0.01", "--json", "--set", 'model.shaft="distributed"', "--set",
+         "material.density=7800", "--set", "elements.0.divisions=7", "--set", "elements.1.divisions=7"]
+RESP_L = RESP + ["--set", 'model.shaft="distributed"', "--set", "material.density=7800", "--set",
+                 "elements.0.divisions=11"]
 
 
 def _with(base, *extra, drop=()):
@@ -148,6 +153,9 @@ ROWS = {
                                          SIM + ["--method", "dopri5", "--dt", "5e-3", "--out", OUT, "--rtol", "1e-12"],
                                          "differs"),
     ("simulate", "--no-gravity"): (SIM, SIM + ["--no-gravity"], "differs"),
+    ("simulate", "--no-reduce"): (SIM_L, SIM_L + ["--no-reduce"], "differs"),
+    ("simulate", "--accuracy"): (SIM_L, SIM_L + ["--accuracy", "1e-10"], "differs"),
+    ("simulate", "--accuracy with --no-reduce"): (SIM_L, SIM_L + ["--no-reduce", "--accuracy", "1e-4"], "refused"),
     ("simulate", "--out"): (SIM, SIM + ["--out", OUT], "file"),
     ("simulate", "--plot"): (SIM, SIM + ["--plot", PLOT], "file"),
     ("simulate", "--json"): (_with(SIM, drop=["--json"]), SIM, "differs"),
@@ -220,6 +228,7 @@ ROWS = {
     ("response", "--harmonics"): (RESP, RESP + ["--harmonics", "2"], "differs"),
     ("response", "--no-gravity"): (RESP, RESP + ["--no-gravity"], "differs"),
     ("response", "--no-unbalance"): (RESP, RESP + ["--no-unbalance"], "differs"),
+    ("response", "--no-reduce"): (RESP_L, RESP_L + ["--no-reduce"], "differs"),
     ("response", "--json"): (_with(RESP, drop=["--json"]), RESP, "differs"),
     ("response", "--out"): (RESP, RESP + ["--out", OUT], "file"),
     ("response", "--plot"): (RESP, RESP + ["--plot", PLOT], "file"),

@@ -130,3 +130,36 @@ def test_results_interface_and_cli_outputs(tmp_path, capsys):
         assert main(["response", "flexible3-mu03"] + argv) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and key in err[0], err
+
+
+# --------------------------------------------------------------- large models: sparse balance, reduced check
+LARGE = ['model.shaft="distributed"', "material.density=7800", "elements.0.divisions=11"]
+
+
+def test_sparse_harmonic_balance_equals_the_hill_blocks():
+    """Two routes to one balance: sparse Fourier parts of the exact phase parts against the sampled Hill blocks."""
+    from anisorotor.equations import as_equations
+    from anisorotor.hill import HillSystem
+    from anisorotor.response import SparseHarmonics, harmonic_balance
+
+    eq = as_equations(load_case("flexible3-mu03", LARGE[:2]), "rotating")
+    sh, hs = SparseHarmonics(eq), HillSystem(eq)
+    for w in (40.0, 90.0):
+        a, b = harmonic_balance(sh, eq.forces, w, 8), harmonic_balance(hs, eq.forces, w, 8)
+        assert np.abs(a - b).max() <= 1e-10 * np.abs(b).max()
+
+
+def test_reduced_stability_check_reports_its_basis_and_matches_the_full_one():
+    rotor = load_case("flexible3-mu03", LARGE)
+    red, full = steady_state(rotor, [60.0]), steady_state(rotor, [60.0], reduce=False)
+    assert red.basis[0] > 0 and full.basis[0] == 0
+    assert red.reduction_estimate[0] <= 1e-6 and np.isnan(full.reduction_estimate[0])
+    assert abs(red.spectral_radius[0] - full.spectral_radius[0]) <= 1e-6
+    d = red.to_dict()
+    assert d["basis"] == red.basis[0] and d["disks"] == full.to_dict()["disks"]
+    assert "basis" in red.to_xarray() and "basis" not in full.to_dict()
+
+
+def test_reduce_must_be_a_flag():
+    with pytest.raises(ValueError, match="^reduce: "):
+        steady_state(load_case("flexible3-mu03"), [60.0], reduce="yes")

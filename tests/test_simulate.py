@@ -14,6 +14,8 @@ from anisorotor.modal import modal
 from anisorotor.simulate import compile_model, harmonic_response, simulate
 from anisorotor.spectral import spectral_map
 from anisorotor.stability import unstable_intervals
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 HZ = 2 * np.pi
 SEC_2_11 = ["damping.internal_ratio=0.001", "damping.external_ratio=0.02"]  # Sec. 2.11
@@ -357,3 +359,54 @@ def test_rig_free_run_up_passes_the_limit_when_the_eigenvalues_say(method):
                    unbalance=False, limit=limit, method=method)
     assert run.status == ["diverged"]
     assert run.end_time[0] == pytest.approx(T, rel=1e-2)
+
+
+# --------------------------------------------------------------- reduction with error control (large models)
+def _flatted(n, kz, ky, disk_at=(1, 2, 3), ecc=1e-5):
+    """A 1.5 m flatted distributed shaft on anisotropic damped bearings (benchmarks/large_periodic.py, smaller)."""
+    from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement
+    from anisorotor.sections import FlattedCircle
+
+    mat = Material(211e9, 7810.0, 81.2e9)
+    els = [ShaftElement(1.5 / n, FlattedCircle(0.05, 0.04), 0.0, mat) for _ in range(n)]
+    disks = [Disk(k * n // 4, 15.0, 0.25, 0.13, eccentricity=ecc) for k in disk_at]
+    brg = [FlexibleBearing(node, kz, ky, 500.0, 500.0) for node in (0, n)]
+    return Rotor(els, disks, brg, model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
+
+
+def _change(a, b):
+    x, y = np.concatenate([a.zeta, a.eta], -1), np.concatenate([b.zeta, b.eta], -1)
+    s = min(x.shape[1], y.shape[1])  # the records of two steps may differ by the last sample
+    x, y = x[:, :s], y[:, :s]
+    return float(np.nanmax(np.abs(x - y)) / np.nanmax(np.abs(y)))
+
+
+def test_reduced_run_follows_the_full_one_within_its_accuracy():
+    rotor = _flatted(12, 1e7, 2e7)
+    kw = dict(speed=300.0, duration=2 * 2 * np.pi / 300.0, output_dt=2e-5)
+    red, full = simulate(rotor, **kw), simulate(rotor, reduce=False, **kw)
+    assert 0 < red.basis < 52 and full.basis == 0 and full.reduction_estimate is None
+    assert red.reduction_estimate[0] <= 1e-3 and red.params["step"] > 5 * full.params["step"]
+    assert _change(red, full) <= 1e-3
+    d = red.to_dict()
+    assert d["basis"] == red.basis and d["reduction_estimate"] == red.reduction_estimate[0]
+    assert red.to_xarray().attrs["basis"] == red.basis
+
+
+@settings(max_examples=3, deadline=None, derandomize=True)
+@given(st.floats(5e6, 5e7), st.floats(1.1, 3.0), st.floats(200.0, 400.0))
+def test_random_reduced_runs_meet_the_accuracy_asked_for(kz, ratio, speed):
+    """Small rotors forced reduced: the disk histories within the accuracy of the unreduced run."""
+    rotor = _flatted(6, kz, kz * ratio, disk_at=(2,))
+    kw = dict(speed=speed, duration=np.pi / speed, output_dt=2e-5)
+    red = simulate(rotor, reduce=True, accuracy=1e-3, **kw)
+    assert _change(red, simulate(rotor, reduce=False, **kw)) <= 1e-3
+
+
+def test_reduce_and_accuracy_are_checked_by_name():
+    with pytest.raises(ValueError, match="^reduce: "):
+        simulate(load_case("model1"), speed=50.0, duration=0.01, reduce="yes")
+    with pytest.raises(ValueError, match="^accuracy: "):
+        simulate(load_case("model1"), speed=50.0, duration=0.01, accuracy=1e-3)
+    with pytest.raises(ValueError, match="^reduce: a driving torque"):
+        simulate(_flatted(8, 1e7, 2e7), torque=1.0, duration=0.01, reduce=True)

@@ -24,6 +24,9 @@ def register(sub, common):
                    help="harmonic-balance truncation H in the rotating frame (default: doubled until converged)")
     p.add_argument("--no-gravity", action="store_true", help="unbalance only")
     p.add_argument("--no-unbalance", action="store_true", help="gravity only (a crack's or a shaft's own 2x, 3x)")
+    p.add_argument("--no-reduce", dest="reduce", action="store_false", default=None,
+                   help="the stability check on the full equations (default: above 100 states on a modal basis "
+                        "with its error estimate; the response itself is always the full equations')")
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", help="write the harmonics (.nc or .csv)")
     p.add_argument("--plot", help="figure (.png, .svg, .pdf): Bode over a sweep, the orbit at one speed")
@@ -64,7 +67,8 @@ def cmd_response(args):
     if args.node is not None and args.node not in [d.node for d in rotor.disks]:
         raise UsageError(f"--node: no disk at node {args.node} (disks at {[d.node for d in rotor.disks]})")
     res = steady_state(rotor, speeds, orders=args.orders, harmonics=args.harmonics, gravity=not args.no_gravity,
-                       unbalance=not args.no_unbalance, progress=Progress("response", args.quiet))
+                       unbalance=not args.no_unbalance, progress=Progress("response", args.quiet),
+                       reduce=args.reduce)
     if args.plot:
         save_figure(res.plot(kind=args.kind, node=args.node), args.plot)
     if args.out:
@@ -87,6 +91,7 @@ def _print(res):
             return
         print(f"speed {w:g} rad/s: stable (spectral radius {res.spectral_radius[0]:.6g}); harmonic balance with "
               f"H = {res.harmonics[0]} (change from H/2: {res.convergence[0]:.1e})")
+        _print_basis(res)
         for d in res.at(0)["disks"]:
             print(f"disk at node {d['node']}: peak radial amplitude {d['peak']:.6g} m")
             print("  order   z amplitude [m]  z phase [rad]   y amplitude [m]  y phase [rad]")
@@ -96,6 +101,7 @@ def _print(res):
         return
     print(f"{res.speeds.size} speeds from {res.speeds[0]:g} to {res.speeds[-1]:g} rad/s, "
           f"{int((~res.stable).sum())} unstable (no steady state there)")
+    _print_basis(res)
     print("speed [rad/s]  " + "  ".join(f"node {n}: peak [m]   1x z [m]" for n in res.nodes))
     for s, w in enumerate(res.speeds):
         if not res.stable[s]:
@@ -104,3 +110,9 @@ def _print(res):
         cells = [f"{res.peak[s, d]:15.6e} {2 * abs(res.z[s, d, 1]) if res.z.shape[-1] > 1 else 0.0:11.4e}"
                  for d in range(len(res.nodes))]
         print(f"{w:13.6g}  " + "  ".join(cells))
+
+
+def _print_basis(res):
+    if res.basis is not None and np.any(res.basis > 0):
+        print(f"stability check reduced: {int(res.basis.min())}..{int(res.basis.max())} coordinates, spectral radius "
+              f"within {np.nanmax(res.reduction_estimate):.1e} of the next smaller basis (--no-reduce: none)")

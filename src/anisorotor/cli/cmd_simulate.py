@@ -35,6 +35,11 @@ def register(sub, common):
     p.add_argument("--dt", type=float, help="RK4 step in s (default: 1/40 of the shortest natural period)")
     p.add_argument("--rtol", type=float, default=None, help="dopri5 relative tolerance (default 1e-8)")
     p.add_argument("--no-gravity", action="store_true")
+    p.add_argument("--no-reduce", dest="reduce", action="store_false", default=None,
+                   help="integrate the full equations (default: above 100 states a modal basis grown until the disk "
+                        "histories change by at most --accuracy from the next smaller basis)")
+    p.add_argument("--accuracy", type=float, default=None,
+                   help="relative accuracy of a reduced run's disk histories (default 1e-3)")
     p.add_argument("--out", help="write the time histories (.nc or .csv)")
     p.add_argument("--plot", help="time history with the speed on a second axis (.png, .svg, .pdf)")
     p.add_argument("--json", action="store_true", help="print a JSON summary (peaks, divergence)")
@@ -100,8 +105,12 @@ def cmd_simulate(args):
             raise UsageError("--rtol: only with --method dopri5 (RK4 takes a fixed step, --dt)")
         _positive(args.rtol, "--rtol")
     lo = finite_speed(args.lo, "--from")
+    if args.accuracy is not None:
+        _positive(args.accuracy, "--accuracy")
+        if args.reduce is False:
+            raise UsageError("--accuracy: the accuracy of a reduced run; --no-reduce integrates the full equations")
     kw = dict(method=args.method, dt=args.dt, limit=args.limit, rtol=args.rtol, gravity=not args.no_gravity,
-              progress=_progress(args, "simulate"))
+              progress=_progress(args, "simulate"), reduce=args.reduce, accuracy=args.accuracy)
     if args.speed is not None:
         finite_speed(args.speed, "--speed")
         if args.duration is None:
@@ -143,6 +152,9 @@ def cmd_simulate(args):
             print(f"  disk at node {node}: peak radial amplitude {a:.4g} m at {w:.5g} rad/s")
         if summary["diverged"]:
             print(f"  diverged: passed {res.limit:g} m at {summary['diverged_at_speed']:.5g} rad/s")
+        if res.basis:
+            print(f"  reduced: {res.basis} coordinates; the disk histories change by {summary['reduction_estimate']:.2e} "
+                  "(relative) from the next smaller basis (--no-reduce: none)")
 
 
 def _speeds(args):
