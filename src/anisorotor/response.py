@@ -258,8 +258,9 @@ class SteadyStateResult:
         stability check was reduced also ``"basis"`` and ``"reduction_estimate"`` (of the spectral radius).
         """
         out = {"speed": float(self.speeds[s]), "stable": bool(self.stable[s]), "disks": []}
-        if self.basis is not None and self.basis[s] > 0:
-            out.update(basis=int(self.basis[s]), reduction_estimate=float(self.reduction_estimate[s]))
+        est = self.reduction_estimate
+        if self.basis is not None and est is not None and self.basis[s] > 0:
+            out.update(basis=int(self.basis[s]), reduction_estimate=float(est[s]))
         if self.stable[s]:
             out["disks"] = [{"node": int(node), "peak": float(self.peak[s, d]),
                              "harmonics": harmonic_table(self.z[s, d], self.y[s, d])}

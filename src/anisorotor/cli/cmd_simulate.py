@@ -153,8 +153,8 @@ def cmd_simulate(args):
         if summary["diverged"]:
             print(f"  diverged: passed {res.limit:g} m at {summary['diverged_at_speed']:.5g} rad/s")
         if res.basis:
-            print(f"  reduced: {res.basis} coordinates; the disk histories change by {summary['reduction_estimate']:.2e} "
-                  "(relative) from the next smaller basis (--no-reduce: none)")
+            print(f"  reduced: {res.basis} coordinates; the disk histories change by "
+                  f"{summary['reduction_estimate']:.2e} (relative) from the next smaller basis (--no-reduce: none)")
 
 
 def _speeds(args):
