@@ -71,6 +71,7 @@ nav:
           - hill: api/hill.md
           - response: api/response.md
           - simulate: api/simulate.md
+          - time_reduction: api/time_reduction.md
           - spectral: api/spectral.md
       - Sweeps:
           - sweeps: api/sweeps.md

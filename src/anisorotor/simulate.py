@@ -50,10 +50,11 @@ import numpy as np
 from . import _kernels as K
 from .equations import phase
 from .equations import LinearSystem, PeriodicSystem, as_equations, external_damping_coefficient, is_equations
+from .time_reduction import REDUCE_ACCURACY, Reduction, reduce_choice
 
 __all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicResponse", "harmonic_table", "one_sided",
            "compile_model",
-           "default_step", "DIVERGENCE_BOUND", "Reduction", "REDUCE_ABOVE", "REDUCE_ACCURACY"]
+           "default_step", "DIVERGENCE_BOUND"]
 
 #: radial amplitude (m) past which a disk without a safety bearing stops a run as diverged: numerical
 #: growth of an unstable rotor, far beyond any linear model's validity (module notes)
@@ -145,7 +146,7 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     periodic systems with massless anisotropic bearings are condensed per phase by
     phase by phase (:class:`~anisorotor.equations.PeriodicSystem`) and expanded in ``harmonics``
     Fourier terms of ``2 phi``.  ``equations``: the rotor's equations to pack instead of its own (a reduced
-    system whose first coordinates are the disks' ``zeta, eta``, :func:`reduced_equations`).
+    system whose first coordinates are the disks' ``zeta, eta``, :meth:`anisorotor.time_reduction.Reduction.equations`).
 
     Examples
     --------
@@ -563,10 +564,11 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
         Also keep the full state (q, q') with ``"state"``.
     progress : callable(done, total) or None
     reduce : bool, optional
-        Integrate on a modal basis with error control (:class:`Reduction`): the basis grows until the disk
-        histories change by at most ``accuracy`` (default :data:`REDUCE_ACCURACY`, relative to their largest
-        amplitude) from those of the next smaller basis on the same steps; the result's ``basis`` and
-        ``reduction_estimate`` say what it took.  Default: above :data:`REDUCE_ABOVE` states (a rotor with
+        Integrate on a modal basis with error control (:class:`~anisorotor.time_reduction.Reduction`): the
+        basis grows until the disk histories change by at most ``accuracy`` (default
+        :data:`~anisorotor.time_reduction.REDUCE_ACCURACY`, relative to their largest amplitude) from those
+        of the next smaller basis on the same steps; the result's ``basis`` and ``reduction_estimate`` say
+        what it took.  Default: above :data:`~anisorotor.time_reduction.REDUCE_ABOVE` states (a rotor with
         disks, not under a driving torque, not packed already); False: the equations as they are.
 
     Examples
@@ -581,7 +583,7 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
                 duration=duration, method=method, dt=dt, points_per_period=points_per_period, output_dt=output_dt,
                 max_records=max_records, limit=limit, initial=initial, start_angle=start_angle, gravity=gravity,
                 unbalance=unbalance, rtol=rtol, atol=atol, record=record, progress=progress)
-    if _reduce_choice(model, reduce, compiled, torque):
+    if reduce_choice(model, reduce, compiled, torque):
         return _reduced(model, opts, REDUCE_ACCURACY if accuracy is None else accuracy)
     if accuracy is not None:
         raise ValueError("accuracy: the accuracy of a reduced run; this one is not reduced (reduce=True to ask)")
@@ -599,16 +601,15 @@ def _run(comp, o, initial=None, progress=None) -> SimulationResult:
     out = Recorder.make(comp, op, solver, o["output_dt"], o["max_records"], o["record"], y0)
     events = Events.make(comp, op, o["limit"], y0)
     solver.run(comp, op, y0, out, events, o["progress"] if progress is None else progress)
-    res = _result(comp, op, solver, out, events, y0, dict(gravity=o["gravity"], unbalance=o["unbalance"],
-                                                          accel=o["accel"], torque=o["torque"], speed=o["speed"],
-                                                          init=init))
-    res.basis = 0
-    return res
+    return _result(comp, op, solver, out, events, y0, dict(gravity=o["gravity"], unbalance=o["unbalance"],
+                                                           accel=o["accel"], torque=o["torque"], speed=o["speed"],
+                                                           init=init))
 
 
 def _reduced(model, o, accuracy) -> SimulationResult:
-    """A run on the smallest basis of a :class:`Reduction` whose disk histories change by at most ``accuracy``
-    (relative to their largest amplitude) from those of the next smaller basis, on the same steps.
+    """A run on the smallest basis of a :class:`~anisorotor.time_reduction.Reduction` whose disk histories change
+    by at most ``accuracy`` (relative to their largest amplitude) from those of the next smaller basis, on the
+    same steps.
     """
     if not (np.isfinite(accuracy) and accuracy > 0):
         raise ValueError(f"accuracy: must be a positive relative change, got {accuracy}")
@@ -628,7 +629,7 @@ def _reduced(model, o, accuracy) -> SimulationResult:
     def run(lv, h, quiet):
         if (lv, h) not in runs:
             c = comp(lv)
-            start = o["initial"] if isinstance(o["initial"], str) else _project_state(red, red.sizes[lv],
+            start = o["initial"] if isinstance(o["initial"], str) else red.project_state(red.sizes[lv],
                                                                                       o["initial"])
             runs[lv, h] = _run(c, dict(o, dt=h), start, (lambda *a: None) if quiet else None)
         return runs[lv, h]
@@ -648,18 +649,6 @@ def _reduced(model, o, accuracy) -> SimulationResult:
         t = red.basis(red.sizes[lv])
         cur.state = np.concatenate([cur.state[..., :t.shape[1]] @ t.T, cur.state[..., t.shape[1]:] @ t.T], axis=-1)
     return cur
-
-
-def _project_state(red, k, state):
-    """A full start state ``(q, q')`` ((runs,) 2 n) on the basis of size ``k`` (mass-orthogonal projection)."""
-    t = red.basis(k)
-    mt = red.full.mats["M"] @ t
-    x = np.atleast_2d(np.asarray(state, dtype=float))
-    n = t.shape[0]
-    if x.shape[-1] != 2 * n:
-        raise ValueError(f"initial: a start state needs 2 x {n} values (q, q'), got {x.shape[-1]}")
-    a = t.T @ mt
-    return np.hstack([np.linalg.solve(a, mt.T @ x[:, :n].T).T, np.linalg.solve(a, mt.T @ x[:, n:].T).T])
 
 
 def _history_change(cur: SimulationResult, prev: SimulationResult) -> np.ndarray:
@@ -694,135 +683,6 @@ def _compiled(model, compiled, gravity, unbalance) -> Compiled:
         raise ValueError(f"compiled: packed with gravity={compiled.gravity}, unbalance={compiled.unbalance}; "
                          f"asked for gravity={bool(gravity)}, unbalance={bool(unbalance)} (compile it again)")
     return compiled or compile_model(model, gravity, unbalance)
-
-
-# ------------------------------------------------------------------ reduction with error control
-#: state size above which :func:`simulate` reduces by default (that of :data:`anisorotor.floquet.REDUCE_ABOVE`)
-REDUCE_ABOVE = 100
-#: default accuracy of a reduced run: the change of the disk histories from the next smaller basis, relative
-#: to their largest amplitude
-REDUCE_ACCURACY = 1e-3
-#: the first basis holds at least this many modes, and every mode up to REDUCED_FREQUENCY x the top speed
-REDUCED_START, REDUCED_FREQUENCY = 8, 4.0
-
-
-class Reduction:
-    """A rotor's equations on a ladder of modal bases (:class:`~anisorotor.equations.reduction.ModalSpace`):
-    the lowest modes of the phase-mean equations at rest, the least damped others, and the residual static
-    responses to the unbalance, gravity, unit loads at the disks and at the coordinates the phase variation
-    touches (the bearings).  Each basis is turned so that its first coordinates are the disks' ``zeta, eta``
-    themselves (the rest vanish there): the integrator's records, clearances and peaks work unchanged.
-
-    Examples
-    --------
-    >>> from anisorotor import load_case
-    >>> rotor = load_case("friswell-5.9.1")
-    >>> red = Reduction(rotor)
-    >>> eq = red.equations(red.sizes[0])
-    >>> eq.dofs[:2], eq.n < red.space.n
-    ([(2, 'zeta'), (2, 'eta')], True)
-    """
-
-    def __init__(self, rotor):
-        from .equations.reduction import ModalSpace
-
-        eq = as_equations(rotor, "rotating")
-        if not isinstance(eq, LinearSystem):
-            raise ValueError("reduce: phase-wise condensed equations (massless anisotropic bearings) are not "
-                             "reduced for the time integration; reduce=False")
-        self.full = eq
-        self.disks = [(d.node, name) for d in rotor.disks for name in ("zeta", "eta")]
-        self.index = [eq.dofs.index(x) for x in self.disks]
-        unit = np.zeros((eq.n, len(self.index)))
-        unit[self.index, np.arange(len(self.index))] = 1.0
-        loads = np.column_stack([eq.forces[k] for k in ("f2", "f1", "g_c", "g_s")] + [unit])
-        self.space = ModalSpace(eq)
-        self._loads = self.space.modes.T @ np.hstack([loads, np.eye(eq.n)[:, self.space.varying]])
-        n, sizes, k = self.space.n, [], REDUCED_START
-        while self._chosen(k).size + self._static(self._chosen(k)).shape[1] < n:
-            sizes.append(k)
-            k = 2 * math.ceil(0.75 * k)  # x 1.5, even
-        self.sizes = sizes + [n]  # the last: every mode (exact)
-        self._eqs: dict = {}
-
-    def start(self, top_speed: float) -> int:
-        """The first level: every mode up to :data:`REDUCED_FREQUENCY` times the top speed, at least 1."""
-        need = int(np.sum(self.space.frequencies <= REDUCED_FREQUENCY * top_speed))
-        return max(1, next((j for j, k in enumerate(self.sizes) if k >= need), len(self.sizes) - 1))
-
-    def _chosen(self, k: int) -> np.ndarray:
-        """The lowest ``k`` modes and their partners (:meth:`~anisorotor.equations.reduction.ModalSpace.partners`;
-        not the least damped high ones a Floquet basis adds: they would set the step).
-        """
-        low = np.arange(min(k, self.space.n))
-        p = self.space.partner[low]
-        return np.union1d(low, p[p >= 0])
-
-    def _static(self, chosen) -> np.ndarray:
-        """Modal coordinates (n, s) of the residual static responses to the loads over the modes not chosen, as
-        the Ritz vectors of their span up to twice the highest Rayleigh frequency of one of them (their
-        near-dependent differences are the high modes again, and would set the step).
-        """
-        rest = np.setdiff1d(np.arange(self.space.n), chosen)
-        w2 = self.space.frequencies[rest] ** 2
-        if not rest.size or not np.all(w2 > 0):
-            return np.zeros((self.space.n, 0))
-        c = self._loads[rest] / w2[:, None]
-        c = c[:, np.linalg.norm(c, axis=0) > 0]
-        if not c.shape[1]:
-            return np.zeros((self.space.n, 0))
-        cap = 4.0 * float(np.max(np.sum(c * c * w2[:, None], axis=0) / np.sum(c * c, axis=0)))
-        u, sv, _ = np.linalg.svd(c, full_matrices=False)
-        u = u[:, sv > 1e-8 * sv.max()]
-        theta, y = np.linalg.eigh(u.T @ (w2[:, None] * u))
-        out = np.zeros((self.space.n, int(np.sum(theta <= cap))))
-        out[rest] = u @ y[:, theta <= cap]
-        return out
-
-    def basis(self, k: int) -> np.ndarray:
-        """The basis of size ``k`` on the full coordinates, its first columns unit at one disk coordinate each."""
-        chosen = self._chosen(k)
-        v = (self.space.modes @ np.hstack([np.eye(self.space.n)[:, chosen], self._static(chosen)])
-             if k < self.space.n else self.space.modes)
-        b = v[self.index]
-        u, sv, vt = np.linalg.svd(b)
-        if sv.min(initial=1.0) < 1e-10 * sv.max(initial=1.0):
-            raise ValueError("reduce: the basis does not move every disk on its own")
-        null = vt[b.shape[0]:].T  # zero at the disks
-        return np.hstack([v @ np.linalg.pinv(b), v @ null])
-
-    def equations(self, k: int) -> LinearSystem:
-        if k not in self._eqs:
-            from dataclasses import replace
-
-            from .equations.reduction import project
-
-            t = self.basis(k)
-            red = project(self.full, t)
-            dofs = self.disks + [(j, "mode") for j in range(t.shape[1] - len(self.disks))]
-            self._eqs[k] = replace(red, dofs=dofs)
-        return self._eqs[k]
-
-
-def _reduce_choice(model, reduce, compiled, torque) -> bool:
-    """Whether :func:`simulate` reduces: ``reduce`` True / False, or None: above :data:`REDUCE_ABOVE` states
-    for a rotor with disks, not packed already, not under a driving torque.
-    """
-    if reduce is not None and not isinstance(reduce, (bool, np.bool_)):
-        raise ValueError(f"reduce: True, False or None (by size), got {reduce!r}")
-    if reduce is False or (reduce is None and (compiled is not None or torque is not None or is_equations(model)
-                                               or not getattr(model, "disks", None))):
-        return False
-    why = ("a packed model (compiled=) is integrated as packed" if compiled is not None else
-           "a driving torque takes the shaft forces at the disks, which a reduced model does not keep"
-           if torque is not None else "it needs a rotor with disks (their response is what is controlled)"
-           if is_equations(model) or not getattr(model, "disks", None) else None)
-    if why is not None:
-        raise ValueError(f"reduce: {why}; reduce=False")
-    if reduce:
-        return True
-    eq = as_equations(model, "rotating")
-    return isinstance(eq, LinearSystem) and 2 * eq.n > REDUCE_ABOVE
 
 
 @dataclass
