@@ -4,7 +4,7 @@ The rotor of benchmarks/large_periodic.py (a 1.5 m flatted distributed shaft on 
 three 15 kg disks), at ``SIZES`` elements.  One BLAS thread.
 
 * Harmonic balance (``steady_state``'s solve, one speed, H = 8): the full equations on sparse blocks
-  (:class:`~anisorotor.response.SparseHarmonics`, one sparse LU) against the dense Hill blocks the package used
+  (:class:`~anisorotor.hill.SparseHarmonics`, one sparse LU) against the dense Hill blocks the package used
   before (reference, timed at ``DENSE_AT`` elements only: minutes beyond).  A modal reduction cannot beat the
   sparse solve: its modal space alone (one dense ``eigh``) is timed beside it.
 * ``simulate`` at 300 rad/s for ``REVS`` revolutions, RK4: reduced by default (basis grown to 1e-3 on the disk
@@ -30,7 +30,7 @@ from large_periodic import build  # noqa: E402
 from anisorotor.equations import as_equations  # noqa: E402
 from anisorotor.equations.reduction import ModalSpace  # noqa: E402
 from anisorotor.hill import HillSystem  # noqa: E402
-from anisorotor.response import SparseHarmonics, harmonic_balance  # noqa: E402
+from anisorotor.response import harmonic_balance  # noqa: E402
 from anisorotor.simulate import compile_model, simulate  # noqa: E402
 
 SPEED, REVS, H, DENSE_AT = 300.0, 5, 8, 50
@@ -44,11 +44,11 @@ def _timed(f):
 
 def balance(n):
     eq = as_equations(build(n), "rotating")
-    t_sparse, q = _timed(lambda: harmonic_balance(SparseHarmonics(eq), eq.forces, SPEED, H))
+    t_sparse, q = _timed(lambda: harmonic_balance(HillSystem(eq), eq.forces, SPEED, H))
     t_space, _ = _timed(lambda: ModalSpace(eq))
     line = f"{n:5d} el, {eq.n:5d} dof: sparse balance {t_sparse:7.3f} s; modal space alone {t_space:7.2f} s"
     if n <= DENSE_AT:
-        t_dense, qd = _timed(lambda: harmonic_balance(HillSystem(eq), eq.forces, SPEED, H))
+        t_dense, qd = _timed(lambda: harmonic_balance(HillSystem(eq, exact=False), eq.forces, SPEED, H))
         line += (f"; dense Hill blocks {t_dense:7.2f} s ({t_dense / t_sparse:.0f}x), agree to "
                  f"{np.abs(q - qd).max() / np.abs(qd).max():.1e}")
     print(line, flush=True)

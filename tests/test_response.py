@@ -140,10 +140,11 @@ def test_sparse_harmonic_balance_equals_the_hill_blocks():
     """Two routes to one balance: sparse Fourier parts of the exact phase parts against the sampled Hill blocks."""
     from anisorotor.equations import as_equations
     from anisorotor.hill import HillSystem
-    from anisorotor.response import SparseHarmonics, harmonic_balance
+    from anisorotor.response import harmonic_balance
 
     eq = as_equations(load_case("flexible3-mu03", LARGE[:2]), "rotating")
-    sh, hs = SparseHarmonics(eq), HillSystem(eq)
+    sh, hs = HillSystem(eq), HillSystem(eq, exact=False)
+    assert sh.sparse is not None and hs.sparse is None
     for w in (40.0, 90.0):
         a, b = harmonic_balance(sh, eq.forces, w, 8), harmonic_balance(hs, eq.forces, w, 8)
         assert np.abs(a - b).max() <= 1e-10 * np.abs(b).max()

@@ -50,7 +50,7 @@ from scipy.optimize import linear_sum_assignment
 from .equations import as_equations
 from .scanning import RHO_TOL, outside_unit_circle
 
-__all__ = ["hill", "HillResult", "HillSystem", "N_START", "COEFF_TOL"]
+__all__ = ["hill", "HillResult", "HillSystem", "SparseHarmonics", "N_START", "COEFF_TOL"]
 
 #: first truncation tried (harmonics -N..N)
 N_START = 4
@@ -65,6 +65,115 @@ MAX_SAMPLES = 1024
 _KEYS = ("M", "D0", "D1", "K0", "K1", "K2")
 
 
+class SparseHarmonics:
+    """The Fourier coefficients of equations whose phase parts are exact (:class:`~anisorotor.equations.LinearSystem`:
+    bearings with mass, a distributed shaft), as scipy.sparse matrices: ``X_0 = X``, ``X_(+-k) = (Xc -+ i Xs) / 2``
+    for each part ``Xc cos(r k phi) + Xs sin(r k phi)``, ``r = 2 pi / period``; harmonics whose every matrix is
+    below :data:`COEFF_TOL` of the largest mean coefficient are dropped.  What :class:`HillSystem` takes its
+    harmonics from where the parts are exact (sampling and transforming the phase dependence is for the
+    phase-wise condensed equations), and what the harmonic balance
+    (:func:`anisorotor.response.harmonic_balance`) and the sparse Hill solver assemble from without a dense
+    matrix.  Equations with a switching part (a Gasch crack) or a phase dependence that is not exact raise
+    ValueError.
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> from anisorotor.equations import as_equations
+    >>> rotor = load_case("flexible3-mu03", ['model.shaft="distributed"', "material.density=7800"])
+    >>> sh = SparseHarmonics(as_equations(rotor, "rotating"))
+    >>> sh.n, sh.bandwidth, sh.order
+    (12, 1, 2)
+    """
+
+    def __init__(self, eq):
+        import scipy.sparse as sp
+
+        from .equations import LinearSystem, phase
+
+        if not isinstance(eq, LinearSystem):
+            raise ValueError("hill: phase-wise condensed equations have no exact sparse Fourier series")
+        self.order = int(round(2.0 * np.pi / float(eq.phase_period)))
+        self.n, self.dofs = eq.n, eq.dofs
+        self.parts = {}
+        for base in _KEYS:
+            d = {0: sp.csr_matrix(eq.mats[base], dtype=complex)}
+            for key in phase.parts(eq.mats, base):
+                _, order, kind, gate = phase.parse(key)
+                if gate is not None or order % self.order:
+                    raise ValueError("hill: a switching part has no finite Fourier series")
+                x = sp.csr_matrix(eq.mats[key], dtype=complex)
+                k, c = order // self.order, (0.5 if kind == "c" else -0.5j)
+                d[k] = d.get(k, 0) + c * x
+                d[-k] = d.get(-k, 0) + np.conj(c) * x
+            self.parts[base] = d
+        def largest(x):
+            return float(abs(x).max()) if x.nnz else 0.0
+
+        scale = max(largest(d[0]) for d in self.parts.values()) or 1.0
+        for d in self.parts.values():
+            for k in [k for k in d if k and largest(d[k]) <= COEFF_TOL * scale]:
+                del d[k]
+        self.bandwidth = max(abs(k) for d in self.parts.values() for k in d)
+
+    def dense(self) -> dict:
+        """For each coefficient: (2B + 1, n, n) complex, harmonics ``-B..B`` (:attr:`HillSystem.parts`)."""
+        b = self.bandwidth
+        out = {}
+        for key, d in self.parts.items():
+            x = np.zeros((2 * b + 1, self.n, self.n), complex)
+            for k, v in d.items():
+                x[k + b] = v.toarray()
+            out[key] = x
+        return out
+
+    def _block(self, k: int, coefficients):
+        """``sum c X_k`` over ``(key, c)`` (None where no such harmonic)."""
+        a = None
+        for key, c in coefficients:
+            if k in self.parts[key] and c != 0:
+                a = c * self.parts[key][k] if a is None else a + c * self.parts[key][k]
+        return a
+
+    def balance(self, speed: float, harmonics: int):
+        """The harmonic balance matrix (sparse CSC, ``n (2H + 1)``) of :mod:`anisorotor.response`."""
+        import scipy.sparse as sp
+
+        h = int(harmonics)
+        blocks: list[list] = [[None] * (2 * h + 1) for _ in range(2 * h + 1)]
+        for m in range(-h, h + 1):
+            for k in range(-self.bandwidth, self.bandwidth + 1):
+                mp = m - self.order * k
+                if -h <= mp <= h:
+                    w = mp * speed
+                    blocks[m + h][mp + h] = self._block(k, (("M", -w * w), ("D0", 1j * w), ("D1", 1j * w * speed),
+                                                            ("K0", 1.0), ("K1", speed), ("K2", speed * speed)))
+        return sp.bmat(blocks, format="csc", dtype=complex)
+
+    def pencil(self, speed: float, truncation: int):
+        """The sparse companion pencil ``(A, B)`` of the Hill eigenproblem (:meth:`HillSystem.matrices`)."""
+        import scipy.sparse as sp
+
+        n, b, big_n = self.n, self.bandwidth, int(truncation)
+        size, w = 2 * big_n + 1, self.order * speed
+        mh: list[list] = [[None] * size for _ in range(size)]
+        dh: list[list] = [[None] * size for _ in range(size)]
+        ch: list[list] = [[None] * size for _ in range(size)]
+        for k in range(-big_n, big_n + 1):
+            for j in range(max(-big_n, k - b), min(big_n, k + b) + 1):
+                h = k - j
+                mh[k + big_n][j + big_n] = self._block(h, (("M", 1.0),))
+                dh[k + big_n][j + big_n] = self._block(h, (("D0", 1.0), ("D1", speed), ("M", 1j * j * w)))
+                ch[k + big_n][j + big_n] = self._block(h, (("K0", 1.0), ("K1", speed), ("K2", speed * speed)))
+        dim = n * size  # every diagonal block is there (the mean coefficients): bmat knows every size
+        m_h, d_h, c_h = (sp.bmat(x, format="csc", dtype=complex) for x in (mh, dh, ch))
+        eye = sp.identity(dim, format="csc", dtype=complex)
+        shift = sp.diags(np.repeat(-1j * w * np.arange(-big_n, big_n + 1), n), format="csc")
+        zero = sp.csc_matrix((dim, dim), dtype=complex)
+        a = sp.bmat([[shift, eye], [-c_h, -d_h]], format="csc")
+        return a, sp.bmat([[eye, zero], [zero, m_h]], format="csc")
+
+
 class HillSystem:
     """A rotor (or periodic equations) prepared for Hill's method: Fourier coefficients of its parts.
 
@@ -74,16 +183,33 @@ class HillSystem:
         For each of ``M, D0, D1, K0, K1, K2``: (2B + 1, n, n) complex, harmonics ``-B..B`` of ``e^(2 i k phi)``.
     bandwidth : int
         ``B``: the highest harmonic kept (1 for parts affine in ``cos 2phi, sin 2phi``).
+    sparse : SparseHarmonics or None
+        The exact harmonics where the phase parts are exact (``exact=True``, the default), the sparse Hill
+        solver's and the harmonic balance's; None where they are sampled on ``samples`` phases and
+        transformed (the phase-wise condensed equations, or ``exact=False``).
     n_state : int
         Number of Floquet exponents (``2 n`` less the massless damped bearing coordinates).
     """
 
-    def __init__(self, model, frame: str | None = None, samples: int = 64):
+    def __init__(self, model, frame: str | None = None, samples: int = 64, exact: bool = True):
         self.equations = as_equations(model, frame)
         self.frame = self.equations.frame
         #: the period in phi (pi, or 2 pi with a breathing crack); the harmonics are of e^(i r k phi), r = 2 pi / it
         self.phase_period = float(self.equations.phase_period)
         self.order = int(round(2.0 * np.pi / self.phase_period))
+        #: the exact sparse harmonics (:class:`SparseHarmonics`) where the phase parts are exact, else None
+        self.sparse = None
+        self._parts = None
+        if exact:
+            try:
+                self.sparse = SparseHarmonics(self.equations)
+            except ValueError:  # condensed phase by phase, or switching: sampled below
+                pass
+        if self.sparse is not None:
+            pm = self.equations.at_phase(np.array([0.0]))
+            self.dofs, self.n, self.n_state = pm.dofs, pm.n, pm.n_state
+            self.bandwidth = self.sparse.bandwidth
+            return
         while True:  # sample finer until the top half of the harmonics is negligible (a rational phase dependence)
             raw, scale, tail, pm = self._sampled(samples)
             if tail <= 1e-10 * scale or 2 * samples > MAX_SAMPLES:
@@ -100,7 +226,15 @@ class HillSystem:
         self.bandwidth = int(keep.max()) if keep.size else 0
         b = self.bandwidth
         order = np.r_[np.arange(-b, 0) % samples, np.arange(0, b + 1)]
-        self.parts = {k: raw[k][order] for k in _KEYS}
+        self._parts = {k: raw[k][order] for k in _KEYS}
+
+    @property
+    def parts(self) -> dict:
+        """For each of ``M, D0, D1, K0, K1, K2``: (2B + 1, n, n) complex (dense; made once where exact)."""
+        if self._parts is None:
+            assert self.sparse is not None  # sampled harmonics are made in __init__
+            self._parts = self.sparse.dense()
+        return self._parts
 
     def _sampled(self, samples: int):
         """Fourier coefficients (wrapped, ``k = 0..samples-1``) of each coefficient on ``samples`` phases, the
@@ -125,6 +259,9 @@ class HillSystem:
     def matrices(self, speed: float, truncation: int, sparse: bool = False):
         """The companion pencil ``(A, B)`` of the Hill eigenproblem, size ``2 n (2N + 1)``."""
         import scipy.sparse as sp
+
+        if sparse and self.sparse is not None:  # no dense block of a large model
+            return self.sparse.pencil(speed, truncation)
 
         m, d, c = self.blocks(speed)
         n, b, N = self.n, self.bandwidth, int(truncation)

@@ -41,75 +41,12 @@ from .hill import HillSystem, hill
 from .scanning import RHO_TOL, outside_unit_circle
 from .simulate import harmonic_table, one_sided
 
-__all__ = ["steady_state", "SteadyStateResult", "H_START", "harmonic_balance", "SparseHarmonics"]
+__all__ = ["steady_state", "SteadyStateResult", "H_START", "harmonic_balance"]
 
 #: first truncation (harmonics of phi, -H..H)
 H_START = 4
 _H_MAX = 256
 _PEAK_POINTS = 2048
-
-
-class SparseHarmonics:
-    """The Fourier coefficients of equations whose phase parts are exact (:class:`~anisorotor.equations.LinearSystem`:
-    bearings with mass, a distributed shaft), as scipy.sparse matrices: ``X_0 = X``, ``X_(+-k) = (Xc -+ i Xs) / 2``
-    for each part ``Xc cos(r k phi) + Xs sin(r k phi)``, ``r = 2 pi / period``.  What
-    :func:`harmonic_balance` assembles from without a dense matrix (a 500-element rotor: 0.15 s a solve, where
-    the dense :class:`~anisorotor.hill.HillSystem` blocks take minutes).
-
-    Examples
-    --------
-    >>> from anisorotor import load_case
-    >>> from anisorotor.equations import as_equations
-    >>> rotor = load_case("flexible3-mu03", ['model.shaft="distributed"', "material.density=7800"])
-    >>> sh = SparseHarmonics(as_equations(rotor, "rotating"))
-    >>> sh.n, sh.bandwidth, sh.order
-    (12, 1, 2)
-    """
-
-    _KEYS = ("M", "D0", "D1", "K0", "K1", "K2")
-
-    def __init__(self, eq):
-        import scipy.sparse as sp
-
-        from .equations import phase
-
-        if not isinstance(eq, LinearSystem):
-            raise ValueError("response: phase-wise condensed equations have no exact sparse Fourier series")
-        self.order = int(round(2.0 * np.pi / float(eq.phase_period)))
-        self.n, self.dofs = eq.n, eq.dofs
-        self.parts = {}
-        for base in self._KEYS:
-            d = {0: sp.csr_matrix(eq.mats[base], dtype=complex)}
-            for key in phase.parts(eq.mats, base):
-                _, order, kind, gate = phase.parse(key)
-                if gate is not None or order % self.order:
-                    raise ValueError("response: a switching part has no finite Fourier series")
-                x = sp.csr_matrix(eq.mats[key], dtype=complex)
-                k, c = order // self.order, (0.5 if kind == "c" else -0.5j)
-                d[k] = d.get(k, 0) + c * x
-                d[-k] = d.get(-k, 0) + np.conj(c) * x
-            self.parts[base] = d
-        self.bandwidth = max(abs(k) for d in self.parts.values() for k in d)
-
-    def matrix(self, speed: float, harmonics: int):
-        """The balance matrix (sparse CSC, ``n (2H + 1)``) of the module notes."""
-        import scipy.sparse as sp
-
-        h, p = int(harmonics), self.parts
-        blocks = [[None] * (2 * h + 1) for _ in range(2 * h + 1)]
-        for m in range(-h, h + 1):
-            for k in range(-self.bandwidth, self.bandwidth + 1):
-                mp = m - self.order * k
-                if not -h <= mp <= h:
-                    continue
-                w = mp * speed
-                a = None
-                for key, c in (("M", -w * w), ("D0", 1j * w), ("D1", 1j * w * speed), ("K0", 1.0), ("K1", speed),
-                               ("K2", speed * speed)):
-                    if k in p[key] and c != 0:
-                        a = c * p[key][k] if a is None else a + c * p[key][k]
-                blocks[m + h][mp + h] = a
-        return sp.bmat(blocks, format="csc", dtype=complex)
 
 
 def _loads(forces, speed, n, h, gravity, unbalance):
@@ -125,15 +62,15 @@ def _loads(forces, speed, n, h, gravity, unbalance):
 def harmonic_balance(hs, forces: dict, speed: float, harmonics: int, gravity: bool = True,
                      unbalance: bool = True) -> np.ndarray:
     """Rotating-frame coefficients ``Q`` (2H + 1, n) of ``e^(i m phi)``, ``m = -H..H`` (module notes); ``hs`` a
-    :class:`SparseHarmonics` (sparse blocks) or a :class:`~anisorotor.hill.HillSystem` (dense blocks).
+    :class:`~anisorotor.hill.HillSystem`: sparse blocks where its harmonics are exact (``hs.sparse``), else dense.
     """
     import scipy.sparse as sp
     import scipy.sparse.linalg as sla
 
     n, h = hs.n, int(harmonics)
     rhs = _loads(forces, speed, n, h, gravity, unbalance).ravel()
-    if isinstance(hs, SparseHarmonics):
-        return np.asarray(sla.spsolve(hs.matrix(speed, h), rhs)).reshape(2 * h + 1, n)
+    if hs.sparse is not None:
+        return np.asarray(sla.spsolve(hs.sparse.balance(speed, h), rhs)).reshape(2 * h + 1, n)
     m_k, d_k, c_k = hs.blocks(speed)
     b, size = hs.bandwidth, 2 * h + 1
     rows, cols, vals = [], [], []
@@ -369,7 +306,7 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
     if not nodes:
         raise ValueError("disks: the steady state of the disks needs at least one disk")
     try:
-        hs = _harmonics(eq)
+        hs = HillSystem(eq)
     except ValueError as err:  # a switching crack: no finite Fourier series for the balance
         reason = str(err).split(": ", 1)[-1].split("): ")[0]
         raise ValueError(f"response: {reason}); the harmonic balance needs a finite Fourier series: use "
@@ -386,14 +323,6 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
     res = _assemble(speeds, stable, rho, nodes, sols, orders, hs.bandwidth, gravity, unbalance)
     res.basis, res.reduction_estimate = basis, estimate
     return res
-
-
-def _harmonics(eq):
-    """Sparse Fourier coefficients where the phase parts are exact, else the dense Hill harmonics."""
-    try:
-        return SparseHarmonics(eq)
-    except ValueError:
-        return HillSystem(eq)
 
 
 def _solve(hs, forces, rows, speed, harmonics, gravity, unbalance, rtol):
