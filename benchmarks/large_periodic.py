@@ -23,7 +23,10 @@ Timed (one BLAS thread; the compiled kernel runs the speeds on every core, as in
 Accuracy: the spectral radius at ``REF_SPEEDS`` (stable, unstable, stable) against the unreduced
 monodromy itself (``reduce=False``, new step rule at 1e-7, the grid streamed) -- the slow reference,
 computed once -- where it is affordable (``--reference-elements``; default 50: at 200 elements it takes
-hours a speed) and, at every size, against the basis two sizes larger (the estimate's honesty).  The last
+hours a speed); at every size against the unreduced equations by a second route, the sparse Hill solver
+(``vs Hill``: the unreduced multiplier of the reduced dominant one, harmonics -32..32; at the stable speeds
+the dominant multiplier is an undamped high mode's, which the bearings hardly move, found from the modal
+space's estimate of its exponent); and against the basis two sizes larger (the estimate's honesty).  The last
 line, ``speedup:``, is the smallest ratio of the 200-element scan (the issue's target: the scan in under
 a minute).  A last table times the kernel: compiled with BLAS products against its own loops and numpy's
 stacks, on the reduced equations of the 200-element rotor.
@@ -95,6 +98,38 @@ def unreduced_error(full: Floquet, fq, speeds):
     return float(np.max(np.abs(red.spectral_radius - ref.spectral_radius))), ref
 
 
+def hill_error(rotor, fq, speeds, truncation: int = 32):
+    """Largest |rho_reduced - |mu|| at ``speeds``, ``mu`` the unreduced equations' multiplier of the reduced
+    dominant one, by the sparse Hill solver (:func:`anisorotor.hill.hill`, harmonics -32..32, its change from
+    -16..16 printed): a second, unreduced route.  The shift is the reduced dominant exponent, moved by a
+    multiple of the base frequency to the copy nearest the modal space's estimate of its mode (the central
+    copy, which Hill's selection keeps).  It checks that the reduced dominant multiplier is one of the
+    unreduced equations', not that no other is larger (the module notes).
+    """
+    from anisorotor.hill import hill
+
+    red = fq.multipliers(speeds, accuracy=ACCURACY)
+    space = fq.reduction.space
+    worst, change = 0.0, 0.0
+    for i, w in enumerate(speeds):
+        mu = red.values[i][np.argmax(np.abs(red.values[i]))]
+        period = fq.phase_period / w
+        base = 2.0 * np.pi / period
+        lam = np.log(complex(mu)) / period
+        est = space.exponents(np.array([w]), np.arange(space.n))[0]
+        near = est[np.argmin(np.abs(np.exp((est - lam) * period) - 1.0))]
+        shift = lam + 1j * base * np.round((near.imag - lam.imag) / base)
+        found = []
+        for n in (truncation // 2, truncation):
+            h = hill(rotor, w, solver="sparse", shifts=[shift], k=8, truncation=n, check=False)
+            if not h.exponents.size:
+                return float("nan"), float("nan")
+            found.append(abs(h.multipliers[np.argmin(np.abs(h.multipliers - mu))]))
+        worst = max(worst, abs(found[1] - red.spectral_radius[i]))
+        change = max(change, abs(found[1] - found[0]))
+    return worst, change
+
+
 def larger_basis_error(fq, speeds):
     """Largest |rho_reported - rho of the basis two sizes larger| at ``speeds`` (same steps)."""
     red = fq.multipliers(speeds, accuracy=ACCURACY)
@@ -138,7 +173,7 @@ def main():
     print(f"Floquet scan, {n_speeds} speeds {speeds[0]:g}..{speeds[-1]:g} rad/s, accuracy {ACCURACY:g}, "
           f"twist {args.twist:g} deg; reference speeds {', '.join(f'{w:g}' for w in REF_SPEEDS)} rad/s")
     print(f"{'elements':>8} {'states':>6} {'scan [s]':>9} {'basis':>7} {'steps':>9} {'red. est':>9} "
-          f"{'vs unreduced':>12} {'vs larger':>10} {'old rule [s]':>13} {'ratio':>8} {'new rule [s]':>13} "
+          f"{'vs unreduced':>12} {'vs Hill':>8} {'vs larger':>10} {'old rule [s]':>13} {'ratio':>8} {'new rule [s]':>13} "
           f"{'ratio':>7}")
     ratios = {}
     for n in sizes:
@@ -146,6 +181,7 @@ def main():
         t_scan, (fq, res) = best_time(lambda: scan(rotor, speeds), 1)
         t_old, t_new, full, n_old = references(rotor, speeds, res)
         err_big, big = larger_basis_error(fq, REF_SPEEDS)
+        err_hill, hill_change = hill_error(rotor, fq, REF_SPEEDS)
         err_full = "n/a"
         if n in ref_sizes:
             e, ref = unreduced_error(full, fq, REF_SPEEDS)
@@ -156,10 +192,11 @@ def main():
             fq_kernel = fq
         print(f"{n:8d} {fq.n_state:6d} {t_scan:9.2f} {int(res.basis.min()):3d}-{int(res.basis.max()):<3d} "
               f"{int(np.median(res.steps)):4d}/{int(res.steps.max()):<4d} {res.reduction_estimate.max():9.1e} "
-              f"{err_full:>12} {err_big:10.1e} {t_old:13.3g} {t_old / t_scan:8.2g} {t_new:13.3g} "
+              f"{err_full:>12} {err_hill:8.1e} {err_big:10.1e} {t_old:13.3g} {t_old / t_scan:8.2g} {t_new:13.3g} "
               f"{t_new / t_scan:7.1f}", flush=True)
         print(f"         rho at the reference speeds {', '.join(f'{x:.9f}' for x in larger_rho(fq))}"
               + (f"; unreduced {rho_ref}" if n in ref_sizes else "")
+              + f"; unreduced sparse Hill: its change from N = 16 to 32 {hill_change:.1e}"
               + f"; larger basis: {big} coordinates; old rule up to {n_old} steps a period; "
               f"unstable at {int(np.sum(res.spectral_radius > 1 + 1e-6))} of {n_speeds} speeds", flush=True)
     kernel_table(fq_kernel, speeds)
