@@ -24,9 +24,9 @@ Accuracy: the spectral radius at ``REF_SPEEDS`` (stable, unstable, stable) again
 monodromy itself (``reduce=False``, new step rule at 1e-7, the grid streamed) -- the slow reference,
 computed once -- where it is affordable (``--reference-elements``; default 50: at 200 elements it takes
 hours a speed); at every size against the unreduced equations by a second route, the sparse Hill solver
-(``vs Hill``: the unreduced multiplier of the reduced dominant one, harmonics -32..32; at the stable speeds
-the dominant multiplier is an undamped high mode's, which the bearings hardly move, found from the modal
-space's estimate of its exponent); and against the basis two sizes larger (the estimate's honesty).  The last
+(``vs Hill``, at the unstable reference speed: the unreduced multiplier of the reduced dominant one,
+harmonics -32..32; :func:`hill_error` says why not at the stable ones); and against the basis two sizes
+larger (the estimate's honesty).  The last
 line, ``speedup:``, is the smallest ratio of the 200-element scan (the issue's target: the scan in under
 a minute).  A last table times the kernel: compiled with BLAS products against its own loops and numpy's
 stacks, on the reduced equations of the 200-element rotor.
@@ -99,12 +99,15 @@ def unreduced_error(full: Floquet, fq, speeds):
 
 
 def hill_error(rotor, fq, speeds, truncation: int = 32):
-    """Largest |rho_reduced - |mu|| at ``speeds``, ``mu`` the unreduced equations' multiplier of the reduced
-    dominant one, by the sparse Hill solver (:func:`anisorotor.hill.hill`, harmonics -32..32, its change from
-    -16..16 printed): a second, unreduced route.  The shift is the reduced dominant exponent, moved by a
-    multiple of the base frequency to the copy nearest the modal space's estimate of its mode (the central
-    copy, which Hill's selection keeps).  It checks that the reduced dominant multiplier is one of the
-    unreduced equations', not that no other is larger (the module notes).
+    """Largest |rho_reduced - |mu|| at the unstable ones of ``speeds``, ``mu`` the unreduced equations'
+    multiplier of the reduced dominant one, by the sparse Hill solver (:func:`anisorotor.hill.hill`, harmonics
+    -32..32, its change from -16..16 returned too): a second, unreduced route.  The shift is the reduced
+    dominant exponent, moved by a multiple of the base frequency to the copy nearest the modal space's
+    estimate of a mode (the central copy, which Hill's selection keeps).  It checks that the reduced dominant
+    multiplier is one of the unreduced equations', not that no other is larger.  Stable speeds are left out:
+    there the dominant multiplier is an undamped mode of 3e5 rad/s and more, one of hundreds within 1e-8 of
+    the unit circle, whose copy cannot be told from the folded exponent (at 50 elements, 300 rad/s, the
+    nearest mode's copy gave another multiplier, 2.6e-3 away).
     """
     from anisorotor.hill import hill
 
@@ -112,6 +115,8 @@ def hill_error(rotor, fq, speeds, truncation: int = 32):
     space = fq.reduction.space
     worst, change = 0.0, 0.0
     for i, w in enumerate(speeds):
+        if red.spectral_radius[i] <= 1.0 + 1e-6:
+            continue
         mu = red.values[i][np.argmax(np.abs(red.values[i]))]
         period = fq.phase_period / w
         base = 2.0 * np.pi / period
@@ -173,8 +178,8 @@ def main():
     print(f"Floquet scan, {n_speeds} speeds {speeds[0]:g}..{speeds[-1]:g} rad/s, accuracy {ACCURACY:g}, "
           f"twist {args.twist:g} deg; reference speeds {', '.join(f'{w:g}' for w in REF_SPEEDS)} rad/s")
     print(f"{'elements':>8} {'states':>6} {'scan [s]':>9} {'basis':>7} {'steps':>9} {'red. est':>9} "
-          f"{'vs unreduced':>12} {'vs Hill':>8} {'vs larger':>10} {'old rule [s]':>13} {'ratio':>8} {'new rule [s]':>13} "
-          f"{'ratio':>7}")
+          f"{'vs unreduced':>12} {'vs Hill':>8} {'vs larger':>10} {'old rule [s]':>13} {'ratio':>8} "
+          f"{'new rule [s]':>13} {'ratio':>7}")
     ratios = {}
     for n in sizes:
         rotor = build(n, args.twist)
