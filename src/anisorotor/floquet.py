@@ -72,7 +72,7 @@ import scipy.linalg
 
 from ._floquet_kernels import monodromy as _monodromy_kernel
 from .equations import as_equations
-from .equations.reduction import ModalSpace, project
+from .equations.reduction import REDUCE_ABOVE, ModalSpace, project
 from .modal import natural_frequencies
 from .scanning import RHO_TOL, boundary, growing, intervals_from_mask, outside_unit_circle
 from .stability import ChartResult, StabilityResult
@@ -116,8 +116,6 @@ def steps_per_period(w_max: float, speed, accuracy: float = ACCURACY):
     return np.ceil(_MIN_STEPS * 2.0 ** (np.maximum(k, 0) / 4.0)).astype(int)
 
 
-#: state size above which :func:`prepare` (and so :func:`floquet` and the scans) reduces by default
-REDUCE_ABOVE = 100
 #: the a-priori rule of the fastest mode is used where it asks for at most this many steps; beyond, the
 #: steps are chosen a posteriori from the accuracy (module notes)
 PRIOR_LIMIT = 128

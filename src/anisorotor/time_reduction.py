@@ -3,7 +3,7 @@
 A rotor's equations are projected on a ladder of bases: the lowest modes of the phase-mean equations
 at rest (:class:`~anisorotor.equations.reduction.ModalSpace`) with their partners, and the residual static
 responses to the loads (unbalance, gravity, unit loads at the disks and where the phase variation acts),
-kept as Ritz vectors only up to four times the highest Rayleigh frequency of one of them: an explicit
+kept as Ritz vectors only up to twice the highest Rayleigh frequency of one of them: an explicit
 integrator's step is set by the fastest coordinate, and the near-dependent differences of static vectors
 are the mesh's high modes again.  The least damped high modes a Floquet basis adds are left out for the
 same reason.  Each basis is turned so that its first coordinates are the disks' ``zeta, eta``: the
@@ -18,11 +18,10 @@ import math
 import numpy as np
 
 from .equations import LinearSystem, as_equations, is_equations
+from .equations.reduction import REDUCE_ABOVE
 
 __all__ = ["Reduction", "reduce_choice", "REDUCE_ABOVE", "REDUCE_ACCURACY"]
 
-#: state size above which :func:`simulate` reduces by default (that of :data:`anisorotor.floquet.REDUCE_ABOVE`)
-REDUCE_ABOVE = 100
 #: default accuracy of a reduced run: the change of the disk histories from the next smaller basis, relative
 #: to their largest amplitude
 REDUCE_ACCURACY = 1e-3
@@ -32,10 +31,11 @@ REDUCED_START, REDUCED_FREQUENCY = 8, 4.0
 
 class Reduction:
     """A rotor's equations on a ladder of modal bases (:class:`~anisorotor.equations.reduction.ModalSpace`):
-    the lowest modes of the phase-mean equations at rest, the least damped others, and the residual static
-    responses to the unbalance, gravity, unit loads at the disks and at the coordinates the phase variation
-    touches (the bearings).  Each basis is turned so that its first coordinates are the disks' ``zeta, eta``
-    themselves (the rest vanish there): the integrator's records, clearances and peaks work unchanged.
+    the lowest modes of the phase-mean equations at rest with their partners (not the least damped high ones
+    a Floquet basis adds: they would set the step), and the residual static responses to the unbalance,
+    gravity, unit loads at the disks and at the coordinates the phase variation touches (the bearings).  Each
+    basis is turned so that its first coordinates are the disks' ``zeta, eta`` themselves (the rest vanish
+    there): the integrator's records, clearances and peaks work unchanged.
 
     Examples
     --------

@@ -32,9 +32,13 @@ from . import phase
 from .frames import pair_skew
 from .system import COEFFICIENTS, LinearSystem, PhaseMatrices, phase_value
 
-__all__ = ["massless_sets", "needs_phase_condensation", "condense", "static_condensation",
+__all__ = ["REDUCE_ABOVE", "massless_sets", "needs_phase_condensation", "condense", "static_condensation",
            "modal_reduction", "modal_basis", "isotropic_part", "truncation_error", "projected", "project",
            "phase_mean", "ModalSpace"]
+
+#: state size above which the analyses of large models reduce by default (Floquet,
+#: :func:`anisorotor.floquet.prepare`; time integration, :mod:`anisorotor.time_reduction`)
+REDUCE_ABOVE = 100
 
 
 
