@@ -24,9 +24,10 @@ Accuracy: the spectral radius at ``REF_SPEEDS`` (stable, unstable, stable) again
 monodromy itself (``reduce=False``, new step rule at 1e-7, the grid streamed) -- the slow reference,
 computed once -- where it is affordable (``--reference-elements``; default 50: at 200 elements it takes
 hours a speed); at every size against the unreduced equations by a second route, the sparse Hill solver
-(``vs Hill``, at the unstable reference speed: the unreduced multiplier of the reduced dominant one,
-harmonics -32..32; :func:`hill_error` says why not at the stable ones); and against the basis two sizes
-larger (the estimate's honesty).  The last
+(``vs Hill``: the unreduced multiplier nearest the reduced dominant one, harmonics -32..32; at the stable
+speeds the dominant one is an undamped high mode's, which the bearings hardly move, one of the basis or a
+left-out mode's estimate, and Hill is asked near that mode's unfolded exponent, :func:`_hill_shift`); and
+against the basis two sizes larger (the estimate's honesty).  The last
 line, ``speedup:``, is the smallest ratio of the 200-element scan (the issue's target: the scan in under
 a minute).  A last table times the kernel: compiled with BLAS products against its own loops and numpy's
 stacks, on the reduced equations of the 200-element rotor.
@@ -98,41 +99,50 @@ def unreduced_error(full: Floquet, fq, speeds):
     return float(np.max(np.abs(red.spectral_radius - ref.spectral_radius))), ref
 
 
+def _hill_shift(fq, red, i, w):
+    """The reduced dominant multiplier at speed ``i`` and an exponent to look for it near in Hill's spectrum:
+    the unfolded exponent of its estimate where it is a left-out mode's (the modal space's one- or two-mode
+    estimate), else the reduced exponent moved by a multiple of the base frequency to the copy nearest the
+    modal space's estimate of one of the basis's modes (the central copy, which Hill's selection keeps); and
+    which of the two.
+    """
+    r = fq.reduction
+    mu = red.values[i][np.argmax(np.abs(red.values[i]))]
+    period = fq.phase_period / w
+    k = next((k for k in r.sizes if r.engine(k).n_state // 2 == red.basis[i]), None)
+    if k is not None and k < r.space.n:
+        left = r.space.exponents(np.array([w]), r.space.omitted(k))[0]
+        j = np.argmin(np.abs(np.exp(left * period) - mu))
+        if abs(np.exp(left[j] * period) - mu) <= 1e-12:
+            return mu, left[j], "left out"
+    base = 2.0 * np.pi / period
+    lam = np.log(complex(mu)) / period
+    est = r.space.exponents(np.array([w]), r.space.selected(k) if k is not None and k < r.space.n
+                            else np.arange(r.space.n))[0]  # the estimates of the basis's own modes
+    near = est[np.argmin(np.abs(np.exp((est - lam) * period) - 1.0))]
+    return mu, lam + 1j * base * np.round((near.imag - lam.imag) / base), "reduced"
+
+
 def hill_error(rotor, fq, speeds, truncation: int = 32):
-    """Largest |rho_reduced - |mu|| at the unstable ones of ``speeds``, ``mu`` the unreduced equations'
-    multiplier of the reduced dominant one, by the sparse Hill solver (:func:`anisorotor.hill.hill`, harmonics
-    -32..32, its change from -16..16 returned too): a second, unreduced route.  The shift is the reduced
-    dominant exponent, moved by a multiple of the base frequency to the copy nearest the modal space's
-    estimate of a mode (the central copy, which Hill's selection keeps).  It checks that the reduced dominant
-    multiplier is one of the unreduced equations', not that no other is larger.  Stable speeds are left out:
-    there the dominant multiplier is an undamped mode of 3e5 rad/s and more, one of hundreds within 1e-8 of
-    the unit circle, whose copy cannot be told from the folded exponent (at 50 elements, 300 rad/s, the
-    nearest mode's copy gave another multiplier, 2.6e-3 away).
+    """Per speed: |rho_reduced - |mu||, ``mu`` the unreduced equations' multiplier nearest the reduced dominant
+    one, by the sparse Hill solver (:func:`anisorotor.hill.hill`, harmonics -32..32), and the distance of the
+    two in the complex plane; also the largest change of ``|mu|`` from -16..16 and whether each dominant
+    multiplier is a left-out mode's estimate (:func:`_hill_shift`).  A second, unreduced route: it checks
+    that the reduced dominant multiplier is one of the unreduced equations', not that no other is larger.
     """
     from anisorotor.hill import hill
 
     red = fq.multipliers(speeds, accuracy=ACCURACY)
-    space = fq.reduction.space
-    worst, change = 0.0, 0.0
+    out, change = [], 0.0
     for i, w in enumerate(speeds):
-        if red.spectral_radius[i] <= 1.0 + 1e-6:
-            continue
-        mu = red.values[i][np.argmax(np.abs(red.values[i]))]
-        period = fq.phase_period / w
-        base = 2.0 * np.pi / period
-        lam = np.log(complex(mu)) / period
-        est = space.exponents(np.array([w]), np.arange(space.n))[0]
-        near = est[np.argmin(np.abs(np.exp((est - lam) * period) - 1.0))]
-        shift = lam + 1j * base * np.round((near.imag - lam.imag) / base)
+        mu, shift, kind = _hill_shift(fq, red, i, w)
         found = []
         for n in (truncation // 2, truncation):
             h = hill(rotor, w, solver="sparse", shifts=[shift], k=8, truncation=n, check=False)
-            if not h.exponents.size:
-                return float("nan"), float("nan")
-            found.append(abs(h.multipliers[np.argmin(np.abs(h.multipliers - mu))]))
-        worst = max(worst, abs(found[1] - red.spectral_radius[i]))
-        change = max(change, abs(found[1] - found[0]))
-    return worst, change
+            found.append(h.multipliers[np.argmin(np.abs(h.multipliers - mu))] if h.exponents.size else np.nan)
+        out.append((abs(abs(found[1]) - red.spectral_radius[i]), abs(found[1] - mu), kind))
+        change = max(change, abs(abs(found[1]) - abs(found[0])))
+    return out, change
 
 
 def larger_basis_error(fq, speeds):
@@ -186,7 +196,8 @@ def main():
         t_scan, (fq, res) = best_time(lambda: scan(rotor, speeds), 1)
         t_old, t_new, full, n_old = references(rotor, speeds, res)
         err_big, big = larger_basis_error(fq, REF_SPEEDS)
-        err_hill, hill_change = hill_error(rotor, fq, REF_SPEEDS)
+        by_hill, hill_change = hill_error(rotor, fq, REF_SPEEDS)
+        err_hill = max(e for e, _, _ in by_hill)
         err_full = "n/a"
         if n in ref_sizes:
             e, ref = unreduced_error(full, fq, REF_SPEEDS)
@@ -201,7 +212,9 @@ def main():
               f"{t_new / t_scan:7.1f}", flush=True)
         print(f"         rho at the reference speeds {', '.join(f'{x:.9f}' for x in larger_rho(fq))}"
               + (f"; unreduced {rho_ref}" if n in ref_sizes else "")
-              + f"; unreduced sparse Hill: its change from N = 16 to 32 {hill_change:.1e}"
+              + "; unreduced sparse Hill: |rho| off by " + ", ".join(f"{e:.1e} ({kind}, mu {d:.1e} away)"
+                                                                  for e, d, kind in by_hill)
+              + f", its change from N = 16 to 32 {hill_change:.1e}"
               + f"; larger basis: {big} coordinates; old rule up to {n_old} steps a period; "
               f"unstable at {int(np.sum(res.spectral_radius > 1 + 1e-6))} of {n_speeds} speeds", flush=True)
     kernel_table(fq_kernel, speeds)
