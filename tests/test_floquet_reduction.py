@@ -47,6 +47,25 @@ def test_reduction_estimate_bounds_the_error(n_el, spacing, kz, ky, damping, twi
     assert err <= bound, (err, red.reduction_estimate)
 
 
+@pytest.mark.xfail(strict=True, reason="known defect (issue 13): where the spectral radius is set by a lightly "
+                   "damped high mode (here 297843 rad/s, 30 elements on isotropic damped bearings), the Ritz basis "
+                   "gets its decay wrong (-2.1e-5 against -1.2e-4 1/s at 60 rad/s) in every nested basis alike, "
+                   "so the estimate (4e-11) misses an error of 5e-6 to 3e-5")
+def test_reduction_estimate_bounds_the_error_where_a_high_mode_decides():
+    """A flatted shaft on isotropic damped bearings (time-invariant in the rotating frame, 248 states): the reduced
+    spectral radius within its estimate of the unreduced one (exp(A T), equal to the eigenvalues')."""
+    els = [ShaftElement(1.5 / 30, FlattedCircle(0.05, 0.04), 0.0, STEEL) for _ in range(30)]
+    brg = [FlexibleBearing(node, 1e7, 1e7, 500.0, 500.0) for node in (0, 30)]
+    rotor = Rotor(els, [Disk(15, 15.0, 0.25, 0.13)], brg,
+                  model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
+    for speed in (60.0, 300.0):
+        red = floquet(rotor, speed, accuracy=1e-6)
+        full = floquet(rotor, speed, reduce=False, accuracy=1e-8)
+        assert red.basis_size is not None
+        err = abs(red.spectral_radius - full.spectral_radius)
+        assert err <= red.reduction_estimate + red.error_estimate + full.error_estimate + 1e-12, err
+
+
 def test_steps_from_the_accuracy_meet_it():
     """A stiff model (distributed shaft: the fastest mode hundreds of times the speed) where the rule of the fastest
     mode asks for far more steps than needed: the steps chosen a posteriori meet the accuracy against many
