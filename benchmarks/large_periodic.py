@@ -59,7 +59,7 @@ REF_SPEEDS = np.array([60.0, 140.0, 300.0])
 
 def build(n: int, twist_deg: float = 0.0) -> Rotor:
     sec = FlattedCircle(DIAMETER, FLATS)
-    els = [ShaftElement(LENGTH / n, sec, twist_deg * i / max(n - 1, 1), MAT) for i in range(n)]
+    els = [ShaftElement(LENGTH / n, sec, np.radians(twist_deg) * i / max(n - 1, 1), MAT) for i in range(n)]
     disks = [Disk(k * n // 4, *DISK) for k in (1, 2, 3)]
     brg = [FlexibleBearing(node, KZ, KY, C_BEARING, C_BEARING) for node in (0, n)]
     return Rotor(els, disks, brg, model={"shaft": "distributed", "shear": True, "rotary_inertia": True})

@@ -22,7 +22,8 @@ STEEL = Material(211e9, 7810.0, 81.2e9)
 
 def _rotor(n_el, spacing, kz, ky, damping, twist_deg, disk_node, disk_mass):
     """A flatted distributed Timoshenko shaft (1 m, 50 mm) on anisotropic damped bearings, one disk."""
-    els = [ShaftElement(1.0 / n_el, FlattedCircle(0.05, spacing), twist_deg * i / n_el, STEEL) for i in range(n_el)]
+    turn = np.radians(twist_deg) / n_el
+    els = [ShaftElement(1.0 / n_el, FlattedCircle(0.05, spacing), turn * i, STEEL) for i in range(n_el)]
     return Rotor(els, [Disk(disk_node, disk_mass, 0.1, 0.06)],
                  [FlexibleBearing(0, kz, ky, damping, damping), FlexibleBearing(n_el, ky, kz, damping, damping)],
                  model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
