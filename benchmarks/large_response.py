@@ -9,9 +9,12 @@ three 15 kg disks), at ``SIZES`` elements.  One BLAS thread.
   sparse solve: its modal space alone (one dense ``eigh``) is timed beside it.
 * ``simulate`` at 300 rad/s for ``REVS`` revolutions, RK4: reduced by default (basis grown to 1e-3 on the disk
   histories) against the unreduced RK4 on the step of its fastest mode (reference: 200 steps timed, scaled
-  by its step count; the full run takes hours).  Matched accuracy: both at 40 points per period of their
-  fastest mode; the reduced run's error against the full one is its estimate (``tests/test_simulate.py``
-  checks it against full runs at 12 elements).
+  by its step count; the full run takes hours).  Both at 40 points per period of their fastest mode; the
+  reduced run's error against the full one is estimated by its change from the next smaller basis, which is
+  not a strict bound (``tests/test_simulate.py`` checks the error itself against full runs at 6 and 12
+  elements).  This reference is what ``--no-reduce`` does; it is not the strongest straightforward one:
+  an implicit integrator on the full sparse equations is not held to the fastest mode's step, and it is
+  not measured here, so the ratios overstate the gain over the best unreduced route.
 
 Run: ``python benchmarks/large_response.py [--sizes 200 500]``.  Last line ``speedup:``, the smaller
 simulate ratio.

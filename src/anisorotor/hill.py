@@ -107,6 +107,7 @@ class SparseHarmonics:
                 d[k] = d.get(k, 0) + c * x
                 d[-k] = d.get(-k, 0) + np.conj(c) * x
             self.parts[base] = d
+
         def largest(x):
             return float(abs(x).max()) if x.nnz else 0.0
 
@@ -307,7 +308,6 @@ class HillSystem:
         energy = np.sum(np.abs(q) ** 2, axis=1)
         weights = energy / np.maximum(energy.sum(axis=0), 1e-300)
         return lam, weights
-
 
     def _deflated(self, a, b, truncation: int):
         """The dense pencil as a standard eigenproblem ``(B^-1 A, None)`` where that is exact, else ``(A, B)``.

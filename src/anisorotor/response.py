@@ -93,8 +93,7 @@ def harmonic_balance(hs, forces: dict, speed: float, harmonics: int, gravity: bo
 def _disk_rows(eq, nodes):
     """Rows of the map from the coordinates to each disk's ``zeta, eta`` (constant: the disks carry mass)."""
     if isinstance(eq, LinearSystem):  # one expansion for every phase (none: the coordinates themselves)
-        full = eq.all_dofs or eq.dofs
-        e = eq.expand if eq.expand is not None else None
+        full, e = eq.all_dofs or eq.dofs, eq.expand
         return np.array([[e[full.index((node, name))] if e is not None else
                           np.eye(1, eq.n, full.index((node, name)))[0] for name in ("zeta", "eta")]
                          for node in nodes])

@@ -583,11 +583,12 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
                 duration=duration, method=method, dt=dt, points_per_period=points_per_period, output_dt=output_dt,
                 max_records=max_records, limit=limit, initial=initial, start_angle=start_angle, gravity=gravity,
                 unbalance=unbalance, rtol=rtol, atol=atol, record=record, progress=progress)
-    if reduce_choice(model, reduce, compiled, torque):
-        return _reduced(model, opts, REDUCE_ACCURACY if accuracy is None else accuracy)
+    reduced, eq = reduce_choice(model, reduce, compiled, torque)
+    if reduced:
+        return _reduced(model, eq, opts, REDUCE_ACCURACY if accuracy is None else accuracy)
     if accuracy is not None:
         raise ValueError("accuracy: the accuracy of a reduced run; this one is not reduced (reduce=True to ask)")
-    return _run(_compiled(model, compiled, gravity, unbalance), opts)
+    return _run(_compiled(model, compiled, gravity, unbalance, eq), opts)
 
 
 def _run(comp, o, initial=None, progress=None) -> SimulationResult:
@@ -606,14 +607,14 @@ def _run(comp, o, initial=None, progress=None) -> SimulationResult:
                                                            init=init))
 
 
-def _reduced(model, o, accuracy) -> SimulationResult:
+def _reduced(model, eq, o, accuracy) -> SimulationResult:
     """A run on the smallest basis of a :class:`~anisorotor.time_reduction.Reduction` whose disk histories change
     by at most ``accuracy`` (relative to their largest amplitude) from those of the next smaller basis, on the
     same steps.
     """
     if not (np.isfinite(accuracy) and accuracy > 0):
         raise ValueError(f"accuracy: must be a positive relative change, got {accuracy}")
-    red = Reduction(model)
+    red = Reduction(model, eq)
     op = operation(None, speed=o["speed"], accel=o["accel"], torque=None, start_speed=o["start_speed"],
                    stop_speed=o["stop_speed"], duration=o["duration"])
     speeds = np.unique(op.bounds)
@@ -677,12 +678,14 @@ def _at_constant_speed(model, speed, accel, torque):
     return model.at_speed(float(speeds[0]))
 
 
-def _compiled(model, compiled, gravity, unbalance) -> Compiled:
-    """The packed equations, with the loads asked for (a packed model given must carry the same)."""
+def _compiled(model, compiled, gravity, unbalance, equations=None) -> Compiled:
+    """The packed equations, with the loads asked for (a packed model given must carry the same);
+    ``equations``: the model's, where assembled already.
+    """
     if compiled is not None and (compiled.gravity, compiled.unbalance) != (bool(gravity), bool(unbalance)):
         raise ValueError(f"compiled: packed with gravity={compiled.gravity}, unbalance={compiled.unbalance}; "
                          f"asked for gravity={bool(gravity)}, unbalance={bool(unbalance)} (compile it again)")
-    return compiled or compile_model(model, gravity, unbalance)
+    return compiled or compile_model(model, gravity, unbalance, equations=equations)
 
 
 @dataclass

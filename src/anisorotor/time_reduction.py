@@ -47,10 +47,10 @@ class Reduction:
     ([(2, 'zeta'), (2, 'eta')], True)
     """
 
-    def __init__(self, rotor):
+    def __init__(self, rotor, eq=None):
         from .equations.reduction import ModalSpace
 
-        eq = as_equations(rotor, "rotating")
+        eq = as_equations(rotor, "rotating") if eq is None else eq  # ``eq``: the rotor's, assembled already
         if not isinstance(eq, LinearSystem):
             raise ValueError("reduce: phase-wise condensed equations (massless anisotropic bearings) are not "
                              "reduced for the time integration; reduce=False")
@@ -140,24 +140,21 @@ class Reduction:
         return self._eqs[k]
 
 
-def reduce_choice(model, reduce, compiled, torque) -> bool:
+def reduce_choice(model, reduce, compiled, torque):
     """Whether :func:`simulate` reduces: ``reduce`` True / False, or None: above :data:`REDUCE_ABOVE` states
-    for a rotor with disks, not packed already, not under a driving torque.
+    for a rotor with disks, not packed already, not under a driving torque.  Returns ``(reduce, eq)``, ``eq``
+    the rotor's rotating-frame equations where deciding assembled them (else None), for the run to reuse.
     """
     if reduce is not None and not isinstance(reduce, (bool, np.bool_)):
         raise ValueError(f"reduce: True, False or None (by size), got {reduce!r}")
     if reduce is False or (reduce is None and (compiled is not None or torque is not None or is_equations(model)
                                                or not getattr(model, "disks", None))):
-        return False
+        return False, None
     why = ("a packed model (compiled=) is integrated as packed" if compiled is not None else
            "a driving torque takes the shaft forces at the disks, which a reduced model does not keep"
            if torque is not None else "it needs a rotor with disks (their response is what is controlled)"
            if is_equations(model) or not getattr(model, "disks", None) else None)
     if why is not None:
         raise ValueError(f"reduce: {why}; reduce=False")
-    if reduce:
-        return True
     eq = as_equations(model, "rotating")
-    return isinstance(eq, LinearSystem) and 2 * eq.n > REDUCE_ABOVE
-
-
+    return bool(reduce) or (isinstance(eq, LinearSystem) and 2 * eq.n > REDUCE_ABOVE), eq

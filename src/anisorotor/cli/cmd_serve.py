@@ -35,8 +35,5 @@ def cmd_serve(args):
             probe.bind((args.host, args.port))
     except OSError as exc:
         raise UsageError(f"--port: cannot listen on {args.host}:{args.port} ({exc.strerror or exc})") from None
-    import matplotlib
-
-    matplotlib.use("Agg")
     serve(args.host, args.port, open_browser=not args.no_browser, token=args.token)
     return 0

@@ -294,9 +294,7 @@ class ModalSpace:
     couple them (:meth:`partners`: the two planes of one shape, which the gyroscopic and
     Coriolis terms mix), in the basis and out of it.  The modes left out are estimated alone or
     with their partner (:meth:`omitted_multipliers`).  Everything is computed in modal
-    coordinates: the basis is ``modes @ coordinates(k)``.  ``loads`` (n, L), optional: more load vectors
-    whose residual static responses join the static vectors (a time integration's unbalance, gravity and
-    unit loads at the disks).
+    coordinates: the basis is ``modes @ coordinates(k)``.
 
     Examples
     --------
@@ -311,7 +309,7 @@ class ModalSpace:
     STATIC_MAX = 24
     _KEYS = ("D0", "D1", "K0", "K1", "K2")
 
-    def __init__(self, eq, loads=None):
+    def __init__(self, eq):
         self.equations = eq
         self.mean, self.varying = phase_mean(eq)
         m, k = self.mean["M"], self.mean["K0"]
@@ -320,8 +318,6 @@ class ModalSpace:
         self.n = m.shape[0]
         self._loads = (self.modes[self.varying].T if 0 < self.varying.size <= self.STATIC_MAX
                        else np.zeros((self.n, 0)))  # Phi^T e: unit loads in modal coordinates
-        if loads is not None:  # more loads (n, L) on the coordinates: their residual static responses join
-            self._loads = np.hstack([self._loads, self.modes.T @ np.asarray(loads, dtype=float).reshape(self.n, -1)])
         self._xphi = {key: np.asarray(_sparse_if_banded(self.mean[key]) @ self.modes) for key in self._KEYS}
         #: the modal diagonals of the mean matrices (what a mode alone sees)
         self.diagonals = {key: np.einsum("ij,ij->j", self.modes, v) for key, v in self._xphi.items()}
