@@ -48,6 +48,29 @@ def test_reduction_estimate_bounds_the_error(n_el, spacing, kz, ky, damping, twi
     assert err <= bound, (err, red.reduction_estimate)
 
 
+def test_reduced_multiplier_of_a_200_element_rotor_is_one_of_the_unreduced_equations():
+    """The benchmark rotor of issue 13 at 200 elements (1608 states: a 1.5 m flatted distributed shaft, the flats
+    twisted by 30 deg along it, three disks, anisotropic damped bearings) at 140 rad/s, where it is unstable: the
+    reduced dominant multiplier (default reduction, accuracy 1e-6) is a multiplier of the unreduced equations,
+    found by the second route, the sparse Hill solver near its exponent, to the accuracy asked for.  It checks
+    that the reduced multiplier is the full equations', not that no other is larger."""
+    from anisorotor.hill import hill
+
+    n = 200
+    els = [ShaftElement(1.5 / n, FlattedCircle(0.05, 0.04), np.radians(30.0) * i / (n - 1), STEEL) for i in range(n)]
+    rotor = Rotor(els, [Disk(k * n // 4, 15.0, 0.25, 0.13) for k in (1, 2, 3)],
+                  [FlexibleBearing(node, 1e7, 2e7, 500.0, 500.0) for node in (0, n)],
+                  model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
+    red = floquet(rotor, 140.0, accuracy=1e-6, check=False)
+    assert red.basis_size is not None and 2 * red.basis_size < red.multipliers.size
+    mu = red.multipliers[np.argmax(np.abs(red.multipliers))]
+    assert red.spectral_radius > 1.2  # unstable: a low mode's multiplier, not one of the mesh's near the circle
+    shift = np.log(complex(mu)) / red.period
+    full = hill(rotor, 140.0, solver="sparse", shifts=[shift], k=4, truncation=16, check=False)
+    near = full.multipliers[np.argmin(np.abs(full.multipliers - mu))]
+    assert abs(near - mu) <= 1e-6 and abs(abs(near) - red.spectral_radius) <= 1e-6, (near, mu)
+
+
 @pytest.mark.xfail(strict=True, reason="known defect (issue 13): where the spectral radius is set by a lightly "
                    "damped high mode (here 297843 rad/s, 30 elements on isotropic damped bearings), the Ritz basis "
                    "gets its decay wrong (-2.1e-5 against -1.2e-4 1/s at 60 rad/s) in every nested basis alike, "
