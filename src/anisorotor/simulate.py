@@ -50,7 +50,7 @@ import numpy as np
 from . import _kernels as K
 from .equations import phase
 from .equations import LinearSystem, PeriodicSystem, as_equations, external_damping_coefficient, is_equations
-from .time_reduction import REDUCE_ACCURACY, Reduction, reduce_choice
+from .time_reduction import REDUCE_ABOVE, REDUCE_ACCURACY, Reduction, reduce_choice
 
 __all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicResponse", "harmonic_table", "one_sided",
            "compile_model",
@@ -587,7 +587,8 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
     if reduced:
         return _reduced(model, eq, opts, REDUCE_ACCURACY if accuracy is None else accuracy)
     if accuracy is not None:
-        raise ValueError("accuracy: the accuracy of a reduced run; this one is not reduced (reduce=True to ask)")
+        raise ValueError(f"accuracy: sets a reduced run's accuracy, and this run is not reduced (by default only above "
+                         f"{REDUCE_ABOVE} states, with disks and no driving torque; in Python reduce=True forces it)")
     return _run(_compiled(model, compiled, gravity, unbalance, eq), opts)
 
 
