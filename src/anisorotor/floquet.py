@@ -72,7 +72,7 @@ import scipy.linalg
 
 from ._floquet_kernels import monodromy as _monodromy_kernel
 from .equations import as_equations
-from .equations.reduction import REDUCE_ABOVE, ModalSpace, project
+from .equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_level, project
 from .modal import natural_frequencies
 from .scanning import RHO_TOL, boundary, growing, intervals_from_mask, outside_unit_circle
 from .stability import ChartResult, StabilityResult
@@ -93,10 +93,6 @@ MAX_GRID_BYTES = 2 * 2**30
 #: phase grids a Floquet keeps for later calls (older ones are dropped beyond this)
 CACHE_BYTES = 2**29
 _ERR_CONST = 0.5
-#: a reduction's first basis holds at least this many modes, and every mode up to REDUCED_FREQUENCY x the
-#: highest speed asked for
-REDUCED_START = 8
-REDUCED_FREQUENCY = 4.0
 
 
 def steps_per_period(w_max: float, speed, accuracy: float = ACCURACY):
@@ -477,11 +473,7 @@ class _Reduction:
     def __init__(self, eq):
         self.space = ModalSpace(eq)
         n = self.space.n
-        sizes, k = [], REDUCED_START
-        while self.space.size(k) < n:
-            sizes.append(k)
-            k = 2 * math.ceil(0.75 * k)  # x 1.5, even
-        self.sizes = sizes + [n]  # the last: every mode, nothing left out (exact)
+        self.sizes = basis_ladder(self.space.size, n)  # the last: every mode, nothing left out (exact)
         self.level = 0
         self._engines: dict[int, Floquet] = {}
         self.n_state = 2 * n
@@ -509,9 +501,8 @@ class _Reduction:
         return out
 
     def start(self, speeds) -> int:
-        """The first level: modes up to :data:`REDUCED_FREQUENCY` times the highest speed, at least."""
-        need = int(np.sum(self.space.frequencies <= REDUCED_FREQUENCY * float(np.max(speeds))))
-        return max(self.level, next((j for j, k in enumerate(self.sizes) if k >= need), len(self.sizes) - 1), 1)
+        """The first level: :func:`~anisorotor.equations.reduction.first_level`, or the highest used before."""
+        return max(self.level, first_level(self.sizes, self.space.frequencies, float(np.max(speeds))))
 
     def multipliers(self, speeds, steps, accuracy, check, backend) -> Multipliers:
         """Grow the basis at each speed until the spectral radius changes by at most ``accuracy`` (the estimate

@@ -13,20 +13,16 @@ against the next smaller basis's on the same steps) is :func:`anisorotor.simulat
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .equations import LinearSystem, as_equations, is_equations
-from .equations.reduction import REDUCE_ABOVE
+from .equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_level
 
 __all__ = ["Reduction", "reduce_choice", "REDUCE_ABOVE", "REDUCE_ACCURACY"]
 
 #: default accuracy of a reduced run: the change of the disk histories from the next smaller basis, relative
 #: to their largest amplitude
 REDUCE_ACCURACY = 1e-3
-#: the first basis holds at least this many modes, and every mode up to REDUCED_FREQUENCY x the top speed
-REDUCED_START, REDUCED_FREQUENCY = 8, 4.0
 
 
 class Reduction:
@@ -48,8 +44,6 @@ class Reduction:
     """
 
     def __init__(self, rotor, eq=None):
-        from .equations.reduction import ModalSpace
-
         eq = as_equations(rotor, "rotating") if eq is None else eq  # ``eq``: the rotor's, assembled already
         if not isinstance(eq, LinearSystem):
             raise ValueError("reduce: phase-wise condensed equations (massless anisotropic bearings) are not "
@@ -62,17 +56,13 @@ class Reduction:
         loads = np.column_stack([eq.forces[k] for k in ("f2", "f1", "g_c", "g_s")] + [unit])
         self.space = ModalSpace(eq)
         self._loads = self.space.modes.T @ np.hstack([loads, np.eye(eq.n)[:, self.space.varying]])
-        n, sizes, k = self.space.n, [], REDUCED_START
-        while self._chosen(k).size + self._static(self._chosen(k)).shape[1] < n:
-            sizes.append(k)
-            k = 2 * math.ceil(0.75 * k)  # x 1.5, even
-        self.sizes = sizes + [n]  # the last: every mode (exact)
+        self.sizes = basis_ladder(lambda k: self._chosen(k).size + self._static(self._chosen(k)).shape[1],
+                                  self.space.n)  # the last: every mode (exact)
         self._eqs: dict = {}
 
     def start(self, top_speed: float) -> int:
-        """The first level: every mode up to :data:`REDUCED_FREQUENCY` times the top speed, at least 1."""
-        need = int(np.sum(self.space.frequencies <= REDUCED_FREQUENCY * top_speed))
-        return max(1, next((j for j, k in enumerate(self.sizes) if k >= need), len(self.sizes) - 1))
+        """The first level (:func:`~anisorotor.equations.reduction.first_level`)."""
+        return first_level(self.sizes, self.space.frequencies, top_speed)
 
     def _chosen(self, k: int) -> np.ndarray:
         """The lowest ``k`` modes and their partners (:meth:`~anisorotor.equations.reduction.ModalSpace.partners`;

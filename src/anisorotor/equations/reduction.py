@@ -23,6 +23,7 @@ modes a basis leaves out; :func:`project` is the Ritz projection both use.
 
 from __future__ import annotations
 
+import math
 
 import numpy as np
 import scipy.linalg
@@ -34,11 +35,38 @@ from .system import COEFFICIENTS, LinearSystem, PhaseMatrices, phase_value
 
 __all__ = ["REDUCE_ABOVE", "massless_sets", "needs_phase_condensation", "condense", "static_condensation",
            "modal_reduction", "modal_basis", "isotropic_part", "truncation_error", "projected", "project",
-           "phase_mean", "ModalSpace"]
+           "phase_mean", "ModalSpace", "basis_ladder", "first_level", "REDUCED_START", "REDUCED_FREQUENCY"]
 
 #: state size above which the analyses of large models reduce by default (Floquet,
 #: :func:`anisorotor.floquet.prepare`; time integration, :mod:`anisorotor.time_reduction`)
 REDUCE_ABOVE = 100
+#: a reduction's first basis holds at least this many modes, and every mode up to REDUCED_FREQUENCY x the
+#: highest speed asked for
+REDUCED_START, REDUCED_FREQUENCY = 8, 4.0
+
+
+def basis_ladder(size, n: int) -> list[int]:
+    """The basis sizes a reduction grows through: 8, 12, 18, 28, ... (x 1.5, even) while a basis of that
+    size, ``size(k)`` coordinates, is smaller than the ``n`` modes, then ``n`` (every mode: exact).
+
+    Examples
+    --------
+    >>> basis_ladder(lambda k: k, 40)
+    [8, 12, 18, 28, 40]
+    """
+    sizes, k = [], REDUCED_START
+    while size(k) < n:
+        sizes.append(k)
+        k = 2 * math.ceil(0.75 * k)
+    return sizes + [n]
+
+
+def first_level(sizes: list[int], frequencies: np.ndarray, top_speed: float) -> int:
+    """The first rung of ``sizes`` worth trying: every mode up to :data:`REDUCED_FREQUENCY` times the top speed,
+    and at least the second (the first is the estimate's comparison).
+    """
+    need = int(np.sum(frequencies <= REDUCED_FREQUENCY * top_speed))
+    return max(1, next((j for j, k in enumerate(sizes) if k >= need), len(sizes) - 1))
 
 
 
