@@ -28,6 +28,9 @@ FLOQ_L = FLOQ + ["--steps", "16", "--accuracy", "1e-4", "--set", 'model.shaft="d
 MODAL = ["modal", FR, "--speed", "300", "--json"]
 STAB = ["stability", M3, "--from", "0", "--to", "400", "--json"]
 STAB_F = ["stability", F3, "--from", "80", "--to", "100", "--grid", "21", "--json"]
+# above 100 states, time-invariant: the eigenvalue scan reduced by default
+STAB_L = STAB + ["--grid", "41", "--set", 'model.shaft="distributed"', "--set", "material.density=7800", "--set",
+                 "elements.0.divisions=14"]
 CAMP = ["campbell", M3, "--from", "0", "--to", "300", "--steps", "11", "--json"]
 CAMP_FR = ["campbell", FR, "--from", "0", "--to", "300", "--steps", "5", "--json"]
 CHART = ["chart", M3, "--vary", "sections.flat.anisotropy=0.2:0.4:2", "--from", "0.5", "--to", "1.5", "--steps", "11",
@@ -106,7 +109,8 @@ ROWS = {
     ("stability", "--json"): (_with(STAB, drop=["--json"]), STAB, "differs"),
     ("stability", "--plot"): (STAB, STAB + ["--plot", PLOT], "file"),
     ("stability", "--out"): (STAB, STAB + ["--out", OUT], "file"),
-    ("stability", "--no-reduce"): (STAB, STAB + ["--no-reduce"], "refused"),
+    ("stability", "--no-reduce"): (STAB_L, STAB_L + ["--no-reduce"], "differs"),
+    ("stability", "--no-reduce with --method hill"): (STAB_F, STAB_F + ["--method", "hill", "--no-reduce"], "refused"),
     ("campbell", "--set"): (CAMP, CAMP + ["--set", "disks.0.mass=2"], "differs"),
     ("campbell", "--from"): (CAMP, _set(CAMP, "--from", "100"), "differs"),
     ("campbell", "--to"): (CAMP, _set(CAMP, "--to", "200"), "differs"),

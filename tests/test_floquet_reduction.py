@@ -163,7 +163,6 @@ def test_large_rotor_reduces_by_default():
 
 
 @pytest.mark.parametrize("argv, key", [
-    (["stability", "model3", "--from", "0", "--to", "100", "--no-reduce"], "--no-reduce"),
     (["stability", "flexible3-mu03", "--from", "70", "--to", "110", "--method", "hill", "--no-reduce"],
      "--no-reduce"),
 ])

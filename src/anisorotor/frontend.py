@@ -103,7 +103,8 @@ def stability_scan(rotor, lo: float, hi: float, method: str = "auto", grid: int 
     """Unstable speed intervals in [lo, hi] rad/s by eigenvalues, Floquet multipliers or Hill's method
     (``method``), on ``grid`` points (default :data:`DEFAULT_GRID`), the periodic scans refined to
     ``resolution`` (omega_1; default :data:`anisorotor.tongues.RESOLUTION`): what ``anisorotor stability``
-    computes.  ``reduce``: the Floquet scan's modal reduction (:func:`anisorotor.floquet.prepare`).
+    computes.  ``reduce``: the modal reduction of the Floquet scan (:func:`anisorotor.floquet.prepare`) or of
+    the eigenvalue scan (:func:`anisorotor.growth_reduction.growth_basis`).
     """
     if wants_floquet(rotor, method):
         from .floquet import floquet_unstable_intervals
@@ -116,7 +117,7 @@ def stability_scan(rotor, lo: float, hi: float, method: str = "auto", grid: int 
 
     if progress is not None:
         progress(0, 1)
-    res = unstable_intervals(rotor, lo, hi, n_grid=grid or DEFAULT_GRID["eigen"], frame=frame)
+    res = unstable_intervals(rotor, lo, hi, n_grid=grid or DEFAULT_GRID["eigen"], frame=frame, reduce=reduce)
     if progress is not None:
         progress(1, 1)
     return res

@@ -112,21 +112,29 @@ def _disk_rows(eq, nodes):
 
 
 def _stability(model, eq, speeds, tol, reduce):
-    """Spectral radius of the multipliers at each speed, the Floquet basis size (0: not reduced) and its
-    estimate: from the eigenvalues where a frame is time-invariant (``rho = exp(max Re(lambda) T)``), else
-    Floquet multipliers (accuracy 1e-6: the classification's; above :data:`~anisorotor.floquet.REDUCE_ABOVE`
-    states on a modal basis sized to it unless ``reduce`` is False), else Hill's method where the monodromy's
-    phase grid would be too large.
+    """Spectral radius of the multipliers at each speed, the basis size (0: not reduced) and its estimate:
+    from the eigenvalues where a frame is time-invariant (``rho = exp(max Re(lambda) T)``; above
+    :data:`~anisorotor.floquet.REDUCE_ABOVE` states on the basis of
+    :func:`~anisorotor.growth_reduction.growth_basis` unless ``reduce`` is False), else Floquet multipliers
+    (accuracy 1e-6: the classification's; above :data:`~anisorotor.floquet.REDUCE_ABOVE` states on a modal
+    basis sized to it unless ``reduce`` is False), else Hill's method where the monodromy's phase grid would
+    be too large.
     """
     from .equations import equations, time_invariant_frame
     from .floquet import prepare
+    from .growth_reduction import growth_basis, reduces
     from .stability import growth_rate
 
     none = np.zeros(speeds.size, dtype=int), np.full(speeds.size, np.nan)
     frame = time_invariant_frame(model)
     if frame is not None:
-        g, _ = growth_rate(equations(model, frame), speeds)
-        return (np.exp(g * eq.phase_period / speeds), *none)
+        ti = equations(model, frame)
+        if not reduces(ti, reduce):
+            g, _ = growth_rate(ti, speeds)
+            return (np.exp(g * eq.phase_period / speeds), *none)
+        red = growth_basis(ti, speeds)  # the estimate of max Re(lambda) turned into one of rho, to first order
+        rho = np.exp(red.growth * eq.phase_period / speeds)
+        return rho, np.full(speeds.size, red.basis), rho * red.estimate * eq.phase_period / speeds
     try:
         res = prepare(eq, reduce=reduce).multipliers(speeds, accuracy=1e-6)
         return res.spectral_radius, res.basis.astype(int), np.where(res.basis > 0, res.reduction_estimate, np.nan)
@@ -271,8 +279,9 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
     harmonics : int, optional
         Truncation ``H`` in the rotating frame; default: doubled from :data:`H_START` to ``rtol``.
     reduce : bool, optional
-        The stability check's modal reduction with error control (:func:`anisorotor.floquet.prepare`; default:
-        above :data:`~anisorotor.floquet.REDUCE_ABOVE` states); False: the unreduced monodromy.  The
+        The stability check's modal reduction with error control (:func:`anisorotor.floquet.prepare`, or
+        :func:`anisorotor.growth_reduction.growth_basis` where a frame is time-invariant; default: above
+        :data:`~anisorotor.floquet.REDUCE_ABOVE` states); False: the unreduced monodromy or every eigenvalue.  The
         response is the full equations' in either case.
 
     Examples

@@ -36,6 +36,9 @@ import scipy.linalg
 
 from .chart_boundaries import chart_rows, divergence_speeds
 from .equations import LinearSystem, require_time_invariant
+from .equations.reduction import REDUCED_FREQUENCY
+from .few_modes import finite_count, quadratic_modes
+from .growth_reduction import growth_basis, reduces
 from .modal import natural_frequencies, time_invariant_equations
 from .scanning import GROWTH_TOL, boundary, growing, intervals_from_mask  # noqa: F401  (GROWTH_TOL: public here too)
 from .speed_table import SpeedTableError
@@ -108,10 +111,11 @@ class StabilityResult:
 
         bounds = np.array(self.unstable, dtype=float).reshape(-1, 2)
         # the intervals as numbers (attributes: a variable of its own would multiply the CSV by them)
+        red = {f"reduction_{k}": v for k, v in self.extra.get("reduction", {}).items()}
         return xr.Dataset({"growth_rate": ("speed", self.growth, {"units": "1/s", "long_name": "max Re(lambda)"})},
                           coords={"speed": ("speed", self.speeds, {"units": "rad/s"})},
                           attrs={"method": self.method, "unstable_from_rad_s": bounds[:, 0],
-                                 "unstable_to_rad_s": bounds[:, 1]})
+                                 "unstable_to_rad_s": bounds[:, 1], **red})
 
     def plot(self, ax=None, **kw):
         """Max Re(lambda) over speed, unstable intervals shaded, into ``ax`` or a new figure.
@@ -124,8 +128,13 @@ class StabilityResult:
 
 
 def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: float = 1e-10,
-                       frame: str | None = None) -> StabilityResult:
+                       frame: str | None = None, reduce: bool | None = None) -> StabilityResult:
     """The speed intervals in [lo, hi] (rad/s) where the rotor is unstable.
+
+    ``reduce``: scan the equations on a modal basis with error control
+    (:func:`anisorotor.growth_reduction.growth_basis`); default: above
+    :data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states.  The result's ``extra["reduction"]`` then
+    says the basis and the estimate, and its natural frequencies are the basis's.
 
     Examples
     --------
@@ -143,25 +152,38 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
         raise ValueError(f"speed range: need 0 <= from < to, got [{lo}, {hi}]")
     sys = time_invariant_equations(model, hi, "unstable_intervals", frame)
     grid = np.linspace(lo, hi, n_grid)
+    extra: dict = {}
+    full = sys
+    if reduces(sys, reduce):
+        red = growth_basis(sys, grid)
+        sys, extra["reduction"] = red.equations, red.to_dict()
     div = divergence_speeds(sys, lo, hi)
     eps = 1e-7 * max(hi, 1.0)
     grid = np.unique(np.clip(np.concatenate([grid, div - eps, div + eps]), lo, hi))
     g, scale = growth_rate(sys, grid)
     bad = growing(g, scale)
     intervals = intervals_from_mask(grid, bad, lambda a, b: instability_boundary(sys, a, b, rtol))
-    extra = {}
     if not isinstance(sys, LinearSystem):
         extra["note"] = ("tabulated coefficients or damped massless bearings: boundaries from the grid and root "
                          "finding (no divergence polynomial)")
-    return StabilityResult(intervals, rest_frequencies(sys), grid, g, float(lo), float(hi), extra=extra)
+    wn = rest_frequencies(sys)
+    if full is not sys:  # the basis's lowest natural frequencies, those of the full equations exactly
+        wn = rest_frequencies(full, max(1, int(np.sum(wn <= REDUCED_FREQUENCY * hi))))
+    return StabilityResult(intervals, wn, grid, g, float(lo), float(hi), extra=extra)
 
 
-def rest_frequencies(sys: LinearSystem) -> np.ndarray:
+def rest_frequencies(sys: LinearSystem, count: int | None = None) -> np.ndarray:
     """Natural frequencies as the seed reads them: Im(lambda) > 0 at rest, damping included, ascending
-    (empty where a coefficient table does not reach speed 0).
+    (empty where a coefficient table does not reach speed 0).  ``count``: only the lowest so many, by
+    shift-invert Arnoldi at 0 (:func:`anisorotor.few_modes.quadratic_modes`: nothing of the state's size is
+    formed).
     """
     from .modal import modal
 
+    if count is not None:
+        k = min(2 * count, finite_count(sys.mass(), sys.damping(0.0)) - 1)
+        lam, _ = quadratic_modes(sys.mass(), sys.damping(0.0), sys.stiffness(0.0), k)
+        return np.sort(lam.imag[lam.imag > 0])[:count]
     try:
         w = modal(sys, 0.0).damped_frequencies
     except SpeedTableError:

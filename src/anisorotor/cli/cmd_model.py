@@ -50,7 +50,8 @@ def register(sub, common):
     p.add_argument("--frame", choices=["rotating", "fixed"], default=None,
                    help="frame of the equations (default: the time-invariant one, if any; else rotating)")
     p.add_argument("--no-reduce", dest="reduce", action="store_false", default=None,
-                   help="Floquet: no modal reduction (default: above 100 states, with error control)")
+                   help="Floquet and eigenvalue scans: no modal reduction (default: above 100 states, with error "
+                        "control)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", help="decay-rate plot (.png, .svg, .pdf)")
     p.add_argument("--out", help="write the scan (.nc or .csv)")
@@ -214,9 +215,8 @@ def cmd_stability(args):
         count(args.grid, "--grid", 3, 1_000_000)
     rotor = rotor_from_args(args)
     periodic = wants_floquet(rotor, args.method)
-    if args.reduce is False and (not periodic or args.method == "hill"):
-        raise UsageError("--no-reduce: only the Floquet (monodromy) scan reduces; this scan uses "
-                         f"{'Hill' if periodic else 'eigenvalues'} (use --method floquet)")
+    if args.reduce is False and periodic and args.method == "hill":
+        raise UsageError("--no-reduce: Hill's method does not reduce; the Floquet and eigenvalue scans do")
     progress = Progress("hill" if args.method == "hill" else "floquet", args.quiet) if periodic else None
     res = stability_scan(rotor, lo, hi, args.method, args.grid, args.frame, progress=progress,
                          resolution=_resolution(args, periodic), reduce=args.reduce)
@@ -240,7 +240,11 @@ def cmd_stability(args):
               f"change structure); no stable gap or unstable region wider than {scan['resolution']:.3g} rad/s "
               f"({scan['resolution_omega1']:.2g} omega_1) is missed")
     red = res.extra.get("reduction")
-    if red:
+    if red and res.method == "eigen":
+        print(f"reduced: {red['basis']} of {red['full']} coordinates (modes and static vectors), the other modes "
+              f"estimated one or two at a time; max Re(lambda) within {red['estimate']:.1e} 1/s of the next smaller "
+              "basis (--no-reduce: none)")
+    elif red:
         print(f"reduced: at most {red['basis']} coordinates (modes and static vectors), the other modes estimated "
               f"one at a time; spectral radius within {red['estimate']:.1e} of the next smaller basis "
               "(--no-reduce: none)")

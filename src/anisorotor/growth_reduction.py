@@ -1,0 +1,114 @@
+"""The growth rates of large time-invariant equations on a modal basis with error control (issue 13).
+
+Every eigenvalue of a large model's state matrix at every speed of a scan is dense work: at 200
+elements (1608 states) one speed takes about 3 s, and the 2001 speeds of
+:func:`~anisorotor.stability.unstable_intervals` about 90 minutes.  Above
+:data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states the scans therefore take the equations on a
+basis of the :class:`~anisorotor.equations.reduction.ModalSpace` (the lowest undamped modes at rest with
+their partners, and the least damped of the others), chosen for the speeds asked for. Its bases grow
+through :func:`~anisorotor.equations.reduction.basis_ladder` until, at every speed, the largest real part
+``max Re(lambda)`` changes from the next smaller basis by at most the classification's own tolerance,
+``GROWTH_TOL max |lambda|`` (:func:`anisorotor.scanning.growing`). The modes left out must not be growing by
+their one- or two-mode estimates. That change is the reported estimate. It is not a strict bound: it
+compares nested bases, and a coupling that every basis misses alike goes unseen (the known limit of
+docs/floquet.md, where a lightly damped mode of the mesh sets the decay). The scan then runs unchanged on
+the reduced equations: the grid, the divergence speeds and the boundaries by root finding.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .equations import LinearSystem
+from .equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_level, project
+from .scanning import GROWTH_TOL
+
+__all__ = ["GrowthBasis", "growth_basis", "reduces"]
+
+
+@dataclass
+class GrowthBasis:
+    """Reduced equations for an eigenvalue scan, and what they took.
+
+    Attributes
+    ----------
+    equations : LinearSystem
+        The equations on the basis (modal coordinates; ``expand`` maps them back).
+    basis : int
+        Coordinates of the basis (modes and static vectors); the full equations' count where every mode
+        was needed.
+    estimate : float
+        The largest change of ``max Re(lambda)`` (1/s) from the next smaller basis over the speeds; 0 where
+        every mode was taken.
+    full : int
+        Coordinates of the unreduced equations.
+    growth : ndarray
+        ``max Re(lambda)`` (1/s) of the equations at the speeds the basis was sized on.
+    """
+
+    equations: LinearSystem
+    basis: int
+    estimate: float
+    full: int
+    growth: np.ndarray
+
+    def to_dict(self) -> dict:
+        return {"basis": self.basis, "estimate": self.estimate, "full": self.full}
+
+
+def reduces(eq, reduce: bool | None) -> bool:
+    """Whether an eigenvalue scan of ``eq`` is reduced: ``reduce`` True / False, or None: time-invariant
+    :class:`~anisorotor.equations.LinearSystem` above :data:`REDUCE_ABOVE` states, not reduced already.
+    """
+    if reduce is not None:
+        return bool(reduce)
+    return (isinstance(eq, LinearSystem) and 2 * eq.n > REDUCE_ABOVE
+            and not any(name == "mode" for _, name in eq.dofs))
+
+
+def _growth(eq: LinearSystem, speeds: np.ndarray):
+    lam = np.linalg.eigvals(eq.state_matrix(speeds))
+    return lam.real.max(axis=-1), np.abs(lam).max(axis=-1)
+
+
+def growth_basis(eq: LinearSystem, speeds) -> GrowthBasis:
+    """The smallest basis of the ladder whose ``max Re(lambda)`` at every one of ``speeds`` is settled (module
+    notes).
+
+    Examples
+    --------
+    A 30-element flatted distributed shaft on isotropic bearings (248 states, time-invariant in the rotating
+    frame):
+
+    >>> from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement
+    >>> from anisorotor.equations import equations
+    >>> from anisorotor.sections import FlattedCircle
+    >>> steel = Material(211e9, 7810.0, 81.2e9)
+    >>> els = [ShaftElement(1.5 / 30, FlattedCircle(0.05, 0.04), 0.0, steel) for _ in range(30)]
+    >>> rotor = Rotor(els, [Disk(15, 15.0, 0.25, 0.13)], [FlexibleBearing(n, 1e7, 1e7, 500.0, 500.0) for n in (0, 30)],
+    ...               model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
+    >>> red = growth_basis(equations(rotor), np.linspace(50.0, 350.0, 31))
+    >>> red.basis < red.full, red.equations.n == red.basis
+    (True, True)
+    """
+    if not isinstance(eq, LinearSystem) or eq.is_periodic:
+        raise ValueError("reduce: the eigenvalue scan's reduction needs time-invariant equations")
+    speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+    space = ModalSpace(eq)
+    sizes = basis_ladder(space.size, space.n)
+    level = first_level(sizes, space.frequencies, float(speeds.max(initial=0.0)))
+    prev = _growth(project(eq, space.basis(sizes[level - 1])), speeds)[0]
+    while True:
+        k = sizes[level]
+        if k == space.n:
+            return GrowthBasis(eq, eq.n, 0.0, eq.n, _growth(eq, speeds)[0])
+        red = project(eq, space.basis(k))
+        g, scale = _growth(red, speeds)
+        left = space.exponents(speeds, space.omitted(k))
+        tol = GROWTH_TOL * np.maximum(np.maximum(scale, np.abs(left).max(axis=-1, initial=0.0)), 1.0)
+        change = np.abs(g - prev)
+        if np.all(change <= tol) and np.all(left.real.max(axis=-1, initial=-np.inf) <= tol):
+            return GrowthBasis(red, red.n, float(change.max(initial=0.0)), eq.n, g)
+        prev, level = g, level + 1

@@ -1,0 +1,110 @@
+"""Eigenvalue scans of large time-invariant rotors on a modal basis with error control (issue 13)."""
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement
+from anisorotor.cli import main
+from anisorotor.equations import equations
+from anisorotor.growth_reduction import growth_basis, reduces
+from anisorotor.modal import natural_frequencies
+from anisorotor.response import steady_state
+from anisorotor.scanning import GROWTH_TOL
+from anisorotor.stability import growth_rate, unstable_intervals
+from anisorotor.sections import FlattedCircle
+
+STEEL = Material(211e9, 7810.0, 81.2e9)
+
+
+def _rotor(n_el, spacing, k, damping, twist_deg, disk, mass):
+    """A flatted distributed Timoshenko shaft (1.5 m, 50 mm) on isotropic damped bearings, one disk: a rotating
+    asymmetry, time-invariant in the rotating frame."""
+    turn = np.radians(twist_deg) / n_el
+    els = [ShaftElement(1.5 / n_el, FlattedCircle(0.05, spacing), turn * i, STEEL) for i in range(n_el)]
+    return Rotor(els, [Disk(disk, mass, 0.25, 0.13)], [FlexibleBearing(n, k, k, damping, damping) for n in (0, n_el)],
+                 model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
+
+
+def test_reduced_scan_finds_the_unreduced_intervals():
+    """30 elements (248 states, reduced by default): the unstable interval between the two critical speeds of
+    the flatted shaft comes out of the reduced scan as out of every eigenvalue, to 1e-6 relative, on a basis a
+    fraction of the equations' size."""
+    rotor = _rotor(30, 0.04, 1e7, 500.0, 0.0, 15, 15.0)
+    red = unstable_intervals(rotor, 100.0, 200.0, n_grid=101)
+    full = unstable_intervals(rotor, 100.0, 200.0, n_grid=101, reduce=False)
+    assert "reduction" not in full.extra
+    info = red.extra["reduction"]
+    assert info["basis"] < info["full"] / 2 and info["full"] == 124
+    assert len(full.unstable) == 1 and len(red.unstable) == 1
+    np.testing.assert_allclose(red.unstable, full.unstable, rtol=1e-6)
+    wn = red.natural_frequencies  # the basis's lowest (up to 4 x the top speed), of the full equations
+    assert wn.size == 2
+    np.testing.assert_allclose(wn, full.natural_frequencies[:2], rtol=1e-10)
+    ds = red.to_xarray()
+    assert ds.attrs["reduction_basis"] == info["basis"]
+
+
+@settings(max_examples=4, deadline=None)
+@given(n_el=st.integers(4, 7), spacing=st.floats(0.03, 0.049), k=st.floats(5e6, 5e7), damping=st.floats(50.0, 1000.0),
+       twist=st.floats(0.0, 30.0), disk=st.floats(0.25, 0.75), mass=st.floats(5.0, 20.0))
+def test_reduced_growth_within_the_classification_tolerance(n_el, spacing, k, damping, twist, disk, mass):
+    """Random small rotors, the reduction forced: at every speed up to 3 omega_1 the reduced max Re(lambda) is
+    the unreduced one to within the classification's own tolerance (GROWTH_TOL max|lambda| of the full
+    equations), so the two classify every speed alike."""
+    rotor = _rotor(n_el, spacing, k, damping, twist, min(n_el - 1, max(1, round(disk * n_el))), mass)
+    eq = equations(rotor)
+    speeds = np.linspace(0.0, 3.0, 61) * natural_frequencies(rotor)[0]
+    red = growth_basis(eq, speeds)
+    g, scale = growth_rate(eq, speeds)
+    tol = GROWTH_TOL * np.maximum(scale, 1.0)
+    assert np.all(np.abs(red.growth - g) <= tol), np.abs(red.growth - g).max() / tol.min()
+    np.testing.assert_array_equal(red.growth, growth_rate(red.equations, speeds)[0])
+
+
+def test_reduces_by_default_above_100_states_only():
+    small = equations(_rotor(6, 0.04, 1e7, 500.0, 0.0, 3, 15.0))
+    large = equations(_rotor(20, 0.04, 1e7, 500.0, 0.0, 10, 15.0))
+    assert (2 * small.n, 2 * large.n) == (56, 168)
+    assert not reduces(small, None) and reduces(large, None) and reduces(small, True) and not reduces(large, False)
+
+
+def test_steady_state_check_of_a_large_rotor_is_reduced():
+    """The steady state's stability check of a 30-element time-invariant rotor, reduced by default: the same
+    verdict as every eigenvalue at each speed, and between the two critical speeds of the flatted shaft, where
+    a low mode grows, the same spectral radius to 1e-6; no steady state there."""
+    rotor = _rotor(30, 0.04, 1e7, 500.0, 0.0, 15, 15.0)
+    speeds = np.array([60.0, 170.0, 300.0])
+    red, full = steady_state(rotor, speeds), steady_state(rotor, speeds, reduce=False)
+    assert np.all(red.basis > 0) and np.all(red.basis < 124) and np.all(full.basis == 0)
+    np.testing.assert_array_equal(red.stable, [True, False, True])
+    np.testing.assert_array_equal(full.stable, red.stable)
+    assert abs(red.spectral_radius[1] - full.spectral_radius[1]) <= 1e-6 and red.spectral_radius[1] > 1.001
+    assert np.isnan(red.peak[1, 0]) and np.isfinite(red.peak[0, 0])
+
+
+@pytest.mark.xfail(strict=True, reason="known defect (issue 13, docs/floquet.md): where a lightly damped high mode "
+                   "of the mesh sets max Re(lambda) at a stable speed, every nested basis gets its decay wrong alike "
+                   "(-2.1e-5 against -1.2e-4 .. -2.6e-3 1/s here), and the estimate (4e-9 1/s) misses it")
+def test_growth_estimate_bounds_the_error_where_a_high_mode_decides():
+    """The same 30-element rotor at stable speeds: max Re(lambda) of the basis within its estimate (or the
+    classification's tolerance) of every eigenvalue's."""
+    rotor = _rotor(30, 0.04, 1e7, 500.0, 0.0, 15, 15.0)
+    eq, speeds = equations(rotor), np.array([60.0, 300.0])
+    red = growth_basis(eq, speeds)
+    g, scale = growth_rate(eq, speeds)
+    assert np.all(np.abs(red.growth - g) <= np.maximum(red.estimate, GROWTH_TOL * scale))
+
+
+def test_cli_stability_reports_the_reduction(capsys):
+    argv = ["stability", "model3", "--from", "0", "--to", "400", "--grid", "101", "--json", "--set",
+            'model.shaft="distributed"', "--set", "material.density=7800", "--set", "elements.0.divisions=14"]
+    assert main(argv) == 0
+    red = json.loads(capsys.readouterr().out)
+    assert main(argv + ["--no-reduce"]) == 0
+    full = json.loads(capsys.readouterr().out)
+    assert red["reduction"]["basis"] < red["reduction"]["full"] == 60 and "reduction" not in full
+    np.testing.assert_allclose(red["unstable"], full["unstable"], rtol=1e-6)
