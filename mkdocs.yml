@@ -64,6 +64,7 @@ nav:
           - modal: api/modal.md
           - few_modes: api/few_modes.md
           - stability: api/stability.md
+          - growth_reduction: api/growth_reduction.md
           - chart_boundaries: api/chart_boundaries.md
           - scanning: api/scanning.md
           - floquet: api/floquet.md
