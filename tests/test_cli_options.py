@@ -35,6 +35,8 @@ CAMP = ["campbell", M3, "--from", "0", "--to", "300", "--steps", "11", "--json"]
 CAMP_FR = ["campbell", FR, "--from", "0", "--to", "300", "--steps", "5", "--json"]
 CHART = ["chart", M3, "--vary", "sections.flat.anisotropy=0.2:0.4:2", "--from", "0.5", "--to", "1.5", "--steps", "11",
          "--normalized", "--json"]
+CHART_L = CHART + ["--set", 'model.shaft="distributed"', "--set", "material.density=7800", "--set",
+                   "elements.0.divisions=14"]  # rows above 100 states: reduced by default
 SIM = ["simulate", M1, "--accelerate", "551", "--to", "60", "--json"]
 SMAP = ["spectral-map", M7, "--from", "30", "--to", "60", "--steps", "3", "--revolutions", "8", "--json"]
 SGRAM = ["spectrogram", M1, "--accelerate", "551", "--to", "100", "--limit", "1", "--out", OUT]
@@ -122,6 +124,8 @@ ROWS = {
     ("campbell", "--modes"): (CAMP_FR, CAMP_FR + ["--modes", "2"], "differs"),
     ("campbell", "--below"): (CAMP_FR, CAMP_FR + ["--below", "300"], "differs"),
     ("campbell", "--solver"): (CAMP_FR, CAMP_FR + ["--solver", "dense"], "refused"),
+    ("chart", "--no-reduce"): (CHART_L, CHART_L + ["--no-reduce"], "differs"),
+    ("chart", "--no-reduce with --method hill"): (CHART, CHART + ["--method", "hill", "--no-reduce"], "refused"),
     ("chart", "--set"): (CHART, CHART + ["--set", "disks.0.mass=2"], "differs"),
     ("chart", "--vary"): (CHART, _set(CHART, "--vary", "sections.flat.anisotropy=0.5:0.6:2"), "differs"),
     ("chart", "--from"): (CHART, _set(CHART, "--from", "0.8"), "differs"),

@@ -14,7 +14,7 @@ from anisorotor.growth_reduction import growth_basis, reduces
 from anisorotor.modal import natural_frequencies
 from anisorotor.response import steady_state
 from anisorotor.scanning import GROWTH_TOL
-from anisorotor.stability import growth_rate, unstable_intervals
+from anisorotor.stability import growth_rate, stability_chart, unstable_intervals
 from anisorotor.sections import FlattedCircle
 
 STEEL = Material(211e9, 7810.0, 81.2e9)
@@ -108,3 +108,18 @@ def test_cli_stability_reports_the_reduction(capsys):
     full = json.loads(capsys.readouterr().out)
     assert red["reduction"]["basis"] < red["reduction"]["full"] == 60 and "reduction" not in full
     np.testing.assert_allclose(red["unstable"], full["unstable"], rtol=1e-6)
+
+
+def test_reduced_chart_has_the_unreduced_cells():
+    """A chart of the 30-element rotor over the flats' spacing: the rows reduced by default give every cell the
+    unreduced rows give, and say their bases."""
+    def build(spacing):
+        return _rotor(30, spacing, 1e7, 500.0, 0.0, 15, 15.0)
+
+    speeds = np.linspace(100.0, 200.0, 81)
+    red = stability_chart(build, "spacing", [0.035, 0.04, 0.045], speeds)
+    full = stability_chart(build, "spacing", [0.035, 0.04, 0.045], speeds, reduce=False)
+    assert full.basis is None and red.basis.shape == (3,) and np.all(red.basis < 124)
+    assert red.unstable.sum() > 10
+    np.testing.assert_array_equal(red.unstable, full.unstable)
+    assert red.to_dict()["basis"] == red.basis.tolist() and "basis" in red.to_xarray()

@@ -1042,7 +1042,8 @@ class FloquetChartResult(ChartResult):
 def floquet_chart(build, key: str, values, speeds, normalized: bool = False, progress=None,
                   frame: str | None = None, steps: int | None = None, accuracy: float = 1e-6,
                   tol: float = TOL, refine: bool = False, rtol: float = 1e-6,
-                  resolution: float = RESOLUTION, method: str = "monodromy") -> FloquetChartResult:
+                  resolution: float = RESOLUTION, method: str = "monodromy",
+                  reduce: bool | None = None) -> FloquetChartResult:
     """Floquet stability chart of a case parameter against speed (Figs. 2.18a-b, 3.12a-b, 3.13a-b).
 
     For every parameter value the condensed matrices are evaluated once per
@@ -1058,7 +1059,8 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     of row ``i`` that scan finds (boundaries to the final cell, or by root finding
     with ``refine``) and ``resolution[i]`` the width (speed units) below which a gap
     or region inside a grid cell may be missed.  ``method="hill"``: multipliers by
-    Hill's method (:mod:`anisorotor.hill`) instead of the monodromy matrix.
+    Hill's method (:mod:`anisorotor.hill`) instead of the monodromy matrix.  ``reduce``: each row's
+    modal reduction with error control (:func:`prepare`; default: above :data:`REDUCE_ABOVE` states).
 
     Examples
     --------
@@ -1088,7 +1090,7 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     frames = set()
     for i, v in enumerate(values):
         rotor = build(v)
-        fq = prepare(rotor, frame)
+        fq = prepare(rotor, frame, reduce)
         frames.add(fq.frame)
         w = _chart_frequencies(rotor, fq, normalized)
         row = _chart_row(fq, speeds, w[0] if normalized else 1.0, w[0], steps, accuracy, tol, refine, rtol,
@@ -1108,9 +1110,10 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     with np.errstate(divide="ignore", invalid="ignore"):
         growth = np.log(rho_arr) * sp_rad / np.array(periods)[:, None]
     return FloquetChartResult(key, values, speeds, np.array(rows), growth, np.array(w1), wn_arr, normalized,
-                              "floquet" if method == "monodromy" else "hill", rho_arr, np.array(n_rows), bounds,
-                              tol, "/".join(sorted(frames)),
-                              ivals, np.array(reso), np.array(npts), float(resolution))
+                              "floquet" if method == "monodromy" else "hill", spectral_radius=rho_arr,
+                              steps=np.array(n_rows), boundaries=bounds, tolerance=tol, frame="/".join(sorted(frames)),
+                              intervals=ivals, resolution=np.array(reso), points=np.array(npts),
+                              target_resolution=float(resolution))
 
 
 def _chart_row(fq, speeds, scale, w1, steps, accuracy, tol, refine, rtol, resolution, method):

@@ -124,20 +124,22 @@ def stability_scan(rotor, lo: float, hi: float, method: str = "auto", grid: int 
 
 
 def chart(build, key: str, values, speeds, normalized: bool = False, method: str = "auto", progress=None,
-          resolution: float | None = None):
+          resolution: float | None = None, reduce: bool | None = None):
     """Stability chart of ``key`` (``build(value) -> Rotor``) against speed: the periodic route (Floquet or
     Hill, rows refined to ``resolution``) as soon as one value's rotor has no time-invariant frame (a round
-    shaft at mu_W = 0 has one), else eigenvalues.
+    shaft at mu_W = 0 has one), else eigenvalues.  ``reduce``: the rows' modal reduction (Floquet or
+    eigenvalues; default: above 100 states).
     """
     if any(wants_floquet(build(v), method) for v in values):
         from .floquet import floquet_chart
         from .tongues import RESOLUTION
 
         return floquet_chart(build, key, values, speeds, normalized=normalized, progress=progress,
-                             resolution=resolution or RESOLUTION, method="hill" if method == "hill" else "monodromy")
+                             resolution=resolution or RESOLUTION, method="hill" if method == "hill" else "monodromy",
+                             reduce=reduce)
     from .stability import stability_chart
 
-    return stability_chart(build, key, values, speeds, normalized=normalized, progress=progress)
+    return stability_chart(build, key, values, speeds, normalized=normalized, progress=progress, reduce=reduce)
 
 
 def write_dataset(ds, path) -> None:

@@ -134,7 +134,8 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     ``reduce``: scan the equations on a modal basis with error control
     (:func:`anisorotor.growth_reduction.growth_basis`); default: above
     :data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states.  The result's ``extra["reduction"]`` then
-    says the basis and the estimate, and its natural frequencies are the basis's.
+    says the basis and the estimate; its natural frequencies are then the full equations' lowest (up to
+    :data:`~anisorotor.equations.reduction.REDUCED_FREQUENCY` times ``hi``), by shift-invert.
 
     Examples
     --------
@@ -242,7 +243,9 @@ class ChartResult:
     """A stability chart: ``unstable[i, j]`` at parameter ``values[i]`` and ``speeds[j]``.
 
     ``omega1[i]`` is the first natural frequency at rest of each parameter value
-    (the seed normalises speeds by it); ``natural_frequencies[i]`` all of them.
+    (the seed normalises speeds by it); ``natural_frequencies[i]`` all of them.  ``basis[i]``: where
+    rows were reduced (:mod:`anisorotor.growth_reduction`), the coordinates of each row's basis (0: that
+    row was not; None: none was).
     """
 
     key: str
@@ -254,12 +257,16 @@ class ChartResult:
     natural_frequencies: np.ndarray
     normalized: bool = False
     method: str = "eigen"
+    basis: np.ndarray | None = None
 
     def to_dict(self) -> dict:
         """Plain data (what ``anisorotor chart --json`` prints)."""
-        return {"key": self.key, "values": self.values.tolist(), "speeds": self.speeds.tolist(),
-                "normalized": bool(self.normalized), "method": self.method,
-                "unstable": self.unstable.astype(int).tolist(), "omega1": np.asarray(self.omega1).tolist()}
+        out = {"key": self.key, "values": self.values.tolist(), "speeds": self.speeds.tolist(),
+               "normalized": bool(self.normalized), "method": self.method,
+               "unstable": self.unstable.astype(int).tolist(), "omega1": np.asarray(self.omega1).tolist()}
+        if self.basis is not None:
+            out["basis"] = np.asarray(self.basis).tolist()
+        return out
 
     def to_xarray(self):
         import xarray as xr
@@ -270,6 +277,8 @@ class ChartResult:
                 "natural_frequencies": (("value", "mode"), self.natural_frequencies, {"units": "rad/s"})}
         if self.growth is not None:
             data["growth_rate"] = (("value", "speed"), self.growth, {"units": "1/s"})
+        if self.basis is not None:
+            data["basis"] = ("value", np.asarray(self.basis), {"long_name": "coordinates of the row's modal basis"})
         sp_units = "1 (Omega / omega_1 at rest)" if self.normalized else "rad/s"
         return xr.Dataset(data, coords={"value": ("value", self.values, {"long_name": self.key}),
                                         "speed": ("speed", self.speeds, {"units": sp_units})},
@@ -373,7 +382,7 @@ def padded(rows) -> np.ndarray:
 
 
 def stability_chart(build, key: str, values, speeds, normalized: bool = False, structured: bool = True,
-                    progress=None, method: str = "boundaries") -> ChartResult:
+                    progress=None, method: str = "boundaries", reduce: bool | None = None) -> ChartResult:
     """Stability chart of a case parameter against speed.
 
     Parameters
@@ -397,6 +406,10 @@ def stability_chart(build, key: str, values, speeds, normalized: bool = False, s
         inertia count of ``C`` for undamped gyroscopic systems (module notes) and sampled
         eigenvalues elsewhere.  Equations without a speed polynomial (coefficients tabulated
         over speed) take ``"eigen"``.
+    reduce : bool, optional
+        Each row on a modal basis with error control for its speeds
+        (:func:`anisorotor.growth_reduction.growth_basis`); default: rows above
+        :data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states.
 
     Examples
     --------
@@ -415,10 +428,13 @@ def stability_chart(build, key: str, values, speeds, normalized: bool = False, s
     method = method if structured else "eigen"
     values = np.asarray(values, dtype=float)
     speeds = np.asarray(speeds, dtype=float)
-    systems, w1, wn = [], [], []
+    systems, w1, wn, basis = [], [], [], []
     for i, v in enumerate(values):
         sys = time_invariant_equations(build(v), speeds, "stability_chart")
         w = _chart_rest_frequencies(sys, normalized)
+        red = growth_basis(sys, speeds * w[0] if normalized else speeds) if reduces(sys, reduce) else None
+        sys = sys if red is None else red.equations
+        basis.append(0 if red is None else red.basis)
         systems.append(sys)
         w1.append(w[0])
         wn.append(w)
@@ -429,7 +445,7 @@ def stability_chart(build, key: str, values, speeds, normalized: bool = False, s
     keep_growth = all(g is not None for g in growth)
     return ChartResult(key, values, speeds, np.array(rows), np.array(growth) if keep_growth else None,
                        np.array(w1), padded(wn) if wn else np.zeros((0, 0)), normalized,
-                       "+".join(sorted(used)) or method)
+                       "+".join(sorted(used)) or method, np.array(basis) if any(basis) else None)
 
 
 def _chart_cells(systems, speeds, scale, values, method):

@@ -82,6 +82,9 @@ def register(sub, common):
     p.add_argument("--resolution", type=float, default=None,
                    help="Floquet/Hill: refine each row's cells where the multipliers change structure down to this "
                         "width in omega_1 (default 1e-3)")
+    p.add_argument("--no-reduce", dest="reduce", action="store_false", default=None,
+                   help="Floquet and eigenvalue charts: no modal reduction of the rows (default: above 100 states, "
+                        "with error control)")
     p.add_argument("--plot", help="figure file (.png, .svg, .pdf)")
     p.add_argument("--out", help="write the chart (.nc or .csv)")
     p.add_argument("--json", action="store_true")
@@ -300,8 +303,10 @@ def cmd_chart(args):
     # whether the chart is periodic matters only to refuse --resolution on an eigenvalue chart; chart() decides
     # the route itself, so every value's rotor is built twice only when --resolution is given
     periodic = args.resolution is None or any(wants_floquet(build(v), args.method) for v in values)
+    if args.reduce is False and args.method == "hill":
+        raise UsageError("--no-reduce: Hill's method does not reduce; the Floquet and eigenvalue charts do")
     res = chart(build, key, values, speeds, normalized=args.normalized, method=args.method, progress=progress,
-                resolution=_resolution(args, periodic))
+                resolution=_resolution(args, periodic), reduce=args.reduce)
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())

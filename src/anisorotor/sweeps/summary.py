@@ -160,8 +160,8 @@ def chart(ds, key: str | None = None, at=None) -> ChartResult:
     if ds.attrs.get("method") == "floquet":
         from ..floquet import TOL, FloquetChartResult
 
-        return FloquetChartResult(*base, "floquet", s["spectral_radius"].values, s["steps"].values,
-                                  [[] for _ in s[key].values], TOL)
+        return FloquetChartResult(*base, "floquet", spectral_radius=s["spectral_radius"].values,
+                                  steps=s["steps"].values, boundaries=[[] for _ in s[key].values], tolerance=TOL)
     growth = base[4] if np.isfinite(base[4]).all() else None
     return ChartResult(*base[:4], growth, *base[5:], "eigen" if growth is not None else "inertia+eigen")
 
