@@ -123,3 +123,16 @@ def test_reduced_chart_has_the_unreduced_cells():
     assert red.unstable.sum() > 10
     np.testing.assert_array_equal(red.unstable, full.unstable)
     assert red.to_dict()["basis"] == red.basis.tolist() and "basis" in red.to_xarray()
+
+
+def test_eigen_growth_in_batches_is_the_whole_stack(monkeypatch):
+    """Batches bounded in memory (here one or two state matrices each) give what one stack of every speed does."""
+    import anisorotor.scanning as scanning
+
+    eq = equations(_rotor(6, 0.04, 1e7, 500.0, 10.0, 3, 15.0))
+    speeds = np.linspace(0.0, 400.0, 7)
+    lam = np.linalg.eigvals(eq.state_matrix(speeds))
+    monkeypatch.setattr(scanning, "BATCH_BYTES", 2 * 8 * (2 * eq.n) ** 2)
+    g, scale = scanning.eigen_growth(eq, speeds)
+    np.testing.assert_array_equal(g, lam.real.max(axis=-1))
+    np.testing.assert_array_equal(scale, np.abs(lam).max(axis=-1))

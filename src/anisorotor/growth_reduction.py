@@ -23,7 +23,7 @@ import numpy as np
 
 from .equations import LinearSystem
 from .equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_level, project
-from .scanning import GROWTH_TOL
+from .scanning import GROWTH_TOL, eigen_growth
 
 __all__ = ["GrowthBasis", "growth_basis", "reduces"]
 
@@ -68,11 +68,6 @@ def reduces(eq, reduce: bool | None) -> bool:
             and not any(name == "mode" for _, name in eq.dofs))
 
 
-def _growth(eq: LinearSystem, speeds: np.ndarray):
-    lam = np.linalg.eigvals(eq.state_matrix(speeds))
-    return lam.real.max(axis=-1), np.abs(lam).max(axis=-1)
-
-
 def growth_basis(eq: LinearSystem, speeds) -> GrowthBasis:
     """The smallest basis of the ladder whose ``max Re(lambda)`` at every one of ``speeds`` is settled (module
     notes).
@@ -99,13 +94,13 @@ def growth_basis(eq: LinearSystem, speeds) -> GrowthBasis:
     space = ModalSpace(eq)
     sizes = basis_ladder(space.size, space.n)
     level = first_level(sizes, space.frequencies, float(speeds.max(initial=0.0)))
-    prev = _growth(project(eq, space.basis(sizes[level - 1])), speeds)[0]
+    prev = eigen_growth(project(eq, space.basis(sizes[level - 1])), speeds)[0]
     while True:
         k = sizes[level]
         if k == space.n:
-            return GrowthBasis(eq, eq.n, 0.0, eq.n, _growth(eq, speeds)[0])
+            return GrowthBasis(eq, eq.n, 0.0, eq.n, eigen_growth(eq, speeds)[0])
         red = project(eq, space.basis(k))
-        g, scale = _growth(red, speeds)
+        g, scale = eigen_growth(red, speeds)
         left = space.exponents(speeds, space.omitted(k))
         tol = GROWTH_TOL * np.maximum(np.maximum(scale, np.abs(left).max(axis=-1, initial=0.0)), 1.0)
         change = np.abs(g - prev)

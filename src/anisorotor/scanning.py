@@ -18,12 +18,33 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import brentq
 
-__all__ = ["GROWTH_TOL", "RHO_TOL", "growing", "outside_unit_circle", "intervals_from_mask", "boundary"]
+__all__ = ["GROWTH_TOL", "RHO_TOL", "growing", "outside_unit_circle", "intervals_from_mask", "boundary",
+           "eigen_growth"]
+
+#: the most memory a batch of stacked state matrices may take (:func:`eigen_growth`)
+BATCH_BYTES = 2**28
 
 #: relative threshold on max Re(lambda) / max |lambda| above which a speed counts as unstable
 GROWTH_TOL = 1e-9
 #: tolerance on the spectral radius rho of the monodromy matrix: unstable where rho > 1 + RHO_TOL
 RHO_TOL = 1e-6
+
+
+def eigen_growth(sys, speeds) -> tuple[np.ndarray, np.ndarray]:
+    """``max Re(lambda)`` and ``max |lambda|`` of time-invariant equations at each of ``speeds``: every
+    eigenvalue of the stacked state matrices, in batches of at most :data:`BATCH_BYTES` (2001 speeds of a
+    1608-state model would stack 41 GB at once).
+    """
+    speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+    g, scale = np.empty(speeds.size), np.empty(speeds.size)
+    batch, i = 1, 0
+    while i < speeds.size:
+        a = sys.state_matrix(speeds[i:i + batch])
+        lam = np.linalg.eigvals(a)
+        g[i:i + batch], scale[i:i + batch] = lam.real.max(axis=-1), np.abs(lam).max(axis=-1)
+        i += batch
+        batch = max(1, BATCH_BYTES // (a.itemsize * a.shape[-1] ** 2))  # the first speed gives the size
+    return g, scale
 
 
 def growing(growth, scale) -> np.ndarray:

@@ -40,7 +40,7 @@ from .equations.reduction import REDUCED_FREQUENCY
 from .few_modes import finite_count, quadratic_modes
 from .growth_reduction import growth_basis, reduces
 from .modal import natural_frequencies, time_invariant_equations
-from .scanning import GROWTH_TOL, boundary, growing, intervals_from_mask  # noqa: F401  (GROWTH_TOL: public here too)
+from .scanning import GROWTH_TOL, boundary, eigen_growth, growing, intervals_from_mask  # noqa: F401  (GROWTH_TOL: public here too)
 from .speed_table import SpeedTableError
 
 __all__ = ["growth_rate", "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
@@ -52,9 +52,7 @@ CHART_METHODS = ("boundaries", "inertia", "eigen")
 
 def growth_rate(sys: LinearSystem, speeds) -> tuple[np.ndarray, np.ndarray]:
     """Max Re(lambda) at each speed (batched eigenvalues), and the scale max |lambda|."""
-    sys = require_time_invariant(sys, "growth_rate", speeds)
-    lam = np.linalg.eigvals(sys.state_matrix(np.asarray(speeds, dtype=float)))
-    return lam.real.max(axis=-1), np.abs(lam).max(axis=-1)
+    return eigen_growth(require_time_invariant(sys, "growth_rate", speeds), speeds)
 
 
 def _indicator(sys, speed):
