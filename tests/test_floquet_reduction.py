@@ -71,13 +71,13 @@ def test_reduced_multiplier_of_a_200_element_rotor_is_one_of_the_unreduced_equat
     assert abs(near - mu) <= 1e-6 and abs(abs(near) - red.spectral_radius) <= 1e-6, (near, mu)
 
 
-@pytest.mark.xfail(strict=True, reason="known defect (issue 13): where the spectral radius is set by a lightly "
-                   "damped high mode (here 297843 rad/s, 30 elements on isotropic damped bearings), the Ritz basis "
-                   "gets its decay wrong (-2.1e-5 against -1.2e-4 1/s at 60 rad/s) in every nested basis alike, "
-                   "so the estimate (4e-11) misses an error of 5e-6 to 3e-5")
-def test_reduction_estimate_bounds_the_error_where_a_high_mode_decides():
-    """A flatted shaft on isotropic damped bearings (time-invariant in the rotating frame, 248 states): the reduced
-    spectral radius within its estimate of the unreduced one (exp(A T), equal to the eigenvalues')."""
+def test_reduction_estimate_finds_the_error_where_a_high_mode_decides():
+    """A flatted shaft on isotropic damped bearings (time-invariant in the rotating frame, 248 states): the
+    spectral radius is set by a lightly damped high mode of the mesh (297843 rad/s) whose decay every nested basis
+    gets wrong alike (-2.1e-5 against -1.2e-4 1/s at 60 rad/s), so the change between bases says 1e-11 where rho
+    is off by 5e-6 to 3e-5.  For time-invariant equations the estimate also takes the distance to the unreduced
+    equations' eigenvalue nearest the reduced dominant one (shift-invert): it is then the error itself, to the
+    shift-invert's round-off (1e-12 of 5e-6 here)."""
     els = [ShaftElement(1.5 / 30, FlattedCircle(0.05, 0.04), 0.0, STEEL) for _ in range(30)]
     brg = [FlexibleBearing(node, 1e7, 1e7, 500.0, 500.0) for node in (0, 30)]
     rotor = Rotor(els, [Disk(15, 15.0, 0.25, 0.13)], brg,
@@ -87,7 +87,7 @@ def test_reduction_estimate_bounds_the_error_where_a_high_mode_decides():
         full = floquet(rotor, speed, reduce=False, accuracy=1e-8)
         assert red.basis_size is not None
         err = abs(red.spectral_radius - full.spectral_radius)
-        assert err <= red.reduction_estimate + red.error_estimate + full.error_estimate + 1e-12, err
+        assert err > 1e-6 and abs(red.reduction_estimate - err) <= 1e-5 * err, (err, red.reduction_estimate)
 
 
 def test_steps_from_the_accuracy_meet_it():

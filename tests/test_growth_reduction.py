@@ -3,7 +3,6 @@
 import json
 
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -38,7 +37,7 @@ def test_reduced_scan_finds_the_unreduced_intervals():
     full = unstable_intervals(rotor, 100.0, 200.0, n_grid=101, reduce=False)
     assert "reduction" not in full.extra
     info = red.extra["reduction"]
-    assert info["basis"] < info["full"] / 2 and info["full"] == 124
+    assert info["basis"] < info["full"] / 2 and info["full"] == 124 and info["checked_speeds"] > 40
     assert len(full.unstable) == 1 and len(red.unstable) == 1
     np.testing.assert_allclose(red.unstable, full.unstable, rtol=1e-6)
     wn = red.natural_frequencies  # the basis's lowest (up to 4 x the top speed), of the full equations
@@ -74,29 +73,34 @@ def test_reduces_by_default_above_100_states_only():
 
 def test_steady_state_check_of_a_large_rotor_is_reduced():
     """The steady state's stability check of a 30-element time-invariant rotor, reduced by default: the same
-    verdict as every eigenvalue at each speed, and between the two critical speeds of the flatted shaft, where
-    a low mode grows, the same spectral radius to 1e-6; no steady state there."""
+    verdict as every eigenvalue at each speed, the spectral radius within its estimate (checked against the
+    unreduced equations), and between the two critical speeds of the flatted shaft, where a low mode grows,
+    the same to 1e-6; no steady state there."""
     rotor = _rotor(30, 0.04, 1e7, 500.0, 0.0, 15, 15.0)
     speeds = np.array([60.0, 170.0, 300.0])
     red, full = steady_state(rotor, speeds), steady_state(rotor, speeds, reduce=False)
     assert np.all(red.basis > 0) and np.all(red.basis < 124) and np.all(full.basis == 0)
     np.testing.assert_array_equal(red.stable, [True, False, True])
     np.testing.assert_array_equal(full.stable, red.stable)
+    assert np.all(np.abs(red.spectral_radius - full.spectral_radius) <= red.reduction_estimate + 1e-12)
     assert abs(red.spectral_radius[1] - full.spectral_radius[1]) <= 1e-6 and red.spectral_radius[1] > 1.001
     assert np.isnan(red.peak[1, 0]) and np.isfinite(red.peak[0, 0])
 
 
-@pytest.mark.xfail(strict=True, reason="known defect (issue 13, docs/floquet.md): where a lightly damped high mode "
-                   "of the mesh sets max Re(lambda) at a stable speed, every nested basis gets its decay wrong alike "
-                   "(-2.1e-5 against -1.2e-4 .. -2.6e-3 1/s here), and the estimate (4e-9 1/s) misses it")
-def test_growth_estimate_bounds_the_error_where_a_high_mode_decides():
-    """The same 30-element rotor at stable speeds: max Re(lambda) of the basis within its estimate (or the
-    classification's tolerance) of every eigenvalue's."""
+def test_checked_estimate_bounds_the_error_where_a_high_mode_decides():
+    """The 30-element rotor at stable speeds, where a lightly damped mode of the mesh (297843 rad/s) sets
+    max Re(lambda) and every nested basis gets its decay wrong alike (-2.1e-5 against -1.2e-4 .. -2.6e-3 1/s):
+    the nested estimate misses it (the known limit), the check against the unreduced equations (the eigenvalue
+    nearest the reduced dominant one, by shift-invert) does not."""
     rotor = _rotor(30, 0.04, 1e7, 500.0, 0.0, 15, 15.0)
     eq, speeds = equations(rotor), np.array([60.0, 300.0])
     red = growth_basis(eq, speeds)
     g, scale = growth_rate(eq, speeds)
-    assert np.all(np.abs(red.growth - g) <= np.maximum(red.estimate, GROWTH_TOL * scale))
+    err = np.abs(red.growth - g)
+    assert np.all(err > 100 * red.estimate)  # what the nested bases alone say
+    growth, est = red.checked(speeds, red.growth)
+    assert np.all(np.abs(growth - g) <= est + GROWTH_TOL * scale) and np.all(est >= 0.9 * err)
+    assert np.all(red.refined(speeds).real <= g + GROWTH_TOL * scale)  # one of the full equations' eigenvalues
 
 
 def test_cli_stability_reports_the_reduction(capsys):

@@ -73,6 +73,7 @@ import scipy.linalg
 from ._floquet_kernels import monodromy as _monodromy_kernel
 from .equations import as_equations
 from .equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_level, project
+from .growth_reduction import nearest_eigenvalue
 from .modal import natural_frequencies
 from .scanning import RHO_TOL, boundary, growing, intervals_from_mask, outside_unit_circle
 from .stability import ChartResult, StabilityResult
@@ -721,9 +722,23 @@ def floquet(model, speed: float, frame: str | None = None, steps: int | None = N
     liou = (abs(sign * math.exp(min(float(np.sum(np.log(np.abs(own)))) - tr, 700.0)) - 1.0) if sign
             else float("nan"))
     reduced = fq.reduction is not None
+    red_est = float(res.reduction_estimate[0]) if reduced else None
+    if reduced and not fq.equations.is_periodic:
+        red_est = max(red_est, abs(rho - _unreduced_radius(fq, int(res.basis[0]), float(speed), period)))
     return FloquetResult(float(speed), period, fq.frame, psi, mu, expo, rho, str(_classify(rho, tol)), tol, n,
-                         change, est, liou, _result_dofs(fq, psi), int(res.basis[0]) if reduced else None,
-                         float(res.reduction_estimate[0]) if reduced else None)
+                         change, est, liou, _result_dofs(fq, psi), int(res.basis[0]) if reduced else None, red_est)
+
+
+def _unreduced_radius(fq, basis: int, speed: float, period: float) -> float:
+    """Time-invariant equations reduced: ``exp(Re(lambda) T)`` of the unreduced equations' eigenvalue nearest the
+    reduced equations' dominant one (shift-invert, :func:`~anisorotor.growth_reduction.nearest_eigenvalue`).
+    The reduction's estimate takes its distance from the reduced spectral radius: where every nested basis gets
+    a lightly damped mode of the mesh wrong alike, the nested estimate misses it and this does not.
+    """
+    r = fq.reduction
+    k = next(k for k in r.sizes if r.engine(k).n_state // 2 == basis)
+    lam = np.linalg.eigvals(r.engine(k).equations.state_matrix(speed))
+    return math.exp(nearest_eigenvalue(r.space.equations, speed, lam[np.argmax(lam.real)]).real * period)
 
 
 def _result_dofs(fq, psi):

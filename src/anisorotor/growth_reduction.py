@@ -9,10 +9,14 @@ their partners, and the least damped of the others), chosen for the speeds asked
 through :func:`~anisorotor.equations.reduction.basis_ladder` until, at every speed, the largest real part
 ``max Re(lambda)`` changes from the next smaller basis by at most the classification's own tolerance,
 ``GROWTH_TOL max |lambda|`` (:func:`anisorotor.scanning.growing`). The modes left out must not be growing by
-their one- or two-mode estimates. That change is the reported estimate. It is not a strict bound: it
-compares nested bases, and a coupling that every basis misses alike goes unseen (the known limit of
-docs/floquet.md, where a lightly damped mode of the mesh sets the decay). The scan then runs unchanged on
-the reduced equations: the grid, the divergence speeds and the boundaries by root finding.
+their one- or two-mode estimates. The scan then runs unchanged on the reduced equations: the grid, the
+divergence speeds and the boundaries by root finding.
+
+The change between nested bases misses a coupling that every basis misses alike (docs/floquet.md: a lightly
+damped mode of the mesh whose decay comes out 10 to 100 times too small). :meth:`GrowthBasis.checked`
+therefore compares the reduced dominant eigenvalue with the unreduced equations' eigenvalue nearest it
+(:func:`nearest_eigenvalue`: shift-invert, one sparse factorisation a speed). That one is the full equations'
+own, so where the basis overestimates a mode's growth the error lies within their distance.
 """
 
 from __future__ import annotations
@@ -23,9 +27,10 @@ import numpy as np
 
 from .equations import LinearSystem
 from .equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_level, project
+from .few_modes import quadratic_modes
 from .scanning import GROWTH_TOL, eigen_growth
 
-__all__ = ["GrowthBasis", "growth_basis", "reduces"]
+__all__ = ["GrowthBasis", "growth_basis", "reduces", "nearest_eigenvalue"]
 
 
 @dataclass
@@ -46,6 +51,8 @@ class GrowthBasis:
         Coordinates of the unreduced equations.
     growth : ndarray
         ``max Re(lambda)`` (1/s) of the equations at the speeds the basis was sized on.
+    source : LinearSystem
+        The unreduced equations.
     """
 
     equations: LinearSystem
@@ -53,9 +60,48 @@ class GrowthBasis:
     estimate: float
     full: int
     growth: np.ndarray
+    source: LinearSystem
 
     def to_dict(self) -> dict:
         return {"basis": self.basis, "estimate": self.estimate, "full": self.full}
+
+    def dominant(self, speed: float) -> complex:
+        """The eigenvalue of the reduced equations with the largest real part at ``speed``."""
+        lam = np.linalg.eigvals(self.equations.state_matrix(float(speed)))
+        return complex(lam[np.argmax(lam.real)])
+
+    def refined(self, speeds) -> np.ndarray:
+        """At each speed the unreduced equations' eigenvalue nearest the reduced dominant one
+        (:func:`nearest_eigenvalue`): one of the full equations' own, so its real part is a lower bound of their
+        ``max Re(lambda)``, and its distance from the reduced one the error where the basis gets that mode wrong.
+        """
+        return np.array([nearest_eigenvalue(self.source, w, self.dominant(w)) for w in np.atleast_1d(speeds)])
+
+
+    def checked(self, speeds, growth=None) -> tuple[np.ndarray, np.ndarray]:
+        """``max Re(lambda)`` at each speed and its estimate, checked against the unreduced equations: the larger
+        of the reduced value (``growth`` if given, at these speeds) and the real part of :meth:`refined`, and the
+        larger of :attr:`estimate` and their distance.  The full equations' ``max Re(lambda)`` is at least the
+        refined value; where the basis overestimates a mode's growth (the known limit: a lightly damped mode of
+        the mesh whose coupling every basis misses alike) it lies between the two, so the estimate bounds the
+        error there.  It does not see a mode the basis leaves out growing faster than its estimate says.
+        """
+        speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+        g = eigen_growth(self.equations, speeds)[0] if growth is None else np.asarray(growth, dtype=float)
+        if self.equations is self.source:
+            return g, np.zeros(speeds.size)
+        ref = self.refined(speeds).real
+        return np.maximum(g, ref), np.maximum(self.estimate, np.abs(g - ref))
+
+
+def nearest_eigenvalue(eq: LinearSystem, speed: float, sigma: complex) -> complex:
+    """The eigenvalue of ``eq`` at ``speed`` nearest ``sigma``: shift-invert Arnoldi on the quadratic eigenproblem
+    (:func:`anisorotor.few_modes.quadratic_modes`; one sparse factorisation, nothing of the state's size dense).
+    """
+    sigma = complex(sigma)
+    lam, _ = quadratic_modes(eq.mass(), eq.damping(speed), eq.stiffness(speed), 2,
+                             sigma=sigma if sigma.imag else sigma.real)
+    return complex(lam[0])
 
 
 def reduces(eq, reduce: bool | None) -> bool:
@@ -98,12 +144,12 @@ def growth_basis(eq: LinearSystem, speeds) -> GrowthBasis:
     while True:
         k = sizes[level]
         if k == space.n:
-            return GrowthBasis(eq, eq.n, 0.0, eq.n, eigen_growth(eq, speeds)[0])
+            return GrowthBasis(eq, eq.n, 0.0, eq.n, eigen_growth(eq, speeds)[0], eq)
         red = project(eq, space.basis(k))
         g, scale = eigen_growth(red, speeds)
         left = space.exponents(speeds, space.omitted(k))
         tol = GROWTH_TOL * np.maximum(np.maximum(scale, np.abs(left).max(axis=-1, initial=0.0)), 1.0)
         change = np.abs(g - prev)
         if np.all(change <= tol) and np.all(left.real.max(axis=-1, initial=-np.inf) <= tol):
-            return GrowthBasis(red, red.n, float(change.max(initial=0.0)), eq.n, g)
+            return GrowthBasis(red, red.n, float(change.max(initial=0.0)), eq.n, g, eq)
         prev, level = g, level + 1

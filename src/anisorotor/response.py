@@ -132,9 +132,10 @@ def _stability(model, eq, speeds, tol, reduce):
         if not reduces(ti, reduce):
             g, _ = growth_rate(ti, speeds)
             return (np.exp(g * eq.phase_period / speeds), *none)
-        red = growth_basis(ti, speeds)  # the estimate of max Re(lambda) turned into one of rho, to first order
-        rho = np.exp(red.growth * eq.phase_period / speeds)
-        return rho, np.full(speeds.size, red.basis), rho * red.estimate * eq.phase_period / speeds
+        red = growth_basis(ti, speeds)
+        g, est = red.checked(speeds, red.growth)  # the estimate of max Re(lambda) turned into one of rho
+        rho = np.exp(g * eq.phase_period / speeds)
+        return rho, np.full(speeds.size, red.basis), rho * np.expm1(est * eq.phase_period / speeds)
     try:
         res = prepare(eq, reduce=reduce).multipliers(speeds, accuracy=1e-6)
         return res.spectral_radius, res.basis.astype(int), np.where(res.basis > 0, res.reduction_estimate, np.nan)

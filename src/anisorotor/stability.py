@@ -33,12 +33,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
+from scipy.optimize import brentq
 
 from .chart_boundaries import chart_rows, divergence_speeds
 from .equations import LinearSystem, require_time_invariant
 from .equations.reduction import REDUCED_FREQUENCY
 from .few_modes import finite_count, quadratic_modes
-from .growth_reduction import growth_basis, reduces
+from .growth_reduction import growth_basis, nearest_eigenvalue, reduces
 from .modal import natural_frequencies, time_invariant_equations
 from .scanning import GROWTH_TOL, boundary, eigen_growth, growing, intervals_from_mask  # noqa: F401  (GROWTH_TOL: public here too)
 from .speed_table import SpeedTableError
@@ -152,7 +153,7 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     sys = time_invariant_equations(model, hi, "unstable_intervals", frame)
     grid = np.linspace(lo, hi, n_grid)
     extra: dict = {}
-    full = sys
+    full, red = sys, None
     if reduces(sys, reduce):
         red = growth_basis(sys, grid)
         sys, extra["reduction"] = red.equations, red.to_dict()
@@ -162,6 +163,11 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     g, scale = growth_rate(sys, grid)
     bad = growing(g, scale)
     intervals = intervals_from_mask(grid, bad, lambda a, b: instability_boundary(sys, a, b, rtol))
+    if red is not None:  # boundaries and a sample of the grid checked on the unreduced equations
+        intervals = [(_unreduced_boundary(red, a, lo, hi, rtol), _unreduced_boundary(red, b, lo, hi, rtol))
+                     for a, b in intervals]
+        sample = np.unique(np.concatenate([grid[:: max(1, grid.size // 40)], [x for ab in intervals for x in ab]]))
+        extra["reduction"].update(estimate=float(red.checked(sample)[1].max()), checked_speeds=int(sample.size))
     if not isinstance(sys, LinearSystem):
         extra["note"] = ("tabulated coefficients or damped massless bearings: boundaries from the grid and root "
                          "finding (no divergence polynomial)")
@@ -169,6 +175,28 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     if full is not sys:  # the basis's lowest natural frequencies, those of the full equations exactly
         wn = rest_frequencies(full, max(1, int(np.sum(wn <= REDUCED_FREQUENCY * hi))))
     return StabilityResult(intervals, wn, grid, g, float(lo), float(hi), extra=extra)
+
+
+def _unreduced_boundary(red, x: float, lo: float, hi: float, rtol: float) -> float:
+    """A boundary ``x`` of a reduced scan moved onto the unreduced equations: Brent's method on the real part of
+    their eigenvalue nearest the place of the reduced one that grows on the unstable side (0 for a real one,
+    ``i omega`` for a pair; :func:`anisorotor.growth_reduction.nearest_eigenvalue`), bracketed by ``x (1 +-
+    1e-5)``; ``x`` itself at the ends of the range or where the bracket shows no change.
+    """
+    if not lo < x < hi:
+        return x
+    d = 1e-5 * max(abs(x), 1.0)
+    a, b = max(lo, x - d), min(hi, x + d)
+    grows = max((red.dominant(a), red.dominant(b)), key=lambda lam: lam.real)
+    sigma = 1j * abs(grows.imag) if abs(grows.imag) > 1e-6 * max(abs(grows), 1.0) else 0.0
+
+    def f(w):
+        return nearest_eigenvalue(red.source, w, sigma).real
+
+    try:
+        return float(brentq(f, a, b, xtol=rtol * max(abs(x), 1.0), rtol=4 * np.finfo(float).eps))
+    except ValueError:  # one sign at both ends: no crossing of the full equations' mode here
+        return x
 
 
 def rest_frequencies(sys: LinearSystem, count: int | None = None) -> np.ndarray:
