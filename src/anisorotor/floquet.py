@@ -596,7 +596,8 @@ class FloquetResult:
         theirs, and ``multipliers`` hold those of the modes left out as one-mode estimates.
     reduction_estimate : float or None
         Reduced: the change of the spectral radius from the next smaller basis (the error estimate of
-        the reduction).
+        the reduction); for time-invariant equations at least the distance to ``exp(Re(lambda) T)`` of the
+        unreduced equations' eigenvalue nearest the reduced dominant one (module notes).
     """
 
     speed: float
@@ -722,9 +723,11 @@ def floquet(model, speed: float, frame: str | None = None, steps: int | None = N
     liou = (abs(sign * math.exp(min(float(np.sum(np.log(np.abs(own)))) - tr, 700.0)) - 1.0) if sign
             else float("nan"))
     reduced = fq.reduction is not None
-    red_est = float(res.reduction_estimate[0]) if reduced else None
-    if reduced and not fq.equations.is_periodic:
-        red_est = max(red_est, abs(rho - _unreduced_radius(fq, int(res.basis[0]), float(speed), period)))
+    red_est = None
+    if reduced:
+        red_est = float(res.reduction_estimate[0])
+        if not fq.equations.is_periodic:
+            red_est = max(red_est, abs(rho - _unreduced_radius(fq, int(res.basis[0]), float(speed), period)))
     return FloquetResult(float(speed), period, fq.frame, psi, mu, expo, rho, str(_classify(rho, tol)), tol, n,
                          change, est, liou, _result_dofs(fq, psi), int(res.basis[0]) if reduced else None, red_est)
 

@@ -173,9 +173,10 @@ class SteadyStateResult:
         Harmonics of ``2 phi`` in the coefficients (of ``phi`` with a breathing crack; 0: a time-invariant
         rotor).
     basis, reduction_estimate : ndarray (S,)
-        The stability check's modal basis (coordinates; 0: not reduced) and the change of its spectral radius
-        from the next smaller basis (NaN: not reduced).  The harmonic balance itself is never reduced: it is
-        one sparse solve of the full equations (module notes).
+        The stability check's modal basis (coordinates; 0: not reduced) and the estimate of its spectral
+        radius's error: the change from the next smaller basis, and for time-invariant equations also the
+        distance to the unreduced equations' nearest eigenvalue (NaN: not reduced).  The harmonic balance
+        itself is never reduced: it is one sparse solve of the full equations (module notes).
     """
 
     speeds: np.ndarray
@@ -239,7 +240,7 @@ class SteadyStateResult:
              **({} if self.basis is None else {
                  "basis": ("speed", self.basis, {"long_name": "stability check's modal basis (0: not reduced)"}),
                  "reduction_estimate": ("speed", self.reduction_estimate,
-                                        {"long_name": "change of the spectral radius from the next smaller basis"})})},
+                                        {"long_name": "estimated error of the spectral radius from the reduction"})})},
             coords={"speed": ("speed", self.speeds, {"units": "rad/s"}), "disk": ("disk", np.asarray(self.nodes)),
                     "order": ("order", self.orders)},
             attrs={"bandwidth": self.bandwidth, "gravity": int(self.gravity), "unbalance": int(self.unbalance)})

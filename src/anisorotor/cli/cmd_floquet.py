@@ -61,8 +61,8 @@ def cmd_floquet(args):
     print(f"spectral radius {res.spectral_radius:.9f}: {res.classification} (tolerance {res.tolerance:g})")
     if res.basis_size is not None:
         print(f"reduced: {res.basis_size} coordinates (modes and static vectors) of {len(res.multipliers) // 2}, "
-              f"the rest estimated one mode at a time; spectral radius changes by {res.reduction_estimate:.1e} "
-              "from the next smaller basis (--no-reduce: none)")
+              f"the rest estimated one mode at a time; estimated error of the spectral radius "
+              f"{res.reduction_estimate:.1e} (--no-reduce: none)")
     if res.error_estimate is not None:
         print(f"accuracy: multipliers change by {res.halving_change:.2e} with half the steps "
               f"(estimated error {res.error_estimate:.1e}); Liouville |det Psi - exp(int tr A)| "

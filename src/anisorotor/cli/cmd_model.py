@@ -245,8 +245,9 @@ def cmd_stability(args):
     red = res.extra.get("reduction")
     if red and res.method == "eigen":
         print(f"reduced: {red['basis']} of {red['full']} coordinates (modes and static vectors), the other modes "
-              f"estimated one or two at a time; max Re(lambda) within {red['estimate']:.1e} 1/s of the next smaller "
-              "basis (--no-reduce: none)")
+              f"estimated one or two at a time; estimated error of max Re(lambda) {red['estimate']:.1e} 1/s, checked "
+              f"against the unreduced equations at {red['checked_speeds']} speeds and every boundary (--no-reduce: "
+              "none)")
     elif red:
         print(f"reduced: at most {red['basis']} coordinates (modes and static vectors), the other modes estimated "
               f"one at a time; spectral radius within {red['estimate']:.1e} of the next smaller basis "

@@ -115,4 +115,4 @@ def _print(res):
 def _print_basis(res):
     if res.basis is not None and np.any(res.basis > 0):
         print(f"stability check reduced: {int(res.basis.min())}..{int(res.basis.max())} coordinates, spectral radius "
-              f"within {np.nanmax(res.reduction_estimate):.1e} of the next smaller basis (--no-reduce: none)")
+              f"estimated error {np.nanmax(res.reduction_estimate):.1e} (--no-reduce: none)")
