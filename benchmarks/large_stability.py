@@ -10,11 +10,12 @@ the rotating frame, unstable between its two critical speeds.  One BLAS thread.
   speed (``reduce=False``).  Run whole where affordable (``--reference-elements``, default 50: 2001 dense
   eigenproblems of 408 states); at every size its cost is projected from one speed's eigenvalues (best of
   two) times the 2001 grid speeds, a lower bound (its boundary refinement is left out).
-* Accuracy, by a second route at every size: each boundary of the reduced scan is found again on the
-  unreduced sparse equations (:func:`anisorotor.equations.sparse_equations`), by root finding on the
-  real part of the eigenvalue nearest the crossing one (Brent's method), computed by shift-invert Arnoldi
-  (:func:`anisorotor.few_modes.quadratic_modes`; nothing dense of the model's size).  Printed: the largest
-  relative difference of the boundaries.  Where the unreduced scan runs whole, its intervals are compared too.
+* Accuracy, by a second route at every size: the unreduced state matrix's eigenvalue nearest 0 (dense
+  LAPACK) just below and just above each boundary of the reduced scan (this rotor's boundaries are
+  divergences), which the package moved onto the unreduced equations by shift-invert and root finding.
+  Printed: the smallest relative offset ``delta`` of ``DELTAS`` (tried tightest first) at which that
+  eigenvalue changes sign between ``b (1 - delta)`` and ``b (1 + delta)`` at every boundary.  Where the
+  unreduced scan runs whole, its intervals are compared too.
 
 The last line, ``speedup:``, is the ratio at 200 elements against the projected lower bound of the
 unreduced scan.
@@ -33,14 +34,13 @@ import numpy as np  # noqa: E402
 from large_periodic import DIAMETER, DISK, FLATS, LENGTH, MAT  # noqa: E402
 
 from anisorotor import Disk, FlexibleBearing, Rotor, ShaftElement  # noqa: E402
-from anisorotor.equations import equations, sparse_equations  # noqa: E402
-from anisorotor.few_modes import quadratic_modes  # noqa: E402
-from anisorotor.growth_reduction import growth_basis  # noqa: E402
+from anisorotor.equations import equations  # noqa: E402
 from anisorotor.sections import FlattedCircle  # noqa: E402
 from anisorotor.stability import unstable_intervals  # noqa: E402
 
 LO, HI, K_BEARING, C_BEARING = 50.0, 350.0, 1.0e7, 500.0
 GRID = 2001
+DELTAS = [1e-9, 1e-7, 1e-5]  # relative offsets, tightest first, at which the boundaries are bracketed
 
 
 def build(n: int) -> Rotor:
@@ -50,30 +50,15 @@ def build(n: int) -> Rotor:
     return Rotor(els, disks, brg, model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
 
 
-def _sparse_lambda(mats, speed, sigma):
-    """The eigenvalue of the unreduced sparse equations at ``speed`` nearest ``sigma``."""
-    get = mats.get
-    d = mats["D0"] + speed * get("D1", 0 * mats["D0"])
-    c = mats["K0"] + speed * get("K1", 0 * mats["K0"]) + speed**2 * get("K2", 0 * mats["K0"])
-    lam, _ = quadratic_modes(mats["M"], d, c, 2, sigma=sigma)
-    return lam[0]
-
-
-def sparse_boundary(rotor, red_eq, b: float, rtol: float = 1e-10) -> float:
-    """A boundary ``b`` of the reduced scan found again on the unreduced sparse equations: Brent's method on
-    the real part of the eigenvalue nearest the place of the reduced one that grows on the unstable side (0
-    for a real one, ``i omega`` for a pair), bracketed by ``b (1 +- 1e-4)``.  At a divergence two
-    eigenvalues near 0 meet on the real axis and one of them crosses 0: the real part of the nearest is
-    continuous there, not smooth, which Brent's bracketing takes."""
-    from scipy.optimize import brentq
-
-    mats = sparse_equations(rotor).mats
-    lam = np.linalg.eigvals(red_eq.state_matrix(b * (1 + np.array([-1e-4, 1e-4]))))
-    side = lam[np.argmax(lam.real.max(axis=1))]  # the unstable side: the crossing eigenvalue grows there
-    target = side[np.argmax(side.real)]
-    sigma = 1j * abs(target.imag) if abs(target.imag) > 1e-6 * max(abs(target), 1.0) else 0.0
-    return float(brentq(lambda w: _sparse_lambda(mats, w, sigma).real, b * (1 - 1e-4), b * (1 + 1e-4),
-                        xtol=rtol * b, rtol=rtol))
+def bracketed(eq, b: float, delta: float) -> bool:
+    """Whether the unreduced state matrix's eigenvalue nearest 0 (dense LAPACK, a second route beside the
+    package's shift-invert) changes sign between ``b (1 - delta)`` and ``b (1 + delta)``: this rotor's
+    boundaries are divergences, a real eigenvalue through 0.  (The largest real part of all would not do:
+    dense round-off on the mesh's fastest modes, 1e7 rad/s at 200 elements, is larger than the crossing
+    eigenvalue this close to it.)"""
+    lam = np.linalg.eigvals(eq.state_matrix(b * (1.0 + delta * np.array([-1.0, 1.0]))))
+    near = lam[np.arange(2), np.argmin(np.abs(lam), axis=1)]
+    return bool(np.all(np.abs(near.imag) == 0.0) and np.sign(near[0].real) != np.sign(near[1].real))
 
 
 def main():
@@ -92,13 +77,14 @@ def main():
         t_one, _ = best_time(lambda eq=eq: np.linalg.eigvals(eq.state_matrix(np.array([0.5 * (LO + HI)]))),
                              1 if n >= 500 else 2)
         projected = t_one * GRID
-        red_eq = growth_basis(eq, np.linspace(LO, HI, GRID)).equations
         edges = [b for ab in res.unstable for b in ab if LO < b < HI]
-        off = max((abs(sparse_boundary(rotor, red_eq, b) - b) / b for b in edges), default=float("nan"))
+        tight = next((d for d in DELTAS if all(bracketed(eq, b, d) for b in edges)), None)
+        off = "(no boundary)" if not edges else "none of " + str(DELTAS) if tight is None else f"{tight:.0e}"
         line = (f"{n:4d} el, {2 * eq.n:5d} states: reduced scan {t_red:7.2f} s, basis {red['basis']} of "
                 f"{red['full']}, estimate {red['estimate']:.1e} 1/s; unstable "
                 + ", ".join(f"{a:.6f}..{b:.6f}" for a, b in res.unstable)
-                + f" rad/s; boundaries vs the unreduced sparse equations {off:.1e} (relative); every eigenvalue: "
+                + f" rad/s; the dense unreduced eigenvalue nearest 0 brackets each boundary to {off} (relative); "
+                f"every eigenvalue: "
                 f"{t_one:.3f} s a speed, x {GRID} = {projected:.0f} s (lower bound)")
         if n in args.reference_elements:
             t0 = time.perf_counter()
