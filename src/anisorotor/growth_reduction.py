@@ -9,8 +9,8 @@ their partners, and the least damped of the others), chosen for the speeds asked
 through :func:`~anisorotor.equations.reduction.basis_ladder` until, at every speed, the largest real part
 ``max Re(lambda)`` changes from the next smaller basis by at most the classification's own tolerance,
 ``GROWTH_TOL max |lambda|`` (:func:`anisorotor.scanning.growing`). The modes left out must not be growing by
-their one- or two-mode estimates. The scan then runs unchanged on the reduced equations: the grid, the
-divergence speeds and the boundaries by root finding.
+their one- or two-mode estimates, checked at about :data:`LEFT_OUT_SPEEDS` of the speeds. The scan then
+runs unchanged on the reduced equations: the grid, the divergence speeds and the boundaries by root finding.
 
 The change between nested bases misses a coupling that every basis misses alike (docs/floquet.md: a lightly
 damped mode of the mesh whose decay comes out 10 to 100 times too small). :meth:`GrowthBasis.checked`
@@ -30,7 +30,11 @@ from .equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_l
 from .few_modes import quadratic_modes
 from .scanning import GROWTH_TOL, eigen_growth
 
-__all__ = ["GrowthBasis", "growth_basis", "reduces", "nearest_eigenvalue"]
+__all__ = ["GrowthBasis", "growth_basis", "reduces", "nearest_eigenvalue", "LEFT_OUT_SPEEDS"]
+
+#: about how many of the speeds the modes left out are checked at (their one- and two-mode estimates are
+#: smooth in speed; at each of 2001 speeds they took half of a 200-element scan)
+LEFT_OUT_SPEEDS = 100
 
 
 @dataclass
@@ -49,8 +53,8 @@ class GrowthBasis:
         every mode was taken.
     full : int
         Coordinates of the unreduced equations.
-    growth : ndarray
-        ``max Re(lambda)`` (1/s) of the equations at the speeds the basis was sized on.
+    growth, scale : ndarray
+        ``max Re(lambda)`` (1/s) and ``max |lambda|`` of the equations at the speeds the basis was sized on.
     source : LinearSystem
         The unreduced equations.
     """
@@ -60,6 +64,7 @@ class GrowthBasis:
     estimate: float
     full: int
     growth: np.ndarray
+    scale: np.ndarray
     source: LinearSystem
 
     def to_dict(self) -> dict:
@@ -76,7 +81,6 @@ class GrowthBasis:
         ``max Re(lambda)``, and its distance from the reduced one the error where the basis gets that mode wrong.
         """
         return np.array([nearest_eigenvalue(self.source, w, self.dominant(w)) for w in np.atleast_1d(speeds)])
-
 
     def checked(self, speeds, growth=None) -> tuple[np.ndarray, np.ndarray]:
         """``max Re(lambda)`` at each speed and its estimate, checked against the unreduced equations: the larger
@@ -137,6 +141,7 @@ def growth_basis(eq: LinearSystem, speeds) -> GrowthBasis:
     if not isinstance(eq, LinearSystem) or eq.is_periodic:
         raise ValueError("reduce: the eigenvalue scan's reduction needs time-invariant equations")
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+    sample = np.unique(np.append(speeds[:: max(1, speeds.size // LEFT_OUT_SPEEDS)], speeds[-1:]))
     space = ModalSpace(eq)
     sizes = basis_ladder(space.size, space.n)
     level = first_level(sizes, space.frequencies, float(speeds.max(initial=0.0)))
@@ -144,12 +149,12 @@ def growth_basis(eq: LinearSystem, speeds) -> GrowthBasis:
     while True:
         k = sizes[level]
         if k == space.n:
-            return GrowthBasis(eq, eq.n, 0.0, eq.n, eigen_growth(eq, speeds)[0], eq)
+            return GrowthBasis(eq, eq.n, 0.0, eq.n, *eigen_growth(eq, speeds), eq)
         red = project(eq, space.basis(k))
         g, scale = eigen_growth(red, speeds)
-        left = space.exponents(speeds, space.omitted(k))
-        tol = GROWTH_TOL * np.maximum(np.maximum(scale, np.abs(left).max(axis=-1, initial=0.0)), 1.0)
+        left = space.exponents(sample, space.omitted(k))  # smooth in speed: on every few speeds
+        tol = GROWTH_TOL * np.maximum(np.maximum(scale, np.abs(left).max(initial=0.0)), 1.0)
         change = np.abs(g - prev)
-        if np.all(change <= tol) and np.all(left.real.max(axis=-1, initial=-np.inf) <= tol):
-            return GrowthBasis(red, red.n, float(change.max(initial=0.0)), eq.n, g, eq)
+        if np.all(change <= tol) and left.real.max(initial=-np.inf) <= tol.min():
+            return GrowthBasis(red, red.n, float(change.max(initial=0.0)), eq.n, g, scale, eq)
         prev, level = g, level + 1

@@ -151,16 +151,21 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo < hi):
         raise ValueError(f"speed range: need 0 <= from < to, got [{lo}, {hi}]")
     sys = time_invariant_equations(model, hi, "unstable_intervals", frame)
-    grid = np.linspace(lo, hi, n_grid)
+    base = np.linspace(lo, hi, n_grid)
     extra: dict = {}
     full, red = sys, None
     if reduces(sys, reduce):
-        red = growth_basis(sys, grid)
+        red = growth_basis(sys, base)
         sys, extra["reduction"] = red.equations, red.to_dict()
     div = divergence_speeds(sys, lo, hi)
     eps = 1e-7 * max(hi, 1.0)
-    grid = np.unique(np.clip(np.concatenate([grid, div - eps, div + eps]), lo, hi))
-    g, scale = growth_rate(sys, grid)
+    grid = np.unique(np.clip(np.concatenate([base, div - eps, div + eps]), lo, hi))
+    g, scale = np.empty(grid.size), np.empty(grid.size)
+    known = np.isin(grid, base) if red is not None else np.zeros(grid.size, bool)  # sized on them already
+    if red is not None:
+        j = np.searchsorted(base, grid[known])
+        g[known], scale[known] = red.growth[j], red.scale[j]
+    g[~known], scale[~known] = growth_rate(sys, grid[~known])
     bad = growing(g, scale)
     intervals = intervals_from_mask(grid, bad, lambda a, b: instability_boundary(sys, a, b, rtol))
     if red is not None:  # boundaries and a sample of the grid checked on the unreduced equations
