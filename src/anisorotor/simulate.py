@@ -50,6 +50,7 @@ import numpy as np
 from . import _kernels as K
 from .equations import phase
 from .equations import LinearSystem, PeriodicSystem, as_equations, external_damping_coefficient, is_equations
+from .implicit import FullModel, Motion, newmark_controlled
 from .time_reduction import REDUCE_ABOVE, REDUCE_ACCURACY, Reduction, reduce_choice
 
 __all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicResponse", "harmonic_table", "one_sided",
@@ -61,6 +62,9 @@ __all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicRespons
 DIVERGENCE_BOUND = 1.0
 #: |h lambda| on the imaginary axis up to which classical RK4 stays stable (2.83), with a margin
 RK4_LIMIT = 2.5
+#: default accuracy of a newmark run: the change of the disk histories from the run with half as many steps,
+#: relative to their largest amplitude (:mod:`~anisorotor.implicit`)
+NEWMARK_ACCURACY = 1e-3
 #: the most integration steps (runs x steps) one call may take, and the most memory for its records
 MAX_STEPS = 2e8
 MAX_RECORD_BYTES = 4 * 2**30
@@ -407,6 +411,11 @@ class SimulationResult:
     reduction_estimate : ndarray (R,) or None
         reduced runs: largest change of the disk histories from the next smaller basis, relative to their
         largest amplitude (the a-posteriori estimate of the reduction, ``simulate(reduce=...)``)
+    steps : ndarray (R,) or None
+        ``method="newmark"``: the steps each run was integrated in (the error control's choice)
+    step_estimate : ndarray (R,) or None
+        ``method="newmark"``: largest change of the disk histories from the run with half as many steps,
+        relative to their largest amplitude (about 3 times the run's own error, :mod:`~anisorotor.implicit`)
     """
 
     time: np.ndarray
@@ -429,6 +438,8 @@ class SimulationResult:
     limits: np.ndarray | None = None  # each disk's bound (m): its safety bearing's clearance, limit or the bound
     basis: int = 0  # coordinates of the reduced equations integrated (0: not reduced)
     reduction_estimate: np.ndarray | None = None  # (R,): the change from the next smaller basis (reduced runs)
+    steps: np.ndarray | None = None  # (R,): newmark runs' steps
+    step_estimate: np.ndarray | None = None  # (R,): their change from the run with half as many steps
 
     @property
     def z(self):
@@ -470,6 +481,8 @@ class SimulationResult:
             "limit": self.limit, **{k: v for k, v in self.params.items() if np.isscalar(v) or v is None},
             "basis": int(self.basis), "reduction_estimate": (float(self.reduction_estimate[run])
                                                             if self.reduction_estimate is not None else None),
+            "steps": int(self.steps[run]) if self.steps is not None else None,
+            "step_estimate": float(self.step_estimate[run]) if self.step_estimate is not None else None,
         }
 
     def to_xarray(self):
@@ -504,6 +517,10 @@ class SimulationResult:
         if self.reduction_estimate is not None:
             vars_["reduction_estimate"] = (("run",), self.reduction_estimate, {
                 "long_name": "change of the disk histories from the next smaller basis (relative)"})
+        if self.steps is not None and self.step_estimate is not None:
+            vars_["steps"] = (("run",), self.steps, {"long_name": "integration steps (newmark's error control)"})
+            vars_["step_estimate"] = (("run",), self.step_estimate, {
+                "long_name": "change of the disk histories from the run with half as many steps (relative)"})
         attrs["basis"] = int(self.basis)
         ds = xr.Dataset(vars_, coords={"time": (("run", "sample"), self.time, {"units": "s"}),
                                        "disk": ("disk", np.array(self.disk_nodes), {"long_name": "disk node"}),
@@ -583,6 +600,9 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
                 duration=duration, method=method, dt=dt, points_per_period=points_per_period, output_dt=output_dt,
                 max_records=max_records, limit=limit, initial=initial, start_angle=start_angle, gravity=gravity,
                 unbalance=unbalance, rtol=rtol, atol=atol, record=record, progress=progress)
+    if method == "newmark":
+        return _newmark(model, opts, dict(reduce=reduce, compiled=compiled),
+                        NEWMARK_ACCURACY if accuracy is None else accuracy)
     reduced, eq = reduce_choice(model, reduce, compiled, torque)
     if reduced:
         return _reduced(model, eq, opts, REDUCE_ACCURACY if accuracy is None else accuracy)
@@ -651,6 +671,103 @@ def _reduced(model, eq, o, accuracy) -> SimulationResult:
         t = red.basis(red.sizes[lv])
         cur.state = np.concatenate([cur.state[..., :t.shape[1]] @ t.T, cur.state[..., t.shape[1]:] @ t.T], axis=-1)
     return cur
+
+
+def _newmark_refusals(model, o, other, accuracy) -> None:
+    """One line naming the key of what ``method="newmark"`` does not take."""
+    why = {"torque": "a driving torque makes the speed a state, which the implicit route does not integrate; "
+                     "method='rk4'" if o["torque"] is not None else None,
+           "reduce": "newmark integrates the full sparse equations; reduce=True takes method='rk4' or 'dopri5'"
+           if other["reduce"] else None,
+           "compiled": "a packed model is for the explicit integrators" if other["compiled"] is not None else None,
+           "dt": "newmark's step is its error control's (accuracy=...)" if o["dt"] is not None else None,
+           "rtol": "only for method='dopri5'" if o["rtol"] is not None else None,
+           "atol": "only for method='dopri5'" if o["atol"] is not None else None,
+           "record": f"'disks' or 'state', got {o['record']!r}" if o["record"] not in ("disks", "state") else None,
+           "accuracy": f"must be a positive relative change, got {accuracy}"
+           if not (np.isfinite(accuracy) and accuracy > 0) else None}
+    for key, reason in why.items():
+        if reason is not None:
+            raise ValueError(f"{key}: {reason}")
+    if is_equations(model):
+        raise ValueError("method: newmark needs a rotor with disks (its error control measures their histories), "
+                         "not equations; method='rk4'")
+
+
+def _newmark(model, o, other, accuracy) -> SimulationResult:
+    """Runs of the full sparse equations by Newmark's average acceleration, each with its own error control
+    (:func:`~anisorotor.implicit.newmark_controlled`), as a :class:`SimulationResult`."""
+    import warnings
+
+    _newmark_refusals(model, o, other, accuracy)
+    fm = FullModel(model, o["gravity"], o["unbalance"])
+    op = operation(None, speed=o["speed"], accel=o["accel"], torque=None, start_speed=o["start_speed"],
+                   stop_speed=o["stop_speed"], duration=o["duration"])
+    clear = np.array([d.clearance if d.clearance is not None else np.inf for d in model.disks], dtype=float)
+    if o["limit"] is not None and not (np.isfinite(o["limit"]) and o["limit"] > 0):
+        raise ValueError(f"limit: must be a positive length in m, got {o['limit']}")
+    limit = DIVERGENCE_BOUND if o["limit"] is None else float(o["limit"])
+    bounds = np.minimum(clear, DIVERGENCE_BOUND) if o["limit"] is None else np.full(clear.size, limit)
+    init = o["initial"]
+    if isinstance(init, str):
+        init = ("harmonic" if fm.time_invariant else "static") if init == "auto" else init
+        starts = [init] * op.runs
+    else:
+        x = np.broadcast_to(np.asarray(init, dtype=float), (op.runs, 2 * fm.n))
+        starts = [(r[: fm.n], r[fm.n:]) for r in x]
+    rec = {"state": o["record"] == "state", **({"output_dt": float(o["output_dt"])} if o["output_dt"] is not None
+                                               else {"max_records": int(o["max_records"])})}
+    if o["output_dt"] is not None:
+        if not (np.isfinite(o["output_dt"]) and o["output_dt"] > 0):
+            raise ValueError(f"output_dt: must be positive, got {o['output_dt']}")
+        check_budget(0, 8.0 * op.runs * (op.duration / o["output_dt"] + 3) * (2 * len(clear) + 2 * fm.n * rec["state"]),
+                     "output_dt")
+    runs = []
+    for k in range(op.runs):
+        motion = Motion(float(op.w0[k]), float(op.par[k, 2]), float(o["start_angle"]), float(op.duration),
+                        float(op.par[k, 3]))
+        runs.append(newmark_controlled(fm, motion, starts[k], accuracy, bounds, rec, o["progress"]))
+        if runs[-1][1] > accuracy:
+            warnings.warn(f"accuracy: newmark stopped at {runs[-1][0].steps} steps, its disk histories still "
+                          f"changing by {runs[-1][1]:.2e} > {accuracy:g}", RuntimeWarning, stacklevel=3)
+    if o["progress"] is not None:
+        o["progress"](1, 1)
+    return _newmark_result(model, fm, op, runs, bounds, limit, dict(o, initial=init, accuracy=accuracy))
+
+
+def _newmark_result(model, fm, op, runs, bounds, limit, o) -> SimulationResult:
+    """The :class:`SimulationResult` of newmark runs (records padded with NaN to the longest)."""
+    nd, b = len(model.disks), op.runs
+    s = max(r.rec_t.size for r, _ in runs)
+    t, d = np.full((b, s), np.nan), np.full((b, s, 2 * nd), np.nan)
+    state = np.full((b, s, 2 * fm.n), np.nan) if runs[0][0].rec_state is not None else None
+    ang, spd = np.full((b, s), np.nan), np.full((b, s), np.nan)
+    for k, (r, _) in enumerate(runs):
+        m = r.rec_t.size
+        t[k, :m], d[k, :m] = r.rec_t, r.rec_disks
+        w0, al = op.w0[k], op.par[k, 2]
+        spd[k, :m], ang[k, :m] = w0 + al * r.rec_t, o["start_angle"] + w0 * r.rec_t + 0.5 * al * r.rec_t**2
+        if state is not None:
+            state[k, :m] = r.rec_state
+    one = b == 1
+    r0 = runs[0][0]
+    params = {"method": "newmark", "step": r0.h if one else None,
+              "output_dt": o["output_dt"] if o["output_dt"] is not None else (r0.rec_t[1] if r0.rec_t.size > 1 else None),
+              "duration": op.duration, "start_speed": float(op.w0[0]) if one else None, "accel": o["accel"],
+              "gravity": o["gravity"], "unbalance": o["unbalance"], "initial": o["initial"] if isinstance(o["initial"], str) else "given",
+              "accuracy": float(o["accuracy"]),
+              "steps_per_revolution": (r0.steps / Motion(float(op.w0[0]), float(op.par[0, 2]), 0.0, op.duration).revolutions
+                                       if one and op.w0[0] + abs(op.par[0, 2]) > 0 else None)}
+    if o["speed"] is not None:
+        params["speed"] = float(op.w0[0]) if one else None
+        params["speeds"] = op.w0
+    ecc = np.array([d.eccentricity if o["unbalance"] else 0.0 for d in model.disks], dtype=float)
+    stack = [np.array([getattr(r, x) for r, _ in runs]) for x in ("peak", "peak_w", "peak_t")]
+    return SimulationResult(t, d[:, :, 0::2], d[:, :, 1::2], ang, spd, [r.status for r, _ in runs], *stack,
+                            np.array([r.t_end for r, _ in runs]), np.array([r.w_end for r, _ in runs]),
+                            [dd.node for dd in model.disks], float(np.min(bounds, initial=limit)), op.mode, params,
+                            state, ecc, bounds.copy(), steps=np.array([r.steps for r, _ in runs]),
+                            step_estimate=np.array([e for _, e in runs]))
 
 
 def _history_change(cur: SimulationResult, prev: SimulationResult) -> np.ndarray:
@@ -779,7 +896,7 @@ class Solver:
     @classmethod
     def make(cls, comp, op, method, dt, points_per_period, rtol, atol) -> "Solver":
         if method not in ("rk4", "dopri5"):
-            raise ValueError(f"method: unknown integrator {method!r} (rk4 or dopri5)")
+            raise ValueError(f"method: unknown integrator {method!r} (rk4, dopri5 or newmark)")
         if method == "rk4" and (rtol is not None or atol is not None):
             raise ValueError(f"{'rtol' if rtol is not None else 'atol'}: only for method='dopri5' (RK4 takes a "
                              "fixed step, dt)")
