@@ -132,7 +132,7 @@ class FullModel:
         bw_nat = int(np.abs(coo.row - coo.col).max(initial=0))
         bw_rcm = int(np.abs(inv[coo.row] - inv[coo.col]).max(initial=0))
         use = bw_rcm < bw_nat
-        self.perm = rcm if use else np.arange(self.n)  # renumbered i is original perm[i]
+        self.perm, self.renumbered = (rcm if use else np.arange(self.n)), bool(use)  # renumbered i: perm[i]
         pos = inv if use else np.arange(self.n)
         self.row, self.col, self.bw = pos[coo.row], pos[coo.col], min(bw_nat, bw_rcm)
         flat = coo.row.astype(np.int64) * self.n + coo.col  # sorted (canonical CSR)
@@ -238,11 +238,10 @@ class _Factors:
             if key is not None:
                 self.cache[key] = lu
         fm = self.fm
-        bp = b[fm.perm]
-        if self.banded:
-            x, info = lapack.dgbtrs(lu[0], fm.bw, fm.bw, bp, lu[1])
-        else:
-            x, info = lu.solve(bp), 0
+        bp = b[fm.perm] if fm.renumbered else b
+        x = lapack.dgbtrs(lu[0], fm.bw, fm.bw, bp, lu[1])[0] if self.banded else lu.solve(bp)
+        if not fm.renumbered:
+            return x
         out = np.empty_like(x)
         out[fm.perm] = x
         return out
@@ -334,9 +333,9 @@ def newmark_run(fm: FullModel, motion: Motion, start, steps: int, bounds, stride
     h, al, n = motion.duration / steps, motion.alpha, fm.n
     w, phi = motion.at(0.0)
     q, v = fm.start(start, w, al, phi) if isinstance(start, str) else (np.array(start[0], float), np.array(start[1], float))
-    mass = fm.mats["M"].tocsr()
+    mass = fm.mats["M"].tocsc()
     dv = fm.matrix(fm.combination(0.0, 1.0, 0.0, w, al, phi)) @ v
-    a = splu(mass.tocsc()).solve(fm.load(w, al, phi) - dv - fm.matrix(fm.combination(0.0, 0.0, 1.0, w, al, phi)) @ q)
+    a = splu(mass).solve(fm.load(w, al, phi) - dv - fm.matrix(fm.combination(0.0, 0.0, 1.0, w, al, phi)) @ q)
     bounds = np.broadcast_to(np.asarray(bounds, dtype=float), (len(fm.disks) // 2,))
     nd = bounds.size
     peak, peak_w, peak_t = np.zeros(nd), np.zeros(nd), np.zeros(nd)
@@ -344,13 +343,13 @@ def newmark_run(fm: FullModel, motion: Motion, start, steps: int, bounds, stride
     disks = np.full((steps + 1, 2 * nd), np.nan)
     disks[0] = q[fm.disks]
     rec = _Records(fm, stride, output_dt, state, q, v)
-    factors, damp = _Factors(fm, motion, h), _Damping(fm)
+    factors, damp = _Factors(fm, motion, h), _Damping(fm, motion, h)
     k, every = 0, max(1, steps // 100)
     while status == "running" and k < steps:
         k += 1
         t = k * h
         w, phi = motion.at(t)
-        rhs = fm.load(w, al, phi) + mass @ ((4 / h**2) * q + (4 / h) * v + a) + damp.apply(w, phi, (2 / h) * q + v)
+        rhs = damp.rhs(w, al, phi, h, q, v, a)
         qn = factors.solve(k, lambda: fm.combination(4 / h**2, 2 / h, 1.0, w, al, phi), rhs)
         dq = qn - q
         vn, a = (2 / h) * dq - v, (4 / h**2) * dq - (4 / h) * v - a
@@ -368,18 +367,30 @@ def newmark_run(fm: FullModel, motion: Motion, start, steps: int, bounds, stride
 
 
 class _Damping:
-    """``D(Omega, phi) x`` by the matrices' own products: ``D0 x + Omega D1 x + sum_p w_p(phi) D0_p x``."""
+    """The right-hand side ``f + M (4/h^2 q + 4/h v + a) + D (2/h q + v)`` at a step's end: at constant speed with
+    a constant ``D`` one product with ``[4/h^2 M + 2/h D, 4/h M + D, M]``; else ``D(Omega, phi) x`` by the
+    matrices' own products, ``D0 x + Omega D1 x + sum_p w_p(phi) D0_p x``."""
 
-    def __init__(self, fm: FullModel):
-        self.fm = fm
-        self.d0, self.d1 = fm.mats["D0"].tocsr(), fm.mats["D1"].tocsr()
-        self.parts = [(fm.names.index(k), fm.mats[k].tocsr()) for k in fm.parts if phase.parse(k)[0] == "D0"]
-        self.has_d1 = self.d1.nnz > 0
+    def __init__(self, fm: FullModel, motion: Motion, h: float):
+        m = fm.mats
+        self.fm, self.mass = fm, m["M"].tocsr()
+        self.d0, self.d1 = m["D0"].tocsr(), m["D1"].tocsr()
+        self.parts = [(fm.names.index(k), m[k].tocsr()) for k in fm.parts if phase.parse(k)[0] == "D0"]
+        self.stacked = None
+        if motion.alpha == 0.0 and not self.parts:
+            w, f = motion.w0, fm.f
+            d = m["D0"] + w * m["D1"]
+            self.stacked = scipy.sparse.hstack([(4 / h**2) * m["M"] + (2 / h) * d, (4 / h) * m["M"] + d,
+                                                m["M"]]).tocsr()
+            self.f0, self.gc, self.gs = w * w * f["f2"] + w * f["f1"], f["g_c"], f["g_s"]
 
-    def apply(self, w: float, phi: float, x: np.ndarray) -> np.ndarray:
-        out = self.d0 @ x
-        if self.has_d1:
-            out += w * (self.d1 @ x)
+    def rhs(self, w: float, alpha: float, phi: float, h: float, q, v, a) -> np.ndarray:
+        if self.stacked is not None:
+            return self.f0 + math.cos(phi) * self.gc + math.sin(phi) * self.gs + self.stacked @ np.concatenate(
+                [q, v, a])
+        x = (2 / h) * q + v
+        out = self.fm.load(w, alpha, phi) + self.mass @ ((4 / h**2) * q + (4 / h) * v + a) + self.d0 @ x
+        out += w * (self.d1 @ x)
         if self.parts:
             wt = self.fm.weights(phi)
             for j, m in self.parts:
