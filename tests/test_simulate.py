@@ -384,7 +384,8 @@ def _change(a, b):
 def test_reduced_run_follows_the_full_one_within_its_accuracy():
     rotor = _flatted(12, 1e7, 2e7)
     kw = dict(speed=300.0, duration=2 * 2 * np.pi / 300.0, output_dt=2e-5)
-    red, full = simulate(rotor, **kw), simulate(rotor, reduce=False, **kw)
+    # rk4 named: above 100 states the default method is newmark (tests/test_implicit.py), rk4 reduced by default
+    red, full = simulate(rotor, method="rk4", **kw), simulate(rotor, reduce=False, **kw)
     assert 0 < red.basis < 52 and full.basis == 0 and full.reduction_estimate is None
     assert red.reduction_estimate[0] <= 1e-3 and red.params["step"] > 5 * full.params["step"]
     assert _change(red, full) <= 1e-3

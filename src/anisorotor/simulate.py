@@ -543,7 +543,7 @@ def _as_array(x):
 
 
 def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float = 0.0,
-             stop_speed: float | None = None, duration: float | None = None, method: str = "rk4",
+             stop_speed: float | None = None, duration: float | None = None, method: str | None = None,
              dt: float | None = None, points_per_period: float = 40.0, output_dt: float | None = None,
              max_records: int = 200_000, limit: float | None = None, initial="auto", start_angle: float = 0.0,
              gravity: bool = True, unbalance: bool = True, rtol: float | None = None, atol=None,
@@ -563,8 +563,13 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
         Constant driving torque T_a (N m) from ``start_speed``: the speed is a state.
     duration : float
         Seconds (required for constant speed and torque unless ``stop_speed`` is given).
-    method : {"rk4", "dopri5"}
-        Fixed-step classical Runge-Kutta (the seed's) or adaptive Dormand-Prince 5(4).
+    method : {"rk4", "dopri5", "newmark"}, optional
+        Fixed-step classical Runge-Kutta (the seed's), adaptive Dormand-Prince 5(4), or Newmark's average
+        acceleration on the full sparse equations with its steps doubled until the disk histories change by at
+        most ``accuracy`` (:mod:`~anisorotor.implicit`: constant speed or acceleration, every coordinate with
+        mass).  Default: newmark above :data:`~anisorotor.time_reduction.REDUCE_ABOVE` states where it applies
+        (a rotor with disks, no torque, ``reduce``, ``compiled``, ``dt``, ``rtol`` or ``atol`` not given; measured
+        faster than the reduced RK4 on large rotors, ``benchmarks/large_response.py``), else rk4.
     dt : float
         RK4 step (default :func:`default_step`); the initial step for dopri5.
     output_dt : float
@@ -586,7 +591,11 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
         :data:`~anisorotor.time_reduction.REDUCE_ACCURACY`, relative to their largest amplitude) from those
         of the next smaller basis on the same steps; the result's ``basis`` and ``reduction_estimate`` say
         what it took.  Default: above :data:`~anisorotor.time_reduction.REDUCE_ABOVE` states (a rotor with
-        disks, not under a driving torque, not packed already); False: the equations as they are.
+        disks, not under a driving torque, not packed already) where the default ``method`` is not newmark;
+        False: the equations as they are (rk4 unless ``method`` says otherwise).
+    accuracy : float, optional
+        The relative change of the disk histories at which a reduced run's basis, or a newmark run's steps,
+        stop growing (default 1e-3).
 
     Examples
     --------
@@ -600,15 +609,18 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
                 duration=duration, method=method, dt=dt, points_per_period=points_per_period, output_dt=output_dt,
                 max_records=max_records, limit=limit, initial=initial, start_angle=start_angle, gravity=gravity,
                 unbalance=unbalance, rtol=rtol, atol=atol, record=record, progress=progress)
-    if method == "newmark":
+    fm = _newmark_by_default(model, opts, reduce, compiled) if method is None else None
+    if method == "newmark" or fm is not None:
         return _newmark(model, opts, dict(reduce=reduce, compiled=compiled),
-                        NEWMARK_ACCURACY if accuracy is None else accuracy)
+                        NEWMARK_ACCURACY if accuracy is None else accuracy, fm)
+    opts["method"] = method or "rk4"
     reduced, eq = reduce_choice(model, reduce, compiled, torque)
     if reduced:
         return _reduced(model, eq, opts, REDUCE_ACCURACY if accuracy is None else accuracy)
     if accuracy is not None:
-        raise ValueError(f"accuracy: sets a reduced run's accuracy, and this run is not reduced (by default only above "
-                         f"{REDUCE_ABOVE} states, with disks and no driving torque; in Python reduce=True forces it)")
+        raise ValueError(f"accuracy: sets a reduced or newmark run's accuracy, and this run is neither (by default "
+                         f"only above {REDUCE_ABOVE} states, with disks and no driving torque; in Python reduce=True "
+                         "or method='newmark' forces one)")
     return _run(_compiled(model, compiled, gravity, unbalance, eq), opts)
 
 
@@ -694,13 +706,30 @@ def _newmark_refusals(model, o, other, accuracy) -> None:
                          "not equations; method='rk4'")
 
 
-def _newmark(model, o, other, accuracy) -> SimulationResult:
+def _newmark_by_default(model, o, reduce, compiled):
+    """The full model where ``method`` is not given and newmark is the default: above
+    :data:`~anisorotor.time_reduction.REDUCE_ABOVE` states, a rotor with disks, none of ``torque``, ``reduce``,
+    ``compiled``, ``dt``, ``rtol``, ``atol``, and a rotor the full-model route takes (else None: rk4)."""
+    from .equations.assembly import free_dofs
+
+    if (reduce is not None or compiled is not None or is_equations(model) or not getattr(model, "disks", None)
+            or any(o[k] is not None for k in ("torque", "dt", "rtol", "atol"))
+            or 2 * len(free_dofs(model)) <= REDUCE_ABOVE):
+        return None
+    try:
+        fm = FullModel(model, o["gravity"], o["unbalance"])
+    except ValueError:  # massless coordinates, a modal reduction asked for, modal damping: the reduced rk4
+        return None
+    return fm if 2 * fm.n > REDUCE_ABOVE else None
+
+
+def _newmark(model, o, other, accuracy, fm=None) -> SimulationResult:
     """Runs of the full sparse equations by Newmark's average acceleration, each with its own error control
     (:func:`~anisorotor.implicit.newmark_controlled`), as a :class:`SimulationResult`."""
     import warnings
 
     _newmark_refusals(model, o, other, accuracy)
-    fm = FullModel(model, o["gravity"], o["unbalance"])
+    fm = FullModel(model, o["gravity"], o["unbalance"]) if fm is None else fm
     op = operation(None, speed=o["speed"], accel=o["accel"], torque=None, start_speed=o["start_speed"],
                    stop_speed=o["stop_speed"], duration=o["duration"])
     clear = np.array([d.clearance if d.clearance is not None else np.inf for d in model.disks], dtype=float)

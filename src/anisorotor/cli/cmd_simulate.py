@@ -30,16 +30,19 @@ def register(sub, common):
                    "unless --duration is given; optional with --torque)")
     p.add_argument("--duration", type=float, help="seconds (required for --speed and --torque)")
     p.add_argument("--limit", type=float, default=None, help=LIMIT_HELP)
-    p.add_argument("--method", choices=["rk4", "dopri5"], default="rk4",
-                   help="fixed-step RK4 (the seed's) or adaptive Dormand-Prince 5(4)")
+    p.add_argument("--method", choices=["rk4", "dopri5", "newmark"], default=None,
+                   help="fixed-step RK4 (the seed's), adaptive Dormand-Prince 5(4), or Newmark's average acceleration "
+                        "on the full sparse equations, its steps doubled until the disk histories change by at most "
+                        "--accuracy (default: newmark above 100 states where it applies, else rk4)")
     p.add_argument("--dt", type=float, help="RK4 step in s (default: 1/40 of the shortest natural period)")
     p.add_argument("--rtol", type=float, default=None, help="dopri5 relative tolerance (default 1e-8)")
     p.add_argument("--no-gravity", action="store_true")
     p.add_argument("--no-reduce", dest="reduce", action="store_false", default=None,
-                   help="integrate the full equations (default: above 100 states a modal basis grown until the disk "
-                        "histories change by at most --accuracy from the next smaller basis)")
+                   help="integrate the full equations by rk4 (default above 100 states: newmark where it applies, "
+                        "else rk4 on a modal basis grown until the disk histories change by at most --accuracy "
+                        "from the next smaller basis)")
     p.add_argument("--accuracy", type=float, default=None,
-                   help="relative accuracy of a reduced run's disk histories (default 1e-3)")
+                   help="relative accuracy of a newmark or reduced run's disk histories (default 1e-3)")
     p.add_argument("--out", help="write the time histories (.nc or .csv)")
     p.add_argument("--plot", help="time history with the speed on a second axis (.png, .svg, .pdf)")
     p.add_argument("--json", action="store_true", help="print a JSON summary (peaks, divergence)")
@@ -107,8 +110,9 @@ def cmd_simulate(args):
     lo = finite_speed(args.lo, "--from")
     if args.accuracy is not None:
         _positive(args.accuracy, "--accuracy")
-        if args.reduce is False:
-            raise UsageError("--accuracy: the accuracy of a reduced run; --no-reduce integrates the full equations")
+        if args.reduce is False and args.method != "newmark":
+            raise UsageError("--accuracy: the accuracy of a newmark or reduced run; --no-reduce integrates the full "
+                             "equations by rk4")
     kw = dict(method=args.method, dt=args.dt, limit=args.limit, rtol=args.rtol, gravity=not args.no_gravity,
               progress=_progress(args, "simulate"), reduce=args.reduce, accuracy=args.accuracy)
     if args.speed is not None:
@@ -152,6 +156,9 @@ def cmd_simulate(args):
             print(f"  disk at node {node}: peak radial amplitude {a:.4g} m at {w:.5g} rad/s")
         if summary["diverged"]:
             print(f"  diverged: passed {res.limit:g} m at {summary['diverged_at_speed']:.5g} rad/s")
+        if res.steps is not None:
+            print(f"  newmark: {summary['steps']} steps; the disk histories change by {summary['step_estimate']:.2e} "
+                  "(relative) from half as many")
         if res.basis:
             print(f"  reduced: {res.basis} coordinates; the disk histories change by "
                   f"{summary['reduction_estimate']:.2e} (relative) from the next smaller basis (--no-reduce: none)")
