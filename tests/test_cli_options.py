@@ -162,7 +162,11 @@ ROWS = {
                                          "differs"),
     ("simulate", "--no-gravity"): (SIM, SIM + ["--no-gravity"], "differs"),
     ("simulate", "--no-reduce"): (SIM_L, SIM_L + ["--no-reduce"], "differs"),
-    ("simulate", "--accuracy"): (SIM_L, SIM_L + ["--accuracy", "1e-10"], "differs"),
+    ("simulate", "--accuracy"): (SIM_L, SIM_L + ["--accuracy", "1e-5"], "differs"),  # newmark by default
+    ("simulate", "--accuracy with --method rk4"): (SIM_L + ["--method", "rk4"],
+                                                   SIM_L + ["--method", "rk4", "--accuracy", "1e-10"], "differs"),
+    ("simulate", "--method newmark"): (SIM_L + ["--method", "rk4"], SIM_L + ["--method", "newmark"], "differs"),
+    ("simulate", "--method newmark on a massless shaft"): (SIM, SIM + ["--method", "newmark"], "refused"),
     ("simulate", "--accuracy with --no-reduce"): (SIM_L, SIM_L + ["--no-reduce", "--accuracy", "1e-4"], "refused"),
     ("simulate", "--out"): (SIM, SIM + ["--out", OUT], "file"),
     ("simulate", "--plot"): (SIM, SIM + ["--plot", PLOT], "file"),

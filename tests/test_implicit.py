@@ -102,7 +102,8 @@ def test_newmark_refuses_what_it_does_not_integrate():
     rotor = _flatted(6, 1e7, 2e7)
     kw = dict(speed=300.0, duration=0.01, method="newmark")
     cases = [(dict(kw, speed=None, torque=1.0), "^torque: a driving torque"),
-             (dict(kw, reduce=True), "^reduce: newmark"), (dict(kw, dt=1e-4), "^dt: "), (dict(kw, rtol=1e-6), "^rtol: "),
+             (dict(kw, reduce=True), "^reduce: newmark"), (dict(kw, dt=1e-4), "^dt: "),
+             (dict(kw, rtol=1e-6), "^rtol: "),
              (dict(kw, accuracy=0.0), "^accuracy: must be a positive"), (dict(kw, record="all"), "^record: ")]
     for extra, match in cases:
         with pytest.raises(ValueError, match=match):

@@ -121,7 +121,8 @@ class FullModel:
 
     def _order(self) -> None:
         """The union pattern of every matrix (canonical CSR, ``self.pattern``), the renumbering that narrows its
-        band, and each matrix's values on the pattern's entries (``self.values``, one row per matrix)."""
+        band, and each matrix's values on the pattern's entries (``self.values``, one row per matrix).
+        """
         pat = sum((abs(m) for m in self.mats.values()), scipy.sparse.csr_matrix((self.n, self.n))).tocsr()
         pat.sum_duplicates()
         pat.sort_indices()
@@ -155,7 +156,8 @@ class FullModel:
 
     def combination(self, cm: float, cd: float, ck: float, w: float, alpha: float, phi: float) -> np.ndarray:
         """The coefficients, one per matrix of ``names``, of ``cm M + cd D + ck C`` at speed ``w``, acceleration
-        ``alpha`` and phase ``phi``."""
+        ``alpha`` and phase ``phi``.
+        """
         c = np.array([cm, cd, cd * w, ck, ck * w, ck * w * w, ck * alpha])
         return c[self._base] * self.weights(phi)
 
@@ -170,7 +172,8 @@ class FullModel:
 
     def start(self, kind: str, w: float, alpha: float, phi: float):
         """A start ``(q, v)``: ``static`` (the phase-mean static deflection at ``w``, ``alpha``, ``phi``; at rest),
-        ``harmonic`` (the steady state of a time-invariant rotor at ``w``) or ``rest``."""
+        ``harmonic`` (the steady state of a time-invariant rotor at ``w``) or ``rest``.
+        """
         m, f, n = self.mats, self.f, self.n
         mean_c = (m["K0"] + w * m["K1"] + w * w * m["K2"]).tocsc()
         if kind == "rest":
@@ -191,7 +194,8 @@ class FullModel:
 @dataclass
 class Motion:
     """The speed and phase as functions of time: ``Omega = w0 + alpha t``, ``phi = phi0 + w0 t + alpha t^2 / 2``,
-    for ``duration`` s; the run stops where ``Omega`` reaches ``stop`` (rising)."""
+    for ``duration`` s; the run stops where ``Omega`` reaches ``stop`` (rising).
+    """
 
     w0: float
     alpha: float
@@ -211,7 +215,8 @@ class Motion:
 
 class _Factors:
     """The effective matrix ``4/h^2 M + 2/h D + C`` at a step's end, factored (banded LU or splu), with the
-    factors kept where they repeat at constant speed."""
+    factors kept where they repeat at constant speed.
+    """
 
     def __init__(self, fm: FullModel, motion: Motion, h: float):
         self.fm, self.h, self.banded = fm, h, fm.bw <= BAND_MAX
@@ -230,7 +235,8 @@ class _Factors:
 
     def solve(self, k: int, coefs, b: np.ndarray) -> np.ndarray:
         """``S^-1 b`` at step ``k``; ``coefs()`` the effective matrix's combination (:meth:`FullModel.combination`),
-        asked for only where it is factored."""
+        asked for only where it is factored.
+        """
         key = None if self.cycle is None else k % self.cycle
         lu = self.cache.get(key) if key is not None else None
         if lu is None:
@@ -264,7 +270,8 @@ class _Factors:
 class NewmarkRun:
     """One Newmark run: its status (``completed``, ``diverged``, ``reached stop speed``, ``non-finite``), where it
     ended, the disks' ``zeta, eta`` at every step (steps + 1, 2 disks), their peaks (largest radial amplitude at
-    the steps, its speed and time), and the records (times, disk coordinates, the state where asked for)."""
+    the steps, its speed and time), and the records (times, disk coordinates, the state where asked for).
+    """
 
     status: str
     t_end: float
@@ -282,7 +289,8 @@ class NewmarkRun:
 
 class _Records:
     """Samples of a run: every ``stride`` steps, or at multiples of ``output_dt`` by the cubic Hermite
-    interpolant of the step's ends (``q`` and ``q'``: fourth order, below Newmark's own error)."""
+    interpolant of the step's ends (``q`` and ``q'``: fourth order, below Newmark's own error).
+    """
 
     def __init__(self, fm, stride, output_dt, state, q, v):
         self.fm, self.stride, self.dt, self.state = fm, stride, output_dt, state
@@ -329,10 +337,12 @@ def newmark_run(fm: FullModel, motion: Motion, start, steps: int, bounds, stride
                 output_dt: float | None = None, state: bool = False, progress=None) -> NewmarkRun:
     """Newmark's average acceleration over ``motion`` in ``steps`` equal steps from ``start`` (``(q, q')`` or
     a start's name, :meth:`FullModel.start`); a run stops where a disk's radial amplitude passes its entry of
-    ``bounds`` (m), or the speed reaches ``motion.stop``."""
-    h, al, n = motion.duration / steps, motion.alpha, fm.n
+    ``bounds`` (m), or the speed reaches ``motion.stop``.
+    """
+    h, al = motion.duration / steps, motion.alpha
     w, phi = motion.at(0.0)
-    q, v = fm.start(start, w, al, phi) if isinstance(start, str) else (np.array(start[0], float), np.array(start[1], float))
+    q, v = (fm.start(start, w, al, phi) if isinstance(start, str)
+            else (np.array(start[0], dtype=float), np.array(start[1], dtype=float)))
     mass = fm.mats["M"].tocsc()
     dv = fm.matrix(fm.combination(0.0, 1.0, 0.0, w, al, phi)) @ v
     a = splu(mass).solve(fm.load(w, al, phi) - dv - fm.matrix(fm.combination(0.0, 0.0, 1.0, w, al, phi)) @ q)
@@ -350,7 +360,7 @@ def newmark_run(fm: FullModel, motion: Motion, start, steps: int, bounds, stride
         t = k * h
         w, phi = motion.at(t)
         rhs = damp.rhs(w, al, phi, h, q, v, a)
-        qn = factors.solve(k, lambda: fm.combination(4 / h**2, 2 / h, 1.0, w, al, phi), rhs)
+        qn = factors.solve(k, lambda w=w, phi=phi: fm.combination(4 / h**2, 2 / h, 1.0, w, al, phi), rhs)
         dq = qn - q
         vn, a = (2 / h) * dq - v, (4 / h**2) * dq - (4 / h) * v - a
         status = _check(fm, qn, bounds, peak, peak_w, peak_t, w, t)
@@ -369,7 +379,8 @@ def newmark_run(fm: FullModel, motion: Motion, start, steps: int, bounds, stride
 class _Damping:
     """The right-hand side ``f + M (4/h^2 q + 4/h v + a) + D (2/h q + v)`` at a step's end: at constant speed with
     a constant ``D`` one product with ``[4/h^2 M + 2/h D, 4/h M + D, M]``; else ``D(Omega, phi) x`` by the
-    matrices' own products, ``D0 x + Omega D1 x + sum_p w_p(phi) D0_p x``."""
+    matrices' own products, ``D0 x + Omega D1 x + sum_p w_p(phi) D0_p x``.
+    """
 
     def __init__(self, fm: FullModel, motion: Motion, h: float):
         m = fm.mats
@@ -400,7 +411,8 @@ class _Damping:
 
 def history_change(fine: np.ndarray, coarse: np.ndarray) -> float:
     """The largest change of the disk histories ``fine`` (at every step) from ``coarse`` (half as many steps), at
-    ``coarse``'s steps both reached, relative to the largest amplitude of ``fine`` there."""
+    ``coarse``'s steps both reached, relative to the largest amplitude of ``fine`` there.
+    """
     s = min(coarse.shape[0], (fine.shape[0] + 1) // 2)
     a, b = fine[: 2 * s - 1: 2], coarse[:s]
     return float(np.max(np.abs(a - b)) / max(float(np.max(np.abs(a))), 1e-300))

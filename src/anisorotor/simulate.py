@@ -709,7 +709,8 @@ def _newmark_refusals(model, o, other, accuracy) -> None:
 def _newmark_by_default(model, o, reduce, compiled):
     """The full model where ``method`` is not given and newmark is the default: above
     :data:`~anisorotor.time_reduction.REDUCE_ABOVE` states, a rotor with disks, none of ``torque``, ``reduce``,
-    ``compiled``, ``dt``, ``rtol``, ``atol``, and a rotor the full-model route takes (else None: rk4)."""
+    ``compiled``, ``dt``, ``rtol``, ``atol``, and a rotor the full-model route takes (else None: rk4).
+    """
     from .equations.assembly import free_dofs
 
     if (reduce is not None or compiled is not None or is_equations(model) or not getattr(model, "disks", None)
@@ -725,7 +726,8 @@ def _newmark_by_default(model, o, reduce, compiled):
 
 def _newmark(model, o, other, accuracy, fm=None) -> SimulationResult:
     """Runs of the full sparse equations by Newmark's average acceleration, each with its own error control
-    (:func:`~anisorotor.implicit.newmark_controlled`), as a :class:`SimulationResult`."""
+    (:func:`~anisorotor.implicit.newmark_controlled`), as a :class:`SimulationResult`.
+    """
     import warnings
 
     _newmark_refusals(model, o, other, accuracy)
@@ -740,7 +742,7 @@ def _newmark(model, o, other, accuracy, fm=None) -> SimulationResult:
     init = o["initial"]
     if isinstance(init, str):
         init = ("harmonic" if fm.time_invariant else "static") if init == "auto" else init
-        starts = [init] * op.runs
+        starts: list = [init] * op.runs
     else:
         x = np.broadcast_to(np.asarray(init, dtype=float), (op.runs, 2 * fm.n))
         starts = [(r[: fm.n], r[fm.n:]) for r in x]
@@ -749,8 +751,8 @@ def _newmark(model, o, other, accuracy, fm=None) -> SimulationResult:
     if o["output_dt"] is not None:
         if not (np.isfinite(o["output_dt"]) and o["output_dt"] > 0):
             raise ValueError(f"output_dt: must be positive, got {o['output_dt']}")
-        check_budget(0, 8.0 * op.runs * (op.duration / o["output_dt"] + 3) * (2 * len(clear) + 2 * fm.n * rec["state"]),
-                     "output_dt")
+        cols = 2 * len(clear) + 2 * fm.n * rec["state"]
+        check_budget(0, 8.0 * op.runs * (op.duration / o["output_dt"] + 3) * cols, "output_dt")
     runs = []
     for k in range(op.runs):
         motion = Motion(float(op.w0[k]), float(op.par[k, 2]), float(o["start_angle"]), float(op.duration),
@@ -780,20 +782,19 @@ def _newmark_result(model, fm, op, runs, bounds, limit, o) -> SimulationResult:
             state[k, :m] = r.rec_state
     one = b == 1
     r0 = runs[0][0]
-    params = {"method": "newmark", "step": r0.h if one else None,
-              "output_dt": o["output_dt"] if o["output_dt"] is not None else (r0.rec_t[1] if r0.rec_t.size > 1 else None),
-              "duration": op.duration, "start_speed": float(op.w0[0]) if one else None, "accel": o["accel"],
-              "gravity": o["gravity"], "unbalance": o["unbalance"], "initial": o["initial"] if isinstance(o["initial"], str) else "given",
-              "accuracy": float(o["accuracy"]),
-              "steps_per_revolution": (r0.steps / Motion(float(op.w0[0]), float(op.par[0, 2]), 0.0, op.duration).revolutions
-                                       if one and op.w0[0] + abs(op.par[0, 2]) > 0 else None)}
+    revs = Motion(float(op.w0[0]), float(op.par[0, 2]), 0.0, op.duration).revolutions
+    odt = o["output_dt"] if o["output_dt"] is not None else (r0.rec_t[1] if r0.rec_t.size > 1 else None)
+    params = {"method": "newmark", "step": r0.h if one else None, "output_dt": odt, "duration": op.duration,
+              "start_speed": float(op.w0[0]) if one else None, "accel": o["accel"], "gravity": o["gravity"],
+              "unbalance": o["unbalance"], "initial": o["initial"] if isinstance(o["initial"], str) else "given",
+              "accuracy": float(o["accuracy"]), "steps_per_revolution": r0.steps / revs if one and revs > 0 else None}
     if o["speed"] is not None:
         params["speed"] = float(op.w0[0]) if one else None
         params["speeds"] = op.w0
     ecc = np.array([d.eccentricity if o["unbalance"] else 0.0 for d in model.disks], dtype=float)
-    stack = [np.array([getattr(r, x) for r, _ in runs]) for x in ("peak", "peak_w", "peak_t")]
-    return SimulationResult(t, d[:, :, 0::2], d[:, :, 1::2], ang, spd, [r.status for r, _ in runs], *stack,
-                            np.array([r.t_end for r, _ in runs]), np.array([r.w_end for r, _ in runs]),
+    peak, peak_w, peak_t = (np.array([getattr(r, x) for r, _ in runs]) for x in ("peak", "peak_w", "peak_t"))
+    return SimulationResult(t, d[:, :, 0::2], d[:, :, 1::2], ang, spd, [r.status for r, _ in runs], peak, peak_w,
+                            peak_t, np.array([r.t_end for r, _ in runs]), np.array([r.w_end for r, _ in runs]),
                             [dd.node for dd in model.disks], float(np.min(bounds, initial=limit)), op.mode, params,
                             state, ecc, bounds.copy(), steps=np.array([r.steps for r, _ in runs]),
                             step_estimate=np.array([e for _, e in runs]))
