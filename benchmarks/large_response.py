@@ -210,15 +210,22 @@ def rk4_scaled(rotor, duration):
 def time_response(n):
     rotor = build(n)
     duration = REVS * 2 * np.pi / SPEED
-    t_red, red = best_time(lambda: simulate(rotor, speed=SPEED, duration=duration), 2)
+    t_red, red = best_time(lambda: simulate(rotor, speed=SPEED, duration=duration, method="rk4"), 2)
+    t_pkg, pkg = best_time(lambda: simulate(rotor, speed=SPEED, duration=duration, method="newmark"), 2)
     interp, ref_q, own, hermite = tight(FullModel(rotor))
     true = deviation(histories(red), interp(red.time[0]))
+    true_pkg = deviation(histories(pkg), interp(pkg.time[0]))
     model = FullModel(rotor)
     per, rungs = ladder(model, ref_q)
     t_imp, _ = best_time(lambda: newmark(FullModel(rotor), REVS * per), 2)
     # for information: the rung that also meets the reduced run's own true error
     per2, more = (per, []) if rungs[-1][1] <= true else ladder(model, ref_q, true, 2 * per)
     t_imp2 = t_imp if per2 == per else best_time(lambda: newmark(FullModel(rotor), REVS * per2), 2)[0]
+    # matched accuracy: the reference at the package run's own steps (the same method on the same steps: the same
+    # error, printed), one run, its step known beforehand (it is not: the package pays for finding it)
+    per3 = round(pkg.steps[0] / REVS)
+    t_imp3, (ref3, _) = best_time(lambda: newmark(FullModel(rotor), REVS * per3), 2)
+    err3 = deviation(ref3, ref_q[:: (TIGHT // 2) // per3]) if (TIGHT // 2) % per3 == 0 else float("nan")
     t_rk4, h, per_step = rk4_scaled(rotor, duration)
     print(f"{n:5d} el: reduced simulate {t_red:7.2f} s (basis {red.basis}, estimate "
           f"{red.reduction_estimate[0]:.1e}, true error {true:.1e}, RK4 step {red.params['step']:.2e} s)", flush=True)
@@ -231,7 +238,14 @@ def time_response(n):
           f"ratio {t_imp2 / t_red:.2f}x", flush=True)
     print(f"         unreduced RK4 step {h:.2e} s x {duration / h:.3g} steps x {per_step * 1e3:.2f} ms = "
           f"{t_rk4:.3g} s (scaled); ratio {t_rk4 / t_red:.0f}x", flush=True)
-    return t_imp / t_red, t_imp2 / t_red, t_rk4 / t_red
+    print(f"         package newmark (simulate(method='newmark'), its own error control at {ACCURACY:g}): "
+          f"{t_pkg:7.2f} s ({pkg.steps[0]} steps, {pkg.params['steps_per_revolution']:.0f} a revolution, estimate "
+          f"{pkg.step_estimate[0]:.1e}, true error {true_pkg:.1e}); reduced simulate / package newmark "
+          f"{t_red / t_pkg:.2f}x; reference Newmark at {ACCURACY:g} / package newmark {t_imp / t_pkg:.2f}x; "
+          f"reference Newmark on the package's steps ({per3} a revolution, error {err3:.1e}: matched accuracy) / "
+          f"package newmark {t_imp3 / t_pkg:.2f}x",
+          flush=True)
+    return t_red / t_pkg, t_imp / t_pkg, t_imp3 / t_pkg, t_rk4 / t_pkg
 
 
 def main():
@@ -249,11 +263,14 @@ def main():
           f"by Newmark, steps halved to {ACCURACY:g} of the tight solution; unreduced RK4, scaled, for information)")
     check()
     ratios = {n: time_response(n) for n in args.sizes}
-    for n, (imp, imp2, rk4) in ratios.items():
-        print(f"ratio, {n} elements: implicit full model (Newmark at {ACCURACY:g}) / reduced simulate {imp:.2f}x; "
-              f"(Newmark at the reduced run's true error) / reduced simulate {imp2:.2f}x; unreduced RK4 (scaled) / "
-              f"reduced simulate {rk4:.0f}x")
-    print(f"speedup: {min(min(r) for r in ratios.values()):.2f}")
+    for n, (red, imp, imp3, rk4) in ratios.items():
+        print(f"ratio, {n} elements: reduced simulate (the former default) / package newmark {red:.2f}x; reference "
+              f"Newmark at {ACCURACY:g} of the tight solution (its step chosen knowing the tight solution; a coarser "
+              f"accuracy than the package run's) / package newmark {imp:.2f}x; reference Newmark on the package's "
+              f"steps (matched accuracy) / package newmark {imp3:.2f}x; unreduced RK4 (scaled) / package newmark "
+              f"{rk4:.0f}x")
+    # conservative: against the former default and the strongest reference at matched accuracy
+    print(f"speedup: {min(min(r[0], r[2]) for r in ratios.values()):.2f}")
 
 
 if __name__ == "__main__":

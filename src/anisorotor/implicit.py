@@ -57,6 +57,8 @@ __all__ = ["FullModel", "Motion", "NewmarkRun", "newmark_run", "newmark_controll
 NEWMARK_START = 8
 #: the most steps one run of the error control may take (the ladder stops there, its estimate reported)
 NEWMARK_MAX_STEPS = 2_000_000
+#: the most doublings the error control skips at once (where the change measured is far from the accuracy)
+MAX_SKIP = 3
 #: the band (half-width) up to which the banded LU is used; wider: splu
 BAND_MAX = 200
 #: the most memory the factors kept at constant speed may take
@@ -422,23 +424,31 @@ def newmark_controlled(fm: FullModel, motion: Motion, start, accuracy: float, bo
                        progress=None, first: int | None = None):
     """The run whose disk histories change by at most ``accuracy`` (relative to their largest amplitude) from
     the run with half as many steps: steps doubled from ``first`` (default :data:`NEWMARK_START` a revolution at
-    the top speed, at least 16).  Returns the run and that change (its estimate); past
-    :data:`NEWMARK_MAX_STEPS` the last run and its change, larger than asked (the caller warns).
+    the top speed, at least 16).  Where a change measured is far from the accuracy, the doublings the second order
+    says cannot meet it (the change falls by about 4 a doubling) are skipped, at most :data:`MAX_SKIP` at once:
+    the decision is still the measured change between the last two runs.  Returns the run and that change (its
+    estimate); past :data:`NEWMARK_MAX_STEPS` the last run and its change, larger than asked (the caller warns).
 
-    ``record``: the keywords of :func:`newmark_run` for the records (``stride`` in steps is given for the
-    first run and scaled with the steps; ``output_dt``; ``state``).
+    ``record``: the keywords of :func:`newmark_run` for the records (``max_records``, the most samples at the
+    steps; ``output_dt``; ``state``).
     """
     rec = dict(record or {})
-    steps = first if first is not None else max(16, math.ceil(NEWMARK_START * motion.revolutions))
     per = rec.pop("max_records", None)
-    prev, est = None, math.inf
-    while True:
+
+    def run(steps):
         stride = 1 if per is None else max(1, math.ceil(steps / per))
-        cur = newmark_run(fm, motion, start, steps, bounds, stride=stride, progress=progress, **rec)
-        if prev is not None:
-            est = history_change(cur.disks, prev.disks)
-            if est <= accuracy:
-                return cur, est
-        if 2 * steps > NEWMARK_MAX_STEPS:
+        return newmark_run(fm, motion, start, steps, bounds, stride=stride, progress=progress, **rec)
+
+    steps = first if first is not None else max(16, math.ceil(NEWMARK_START * motion.revolutions))
+    prev, cur = run(steps), run(2 * steps)
+    steps *= 2
+    while True:
+        est = history_change(cur.disks, prev.disks)
+        if est <= accuracy or 2 * steps > NEWMARK_MAX_STEPS:
             return cur, est
-        prev, steps = cur, 2 * steps
+        skip = min(MAX_SKIP, max(0, math.ceil(math.log(est / accuracy) / math.log(4.0)) - 1))
+        while skip and steps * 2 ** (skip + 1) > NEWMARK_MAX_STEPS:
+            skip -= 1
+        prev = cur if not skip else run(steps * 2**skip)
+        steps *= 2 ** (skip + 1)
+        cur = run(steps)
