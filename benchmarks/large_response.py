@@ -28,14 +28,23 @@ three 15 kg disks), at ``SIZES`` elements.  One BLAS thread.
   - for information, the unreduced RK4 (``--no-reduce``) on the step of its fastest mode (200 steps timed,
     scaled by its step count; the full run takes hours).
 
-  The implicit full-model route is the stronger reference, and it is faster than the reduced run: on a run
-  (2 shared cores) the reduced run took 1.4 s at 200 and 6.1 s at 500 elements (basis 28, estimate 1.4e-4,
-  true error 4.1e-4 at both), Newmark at 256 steps a revolution (error 7.9e-4) 0.43 and 0.76 s, ratios
-  0.31 and 0.12 (0.58 and 0.24 at 512 steps, error 2.0e-4, below the reduced run's); the reduction's gain
-  (5e4 and 3e5) is over the explicit unreduced RK4 only.
+  - the package's own implicit route, ``simulate(method="newmark")`` (:mod:`anisorotor.implicit`, the default
+    above 100 states where it applies), with its own a-posteriori error control at 1e-3 (steps doubled until
+    the disk histories change by at most 1e-3 from half as many steps), timed against the reduced run (the
+    former default) and against the reference on the package run's own steps (the same method and steps, so
+    the same error: matched accuracy).
+
+  On a run (2 shared cores, one BLAS thread): the package's newmark took 0.64 s at 200 and 1.49 s at 500
+  elements (512 steps a revolution, estimate 5.9e-4, true error 2.0e-4 at both); the reduced run 1.18 and
+  5.32 s (basis 28, true error 4.1e-4); the reference on the same steps 0.81 and 1.60 s, and at 1e-3 of the
+  tight solution (256 steps a revolution, error 7.9e-4, its step chosen knowing the tight solution) 0.39 and
+  1.02 s.  Ratios: reduced / package 1.85 and 3.56; reference at matched accuracy / package 1.31 and 1.10;
+  reference at 1e-3 / package 0.62 and 0.68 (the a-posteriori control runs the half-steps run too, and its
+  change, about 3 times the error, stops it one doubling later than an oracle would).
 
 Run: ``python benchmarks/large_response.py [--sizes 200 500] [--no-balance]`` (``--no-balance``: the
-simulate part only).  Last line ``speedup:``, the smallest simulate ratio (against the implicit route).
+simulate part only).  Last line ``speedup:``, the package newmark's smallest ratio against the former default
+and the reference at matched accuracy.
 """
 
 from __future__ import annotations
