@@ -73,6 +73,7 @@ nav:
           - response: api/response.md
           - simulate: api/simulate.md
           - time_reduction: api/time_reduction.md
+          - implicit: api/implicit.md
           - spectral: api/spectral.md
       - Sweeps:
           - sweeps: api/sweeps.md
