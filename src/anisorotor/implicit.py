@@ -150,7 +150,8 @@ class FullModel:
 
     def weights(self, phi: float) -> np.ndarray:
         """The weight of every matrix of ``names`` at ``phi``: 1, or its phase part's
-        (:func:`~anisorotor.equations.phase.weight`)."""
+        (:func:`~anisorotor.equations.phase.weight`).
+        """
         out = np.ones(len(self.names))
         for j, order, kind, gate in self._spec:
             x = 1.0 if not order else math.cos(order * phi) if kind == "c" else math.sin(order * phi)
