@@ -176,3 +176,21 @@ def test_cli_no_reduce(capsys):
     assert main(["floquet", "flexible3-mu03", "--speed", "87", "--no-reduce", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["basis_size"] is None and out["stable"] is False
+
+
+def test_reduced_floquet_chart_has_the_unreduced_cells():
+    """A Floquet chart of a periodic rotor above 100 states: its rows reduced by default (a row's grid once
+    took the reduced monodromy's eigenvalues, without the modes left out, and the refinement's multipliers did
+    not match them: the chart failed), the same cells as unreduced rows, the basis reported."""
+    from anisorotor.floquet import floquet_chart
+
+    def build(spacing):
+        return _rotor(14, spacing, 1e7, 2e7, 500.0, 0.0, 7, 15.0)
+
+    speeds = np.array([60.0, 140.0, 300.0])
+    red = floquet_chart(build, "spacing", [0.04], speeds, resolution=2.0)
+    full = floquet_chart(build, "spacing", [0.04], speeds, resolution=2.0, reduce=False)
+    assert full.basis is None and red.basis.tolist() == [20] and red.to_dict()["basis"] == [20]
+    np.testing.assert_array_equal(red.unstable, full.unstable)
+    assert red.unstable.tolist() == [[False, False, True]]
+    np.testing.assert_allclose(red.spectral_radius, full.spectral_radius, rtol=0, atol=1e-6)

@@ -1105,6 +1105,7 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     w1: list = []
     wn: list = []
     periods: list = []
+    basis: list = []
     frames = set()
     for i, v in enumerate(values):
         rotor = build(v)
@@ -1118,6 +1119,8 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
         w1.append(w[0])
         wn.append(w)
         periods.append(fq.phase_period)
+        red = getattr(fq, "reduction", None) if method == "monodromy" else None
+        basis.append(red.engine(red.sizes[red.level]).n_state // 2 if red is not None else 0)  # the row's largest
         if progress is not None:
             progress(i + 1, values.size)
     from .stability import padded
@@ -1131,7 +1134,7 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
                               "floquet" if method == "monodromy" else "hill", spectral_radius=rho_arr,
                               steps=np.array(n_rows), boundaries=bounds, tolerance=tol, frame="/".join(sorted(frames)),
                               intervals=ivals, resolution=np.array(reso), points=np.array(npts),
-                              target_resolution=float(resolution))
+                              target_resolution=float(resolution), basis=np.array(basis) if any(basis) else None)
 
 
 def _chart_row(fq, speeds, scale, w1, steps, accuracy, tol, refine, rtol, resolution, method):
@@ -1145,9 +1148,9 @@ def _chart_row(fq, speeds, scale, w1, steps, accuracy, tol, refine, rtol, resolu
     mult = _multipliers(fq, steps, accuracy, method, sp)
     scan = None
     if pos.any():
-        if method == "monodromy":
-            psi, nst[pos] = fq.monodromy(sp[pos], steps, accuracy)
-            mu = np.linalg.eigvals(psi)
+        if method == "monodromy":  # the multipliers, not the monodromy's eigenvalues: a reduced row's hold the
+            res = fq.multipliers(sp[pos], steps, accuracy)  # modes left out too, as mult's do
+            mu, nst[pos] = res.values, res.steps
         else:
             mu = mult(sp[pos])
         rho[pos] = np.abs(mu).max(axis=1)
