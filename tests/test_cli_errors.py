@@ -149,3 +149,29 @@ def test_no_hang_no_memory_blowup_one_line(capsys, argv, expected):
     err = capsys.readouterr().err
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and expected in err, err
+
+
+def test_main_leaves_the_callers_backend_and_the_command_defaults_to_agg(tmp_path):
+    """main(), called from Python, picks no matplotlib backend (the caller's stays); the executable's entry
+    point gives Agg by default through MPLBACKEND, and a MPLBACKEND the user set stays."""
+    import os
+    import subprocess
+    import sys
+
+    import matplotlib
+
+    before = matplotlib.get_backend()
+    matplotlib.use("pdf")
+    try:
+        assert main(["campbell", "model3", "--from", "0", "--to", "300", "--steps", "5",
+                     "--plot", str(tmp_path / "c.png")]) == 0
+        assert matplotlib.get_backend() == "pdf" and (tmp_path / "c.png").stat().st_size > 0
+    finally:
+        matplotlib.use(before)
+    code = "import os, anisorotor.cli as c; c.main = lambda: print(os.environ['MPLBACKEND']) or 0; c.console()"
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "Agg"
+    out = subprocess.run([sys.executable, "-c", code], env={**env, "MPLBACKEND": "svg"}, capture_output=True,
+                         text=True, check=True)
+    assert out.stdout.strip() == "svg"

@@ -50,7 +50,7 @@ def serve(host: str = "127.0.0.1", port: int = 8050, open_browser: bool = True, 
     """Run the app with uvicorn until interrupted; print the address (with the token, if any) first.
 
     Figures are drawn in worker threads: pick a non-interactive matplotlib backend first (``anisorotor
-    serve`` picks Agg; the library never does).
+    serve`` has Agg by default, ``MPLBACKEND`` from :func:`anisorotor.cli.console`; the library picks none).
     """
     import uvicorn
 

@@ -1,8 +1,8 @@
 """Results as files: NetCDF or CSV from their ``to_xarray()``, PNG or SVG from their ``plot()``.
 
 matplotlib's pyplot keeps global state, and the app renders from several threads: every figure is
-drawn and saved under one lock, on the caller's non-interactive backend (Agg under the command line,
-which alone picks one), and closed at once.
+drawn and saved under one lock, on the caller's backend (under the command line Agg by default, set by
+:func:`anisorotor.cli.console` as ``MPLBACKEND``), and closed at once.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ MEDIA = {"nc": "application/x-netcdf", "csv": "text/csv", "png": "image/png", "s
 
 def figure_bytes(draw, fmt: str) -> bytes:
     """The figure that ``draw()`` returns, as PNG or SVG bytes (then closed)."""
-    # the backend is the caller's: the command line (`anisorotor serve`) picks Agg (a server has no display)
+    # the backend is the caller's: under `anisorotor serve` Agg by default (MPLBACKEND, cli.console)
     with _LOCK:
         import matplotlib.pyplot as plt
 

@@ -12,7 +12,20 @@ import importlib
 import pkgutil
 import sys
 
-__all__ = ["main", "UsageError", "QUIET"]
+__all__ = ["main", "console", "UsageError", "QUIET"]
+
+
+def console() -> int:
+    """The ``anisorotor`` executable (and ``python -m anisorotor``): :func:`main` on the process's arguments.
+
+    The command line writes figure files only, so its default backend is one without a display, Agg, given as
+    ``MPLBACKEND`` before matplotlib loads; a ``MPLBACKEND`` the user set stays.  :func:`main` itself, called
+    from Python, leaves the backend alone: the caller's.
+    """
+    import os
+
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    return main()
 
 
 class UsageError(ValueError):
@@ -62,11 +75,6 @@ def main(argv=None) -> int:
 
     parser = build_parser()
     args = parser.parse_args(argv)
-    import matplotlib
-
-    # the command line writes figure files only: a backend without a display, chosen here and only here
-    # (the library never selects one), before any figure is made
-    matplotlib.use("Agg")
     try:
         with np.errstate(all="ignore"):
             return int(args.func(args) or 0)
