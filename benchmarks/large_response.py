@@ -43,8 +43,10 @@ three 15 kg disks), at ``SIZES`` elements.  One BLAS thread.
   change, about 3 times the error, stops it one doubling later than an oracle would).
 
 Run: ``python benchmarks/large_response.py [--sizes 200 500] [--no-balance]`` (``--no-balance``: the
-simulate part only).  Last line ``speedup:``, the package newmark's smallest ratio against the former default
-and the reference at matched accuracy.
+simulate part only).  Last line ``speedup:``, the package newmark's smallest ratio against the three: the
+former default, the reference at the accuracy asked for (1e-3: the coarsest step that meets it, as
+benchmarks/floquet_chart.py matches its references; here below 1, since that step is found knowing the
+tight solution) and the reference on the package's own steps.
 """
 
 from __future__ import annotations
@@ -278,8 +280,13 @@ def main():
               f"accuracy than the package run's) / package newmark {imp:.2f}x; reference Newmark on the package's "
               f"steps (matched accuracy) / package newmark {imp3:.2f}x; unreduced RK4 (scaled) / package newmark "
               f"{rk4:.0f}x")
-    # conservative: against the former default and the strongest reference at matched accuracy
-    print(f"speedup: {min(min(r[0], r[2]) for r in ratios.values()):.2f}")
+    # conservative: the smallest ratio of all three, the reference at the accuracy asked for included (the
+    # convention of benchmarks/floquet_chart.py: a reference's step is the coarsest that meets the package's
+    # accuracy setting), though its step is an oracle's
+    names = ("the reduced simulate (the former default)", f"the reference Newmark at {ACCURACY:g}",
+             "the reference Newmark on the package's steps")
+    n, k = min(((n, k) for n in ratios for k in range(3)), key=lambda nk: ratios[nk[0]][nk[1]])
+    print(f"speedup: {ratios[n][k]:.2f} (against {names[k]}, {n} elements: the smallest ratio)")
 
 
 if __name__ == "__main__":
