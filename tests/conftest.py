@@ -35,6 +35,15 @@ def pytest_runtest_makereport(item, call):
                            "install its dependency in .ci/run")
 
 
+def pytest_collection_modifyitems(config, items):
+    """Tests marked ``slow`` run first (in their order), the rest after them as collected: pytest-xdist hands
+    out the first tests in turn, so the long ones start at once on different workers instead of one of them
+    starting last while the other workers have nothing left (the full report, five minutes, was collected
+    near the end and ran alone at the close of a run).
+    """
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+
+
 @pytest.fixture(scope="session")
 def results(tmp_path_factory):
     """One of every result type, small, shared by the plotting and result-interface tests."""

@@ -29,7 +29,9 @@ def _periodic_cases():
     out = []
     for case in list_cases():
         frames = ["rotating", "fixed"] if time_invariant_frame(load_case(case)) is None else ["fixed"]
-        out += [pytest.param(case, fr) for fr in frames]
+        # the generator on journal bearings takes about 40 s a frame: marked slow, so it is scheduled first
+        marks = [pytest.mark.slow] if case == "journal-generator" else []
+        out += [pytest.param(case, fr, marks=marks) for fr in frames]
     return out
 
 

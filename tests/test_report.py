@@ -161,9 +161,10 @@ def test_report_renders_in_headless_chromium(report, tmp_path):
     assert int(attrs["sections"]) >= 3 and attrs["empty-sections"] == "0"
 
 
+@pytest.mark.slow
 def test_full_report_builds_every_section(tmp_path):
-    """The full report (about a minute on two cores): no section fails, every table row the tests
-    hold to a tolerance is within it."""
+    """The full report (about five minutes on one core, most of it the Floquet charts): no section fails, every
+    table row the tests hold to a tolerance is within it."""
     proc = subprocess.run([sys.executable, "-m", "anisorotor", "reproduce", "--out", str(tmp_path), "--quiet"],
                           capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr
