@@ -26,7 +26,9 @@ computed once -- where it is affordable (``--reference-elements``; default 50: a
 hours a speed); at every size against the unreduced equations by a second route, the sparse Hill solver
 (``vs Hill``: the unreduced multiplier nearest the reduced dominant one, harmonics -32..32; at the stable
 speeds the dominant one is an undamped high mode's, which the bearings hardly move, one of the basis or a
-left-out mode's estimate, and Hill is asked near that mode's unfolded exponent, :func:`_hill_shift`); and
+left-out mode's estimate, and Hill is asked near that mode's unfolded exponent,
+:func:`~anisorotor.floquet.central_exponent`; the package's estimate now takes the same check, with fewer
+harmonics); and
 against the basis two sizes larger (the estimate's honesty).  The last
 line, ``speedup:``, is the smallest ratio of the 200-element scan (the issue's target: the scan in under
 a minute).  A last table times the kernel: compiled with BLAS products against its own loops and numpy's
@@ -46,7 +48,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement  # noqa: E402
-from anisorotor.floquet import Floquet, prepare  # noqa: E402
+from anisorotor.floquet import Floquet, central_exponent, prepare  # noqa: E402
 from anisorotor.sections import FlattedCircle  # noqa: E402
 
 LENGTH, DIAMETER, FLATS = 1.5, 0.05, 0.04
@@ -99,48 +101,27 @@ def unreduced_error(full: Floquet, fq, speeds):
     return float(np.max(np.abs(red.spectral_radius - ref.spectral_radius))), ref
 
 
-def _hill_shift(fq, red, i, w):
-    """The reduced dominant multiplier at speed ``i`` and an exponent to look for it near in Hill's spectrum:
-    the unfolded exponent of its estimate where it is a left-out mode's (the modal space's one- or two-mode
-    estimate), else the reduced exponent moved by a multiple of the base frequency to the copy nearest the
-    modal space's estimate of one of the basis's modes (the central copy, which Hill's selection keeps); and
-    which of the two.
-    """
-    r = fq.reduction
-    mu = red.values[i][np.argmax(np.abs(red.values[i]))]
-    period = fq.phase_period / w
-    k = next((k for k in r.sizes if r.engine(k).n_state // 2 == red.basis[i]), None)
-    if k is not None and k < r.space.n:
-        left = r.space.exponents(np.array([w]), r.space.omitted(k))[0]
-        j = np.argmin(np.abs(np.exp(left * period) - mu))
-        if abs(np.exp(left[j] * period) - mu) <= 1e-12:
-            return mu, left[j], "left out"
-    base = 2.0 * np.pi / period
-    lam = np.log(complex(mu)) / period
-    est = r.space.exponents(np.array([w]), r.space.selected(k) if k is not None and k < r.space.n
-                            else np.arange(r.space.n))[0]  # the estimates of the basis's own modes
-    near = est[np.argmin(np.abs(np.exp((est - lam) * period) - 1.0))]
-    return mu, lam + 1j * base * np.round((near.imag - lam.imag) / base), "reduced"
-
-
 def hill_error(rotor, fq, speeds, truncation: int = 32):
     """Per speed: |rho_reduced - |mu||, ``mu`` the unreduced equations' multiplier nearest the reduced dominant
     one, by the sparse Hill solver (:func:`anisorotor.hill.hill`, harmonics -32..32), and the distance of the
-    two in the complex plane; also the largest change of ``|mu|`` from -16..16 and whether each dominant
-    multiplier is a left-out mode's estimate (:func:`_hill_shift`).  A second, unreduced route: it checks
-    that the reduced dominant multiplier is one of the unreduced equations', not that no other is larger.
+    two in the complex plane; also the largest change of ``|mu|`` from -16..16.  Hill is asked near the
+    dominant multiplier's central exponent (:func:`~anisorotor.floquet.central_exponent`, as the package's own
+    check, which stops doubling the harmonics from 4 once the multiplier settles: this one takes 16 and 32).
+    A second, unreduced route: it checks that the reduced dominant multiplier is one of the unreduced
+    equations', not that no other is larger.
     """
     from anisorotor.hill import hill
 
     red = fq.multipliers(speeds, accuracy=ACCURACY)
     out, change = [], 0.0
     for i, w in enumerate(speeds):
-        mu, shift, kind = _hill_shift(fq, red, i, w)
+        mu = red.values[i][np.argmax(np.abs(red.values[i]))]
+        shift = central_exponent(fq, int(red.basis[i]), w, mu)
         found = []
         for n in (truncation // 2, truncation):
             h = hill(rotor, w, solver="sparse", shifts=[shift], k=8, truncation=n, check=False)
             found.append(h.multipliers[np.argmin(np.abs(h.multipliers - mu))] if h.exponents.size else np.nan)
-        out.append((abs(abs(found[1]) - red.spectral_radius[i]), abs(found[1] - mu), kind))
+        out.append((abs(abs(found[1]) - red.spectral_radius[i]), abs(found[1] - mu)))
         change = max(change, abs(abs(found[1]) - abs(found[0])))
     return out, change
 
@@ -197,7 +178,7 @@ def main():
         t_old, t_new, full, n_old = references(rotor, speeds, res)
         err_big, big = larger_basis_error(fq, REF_SPEEDS)
         by_hill, hill_change = hill_error(rotor, fq, REF_SPEEDS)
-        err_hill = max(e for e, _, _ in by_hill)
+        err_hill = max(e for e, _ in by_hill)
         err_full = "n/a"
         if n in ref_sizes:
             e, ref = unreduced_error(full, fq, REF_SPEEDS)
@@ -212,8 +193,8 @@ def main():
               f"{t_new / t_scan:7.1f}", flush=True)
         print(f"         rho at the reference speeds {', '.join(f'{x:.9f}' for x in larger_rho(fq))}"
               + (f"; unreduced {rho_ref}" if n in ref_sizes else "")
-              + "; unreduced sparse Hill: |rho| off by " + ", ".join(f"{e:.1e} ({kind}, mu {d:.1e} away)"
-                                                                  for e, d, kind in by_hill)
+              + "; unreduced sparse Hill: |rho| off by " + ", ".join(f"{e:.1e} (mu {d:.1e} away)"
+                                                                  for e, d in by_hill)
               + f", its change from N = 16 to 32 {hill_change:.1e}"
               + f"; larger basis: {big} coordinates; old rule up to {n_old} steps a period; "
               f"unstable at {int(np.sum(res.spectral_radius > 1 + 1e-6))} of {n_speeds} speeds", flush=True)

@@ -13,7 +13,7 @@ from anisorotor._floquet_kernels import monodromy
 from anisorotor.cli import main
 from anisorotor.equations import equations
 from anisorotor.equations.reduction import ModalSpace
-from anisorotor.floquet import PRIOR_LIMIT, Floquet, floquet
+from anisorotor.floquet import PRIOR_LIMIT, Floquet, floquet, floquet_unstable_intervals
 from anisorotor.modal import natural_frequencies
 from anisorotor.sections import FlattedCircle
 
@@ -65,10 +65,12 @@ def test_reduced_multiplier_of_a_200_element_rotor_is_one_of_the_unreduced_equat
     assert red.basis_size is not None and 2 * red.basis_size < red.multipliers.size
     mu = red.multipliers[np.argmax(np.abs(red.multipliers))]
     assert red.spectral_radius > 1.2  # unstable: a low mode's multiplier, not one of the mesh's near the circle
-    shift = np.log(complex(mu)) / red.period
+    shift = np.log(complex(mu)) / red.period  # the principal copy, 16 harmonics (the package's check: its own)
     full = hill(rotor, 140.0, solver="sparse", shifts=[shift], k=4, truncation=16, check=False)
     near = full.multipliers[np.argmin(np.abs(full.multipliers - mu))]
     assert abs(near - mu) <= 1e-6 and abs(abs(near) - red.spectral_radius) <= 1e-6, (near, mu)
+    # and the reduction's estimate, which takes a Hill check of its own, covers this one's distance
+    assert abs(abs(near) - red.spectral_radius) <= red.reduction_estimate + 1e-12, red.reduction_estimate
 
 
 def test_reduction_estimate_finds_the_error_where_a_high_mode_decides():
@@ -78,16 +80,44 @@ def test_reduction_estimate_finds_the_error_where_a_high_mode_decides():
     is off by 5e-6 to 3e-5.  For time-invariant equations the estimate also takes the distance to the unreduced
     equations' eigenvalue nearest the reduced dominant one (shift-invert): it is then the error itself, to the
     shift-invert's round-off (1e-12 of 5e-6 here)."""
-    els = [ShaftElement(1.5 / 30, FlattedCircle(0.05, 0.04), 0.0, STEEL) for _ in range(30)]
-    brg = [FlexibleBearing(node, 1e7, 1e7, 500.0, 500.0) for node in (0, 30)]
-    rotor = Rotor(els, [Disk(15, 15.0, 0.25, 0.13)], brg,
-                  model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
+    rotor = _high_mode_rotor(1e7)
+    assert not equations(rotor).is_periodic
     for speed in (60.0, 300.0):
-        red = floquet(rotor, speed, accuracy=1e-6)
-        full = floquet(rotor, speed, reduce=False, accuracy=1e-8)
-        assert red.basis_size is not None
-        err = abs(red.spectral_radius - full.spectral_radius)
-        assert err > 1e-6 and abs(red.reduction_estimate - err) <= 1e-5 * err, (err, red.reduction_estimate)
+        _assert_estimate_is_the_error(rotor, speed)
+
+
+def _high_mode_rotor(ky):
+    """The flatted 30-element shaft of the test above, one disk, bearings of 1e7 / ``ky`` N/m, 500 N s/m."""
+    els = [ShaftElement(1.5 / 30, FlattedCircle(0.05, 0.04), 0.0, STEEL) for _ in range(30)]
+    brg = [FlexibleBearing(node, 1e7, ky, 500.0, 500.0) for node in (0, 30)]
+    return Rotor(els, [Disk(15, 15.0, 0.25, 0.13)], brg,
+                 model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
+
+
+def _assert_estimate_is_the_error(rotor, speed):
+    """The reduced spectral radius is off the unreduced monodromy's by more than the accuracy, and the reduction's
+    estimate is that error to 1e-5 relative; returns the error."""
+    red = floquet(rotor, speed, accuracy=1e-6)
+    full = floquet(rotor, speed, reduce=False, accuracy=1e-8)
+    assert red.basis_size is not None
+    err = abs(red.spectral_radius - full.spectral_radius)
+    assert err > 1e-6 and abs(red.reduction_estimate - err) <= 1e-5 * err, (err, red.reduction_estimate)
+    return err
+
+
+def test_periodic_reduction_estimate_finds_the_error_where_a_high_mode_decides():
+    """The rotor above on bearings of 1e7 / 1.02e7 N/m: periodic in both frames, and the same lightly damped mesh
+    mode decides (nested estimate 4e-11 where rho is off by 2.7e-5 at 300 rad/s).  For periodic equations the
+    estimate takes the distance to the unreduced multiplier nearest the reduced dominant one, by the sparse Hill
+    solver near its central exponent: the error against the unreduced monodromy (a third route), to 1e-5
+    relative (3e-9 measured)."""
+    rotor = _high_mode_rotor(1.02e7)
+    assert equations(rotor).is_periodic
+    err = _assert_estimate_is_the_error(rotor, 300.0)
+    # a scan checks its boundaries and a few of its speeds (the first, 300 rad/s, among them) the same way
+    scan = floquet_unstable_intervals(rotor, 300.0, 310.0, n_grid=3, accuracy=1e-6)
+    info = scan.extra["reduction"]
+    assert info["checked_speeds"] >= 3 and info["estimate"] < 1e-9 and info["checked"] >= (1 - 1e-5) * err, info
 
 
 def test_steps_from_the_accuracy_meet_it():

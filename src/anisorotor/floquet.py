@@ -54,7 +54,13 @@ wherever nothing is unstable (``rho = 1 - 4e-9`` on the issue's 50-element rotor
 the lowest modes give ``0.99953``).  The basis grows by about 1.5 at each speed (8, 12, 18, 28, ...
 modes) until the spectral radius changes by at most ``acc`` from the next smaller basis on the same
 steps; that change is the reported estimate (:class:`Multipliers`, ``FloquetResult.reduction_estimate``)
-and the larger basis's result is returned.  The last size is every mode (exact, estimate 0).
+and the larger basis's result is returned.  The last size is every mode (exact, estimate 0).  At one
+speed (:func:`floquet`) the estimate is checked against the unreduced equations by a second route: the
+distance of the reduced spectral radius from the unreduced equations' eigenvalue (time-invariant,
+shift-invert) or multiplier (periodic, sparse Hill near the central exponent, :func:`central_exponent`)
+nearest the reduced dominant one.  That catches a lightly damped mesh mode that every nested basis gets
+wrong alike, which the change between bases misses; it cannot catch a left-out mode growing faster than
+its estimate.  The scans report the nested estimate (docs/floquet.md).
 Time-invariant systems are handled too (``Psi = exp(A T)``), which is how the
 consistency with the eigenvalue analysis is tested: ``mu = exp(lambda T)`` in
 the frame where the rotor is time-invariant, ``mu = -exp(lambda T)`` in the
@@ -64,6 +70,7 @@ other (``q_f = T(phi) q_r`` and ``T(pi) = -I``: the exponents shift by
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -479,6 +486,20 @@ class _Reduction:
         self._engines: dict[int, Floquet] = {}
         self.n_state = 2 * n
 
+    @functools.cached_property
+    def hill_system(self):
+        """The unreduced equations prepared for the sparse Hill check of a reduced multiplier
+        (:func:`_hill_radius`); None where they have no exact sparse Fourier series (phase-wise condensed
+        equations: sampling them would be dense, so they go unchecked).
+        """
+        from .hill import HillSystem, SparseHarmonics
+
+        try:
+            SparseHarmonics(self.space.equations)
+        except ValueError:
+            return None
+        return HillSystem(self.space.equations)
+
     def engine(self, k: int) -> Floquet:
         if k not in self._engines:
             basis = self.space.basis(k) if k < self.space.n else self.space.modes
@@ -596,8 +617,11 @@ class FloquetResult:
         theirs, and ``multipliers`` hold those of the modes left out as one-mode estimates.
     reduction_estimate : float or None
         Reduced: the change of the spectral radius from the next smaller basis (the error estimate of
-        the reduction); for time-invariant equations at least the distance to ``exp(Re(lambda) T)`` of the
-        unreduced equations' eigenvalue nearest the reduced dominant one (module notes).
+        the reduction), and at least the distance to the unreduced equations' own value nearest the
+        reduced dominant multiplier: for time-invariant equations ``exp(Re(lambda) T)`` of the eigenvalue
+        nearest the reduced dominant one (shift-invert), for periodic ones ``|mu|`` of the multiplier found
+        by the sparse Hill solver near its central exponent (plus the change of that multiplier with the
+        last doubling of the harmonics; module notes).
     """
 
     speed: float
@@ -726,22 +750,108 @@ def floquet(model, speed: float, frame: str | None = None, steps: int | None = N
     red_est = None
     if reduced:
         red_est = float(res.reduction_estimate[0])
-        if not fq.equations.is_periodic:
-            red_est = max(red_est, abs(rho - _unreduced_radius(fq, int(res.basis[0]), float(speed), period)))
+        red_est = max(red_est, unreduced_distance(fq, int(res.basis[0]), float(speed), mu, accuracy))
     return FloquetResult(float(speed), period, fq.frame, psi, mu, expo, rho, str(_classify(rho, tol)), tol, n,
                          change, est, liou, _result_dofs(fq, psi), int(res.basis[0]) if reduced else None, red_est)
 
 
-def _unreduced_radius(fq, basis: int, speed: float, period: float) -> float:
-    """Time-invariant equations reduced: ``exp(Re(lambda) T)`` of the unreduced equations' eigenvalue nearest the
-    reduced equations' dominant one (shift-invert, :func:`~anisorotor.growth_reduction.nearest_eigenvalue`).
-    The reduction's estimate takes its distance from the reduced spectral radius: where every nested basis gets
-    a lightly damped mode of the mesh wrong alike, the nested estimate misses it and this does not.
+def unreduced_distance(fq, basis: int, speed: float, mu, accuracy: float) -> float:
+    """How far a reduced spectral radius (multipliers ``mu`` at ``speed`` on ``basis`` coordinates of
+    :class:`Floquet` ``fq``) lies from the unreduced equations' value nearest its dominant multiplier: the
+    eigenvalue found by shift-invert for time-invariant equations (:func:`_unreduced_radius`), the multiplier
+    found by the sparse Hill solver for periodic ones (:func:`_hill_radius`).  A lower bound of the error: it
+    does not see a left-out mode growing faster than its estimate.
+    """
+    period = fq.phase_period / speed
+    check = _hill_radius if fq.equations.is_periodic else _unreduced_radius
+    return check(fq, basis, speed, period, mu, accuracy)
+
+
+#: grid speeds of a reduced Floquet scan checked against the unreduced equations (:func:`unreduced_distance`),
+#: besides every boundary: about 1 s each at 200 elements
+CHECKED_SPEEDS = 5
+
+
+def _checked(fq, speeds, steps, accuracy) -> float:
+    """The largest :func:`unreduced_distance` of the reduced scan of ``fq`` at ``speeds`` (> 0)."""
+    res = fq.multipliers(speeds, steps, accuracy)
+    return max((float(unreduced_distance(fq, int(b), float(w), v, accuracy))
+                for w, b, v in zip(speeds, res.basis, res.values)), default=0.0)
+
+
+def _unreduced_radius(fq, basis: int, speed: float, period: float, mu, accuracy: float) -> float:
+    """Time-invariant equations reduced: the distance of the reduced spectral radius from ``exp(Re(lambda) T)``
+    of the unreduced equations' eigenvalue nearest the reduced equations' dominant one (shift-invert,
+    :func:`~anisorotor.growth_reduction.nearest_eigenvalue`).  The reduction's estimate takes it: where every
+    nested basis gets a lightly damped mode of the mesh wrong alike, the nested estimate misses it and this
+    does not.
     """
     r = fq.reduction
-    k = next(k for k in r.sizes if r.engine(k).n_state // 2 == basis)
-    lam = np.linalg.eigvals(r.engine(k).equations.state_matrix(speed))
-    return math.exp(nearest_eigenvalue(r.space.equations, speed, lam[np.argmax(lam.real)]).real * period)
+    lam = np.linalg.eigvals(r.engine(_basis_level(r, basis)).equations.state_matrix(speed))
+    near = nearest_eigenvalue(r.space.equations, speed, lam[np.argmax(lam.real)])
+    return abs(float(np.abs(mu).max()) - math.exp(near.real * period))
+
+
+def _basis_level(r, basis: int) -> int:
+    """The basis size (the ladder's ``k``) whose reduced equations have ``basis`` coordinates."""
+    return next(k for k in r.sizes if r.engine(k).n_state // 2 == basis)
+
+
+#: harmonics of the sparse Hill check of a reduced periodic multiplier: doubled from the first until the
+#: multiplier found changes by at most the accuracy, up to the last
+HILL_CHECK_TRUNCATIONS = (4, 8, 16, 32)
+
+
+def central_exponent(fq, basis: int, speed: float, mu: complex) -> complex:
+    """The exponent of a reduced multiplier ``mu`` at ``speed`` as Hill's method sees it, in its central copy.
+
+    ``log(mu) / T`` holds the exponent modulo the base frequency ``2 pi / T``; Hill's truncated spectrum holds
+    each exponent's copies near its own mode's frequency accurately, and the far ones not.  Where ``mu`` is a
+    left-out mode's estimate (:meth:`~anisorotor.equations.reduction.ModalSpace.omitted_multipliers`), that
+    estimate's exponent; else ``log(mu) / T`` moved by a multiple of the base frequency to the copy nearest the
+    modal space's estimate of one of the basis's modes whose multiplier is nearest ``mu``.
+    """
+    r = fq.reduction
+    period = fq.phase_period / speed
+    k = _basis_level(r, basis)
+    w = np.array([speed])
+    if k < r.space.n:
+        left = r.space.exponents(w, r.space.omitted(k))[0]
+        j = np.argmin(np.abs(np.exp(left * period) - mu)) if left.size else None
+        if j is not None and abs(np.exp(left[j] * period) - mu) <= 1e-12:
+            return complex(left[j])
+    base = 2.0 * np.pi / period
+    lam = np.log(complex(mu)) / period
+    est = r.space.exponents(w, r.space.selected(k) if k < r.space.n else np.arange(r.space.n))[0]
+    near = est[np.argmin(np.abs(np.exp((est - lam) * period) - 1.0))]
+    return complex(lam + 1j * base * np.round((near.imag - lam.imag) / base))
+
+
+def _hill_radius(fq, basis: int, speed: float, period: float, mu, accuracy: float) -> float:
+    """Periodic equations reduced: the distance of the reduced spectral radius from ``|mu|`` of the unreduced
+    equations' multiplier nearest the reduced dominant one, found by the sparse Hill solver near its central
+    exponent (:func:`central_exponent`; harmonics doubled from :data:`HILL_CHECK_TRUNCATIONS`' first until that
+    multiplier changes by at most ``accuracy``), plus that last change.  The second route of the time-invariant
+    check (:func:`_unreduced_radius`) for periodic equations: it sees the lightly damped mesh mode that every
+    nested basis gets wrong alike, and not a left-out mode growing faster than its estimate.
+    """
+    from .hill import hill
+
+    hs = fq.reduction.hill_system
+    if hs is None:
+        return 0.0
+    dominant = complex(mu[np.argmax(np.abs(mu))])
+    shift = central_exponent(fq, basis, speed, dominant)
+    found, change = None, np.inf
+    for n in HILL_CHECK_TRUNCATIONS:
+        h = hill(hs, speed, truncation=n, solver="sparse", shifts=[shift], k=4, check=False)
+        near = np.exp(h.all_eigenvalues * period)  # every copy found near the shift: one multiplier
+        m = near[np.argmin(np.abs(near - dominant))]
+        change = abs(m - found) if found is not None else np.inf
+        found = m
+        if change <= accuracy:
+            break
+    return abs(float(np.abs(mu).max()) - abs(found)) + (change if np.isfinite(change) else 0.0)
 
 
 def _result_dofs(fq, psi):
@@ -931,7 +1041,10 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     ``method="hill"`` takes the multipliers from Hill's method instead of the
     monodromy matrix (:mod:`anisorotor.hill`; the result's method says which).
     ``reduce``: the modal reduction of :func:`prepare` (default above :data:`REDUCE_ABOVE`
-    states); ``extra["reduction"]`` then reports the largest basis and error estimate.
+    states); ``extra["reduction"]`` then reports the largest basis and error estimate (the nested one:
+    the change from the next smaller basis), and ``checked``: the largest distance of the reduced spectral
+    radius from the unreduced equations' value nearest it (:func:`unreduced_distance`) at every boundary
+    and :data:`CHECKED_SPEEDS` grid speeds (``checked_speeds`` of them in all).
 
     Examples
     --------
@@ -985,7 +1098,13 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     summary["resolution_omega1"] = summary["resolution"] / w1
     summary["target_omega1"] = float(resolution)
     extra = {"frame": fq.frame, "tolerance": tol, "scan": summary}
-    if log:
+    if log and method == "monodromy":  # the boundaries and a few grid speeds checked on the unreduced equations
+        on = speeds[speeds > 0]
+        pick = np.unique(np.concatenate([on[np.linspace(0, on.size - 1, min(CHECKED_SPEEDS, on.size)).astype(int)],
+                                         [x for ab in intervals for x in ab if 0 < x]]))
+        log.update(checked=_checked(fq, pick, steps, accuracy), checked_speeds=int(pick.size))
+        extra["reduction"] = log
+    elif log:
         extra["reduction"] = log
     return StabilityResult(intervals, wn, speeds, growth, float(lo), float(hi),
                            "floquet" if method == "monodromy" else "hill", extra)

@@ -249,8 +249,10 @@ def cmd_stability(args):
               f"against the unreduced equations at {red['checked_speeds']} speeds and every boundary (--no-reduce: "
               "none)")
     elif red:
+        checked = (f", and within {red['checked']:.1e} of the unreduced equations' multiplier nearest it at "
+                   f"{red['checked_speeds']} speeds, every boundary among them" if "checked" in red else "")
         print(f"reduced: at most {red['basis']} coordinates (modes and static vectors), the other modes estimated "
-              f"one at a time; spectral radius within {red['estimate']:.1e} of the next smaller basis "
+              f"one at a time; spectral radius within {red['estimate']:.1e} of the next smaller basis{checked} "
               "(--no-reduce: none)")
 
 
