@@ -15,6 +15,7 @@ from anisorotor.chart_boundaries import (BoundaryCurves, certified, chart_rows, 
 from anisorotor.equations import equations
 from anisorotor.io import case_builder
 from anisorotor.modal import natural_frequencies
+from anisorotor.sections import FlattedCircle
 from anisorotor.scanning import growing
 
 STEEL = Material(210e9, 7850.0, 80.8e9)
@@ -141,3 +142,25 @@ def test_boundary_curves_follow_a_moving_boundary_and_count_births():
 def test_bad_method_is_one_line():
     with pytest.raises(ValueError, match="method: one of boundaries, inertia, eigen"):
         stability_chart(case_builder("model3", "sections.flat.anisotropy"), "mu_W", [0.3], [1.0], method="fast")
+
+
+def test_divergence_speeds_of_a_distributed_shaft_are_where_the_state_matrix_is_singular():
+    """A flatted distributed shaft, 30 elements on isotropic damped bearings (124 coordinates, stiffness norms
+    7e9, 5e2 and 15 for Omega^0, Omega^1, Omega^2): the roots of det C(Omega) = 0 are where the state matrix's
+    real eigenvalue nearest 0 changes sign (a second route: LAPACK on the state matrix), to 1e-9 relative.
+    Without scaling the quadratic eigenproblem they were 3.4e-8 off (the eigenvalue still 2.4e-3 1/s)."""
+    els = [ShaftElement(1.5 / 30, FlattedCircle(0.05, 0.04), 0.0, Material(211e9, 7810.0, 81.2e9))
+           for _ in range(30)]
+    rotor = Rotor(els, [Disk(15, 15.0, 0.25, 0.13)], [FlexibleBearing(n, 1e7, 1e7, 500.0, 500.0) for n in (0, 30)],
+                  model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
+    eq = equations(rotor)
+    roots = divergence_speeds(eq, 100.0, 200.0)
+    assert roots.size == 2 and eq.n == 124
+
+    def nearest_zero(w):
+        lam = np.linalg.eigvals(eq.state_matrix(w))
+        return lam[np.argmin(np.abs(lam))]
+
+    for w in roots:
+        below, above = nearest_zero(w * (1 - 1e-9)), nearest_zero(w * (1 + 1e-9))
+        assert below.imag == above.imag == 0 and below.real * above.real < 0, (w, below, above)
