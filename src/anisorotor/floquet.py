@@ -772,11 +772,17 @@ def unreduced_distance(fq, basis: int, speed: float, mu, accuracy: float) -> flo
 CHECKED_SPEEDS = 5
 
 
-def _checked(fq, speeds, steps, accuracy) -> float:
-    """The largest :func:`unreduced_distance` of the reduced scan of ``fq`` at ``speeds`` (> 0)."""
-    res = fq.multipliers(speeds, steps, accuracy)
-    return max((float(unreduced_distance(fq, int(b), float(w), v, accuracy))
-                for w, b, v in zip(speeds, res.basis, res.values)), default=0.0)
+def _checked(fq, speeds, intervals, steps, accuracy) -> dict:
+    """A reduced scan of ``fq`` checked on the unreduced equations at its boundaries and :data:`CHECKED_SPEEDS`
+    of its ``speeds``: the largest :func:`unreduced_distance` (``checked``) and at how many speeds.
+    """
+    on = speeds[speeds > 0]
+    pick = np.unique(np.concatenate([on[np.linspace(0, on.size - 1, min(CHECKED_SPEEDS, on.size)).astype(int)],
+                                     [x for ab in intervals for x in ab if x > 0]]))
+    res = fq.multipliers(pick, steps, accuracy)
+    worst = max((float(unreduced_distance(fq, int(b), float(w), v, accuracy))
+                 for w, b, v in zip(pick, res.basis, res.values)), default=0.0)
+    return {"checked": worst, "checked_speeds": int(pick.size)}
 
 
 def _unreduced_radius(fq, basis: int, speed: float, period: float, mu, accuracy: float) -> float:
@@ -842,12 +848,13 @@ def _hill_radius(fq, basis: int, speed: float, period: float, mu, accuracy: floa
         return 0.0
     dominant = complex(mu[np.argmax(np.abs(mu))])
     shift = central_exponent(fq, basis, speed, dominant)
-    found, change = None, np.inf
+    found: complex = complex(np.nan)
+    change = np.inf
     for n in HILL_CHECK_TRUNCATIONS:
         h = hill(hs, speed, truncation=n, solver="sparse", shifts=[shift], k=4, check=False)
         near = np.exp(h.all_eigenvalues * period)  # every copy found near the shift: one multiplier
-        m = near[np.argmin(np.abs(near - dominant))]
-        change = abs(m - found) if found is not None else np.inf
+        m = complex(near[np.argmin(np.abs(near - dominant))])
+        change = abs(m - found) if np.isfinite(found) else np.inf
         found = m
         if change <= accuracy:
             break
@@ -1041,10 +1048,8 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     ``method="hill"`` takes the multipliers from Hill's method instead of the
     monodromy matrix (:mod:`anisorotor.hill`; the result's method says which).
     ``reduce``: the modal reduction of :func:`prepare` (default above :data:`REDUCE_ABOVE`
-    states); ``extra["reduction"]`` then reports the largest basis and error estimate (the nested one:
-    the change from the next smaller basis), and ``checked``: the largest distance of the reduced spectral
-    radius from the unreduced equations' value nearest it (:func:`unreduced_distance`) at every boundary
-    and :data:`CHECKED_SPEEDS` grid speeds (``checked_speeds`` of them in all).
+    states); ``extra["reduction"]`` then reports the largest basis and the nested error estimate, and the
+    check on the unreduced equations (:func:`_checked`).
 
     Examples
     --------
@@ -1098,13 +1103,9 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     summary["resolution_omega1"] = summary["resolution"] / w1
     summary["target_omega1"] = float(resolution)
     extra = {"frame": fq.frame, "tolerance": tol, "scan": summary}
-    if log and method == "monodromy":  # the boundaries and a few grid speeds checked on the unreduced equations
-        on = speeds[speeds > 0]
-        pick = np.unique(np.concatenate([on[np.linspace(0, on.size - 1, min(CHECKED_SPEEDS, on.size)).astype(int)],
-                                         [x for ab in intervals for x in ab if 0 < x]]))
-        log.update(checked=_checked(fq, pick, steps, accuracy), checked_speeds=int(pick.size))
-        extra["reduction"] = log
-    elif log:
+    if log:
+        if method == "monodromy":
+            log.update(_checked(fq, speeds, intervals, steps, accuracy))
         extra["reduction"] = log
     return StabilityResult(intervals, wn, speeds, growth, float(lo), float(hi),
                            "floquet" if method == "monodromy" else "hill", extra)
