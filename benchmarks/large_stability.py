@@ -10,9 +10,10 @@ the rotating frame, unstable between its two critical speeds.  One BLAS thread.
   speed (``reduce=False``).  Run whole where affordable (``--reference-elements``, default 50: 2001 dense
   eigenproblems of 408 states); at every size its cost is projected from one speed's eigenvalues (best of
   two) times the 2001 grid speeds, a lower bound (its boundary refinement is left out).
-* Accuracy, by a second route at every size: the unreduced state matrix's eigenvalue nearest 0 (dense
-  LAPACK) just below and just above each boundary of the reduced scan (this rotor's boundaries are
-  divergences), which the package moved onto the unreduced equations by shift-invert and root finding.
+* Accuracy, by a second route at every size: the real eigenvalue nearest 0 of the unreduced stiffness
+  ``C(Omega)`` (dense LAPACK; singular exactly where the state matrix is, :func:`bracketed`) just below and
+  just above each boundary of the reduced scan (this rotor's boundaries are divergences), which the package
+  moved onto the unreduced equations by shift-invert on the state matrix and root finding.
   Printed: the smallest relative offset ``delta`` of ``DELTAS`` (tried tightest first) at which that
   eigenvalue changes sign between ``b (1 - delta)`` and ``b (1 + delta)`` at every boundary.  Where the
   unreduced scan runs whole, its intervals are compared too.
@@ -51,12 +52,15 @@ def build(n: int) -> Rotor:
 
 
 def bracketed(eq, b: float, delta: float) -> bool:
-    """Whether the unreduced state matrix's eigenvalue nearest 0 (dense LAPACK, a second route beside the
-    package's shift-invert) changes sign between ``b (1 - delta)`` and ``b (1 + delta)``: this rotor's
-    boundaries are divergences, a real eigenvalue through 0.  (The largest real part of all would not do:
-    dense round-off on the mesh's fastest modes, 1e7 rad/s at 200 elements, is larger than the crossing
-    eigenvalue this close to it.)"""
-    lam = np.linalg.eigvals(eq.state_matrix(b * (1.0 + delta * np.array([-1.0, 1.0]))))
+    """Whether the real eigenvalue nearest 0 of the unreduced stiffness ``C(Omega) = K0 + Omega K1 + Omega^2 K2``
+    (dense LAPACK, a second route beside the package's shift-invert on the state matrix) changes sign between
+    ``b (1 - delta)`` and ``b (1 + delta)``: this rotor's boundaries are divergences, where ``C`` is singular,
+    which is where the state matrix is.  (The state matrix's own eigenvalue nearest 0 was the route until this
+    stop: its round-off near 0, the matrix's norm set by the mesh's fastest modes, failed it at 1e-9 at 200
+    elements where ``C``'s brackets the same boundaries to 1e-9 and 1e-10.  The largest real part of all would
+    not do either: the fastest modes' round-off is larger than the crossing eigenvalue this close to it.)"""
+    c = eq.stiffness(b * (1.0 + delta * np.array([-1.0, 1.0])))
+    lam = np.linalg.eigvals(c)
     near = lam[np.arange(2), np.argmin(np.abs(lam), axis=1)]
     return bool(np.all(np.abs(near.imag) == 0.0) and np.sign(near[0].real) != np.sign(near[1].real))
 
@@ -83,7 +87,7 @@ def main():
         line = (f"{n:4d} el, {2 * eq.n:5d} states: reduced scan {t_red:7.2f} s, basis {red['basis']} of "
                 f"{red['full']}, estimate {red['estimate']:.1e} 1/s; unstable "
                 + ", ".join(f"{a:.6f}..{b:.6f}" for a, b in res.unstable)
-                + f" rad/s; the dense unreduced eigenvalue nearest 0 brackets each boundary to {off} (relative); "
+                + f" rad/s; the unreduced C(Omega)'s eigenvalue nearest 0 brackets each boundary to {off} (relative); "
                 f"every eigenvalue: "
                 f"{t_one:.3f} s a speed, x {GRID} = {projected:.0f} s (lower bound)")
         if n in args.reference_elements:
