@@ -60,7 +60,8 @@ distance of the reduced spectral radius from the unreduced equations' eigenvalue
 shift-invert) or multiplier (periodic, sparse Hill near the central exponent, :func:`central_exponent`)
 nearest the reduced dominant one.  That catches a lightly damped mesh mode that every nested basis gets
 wrong alike, which the change between bases misses; it cannot catch a left-out mode growing faster than
-its estimate.  The scans report the nested estimate (docs/floquet.md).
+its estimate.  A scan checks its boundaries and :data:`CHECKED_SPEEDS` speeds so, and reports the largest
+distance beside the nested estimate (docs/floquet.md).
 Time-invariant systems are handled too (``Psi = exp(A T)``), which is how the
 consistency with the eigenvalue analysis is tested: ``mu = exp(lambda T)`` in
 the frame where the rotor is time-invariant, ``mu = -exp(lambda T)`` in the
@@ -750,17 +751,19 @@ def floquet(model, speed: float, frame: str | None = None, steps: int | None = N
     red_est = None
     if reduced:
         red_est = float(res.reduction_estimate[0])
-        red_est = max(red_est, unreduced_distance(fq, int(res.basis[0]), float(speed), mu, accuracy))
+        checked = unreduced_distance(fq, int(res.basis[0]), float(speed), mu, accuracy)
+        red_est = red_est if checked is None else max(red_est, checked)
     return FloquetResult(float(speed), period, fq.frame, psi, mu, expo, rho, str(_classify(rho, tol)), tol, n,
                          change, est, liou, _result_dofs(fq, psi), int(res.basis[0]) if reduced else None, red_est)
 
 
-def unreduced_distance(fq, basis: int, speed: float, mu, accuracy: float) -> float:
+def unreduced_distance(fq, basis: int, speed: float, mu, accuracy: float) -> float | None:
     """How far a reduced spectral radius (multipliers ``mu`` at ``speed`` on ``basis`` coordinates of
     :class:`Floquet` ``fq``) lies from the unreduced equations' value nearest its dominant multiplier: the
     eigenvalue found by shift-invert for time-invariant equations (:func:`_unreduced_radius`), the multiplier
     found by the sparse Hill solver for periodic ones (:func:`_hill_radius`).  A lower bound of the error: it
-    does not see a left-out mode growing faster than its estimate.
+    does not see a left-out mode growing faster than its estimate.  None where no check exists (periodic
+    equations condensed phase by phase).
     """
     period = fq.phase_period / speed
     check = _hill_radius if fq.equations.is_periodic else _unreduced_radius
@@ -774,15 +777,16 @@ CHECKED_SPEEDS = 5
 
 def _checked(fq, speeds, intervals, steps, accuracy) -> dict:
     """A reduced scan of ``fq`` checked on the unreduced equations at its boundaries and :data:`CHECKED_SPEEDS`
-    of its ``speeds``: the largest :func:`unreduced_distance` (``checked``) and at how many speeds.
+    of its ``speeds``: the largest :func:`unreduced_distance` (``checked``) and at how many speeds; empty
+    where the equations have no check.
     """
     on = speeds[speeds > 0]
     pick = np.unique(np.concatenate([on[np.linspace(0, on.size - 1, min(CHECKED_SPEEDS, on.size)).astype(int)],
                                      [x for ab in intervals for x in ab if x > 0]]))
     res = fq.multipliers(pick, steps, accuracy)
-    worst = max((float(unreduced_distance(fq, int(b), float(w), v, accuracy))
-                 for w, b, v in zip(pick, res.basis, res.values)), default=0.0)
-    return {"checked": worst, "checked_speeds": int(pick.size)}
+    each = (unreduced_distance(fq, int(b), float(w), v, accuracy) for w, b, v in zip(pick, res.basis, res.values))
+    found = [float(d) for d in each if d is not None]
+    return {"checked": max(found), "checked_speeds": len(found)} if found else {}
 
 
 def _unreduced_radius(fq, basis: int, speed: float, period: float, mu, accuracy: float) -> float:
@@ -833,19 +837,20 @@ def central_exponent(fq, basis: int, speed: float, mu: complex) -> complex:
     return complex(lam + 1j * base * np.round((near.imag - lam.imag) / base))
 
 
-def _hill_radius(fq, basis: int, speed: float, period: float, mu, accuracy: float) -> float:
+def _hill_radius(fq, basis: int, speed: float, period: float, mu, accuracy: float) -> float | None:
     """Periodic equations reduced: the distance of the reduced spectral radius from ``|mu|`` of the unreduced
     equations' multiplier nearest the reduced dominant one, found by the sparse Hill solver near its central
     exponent (:func:`central_exponent`; harmonics doubled from :data:`HILL_CHECK_TRUNCATIONS`' first until that
     multiplier changes by at most ``accuracy``), plus that last change.  The second route of the time-invariant
     check (:func:`_unreduced_radius`) for periodic equations: it sees the lightly damped mesh mode that every
-    nested basis gets wrong alike, and not a left-out mode growing faster than its estimate.
+    nested basis gets wrong alike, and not a left-out mode growing faster than its estimate.  None where the
+    equations have no exact sparse Fourier series.
     """
     from .hill import hill
 
     hs = fq.reduction.hill_system
     if hs is None:
-        return 0.0
+        return None
     dominant = complex(mu[np.argmax(np.abs(mu))])
     shift = central_exponent(fq, basis, speed, dominant)
     found: complex = complex(np.nan)
