@@ -80,11 +80,12 @@ import scipy.linalg
 
 from ._floquet_kernels import monodromy as _monodromy_kernel
 from .equations import as_equations
-from .equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_level, project
+from .equations.reduction import (REDUCE_ABOVE, REDUCED_FREQUENCY, ModalSpace, basis_ladder, first_level,
+                                  project)
 from .growth_reduction import nearest_eigenvalue
 from .modal import natural_frequencies
 from .scanning import RHO_TOL, boundary, growing, intervals_from_mask, outside_unit_circle
-from .stability import ChartResult, StabilityResult
+from .stability import ChartResult, StabilityResult, rest_frequencies
 from .tongues import RESOLUTION, refine_scan
 
 __all__ = ["TabulatedFloquet", "prepare", "floquet", "FloquetResult", "floquet_unstable_intervals", "floquet_chart",
@@ -1034,6 +1035,20 @@ def _multipliers(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds=N
     return mult
 
 
+def _scan_frequencies(fq, hi: float) -> np.ndarray:
+    """The natural frequencies at rest a scan of ``fq`` up to ``hi`` reports.  Reduced: the lowest, by
+    shift-invert, those up to the basis's reach (every one, dense, took 5 s of the state matrix at 200
+    elements, against 0.06 s for the 6 up to 4 x 350 rad/s, 1e-10 apart).  A coefficient table that does
+    not reach speed 0: those at its start.
+    """
+    reach = None if getattr(fq, "reduction", None) is None else max(1, int(np.sum(
+        fq.reduction.space.frequencies <= REDUCED_FREQUENCY * hi)))
+    wn = rest_frequencies(fq.equations, reach)
+    if not wn.size and isinstance(fq, TabulatedFloquet):
+        wn = rest_frequencies(fq.at(fq.reference_speed).equations)
+    return wn
+
+
 def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_grid: int = 401,
                                frame: str | None = None, steps: int | None = None, accuracy: float = 1e-7,
                                tol: float = TOL, rtol: float = 1e-6,
@@ -1073,12 +1088,8 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
         raise ValueError(f"n_grid: need at least 3 points, got {n_grid}")
     if not (np.isfinite(resolution) and resolution > 0):
         raise ValueError(f"resolution: must be a positive number (in omega_1), got {resolution}")
-    from .stability import rest_frequencies
-
     fq = prepare(rotor, frame, reduce)
-    wn = rest_frequencies(fq.equations)
-    if not wn.size and isinstance(fq, TabulatedFloquet):  # no coefficients at rest: omega_1 at the table's start
-        wn = rest_frequencies(fq.at(fq.reference_speed).equations)
+    wn = _scan_frequencies(fq, hi)
     w1 = float(wn[0]) if wn.size else 1.0
     grid = np.linspace(lo, hi, n_grid)
     rest = grid[0] == 0.0
