@@ -16,6 +16,7 @@ from anisorotor.equations.reduction import ModalSpace
 from anisorotor.floquet import PRIOR_LIMIT, Floquet, floquet, floquet_unstable_intervals
 from anisorotor.modal import natural_frequencies
 from anisorotor.sections import FlattedCircle
+from anisorotor.stability import rest_frequencies
 
 STEEL = Material(211e9, 7810.0, 81.2e9)
 
@@ -118,6 +119,10 @@ def test_periodic_reduction_estimate_finds_the_error_where_a_high_mode_decides()
     scan = floquet_unstable_intervals(rotor, 300.0, 310.0, n_grid=3, accuracy=1e-6)
     info = scan.extra["reduction"]
     assert info["checked_speeds"] >= 3 and info["estimate"] < 1e-9 and info["checked"] >= (1 - 1e-5) * err, info
+    # its natural frequencies at rest: the lowest, up to 4 x the top speed, by shift-invert; the dense ones'
+    dense = rest_frequencies(equations(rotor))
+    assert 0 < scan.natural_frequencies.size < dense.size and dense[scan.natural_frequencies.size] > 4 * 310.0
+    np.testing.assert_allclose(scan.natural_frequencies, dense[: scan.natural_frequencies.size], rtol=1e-10)
 
 
 def test_steps_from_the_accuracy_meet_it():

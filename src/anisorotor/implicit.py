@@ -357,13 +357,13 @@ def newmark_run(fm: FullModel, motion: Motion, start, steps: int, bounds, stride
     disks = np.full((steps + 1, 2 * nd), np.nan)
     disks[0] = q[fm.disks]
     rec = _Records(fm, stride, output_dt, state, q, v)
-    factors, damp = _Factors(fm, motion, h), _Damping(fm, motion, h)
+    factors, right = _Factors(fm, motion, h), _RightHandSide(fm, motion, h)
     k, every = 0, max(1, steps // 100)
     while status == "running" and k < steps:
         k += 1
         t = k * h
         w, phi = motion.at(t)
-        rhs = damp.rhs(w, al, phi, h, q, v, a)
+        rhs = right.at(w, al, phi, h, q, v, a)
         qn = factors.solve(k, lambda w=w, phi=phi: fm.combination(4 / h**2, 2 / h, 1.0, w, al, phi), rhs)
         dq = qn - q
         vn, a = (2 / h) * dq - v, (4 / h**2) * dq - (4 / h) * v - a
@@ -380,7 +380,7 @@ def newmark_run(fm: FullModel, motion: Motion, start, steps: int, bounds, stride
                       disks[: k + 1], peak, peak_w, peak_t, np.array(rec.t), np.array(rec.q), st)
 
 
-class _Damping:
+class _RightHandSide:
     """The right-hand side ``f + M (4/h^2 q + 4/h v + a) + D (2/h q + v)`` at a step's end: at constant speed with
     a constant ``D`` one product with ``[4/h^2 M + 2/h D, 4/h M + D, M]``; else ``D(Omega, phi) x`` by the
     matrices' own products, ``D0 x + Omega D1 x + sum_p w_p(phi) D0_p x``.
@@ -399,7 +399,7 @@ class _Damping:
                                                 m["M"]]).tocsr()
             self.f0, self.gc, self.gs = w * w * f["f2"] + w * f["f1"], f["g_c"], f["g_s"]
 
-    def rhs(self, w: float, alpha: float, phi: float, h: float, q, v, a) -> np.ndarray:
+    def at(self, w: float, alpha: float, phi: float, h: float, q, v, a) -> np.ndarray:
         if self.stacked is not None:
             return self.f0 + math.cos(phi) * self.gc + math.sin(phi) * self.gs + self.stacked @ np.concatenate(
                 [q, v, a])
