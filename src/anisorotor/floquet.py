@@ -82,7 +82,7 @@ from ._floquet_kernels import monodromy as _monodromy_kernel
 from .equations import as_equations
 from .equations.reduction import (REDUCE_ABOVE, REDUCED_FREQUENCY, ModalSpace, basis_ladder, first_level,
                                   project)
-from .growth_reduction import nearest_eigenvalue
+from .growth_reduction import dominant_eigenvalue, nearest_eigenvalue
 from .modal import natural_frequencies
 from .scanning import RHO_TOL, boundary, growing, intervals_from_mask, outside_unit_circle
 from .stability import ChartResult, StabilityResult, rest_frequencies
@@ -798,8 +798,8 @@ def _unreduced_radius(fq, basis: int, speed: float, period: float, mu, accuracy:
     does not.
     """
     r = fq.reduction
-    lam = np.linalg.eigvals(r.engine(_basis_level(r, basis)).equations.state_matrix(speed))
-    near = nearest_eigenvalue(r.space.equations, speed, lam[np.argmax(lam.real)])
+    reduced = r.engine(_basis_level(r, basis)).equations
+    near = nearest_eigenvalue(r.space.equations, speed, dominant_eigenvalue(reduced, speed))
     return abs(float(np.abs(mu).max()) - math.exp(near.real * period))
 
 

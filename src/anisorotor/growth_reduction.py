@@ -30,7 +30,7 @@ from .equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_l
 from .few_modes import quadratic_modes
 from .scanning import GROWTH_TOL, eigen_growth
 
-__all__ = ["GrowthBasis", "growth_basis", "reduces", "nearest_eigenvalue", "LEFT_OUT_SPEEDS"]
+__all__ = ["GrowthBasis", "growth_basis", "reduces", "nearest_eigenvalue", "dominant_eigenvalue", "LEFT_OUT_SPEEDS"]
 
 #: about how many of the speeds the modes left out are checked at (their one- and two-mode estimates are
 #: smooth in speed; at each of 2001 speeds they took half of a 200-element scan)
@@ -72,8 +72,7 @@ class GrowthBasis:
 
     def dominant(self, speed: float) -> complex:
         """The eigenvalue of the reduced equations with the largest real part at ``speed``."""
-        lam = np.linalg.eigvals(self.equations.state_matrix(float(speed)))
-        return complex(lam[np.argmax(lam.real)])
+        return dominant_eigenvalue(self.equations, speed)
 
     def refined(self, speeds) -> np.ndarray:
         """At each speed the unreduced equations' eigenvalue nearest the reduced dominant one
@@ -96,6 +95,14 @@ class GrowthBasis:
             return g, np.zeros(speeds.size)
         ref = self.refined(speeds).real
         return np.maximum(g, ref), np.maximum(self.estimate, np.abs(g - ref))
+
+
+def dominant_eigenvalue(eq: LinearSystem, speed: float) -> complex:
+    """The eigenvalue of (small, reduced) equations ``eq`` with the largest real part at ``speed``: every one,
+    dense.
+    """
+    lam = np.linalg.eigvals(eq.state_matrix(float(speed)))
+    return complex(lam[np.argmax(lam.real)])
 
 
 def nearest_eigenvalue(eq: LinearSystem, speed: float, sigma: complex) -> complex:
