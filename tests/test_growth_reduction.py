@@ -3,7 +3,7 @@
 import json
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement
@@ -12,7 +12,7 @@ from anisorotor.equations import equations
 from anisorotor.growth_reduction import growth_basis, reduces
 from anisorotor.modal import natural_frequencies
 from anisorotor.response import steady_state
-from anisorotor.scanning import GROWTH_TOL
+from anisorotor.scanning import GROWTH_TOL, growing
 from anisorotor.stability import growth_rate, stability_chart, unstable_intervals
 from anisorotor.sections import FlattedCircle
 
@@ -50,17 +50,22 @@ def test_reduced_scan_finds_the_unreduced_intervals():
 @settings(max_examples=4, deadline=None)
 @given(n_el=st.integers(4, 7), spacing=st.floats(0.03, 0.049), k=st.floats(5e6, 5e7), damping=st.floats(50.0, 1000.0),
        twist=st.floats(0.0, 30.0), disk=st.floats(0.25, 0.75), mass=st.floats(5.0, 20.0))
-def test_reduced_growth_within_the_classification_tolerance(n_el, spacing, k, damping, twist, disk, mass):
-    """Random small rotors, the reduction forced: at every speed up to 3 omega_1 the reduced max Re(lambda) is
-    the unreduced one to within the classification's own tolerance (GROWTH_TOL max|lambda| of the full
-    equations), so the two classify every speed alike."""
+@example(n_el=5, spacing=0.03125, k=12582416.0, damping=59.0, twist=0.0, disk=0.25, mass=5.0)  # nested: 2 x tol
+def test_reduced_growth_classifies_as_the_unreduced_within_its_estimate(n_el, spacing, k, damping, twist, disk, mass):
+    """Random small rotors, the reduction forced: at every speed up to 3 omega_1 the reduced scan classifies as
+    every eigenvalue of the full equations does, against their threshold (GROWTH_TOL max|lambda|), and the
+    estimate checked against the unreduced equations bounds the error of max Re(lambda).  The change from the
+    next smaller basis alone does not (the @example: 4.1e-5 for an error of 9.07e-5 at 272 rad/s)."""
     rotor = _rotor(n_el, spacing, k, damping, twist, min(n_el - 1, max(1, round(disk * n_el))), mass)
     eq = equations(rotor)
     speeds = np.linspace(0.0, 3.0, 61) * natural_frequencies(rotor)[0]
     red = growth_basis(eq, speeds)
     g, scale = growth_rate(eq, speeds)
-    tol = GROWTH_TOL * np.maximum(scale, 1.0)
-    assert np.all(np.abs(red.growth - g) <= tol), np.abs(red.growth - g).max() / tol.min()
+    np.testing.assert_allclose(red.scale, scale, rtol=0.05)  # the full max |lambda|: left-out modes estimated
+    np.testing.assert_array_equal(growing(red.growth, red.scale), growing(g, scale))
+    _, est = red.checked(speeds, red.growth)
+    err = np.abs(red.growth - g)
+    assert np.all(err <= est * (1 + 1e-6) + 1e-12 * scale), (err / np.maximum(est, 1e-300)).max()
     np.testing.assert_array_equal(red.growth, growth_rate(red.equations, speeds)[0])
 
 

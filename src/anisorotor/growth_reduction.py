@@ -16,25 +16,31 @@ The change between nested bases misses a coupling that every basis misses alike 
 damped mode of the mesh whose decay comes out 10 to 100 times too small). :meth:`GrowthBasis.checked`
 therefore compares the reduced dominant eigenvalue with the unreduced equations' eigenvalue nearest it
 (:func:`nearest_eigenvalue`: shift-invert, one sparse factorisation a speed). That one is the full equations'
-own, so where the basis overestimates a mode's growth the error lies within their distance.
+own, so where the basis overestimates a mode's growth the error lies within their distance.  A basis is taken
+only where that eigenvalue classifies each of about :data:`CHECK_SPEEDS` of the speeds as the reduced
+``max Re(lambda)`` does; else the next basis of the ladder is tried.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .equations import LinearSystem
 from .equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_level, project
 from .few_modes import quadratic_modes
-from .scanning import GROWTH_TOL, eigen_growth
+from .scanning import GROWTH_TOL, eigen_growth, growing
 
-__all__ = ["GrowthBasis", "growth_basis", "reduces", "nearest_eigenvalue", "dominant_eigenvalue", "LEFT_OUT_SPEEDS"]
+__all__ = ["GrowthBasis", "growth_basis", "reduces", "nearest_eigenvalue", "dominant_eigenvalue", "LEFT_OUT_SPEEDS",
+           "CHECK_SPEEDS"]
 
 #: about how many of the speeds the modes left out are checked at (their one- and two-mode estimates are
 #: smooth in speed; at each of 2001 speeds they took half of a 200-element scan)
 LEFT_OUT_SPEEDS = 100
+#: about how many of the speeds a basis is checked at against the unreduced equations before it is taken
+#: (:meth:`GrowthBasis.checked`: one sparse factorisation a speed)
+CHECK_SPEEDS = 40
 
 
 @dataclass
@@ -54,7 +60,9 @@ class GrowthBasis:
     full : int
         Coordinates of the unreduced equations.
     growth, scale : ndarray
-        ``max Re(lambda)`` (1/s) and ``max |lambda|`` of the equations at the speeds the basis was sized on.
+        ``max Re(lambda)`` (1/s) of the equations at the speeds the basis was sized on, and ``max |lambda|`` of
+        the full equations there as estimated (the basis's, or the modes left out's estimates where larger), so
+        that the reduced scan classifies against the unreduced one's threshold.
     source : LinearSystem
         The unreduced equations.
     """
@@ -66,9 +74,15 @@ class GrowthBasis:
     growth: np.ndarray
     scale: np.ndarray
     source: LinearSystem
+    _refined: dict = field(default_factory=dict, repr=False, compare=False)  # speed -> refined eigenvalue
 
     def to_dict(self) -> dict:
         return {"basis": self.basis, "estimate": self.estimate, "full": self.full}
+
+    @property
+    def check_speeds(self) -> np.ndarray:
+        """The speeds checked against the unreduced equations so far (:meth:`refined`), ascending."""
+        return np.array(sorted(self._refined), dtype=float)
 
     def dominant(self, speed: float) -> complex:
         """The eigenvalue of the reduced equations with the largest real part at ``speed``."""
@@ -79,7 +93,12 @@ class GrowthBasis:
         (:func:`nearest_eigenvalue`): one of the full equations' own, so its real part is a lower bound of their
         ``max Re(lambda)``, and its distance from the reduced one the error where the basis gets that mode wrong.
         """
-        return np.array([nearest_eigenvalue(self.source, w, self.dominant(w)) for w in np.atleast_1d(speeds)])
+        out = []
+        for w in np.atleast_1d(np.asarray(speeds, dtype=float)):
+            if float(w) not in self._refined:  # each speed once: the basis's own check and a scan's share them
+                self._refined[float(w)] = nearest_eigenvalue(self.source, w, self.dominant(w))
+            out.append(self._refined[float(w)])
+        return np.array(out, dtype=complex)
 
     def checked(self, speeds, growth=None) -> tuple[np.ndarray, np.ndarray]:
         """``max Re(lambda)`` at each speed and its estimate, checked against the unreduced equations: the larger
@@ -149,6 +168,7 @@ def growth_basis(eq: LinearSystem, speeds) -> GrowthBasis:
         raise ValueError("reduce: the eigenvalue scan's reduction needs time-invariant equations")
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
     sample = np.unique(np.append(speeds[:: max(1, speeds.size // LEFT_OUT_SPEEDS)], speeds[-1:]))
+    checks = np.unique(np.append(np.arange(0, speeds.size, max(1, speeds.size // CHECK_SPEEDS)), speeds.size - 1))
     space = ModalSpace(eq)
     sizes = basis_ladder(space.size, space.n)
     level = first_level(sizes, space.frequencies, float(speeds.max(initial=0.0)))
@@ -160,8 +180,21 @@ def growth_basis(eq: LinearSystem, speeds) -> GrowthBasis:
         red = project(eq, space.basis(k))
         g, scale = eigen_growth(red, speeds)
         left = space.exponents(sample, space.omitted(k))  # smooth in speed: on every few speeds
-        tol = GROWTH_TOL * np.maximum(np.maximum(scale, np.abs(left).max(initial=0.0)), 1.0)
+        scale = np.maximum(scale, np.abs(left).max(initial=0.0))  # the full equations' max |lambda|
+        tol = GROWTH_TOL * np.maximum(scale, 1.0)
         change = np.abs(g - prev)
         if np.all(change <= tol) and left.real.max(initial=-np.inf) <= tol.min():
-            return GrowthBasis(red, red.n, float(change.max(initial=0.0)), eq.n, g, scale, eq)
+            found = GrowthBasis(red, red.n, float(change.max(initial=0.0)), eq.n, g, scale, eq)
+            if _confirmed(found, speeds, checks):
+                return found
         prev, level = g, level + 1
+
+
+def _confirmed(red: GrowthBasis, speeds: np.ndarray, checks: np.ndarray) -> bool:
+    """Whether the unreduced equations' eigenvalue nearest the reduced dominant one (:meth:`GrowthBasis.refined`)
+    classifies each of ``speeds[checks]`` as the reduced ``max Re(lambda)`` does.  Where both grow the full
+    equations grow (that eigenvalue is theirs); where the reduced one grows and the full one does not, the basis
+    overestimates a mode's growth, and where the full one grows and the reduced one does not it misses one.
+    """
+    ref = red.refined(speeds[checks]).real
+    return bool(np.all(growing(red.growth[checks], red.scale[checks]) == growing(ref, red.scale[checks])))

@@ -171,7 +171,7 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     if red is not None:  # boundaries and a sample of the grid checked on the unreduced equations
         intervals = [(_unreduced_boundary(red, a, lo, hi, rtol), _unreduced_boundary(red, b, lo, hi, rtol))
                      for a, b in intervals]
-        sample = np.unique(np.concatenate([grid[:: max(1, grid.size // 40)], [x for ab in intervals for x in ab]]))
+        sample = np.unique(np.concatenate([red.check_speeds, [x for ab in intervals for x in ab]]))
         extra["reduction"].update(estimate=float(red.checked(sample)[1].max()), checked_speeds=int(sample.size))
     if not isinstance(sys, LinearSystem):
         extra["note"] = ("tabulated coefficients or damped massless bearings: boundaries from the grid and root "
