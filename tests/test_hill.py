@@ -29,7 +29,7 @@ def _periodic_cases():
     out = []
     for case in list_cases():
         frames = ["rotating", "fixed"] if time_invariant_frame(load_case(case)) is None else ["fixed"]
-        # the generator on journal bearings takes about 40 s a frame: marked slow, so it is scheduled first
+        # the generator on journal bearings: about 10 s a frame (dense Hill, 2112 states), marked slow to go first
         marks = [pytest.mark.slow] if case == "journal-generator" else []
         out += [pytest.param(case, fr, marks=marks) for fr in frames]
     return out
@@ -105,3 +105,30 @@ def test_result_interface_and_errors(tmp_path):
             hill(load_case("model3"), bad, frame="fixed")
     with pytest.raises(ValueError, match="shifts"):
         hill(load_case("model3"), 100.0, frame="fixed", solver="sparse")
+
+
+@pytest.mark.parametrize("case", ["flexible3-mu03", "two-bladed"])
+def test_real_harmonic_coordinates_keep_the_complex_pencils_eigenvalues(case):
+    """The dense solver takes the Hill pencil in the real coordinates of cos / sin (a third of the complex
+    eigensolver's time): every eigenvalue, and every central-harmonic weight, as the complex pencil's own by
+    complex LAPACK (the rotor on massless bearings, and the two-bladed disk with a periodic mass matrix)."""
+    import scipy.linalg
+    from scipy.optimize import linear_sum_assignment
+
+    hs = HillSystem(load_case(case), "fixed")
+    speed, n = 1.1 * natural_frequencies(load_case(case))[0], 6
+    lam, wts = hs.eigen(speed, n)
+    a, b = hs.matrices(speed, n)
+    assert np.iscomplexobj(a) and np.abs(a.imag).max() > 0  # the pencil as assembled is complex
+    ref, vec = scipy.linalg.eig(a, b)
+    ok = np.isfinite(ref)
+    ref, vec = ref[ok], vec[:, ok]
+    q = vec[: hs.n * (2 * n + 1)].reshape(2 * n + 1, hs.n, -1)
+    energy = np.sum(np.abs(q) ** 2, axis=1)
+    ref_w = energy / energy.sum(axis=0)
+    assert lam.size == ref.size
+    i, j = linear_sum_assignment(np.abs(lam[:, None] - ref[None, :]))
+    scale = np.abs(ref).max()
+    assert np.abs(lam[i] - ref[j]).max() <= 1e-10 * scale
+    simple = np.min(np.abs(ref[:, None] - ref[None, :]) + np.eye(ref.size) * scale, axis=1)[j] > 1e-6 * scale
+    np.testing.assert_allclose(wts[:, i][:, simple], ref_w[:, j][:, simple], atol=1e-8)

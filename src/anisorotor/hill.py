@@ -22,7 +22,10 @@ banded otherwise.  It is solved in the first-order form with ``v_j = (lambda + i
 ``lambda sum_j M_(k-j) v_j = -sum_j [(D_(k-j) + i j w M_(k-j)) v_j + C_(k-j) q_j]``, whose
 entries grow like ``j w`` (the plain companion form's ``(j w)^2`` costs digits).  Massless damped
 bearing coordinates give a singular ``M_H``: their ``v_j`` rows are constraints, eliminated before the
-dense eigensolver (``HillSystem._deflated``), so that only the finite exponents are computed.
+dense eigensolver (``HillSystem._deflated``), so that only the finite exponents are computed.  The dense
+solver takes the pencil in the real coefficients of ``cos(j w t), sin(j w t)`` (``_RealHarmonics``, a unitary
+change of the harmonics): real equations give a real pencil there, whose eigenproblem costs a third of the
+complex one's.
 Every exponent appears ``2N + 1`` times, shifted by ``i j w``; the one kept is
 the copy whose eigenvector has the largest weight ``||q_0||^2 / ||q||^2`` in the
 central harmonic (Bentvelsen and Lazarus 2018): the ``n_state`` largest weights,
@@ -294,17 +297,22 @@ class HillSystem:
     def eigen(self, speed: float, truncation: int, solver: str = "dense", shifts=None, k: int = 6):
         """All (dense) or the shift-nearest (sparse) Hill eigenvalues and their central-harmonic weights."""
         a, b = self.matrices(speed, truncation, sparse=(solver == "sparse"))
+        real = None
         if solver == "dense":
+            real = _RealHarmonics(self.n, truncation)
+            ra, rb = real.of(a), real.of(b)
+            if ra is None or rb is None:  # equations that are not real: the complex pencil
+                real = None
+            else:
+                a, b = ra, rb
             a, b = self._deflated(a, b, truncation)
-        if solver == "dense" and b is None:  # M_H invertible: a standard eigenproblem
-            lam, vec = np.linalg.eig(a)
-        elif solver == "dense":
-            lam, vec = scipy.linalg.eig(a, b)
+            lam, vec = np.linalg.eig(a) if b is None else scipy.linalg.eig(a, b)  # b None: M_H invertible
         else:
             lam, vec = _shift_invert(a, b, shifts, k)
         ok = np.isfinite(lam)
         lam, vec = lam[ok], vec[:, ok]
-        q = vec[: self.n * (2 * truncation + 1)].reshape(2 * truncation + 1, self.n, -1)
+        q = vec[: self.n * (2 * truncation + 1)]
+        q = (q if real is None else real.back(q)).reshape(2 * truncation + 1, self.n, -1)
         energy = np.sum(np.abs(q) ** 2, axis=1)
         weights = energy / np.maximum(energy.sum(axis=0), 1e-300)
         return lam, weights
@@ -339,6 +347,40 @@ class HillSystem:
         return a, None
 
 
+class _RealHarmonics:
+    """The unitary change ``U`` from the harmonics ``x_j`` (``j = -N..N``, each ``n`` coordinates, for ``q`` and
+    for ``v``) to the real coefficients of ``1, cos(j w t), sin(j w t)``: ``a_j = (x_j + x_-j) / sqrt 2``,
+    ``b_j = -i (x_j - x_-j) / sqrt 2``.  The Hill pencil of real equations (``X_-k = conj(X_k)``) is real in
+    them, and LAPACK's real eigensolver takes a third of the complex one's time (2112 states: 6.6 s
+    against 19.9 s); the eigenvalues are the same, the eigenvectors mapped back (:meth:`back`).
+    """
+
+    def __init__(self, n: int, truncation: int):
+        import scipy.sparse as sp
+
+        N = int(truncation)
+        h = np.arange(1, N + 1)
+        plus, minus, zero = (((j + N)[:, None] * n + np.arange(n)[None, :]).ravel() for j in (h, -h, np.zeros(1, int)))
+        r = 1.0 / np.sqrt(2.0)
+        rows = np.concatenate([zero, minus, minus, plus, plus])  # a_j in the slot of x_-j, b_j in that of x_j
+        cols = np.concatenate([zero, plus, minus, plus, minus])
+        vals = np.concatenate([np.ones(zero.size), np.full(2 * minus.size, r), np.full(plus.size, -1j * r),
+                               np.full(plus.size, 1j * r)])
+        self.u = sp.csr_matrix((vals, (rows, cols)), shape=(zero.size + 2 * plus.size,) * 2)
+        self.uu = sp.block_diag([self.u, self.u], format="csr")  # q and v alike
+
+    def of(self, m):
+        """``U m U^H`` (both halves), real; None where it is not real to round-off (equations not real)."""
+        t = np.asarray((self.uu @ (self.uu @ m).conj().T).conj().T)
+        if np.abs(t.imag).max(initial=0.0) > 1e-12 * max(np.abs(t).max(initial=0.0), 1e-300):
+            return None
+        return np.ascontiguousarray(t.real)
+
+    def back(self, q) -> np.ndarray:
+        """The ``q`` part of eigenvectors in the harmonics ``x_j``: ``U^H`` applied to it."""
+        return np.asarray(self.u.conj().T @ q)
+
+
 def _indptr(rows, size):
     counts = np.bincount(np.asarray(rows), minlength=size)
     return np.r_[0, np.cumsum(counts)]
@@ -371,7 +413,7 @@ def _select(lam, weights, count, period):
     keep = []
     taken = np.zeros(0, complex)
     for i in np.argsort(-w0, kind="stable"):
-        if taken.size and np.min(np.abs(np.expm1((lam[i] - taken) * period))) <= SAME_EXPONENT:
+        if taken.size and np.min(_multiplier_ratio(lam[i] - taken, period)) <= SAME_EXPONENT:
             continue
         keep.append(int(i))
         taken = np.append(taken, lam[i])
@@ -380,11 +422,20 @@ def _select(lam, weights, count, period):
     return lam[keep], w0[keep]
 
 
+def _multiplier_ratio(difference, period):
+    """``|exp(difference T) - 1|``: how far apart two exponents' multipliers are, relative to one of them.  A
+    ratio beyond the floating-point range (the far copies of a truncated Hill spectrum, ``Re`` of 1e3 / T and
+    more) is infinite: as far apart as can be, which is what the comparisons need, so no overflow is reported.
+    """
+    with np.errstate(over="ignore"):
+        return np.abs(np.expm1(difference * period))
+
+
 def _exponent_change(l1, l2, period):
     """Largest change of exponents between two sets, matched modulo ``2 pi i / T`` (via multipliers)."""
     if l1.size == 0 or l2.size == 0:
         return 0.0
-    cost = np.abs(np.expm1((l1[:, None] - l2[None, :]) * period)) / period
+    cost = _multiplier_ratio(l1[:, None] - l2[None, :], period) / period
     i, j = linear_sum_assignment(cost)
     return float(cost[i, j].max())
 
