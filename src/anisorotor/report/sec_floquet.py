@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..tongues import RESOLUTION
 from .base import Figure, Row, Section, Table, fitted_note
 
 KEY = "sections.flat.anisotropy"
@@ -28,8 +29,10 @@ FIGURES = [
 ]
 
 
-#: resolution (omega_1) of the figures' rows: a picture of the chart; the merge table scans to 1e-3
+#: resolution (omega_1) of the figures' rows: a picture of the chart; the merge table scans finer
 FIGURE_RESOLUTION = 1e-2
+#: resolution (omega_1) of the merge scans of Fig. 2.18 (the gaps near a merge are narrower than 1e-4)
+MERGE_RESOLUTION = 1e-5
 
 
 def _chart(case, top, n_values, n_speeds, accuracy, resolution):
@@ -85,27 +88,19 @@ class RegionScan:
         return float(self.mus[two[0]]), which
 
 
-def region_scan(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003) -> RegionScan:
+def region_scan(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003, resolution=RESOLUTION) -> RegionScan:
     """The unstable regions of ``case`` at each mu_W of ``mus``, in Omega/omega_1 in [lo, hi] on ``n`` speeds
-    refined where the multiplier structure changes (:mod:`anisorotor.tongues`); regions narrower than
-    ``min_width`` (tongues) are not counted.
+    refined where the multiplier structure changes (:mod:`anisorotor.tongues`) to ``resolution`` (omega_1);
+    regions narrower than ``min_width`` (tongues) are not counted.
     """
     from ..floquet import floquet_chart
     from ..io import case_builder
 
     x = np.linspace(lo, hi, n)
-    ch = floquet_chart(case_builder(case, KEY), KEY, mus, x, normalized=True)
+    ch = floquet_chart(case_builder(case, KEY), KEY, mus, x, normalized=True, resolution=resolution)
     # the rows' intervals from their scans refined where the multipliers change structure (no gap missed)
     return RegionScan(np.asarray(mus, float), [[(float(a), float(b)) for a, b in row if b - a >= min_width]
                                                for row in ch.intervals])
-
-
-def merge_values(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003):
-    """Last mu_W with three separate regions and first with one (in Omega/omega_1 in [lo, hi]);
-    regions narrower than ``min_width`` (tongues) are not counted.
-    """
-    scan = region_scan(case, mus, lo, hi, n, min_width)
-    return scan.last3, scan.first1, scan.counts
 
 
 def _nan_why(value, why):
@@ -137,9 +132,13 @@ def _centre_rows(quick):
 
 def _structure_table(quick):
     """Figs. 2.18 and 3.12: where the three unstable regions merge, scanned beyond the seed's chart."""
-    step, n = (0.04, 201) if quick else (0.005, 1401)
-    a = region_scan("flexible3-mu03", np.round(np.arange(0.26, 0.42 + 1e-9, step), 4), 0.9, 1.3, n)
-    b = region_scan("flexible3-mu06", np.round(np.arange(0.50, 0.64 + 1e-9, step), 4), 0.85, 1.6, n)
+    # the gaps between the regions close continuously as mu_W grows, so where they merge depends on the
+    # narrowest gap resolved: refined to 1e-5 omega_1 the merges come out as at 1e-6 (at 1e-4 they did not, nor
+    # on a plain grid of 1401 speeds: 0.335 / 0.355 and 0.57 / 0.595, gaps of 4e-5 to 4e-4 missed)
+    step, n, reso = (0.04, 201, RESOLUTION) if quick else (0.005, 201, MERGE_RESOLUTION)
+    a = region_scan("flexible3-mu03", np.round(np.arange(0.26, 0.42 + 1e-9, step), 4), 0.9, 1.3, n, resolution=reso)
+    b = region_scan("flexible3-mu06", np.round(np.arange(0.50, 0.64 + 1e-9, step), 4), 0.85, 1.6, n,
+                    resolution=reso)
     none3, none1 = "no scanned mu_W has three separate regions", "no scanned mu_W above them has a single region"
     rows = []
     for mu_l, scan, pub in ((0.3, a, 0.32), (0.6, b, 0.56)):
@@ -166,8 +165,10 @@ def _structure_table(quick):
                  d.first1, "", failure=_nan_why(d.first1, none1))]
     centres, offset = _centre_rows(quick)
     join, which = a.first_join()
-    note = (f"Merges found by scanning mu_W in steps of {step:g} on {n} speeds (model 5: steps of {step5:g} on "
-            f"{n5} speeds, for mu_L = 0.6 to mu_W = {d.mus[-1]:g}, beyond the seed's chart); the published values "
+    note = (f"Merges found by scanning mu_W in steps of {step:g} on {n} speeds, refined where the multipliers "
+            f"change structure to {reso:g} omega_1 (model 5: steps of {step5:g} on {n5} speeds refined to "
+            f"{RESOLUTION:g} omega_1, for mu_L = 0.6 to mu_W = {d.mus[-1]:g}, beyond the seed's chart; gaps "
+            "narrower than that can be missed, docs/floquet.md gives finer values); the published values "
             "are read from the seed's text on Figs. 2.18 and 3.12, and each is compared with the last mu_W with three "
             "regions and the first with one (the second row counted as a repeat). The seed's mu_L = 0.6 value for "
             "model 5 is its chart's top: a lower bound. "
