@@ -137,6 +137,9 @@ def to_frame(mats: dict, dofs: list, source: str, target: str) -> dict:
 
     out = {}
     for k, parts in terms.items():
+        if not any(np.any(x) for x in parts):  # nothing to turn (a part without mass, say): zero, no phase parts
+            out[k] = np.zeros_like(parts[0], dtype=float)
+            continue
         for sfx, v in zip(("", "c2", "s2"), turned(parts)):
             out[k + sfx] = v
     for name, x in own.items():  # the part's own phase parts: products with the turn's harmonics
