@@ -229,3 +229,6 @@ def test_reduced_floquet_chart_has_the_unreduced_cells():
     np.testing.assert_array_equal(red.unstable, full.unstable)
     assert red.unstable.tolist() == [[False, False, True]]
     np.testing.assert_allclose(red.spectral_radius, full.spectral_radius, rtol=0, atol=1e-6)
+    # the row checked on the unreduced equations (sparse Hill) at its three speeds and its boundary
+    assert full.checked is None and red.checked_speeds == 4 and red.to_dict()["checked"] == red.checked
+    assert np.abs(red.spectral_radius - full.spectral_radius).max() <= red.checked + 2e-6  # + both integrations

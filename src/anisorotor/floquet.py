@@ -774,6 +774,8 @@ def unreduced_distance(fq, basis: int, speed: float, mu, accuracy: float) -> flo
 #: grid speeds of a reduced Floquet scan checked against the unreduced equations (:func:`unreduced_distance`),
 #: besides every boundary: about 1 s each at 200 elements
 CHECKED_SPEEDS = 5
+#: rows of a reduced Floquet chart checked as a scan is (the first, the last and one between)
+CHECKED_ROWS = 3
 
 
 def _checked(fq, speeds, intervals, steps, accuracy) -> dict:
@@ -1140,6 +1142,9 @@ class FloquetChartResult(ChartResult):
     where the multiplier structure changes (:mod:`anisorotor.tongues`): they show
     gaps and regions narrower than the grid; ``resolution[i]`` is the width (speed
     units) above which none is missed, ``points[i]`` the speeds evaluated.
+    Reduced rows: ``checked`` is the largest distance of a reduced spectral radius from the unreduced
+    equations' (:func:`unreduced_distance`) over ``checked_speeds`` speeds of :data:`CHECKED_ROWS` rows (None:
+    no row reduced, or none with a check).
     """
 
     spectral_radius: np.ndarray | None = None
@@ -1151,12 +1156,16 @@ class FloquetChartResult(ChartResult):
     resolution: np.ndarray | None = None
     points: np.ndarray | None = None
     target_resolution: float = RESOLUTION
+    checked: float | None = None
+    checked_speeds: int = 0
 
     def to_dict(self) -> dict:
         out = super().to_dict()
         out.update({"intervals": [[[float(a), float(b)] for a, b in row] for row in self.intervals],
                     "resolution": np.asarray(self.resolution).tolist(), "points": np.asarray(self.points).tolist(),
                     "target_resolution": self.target_resolution, "tolerance": self.tolerance})
+        if self.checked is not None:
+            out.update(checked=self.checked, checked_speeds=self.checked_speeds)
         return out
 
     def to_xarray(self):
@@ -1181,6 +1190,8 @@ class FloquetChartResult(ChartResult):
                                {"long_name": "unstable intervals of each row (from, to, from, to, ...; speed units)"})
         ds.attrs.update({"tolerance": self.tolerance, "frame": self.frame,
                          "target_resolution": self.target_resolution})
+        if self.checked is not None:
+            ds.attrs.update(checked=self.checked, checked_speeds=self.checked_speeds)
         return ds
 
     def plot(self, ax=None, **kw):
@@ -1231,34 +1242,30 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     speeds = np.asarray(speeds, dtype=float)
     if not (np.isfinite(resolution) and resolution > 0):
         raise ValueError(f"resolution: must be a positive number (in omega_1), got {resolution}")
-    rows: list = []
-    rho_rows: list = []
-    n_rows: list = []
-    bounds: list = []
-    ivals: list = []
-    reso: list = []
-    npts: list = []
-    w1: list = []
-    wn: list = []
-    periods: list = []
-    basis: list = []
+    per_row: list[list] = [[] for _ in range(7)]  # per value: what _chart_row gives
+    rows, rho_rows, n_rows, bounds, ivals, reso, npts = per_row
+    w1, wn, periods, basis, checks = [], [], [], [], []
     frames = set()
+    checked_rows = set(np.linspace(0, values.size - 1, min(CHECKED_ROWS, values.size)).astype(int).tolist())
     for i, v in enumerate(values):
         rotor = build(v)
         fq = prepare(rotor, frame, reduce)
         frames.add(fq.frame)
         w = _chart_frequencies(rotor, fq, normalized)
-        row = _chart_row(fq, speeds, w[0] if normalized else 1.0, w[0], steps, accuracy, tol, refine, rtol,
-                         resolution, method)
-        for acc, x in zip((rows, rho_rows, n_rows, bounds, ivals, reso, npts), row):
+        scale = w[0] if normalized else 1.0
+        row = _chart_row(fq, speeds, scale, w[0], steps, accuracy, tol, refine, rtol, resolution, method)
+        for acc, x in zip(per_row, row):
             acc.append(x)
         w1.append(w[0])
         wn.append(w)
         periods.append(fq.phase_period)
         red = getattr(fq, "reduction", None) if method == "monodromy" else None
         basis.append(red.engine(red.sizes[red.level]).n_state // 2 if red is not None else 0)  # the row's largest
+        if red is not None and i in checked_rows:  # a few rows checked on the unreduced equations, as a scan is
+            checks.append(_checked(fq, speeds * scale, [(a * scale, b * scale) for a, b in row[4]], steps, accuracy))
         if progress is not None:
             progress(i + 1, values.size)
+    checks = [c for c in checks if c]
     from .stability import padded
 
     wn_arr = padded(wn)
@@ -1270,7 +1277,9 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
                               "floquet" if method == "monodromy" else "hill", spectral_radius=rho_arr,
                               steps=np.array(n_rows), boundaries=bounds, tolerance=tol, frame="/".join(sorted(frames)),
                               intervals=ivals, resolution=np.array(reso), points=np.array(npts),
-                              target_resolution=float(resolution), basis=np.array(basis) if any(basis) else None)
+                              target_resolution=float(resolution), basis=np.array(basis) if any(basis) else None,
+                              checked=max(c["checked"] for c in checks) if checks else None,
+                              checked_speeds=sum(c["checked_speeds"] for c in checks))
 
 
 def _chart_row(fq, speeds, scale, w1, steps, accuracy, tol, refine, rtol, resolution, method):
