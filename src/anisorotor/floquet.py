@@ -1262,7 +1262,7 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
         red = getattr(fq, "reduction", None) if method == "monodromy" else None
         basis.append(red.engine(red.sizes[red.level]).n_state // 2 if red is not None else 0)  # the row's largest
         if red is not None and i in checked_rows:  # a few rows checked on the unreduced equations, as a scan is
-            checks.append(_checked(fq, speeds * scale, [(a * scale, b * scale) for a, b in row[4]], steps, accuracy))
+            checks.append(_checked(fq, speeds * scale, [(a * scale, b * scale) for a, b in ivals[-1]], steps, accuracy))
         if progress is not None:
             progress(i + 1, values.size)
     checks = [c for c in checks if c]

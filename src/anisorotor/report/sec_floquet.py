@@ -133,8 +133,8 @@ def _centre_rows(quick):
 def _structure_table(quick):
     """Figs. 2.18 and 3.12: where the three unstable regions merge, scanned beyond the seed's chart."""
     # the gaps between the regions close continuously as mu_W grows, so where they merge depends on the
-    # narrowest gap resolved: refined to 1e-5 omega_1 the merges come out as at 1e-6 (at 1e-4 they did not, nor
-    # on a plain grid of 1401 speeds: 0.335 / 0.355 and 0.57 / 0.595, gaps of 4e-5 to 4e-4 missed)
+    # narrowest gap resolved: refined to 1e-5 omega_1 the merges come out as at 1e-6; at 1e-4 mu_L 0.3's did
+    # not, nor on the plain grid of 1401 speeds taken before (gaps of 4e-5 to 4e-4 missed; docs/floquet.md)
     step, n, reso = (0.04, 201, RESOLUTION) if quick else (0.005, 201, MERGE_RESOLUTION)
     a = region_scan("flexible3-mu03", np.round(np.arange(0.26, 0.42 + 1e-9, step), 4), 0.9, 1.3, n, resolution=reso)
     b = region_scan("flexible3-mu06", np.round(np.arange(0.50, 0.64 + 1e-9, step), 4), 0.85, 1.6, n,
