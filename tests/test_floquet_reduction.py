@@ -232,3 +232,18 @@ def test_reduced_floquet_chart_has_the_unreduced_cells():
     # the row checked on the unreduced equations (sparse Hill) at its three speeds and its boundary
     assert full.checked is None and red.checked_speeds == 4 and red.to_dict()["checked"] == red.checked
     assert np.abs(red.spectral_radius - full.spectral_radius).max() <= red.checked + 2e-6  # + both integrations
+
+
+def test_check_of_a_parametric_resonance_finds_the_unreduced_multiplier():
+    """Fig. 2.18a's rotor on a distributed shaft of 14 elements (128 states, reduced), mu_W = 0.2, at 90 rad/s,
+    inside its first unstable region: the dominant multiplier (|mu| = 1.0495) couples two modes, and no single
+    mode's estimate lies near it (the nearest, a mesh mode's, is 0.09 off).  The check once shifted Hill to that
+    mesh mode's copy, beyond the truncation, found a multiplier on the unit circle and reported an error of 0.05
+    where the reduced and the unreduced monodromy agree to 1e-9; it now also shifts to the principal copy."""
+    rotor = load_case("flexible3-mu03", ['model.shaft="distributed"', "material.density=7800",
+                                         "elements.0.divisions=14", "sections.flat.anisotropy=0.2"])
+    red, full = floquet(rotor, 90.0), floquet(rotor, 90.0, reduce=False)
+    assert red.basis_size is not None and full.basis_size is None
+    assert abs(red.spectral_radius - 1.0495439) < 1e-6
+    assert abs(red.spectral_radius - full.spectral_radius) <= red.reduction_estimate + 1e-8
+    assert red.reduction_estimate < 1e-7

@@ -843,8 +843,9 @@ def central_exponent(fq, basis: int, speed: float, mu: complex) -> complex:
 def _hill_radius(fq, basis: int, speed: float, period: float, mu, accuracy: float) -> float | None:
     """Periodic equations reduced: the distance of the reduced spectral radius from ``|mu|`` of the unreduced
     equations' multiplier nearest the reduced dominant one, found by the sparse Hill solver near its central
-    exponent (:func:`central_exponent`; harmonics doubled from :data:`HILL_CHECK_TRUNCATIONS`' first until that
-    multiplier changes by at most ``accuracy``), plus that last change.  The second route of the time-invariant
+    exponent (:func:`central_exponent`) and near the principal ``log(mu) / T`` (harmonics doubled from
+    :data:`HILL_CHECK_TRUNCATIONS`' first until that multiplier changes by at most ``accuracy``), plus that last
+    change.  The second route of the time-invariant
     check (:func:`_unreduced_radius`) for periodic equations: it sees the lightly damped mesh mode that every
     nested basis gets wrong alike, and not a left-out mode growing faster than its estimate.  None where the
     equations have no exact sparse Fourier series.
@@ -855,11 +856,14 @@ def _hill_radius(fq, basis: int, speed: float, period: float, mu, accuracy: floa
     if hs is None:
         return None
     dominant = complex(mu[np.argmax(np.abs(mu))])
-    shift = central_exponent(fq, basis, speed, dominant)
+    # two shifts: the central copy by the modes' estimates, and the principal copy of log(mu) / T.  A multiplier
+    # that no single mode explains (a parametric resonance couples two) has no estimate to go by: the modes'
+    # nearest one there was a mesh mode's, 0.09 off, whose copy lies beyond the truncation
+    shifts = list(dict.fromkeys([central_exponent(fq, basis, speed, dominant), np.log(dominant) / period]))
     found: complex = complex(np.nan)
     change = np.inf
     for n in HILL_CHECK_TRUNCATIONS:
-        h = hill(hs, speed, truncation=n, solver="sparse", shifts=[shift], k=4, check=False)
+        h = hill(hs, speed, truncation=n, solver="sparse", shifts=shifts, k=4, check=False)
         near = np.exp(h.all_eigenvalues * period)  # every copy found near the shift: one multiplier
         m = complex(near[np.argmin(np.abs(near - dominant))])
         change = abs(m - found) if np.isfinite(found) else np.inf
