@@ -145,3 +145,14 @@ def test_eigen_growth_in_batches_is_the_whole_stack(monkeypatch):
     g, scale = scanning.eigen_growth(eq, speeds)
     np.testing.assert_array_equal(g, lam.real.max(axis=-1))
     np.testing.assert_array_equal(scale, np.abs(lam).max(axis=-1))
+
+
+def test_cli_chart_reports_its_reduced_rows(capsys):
+    argv = ["chart", "model3", "--vary", "sections.flat.anisotropy=0.2:0.3:2", "--from", "0", "--to", "400",
+            "--steps", "41", "--set", 'model.shaft="distributed"', "--set", "material.density=7800", "--set",
+            "elements.0.divisions=14"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "2 of 2 rows reduced: 16..16 coordinates" in out and "--no-reduce: none" in out
+    assert main(argv + ["--no-reduce"]) == 0
+    assert "reduced" not in capsys.readouterr().out

@@ -319,3 +319,17 @@ def cmd_chart(args):
         if getattr(res, "resolution", None) is not None:
             print(f"rows refined where the multipliers change structure: {int(np.sum(res.points))} speeds evaluated; "
                   f"no gap or region wider than {float(np.max(res.resolution)):.3g} (speed units) is missed")
+        if res.basis is not None:
+            _print_chart_reduction(res)
+
+
+def _print_chart_reduction(res) -> None:
+    """A reduced chart's bases and, for a Floquet chart, its check on the unreduced equations."""
+    used = res.basis[res.basis > 0]
+    checked = getattr(res, "checked", None)
+    line = (f"{used.size} of {res.basis.size} rows reduced: {int(used.min())}..{int(used.max())} coordinates (modes "
+            "and static vectors)")
+    if checked is not None:
+        line += (f"; spectral radius within {checked:.1e} of the unreduced equations' at the {res.checked_speeds} "
+                 "speeds checked")
+    print(line + " (--no-reduce: none)")
