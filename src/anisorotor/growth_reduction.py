@@ -26,14 +26,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse
 
 from .equations import LinearSystem
 from .equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_level, project
 from .few_modes import quadratic_modes
 from .scanning import GROWTH_TOL, eigen_growth, growing
 
-__all__ = ["GrowthBasis", "growth_basis", "reduces", "nearest_eigenvalue", "dominant_eigenvalue", "LEFT_OUT_SPEEDS",
-           "CHECK_SPEEDS"]
+__all__ = ["GrowthBasis", "growth_basis", "reduces", "nearest_eigenvalue", "dominant_eigenvalue", "sparse_parts",
+           "LEFT_OUT_SPEEDS", "CHECK_SPEEDS"]
 
 #: about how many of the speeds the modes left out are checked at (their one- and two-mode estimates are
 #: smooth in speed; at each of 2001 speeds they took half of a 200-element scan)
@@ -75,6 +76,7 @@ class GrowthBasis:
     scale: np.ndarray
     source: LinearSystem
     _refined: dict = field(default_factory=dict, repr=False, compare=False)  # speed -> refined eigenvalue
+    _parts: dict | None = field(default=None, repr=False, compare=False)  # the source's sparse_parts, made once
 
     def to_dict(self) -> dict:
         return {"basis": self.basis, "estimate": self.estimate, "full": self.full}
@@ -96,9 +98,15 @@ class GrowthBasis:
         out = []
         for w in np.atleast_1d(np.asarray(speeds, dtype=float)):
             if float(w) not in self._refined:  # each speed once: the basis's own check and a scan's share them
-                self._refined[float(w)] = nearest_eigenvalue(self.source, w, self.dominant(w))
+                self._refined[float(w)] = self.nearest(w, self.dominant(w))
             out.append(self._refined[float(w)])
         return np.array(out, dtype=complex)
+
+    def nearest(self, speed: float, sigma: complex) -> complex:
+        """The unreduced equations' eigenvalue at ``speed`` nearest ``sigma`` (:func:`nearest_eigenvalue`)."""
+        if self._parts is None:
+            self._parts = sparse_parts(self.source)
+        return nearest_eigenvalue(self.source, speed, sigma, self._parts)
 
     def checked(self, speeds, growth=None) -> tuple[np.ndarray, np.ndarray]:
         """``max Re(lambda)`` at each speed and its estimate, checked against the unreduced equations: the larger
@@ -124,12 +132,24 @@ def dominant_eigenvalue(eq: LinearSystem, speed: float) -> complex:
     return complex(lam[np.argmax(lam.real)])
 
 
-def nearest_eigenvalue(eq: LinearSystem, speed: float, sigma: complex) -> complex:
+def sparse_parts(eq: LinearSystem) -> dict:
+    """The coefficients ``M, D0, D1, K0, K1, K2`` of time-invariant ``eq`` as scipy.sparse CSR matrices, made once
+    for the eigenvalues nearest a shift at many speeds (:func:`nearest_eigenvalue`: converting an 804-coordinate
+    model's dense matrices at every speed took half of its time).
+    """
+    n = eq.n
+    return {k: scipy.sparse.csr_matrix(eq.mats[k]) if k in eq.mats else scipy.sparse.csr_matrix((n, n))
+            for k in ("M", "D0", "D1", "K0", "K1", "K2")}
+
+
+def nearest_eigenvalue(eq: LinearSystem, speed: float, sigma: complex, parts: dict | None = None) -> complex:
     """The eigenvalue of ``eq`` at ``speed`` nearest ``sigma``: shift-invert Arnoldi on the quadratic eigenproblem
     (:func:`anisorotor.few_modes.quadratic_modes`; one sparse factorisation, nothing of the state's size dense).
+    ``parts``: ``eq``'s :func:`sparse_parts`, where they are made once for many speeds.
     """
-    sigma = complex(sigma)
-    lam, _ = quadratic_modes(eq.mass(), eq.damping(speed), eq.stiffness(speed), 2,
+    p = sparse_parts(eq) if parts is None else parts
+    w, sigma = float(speed), complex(sigma)
+    lam, _ = quadratic_modes(p["M"], p["D0"] + w * p["D1"], p["K0"] + w * p["K1"] + (w * w) * p["K2"], 2,
                              sigma=sigma if sigma.imag else sigma.real)
     return complex(lam[0])
 

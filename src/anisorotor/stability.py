@@ -39,7 +39,7 @@ from .chart_boundaries import chart_rows, divergence_speeds
 from .equations import LinearSystem, require_time_invariant
 from .equations.reduction import REDUCED_FREQUENCY
 from .few_modes import finite_count, quadratic_modes
-from .growth_reduction import growth_basis, nearest_eigenvalue, reduces
+from .growth_reduction import growth_basis, reduces
 from .modal import natural_frequencies, time_invariant_equations
 from .scanning import GROWTH_TOL, boundary, eigen_growth, growing, intervals_from_mask  # noqa: F401  (GROWTH_TOL: public here too)
 from .speed_table import SpeedTableError
@@ -185,7 +185,7 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
 def _unreduced_boundary(red, x: float, lo: float, hi: float, rtol: float) -> float:
     """A boundary ``x`` of a reduced scan moved onto the unreduced equations: Brent's method on the real part of
     their eigenvalue nearest the place of the reduced one that grows on the unstable side (0 for a real one,
-    ``i omega`` for a pair; :func:`anisorotor.growth_reduction.nearest_eigenvalue`), bracketed by ``x (1 +-
+    ``i omega`` for a pair; :meth:`anisorotor.growth_reduction.GrowthBasis.nearest`), bracketed by ``x (1 +-
     1e-5)``; ``x`` itself at the ends of the range or where the bracket shows no change.
     """
     if not lo < x < hi:
@@ -196,7 +196,7 @@ def _unreduced_boundary(red, x: float, lo: float, hi: float, rtol: float) -> flo
     sigma = 1j * abs(grows.imag) if abs(grows.imag) > 1e-6 * max(abs(grows), 1.0) else 0.0
 
     def f(w):
-        return nearest_eigenvalue(red.source, w, sigma).real
+        return red.nearest(w, sigma).real
 
     try:
         return float(brentq(f, a, b, xtol=rtol * max(abs(x), 1.0), rtol=4 * np.finfo(float).eps))
