@@ -27,8 +27,8 @@ hours a speed); at every size against the unreduced equations by a second route,
 (``vs Hill``: the unreduced multiplier nearest the reduced dominant one, harmonics -32..32; at the stable
 speeds the dominant one is an undamped high mode's, which the bearings hardly move, one of the basis or a
 left-out mode's estimate, and Hill is asked near that mode's unfolded exponent,
-:func:`~anisorotor.floquet.central_exponent`; the package's estimate now takes the same check, with fewer
-harmonics); and
+:func:`~anisorotor.floquet.central_exponent`; the package's estimate takes a check with that shift and the
+principal copy's, with fewer harmonics); and
 against the basis two sizes larger (the estimate's honesty).  The last
 line, ``speedup:``, is the smallest ratio of the 200-element scan (the issue's target: the scan in under
 a minute).  A last table times the kernel: compiled with BLAS products against its own loops and numpy's
@@ -105,8 +105,9 @@ def hill_error(rotor, fq, speeds, truncation: int = 32):
     """Per speed: |rho_reduced - |mu||, ``mu`` the unreduced equations' multiplier nearest the reduced dominant
     one, by the sparse Hill solver (:func:`anisorotor.hill.hill`, harmonics -32..32), and the distance of the
     two in the complex plane; also the largest change of ``|mu|`` from -16..16.  Hill is asked near the
-    dominant multiplier's central exponent (:func:`~anisorotor.floquet.central_exponent`, as the package's own
-    check, which stops doubling the harmonics from 4 once the multiplier settles: this one takes 16 and 32).
+    dominant multiplier's central exponent (:func:`~anisorotor.floquet.central_exponent`, the modal shift of the
+    package's own check, which also shifts to the principal copy and stops doubling the harmonics from 4 once
+    the multiplier settles: this one takes the modal shift alone, at 16 and 32).
     A second, unreduced route: it checks that the reduced dominant multiplier is one of the unreduced
     equations', not that no other is larger.
     """

@@ -66,7 +66,7 @@ def test_reduced_multiplier_of_a_200_element_rotor_is_one_of_the_unreduced_equat
     assert red.basis_size is not None and 2 * red.basis_size < red.multipliers.size
     mu = red.multipliers[np.argmax(np.abs(red.multipliers))]
     assert red.spectral_radius > 1.2  # unstable: a low mode's multiplier, not one of the mesh's near the circle
-    shift = np.log(complex(mu)) / red.period  # the principal copy, 16 harmonics (the package's check: its own)
+    shift = np.log(complex(mu)) / red.period  # the principal copy, 16 harmonics (the package's check shifts there too)
     full = hill(rotor, 140.0, solver="sparse", shifts=[shift], k=4, truncation=16, check=False)
     near = full.multipliers[np.argmin(np.abs(full.multipliers - mu))]
     assert abs(near - mu) <= 1e-6 and abs(abs(near) - red.spectral_radius) <= 1e-6, (near, mu)

@@ -502,6 +502,15 @@ class _Reduction:
             return None
         return HillSystem(self.space.equations)
 
+    @functools.cached_property
+    def sparse_parts(self) -> dict:
+        """The unreduced equations' coefficients as scipy.sparse, made once for the shift-invert check of a
+        time-invariant reduction (:func:`_unreduced_radius`) at every speed it is asked at.
+        """
+        from .growth_reduction import sparse_parts
+
+        return sparse_parts(self.space.equations)
+
     def engine(self, k: int) -> Floquet:
         if k not in self._engines:
             basis = self.space.basis(k) if k < self.space.n else self.space.modes
@@ -801,7 +810,7 @@ def _unreduced_radius(fq, basis: int, speed: float, period: float, mu, accuracy:
     """
     r = fq.reduction
     reduced = r.engine(_basis_level(r, basis)).equations
-    near = nearest_eigenvalue(r.space.equations, speed, dominant_eigenvalue(reduced, speed))
+    near = nearest_eigenvalue(r.space.equations, speed, dominant_eigenvalue(reduced, speed), r.sparse_parts)
     return abs(float(np.abs(mu).max()) - math.exp(near.real * period))
 
 
@@ -845,10 +854,9 @@ def _hill_radius(fq, basis: int, speed: float, period: float, mu, accuracy: floa
     equations' multiplier nearest the reduced dominant one, found by the sparse Hill solver near its central
     exponent (:func:`central_exponent`) and near the principal ``log(mu) / T`` (harmonics doubled from
     :data:`HILL_CHECK_TRUNCATIONS`' first until that multiplier changes by at most ``accuracy``), plus that last
-    change.  The second route of the time-invariant
-    check (:func:`_unreduced_radius`) for periodic equations: it sees the lightly damped mesh mode that every
-    nested basis gets wrong alike, and not a left-out mode growing faster than its estimate.  None where the
-    equations have no exact sparse Fourier series.
+    change.  The second route of the time-invariant check (:func:`_unreduced_radius`) for periodic equations:
+    it sees the lightly damped mesh mode that every nested basis gets wrong alike, and not a left-out mode
+    growing faster than its estimate.  None where the equations have no exact sparse Fourier series.
     """
     from .hill import hill
 
