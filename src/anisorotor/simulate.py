@@ -207,7 +207,7 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
 
         for k in range(nd):
             r = slice(2 * k, 2 * k + 2)
-            cols = [drow[k][0], drow[k][1]]
+            cols = np.array([drow[k][0], drow[k][1]], dtype=np.intp)  # the disk's two node coordinates
             smat[0, r][:, cols] -= da * np.eye(2)  # external damping D_a acts on S, not via the shaft
             smat[2 * nh, r][:, cols] -= da * SKEW  # and its C_a = Omega d_a SKEW (Eq. 2.66)
     theta = float(sum(d.polar_inertia for d in disks)) if disks else 1.0
