@@ -25,6 +25,7 @@ nav:
   - Tutorials:
       - A first rotor (notebook): tutorials/first-rotor.ipynb
   - Guides:
+      - Architecture: architecture.md
       - User guide: user-guide.md
       - Case files: case-files.md
       - Conventions: conventions.md
@@ -39,63 +40,70 @@ nav:
       - Overview: api/index.md
       - anisorotor: api/anisorotor.md
       - Model:
-          - sections: api/sections.md
-          - elements: api/elements.md
-          - damping: api/damping.md
-          - options: api/options.md
-          - speed_table: api/speed_table.md
-          - journal: api/journal.md
-          - cracks: api/cracks.md
-          - rotor: api/rotor.md
-          - io: api/io.md
-          - ross_import: api/ross_import.md
+          - model.cracks: api/model.cracks.md
+          - model.damping: api/model.damping.md
+          - model.elements: api/model.elements.md
+          - model.journal: api/model.journal.md
+          - model.options: api/model.options.md
+          - model.rotor: api/model.rotor.md
+          - model.sections: api/model.sections.md
+          - model.speed_table: api/model.speed_table.md
       - Equations:
           - equations: api/equations.md
           - equations.assembly: api/equations.assembly.md
-          - equations.frames: api/equations.frames.md
-          - equations.phase: api/equations.phase.md
           - equations.damping: api/equations.damping.md
+          - equations.frames: api/equations.frames.md
+          - equations.periodic: api/equations.periodic.md
+          - equations.phase: api/equations.phase.md
+          - equations.pipeline: api/equations.pipeline.md
+          - equations.protocol: api/equations.protocol.md
           - equations.reduction: api/equations.reduction.md
           - equations.system: api/equations.system.md
-          - equations.periodic: api/equations.periodic.md
-          - equations.pipeline: api/equations.pipeline.md
           - equations.tabulated: api/equations.tabulated.md
-      - Analyses:
-          - modal: api/modal.md
-          - few_modes: api/few_modes.md
-          - stability: api/stability.md
-          - growth_reduction: api/growth_reduction.md
-          - chart_boundaries: api/chart_boundaries.md
-          - scanning: api/scanning.md
-          - floquet: api/floquet.md
-          - tongues: api/tongues.md
-          - hill: api/hill.md
-          - response: api/response.md
-          - simulate: api/simulate.md
-          - time_reduction: api/time_reduction.md
-          - implicit: api/implicit.md
-          - spectral: api/spectral.md
+      - Cases:
+          - cases.files: api/cases.files.md
+          - cases.requests: api/cases.requests.md
+          - cases.ross: api/cases.ross.md
+      - Numerics:
+          - numerics.chart_boundaries: api/numerics.chart_boundaries.md
+          - numerics.few_modes: api/numerics.few_modes.md
+          - numerics.scanning: api/numerics.scanning.md
+      - Reduction:
+          - reduction.growth: api/reduction.growth.md
+          - reduction.time_histories: api/reduction.time_histories.md
+      - Plotting:
+          - plotting.floquet: api/plotting.floquet.md
+          - plotting.modal: api/plotting.modal.md
+          - plotting.time_domain: api/plotting.time_domain.md
+      - Time domain:
+          - timedomain.implicit: api/timedomain.implicit.md
+          - timedomain.simulate: api/timedomain.simulate.md
+          - timedomain.spectral: api/timedomain.spectral.md
+      - Analysis:
+          - analysis.eigen_stability: api/analysis.eigen_stability.md
+          - analysis.floquet: api/analysis.floquet.md
+          - analysis.hill: api/analysis.hill.md
+          - analysis.modal: api/analysis.modal.md
+          - analysis.response: api/analysis.response.md
+          - analysis.stability: api/analysis.stability.md
+          - analysis.stability_results: api/analysis.stability_results.md
+          - analysis.tongues: api/analysis.tongues.md
       - Sweeps:
           - sweeps: api/sweeps.md
-          - sweeps.space: api/sweeps.space.md
           - sweeps.compute: api/sweeps.compute.md
-          - sweeps.store: api/sweeps.store.md
           - sweeps.run: api/sweeps.run.md
+          - sweeps.space: api/sweeps.space.md
+          - sweeps.store: api/sweeps.store.md
           - sweeps.summary: api/sweeps.summary.md
-      - Plotting:
-          - plotting: api/plotting.md
-          - plotting_floquet: api/plotting_floquet.md
-          - plotting_time: api/plotting_time.md
-      - Front ends:
-          - frontend: api/frontend.md
+      - Web app:
           - app: api/app.md
-          - app.server: api/app.server.md
-          - app.cases: api/app.cases.md
           - app.analyses: api/app.analyses.md
-          - app.views: api/app.views.md
+          - app.cases: api/app.cases.md
           - app.jobs: api/app.jobs.md
           - app.render: api/app.render.md
           - app.schema: api/app.schema.md
+          - app.server: api/app.server.md
+          - app.views: api/app.views.md
 
 markdown_extensions:
   - admonition

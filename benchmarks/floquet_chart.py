@@ -1,6 +1,6 @@
 """Benchmark: the Floquet chart of Fig. 2.18a (81 mu_W x 271 speeds, Omega/omega_1 0.3..3), at matched accuracy.
 
-Package: :func:`anisorotor.floquet.floquet_chart` at its default ``accuracy=1e-6``
+Package: :func:`anisorotor.analysis.floquet.floquet_chart` at its default ``accuracy=1e-6``
 on the multipliers (Magnus 4 on a shared phase grid, compiled kernel, all speeds
 of a row in one batch), timed over the whole chart (minimum of a few runs), time
 per point = chart time / points.
@@ -42,8 +42,8 @@ import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 from anisorotor.equations import assemble  # noqa: E402
-from anisorotor.floquet import floquet_chart  # noqa: E402
-from anisorotor.io import case_builder  # noqa: E402
+from anisorotor.analysis.floquet import floquet_chart  # noqa: E402
+from anisorotor.cases.files import case_builder  # noqa: E402
 
 ACCURACY = 1e-6  # the package's default accuracy on the multipliers
 FLOOR = 1e-10  # the finest error asked of a reference (the tight solution is good to ~1e-13)

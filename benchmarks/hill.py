@@ -4,10 +4,10 @@ The rotor of ``benchmarks/large_rotor.py``: 60 distributed Timoshenko elements (
 axes twisted 0..90 deg), two disks, anisotropic flexible bearings: 244 DOF, periodic in the rotating
 frame (affine in cos 2phi, sin 2phi: a block-tridiagonal Hill matrix).  At ``--speeds`` speeds:
 
-* package, monodromy: :class:`anisorotor.floquet.Floquet` (batched Magnus-4, ``accuracy`` 1e-6, 1e-7 and
+* package, monodromy: :class:`anisorotor.analysis.floquet.Floquet` (batched Magnus-4, ``accuracy`` 1e-6, 1e-7 and
   1e-8 on the multipliers, compiled kernel; the kernel is compiled before timing, the phase grid is built
   inside the timed call), all exponents;
-* package, Hill sparse: :func:`anisorotor.hill.hill` with ``solver="sparse"``: one sparse LU per shift and
+* package, Hill sparse: :func:`anisorotor.analysis.hill.hill` with ``solver="sparse"``: one sparse LU per shift and
   ARPACK on the shift-inverted pencil (8 eigenvalues per shift), shifts at 0 and at ``i |omega_k - Omega|``
   for the lowest three natural frequencies at rest (the rotating-frame whirl: the exponents of interest are
   the slow modes and any real, divergent pair), truncation
@@ -34,9 +34,9 @@ import sys  # noqa: E402
 import numpy as np  # noqa: E402
 
 from anisorotor.equations import equations, modal_reduction  # noqa: E402
-from anisorotor.floquet import Floquet  # noqa: E402
-from anisorotor.hill import HillSystem, hill  # noqa: E402
-from anisorotor.modal import natural_frequencies  # noqa: E402
+from anisorotor.analysis.floquet import Floquet  # noqa: E402
+from anisorotor.analysis.hill import HillSystem, hill  # noqa: E402
+from anisorotor.analysis.modal import natural_frequencies  # noqa: E402
 from large_rotor import build  # noqa: E402
 
 QUICK = "--quick" in sys.argv

@@ -1,6 +1,6 @@
 """Dense Hill: the pencil in real coordinates (the package) against the complex pencil, at one truncation.
 
-The package (:meth:`anisorotor.hill.HillSystem.eigen`, ``solver="dense"``) takes the Hill pencil in the real
+The package (:meth:`anisorotor.analysis.hill.HillSystem.eigen`, ``solver="dense"``) takes the Hill pencil in the real
 coefficients of ``cos(j w t)``, ``sin(j w t)`` (a unitary change of the harmonics, ``hill._RealHarmonics``),
 where the pencil of real equations is real, and solves it with LAPACK's real eigensolver; its eigenvectors
 are mapped back for the central-harmonic weights.  The reference (the straightforward one): the same pencil
@@ -25,8 +25,8 @@ import scipy.linalg  # noqa: E402
 from scipy.optimize import linear_sum_assignment  # noqa: E402
 
 from anisorotor import load_case  # noqa: E402
-from anisorotor.hill import HillSystem  # noqa: E402
-from anisorotor.modal import natural_frequencies  # noqa: E402
+from anisorotor.analysis.hill import HillSystem  # noqa: E402
+from anisorotor.analysis.modal import natural_frequencies  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 REPS = 1 if QUICK else 2

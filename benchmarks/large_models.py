@@ -9,7 +9,7 @@ Timed (one BLAS thread, best of repeated runs where a run is short; the machine 
 are noisy but each ratio is measured in the same run):
 
 * the lowest ``MODES`` = 12 lateral whirl frequencies at one speed: anisorotor's ``modal(..., modes=12)``
-  (shift-invert Arnoldi on the sparse quadratic eigenproblem, :mod:`anisorotor.few_modes`) against
+  (shift-invert Arnoldi on the sparse quadratic eigenproblem, :mod:`anisorotor.numerics.few_modes`) against
   ROSS's ``run_modal(speed, num_modes=ROSS_MODES)``, 20 frequencies, which hold the lowest 12 lateral
   ones (ROSS 2.3's elements have 6 DOF per node: 8 axial and torsional modes come among them; ROSS
   forms the dense state matrix, ``M^-1 K`` by a dense solve, and runs ARPACK shift-invert on its dense
@@ -42,7 +42,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from anisorotor import Circle, Disk, FlexibleBearing, Material, Rotor, ShaftElement  # noqa: E402
-from anisorotor.modal import campbell, modal  # noqa: E402
+from anisorotor.analysis.modal import campbell, modal  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 SIZES = (50, 200) if QUICK else (50, 200, 500, 1000)

@@ -12,7 +12,7 @@ Timed (one BLAS thread; the compiled kernel runs the speeds on every core, as in
   ``prepare(rotor).multipliers(speeds, accuracy=1e-6)`` -- the equations, the modal space, the basis
   sized at each speed to the accuracy with its estimate, steps chosen from the accuracy -- timed whole;
 * the straightforward reference: the unreduced monodromy with the old automatic step rule (the fastest
-  mode at rest, :func:`~anisorotor.floquet.steps_per_period`: calibrated to the accuracy, so at matched
+  mode at rest, :func:`~anisorotor.analysis.floquet.steps_per_period`: calibrated to the accuracy, so at matched
   accuracy).  Run, it is out of reach (32,768 steps at 50 elements need 244 GiB of grid, the issue): it
   is timed on its first step at the two ends of the range (the work of a step depends on its size, so
   each on its own) and scaled by its steps at every speed;
@@ -27,7 +27,7 @@ hours a speed); at every size against the unreduced equations by a second route,
 (``vs Hill``: the unreduced multiplier nearest the reduced dominant one, harmonics -32..32; at the stable
 speeds the dominant one is an undamped high mode's, which the bearings hardly move, one of the basis or a
 left-out mode's estimate, and Hill is asked near that mode's unfolded exponent,
-:func:`~anisorotor.floquet.central_exponent`; the package's estimate takes a check with that shift and the
+:func:`~anisorotor.analysis.floquet.central_exponent`; the package's estimate takes a check with that shift and the
 principal copy's, with fewer harmonics); and
 against the basis two sizes larger (the estimate's honesty).  The last
 line, ``speedup:``, is the smallest ratio of the 200-element scan (the issue's target: the scan in under
@@ -48,8 +48,8 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement  # noqa: E402
-from anisorotor.floquet import Floquet, central_exponent, prepare  # noqa: E402
-from anisorotor.sections import FlattedCircle  # noqa: E402
+from anisorotor.analysis.floquet import Floquet, central_exponent, prepare  # noqa: E402
+from anisorotor.model.sections import FlattedCircle  # noqa: E402
 
 LENGTH, DIAMETER, FLATS = 1.5, 0.05, 0.04
 MAT = Material(211e9, 7810.0, 81.2e9)
@@ -75,7 +75,7 @@ def scan(rotor, speeds):
 def step_time(full: Floquet, speed: float, n: int, steps: int = 1) -> float:
     """Seconds per step of the unreduced monodromy at ``speed`` on a grid of ``n`` steps (its first ``steps``;
     the kernel is compiled by then)."""
-    from anisorotor._floquet_kernels import monodromy
+    from anisorotor.numerics.floquet_kernels import monodromy
 
     (g0, g1, g2), _ = full._coefficients(n, 0, steps)
     t0 = time.perf_counter()
@@ -103,15 +103,16 @@ def unreduced_error(full: Floquet, fq, speeds):
 
 def hill_error(rotor, fq, speeds, truncation: int = 32):
     """Per speed: |rho_reduced - |mu||, ``mu`` the unreduced equations' multiplier nearest the reduced dominant
-    one, by the sparse Hill solver (:func:`anisorotor.hill.hill`, harmonics -32..32), and the distance of the
+    one, by the sparse Hill solver (:func:`anisorotor.analysis.hill.hill`, harmonics -32..32), and the distance of the
     two in the complex plane; also the largest change of ``|mu|`` from -16..16.  Hill is asked near the
-    dominant multiplier's central exponent (:func:`~anisorotor.floquet.central_exponent`, the modal shift of the
+    dominant multiplier's central exponent (:func:`~anisorotor.analysis.floquet.central_exponent`, the modal shift of
+    the
     package's own check, which also shifts to the principal copy and stops doubling the harmonics from 4 once
     the multiplier settles: this one takes the modal shift alone, at 16 and 32).
     A second, unreduced route: it checks that the reduced dominant multiplier is one of the unreduced
     equations', not that no other is larger.
     """
-    from anisorotor.hill import hill
+    from anisorotor.analysis.hill import hill
 
     red = fq.multipliers(speeds, accuracy=ACCURACY)
     out, change = [], 0.0
@@ -140,7 +141,7 @@ def larger_basis_error(fq, speeds):
 def kernel_table(fq, speeds, steps: int = 64):
     """The compiled kernel with BLAS products against its own loops and against numpy stacks, on the reduced
     engines of ``fq`` (all speeds at once, ``steps`` steps)."""
-    from anisorotor._floquet_kernels import monodromy
+    from anisorotor.numerics.floquet_kernels import monodromy
 
     r = fq.reduction
     rows = []

@@ -4,7 +4,7 @@ The rotor of benchmarks/large_periodic.py (a 1.5 m flatted distributed shaft on 
 three 15 kg disks), at ``SIZES`` elements.  One BLAS thread.
 
 * Harmonic balance (``steady_state``'s solve, one speed, H = 8): the full equations on sparse blocks
-  (:class:`~anisorotor.hill.SparseHarmonics`, one sparse LU) against the dense Hill blocks the package used
+  (:class:`~anisorotor.analysis.hill.SparseHarmonics`, one sparse LU) against the dense Hill blocks the package used
   before (reference, timed at ``DENSE_AT`` elements only: minutes beyond).  A modal reduction cannot beat the
   sparse solve: its modal space alone (one dense ``eigh``) is timed beside it.
 * ``simulate`` at 300 rad/s for ``REVS`` revolutions, RK4, reduced by default (basis grown until the disk
@@ -28,7 +28,7 @@ three 15 kg disks), at ``SIZES`` elements.  One BLAS thread.
   - for information, the unreduced RK4 (``--no-reduce``) on the step of its fastest mode (200 steps timed,
     scaled by its step count; the full run takes hours).
 
-  - the package's own implicit route, ``simulate(method="newmark")`` (:mod:`anisorotor.implicit`, the default
+  - the package's own implicit route, ``simulate(method="newmark")`` (:mod:`anisorotor.timedomain.implicit`, the default
     above 100 states where it applies), with its own a-posteriori error control at 1e-3 (steps doubled until
     the disk histories change by at most 1e-3 from half as many steps), timed against the reduced run (the
     former default) and against the reference on the package run's own steps (the same method and steps, so
@@ -65,9 +65,9 @@ from scipy.sparse.linalg import splu  # noqa: E402
 from anisorotor.equations import as_equations, phase  # noqa: E402
 from anisorotor.equations.assembly import assemble  # noqa: E402
 from anisorotor.equations.reduction import ModalSpace  # noqa: E402
-from anisorotor.hill import HillSystem  # noqa: E402
-from anisorotor.response import harmonic_balance  # noqa: E402
-from anisorotor.simulate import compile_model, simulate  # noqa: E402
+from anisorotor.analysis.hill import HillSystem  # noqa: E402
+from anisorotor.analysis.response import harmonic_balance  # noqa: E402
+from anisorotor.timedomain.simulate import compile_model, simulate  # noqa: E402
 
 SPEED, REVS, H, DENSE_AT = 300.0, 5, 8, 50
 #: the implicit reference's step ladder: steps per revolution from LADDER_START, halving the step until the

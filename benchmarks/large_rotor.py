@@ -12,7 +12,7 @@ flexible bearings at the ends: 61 nodes x 4 = 244 DOF.
   same rotor made round (equal mean second moment), where ROSS is installed.
 * Floquet spectral radius at 50 speeds of the rotor on its anisotropic bearings
   (time-periodic), on a modal reduction to the lowest modes (truncation error
-  printed), by :class:`anisorotor.floquet.Floquet` (batched Magnus monodromy,
+  printed), by :class:`anisorotor.analysis.floquet.Floquet` (batched Magnus monodromy,
   ``accuracy=1e-8`` on the multipliers), timed against per-point references on
   the same reduced equations, timed on every tenth speed and scaled to all
   speeds: ``solve_ivp`` on the whole matrix ODE ``Psi' = A(t) Psi`` with RK45
@@ -44,8 +44,8 @@ import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 from anisorotor import Disk, FlexibleBearing, Material, Rectangle, Rotor, ShaftElement  # noqa: E402
-from anisorotor.floquet import Floquet  # noqa: E402
-from anisorotor.modal import campbell  # noqa: E402
+from anisorotor.analysis.floquet import Floquet  # noqa: E402
+from anisorotor.analysis.modal import campbell  # noqa: E402
 from anisorotor.equations import equations, modal_reduction, truncation_error  # noqa: E402
 
 QUICK = "--quick" in sys.argv

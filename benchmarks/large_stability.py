@@ -5,7 +5,7 @@ The rotor of benchmarks/large_periodic.py (a 1.5 m flatted distributed Timoshenk
 the rotating frame, unstable between its two critical speeds.  One BLAS thread.
 
 * The package: ``unstable_intervals(rotor, 50, 350)`` at its defaults (2001 grid speeds, boundaries by root
-  finding to 1e-10), reduced above 100 states (:mod:`anisorotor.growth_reduction`), timed whole.
+  finding to 1e-10), reduced above 100 states (:mod:`anisorotor.reduction.growth`), timed whole.
 * The straightforward reference: the unreduced scan, every eigenvalue of the state matrix at each grid
   speed (``reduce=False``).  Run whole where affordable (``--reference-elements``, default 50: 2001 dense
   eigenproblems of 408 states); at every size its cost is projected from one speed's eigenvalues (best of
@@ -36,8 +36,8 @@ from large_periodic import DIAMETER, DISK, FLATS, LENGTH, MAT  # noqa: E402
 
 from anisorotor import Disk, FlexibleBearing, Rotor, ShaftElement  # noqa: E402
 from anisorotor.equations import equations  # noqa: E402
-from anisorotor.sections import FlattedCircle  # noqa: E402
-from anisorotor.stability import unstable_intervals  # noqa: E402
+from anisorotor.model.sections import FlattedCircle  # noqa: E402
+from anisorotor.analysis.eigen_stability import unstable_intervals  # noqa: E402
 
 LO, HI, K_BEARING, C_BEARING = 50.0, 350.0, 1.0e7, 500.0
 GRID = 2001

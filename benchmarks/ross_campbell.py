@@ -34,8 +34,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
 import ross_models  # noqa: E402
 
 from anisorotor import import_ross  # noqa: E402
-from anisorotor.io import build_rotor, validate  # noqa: E402
-from anisorotor.modal import campbell  # noqa: E402
+from anisorotor.cases.files import build_rotor, validate  # noqa: E402
+from anisorotor.analysis.modal import campbell  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 N_EL = 20 if QUICK else 40

@@ -1,7 +1,7 @@
 """Benchmark: the mu_W-speed stability chart of Fig. 2.12 (100 mu_W x 800 speeds, five delta-beta values).
 
 The package: :func:`anisorotor.stability_chart` at its default, the chart from its boundaries
-(:mod:`anisorotor.chart_boundaries`: divergence speeds from ``det C = 0``, the inertia count of
+(:mod:`anisorotor.numerics.chart_boundaries`: divergence speeds from ``det C = 0``, the inertia count of
 ``C``, flutter boundaries root-found on each row's grid and followed from one mu_W to the next,
 eigenvalues only where the structure does not decide and a cell cannot be certified).
 
@@ -38,11 +38,11 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from anisorotor.chart_boundaries import BoundaryCurves, chart_rows  # noqa: E402
+from anisorotor.numerics.chart_boundaries import BoundaryCurves, chart_rows  # noqa: E402
 from anisorotor.equations import equations  # noqa: E402
-from anisorotor.io import case_builder  # noqa: E402
-from anisorotor.modal import natural_frequencies  # noqa: E402
-from anisorotor.stability import GROWTH_TOL, stability_chart  # noqa: E402
+from anisorotor.cases.files import case_builder  # noqa: E402
+from anisorotor.analysis.modal import natural_frequencies  # noqa: E402
+from anisorotor.analysis.eigen_stability import GROWTH_TOL, stability_chart  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 N_MU, N_SPEED = (20, 200) if QUICK else (100, 800)

@@ -4,9 +4,9 @@ Rotor: Fig. 2.17 (flexible3-mu03: massless anisotropic bearings, mu_W 0.3) with 
 D_a = 0.05, unbalance and gravity, at ``--speeds`` speeds from 30 to 200 rad/s (the unstable ones are
 skipped by both routes: no steady state there).
 
-* package: :func:`anisorotor.response.steady_state` (stability check, harmonic balance with its truncation
+* package: :func:`anisorotor.analysis.response.steady_state` (stability check, harmonic balance with its truncation
   doubled to 1e-10, fixed-frame harmonics and peaks), the whole sweep in one call;
-* reference: :func:`anisorotor.simulate` at constant speed from rest, all stable speeds in one compiled,
+* reference: :func:`anisorotor.timedomain.simulate` at constant speed from rest, all stable speeds in one compiled,
   parallel batch (the package's own integrator: the strongest straightforward reference), RK4 at its
   default step and adaptive Dormand-Prince (rtol 1e-8), for the shortest duration in a ladder (0.5 s
   doubling) whose motion over the last two revolutions lies within ``--target`` (1e-3, the issue's
@@ -29,7 +29,7 @@ import argparse  # noqa: E402
 import numpy as np  # noqa: E402
 
 from anisorotor import load_case, simulate  # noqa: E402
-from anisorotor.response import steady_state  # noqa: E402
+from anisorotor.analysis.response import steady_state  # noqa: E402
 
 
 def sim_error(ss, stable_idx, run):

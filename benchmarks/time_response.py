@@ -36,7 +36,7 @@ from scipy.integrate import solve_ivp  # noqa: E402
 
 from anisorotor import load_case  # noqa: E402
 from anisorotor.equations import equations  # noqa: E402
-from anisorotor.simulate import simulate  # noqa: E402
+from anisorotor.timedomain.simulate import simulate  # noqa: E402
 
 QUICK = "--quick" in sys.argv
 METHODS = ("RK45", "DOP853", "LSODA", "Radau")

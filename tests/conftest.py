@@ -16,7 +16,7 @@ import pytest  # noqa: E402
 
 matplotlib.use("Agg")
 
-from anisorotor.data import reference_rows  # noqa: E402,F401  (the published tables, package data)
+from anisorotor.cases.data import reference_rows  # noqa: E402,F401  (the published tables, package data)
 
 # In CI (CI set, as .ci/run does) nothing may skip: the cross-checks against ROSS and the
 # headless-Chromium rendering of the report skip on a developer's machine that lacks them, but in
@@ -51,10 +51,10 @@ def results(tmp_path_factory):
 
     from anisorotor import (campbell, floquet, floquet_chart, load_case, modal, simulate, spectral_map,
                             spectrogram, stability_chart, unstable_intervals)
-    from anisorotor.io import case_builder
-    from anisorotor.hill import hill
-    from anisorotor.response import steady_state
-    from anisorotor.simulate import harmonic_response
+    from anisorotor.cases.files import case_builder
+    from anisorotor.analysis.hill import hill
+    from anisorotor.analysis.response import steady_state
+    from anisorotor.timedomain.simulate import harmonic_response
 
     m3, f3 = load_case("model3"), load_case("flexible3-mu03")
     run = simulate(load_case("model1"), accel=551.0, stop_speed=100.0, limit=1.0)

@@ -20,7 +20,7 @@ pytest.importorskip("uvicorn", reason="the web app needs the 'app' extra")
 from app_server import LiveServer, free_port  # noqa: E402
 
 from anisorotor.app.cases import MAX_UPLOAD_BYTES  # noqa: E402
-from anisorotor.io import load_case, load_raw  # noqa: E402
+from anisorotor.cases.files import load_case, load_raw  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -202,7 +202,7 @@ def test_serve_off_localhost_prints_a_token(tmp_path):
 
 
 def test_steady_state_response_at_one_speed_is_the_library_s(server):
-    from anisorotor.response import steady_state
+    from anisorotor.analysis.response import steady_state
 
     raw = load_raw("flexible3-mu03")[1]
     f3 = load_case("flexible3-mu03")

@@ -16,12 +16,12 @@ import numpy as np
 import pytest
 
 from anisorotor import load_case
-from anisorotor.chart_boundaries import chart_rows
+from anisorotor.numerics.chart_boundaries import chart_rows
 from anisorotor.equations import PeriodicError, assemble, equations
 from anisorotor.equations.reduction import massless_sets
-from anisorotor.io import apply_override, load_raw
-from anisorotor.modal import natural_frequencies
-from anisorotor.scanning import growing
+from anisorotor.cases.files import apply_override, load_raw
+from anisorotor.analysis.modal import natural_frequencies
+from anisorotor.numerics.scanning import growing
 
 CASES = ["model3", "model5", "flexible3-mu03", "cracked-shaft", "test-rig", "journal-generator", "twisted6",
          "cross-coupled"]

@@ -5,11 +5,11 @@ import pytest
 
 from anisorotor import load_case
 from anisorotor.equations import equations
-from anisorotor.floquet import floquet
-from anisorotor.modal import campbell, modal
+from anisorotor.analysis.floquet import floquet
+from anisorotor.analysis.modal import campbell, modal
 from anisorotor.report.sec_machines import two_bladed_band
-from anisorotor.simulate import simulate
-from anisorotor.stability import unstable_intervals
+from anisorotor.timedomain.simulate import simulate
+from anisorotor.analysis.eigen_stability import unstable_intervals
 
 
 

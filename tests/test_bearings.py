@@ -10,14 +10,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from anisorotor import Disk, RigidSupport, Rotor, ShaftElement, load_case
-from anisorotor.elements import STEEL, FlexibleBearing
+from anisorotor.model.elements import STEEL, FlexibleBearing
 from anisorotor.equations import equations
-from anisorotor.floquet import floquet
-from anisorotor.io import dumps_case, rotor_to_dict
-from anisorotor.modal import modal
-from anisorotor.sections import Circle
-from anisorotor.speed_table import SpeedTable, SpeedTableError
-from anisorotor.stability import unstable_intervals
+from anisorotor.analysis.floquet import floquet
+from anisorotor.cases.files import dumps_case, rotor_to_dict
+from anisorotor.analysis.modal import modal
+from anisorotor.model.sections import Circle
+from anisorotor.model.speed_table import SpeedTable, SpeedTableError
+from anisorotor.analysis.eigen_stability import unstable_intervals
 
 M, K, C, A, L, D = 10.0, 1e6, 500.0, 1000.0, 0.5, 0.05
 
@@ -159,8 +159,8 @@ def test_modal_json_has_log_decrements():
 
 
 def test_generator_case_tables_are_the_short_bearing_theory():
-    """The built-in case's tables are what anisorotor.journal gives for the parameters its reference states."""
-    from anisorotor.journal import short_bearing_table
+    """The built-in case's tables are what anisorotor.model.journal gives for the parameters its reference states."""
+    from anisorotor.model.journal import short_bearing_table
 
     b = load_case("journal-generator").bearings[0]
     t = short_bearing_table(b.table.speeds, load=1.6e4, diameter=0.25, length=0.15, clearance=2.0e-4,
@@ -183,7 +183,7 @@ def test_short_bearing_destabilises_the_forward_mode():
 def test_eccentricity_inverts_the_short_bearing_load_capacity(e):
     """The quartic's root is the eccentricity whose load capacity f = eta Omega R L^3 e sqrt(pi^2 (1 - e^2)
     + 16 e^2) / (4 c^2 (1 - e^2)^2) carries the load: S_s from that formula gives e back."""
-    from anisorotor.journal import eccentricity_ratio
+    from anisorotor.model.journal import eccentricity_ratio
 
     s = (1 - e * e) ** 2 / (e * np.sqrt(np.pi**2 * (1 - e * e) + 16 * e * e))
     assert eccentricity_ratio(s) == pytest.approx(e, rel=1e-9)
@@ -198,8 +198,8 @@ def test_builtin_case_is_the_closed_form_case():
 
 def test_chart_over_a_cross_coupled_stiffness_cell_by_cell():
     """A stability map over bearings.1.stiffness_zy equals per-cell eigenvalue stability (fixed frame)."""
-    from anisorotor.io import case_builder
-    from anisorotor.stability import stability_chart
+    from anisorotor.cases.files import case_builder
+    from anisorotor.analysis.eigen_stability import stability_chart
 
     build = case_builder("cross-coupled", "bearings.1.stiffness_zy")
     values, speeds = np.array([-2e6, 0.0, 1e6, 3e6]), np.linspace(100.0, 1900.0, 6)
@@ -219,7 +219,7 @@ def _on_pedestals(**pedestal):
 def test_massless_pedestal_is_springs_in_series():
     """A massless, undamped pedestal on supports k_s: the bearing and the support in series,
     k = k_b k_s / (k_b + k_s) per direction (the pedestal's coordinates condense out exactly)."""
-    from anisorotor.modal import natural_frequencies
+    from anisorotor.analysis.modal import natural_frequencies
 
     ks_z, ks_y = 6e6, 3e6
     with_pedestal = _on_pedestals(support_stiffness_z=ks_z, support_stiffness_y=ks_y)
@@ -272,7 +272,7 @@ def test_floquet_scan_with_a_bearing_table_is_the_scan_at_each_speed():
     """A Floquet scan of a periodic rotor whose bearing is a (constant-valued, linear-in-speed) table builds the
     equations at each speed: the same intervals as the rotor with the bearing's values at the scan's speeds.
     The table's stiffness_zy grows with speed, so a rotor frozen at any one speed would differ."""
-    from anisorotor.floquet import floquet_unstable_intervals
+    from anisorotor.analysis.floquet import floquet_unstable_intervals
 
     table = ["bearings.0.speeds=[0.0, 200.0]", "bearings.0.stiffness_zy=[0.0, 2000.0]",
              "bearings.0.stiffness_yz=[0.0, -2000.0]"]

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from anisorotor import stability_chart
-from anisorotor.io import case_builder
+from anisorotor.cases.files import case_builder
 
 
 @pytest.mark.parametrize("case,overrides", [("model3", []), ("model7", []), ("model8", []),

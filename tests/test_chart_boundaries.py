@@ -10,13 +10,13 @@ from hypothesis import given, settings, strategies as st
 
 from anisorotor import (Damping, Disk, FlexibleBearing, Material, Rectangle, RigidSupport, Rotor, ShaftElement,
                         stability_chart)
-from anisorotor.chart_boundaries import (BoundaryCurves, certified, chart_rows, classify_row, divergence_speeds,
-                                         structure)
+from anisorotor.numerics.chart_boundaries import (BoundaryCurves, certified, chart_rows, classify_row,
+                                                  divergence_speeds, structure)
 from anisorotor.equations import equations
-from anisorotor.io import case_builder
-from anisorotor.modal import natural_frequencies
-from anisorotor.sections import FlattedCircle
-from anisorotor.scanning import growing
+from anisorotor.cases.files import case_builder
+from anisorotor.analysis.modal import natural_frequencies
+from anisorotor.model.sections import FlattedCircle
+from anisorotor.numerics.scanning import growing
 
 STEEL = Material(210e9, 7850.0, 80.8e9)
 

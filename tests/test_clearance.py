@@ -9,7 +9,7 @@ import pytest
 
 from anisorotor import load_case, save_case, simulate
 from anisorotor.cli import main
-from anisorotor.simulate import DIVERGENCE_BOUND
+from anisorotor.timedomain.simulate import DIVERGENCE_BOUND
 
 HZ = 2 * np.pi
 

@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 
 from anisorotor import Crack, load_case, simulate
-from anisorotor.cracks import crack_compliance, open_stiffness
-from anisorotor.elements import _TV, _TW, ShaftElement, Material
+from anisorotor.model.cracks import crack_compliance, open_stiffness
+from anisorotor.model.elements import _TV, _TW, ShaftElement, Material
 from anisorotor.equations import equations
-from anisorotor.floquet import floquet
-from anisorotor.hill import hill
-from anisorotor.io import CaseError
-from anisorotor.modal import modal, natural_frequencies
-from anisorotor.response import steady_state
-from anisorotor.sections import Circle
+from anisorotor.analysis.floquet import floquet
+from anisorotor.analysis.hill import hill
+from anisorotor.cases.files import CaseError
+from anisorotor.analysis.modal import modal, natural_frequencies
+from anisorotor.analysis.response import steady_state
+from anisorotor.model.sections import Circle
 
 CASE = "cracked-shaft"
 
@@ -212,8 +212,8 @@ def test_time_integration_takes_the_breathing_function_directly(breathing):
     """On a distributed shaft (the crack's coordinates carry mass: nothing condensed) the integrator's
     right-hand side evaluates the breathing itself (Gasch's gate as a switch, not a Fourier series): it
     equals the equations' own x' = A(phi) x + M^-1 p at phases either side of the switch."""
-    from anisorotor import _kernels as K
-    from anisorotor.simulate import compile_model
+    from anisorotor.numerics import time_kernels as K
+    from anisorotor.timedomain.simulate import compile_model
 
     rotor = load_case(CASE, ["model.shaft=distributed", f"cracks.0.breathing={breathing}", "elements.0.divisions=2"])
     eq = equations(rotor)
@@ -238,7 +238,7 @@ def test_undamped_breathing_crack_bands_by_floquet_are_hills():
     """Without damping the Mayes crack has its classic unstable bands near 2/3, 1 and 2 omega_1 (Floquet
     scans with the tongue refinement); Hill's method, a second route, agrees inside and just outside each
     boundary (0.3 rad/s, 1.5e-3 omega_1)."""
-    from anisorotor.floquet import floquet_unstable_intervals
+    from anisorotor.analysis.floquet import floquet_unstable_intervals
 
     rotor = load_case(CASE, ["damping.external_ratio=0.0"])
     w1 = natural_frequencies(rotor)[0]

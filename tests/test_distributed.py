@@ -14,13 +14,13 @@ from hypothesis import given, settings, strategies as st
 
 from anisorotor import Circle, Disk, RigidSupport, Rotor, load_case, natural_frequencies
 from anisorotor.equations import assemble, equations
-from anisorotor.data import reference_rows
-from anisorotor.elements import FlexibleBearing, Material, PointMass, ShaftElement, timoshenko_shapes
-from anisorotor.modal import modal
+from anisorotor.cases.data import reference_rows
+from anisorotor.model.elements import FlexibleBearing, Material, PointMass, ShaftElement, timoshenko_shapes
+from anisorotor.analysis.modal import modal
 from anisorotor.equations import modal_reduction, truncation_error
 from anisorotor.report.sec_distributed import FRISWELL_ROSS, rig_variant
-from anisorotor.sections import FlattedCircle, Rectangle
-from anisorotor.stability import unstable_intervals
+from anisorotor.model.sections import FlattedCircle, Rectangle
+from anisorotor.analysis.eigen_stability import unstable_intervals
 
 STEEL = ["model.shaft='distributed'", "material.density=7850.0"]
 
@@ -105,7 +105,7 @@ def _ross_rotor(rs, n_el, length, diameter, disks, k, E, G, rho):
 
 def test_random_round_rotors_against_ross():
     rs = pytest.importorskip("ross")
-    from anisorotor.io import build_rotor, validate
+    from anisorotor.cases.files import build_rotor, validate
 
     rng = np.random.default_rng(7)
     for _ in range(3):

@@ -37,8 +37,8 @@ def test_docs_build_strict(tmp_path):
     proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=240, check=False)
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-8000:]
     # the API pages are rendered from the docstrings, and the notebook with its stored outputs
-    modal = (site / "api" / "modal.html").read_text(encoding="utf-8")
-    assert 'id="anisorotor.modal.campbell"' in modal
+    modal = (site / "api" / "analysis.modal.html").read_text(encoding="utf-8")
+    assert 'id="anisorotor.analysis.modal.campbell"' in modal
     role = re.compile(r":(?:func|meth|class|mod|attr|data|obj|exc):")
     roles = {p.name: sorted(set(role.findall(p.read_text(encoding="utf-8")))) for p in (site / "api").glob("*.html")}
     left = {k: v for k, v in roles.items() if v}

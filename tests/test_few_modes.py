@@ -13,12 +13,12 @@ from hypothesis import strategies as st
 import scipy.linalg
 
 from anisorotor import Disk, RigidSupport, Rotor, RotorError, ShaftElement, load_case
-from anisorotor.elements import STEEL, FlexibleBearing
+from anisorotor.model.elements import STEEL, FlexibleBearing
 from anisorotor.equations import PeriodicError, assemble, equations, rest_matrices, sparse_equations, to_frame
 from anisorotor.equations.assembly import free_dofs, part_terms
-from anisorotor.few_modes import DENSE_LIMIT, quadratic_modes
-from anisorotor.modal import _sparse_at, campbell, modal
-from anisorotor.sections import Circle
+from anisorotor.numerics.few_modes import DENSE_LIMIT, quadratic_modes
+from anisorotor.analysis.modal import _sparse_at, campbell, modal
+from anisorotor.model.sections import Circle
 
 #: Friswell's example 5.9.1 refined: 121 nodes, 484 coordinates, 968 states (above the dense limit)
 REFINED = ["elements.0.divisions=20", "elements.1.divisions=20", "elements.2.divisions=20",
@@ -170,7 +170,7 @@ def test_identical_parts_turned_once_are_turned_right():
 
 def _dense_rigid_body(elements, bearings) -> bool:
     """The rigid-body check as it was: the smallest eigenvalue of the layout's dense stiffness."""
-    from anisorotor.elements import _TV, _TW, _hermite_stiffness
+    from anisorotor.model.elements import _TV, _TW, _hermite_stiffness
 
     n = 4 * (len(elements) + 1)
     k = np.zeros((n, n))

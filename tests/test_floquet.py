@@ -9,8 +9,8 @@ from scipy.optimize import linear_sum_assignment
 from anisorotor import load_case, modal, natural_frequencies
 from anisorotor.equations import equations
 from anisorotor.cli import main
-from anisorotor.floquet import Floquet, floquet, floquet_chart, floquet_unstable_intervals
-from anisorotor.io import case_builder
+from anisorotor.analysis.floquet import Floquet, floquet, floquet_chart, floquet_unstable_intervals
+from anisorotor.cases.files import case_builder
 from anisorotor.equations import assemble, default_frame, is_time_invariant
 
 

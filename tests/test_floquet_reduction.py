@@ -9,14 +9,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement, load_case
-from anisorotor._floquet_kernels import monodromy
+from anisorotor.numerics.floquet_kernels import monodromy
 from anisorotor.cli import main
 from anisorotor.equations import equations
 from anisorotor.equations.reduction import ModalSpace
-from anisorotor.floquet import PRIOR_LIMIT, Floquet, floquet, floquet_unstable_intervals
-from anisorotor.modal import natural_frequencies
-from anisorotor.sections import FlattedCircle
-from anisorotor.stability import rest_frequencies
+from anisorotor.analysis.floquet import PRIOR_LIMIT, Floquet, floquet, floquet_unstable_intervals
+from anisorotor.analysis.modal import natural_frequencies
+from anisorotor.model.sections import FlattedCircle
+from anisorotor.analysis.modal import rest_frequencies
 
 STEEL = Material(211e9, 7810.0, 81.2e9)
 
@@ -55,7 +55,7 @@ def test_reduced_multiplier_of_a_200_element_rotor_is_one_of_the_unreduced_equat
     reduced dominant multiplier (default reduction, accuracy 1e-6) is a multiplier of the unreduced equations,
     found by the second route, the sparse Hill solver near its exponent, to the accuracy asked for.  It checks
     that the reduced multiplier is the full equations', not that no other is larger."""
-    from anisorotor.hill import hill
+    from anisorotor.analysis.hill import hill
 
     n = 200
     els = [ShaftElement(1.5 / n, FlattedCircle(0.05, 0.04), np.radians(30.0) * i / (n - 1), STEEL) for i in range(n)]
@@ -156,7 +156,7 @@ def test_kernels_and_pieces_agree(monkeypatch):
     for backend in ("numba", "loops", "blas"):
         np.testing.assert_allclose(monodromy(g0, g1, g2, speeds, h, backend), ref, rtol=0, atol=1e-11)
     whole = fq._psi(32, speeds)
-    monkeypatch.setattr(sys.modules["anisorotor.floquet"], "MAX_GRID_BYTES", 3 * 2 * fq.n_state**2 * 8 * 8 * 7)
+    monkeypatch.setattr(sys.modules["anisorotor.analysis.floquet"], "MAX_GRID_BYTES", 3 * 2 * fq.n_state**2 * 8 * 8 * 7)
     assert fq._pieces(32) == 5  # 7 steps a piece
     np.testing.assert_allclose(fq._psi(32, speeds, stream=True), whole, rtol=0, atol=1e-12)
 
@@ -217,7 +217,7 @@ def test_reduced_floquet_chart_has_the_unreduced_cells():
     """A Floquet chart of a periodic rotor above 100 states: its rows reduced by default (a row's grid once
     took the reduced monodromy's eigenvalues, without the modes left out, and the refinement's multipliers did
     not match them: the chart failed), the same cells as unreduced rows, the basis reported."""
-    from anisorotor.floquet import floquet_chart
+    from anisorotor.analysis.floquet import floquet_chart
 
     def build(spacing):
         return _rotor(14, spacing, 1e7, 2e7, 500.0, 0.0, 7, 15.0)

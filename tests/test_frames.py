@@ -10,7 +10,7 @@ from hypothesis import given, settings, strategies as st
 
 from anisorotor import (Damping, Disk, FlexibleBearing, Material, Rectangle, RigidSupport, Rotor, ShaftElement,
                         floquet, modal, natural_frequencies)
-from anisorotor.elements import SKEW
+from anisorotor.model.elements import SKEW
 from anisorotor.equations import assemble, equations, is_time_invariant
 
 STEEL = Material(210e9, 7850.0, 80.8e9)

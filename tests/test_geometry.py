@@ -16,10 +16,10 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from anisorotor import natural_frequencies
-from anisorotor.elements import (Material, ShaftElement, _plane_stiffness, _tapered_plane_stiffness,
+from anisorotor.model.elements import (Material, ShaftElement, _plane_stiffness, _tapered_plane_stiffness,
                                  _tapered_plane_stiffness_shapes, _TW)
-from anisorotor.io import CaseError, build_rotor, dumps_case, rotor_to_dict, validate
-from anisorotor.sections import Annulus, Circle, FlattedCircle
+from anisorotor.cases.files import CaseError, build_rotor, dumps_case, rotor_to_dict, validate
+from anisorotor.model.sections import Annulus, Circle, FlattedCircle
 
 
 def _by_strips(D, d, t):

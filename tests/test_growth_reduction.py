@@ -9,12 +9,12 @@ from hypothesis import strategies as st
 from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement
 from anisorotor.cli import main
 from anisorotor.equations import equations
-from anisorotor.growth_reduction import growth_basis, reduces
-from anisorotor.modal import natural_frequencies
-from anisorotor.response import steady_state
-from anisorotor.scanning import GROWTH_TOL, growing
-from anisorotor.stability import growth_rate, stability_chart, unstable_intervals
-from anisorotor.sections import FlattedCircle
+from anisorotor.reduction.growth import growth_basis, reduces
+from anisorotor.analysis.modal import natural_frequencies
+from anisorotor.analysis.response import steady_state
+from anisorotor.numerics.scanning import GROWTH_TOL, growing
+from anisorotor.analysis.eigen_stability import growth_rate, stability_chart, unstable_intervals
+from anisorotor.model.sections import FlattedCircle
 
 STEEL = Material(211e9, 7810.0, 81.2e9)
 
@@ -136,7 +136,7 @@ def test_reduced_chart_has_the_unreduced_cells():
 
 def test_eigen_growth_in_batches_is_the_whole_stack(monkeypatch):
     """Batches bounded in memory (here one or two state matrices each) give what one stack of every speed does."""
-    import anisorotor.scanning as scanning
+    import anisorotor.numerics.scanning as scanning
 
     eq = equations(_rotor(6, 0.04, 1e7, 500.0, 10.0, 3, 15.0))
     speeds = np.linspace(0.0, 400.0, 7)

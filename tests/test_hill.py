@@ -6,10 +6,10 @@ from hypothesis import given, settings, strategies as st
 
 from anisorotor import Disk, FlexibleBearing, Material, Rectangle, Rotor, ShaftElement, load_case
 from anisorotor.equations import time_invariant_frame
-from anisorotor.floquet import floquet
-from anisorotor.hill import HillSystem, hill
-from anisorotor.io import list_cases
-from anisorotor.modal import natural_frequencies
+from anisorotor.analysis.floquet import floquet
+from anisorotor.analysis.hill import HillSystem, hill
+from anisorotor.cases.files import list_cases
+from anisorotor.analysis.modal import natural_frequencies
 
 
 def _exponent_error(h, f):

@@ -1,4 +1,5 @@
-"""Newmark's average acceleration on the full sparse equations (anisorotor.implicit, simulate(method="newmark")):
+"""Newmark's average acceleration on the full sparse equations (anisorotor.timedomain.implicit,
+simulate(method="newmark")):
 against the package's explicit RK4 on the unreduced equations (an independent route: condensed dense
 equations, packed kernels, a step of the fastest mode), at constant speed, in a run-up, on random rotors;
 its estimate against its true error; the stops; the default above 100 states; the refusals."""
@@ -11,13 +12,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from anisorotor import load_case, simulate
-from anisorotor.implicit import FullModel
+from anisorotor.timedomain.implicit import FullModel
 
 
 def _flatted(n, kz, ky, disk_at=(1, 2, 3), ecc=1e-5, damping=500.0):
     """A 1.5 m flatted distributed shaft on anisotropic damped bearings (benchmarks/large_periodic.py, smaller)."""
     from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement
-    from anisorotor.sections import FlattedCircle
+    from anisorotor.model.sections import FlattedCircle
 
     mat = Material(211e9, 7810.0, 81.2e9)
     els = [ShaftElement(1.5 / n, FlattedCircle(0.05, 0.04), 0.0, mat) for _ in range(n)]

@@ -6,10 +6,10 @@ from hypothesis import given, settings, strategies as st
 
 from anisorotor import (Circle, Disk, Rectangle, RigidSupport, Rotor, ShaftElement, load_case, modal,
                         unstable_intervals)
-from anisorotor.elements import Material
+from anisorotor.model.elements import Material
 from anisorotor.equations import external_damping_coefficient
-from anisorotor.modal import natural_frequencies
-from anisorotor.sections import FlattedCircle, GeneralSection, rotated_moments
+from anisorotor.analysis.modal import natural_frequencies
+from anisorotor.model.sections import FlattedCircle, GeneralSection, rotated_moments
 
 
 def test_undamped_round_shaft_is_never_unstable():

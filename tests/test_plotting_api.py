@@ -9,9 +9,9 @@ import pytest
 from matplotlib.figure import Figure
 
 from anisorotor import load_case
-from anisorotor.modal import campbell
-from anisorotor.plotting import plot_campbell, plot_modes, plot_rotor
-from anisorotor.stability import unstable_intervals
+from anisorotor.analysis.modal import campbell
+from anisorotor.plotting.modal import plot_campbell, plot_modes, plot_rotor
+from anisorotor.analysis.eigen_stability import unstable_intervals
 
 
 @pytest.fixture

@@ -10,7 +10,7 @@ import types
 
 import pytest
 
-from anisorotor.data import reference_rows
+from anisorotor.cases.data import reference_rows
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
 

@@ -7,9 +7,9 @@ import pytest
 
 from anisorotor import load_case, simulate
 from anisorotor.cli import main
-from anisorotor.io import build_rotor, validate
-from anisorotor.response import steady_state
-from anisorotor.simulate import harmonic_response
+from anisorotor.cases.files import build_rotor, validate
+from anisorotor.analysis.response import steady_state
+from anisorotor.timedomain.simulate import harmonic_response
 
 DAMPED = ["damping.external_ratio=0.05"]
 
@@ -139,8 +139,8 @@ LARGE = ['model.shaft="distributed"', "material.density=7800", "elements.0.divis
 def test_sparse_harmonic_balance_equals_the_hill_blocks():
     """Two routes to one balance: sparse Fourier parts of the exact phase parts against the sampled Hill blocks."""
     from anisorotor.equations import as_equations
-    from anisorotor.hill import HillSystem
-    from anisorotor.response import harmonic_balance
+    from anisorotor.analysis.hill import HillSystem
+    from anisorotor.analysis.response import harmonic_balance
 
     eq = as_equations(load_case("flexible3-mu03", LARGE[:2]), "rotating")
     sh, hs = HillSystem(eq), HillSystem(eq, exact=False)

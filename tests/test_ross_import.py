@@ -1,4 +1,4 @@
-"""ROSS rotors brought in (anisorotor.ross_import, `anisorotor import-ross`), checked against ROSS itself.
+"""ROSS rotors brought in (anisorotor.cases.ross, `anisorotor import-ross`), checked against ROSS itself.
 
 Held-out rotors (tools/ross_models.py: hollow and tapered shafts of two materials, disks, cross-coupled
 journal bearings tabulated over speed, a cross-coupled seal) are built and saved by ROSS 2.3 at test
@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from anisorotor.cli import main
-from anisorotor.io import load_case
+from anisorotor.cases.files import load_case
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data"
@@ -79,7 +79,7 @@ def test_interpolation_is_rosss_own(tmp_path):
     # the coefficients the importer evaluates are ROSS's own interpolants (2.3: UnivariateSpline on 5 points;
     # 3.1: PCHIP), compared with the installed ROSS's bearing evaluated synchronously
     rs = pytest.importorskip("ross")
-    from anisorotor.ross_import import read_ross, ross_coefficient
+    from anisorotor.cases.ross import read_ross, ross_coefficient
 
     rotor = ross_models.build_rotor(rs, 1)
     rotor.save(tmp_path / "r.toml")

@@ -6,8 +6,8 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from anisorotor.equations import time_invariant_frame
 from anisorotor import (Circle, Damping, Disk, Ellipse, FlattedCircle, GeneralSection, Rectangle, RigidSupport,
                         Rotor, ShaftElement, list_cases, load_case, modal, save_case)
-from anisorotor.elements import FlexibleBearing, Material
-from anisorotor.io import rotor_to_dict
+from anisorotor.model.elements import FlexibleBearing, Material
+from anisorotor.cases.files import rotor_to_dict
 
 
 def _same(a: Rotor, b: Rotor, speed=123.0):

@@ -10,10 +10,10 @@ import pytest
 from anisorotor import load_case, natural_frequencies
 from anisorotor.equations import equations
 from anisorotor.cli import main
-from anisorotor.modal import modal
-from anisorotor.simulate import compile_model, harmonic_response, simulate
-from anisorotor.spectral import spectral_map
-from anisorotor.stability import unstable_intervals
+from anisorotor.analysis.modal import modal
+from anisorotor.timedomain.simulate import compile_model, harmonic_response, simulate
+from anisorotor.timedomain.spectral import spectral_map
+from anisorotor.analysis.eigen_stability import unstable_intervals
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -340,7 +340,7 @@ def test_rig_free_run_up_passes_the_limit_when_the_eigenvalues_say(method):
     along the sweep)."""
     from scipy.integrate import cumulative_trapezoid
 
-    from anisorotor.stability import growth_rate
+    from anisorotor.analysis.eigen_stability import growth_rate
 
     rotor = load_case("test-rig")
     w0, alpha, limit, r0 = 58.0 * HZ, 4.71, 1.5e-3, 1e-8
@@ -365,7 +365,7 @@ def test_rig_free_run_up_passes_the_limit_when_the_eigenvalues_say(method):
 def _flatted(n, kz, ky, disk_at=(1, 2, 3), ecc=1e-5):
     """A 1.5 m flatted distributed shaft on anisotropic damped bearings (benchmarks/large_periodic.py, smaller)."""
     from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement
-    from anisorotor.sections import FlattedCircle
+    from anisorotor.model.sections import FlattedCircle
 
     mat = Material(211e9, 7810.0, 81.2e9)
     els = [ShaftElement(1.5 / n, FlattedCircle(0.05, 0.04), 0.0, mat) for _ in range(n)]

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from anisorotor import floquet_chart, floquet_unstable_intervals, load_case, stability_chart
 from anisorotor.cli import main
-from anisorotor.io import case_builder
+from anisorotor.cases.files import case_builder
 from anisorotor.sweeps import chart, local_client, monte_carlo, open_sweep, plane, run_sweep, sweep
 from anisorotor.sweeps.store import chunk_runs
 

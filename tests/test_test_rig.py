@@ -5,7 +5,7 @@ import pytest
 
 from anisorotor import load_case, unstable_intervals
 from anisorotor.equations import equations
-from anisorotor.stability import growth_rate
+from anisorotor.analysis.eigen_stability import growth_rate
 
 HZ = 2 * np.pi
 

@@ -7,10 +7,10 @@ import pytest
 
 from anisorotor import load_case
 from anisorotor.cli import main
-from anisorotor.floquet import Floquet, floquet, floquet_chart, floquet_unstable_intervals
-from anisorotor.io import case_builder
-from anisorotor.modal import natural_frequencies
-from anisorotor.tongues import cell_flags, refine_scan
+from anisorotor.analysis.floquet import Floquet, floquet, floquet_chart, floquet_unstable_intervals
+from anisorotor.cases.files import case_builder
+from anisorotor.analysis.modal import natural_frequencies
+from anisorotor.analysis.tongues import cell_flags, refine_scan
 
 W1 = natural_frequencies(load_case("flexible3-mu03"))[0]
 

@@ -1,10 +1,10 @@
 """A griffe extension for the documentation build: Sphinx roles in docstrings become cross-references.
 
 The package's docstrings are numpydoc and name other objects with Sphinx roles
-(``:func:`equations```, ``:class:`~anisorotor.damping.Damping```, ``:mod:`.frames```), which
+(``:func:`equations```, ``:class:`~anisorotor.model.damping.Damping```, ``:mod:`.frames```), which
 mkdocstrings-python would print as they are.  Each role is resolved here the way Sphinx would (a dotted
 path, a name relative to the current package, or a name in the scope of the documented object, its
-imports included) and becomes a mkdocs-autorefs link (``[`Damping`][anisorotor.damping.Damping]``)
+imports included) and becomes a mkdocs-autorefs link (``[`Damping`][anisorotor.model.damping.Damping]``)
 when its target is rendered in the site; otherwise (a private module, the plotting or report modules,
 an undocumented attribute, an outside library) it becomes plain code, so that ``mkdocs build --strict``
 never meets a link without a target.  A ``~`` shows the last component only, as in Sphinx.
@@ -21,13 +21,15 @@ import griffe
 ROLE = re.compile(r":(?:py:)?(func|meth|class|mod|attr|data|obj|exc|const):`(~?)([^`<]+?)`")
 
 #: the modules the site renders (docs/api/*.md); a link goes only to an object rendered on one of them
-RENDERED = {"anisorotor", "anisorotor.equations", "anisorotor.elements", "anisorotor.sections",
-            "anisorotor.rotor", "anisorotor.options", "anisorotor.damping", "anisorotor.modal",
-            "anisorotor.stability", "anisorotor.floquet", "anisorotor.scanning", "anisorotor.simulate",
-            "anisorotor.spectral", "anisorotor.io", "anisorotor.plotting", "anisorotor.plotting_floquet",
-            "anisorotor.plotting_time"} | {
+RENDERED = {"anisorotor", "anisorotor.equations", "anisorotor.model.elements", "anisorotor.model.sections",
+            "anisorotor.model.rotor", "anisorotor.model.options", "anisorotor.model.damping",
+            "anisorotor.analysis.modal", "anisorotor.analysis.eigen_stability", "anisorotor.analysis.floquet",
+            "anisorotor.analysis.stability", "anisorotor.analysis.stability_results",
+            "anisorotor.numerics.scanning", "anisorotor.timedomain.simulate", "anisorotor.timedomain.spectral",
+            "anisorotor.cases.files", "anisorotor.plotting.modal", "anisorotor.plotting.floquet",
+            "anisorotor.plotting.time_domain"} | {
     f"anisorotor.equations.{m}" for m in ("assembly", "frames", "damping", "reduction", "system", "periodic",
-                                          "pipeline")}
+                                          "pipeline", "protocol")}
 #: pages that show the module's docstring only (``members: false``): nothing of theirs but the module
 DOCSTRING_ONLY = {"anisorotor", "anisorotor.equations"}
 

@@ -40,7 +40,7 @@ def server_token(host: str, token: str | None) -> tuple[str | None, bool]:
 
 def create_app(token: str | None = None, local: bool = True):
     """The Starlette application (see :mod:`anisorotor.app.server`)."""
-    from .server import create_app as _create
+    from anisorotor.app.server import create_app as _create
 
     return _create(token, local)
 

@@ -1,5 +1,5 @@
 """The analyses the page offers: each takes the raw case and the form's parameters, checks them as the
-command line checks its options (the same limits, from :mod:`anisorotor.frontend`), and returns
+command line checks its options (the same limits, from :mod:`anisorotor.cases.requests`), and returns
 ``work(progress) -> (results, view)`` for a worker: the library's result objects (for the downloads)
 and the plain data the page draws (:mod:`anisorotor.app.views`).
 
@@ -13,11 +13,11 @@ import math
 
 import numpy as np
 
-from ..frontend import RequestError, check_chart_size, count, finite_speed, positive, stability_scan
-from ..frontend import chart as stability_or_floquet_chart
-from ..io import raw_builder
-from . import views
-from .cases import LABEL, rotor_of, without_nulls
+from anisorotor.analysis.stability import as_method, chart, stability
+from anisorotor.cases.requests import RequestError, check_chart_size, count, finite_speed, positive
+from anisorotor.cases.files import raw_builder
+from anisorotor.app import views
+from anisorotor.app.cases import LABEL, rotor_of, without_nulls
 
 FRAMES = ("auto", "rotating", "fixed")
 METHODS = ("auto", "eigen", "floquet")
@@ -92,7 +92,7 @@ def speed_range(params: dict) -> tuple[float, float]:
 
 # ----------------------------------------------------------------- the analyses
 def modal_job(raw: dict, params: dict):
-    from ..modal import modal
+    from anisorotor.analysis.modal import modal
 
     speed = finite_speed(number(params, "speed", 0.0), "speed")
     fr = frame(params)
@@ -106,7 +106,7 @@ def modal_job(raw: dict, params: dict):
 
 
 def campbell_job(raw: dict, params: dict):
-    from ..modal import campbell
+    from anisorotor.analysis.modal import campbell
 
     lo, hi = speed_range(params)
     steps = count(integer(params, "steps", 101), "steps", 2, 100_000)  # the command line's --steps
@@ -120,15 +120,24 @@ def campbell_job(raw: dict, params: dict):
     return work
 
 
+def stability_method(method: str, rotors, **options):
+    """The stability method of a request (``auto`` resolved for ``rotors``), a refusal as a field error."""
+    try:
+        return as_method(method, rotors, **options)
+    except ValueError as exc:
+        raise RequestError(str(exc)) from None
+
+
 def stability_job(raw: dict, params: dict):
     lo, hi = speed_range(params)
     grid = None if optional_number(params, "grid") is None else count(integer(params, "grid"), "grid", 3, 1_000_000)
     method = choice(params, "method", METHODS, "auto")
     fr = frame(params)
     rotor = rotor_of(raw)
+    chosen = stability_method(method, [rotor], grid=grid)
 
     def work(progress):
-        res = stability_scan(rotor, lo, hi, method, grid, fr, progress=progress)
+        res = stability(rotor, lo, hi, chosen, frame=fr, progress=progress)
         return {"stability": res}, views.stability_view(res)
 
     return work
@@ -150,17 +159,17 @@ def chart_job(raw: dict, params: dict, method: str | None = None):
     method = method or choice(params, "method", METHODS, "auto")
     build = raw_builder(without_nulls(raw), key, LABEL)
     build(values[0])  # the key checked with the first value: one clear message if it is wrong
+    chosen = stability_method(method, (build(v) for v in values) if method == "auto" else ())
 
     def work(progress):
-        res = stability_or_floquet_chart(build, key, values, np.linspace(lo, hi, steps), normalized=normalized,
-                                         method=method, progress=progress)
+        res = chart(build, key, values, np.linspace(lo, hi, steps), chosen, normalized=normalized, progress=progress)
         return {"chart": res}, views.chart_view(res)
 
     return work
 
 
 def floquet_job(raw: dict, params: dict):
-    from ..floquet import floquet
+    from anisorotor.analysis.floquet import floquet
 
     speed = finite_speed(number(params, "speed"), "speed", positive=True)
     accuracy = positive(number(params, "accuracy", 1e-8), "accuracy")
@@ -196,7 +205,8 @@ def simulation_job(raw: dict, params: dict):
         raise RequestError(f"disk: the case has {len(rotor.disks)} disk(s), got {disk}")
 
     def work(progress):
-        from ..simulate import simulate  # refuses a run of too many steps (its own budget), naming the key
+        # simulate refuses a run of too many steps (its own budget), naming the key
+        from anisorotor.timedomain.simulate import simulate
 
         res = simulate(rotor, limit=limit, progress=progress, **kw)
         return views.simulation_results(res, disk % len(rotor.disks), mode)
@@ -218,7 +228,7 @@ def response_speeds(params: dict) -> np.ndarray:
     >>> response_speeds({"speed": "60", "from": "10"})
     Traceback (most recent call last):
     ...
-    anisorotor.frontend.RequestError: speed: give one speed or a sweep (from, to, steps), not both
+    anisorotor.cases.requests.RequestError: speed: give one speed or a sweep (from, to, steps), not both
     """
     sweep = [k for k in ("from", "to", "steps") if given(params, k)]
     if not given(params, "mode") and given(params, "speed") and sweep:
@@ -234,12 +244,12 @@ def response_speeds(params: dict) -> np.ndarray:
 
 
 def response_job(raw: dict, params: dict):
-    """The periodic steady state of the disks (:func:`anisorotor.response.steady_state`), as ``anisorotor
+    """The periodic steady state of the disks (:func:`anisorotor.analysis.response.steady_state`), as ``anisorotor
     response``: the speeds of :func:`response_speeds`, ``orders`` (0..N reported, default 3, at most 64),
     ``harmonics`` (the truncation H, 1 to 512; empty: doubled until converged), and ``gravity`` and
     ``unbalance`` (the loads, both on by default; ``gravity`` off is ``--no-gravity``).
     """
-    from ..response import steady_state
+    from anisorotor.analysis.response import steady_state
 
     speeds = response_speeds(params)
     orders = count(integer(params, "orders", 3), "orders", 0, 64)

@@ -1,10 +1,10 @@
 """The case on screen: opened from the built-in cases, uploaded as TOML, or started empty; checked by the
-case schema of :mod:`anisorotor.io` (the command line's), drawn, and written back as TOML.
+case schema of :mod:`anisorotor.cases.files` (the command line's), drawn, and written back as TOML.
 
 The page keeps the case as the raw dictionary that a TOML file parses to (what ``--set`` edits on the
 command line); every check and every analysis builds the rotor from it with
-:func:`anisorotor.io.validate` and :func:`anisorotor.io.build_rotor`, the two steps of
-:func:`anisorotor.io.load_case`, so that the numbers are the command line's.
+:func:`anisorotor.cases.files.validate` and :func:`anisorotor.cases.files.build_rotor`, the two steps of
+:func:`anisorotor.cases.files.load_case`, so that the numbers are the command line's.
 """
 
 from __future__ import annotations
@@ -15,10 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from ..io import (_SECTION_KEYS, CaseError, SectionSpec, build_rotor, builtin_text, dumps_case, list_cases,
-                  loads_raw, validate)
-from ..frontend import rest_frequencies
-from .render import figure_bytes
+from anisorotor.cases.files import (_SECTION_KEYS, CaseError, SectionSpec, build_rotor, builtin_text, dumps_case,
+                                    list_cases, loads_raw, validate)
+from anisorotor.analysis.modal import rest_frequency_summary
+from anisorotor.app.render import figure_bytes
 
 #: the largest TOML upload, bytes (the built-in cases are 1 to 3 kB)
 MAX_UPLOAD_BYTES = 256 * 1024
@@ -80,7 +80,7 @@ def field_error(exc: Exception) -> dict:
 
 def check(raw):
     """What the page shows of a case as it is edited: valid or the first schema error, the rotor sketch
-    (PNG, the library's :func:`~anisorotor.plotting.plot_rotor`), each section drawn with mu_W, a summary.
+    (PNG, the library's :func:`~anisorotor.plotting.modal.plot_rotor`), each section drawn with mu_W, a summary.
     """
     out = {"ok": False, "error": None, "sections": sections_view(raw), "sketch": None, "summary": None}
     try:
@@ -88,11 +88,11 @@ def check(raw):
     except (CaseError, ValueError) as exc:
         out["error"] = field_error(exc)
         return out
-    from ..plotting import plot_rotor
+    from anisorotor.plotting.modal import plot_rotor
 
     out["ok"] = True
     out["sketch"] = "data:image/png;base64," + base64.b64encode(figure_bytes(lambda: plot_rotor(rotor), "png")).decode()
-    wn, note = rest_frequencies(rotor)
+    wn, note = rest_frequency_summary(rotor)
     out["summary"] = {"name": rotor.name, "total_length": rotor.total_length, "elements": len(rotor.elements),
                       "disks": len(rotor.disks), "bearings": len(rotor.bearings), "nodes": len(rotor.node_positions),
                       "natural_frequencies": wn[:6], **({"note": note} if note else {})}
@@ -162,7 +162,7 @@ def typed(raw: dict) -> dict:
     >>> typed({"gravity": 0, "material": {"young_modulus": 210000000000}, "elements": [{"length": 1}]})
     {'gravity': 0.0, 'material': {'young_modulus': 210000000000.0}, 'elements': [{'length': 1.0}]}
     """
-    from .schema import TABLES, fields
+    from anisorotor.app.schema import TABLES, fields
 
     def fix(obj, model):
         if not isinstance(obj, dict):

@@ -12,7 +12,7 @@ import os
 import tempfile
 import threading
 
-from ..frontend import write_dataset
+from anisorotor.cases.requests import write_dataset
 
 _LOCK = threading.Lock()
 

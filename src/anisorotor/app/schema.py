@@ -1,4 +1,4 @@
-"""The forms of the case editor, read off the case schema of :mod:`anisorotor.io` (its pydantic models):
+"""The forms of the case editor, read off the case schema of :mod:`anisorotor.cases.files` (its pydantic models):
 one field per key, with its kind (number, whole number, text, choice, true/false), choices, default and
 unit (the units of ``docs/case-files.md``). A key the schema gains appears in the forms by itself.
 """
@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import typing
 
-from ..io import (BearingSpec, CaseSpec, CrackSpec, DampingSpec, DiskSpec, ElementSpec, MaterialSpec, ModelSpec,
-                  PointMassSpec, SectionSpec)
+from anisorotor.cases.files import (BearingSpec, CaseSpec, CrackSpec, DampingSpec, DiskSpec, ElementSpec, MaterialSpec,
+                                    ModelSpec, PointMassSpec, SectionSpec)
 
 #: units of the case keys (docs/case-files.md)
 UNITS = {

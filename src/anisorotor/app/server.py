@@ -2,7 +2,7 @@
 ``static/``, the plots Plotly.js from the installed ``plotly`` package, nothing from outside).
 
 Safety, as the command line's: nothing typed is a path (a built-in case is opened by its name from
-:func:`anisorotor.io.list_cases`, files are served from a fixed list), uploads are size-limited and
+:func:`anisorotor.cases.files.list_cases`, files are served from a fixed list), uploads are size-limited and
 parsed as TOML only, parameters are read as numbers or compared with lists of choices, nothing is
 evaluated; requests outside the command line's limits are refused with its messages. Requests must
 come from the page itself (JSON bodies, same origin, a local host name when bound to localhost), and
@@ -21,15 +21,15 @@ from starlette.requests import Request
 from starlette.responses import JSONResponse, RedirectResponse, Response
 from starlette.routing import Route
 
-from .. import __version__
-from ..frontend import plain
-from ..io import CaseError
-from ..rotor import RotorError
-from . import cases
-from .analyses import ANALYSES, prepare
-from .jobs import JobError, JobManager
-from .render import MEDIA, result_bytes
-from .schema import schema
+from anisorotor import __version__
+from anisorotor.cases.requests import plain
+from anisorotor.cases.files import CaseError
+from anisorotor.model.rotor import RotorError
+from anisorotor.app import cases
+from anisorotor.app.analyses import ANALYSES, prepare
+from anisorotor.app.jobs import JobError, JobManager
+from anisorotor.app.render import MEDIA, result_bytes
+from anisorotor.app.schema import schema
 
 #: the largest request body, bytes: a case (the upload limit) with room for the JSON around it
 MAX_BODY = 4 * cases.MAX_UPLOAD_BYTES

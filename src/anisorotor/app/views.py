@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..frontend import plain
+from anisorotor.cases.requests import plain
 
 #: the most points of one trace sent to the browser
 MAX_POINTS = 4000
@@ -136,7 +136,7 @@ def simulation_results(res, disk: int, mode: str):
     """(results, view) of a simulation: the run, its orbit and its spectrum (a constant-speed run's amplitude
     spectrum of z over its last three quarters; a run-up's spectrogram).
     """
-    from ..spectral import amplitude_spectrum, spectrogram
+    from anisorotor.timedomain.spectral import amplitude_spectrum, spectrogram
 
     t = res.time[0]
     ok = np.isfinite(t)
@@ -205,7 +205,7 @@ def unstable_runs(speeds, stable) -> list:
 
 def _bode(res) -> dict:
     """One-sided amplitude of every order against speed, one panel per disk: z solid, y dashed."""
-    from ..simulate import one_sided
+    from anisorotor.timedomain.simulate import one_sided
 
     n = len(res.nodes)
     few = res.speeds.size < 30

@@ -55,7 +55,7 @@ class OneLineParser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(prog="anisorotor",
                            description="Dynamics of anisotropic rotors (Malta 2009 and beyond).")
-    from .. import __version__
+    from anisorotor import __version__
 
     parser.add_argument("--version", action="version", version=f"anisorotor {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
@@ -70,8 +70,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     import numpy as np
 
-    from ..io import CaseError
-    from ..rotor import RotorError
+    from anisorotor.cases.files import CaseError
+    from anisorotor.model.rotor import RotorError
 
     parser = build_parser()
     args = parser.parse_args(argv)

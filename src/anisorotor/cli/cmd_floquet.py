@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 
-from . import UsageError
-from .common import check_out_path, check_plot_path, print_json, rotor_from_args, write_outputs
+from anisorotor.cli import UsageError
+from anisorotor.cli.common import check_out_path, check_plot_path, print_json, rotor_from_args, write_outputs
 
 #: multipliers printed (the largest); all of them where there are at most twice as many
 SHOWN = 24
@@ -30,7 +30,7 @@ def register(sub, common):
 
 
 def cmd_floquet(args):
-    from ..floquet import floquet
+    from anisorotor.analysis.floquet import floquet
 
     if not math.isfinite(args.speed) or args.speed <= 0:
         raise UsageError(f"--speed: Floquet analysis needs a finite speed > 0 rad/s, got {args.speed}")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import sys
 
-from . import UsageError
+from anisorotor.cli import UsageError
 
 
 def register(sub, common):
@@ -21,8 +21,8 @@ def register(sub, common):
 
 
 def cmd_import_ross(args):
-    from ..io import dumps_case
-    from ..ross_import import import_ross
+    from anisorotor.cases.files import dumps_case
+    from anisorotor.cases.ross import import_ross
 
     if args.speed is not None and not math.isfinite(args.speed):
         raise UsageError(f"--speed: must be a finite number, got {args.speed}")

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..frontend import chart, check_chart_size, parse_vary, rest_frequencies, stability_scan, wants_floquet
-from ..io import list_cases, load_raw
-from . import QUIET, UsageError
-from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, save_figure,
-                     speed_range, write_dataset, write_outputs)
+from anisorotor.analysis.modal import rest_frequency_summary
+from anisorotor.analysis.stability import as_method, chart, stability
+from anisorotor.cases.requests import check_chart_size, parse_vary
+from anisorotor.numerics.progress import Progress
+from anisorotor.cases.files import list_cases, load_raw
+from anisorotor.cli import QUIET, UsageError
+from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args,
+                                   save_figure, speed_range, write_dataset, write_outputs)
 
 
 def register(sub, common):
@@ -99,18 +102,18 @@ def cmd_cases(args):
 
 
 def cmd_show(args):
-    from ..io import _resolve
+    from anisorotor.cases.files import _resolve
 
     _, text = _resolve(args.case)
     print(text, end="" if text.endswith("\n") else "\n")
 
 
 def cmd_check(args):
-    from ..elements import FlexibleBearing
+    from anisorotor.model.elements import FlexibleBearing
 
     rotor = rotor_from_args(args)
     label, raw = load_raw(args.case)
-    wn, note = rest_frequencies(rotor)
+    wn, note = rest_frequency_summary(rotor)
     pos = rotor.node_positions
     if args.json:
         print_json({"name": rotor.name, "elements": len(rotor.elements), "disks": len(rotor.disks),
@@ -179,7 +182,7 @@ def _few_modes_args(args) -> dict:
 
 
 def cmd_modal(args):
-    from ..modal import modal
+    from anisorotor.analysis.modal import modal
 
     finite_speed(args.speed, "--speed")
     check_out_path(args.out)
@@ -209,20 +212,15 @@ def cmd_modal(args):
 
 
 def cmd_stability(args):
-    from ..progress import Progress
-
     lo, hi = speed_range(args)
     check_plot_path(args.plot)
     check_out_path(args.out)
     if args.grid is not None:
         count(args.grid, "--grid", 3, 1_000_000)
     rotor = rotor_from_args(args)
-    periodic = wants_floquet(rotor, args.method)
-    if args.reduce is False and periodic and args.method == "hill":
-        raise UsageError("--no-reduce: Hill's method does not reduce; the Floquet and eigenvalue scans do")
-    progress = Progress("hill" if args.method == "hill" else "floquet", args.quiet) if periodic else None
-    res = stability_scan(rotor, lo, hi, args.method, args.grid, args.frame, progress=progress,
-                         resolution=_resolution(args, periodic), reduce=args.reduce)
+    method = _method(args, [rotor], grid=args.grid)
+    progress = Progress(method.name, args.quiet) if method.name != "eigen" else None
+    res = stability(rotor, lo, hi, method, frame=args.frame, progress=progress)
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
@@ -237,41 +235,42 @@ def cmd_stability(args):
         units = (f"  ({a / res.natural_frequencies[0]:.4f} .. {b / res.natural_frequencies[0]:.4f} omega_1)"
                  if len(res.natural_frequencies) else "")
         print(f"unstable {a:.6g} .. {b:.6g} rad/s{units}")
-    scan = res.extra.get("scan")
-    if scan:
-        print(f"scan: {scan['points']} speeds ({scan['grid_points']} on the grid, the rest where the multipliers "
-              f"change structure); no stable gap or unstable region wider than {scan['resolution']:.3g} rad/s "
-              f"({scan['resolution_omega1']:.2g} omega_1) is missed")
-    red = res.extra.get("reduction")
-    if red and res.method == "eigen":
-        print(f"reduced: {red['basis']} of {red['full']} coordinates (modes and static vectors), the other modes "
-              f"estimated one or two at a time; estimated error of max Re(lambda) {red['estimate']:.1e} 1/s, checked "
-              f"against the unreduced equations at {red['checked_speeds']} speeds and every boundary (--no-reduce: "
+    if res.scan is not None:
+        s = res.scan
+        print(f"scan: {s.points} speeds ({s.grid_points} on the grid, the rest where the multipliers change "
+              f"structure); no stable gap or unstable region wider than {s.resolution:.3g} rad/s "
+              f"({s.resolution_omega1:.2g} omega_1) is missed")
+    red = res.reduction
+    if red is not None and res.method == "eigen":
+        print(f"reduced: {red.basis} of {red.full} coordinates (modes and static vectors), the other modes "
+              f"estimated one or two at a time; estimated error of max Re(lambda) {red.estimate:.1e} 1/s, checked "
+              f"against the unreduced equations at {red.checked_speeds} speeds and every boundary (--no-reduce: "
               "none)")
-    elif red:
-        checked = (f", and within {red['checked']:.1e} of the unreduced equations' multiplier nearest it at "
-                   f"{red['checked_speeds']} speeds, every boundary among them" if "checked" in red else "")
-        print(f"reduced: at most {red['basis']} coordinates (modes and static vectors), the other modes estimated "
-              f"one at a time; spectral radius within {red['estimate']:.1e} of the next smaller basis{checked} "
+    elif red is not None:
+        checked = (f", and within {red.checked:.1e} of the unreduced equations' multiplier nearest it at "
+                   f"{red.checked_speeds} speeds, every boundary among them" if red.checked is not None else "")
+        print(f"reduced: at most {red.basis} coordinates (modes and static vectors), the other modes estimated "
+              f"one at a time; spectral radius within {red.estimate:.1e} of the next smaller basis{checked} "
               "(--no-reduce: none)")
 
 
-def _resolution(args, periodic: bool) -> float:
-    """``--resolution`` (omega_1) for a Floquet or Hill scan; refused for an eigenvalue scan, which has none."""
-    from ..tongues import RESOLUTION
+#: the command-line option of each method option, for the refusals of :func:`anisorotor.analysis.stability.as_method`
+FLAGS = {"grid": "--grid", "resolution": "--resolution", "reduce": "--no-reduce", "method": "--method"}
 
-    if args.resolution is None:
-        return RESOLUTION
-    if not periodic:
-        raise UsageError("--resolution: only the Floquet and Hill scans of periodic rotors refine by it; this "
-                         "scan uses eigenvalues (use --method floquet or hill)")
-    if not (np.isfinite(args.resolution) and args.resolution > 0):
-        raise UsageError(f"--resolution: must be a positive number (omega_1), got {args.resolution}")
-    return float(args.resolution)
+
+def _method(args, rotors, **options):
+    """The stability method that ``--method`` and its options name (``auto`` resolved for ``rotors``), each
+    refusal naming its command-line option.
+    """
+    try:
+        return as_method(args.method, rotors, resolution=args.resolution, reduce=args.reduce, **options)
+    except ValueError as exc:
+        key, _, why = str(exc).partition(": ")
+        raise UsageError(f"{FLAGS.get(key, key)}: {why}") from None
 
 
 def cmd_campbell(args):
-    from ..modal import campbell
+    from anisorotor.analysis.modal import campbell
 
     lo, hi = speed_range(args)
     check_plot_path(args.plot)
@@ -289,9 +288,7 @@ def cmd_campbell(args):
 
 
 def cmd_chart(args):
-    from ..io import case_builder
-    from ..progress import Progress
-
+    from anisorotor.cases.files import case_builder
     key, values = parse_vary(args.vary)
     lo, hi = speed_range(args)
     check_plot_path(args.plot)
@@ -302,14 +299,9 @@ def cmd_chart(args):
     build = case_builder(args.case, key, args.overrides)
     build(values[0])  # validates the key with the first value: one clear line if it is wrong
     speeds = np.linspace(lo, hi, args.steps)
-    progress = Progress("chart", args.quiet)
-    # whether the chart is periodic matters only to refuse --resolution on an eigenvalue chart; chart() decides
-    # the route itself, so every value's rotor is built twice only when --resolution is given
-    periodic = args.resolution is None or any(wants_floquet(build(v), args.method) for v in values)
-    if args.reduce is False and args.method == "hill":
-        raise UsageError("--no-reduce: Hill's method does not reduce; the Floquet and eigenvalue charts do")
-    res = chart(build, key, values, speeds, normalized=args.normalized, method=args.method, progress=progress,
-                resolution=_resolution(args, periodic), reduce=args.reduce)
+    method = _method(args, (build(v) for v in values) if args.method == "auto" else ())
+    res = chart(build, key, values, speeds, method, normalized=args.normalized,
+                progress=Progress("chart", args.quiet))
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())

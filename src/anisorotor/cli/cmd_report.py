@@ -5,8 +5,8 @@ from __future__ import annotations
 import sys
 import time
 
-from . import QUIET
-from .common import check_plot_path, rotor_from_args, save_figure
+from anisorotor.cli import QUIET
+from anisorotor.cli.common import check_plot_path, rotor_from_args, save_figure
 
 
 def register(sub, common):
@@ -24,8 +24,8 @@ def register(sub, common):
 
 def cmd_reproduce(args):
     """Build the report; exit status 1, with one line on stderr naming them, when sections failed."""
-    from ..progress import Progress
-    from ..report.build import SectionsFailed, build_report
+    from anisorotor.numerics.progress import Progress
+    from anisorotor.report.build import SectionsFailed, build_report
 
     t0 = time.perf_counter()
     try:
@@ -39,7 +39,7 @@ def cmd_reproduce(args):
 
 
 def cmd_draw(args):
-    from ..plotting import plot_rotor
+    from anisorotor.plotting.modal import plot_rotor
 
     check_plot_path(args.plot)
     save_figure(plot_rotor(rotor_from_args(args)), args.plot)

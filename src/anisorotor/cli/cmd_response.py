@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import QUIET, UsageError
-from .common import check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, save_figure
+from anisorotor.cli import QUIET, UsageError
+from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args,
+                                   save_figure)
 
 KINDS = ("bode", "polar", "orbit")
 
@@ -50,8 +51,8 @@ def _speeds(args) -> np.ndarray:
 
 
 def cmd_response(args):
-    from ..progress import Progress
-    from ..response import steady_state
+    from anisorotor.numerics.progress import Progress
+    from anisorotor.analysis.response import steady_state
 
     speeds = _speeds(args)
     count(args.orders, "--orders", 0, 64)
@@ -72,7 +73,7 @@ def cmd_response(args):
     if args.plot:
         save_figure(res.plot(kind=args.kind, node=args.node), args.plot)
     if args.out:
-        from .common import write_dataset
+        from anisorotor.cli.common import write_dataset
 
         write_dataset(res.to_xarray(), args.out)
     if args.json:

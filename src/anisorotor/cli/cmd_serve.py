@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from . import UsageError
-from .common import count
+from anisorotor.cli import UsageError
+from anisorotor.cli.common import count
 
 
 def register(sub, common):
@@ -28,7 +28,7 @@ def cmd_serve(args):
         raise UsageError("serve: needs the 'app' extra: pip install 'anisorotor[app]'") from None
     import socket
 
-    from ..app import serve
+    from anisorotor.app import serve
 
     try:  # a port in use or not allowed: one line now, not a server log later
         with socket.socket(socket.AF_INET6 if ":" in args.host else socket.AF_INET) as probe:

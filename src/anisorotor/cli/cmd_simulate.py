@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..frontend import positive as _positive
-from . import QUIET, UsageError
-from .common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args, save_figure,
-                     write_dataset)
+from anisorotor.cases.requests import positive as _positive
+from anisorotor.cli import QUIET, UsageError
+from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args,
+                                   save_figure, write_dataset)
 
 LIMIT_HELP = ("radial amplitude sqrt(y^2+z^2) of any disk, in m, at which a run counts as diverged and stops "
               "(default: each disk's safety-bearing clearance from the case, e.g. the test rig's 1.5e-3; "
@@ -87,13 +87,13 @@ def register(sub, common):
 
 
 def _progress(args, label):
-    from ..progress import Progress
+    from anisorotor.numerics.progress import Progress
 
     return Progress(label, quiet=args.quiet)
 
 
 def cmd_simulate(args):
-    from ..simulate import simulate
+    from anisorotor.timedomain.simulate import simulate
 
     check_plot_path(args.plot)
     check_out_path(args.out)
@@ -180,7 +180,7 @@ def _disk(args, n):
 
 
 def cmd_spectral_map(args):
-    from ..spectral import spectral_map
+    from anisorotor.timedomain.spectral import spectral_map
 
     check_plot_path(args.plot)
     check_out_path(args.out)
@@ -207,8 +207,8 @@ def cmd_spectral_map(args):
 
 
 def cmd_spectrogram(args):
-    from ..simulate import simulate
-    from ..spectral import spectrogram
+    from anisorotor.timedomain.simulate import simulate
+    from anisorotor.timedomain.spectral import spectrogram
 
     check_plot_path(args.plot)
     check_out_path(args.out)
@@ -233,7 +233,7 @@ def cmd_spectrogram(args):
 
 
 def cmd_orbit(args):
-    from ..simulate import simulate
+    from anisorotor.timedomain.simulate import simulate
 
     check_plot_path(args.plot)
     check_out_path(args.out)
@@ -246,7 +246,7 @@ def cmd_orbit(args):
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
-        from ..plotting_time import plot_orbit
+        from anisorotor.plotting.time_domain import plot_orbit
 
         save_figure(plot_orbit(res, revolutions=args.show), args.plot)
     for node, a in zip(res.disk_nodes, res.peak_amplitude[0]):

@@ -8,8 +8,8 @@ import time
 
 import numpy as np
 
-from . import QUIET, UsageError
-from .common import check_plot_path, count, print_json, save_figure, speed_range
+from anisorotor.cli import QUIET, UsageError
+from anisorotor.cli.common import check_plot_path, count, print_json, save_figure, speed_range
 
 _MEMORY = ("A worker holds one chunk: its results take about CHUNK x STEPS x 21 bytes (Floquet; 9 for eigen), "
            "plus one point's working set (for Floquet the phase grid, 48 n^2 N bytes for n states and N steps); "
@@ -56,7 +56,7 @@ def register(sub, common):
 
 
 def _parse(args):
-    from ..sweeps import parse_distribution, parse_grid
+    from anisorotor.sweeps import parse_distribution, parse_grid
 
     vary, sample = {}, {}
     for text in args.vary:
@@ -106,8 +106,8 @@ def _start(args, info, progress):
 def cmd_sweep(args):
     import contextlib
 
-    from ..progress import Progress
-    from ..sweeps import local_client, run_sweep
+    from anisorotor.numerics.progress import Progress
+    from anisorotor.sweeps import local_client, run_sweep
 
     speeds = _checked(args)
     vary, sample = _parse(args)
@@ -128,7 +128,7 @@ def cmd_sweep(args):
 
 
 def _report(args, info):
-    from ..sweeps import chart, monte_carlo, open_sweep
+    from anisorotor.sweeps import chart, monte_carlo, open_sweep
 
     ds = open_sweep(args.store)
     res = monte_carlo(ds) if args.samples else chart(ds)

@@ -7,9 +7,9 @@ import sys
 from pathlib import Path
 
 
-from ..frontend import count, finite_speed, plain, write_dataset  # noqa: F401  (for the subcommands)
-from ..io import load_case
-from . import UsageError
+from anisorotor.cases.requests import count, finite_speed, plain, write_dataset  # noqa: F401  (for the subcommands)
+from anisorotor.cases.files import load_case
+from anisorotor.cli import UsageError
 
 PLOT_SUFFIXES = (".png", ".svg", ".pdf")
 

@@ -1,14 +1,14 @@
 """The one assembly: every part of a rotor into the equations of motion, in either frame.
 
 This is the only code that reads a rotor's parts.  Each part gives its
-:class:`~anisorotor.elements.Terms` (constant matrices in the frame it is at rest
+:class:`~anisorotor.model.elements.Terms` (constant matrices in the frame it is at rest
 in, and its loads); :func:`~anisorotor.equations.frames.to_frame` turns them
 into the frame asked for; they are added into the matrices of all node DOFs
 (Fig. 3.1's numbering: four per node, ``zeta, eta, phi_zeta, phi_eta``), and the
 DOFs of rigid supports are removed.  Where each matrix comes from, in one look:
 
 * mass, gyroscopic (``D1``), centrifugal (``K2``) and angular-acceleration
-  (``K3``) terms: :func:`anisorotor.elements.rigid_body_matrices` (Eqs. 2.71,
+  (``K3``) terms: :func:`anisorotor.model.elements.rigid_body_matrices` (Eqs. 2.71,
   2.75), used by :meth:`Disk.matrices`, :meth:`ShaftElement.matrices` and
   :meth:`PointMass.terms`;
 * shaft stiffness: :meth:`ShaftElement.stiffness` (Eq. 2.35) or its Timoshenko form;
@@ -23,9 +23,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse
 
-from ..elements import DOF_NAMES, PEDESTAL_NAMES, FlexibleBearing, RigidSupport, Terms
-from .frames import check_frame, clean_phase_parts, to_frame
-from .system import COEFFICIENTS, FORCES, LinearSystem
+from anisorotor.model.elements import DOF_NAMES, PEDESTAL_NAMES, FlexibleBearing, RigidSupport, Terms
+from anisorotor.equations.frames import check_frame, clean_phase_parts, to_frame
+from anisorotor.equations.system import COEFFICIENTS, FORCES, LinearSystem
 
 __all__ = ["assemble", "part_terms", "scatter", "disk_damping_terms", "is_time_invariant"]
 
@@ -77,7 +77,7 @@ def part_terms(rotor) -> list[Terms]:
 
 def crack_terms(crack, element, node_a: int, node_b: int, position: float, options) -> Terms:
     """A crack's breathing stiffness loss on its (sub-)element, against that element's own closed
-    stiffness for the ``[model]`` options (:meth:`anisorotor.cracks.Crack.terms`).
+    stiffness for the ``[model]`` options (:meth:`anisorotor.model.cracks.Crack.terms`).
     """
     closed = element.terms(node_a, node_b, options).mats["K0"]
     return crack.terms(element, closed, node_a, node_b, position)
@@ -176,7 +176,7 @@ def assemble(rotor, frame: str = "rotating", sparse: bool = False) -> LinearSyst
     """The full equations of ``rotor`` in ``frame``: every part, supports applied, nothing condensed.
 
     Bearing damping is a part's term and is included; the rotor's internal and
-    external :class:`~anisorotor.damping.Damping` is added after condensation
+    external :class:`~anisorotor.model.damping.Damping` is added after condensation
     (:func:`anisorotor.equations.pipeline.add_damping`).  Loads are carried in the
     rotating frame only.  ``sparse``: the matrices as scipy.sparse CSR (see :func:`scatter`).
 

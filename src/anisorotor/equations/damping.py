@@ -30,8 +30,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from .assembly import scatter
-from .frames import to_frame
+from anisorotor.equations.assembly import scatter
+from anisorotor.equations.frames import to_frame
 
 __all__ = ["rest_modes", "caughey", "rayleigh", "external_coefficient_from_ratio", "damping_terms"]
 
@@ -75,11 +75,11 @@ def external_coefficient(spec, mass, stiffness, unit_terms, dofs) -> float:
 
 
 def damping_terms(spec, mass, stiffness, dofs, frame, disk_terms) -> tuple[dict, dict]:
-    """The matrices and loads that a :class:`~anisorotor.damping.Damping` adds, on coordinates ``dofs``.
+    """The matrices and loads that a :class:`~anisorotor.model.damping.Damping` adds, on coordinates ``dofs``.
 
     ``mass`` and ``stiffness`` are the (condensed) equations at rest, phase 0;
     ``disk_terms`` are the disks' external damping terms for a unit coefficient
-    (:meth:`~anisorotor.elements.Disk.external_damping_terms`).  Returns matrices
+    (:meth:`~anisorotor.model.elements.Disk.external_damping_terms`).  Returns matrices
     in ``frame`` (phase parts included) and rotating-frame loads.
     """
     mats: dict[str, np.ndarray] = {}

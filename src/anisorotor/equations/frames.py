@@ -6,7 +6,7 @@ in the fixed frame.  With ``T(phi)`` the block rotation of every pair,
 
     x = T(phi) q,   z = zeta cos phi - eta sin phi,   y = zeta sin phi + eta cos phi   (Eq. 2.4)
 
-and ``T' = Omega T S`` (``S`` the pairwise :data:`~anisorotor.elements.SKEW`).
+and ``T' = Omega T S`` (``S`` the pairwise :data:`~anisorotor.model.elements.SKEW`).
 Substituting into ``M q'' + D q' + C q = p`` and multiplying by ``T`` gives the
 fixed-frame equations of a part written in the rotating frame, and the other
 way round for a part written in the fixed frame (a bearing, external damping).
@@ -28,8 +28,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import phase
-from .system import absmax
+from anisorotor.equations import phase
+from anisorotor.equations.system import absmax
 
 __all__ = ["FRAMES", "check_frame", "rotation", "pair_skew", "to_frame", "clean_phase_parts", "PHASE_TOL",
            "fixed_frame_harmonics"]
@@ -110,7 +110,7 @@ def to_frame(mats: dict, dofs: list, source: str, target: str) -> dict:
     A disk's rotating-frame terms (Eq. 2.75) become the fixed frame's
     ``Theta_a I``, ``-Theta_p Omega S`` and ``-Theta_p alpha S`` and nothing else:
 
-    >>> from anisorotor.elements import Disk
+    >>> from anisorotor.model.elements import Disk
     >>> dofs = [(0, "zeta"), (0, "eta"), (0, "phi_zeta"), (0, "phi_eta")]
     >>> fx = to_frame(Disk(0, 1.0, 2e-3, 1e-3).matrices(), dofs, "rotating", "fixed")
     >>> fx["D1"][2:, 2:].round(12).tolist(), bool(np.allclose(fx["K2"], 0.0))

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .reduction import condense, modal_basis, projected
-from . import phase
-from .system import COEFFICIENTS, LinearSystem, PhaseMatrices, absmax, phase_value
+from anisorotor.equations.reduction import condense, modal_basis, projected
+from anisorotor.equations import phase
+from anisorotor.equations.system import COEFFICIENTS, LinearSystem, PhaseMatrices, absmax, phase_value
 
 __all__ = ["PeriodicSystem"]
 
@@ -86,6 +86,13 @@ class PeriodicSystem:
     def displacements(self, states: np.ndarray) -> np.ndarray:
         """The coordinates q (n, ...) of state vectors (N, ...) ``x = (q_m, q_m', q_d)`` at phase 0."""
         return self.at_phase([0.0]).displacements(states)
+
+    #: no part is tabulated over speed: the phase-wise condensation holds at every speed
+    speed_dependent = False
+
+    def at_speed(self, speed: float) -> "PeriodicSystem":
+        """The equations valid at ``speed``: these, at every speed (the protocol's identity)."""
+        return self
 
     def at_phase(self, phases) -> PhaseMatrices:
         """Condensed (damped, projected) coefficient matrices at each of ``phases`` (batched)."""

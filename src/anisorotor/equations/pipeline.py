@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .assembly import assemble, disk_damping_terms, is_time_invariant, scatter
-from .damping import damping_terms
-from .frames import FRAMES, check_frame
-from .periodic import PeriodicSystem
-from .reduction import massless_sets, modal_reduction, needs_phase_condensation, static_condensation
-from .system import COEFFICIENTS, LinearSystem, PeriodicError
-from .tabulated import TabulatedSystem
+from anisorotor.equations.assembly import assemble, disk_damping_terms, is_time_invariant, scatter
+from anisorotor.equations.damping import damping_terms
+from anisorotor.equations.frames import FRAMES, check_frame
+from anisorotor.equations.periodic import PeriodicSystem
+from anisorotor.equations.reduction import massless_sets, modal_reduction, needs_phase_condensation, static_condensation
+from anisorotor.equations.system import COEFFICIENTS, LinearSystem, PeriodicError
+from anisorotor.equations.protocol import Equations
+from anisorotor.equations.tabulated import TabulatedSystem
 
 __all__ = ["time_invariant_frame", "equations", "sparse_equations", "as_equations", "default_frame",
            "is_time_invariant", "require_time_invariant", "is_equations", "rest_matrices", "add_damping",
@@ -42,14 +43,13 @@ def rest_matrices(eq) -> tuple[np.ndarray, np.ndarray]:
     """``(M, K)`` of condensed equations at rest, phase 0: the matrices of the natural frequencies
     (tabulated coefficients taken at speed 0, which the table must hold).
     """
-    if isinstance(eq, TabulatedSystem):
-        eq = eq.at_speed(0.0)
+    eq = eq.at_speed(0.0)
     rest = eq.rest() if isinstance(eq, PeriodicSystem) else eq
     return rest.mass(0.0), rest.stiffness(0.0, 0.0, 0.0)
 
 
 def add_damping(eq, spec, disk_terms):
-    """Condensed equations with a :class:`~anisorotor.damping.Damping` added (module notes of
+    """Condensed equations with a :class:`~anisorotor.model.damping.Damping` added (module notes of
     :mod:`anisorotor.equations.damping`).
     """
     if not (spec.has_internal or spec.has_external):
@@ -89,7 +89,7 @@ def equations(rotor, frame: str | None = None, *, condense: bool = True, damping
         ``[model] modes``; None: none.
     speed : float, optional
         For a rotor with coefficients tabulated over speed
-        (:attr:`~anisorotor.rotor.Rotor.is_speed_dependent`): the equations at this
+        (:attr:`~anisorotor.model.rotor.Rotor.is_speed_dependent`): the equations at this
         speed.  Without it such a rotor gives a
         :class:`~anisorotor.equations.tabulated.TabulatedSystem`, which builds them
         at each speed asked for.  Ignored for other rotors (nothing depends on it).
@@ -135,7 +135,7 @@ def sparse_equations(rotor, frame: str | None = None, speed: float | None = None
     rotor.  Massless coordinates (a massless shaft's nodes, a massless bearing housing or pedestal,
     with or without damping) stay as they are: their rows are the constraints that condensation
     would solve, and the few-modes solver takes them as part of the quadratic eigenproblem
-    (:mod:`anisorotor.few_modes`), so the condensed modes come out with nothing dense formed.
+    (:mod:`anisorotor.numerics.few_modes`), so the condensed modes come out with nothing dense formed.
     Bearing damping is a part's; the rotor's damping may be an external coefficient ``d_a``
     (sparse, on the disks).  Modal internal damping, ``D_a`` and periodic equations are refused
     with the reason: the dense :func:`equations` takes them.
@@ -168,7 +168,7 @@ def sparse_equations(rotor, frame: str | None = None, speed: float | None = None
 
 def external_damping_coefficient(rotor) -> float:
     """The rotor's external damping coefficient d_a in N s/m (converted from D_a if given that way)."""
-    from .damping import external_coefficient
+    from anisorotor.equations.damping import external_coefficient
 
     if not rotor.damping.has_external:
         return 0.0
@@ -178,8 +178,17 @@ def external_damping_coefficient(rotor) -> float:
                                 eq.dofs)
 
 
+#: whether a type answers the protocol: the check is structural, and a type answers it for all its instances
+#: (a runtime check of a protocol with properties evaluates them, ~4 ms for a LinearSystem's is_periodic)
+_EQUATION_TYPES: dict[type, bool] = {}
+
+
 def is_equations(obj) -> bool:
-    return isinstance(obj, (LinearSystem, PeriodicSystem, TabulatedSystem))
+    """Whether ``obj`` answers the equations' protocol (:class:`~anisorotor.equations.protocol.Equations`)."""
+    kind = type(obj)
+    if kind not in _EQUATION_TYPES:
+        _EQUATION_TYPES[kind] = isinstance(obj, Equations)
+    return _EQUATION_TYPES[kind]
 
 
 def as_equations(model, frame: str | None = None):
@@ -205,8 +214,7 @@ def require_time_invariant(eq, what: str, speeds=None):
     if not eq.is_periodic:
         return eq
     if speeds is not None and np.all(np.asarray(speeds, dtype=float) == 0.0):
-        if isinstance(eq, TabulatedSystem):
-            eq = eq.at_speed(0.0)
+        eq = eq.at_speed(0.0)
         return eq.rest() if isinstance(eq, PeriodicSystem) else _frozen(eq)
     raise PeriodicError(f"{what}: the equations are periodic in the {eq.frame} frame (anisotropic bearings in "
                         "the rotating frame, an asymmetric shaft or disk in the fixed frame), so eigenvalues at speed "

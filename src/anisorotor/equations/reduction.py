@@ -16,7 +16,7 @@ Modal reduction (:func:`modal_reduction`) projects on the lowest undamped modes
 at rest of the rotor's isotropic part (the same subspace in both frames);
 :func:`truncation_error` measures what it costs.  :class:`ModalSpace` is the modal
 space that the Floquet analysis of a large model sizes its bases from (with error
-control, :mod:`anisorotor.floquet`): modes of the phase-mean equations (:func:`phase_mean`),
+control, :mod:`anisorotor.analysis.floquet`): modes of the phase-mean equations (:func:`phase_mean`),
 static correction vectors where the phase variation acts, and estimates of the
 modes a basis leaves out; :func:`project` is the Ritz projection both use.
 """
@@ -29,16 +29,16 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse
 
-from . import phase
-from .frames import pair_skew
-from .system import COEFFICIENTS, LinearSystem, PhaseMatrices, phase_value
+from anisorotor.equations import phase
+from anisorotor.equations.frames import pair_skew
+from anisorotor.equations.system import COEFFICIENTS, LinearSystem, PhaseMatrices, phase_value
 
 __all__ = ["REDUCE_ABOVE", "massless_sets", "needs_phase_condensation", "condense", "static_condensation",
            "modal_reduction", "modal_basis", "isotropic_part", "truncation_error", "projected", "project",
            "phase_mean", "ModalSpace", "basis_ladder", "first_level", "REDUCED_START", "REDUCED_FREQUENCY"]
 
 #: state size above which the analyses of large models reduce by default (Floquet,
-#: :func:`anisorotor.floquet.prepare`; time integration, :mod:`anisorotor.time_reduction`)
+#: :func:`anisorotor.analysis.floquet.prepare`; time integration, :mod:`anisorotor.reduction.time_histories`)
 REDUCE_ABOVE = 100
 #: a reduction's first basis holds at least this many modes, and every mode up to REDUCED_FREQUENCY x the
 #: highest speed asked for

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import scipy.sparse
 
-from . import phase as _phase
+from anisorotor.equations import phase as _phase
 
 __all__ = ["LinearSystem", "PhaseMatrices", "COEFFICIENTS", "FORCES", "phase_value", "PeriodicError", "absmax"]
 
@@ -234,6 +234,13 @@ class LinearSystem:
     def phase_period(self) -> float:
         """The period of the equations in phi: pi, or 2 pi with a breathing crack (:func:`~.phase.period`)."""
         return _phase.period(self.mats)
+
+    #: no part is tabulated over speed: the coefficient polynomials hold at every speed
+    speed_dependent = False
+
+    def at_speed(self, speed: float) -> "LinearSystem":
+        """The equations valid at ``speed``: these, at every speed (the protocol's identity)."""
+        return self
 
     def at_phase(self, phases) -> PhaseMatrices:
         """The coefficient matrices on a grid of phases (the protocol shared with PeriodicSystem)."""

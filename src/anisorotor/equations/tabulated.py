@@ -26,7 +26,7 @@ class TabulatedSystem:
     Parameters
     ----------
     rotor : Rotor
-        With :attr:`~anisorotor.rotor.Rotor.is_speed_dependent` parts.
+        With :attr:`~anisorotor.model.rotor.Rotor.is_speed_dependent` parts.
     frame : str
     build : callable
         ``build(rotor_at_a_speed) -> LinearSystem or PeriodicSystem`` (the pipeline).
@@ -40,6 +40,9 @@ class TabulatedSystem:
         self.is_periodic = bool(periodic)
         self._build = build
         self._cache: dict[float, object] = {}
+
+    #: parts tabulated over speed: :meth:`at_speed` builds the equations at each speed
+    speed_dependent = True
 
     def at_speed(self, speed: float):
         """The equations with every tabulated coefficient at ``speed`` (rad/s)."""

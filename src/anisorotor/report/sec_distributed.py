@@ -16,8 +16,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from .base import Row, Section, Table, fitted_note, sci
-from .sec_rigid import RIG_MEASURED_HZ, RIG_SEED_HZ, TWISTED
+from anisorotor.report.base import Row, Section, Table, fitted_note, sci
+from anisorotor.report.sec_rigid import RIG_MEASURED_HZ, RIG_SEED_HZ, TWISTED
 
 __all__ = ["sections", "rig_variant", "FRISWELL_ROSS", "RIG_MEASURED_HZ", "DAMPER_MASS", "BEARING_STIFFNESS",
            "BEARING_MASS"]
@@ -49,7 +49,7 @@ def rig_variant(divisions: int = 1, damper_mass: float = 0.0, bearing_stiffness:
     >>> [round(float(f), 2) for f in natural_frequencies(r)[:2] / (2 * np.pi)]
     [26.51, 34.82]
     """
-    from ..io import build_rotor, load_raw, validate
+    from anisorotor.cases.files import build_rotor, load_raw, validate
 
     _, raw = load_raw("test-rig")
     raw = copy.deepcopy(raw)
@@ -71,14 +71,14 @@ def rig_variant(divisions: int = 1, damper_mass: float = 0.0, bearing_stiffness:
 
 
 def _hz(rotor) -> np.ndarray:
-    from ..modal import natural_frequencies
+    from anisorotor.analysis.modal import natural_frequencies
 
     return natural_frequencies(rotor)[:4] / (2.0 * np.pi)
 
 
 def _friswell() -> Table:
-    from .. import load_case
-    from ..modal import modal
+    from anisorotor import load_case
+    from anisorotor.analysis.modal import modal
 
     rotor = load_case("friswell-5.9.1")
     rows = []
@@ -138,8 +138,8 @@ def _measured_table() -> Table:
 
 
 def _twisted_table() -> Table:
-    from .. import load_case
-    from ..stability import unstable_intervals
+    from anisorotor import load_case
+    from anisorotor.analysis.eigen_stability import unstable_intervals
 
     rows, shift = [], []
     for n in (3, 6, 24):

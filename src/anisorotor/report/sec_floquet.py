@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..tongues import RESOLUTION
-from .base import Figure, Row, Section, Table, fitted_note
+from anisorotor.analysis.tongues import RESOLUTION
+from anisorotor.report.base import Figure, Row, Section, Table, fitted_note
 
 KEY = "sections.flat.anisotropy"
 
@@ -36,8 +36,8 @@ MERGE_RESOLUTION = 1e-5
 
 
 def _chart(case, top, n_values, n_speeds, accuracy, resolution):
-    from ..floquet import floquet_chart
-    from ..io import case_builder
+    from anisorotor.analysis.floquet import floquet_chart
+    from anisorotor.cases.files import case_builder
 
     build = case_builder(case, KEY)
     # the fast modes' multipliers cross often at low speed (combination tongues of high order): refining
@@ -90,11 +90,11 @@ class RegionScan:
 
 def region_scan(case, mus, lo=0.9, hi=1.6, n=701, min_width=0.003, resolution=RESOLUTION) -> RegionScan:
     """The unstable regions of ``case`` at each mu_W of ``mus``, in Omega/omega_1 in [lo, hi] on ``n`` speeds
-    refined where the multiplier structure changes (:mod:`anisorotor.tongues`) to ``resolution`` (omega_1);
+    refined where the multiplier structure changes (:mod:`anisorotor.analysis.tongues`) to ``resolution`` (omega_1);
     regions narrower than ``min_width`` (tongues) are not counted.
     """
-    from ..floquet import floquet_chart
-    from ..io import case_builder
+    from anisorotor.analysis.floquet import floquet_chart
+    from anisorotor.cases.files import case_builder
 
     x = np.linspace(lo, hi, n)
     ch = floquet_chart(case_builder(case, KEY), KEY, mus, x, normalized=True, resolution=resolution)
@@ -111,8 +111,8 @@ def _centre_rows(quick):
     """Region centres at small shaft anisotropy against omega_1, the mean and omega_2 at rest;
     and the largest relative offset.
     """
-    from ..floquet import floquet_chart
-    from ..io import case_builder
+    from anisorotor.analysis.floquet import floquet_chart
+    from anisorotor.cases.files import case_builder
 
     rows, offsets = [], []
     for case, mu_l in (("flexible3-mu03", 0.3), ("flexible3-mu06", 0.6)):
@@ -182,10 +182,10 @@ def _structure_table(quick):
 
 
 def sections(quick: bool) -> list[Section]:
-    from ..plotting_floquet import plot_floquet_chart
+    from anisorotor.plotting.floquet import plot_floquet_chart
 
-    from ..io import load_case
-    from ..plotting import plot_rotor
+    from anisorotor.cases.files import load_case
+    from anisorotor.plotting.modal import plot_rotor
 
     items = [Figure("Fig. 2.17", "Anisotropic rotor with different shaft orientation supported by anisotropic "
                     "flexible bearings (anisorotor draw flexible3-mu03)", plot_rotor(load_case("flexible3-mu03"))),

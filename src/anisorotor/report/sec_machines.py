@@ -12,14 +12,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Figure, Row, Section, Table
+from anisorotor.report.base import Figure, Row, Section, Table
 
 __all__ = ["sections", "two_bladed_band"]
 
 
 def _cross_coupled() -> Table:
-    from .. import load_case
-    from ..stability import unstable_intervals
+    from anisorotor import load_case
+    from anisorotor.analysis.eigen_stability import unstable_intervals
 
     r = load_case("cross-coupled")
     bearing, disk, e = r.bearings[1], r.disks[0], r.elements[0]
@@ -62,10 +62,10 @@ def two_bladed_band(disk, e, span: float = 0.6, overhang: float = 0.3) -> list[f
 
 
 def _two_bladed() -> list:
-    from .. import load_case
-    from ..floquet import floquet
-    from ..modal import campbell, modal
-    from ..stability import unstable_intervals
+    from anisorotor import load_case
+    from anisorotor.analysis.floquet import floquet
+    from anisorotor.analysis.modal import campbell, modal
+    from anisorotor.analysis.eigen_stability import unstable_intervals
 
     undamped = load_case("two-bladed")
     lo, hi = two_bladed_band(undamped.disks[0], undamped.elements[0])
@@ -91,8 +91,8 @@ def _two_bladed() -> list:
 
 
 def _generator() -> Table:
-    from .. import load_case
-    from ..floquet import floquet
+    from anisorotor import load_case
+    from anisorotor.analysis.floquet import floquet
 
     r = load_case("journal-generator")
     speeds = [300.0, 500.0]  # lower speeds need more Magnus steps than fit in memory (the stiff journals)
@@ -106,11 +106,11 @@ def _generator() -> Table:
 
 def _cracked(quick: bool) -> list:
     """The breathing crack's signature (case cracked-shaft): 2x and 3x peaks at 1/2 and 1/3 of the critical."""
-    from .. import load_case
-    from ..floquet import floquet
-    from ..hill import hill
-    from ..modal import natural_frequencies
-    from ..response import steady_state
+    from anisorotor import load_case
+    from anisorotor.analysis.floquet import floquet
+    from anisorotor.analysis.hill import hill
+    from anisorotor.analysis.modal import natural_frequencies
+    from anisorotor.analysis.response import steady_state
 
     r = load_case("cracked-shaft")
     w_open = natural_frequencies(load_case("cracked-shaft", ["cracks.0.breathing=open"]))[:2]

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..data import reference_rows
-from ..io import case_builder, load_case
-from ..modal import campbell, natural_frequencies
-from ..plotting import plot_campbell, plot_chart
-from ..stability import stability_chart, unstable_intervals
-from .base import (
+from anisorotor.cases.data import reference_rows
+from anisorotor.cases.files import case_builder, load_case
+from anisorotor.analysis.modal import campbell, natural_frequencies
+from anisorotor.plotting.modal import plot_campbell, plot_chart
+from anisorotor.analysis.eigen_stability import stability_chart, unstable_intervals
+from anisorotor.report.base import (
     SEED_DISK_MASS,
     SEED_DISK_RADIUS,
     Figure,
@@ -269,8 +269,8 @@ def _campbell_readings():
 
 
 def _twist_convergence():
-    from ..elements import twisted_shaft
-    from ..rotor import Rotor
+    from anisorotor.model.elements import twisted_shaft
+    from anisorotor.model.rotor import Rotor
 
     import matplotlib.pyplot as plt
 
@@ -282,7 +282,7 @@ def _twist_convergence():
         els = twisted_shaft(0.3, sec, n, 0.0, np.pi / 3)
         disks = [type(disk)(n // 3, disk.mass, disk.polar_inertia, disk.axial_inertia),
                  type(disk)(2 * n // 3, disk.mass, disk.polar_inertia, disk.axial_inertia)]
-        from ..elements import RigidSupport
+        from anisorotor.model.elements import RigidSupport
 
         r = Rotor(els, disks, [RigidSupport(0), RigidSupport(n)])
         res = unstable_intervals(r, 0.0, 1200.0)
@@ -361,7 +361,7 @@ def _rig_section(quick):
     t42 = _table_4_2(res)
     cb = campbell(rotor, np.linspace(0.0, 90 * HZ, 300 if quick else 900))
     fig = plot_campbell(cb, max_ratio=4)
-    from ..plotting import plot_rotor
+    from anisorotor.plotting.modal import plot_rotor
 
     lengths = "/".join(f"{1e3 * e.length:.0f}" for e in rotor.elements)
     angles = "/".join(f"{np.degrees(e.orientation):.0f}" for e in rotor.elements)

@@ -8,10 +8,10 @@ by chunk in Zarr, resumable, bitwise independent of the partitioning.  See ``doc
 :mod:`~anisorotor.sweeps.run` (running it), :mod:`~anisorotor.sweeps.summary` (what it says).
 """
 
-from .run import CONNECT_TIMEOUT, DEFAULT_CHUNK, SweepRun, local_client, open_sweep, run_sweep, sweep
-from .space import parse_distribution, parse_grid
-from .store import StoreError
-from .summary import MonteCarloSummary, chart, monte_carlo, plane
+from anisorotor.sweeps.run import CONNECT_TIMEOUT, DEFAULT_CHUNK, SweepRun, local_client, open_sweep, run_sweep, sweep
+from anisorotor.sweeps.space import parse_distribution, parse_grid
+from anisorotor.sweeps.store import StoreError
+from anisorotor.sweeps.summary import MonteCarloSummary, chart, monte_carlo, plane
 
 __all__ = ["sweep", "run_sweep", "open_sweep", "SweepRun", "local_client", "CONNECT_TIMEOUT", "DEFAULT_CHUNK",
            "parse_distribution", "parse_grid", "StoreError", "MonteCarloSummary", "monte_carlo", "chart", "plane"]

@@ -1,11 +1,10 @@
 """The work of one chunk: build each point's rotor and run today's chart analysis on it.
 
-Nothing here is new physics.  A point's row over the speeds is
-:func:`~anisorotor.stability.stability_chart` (eigenvalues, with its inertia
-count for undamped gyroscopic rotors) or :func:`~anisorotor.floquet.floquet_chart`
-(Floquet multipliers) for that one rotor, exactly as ``anisorotor chart`` computes
+Nothing here is new physics.  A point's row over the speeds is the row of
+:func:`anisorotor.analysis.stability.chart` for that one rotor (eigenvalues, with the inertia
+count for undamped gyroscopic rotors, or Floquet multipliers), exactly as ``anisorotor chart`` computes
 a row; the onset speed is the first unstable speed of the row, refined by
-:func:`~anisorotor.scanning.boundary` (Brent) on the analysis's own signed
+:func:`~anisorotor.numerics.scanning.boundary` (Brent) on the analysis's own signed
 indicator.  Each point is computed alone, so a point's numbers do not depend on
 the chunk it falls in: the store is the same bitwise however the sweep is split.
 """
@@ -16,8 +15,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..io import apply_override, build_rotor, validate
-from .space import Space
+from anisorotor.analysis.eigen_stability import instability_boundary
+from anisorotor.analysis.floquet import CHART_ACCURACY, FloquetChartResult, multipliers_of, prepare, rho_indicator
+from anisorotor.analysis.modal import time_invariant_equations
+from anisorotor.analysis.stability import EigenMethod, FloquetMethod, chart
+from anisorotor.cases.files import apply_override, build_rotor, validate
+from anisorotor.numerics.scanning import boundary
+from anisorotor.sweeps.space import Space
 
 __all__ = ["Plan", "variables", "compute_chunk", "MODES", "ONSET_RTOL"]
 
@@ -88,8 +92,6 @@ def build_point(plan: Plan, values: dict[str, float]):
 
 def _onset(plan: Plan, rotor, unstable: np.ndarray, omega1: float) -> float:
     """First unstable speed of a row: Brent between the last stable and the first unstable grid speed."""
-    from ..scanning import boundary
-
     bad = np.flatnonzero(unstable)
     if bad.size == 0:
         return float("nan")
@@ -98,16 +100,11 @@ def _onset(plan: Plan, rotor, unstable: np.ndarray, omega1: float) -> float:
         return float(plan.speeds[0])
     scale = omega1 if plan.normalized else 1.0
     if plan.method == "floquet":
-        from ..floquet import prepare, rho_indicator
-
-        rho = rho_indicator(prepare(rotor), accuracy=1e-6)  # floquet_chart's accuracy
+        rho = rho_indicator(multipliers_of(prepare(rotor), accuracy=CHART_ACCURACY))  # the row's accuracy
 
         def ind(x):
-            return rho(x * scale) if x > 0 else -1.0  # at rest: stable, as the row found it
+            return rho(x * scale)
     else:  # the boundary unstable_intervals finds (the crossing mode's own zero, where it is clean)
-        from ..modal import time_invariant_equations
-        from ..stability import instability_boundary
-
         sys = time_invariant_equations(rotor, plan.speeds * scale, "sweep")
         lo, hi = float(plan.speeds[j - 1]) * scale, float(plan.speeds[j]) * scale
         return float(instability_boundary(sys, lo, hi, ONSET_RTOL[plan.method])) / scale
@@ -116,20 +113,15 @@ def _onset(plan: Plan, rotor, unstable: np.ndarray, omega1: float) -> float:
 
 def point_row(plan: Plan, rotor) -> dict[str, np.ndarray | float]:
     """One point's values over the speeds: today's chart of this one rotor."""
-    from ..floquet import floquet_chart
-    from ..stability import ChartResult, stability_chart
-
     speeds = plan.speeds
     row: dict[str, np.ndarray | float] = {}
-    ch: ChartResult
-    if plan.method == "floquet":
-        fc = floquet_chart(lambda _: rotor, "point", [0.0], speeds, normalized=plan.normalized)
-        assert fc.spectral_radius is not None and fc.steps is not None
-        row.update(spectral_radius=fc.spectral_radius[0], steps=fc.steps[0])
-        ch = fc
-    else:
-        # the inertia path: one row gains nothing from boundaries, and it keeps the growth rate of damped rotors
-        ch = stability_chart(lambda _: rotor, "point", [0.0], speeds, normalized=plan.normalized, method="inertia")
+    # the eigenvalue row by the inertia path: one row gains nothing from boundaries, and it keeps the growth rate
+    # of damped rotors
+    method = FloquetMethod() if plan.method == "floquet" else EigenMethod(chart_cells="inertia")
+    ch = chart(lambda _: rotor, "point", [0.0], speeds, method, normalized=plan.normalized)
+    if isinstance(ch, FloquetChartResult):
+        assert ch.spectral_radius is not None and ch.steps is not None
+        row.update(spectral_radius=ch.spectral_radius[0], steps=ch.steps[0])
     row["unstable"] = ch.unstable[0]
     row["growth_rate"] = ch.growth[0] if ch.growth is not None else np.full(speeds.size, np.nan)
     row["omega1"] = float(ch.omega1[0])

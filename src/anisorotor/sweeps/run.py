@@ -21,9 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .compute import Plan, build_point, compute_chunk
-from .space import Distribution, Space, parse_distribution, parse_grid
-from .store import chunk_runs, identity, prepare, write_chunk
+from anisorotor.sweeps.compute import Plan, build_point, compute_chunk
+from anisorotor.sweeps.space import Distribution, Space, parse_distribution, parse_grid
+from anisorotor.sweeps.store import chunk_runs, identity, prepare, write_chunk
 
 __all__ = ["sweep", "run_sweep", "SweepRun", "run_chunk", "local_client", "connect", "open_sweep",
            "CONNECT_TIMEOUT", "DEFAULT_CHUNK"]
@@ -65,8 +65,8 @@ def _case(model, overrides) -> tuple[dict, str]:
     """(raw case dictionary, label) of a Rotor, a case name or file, or a case dictionary."""
     import copy
 
-    from ..io import apply_override, load_raw, rotor_to_dict, validate
-    from ..rotor import Rotor
+    from anisorotor.cases.files import apply_override, load_raw, rotor_to_dict, validate
+    from anisorotor.model.rotor import Rotor
 
     if isinstance(model, Rotor):
         raw, label = rotor_to_dict(model), model.name or "rotor"
@@ -107,7 +107,7 @@ def _check_points(plan: Plan, method: str) -> str:
     """
     from itertools import product
 
-    from ..floquet import needs_floquet
+    from anisorotor.analysis.floquet import needs_floquet
 
     space = plan.space
     corners = [(0, n - 1) if n > 1 else (0,) for n in space.shape]
@@ -233,8 +233,8 @@ def run_sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples
     """Run (or resume) a sweep into ``store``; what it did.  The arguments as :func:`sweep`;
     ``on_start(run)`` is called once the store is ready, before any chunk is computed.
     """
-    from .._version import __version__
-    from ..io import dumps_case
+    from anisorotor._version import __version__
+    from anisorotor.cases.files import dumps_case
 
     if store is None or speeds is None:
         raise ValueError("store: a sweep needs speeds and a store (a folder, e.g. 'sweep.zarr')")
@@ -305,7 +305,7 @@ def sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples: in
     Parameters
     ----------
     model : Rotor, str or dict
-        A rotor (its keys are those of :func:`anisorotor.io.rotor_to_dict`), a built-in case name or a
+        A rotor (its keys are those of :func:`anisorotor.cases.files.rotor_to_dict`), a built-in case name or a
         case file, or a case dictionary.
     vary : dict, optional
         ``{key: values}`` (an array, or ``"START:STOP:N"``): one dimension of the grid each.

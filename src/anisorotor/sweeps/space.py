@@ -81,14 +81,14 @@ def parse_distribution(text: str) -> Distribution:
 
 def parse_grid(text: str, name: str = "--vary") -> tuple[str, np.ndarray]:
     """``KEY=START:STOP:N`` -> (KEY, N equally spaced values); a ValueError naming ``name`` and what is wrong
-    (the front ends' :func:`anisorotor.frontend.parse_vary`, the one parser of such ranges).
+    (the front ends' :func:`anisorotor.cases.requests.parse_vary`, the one parser of such ranges).
 
     Examples
     --------
     >>> parse_grid("sections.flat.anisotropy=0.2:0.4:3")
     ('sections.flat.anisotropy', array([0.2, 0.3, 0.4]))
     """
-    from ..frontend import parse_vary
+    from anisorotor.cases.requests import parse_vary
 
     return parse_vary(text, name)
 

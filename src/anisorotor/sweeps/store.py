@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .compute import MODES, Plan, variables
+from anisorotor.sweeps.compute import MODES, Plan, variables
 
 __all__ = ["StoreError", "identity", "prepare", "write_chunk", "chunk_runs", "SWEEP_FORMAT"]
 

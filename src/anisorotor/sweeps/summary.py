@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..stability import ChartResult
+from anisorotor.analysis.stability_results import ChartResult
 
 __all__ = ["MonteCarloSummary", "monte_carlo", "chart", "plane", "PlaneResult"]
 
@@ -76,7 +76,7 @@ class MonteCarloSummary:
         """P(unstable) over speed (solid) and the onset speeds' distribution, P(onset <= speed) (dashed),
         per grid point (at most six), into ``ax`` or a new figure; returns the Figure, saves nothing.
         """
-        from ..plotting import _done, _one_axes
+        from anisorotor.plotting.modal import _done, _one_axes
 
         fig, ax, new = _one_axes(ax, (7.2, 4.2), "the Monte Carlo summary")
         for g in range(min(6, self.probability.shape[0])):
@@ -147,7 +147,7 @@ def _select(ds, keep, at):
 def chart(ds, key: str | None = None, at=None) -> ChartResult:
     """Today's stability chart (``anisorotor chart``) of one grid key against speed, the other keys (and the
     sample) fixed at the nearest values ``at`` (default: their first).  A Floquet sweep gives a
-    :class:`~anisorotor.floquet.FloquetChartResult`, drawn like ``chart`` draws it.
+    :class:`~anisorotor.analysis.floquet.FloquetChartResult`, drawn like ``chart`` draws it.
     """
     keys = _grid_keys(ds)
     key = key or (keys[0] if keys else None)
@@ -158,7 +158,7 @@ def chart(ds, key: str | None = None, at=None) -> ChartResult:
     base = (key, s[key].values, s["speed"].values, s["unstable"].values == 1, s["growth_rate"].values,
             s["omega1"].values, s["natural_frequencies"].values, _normalized(ds))
     if ds.attrs.get("method") == "floquet":
-        from ..floquet import TOL, FloquetChartResult
+        from anisorotor.analysis.floquet import TOL, FloquetChartResult
 
         return FloquetChartResult(*base, "floquet", spectral_radius=s["spectral_radius"].values,
                                   steps=s["steps"].values, boundaries=[[] for _ in s[key].values], tolerance=TOL)
@@ -194,7 +194,7 @@ class PlaneResult:
 
     def plot(self, ax=None, **kw):
         """Unstable cells grey over the two keys, into ``ax`` or a new figure; returns the Figure."""
-        from ..plotting import _done, _one_axes
+        from anisorotor.plotting.modal import _done, _one_axes
 
         fig, ax, new = _one_axes(ax, (5.6, 4.6), "the two-key map")
         ax.pcolormesh(self.x_values, self.y_values, self.unstable.T.astype(float), shading="nearest",

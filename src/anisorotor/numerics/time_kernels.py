@@ -1,0 +1,341 @@
+"""Compiled inner loops of the time integration (numba; plain Python if numba is missing).
+
+The state of one run is ``y = (q, q', phi, Omega)`` (length ``2 n + 2``).  The
+coefficient arrays are packed by :mod:`anisorotor.timedomain.simulate`:
+
+``mats`` (3 nh + 3, n, n), already multiplied by ``M^-1`` from the left:
+    ``[D0_h ...] [K0_h ...] [K1_h ...] D1 K2 K3`` where ``_h`` runs over the ``nh`` phase
+    weights described by ``harm`` (nh, 3): ``(order k, 0 for cos / 1 for sin, gate theta or NaN)``,
+    ``w_h = cos k phi`` or ``sin k phi``, times ``H(cos(phi + theta))`` where gated
+    (:mod:`anisorotor.equations.phase`); the first row is the mean ``(0, 0, NaN)``.
+    Then ``q'' = M^-1 p - M^-1 (D q' + C q)`` with
+    ``D = sum_h w_h D0_h + Omega D1``, ``C = sum_h w_h (K0_h + Omega K1_h) + Omega^2 K2 + alpha K3``
+    (Eq. 2.77).
+``vecs`` (5, n), ``M^-1`` times ``f2, f3, f1, g_c, g_s``.
+``smat`` (same layout, 2 nd rows): the force of the shaft on each disk centre W in
+    the rotating frame, ``F_el`` (restoring sign), used by the torque equation (A.20).
+``disk`` (nd, 5): ``i_zeta, i_eta, eps cos(ecc angle), eps sin(ecc angle), bound``: the radial
+    amplitude (m) at which the disk stops the run (its safety bearing's clearance; inf for none).
+``par`` (B, 4): ``mode`` (0 prescribed acceleration, 1 driving torque), ``T_a``,
+    ``alpha``, ``Omega_stop`` (stop when Omega reaches it; inf for none).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:  # numba is a dependency; the fallback keeps the package importable where numba cannot be installed
+    from numba import njit, prange
+
+    HAVE_NUMBA = True
+except ImportError:  # pragma: no cover
+    HAVE_NUMBA = False
+    prange = range  # type: ignore[misc]
+
+    def njit(*args, **kwargs):  # type: ignore[no-redef]
+        if args and callable(args[0]):
+            return args[0]
+        return lambda f: f
+
+RUNNING, DIVERGED, REACHED, NONFINITE, STEP_UNDERFLOW, DONE = 0, 1, 2, 3, 4, 5
+
+
+@njit(cache=True)
+def _apply(mats, nrows, nh, wv, W, alpha, y, n, out):
+    """Out = L(y): sum_h w_h (D0_h v + K0_h q + W K1_h q) + W D1 v + W^2 K2 q + alpha K3 q."""
+    for r in range(nrows):
+        acc = 0.0
+        for h in range(nh):
+            w = wv[h]
+            if w == 0.0:
+                continue
+            d0 = mats[h, r]
+            k0 = mats[nh + h, r]
+            k1 = mats[2 * nh + h, r]
+            s = 0.0
+            for j in range(n):
+                s += d0[j] * y[n + j] + (k0[j] + W * k1[j]) * y[j]
+            acc += w * s
+        d1 = mats[3 * nh, r]
+        k2 = mats[3 * nh + 1, r]
+        k3 = mats[3 * nh + 2, r]
+        s = 0.0
+        for j in range(n):
+            s += W * d1[j] * y[n + j] + (W * W * k2[j] + alpha * k3[j]) * y[j]
+        out[r] = acc + s
+
+
+@njit(cache=True)
+def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, buf, fel):
+    phi = y[2 * n]
+    W = y[2 * n + 1]
+    nh = harm.shape[0]
+    for h in range(nh):
+        k = harm[h, 0]
+        w = 1.0
+        if k != 0.0:
+            w = math.cos(k * phi) if harm[h, 1] == 0.0 else math.sin(k * phi)
+        if not math.isnan(harm[h, 2]) and math.cos(phi + harm[h, 2]) <= 0.0:
+            w = 0.0  # a closed crack (Gasch's switching gate)
+        wv[h] = w
+    alpha = alpha0
+    if mode == 1:
+        # torque equation, Eqs. 2.79-2.81 / 3.22-3.24 with A.20 and B.11:
+        # sum Theta_p phi'' = T_a + sum_disks [(zeta + eps cos) F_eta - (eta + eps sin) F_zeta],
+        # F the restoring force of the shaft on the disk centre (rotating frame).
+        nd = disk.shape[0]
+        _apply(smat, 2 * nd, nh, wv, W, 0.0, y, n, fel)
+        tq = Ta
+        for d in range(nd):
+            iz = int(disk[d, 0])
+            ie = int(disk[d, 1])
+            tq += (y[iz] + disk[d, 2]) * fel[2 * d + 1] - (y[ie] + disk[d, 3]) * fel[2 * d]
+        alpha = tq / theta
+    _apply(mats, n, nh, wv, W, alpha, y, n, buf)
+    c = math.cos(phi)
+    s = math.sin(phi)
+    for i in range(n):
+        dy[i] = y[n + i]
+        # p = Omega^2 f2 + alpha f3 + Omega f1 + g_c cos phi + g_s sin phi (Eq. 2.77)
+        dy[n + i] = (W * W * vecs[0, i] + alpha * vecs[1, i] + W * vecs[2, i] + c * vecs[3, i]
+                     + s * vecs[4, i] - buf[i])
+    dy[2 * n] = W
+    dy[2 * n + 1] = alpha
+
+
+@njit(cache=True)
+def _rhs_const(y, dy, n, De, Ke, fc, vecs):
+    """Right-hand side at constant speed of a time-invariant system: D, C and the unbalance
+    force fixed, only gravity turns with phi (the fast path of :func:`rk4_chunk`).
+    """
+    phi = y[2 * n]
+    c = math.cos(phi)
+    s = math.sin(phi)
+    for i in range(n):
+        acc = fc[i] + c * vecs[3, i] + s * vecs[4, i]
+        for j in range(n):
+            acc -= De[i, j] * y[n + j] + Ke[i, j] * y[j]
+        dy[i] = y[n + i]
+        dy[n + i] = acc
+    dy[2 * n] = y[2 * n + 1]
+    dy[2 * n + 1] = 0.0
+
+
+@njit(cache=True)
+def _const_parts(mats, vecs, n, W):
+    """M^-1 D(W), M^-1 C(W) and M^-1 (W^2 f2 + W f1) of a time-invariant system (nh = 1)."""
+    De = mats[0] + W * mats[3]
+    Ke = mats[1] + W * mats[2] + W * W * mats[4]
+    fc = W * W * vecs[0] + W * vecs[2]
+    return De, Ke, fc
+
+
+@njit(cache=True)
+def _check(y, disk, limit, peak, peak_w, peak_t, t, b):
+    """Track the peak radial amplitude per disk; return a status code."""
+    nd = disk.shape[0]
+    W = y[y.shape[0] - 1]
+    status = RUNNING
+    for d in range(nd):
+        z = y[int(disk[d, 0])]
+        e = y[int(disk[d, 1])]
+        r2 = z * z + e * e
+        if not (r2 < 1e300):
+            return NONFINITE
+        r = math.sqrt(r2)
+        if r > peak[b, d]:
+            peak[b, d] = r
+            peak_w[b, d] = W
+            peak_t[b, d] = t
+        if r > min(limit, disk[d, 4]):
+            status = DIVERGED
+    return status
+
+
+@njit(cache=True)
+def _stop(y, disk, limit, peak, peak_w, peak_t, t, b, wstop, mode):
+    """The stop events after an accepted step, shared by both integrators: divergence (and the peaks),
+    the stop speed, and a torque run turning backwards (the model assumes Omega >= 0).
+    """
+    st = _check(y, disk, limit, peak, peak_w, peak_t, t, b)
+    w = y[y.shape[0] - 1]
+    if st == RUNNING and (w >= wstop or (mode == 1 and w < 0.0)):
+        st = REACHED
+    return st
+
+
+@njit(cache=True)
+def _record(rec, nrec, rec_idx, y, t, b):
+    """Append the recorded coordinates of run ``b`` and the time (while there is room)."""
+    k = nrec[b]
+    if k < rec.shape[1]:
+        for j in range(rec_idx.shape[0]):
+            rec[b, k, j] = y[rec_idx[j]]
+        rec[b, k, rec_idx.shape[0]] = t
+        nrec[b] = k + 1
+
+
+@njit(cache=True, parallel=True)
+def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
+              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk):
+    """Advance each run by up to ``chunk`` classical RK4 steps (the seed's integrator, Sec. 2.9.2)."""
+    B = Y.shape[0]
+    N = Y.shape[1]
+    nd = disk.shape[0]
+    for b in prange(B):
+        if status[b] != RUNNING:
+            continue
+        y = Y[b].copy()
+        k1 = np.empty(N)
+        k2 = np.empty(N)
+        k3 = np.empty(N)
+        k4 = np.empty(N)
+        tmp = np.empty(N)
+        wv = np.empty(harm.shape[0])
+        buf = np.empty(n)
+        fel = np.empty(max(2 * nd, 1))
+        mode = int(par[b, 0])
+        Ta = par[b, 1]
+        a0 = par[b, 2]
+        wstop = par[b, 3]
+        hb = h[b]
+        t = T[b]
+        st = RUNNING
+        todo = min(chunk, nsteps[b] - steps_done[b])
+        const = mode == 0 and a0 == 0.0 and harm.shape[0] == 1
+        De, Ke, fc = _const_parts(mats, vecs, n, y[N - 1])
+        for _ in range(todo):
+            if const:
+                _rhs_const(y, k1, n, De, Ke, fc, vecs)
+                for i in range(N):
+                    tmp[i] = y[i] + 0.5 * hb * k1[i]
+                _rhs_const(tmp, k2, n, De, Ke, fc, vecs)
+                for i in range(N):
+                    tmp[i] = y[i] + 0.5 * hb * k2[i]
+                _rhs_const(tmp, k3, n, De, Ke, fc, vecs)
+                for i in range(N):
+                    tmp[i] = y[i] + hb * k3[i]
+                _rhs_const(tmp, k4, n, De, Ke, fc, vecs)
+            else:
+                _rhs(y, k1, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+                for i in range(N):
+                    tmp[i] = y[i] + 0.5 * hb * k1[i]
+                _rhs(tmp, k2, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+                for i in range(N):
+                    tmp[i] = y[i] + 0.5 * hb * k2[i]
+                _rhs(tmp, k3, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+                for i in range(N):
+                    tmp[i] = y[i] + hb * k3[i]
+                _rhs(tmp, k4, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+            for i in range(N):
+                y[i] += hb / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            steps_done[b] += 1
+            t = steps_done[b] * hb
+            st = _stop(y, disk, limit, peak, peak_w, peak_t, t, b, wstop, mode)
+            if steps_done[b] % stride[b] == 0 or st != RUNNING:
+                _record(rec, nrec, rec_idx, y, t, b)
+            if st != RUNNING:
+                break
+        Y[b] = y
+        T[b] = t
+        if st != RUNNING:
+            status[b] = st
+        elif steps_done[b] >= nsteps[b]:
+            status[b] = DONE
+
+
+# Dormand-Prince 5(4) tableau
+_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_A = np.array([
+    [0, 0, 0, 0, 0, 0],
+    [1 / 5, 0, 0, 0, 0, 0],
+    [3 / 40, 9 / 40, 0, 0, 0, 0],
+    [44 / 45, -56 / 15, 32 / 9, 0, 0, 0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0, 0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0],
+    [35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
+])
+_B5 = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0])
+_E = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])  # b5 - b4
+
+
+@njit(cache=True, parallel=True)
+def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit,
+                rtol, atol, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin):
+    """Advance each run by up to ``chunk`` accepted Dormand-Prince 5(4) steps with error control.
+
+    The step is clipped so that every output time ``k dt_out`` is hit exactly.
+    """
+    Bn = Y.shape[0]
+    N = Y.shape[1]
+    nd = disk.shape[0]
+    for b in prange(Bn):
+        if status[b] != RUNNING:
+            continue
+        y = Y[b].copy()
+        K = np.empty((7, N))
+        tmp = np.empty(N)
+        ynew = np.empty(N)
+        wv = np.empty(harm.shape[0])
+        buf = np.empty(n)
+        fel = np.empty(max(2 * nd, 1))
+        mode = int(par[b, 0])
+        Ta = par[b, 1]
+        a0 = par[b, 2]
+        wstop = par[b, 3]
+        t = T[b]
+        hb = h[b]
+        st = RUNNING
+        accepted = 0
+        while accepted < chunk and st == RUNNING:
+            if t >= t_end[b] * (1.0 - 1e-14):
+                status[b] = DONE
+                break
+            t_next = (nrec[b]) * dt_out[b]  # next output time (record k at k dt_out)
+            hh = min(hb, t_next - t) if t_next > t else hb
+            hh = min(hh, t_end[b] - t)
+            for s in range(7):
+                for i in range(N):
+                    acc = y[i]
+                    for j in range(s):
+                        acc += hh * A[s, j] * K[j, i]
+                    tmp[i] = acc
+                _rhs(tmp, K[s], n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+            err = 0.0
+            for i in range(N):
+                acc = y[i]
+                e = 0.0
+                for j in range(7):
+                    acc += hh * B5[j] * K[j, i]
+                    e += hh * E[j] * K[j, i]
+                ynew[i] = acc
+                sc = atol[i] + rtol * max(abs(y[i]), abs(acc))
+                err += (e / sc) ** 2
+            err = math.sqrt(err / N)
+            if not (err < 1e300):
+                err = 1e300
+            if err <= 1.0:
+                t = t + hh
+                for i in range(N):
+                    y[i] = ynew[i]
+                accepted += 1
+                st = _stop(y, disk, limit, peak, peak_w, peak_t, t, b, wstop, mode)
+                if abs(t - t_next) <= 1e-12 * max(1.0, t) or st != RUNNING:
+                    _record(rec, nrec, rec_idx, y, t, b)
+                fac = 0.9 * (1.0 / max(err, 1e-10)) ** 0.2
+                prop = hh * min(5.0, max(0.2, fac))
+                hb = max(prop, hb) if hh < hb else prop  # a step clipped to an output time keeps h
+            else:
+                fac = 0.9 * (1.0 / err) ** 0.2
+                hb = hh * max(0.1, fac)
+                if hb < hmin[b]:
+                    st = STEP_UNDERFLOW
+        Y[b] = y
+        T[b] = t
+        h[b] = hb
+        if st != RUNNING:
+            status[b] = st
+        elif t >= t_end[b] * (1.0 - 1e-14):
+            status[b] = DONE
