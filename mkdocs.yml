@@ -70,6 +70,8 @@ nav:
           - numerics.scanning: api/numerics.scanning.md
       - Reduction:
           - reduction.growth: api/reduction.growth.md
+          - reduction.ladder: api/reduction.ladder.md
+          - reduction.modal_space: api/reduction.modal_space.md
           - reduction.time_histories: api/reduction.time_histories.md
       - Plotting:
           - plotting.floquet: api/plotting.floquet.md

@@ -64,7 +64,7 @@ from scipy.sparse.linalg import splu  # noqa: E402
 
 from anisorotor.equations import as_equations, phase  # noqa: E402
 from anisorotor.equations.assembly import assemble  # noqa: E402
-from anisorotor.equations.reduction import ModalSpace  # noqa: E402
+from anisorotor.reduction.modal_space import ModalSpace  # noqa: E402
 from anisorotor.analysis.hill import HillSystem  # noqa: E402
 from anisorotor.analysis.response import harmonic_balance  # noqa: E402
 from anisorotor.timedomain.simulate import compile_model, simulate  # noqa: E402

@@ -12,7 +12,7 @@ from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement, loa
 from anisorotor.numerics.floquet_kernels import monodromy
 from anisorotor.cli import main
 from anisorotor.equations import equations
-from anisorotor.equations.reduction import ModalSpace
+from anisorotor.reduction.modal_space import ModalSpace
 from anisorotor.analysis.floquet import PRIOR_LIMIT, Floquet, floquet, floquet_unstable_intervals
 from anisorotor.analysis.modal import natural_frequencies
 from anisorotor.model.sections import FlattedCircle
@@ -117,8 +117,8 @@ def test_periodic_reduction_estimate_finds_the_error_where_a_high_mode_decides()
     err = _assert_estimate_is_the_error(rotor, 300.0)
     # a scan checks its boundaries and a few of its speeds (the first, 300 rad/s, among them) the same way
     scan = floquet_unstable_intervals(rotor, 300.0, 310.0, n_grid=3, accuracy=1e-6)
-    info = scan.extra["reduction"]
-    assert info["checked_speeds"] >= 3 and info["estimate"] < 1e-9 and info["checked"] >= (1 - 1e-5) * err, info
+    info = scan.reduction
+    assert info.checked_speeds >= 3 and info.estimate < 1e-9 and info.checked >= (1 - 1e-5) * err, info
     # its natural frequencies at rest: the lowest, up to 4 x the top speed, by shift-invert; the dense ones'
     dense = rest_frequencies(equations(rotor))
     assert 0 < scan.natural_frequencies.size < dense.size and dense[scan.natural_frequencies.size] > 4 * 310.0

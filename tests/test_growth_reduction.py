@@ -35,16 +35,16 @@ def test_reduced_scan_finds_the_unreduced_intervals():
     rotor = _rotor(30, 0.04, 1e7, 500.0, 0.0, 15, 15.0)
     red = unstable_intervals(rotor, 100.0, 200.0, n_grid=101)
     full = unstable_intervals(rotor, 100.0, 200.0, n_grid=101, reduce=False)
-    assert "reduction" not in full.extra
-    info = red.extra["reduction"]
-    assert info["basis"] < info["full"] / 2 and info["full"] == 124 and info["checked_speeds"] > 40
+    assert full.reduction is None
+    info = red.reduction
+    assert info.basis < info.full / 2 and info.full == 124 and info.checked_speeds > 40
     assert len(full.unstable) == 1 and len(red.unstable) == 1
     np.testing.assert_allclose(red.unstable, full.unstable, rtol=1e-6)
     wn = red.natural_frequencies  # the basis's lowest (up to 4 x the top speed), of the full equations
     assert wn.size == 2
     np.testing.assert_allclose(wn, full.natural_frequencies[:2], rtol=1e-10)
     ds = red.to_xarray()
-    assert ds.attrs["reduction_basis"] == info["basis"]
+    assert ds.attrs["reduction_basis"] == info.basis
 
 
 @settings(max_examples=4, deadline=None)

@@ -29,8 +29,8 @@ def test_issue_case_three_regions_gap_found_at_default_settings():
     assert abs(b2 - stable[0]) < 1e-3 * W1 and abs(a3 - stable[-1]) < 1e-3 * W1, (b2, a3, stable[[0, -1]])
     # and the issue's reading of it, 94.39-94.82 rad/s, to 1e-3 omega_1 (found: 94.333-94.757)
     assert abs(b2 - 94.39) < 1e-3 * W1 and abs(a3 - 94.82) < 1e-3 * W1
-    scan = res.extra["scan"]
-    assert scan["resolution_omega1"] <= 1e-3 and scan["points"] > scan["grid_points"] == 401
+    scan = res.scan
+    assert scan.resolution_omega1 <= 1e-3 and scan.points > scan.grid_points == 401
 
 
 def test_plain_grid_misses_the_gap_and_says_its_resolution():
@@ -38,7 +38,7 @@ def test_plain_grid_misses_the_gap_and_says_its_resolution():
     resolution is the grid's spacing, wider than the gap."""
     res = floquet_unstable_intervals(load_case("flexible3-mu03"), 26.13, 261.28, resolution=1.0)
     assert len(res.unstable) == 2
-    assert res.extra["scan"]["resolution"] > 0.5  # rad/s: the gap (0.42 rad/s) may hide in such a cell
+    assert res.scan.resolution > 0.5  # rad/s: the gap (0.42 rad/s) may hide in such a cell
 
 
 @pytest.mark.parametrize("width", [2e-3, 1.1e-3])

@@ -35,7 +35,7 @@ from scipy.optimize import brentq
 
 from anisorotor.numerics.chart_boundaries import chart_rows, divergence_speeds
 from anisorotor.equations import LinearSystem, require_time_invariant
-from anisorotor.equations.reduction import REDUCED_FREQUENCY
+from anisorotor.reduction.ladder import REDUCED_FREQUENCY
 from anisorotor.reduction.growth import growth_basis, reduces
 from anisorotor.analysis.modal import natural_frequencies, rest_frequencies, time_invariant_equations
 from anisorotor.analysis.stability_results import ChartResult, ReductionReport, StabilityResult, padded
@@ -74,7 +74,7 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
     (:func:`anisorotor.reduction.growth.growth_basis`); default: above
     :data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states.  The result's ``reduction`` then
     says the basis and the estimate; its natural frequencies are then the full equations' lowest (up to
-    :data:`~anisorotor.equations.reduction.REDUCED_FREQUENCY` times ``hi``), by shift-invert.
+    :data:`~anisorotor.reduction.ladder.REDUCED_FREQUENCY` times ``hi``), by shift-invert.
 
     Examples
     --------

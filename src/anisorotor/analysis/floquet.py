@@ -44,7 +44,7 @@ the fast ones (same case, 64 steps: 2.8e-4 against 1.0e-6).  Accuracy checks sho
 
 Reduction (large models, by default above :data:`REDUCE_ABOVE` states in :func:`prepare`,
 :func:`floquet` and the scans; ``reduce=False`` or ``--no-reduce`` turns it off).  The equations are
-projected on a basis of a :class:`~anisorotor.equations.reduction.ModalSpace`: the lowest undamped
+projected on a basis of a :class:`~anisorotor.reduction.modal_space.ModalSpace`: the lowest undamped
 modes of the phase-mean equations at rest, the least damped of the others, static correction
 vectors at the coordinates the phase variation touches (the bearings), no state matrix of the full
 model.  The modes left out are estimated alone, or with the mode the speed terms couple them to
@@ -80,8 +80,9 @@ import scipy.linalg
 
 from anisorotor.numerics.floquet_kernels import monodromy as _monodromy_kernel
 from anisorotor.equations import as_equations
-from anisorotor.equations.reduction import (REDUCE_ABOVE, REDUCED_FREQUENCY, ModalSpace, basis_ladder, first_level,
-                                  project)
+from anisorotor.equations.reduction import REDUCE_ABOVE, project
+from anisorotor.reduction.ladder import REDUCED_FREQUENCY, basis_ladder, climb, first_level
+from anisorotor.reduction.modal_space import ModalSpace
 from anisorotor.reduction.growth import dominant_eigenvalue, nearest_eigenvalue
 from anisorotor.analysis.modal import rest_frequencies, natural_frequencies
 from anisorotor.numerics.scanning import RHO_TOL, boundary, growing, intervals_from_mask, outside_unit_circle
@@ -146,7 +147,7 @@ class Multipliers:
     ----------
     values : ndarray (S, N)
         By descending modulus; ``N`` is the state size of the full equations (a reduction's left-out modes
-        are there as their one-mode estimates, see :class:`~anisorotor.equations.reduction.ModalSpace`).
+        are there as their one-mode estimates, see :class:`~anisorotor.reduction.modal_space.ModalSpace`).
     steps : ndarray (S,)
         Magnus steps per period.
     change, estimate : ndarray (S,)
@@ -487,7 +488,7 @@ def _trace_sums(fq, n: int, chunk: int = 64):
 
 
 class _Reduction:
-    """The reduction of a :class:`Floquet`: a :class:`~anisorotor.equations.reduction.ModalSpace` and a ladder
+    """The reduction of a :class:`Floquet`: a :class:`~anisorotor.reduction.modal_space.ModalSpace` and a ladder
     of bases on it, each with its own (unreduced) Floquet of the projected equations.
     """
 
@@ -545,35 +546,33 @@ class _Reduction:
         return out
 
     def start(self, speeds) -> int:
-        """The first level: :func:`~anisorotor.equations.reduction.first_level`, or the highest used before."""
+        """The first level: :func:`~anisorotor.reduction.ladder.first_level`, or the highest used before."""
         return max(self.level, first_level(self.sizes, self.space.frequencies, float(np.max(speeds))))
 
     def multipliers(self, speeds, steps, accuracy, check, backend) -> Multipliers:
         """Grow the basis at each speed until the spectral radius changes by at most ``accuracy`` (the estimate
-        of the reduction: the change from the next smaller basis, on the same steps).
+        of the reduction: the change from the next smaller basis, on the same steps; 0 on every mode).
         """
         if not speeds.size:
             return self.at(0, speeds, steps, accuracy, check, backend)
-        level = np.full(speeds.size, self.start(speeds))
-        cur = self.at(int(level[0]), speeds, steps, accuracy, check, backend)
-        prev = self.radius(int(level[0]) - 1, speeds, cur.steps, backend)
-        cur.reduction_estimate = np.abs(cur.spectral_radius - prev)
-        while True:
-            bad = np.flatnonzero((cur.reduction_estimate > accuracy) & (level < len(self.sizes) - 1))
-            if not bad.size:
-                break
-            level[bad] += 1
-            for lv in np.unique(level[bad]):
-                sel = bad[level[bad] == lv]
-                nxt = self.at(int(lv), speeds[sel], steps, accuracy, check, backend,
-                              start=None if steps is not None else cur.steps[sel])
-                est = np.abs(nxt.spectral_radius - self.radius(int(lv) - 1, speeds[sel], nxt.steps, backend))
-                if self.sizes[int(lv)] == self.space.n:
-                    est[:] = 0.0  # every mode: the equations themselves
-                _assign(cur, sel, nxt)
-                cur.reduction_estimate[sel] = est
+        found: list[Multipliers] = []
+
+        def settle(lv: int, idx: np.ndarray) -> np.ndarray:
+            start = None if not found or steps is not None else found[0].steps[idx]  # a climb keeps its steps
+            res = self.at(lv, speeds[idx], steps, accuracy, check, backend, start=start)
+            est = np.abs(res.spectral_radius - self.radius(lv - 1, speeds[idx], res.steps, backend))
+            if self.sizes[lv] == self.space.n:
+                est[:] = 0.0  # every mode: the equations themselves
+            if not found:
+                found.append(res)
+            else:
+                _assign(found[0], idx, res)
+            found[0].reduction_estimate[idx] = est
+            return ~(est > accuracy)
+
+        level = climb(len(self.sizes) - 1, self.start(speeds), speeds.size, settle)
         self.level = max(self.level, int(level.max()))
-        return cur
+        return found[0]
 
     def rest_growth(self) -> float:
         k = self.sizes[max(self.level, 1)]
@@ -839,7 +838,7 @@ def central_exponent(fq, basis: int, speed: float, mu: complex) -> complex:
 
     ``log(mu) / T`` holds the exponent modulo the base frequency ``2 pi / T``; Hill's truncated spectrum holds
     each exponent's copies near its own mode's frequency accurately, and the far ones not.  Where ``mu`` is a
-    left-out mode's estimate (:meth:`~anisorotor.equations.reduction.ModalSpace.omitted_multipliers`), that
+    left-out mode's estimate (:meth:`~anisorotor.reduction.modal_space.ModalSpace.omitted_multipliers`), that
     estimate's exponent; else ``log(mu) / T`` moved by a multiple of the base frequency to the copy nearest the
     modal space's estimate of one of the basis's modes whose multiplier is nearest ``mu``.
     """

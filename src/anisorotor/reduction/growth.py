@@ -4,9 +4,9 @@ Every eigenvalue of a large model's state matrix at every speed of a scan is den
 elements (1608 states) one speed takes about 3 s, and the 2001 speeds of
 :func:`~anisorotor.analysis.eigen_stability.unstable_intervals` about 90 minutes.  Above
 :data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states the scans therefore take the equations on a
-basis of the :class:`~anisorotor.equations.reduction.ModalSpace` (the lowest undamped modes at rest with
+basis of the :class:`~anisorotor.reduction.modal_space.ModalSpace` (the lowest undamped modes at rest with
 their partners, and the least damped of the others), chosen for the speeds asked for. Its bases grow
-through :func:`~anisorotor.equations.reduction.basis_ladder` until, at every speed, the largest real part
+through :func:`~anisorotor.reduction.ladder.basis_ladder` until, at every speed, the largest real part
 ``max Re(lambda)`` changes from the next smaller basis by at most the classification's own tolerance,
 ``GROWTH_TOL max |lambda|`` (:func:`anisorotor.numerics.scanning.growing`). The modes left out must not be growing by
 their one- or two-mode estimates, checked at about :data:`LEFT_OUT_SPEEDS` of the speeds. The scan then
@@ -29,7 +29,9 @@ import numpy as np
 import scipy.sparse
 
 from anisorotor.equations import LinearSystem
-from anisorotor.equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_level, project
+from anisorotor.equations.reduction import REDUCE_ABOVE, project
+from anisorotor.reduction.ladder import basis_ladder, climb, first_level
+from anisorotor.reduction.modal_space import ModalSpace
 from anisorotor.numerics.few_modes import quadratic_modes
 from anisorotor.numerics.scanning import GROWTH_TOL, eigen_growth, growing
 
@@ -192,23 +194,35 @@ def growth_basis(eq: LinearSystem, speeds) -> GrowthBasis:
     checks = np.unique(np.append(np.arange(0, speeds.size, max(1, speeds.size // CHECK_SPEEDS)), speeds.size - 1))
     space = ModalSpace(eq)
     sizes = basis_ladder(space.size, space.n)
-    level = first_level(sizes, space.frequencies, float(speeds.max(initial=0.0)))
-    prev = eigen_growth(project(eq, space.basis(sizes[level - 1])), speeds)[0]
-    while True:
+    growth: dict[int, np.ndarray] = {}
+    found: list[GrowthBasis] = []
+
+    def rates(level: int) -> np.ndarray:
+        if level not in growth:
+            growth[level] = eigen_growth(project(eq, space.basis(sizes[level])), speeds)[0]
+        return growth[level]
+
+    def settle(level: int, idx: np.ndarray) -> np.ndarray:
         k = sizes[level]
-        if k == space.n:
-            return GrowthBasis(eq, eq.n, 0.0, eq.n, *eigen_growth(eq, speeds), eq)
+        if k == space.n:  # every mode: the equations themselves
+            found.append(GrowthBasis(eq, eq.n, 0.0, eq.n, *eigen_growth(eq, speeds), eq))
+            return np.ones(1, bool)
         red = project(eq, space.basis(k))
         g, scale = eigen_growth(red, speeds)
+        growth[level] = g
         left = space.exponents(sample, space.omitted(k))  # smooth in speed: on every few speeds
         scale = np.maximum(scale, np.abs(left).max(initial=0.0))  # the full equations' max |lambda|
         tol = GROWTH_TOL * np.maximum(scale, 1.0)
-        change = np.abs(g - prev)
+        change = np.abs(g - rates(level - 1))
         if np.all(change <= tol) and left.real.max(initial=-np.inf) <= tol.min():
-            found = GrowthBasis(red, red.n, float(change.max(initial=0.0)), eq.n, g, scale, eq)
-            if _confirmed(found, speeds, checks):
-                return found
-        prev, level = g, level + 1
+            basis = GrowthBasis(red, red.n, float(change.max(initial=0.0)), eq.n, g, scale, eq)
+            if _confirmed(basis, speeds, checks):
+                found.append(basis)
+                return np.ones(1, bool)
+        return np.zeros(1, bool)
+
+    climb(len(sizes) - 1, first_level(sizes, space.frequencies, float(speeds.max(initial=0.0))), 1, settle)
+    return found[-1]
 
 
 def _confirmed(red: GrowthBasis, speeds: np.ndarray, checks: np.ndarray) -> bool:

@@ -2,7 +2,7 @@
 :func:`anisorotor.timedomain.simulate.simulate`).
 
 A rotor's equations are projected on a ladder of bases: the lowest modes of the phase-mean equations
-at rest (:class:`~anisorotor.equations.reduction.ModalSpace`) with their partners, and the residual static
+at rest (:class:`~anisorotor.reduction.modal_space.ModalSpace`) with their partners, and the residual static
 responses to the loads (unbalance, gravity, unit loads at the disks and where the phase variation acts),
 kept as Ritz vectors only up to twice the highest Rayleigh frequency of one of them: an explicit
 integrator's step is set by the fastest coordinate, and the near-dependent differences of static vectors
@@ -17,7 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 from anisorotor.equations import LinearSystem, as_equations, is_equations
-from anisorotor.equations.reduction import REDUCE_ABOVE, ModalSpace, basis_ladder, first_level
+from anisorotor.equations.reduction import REDUCE_ABOVE, project
+from anisorotor.reduction.ladder import basis_ladder, first_level
+from anisorotor.reduction.modal_space import ModalSpace
 
 __all__ = ["Reduction", "reduce_choice", "REDUCE_ABOVE", "REDUCE_ACCURACY"]
 
@@ -27,7 +29,7 @@ REDUCE_ACCURACY = 1e-3
 
 
 class Reduction:
-    """A rotor's equations on a ladder of modal bases (:class:`~anisorotor.equations.reduction.ModalSpace`):
+    """A rotor's equations on a ladder of modal bases (:class:`~anisorotor.reduction.modal_space.ModalSpace`):
     the lowest modes of the phase-mean equations at rest with their partners (not the least damped high ones
     a Floquet basis adds: they would set the step), and the residual static responses to the unbalance,
     gravity, unit loads at the disks and at the coordinates the phase variation touches (the bearings).  Each
@@ -62,11 +64,11 @@ class Reduction:
         self._eqs: dict = {}
 
     def start(self, top_speed: float) -> int:
-        """The first level (:func:`~anisorotor.equations.reduction.first_level`)."""
+        """The first level (:func:`~anisorotor.reduction.ladder.first_level`)."""
         return first_level(self.sizes, self.space.frequencies, top_speed)
 
     def _chosen(self, k: int) -> np.ndarray:
-        """The lowest ``k`` modes and their partners (:meth:`~anisorotor.equations.reduction.ModalSpace.partners`;
+        """The lowest ``k`` modes and their partners (:meth:`~anisorotor.reduction.modal_space.ModalSpace.partners`;
         not the least damped high ones a Floquet basis adds: they would set the step).
         """
         low = np.arange(min(k, self.space.n))
@@ -121,8 +123,6 @@ class Reduction:
         """The equations on the basis of size ``k`` (its first coordinates the disks' ``zeta, eta``)."""
         if k not in self._eqs:
             from dataclasses import replace
-
-            from anisorotor.equations.reduction import project
 
             t = self.basis(k)
             red = project(self.full, t)

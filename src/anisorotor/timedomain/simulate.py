@@ -51,6 +51,7 @@ from anisorotor.numerics import time_kernels as K
 from anisorotor.equations import phase
 from anisorotor.equations import LinearSystem, PeriodicSystem, as_equations, external_damping_coefficient, is_equations
 from anisorotor.timedomain.implicit import FullModel, Motion, newmark_controlled
+from anisorotor.reduction.ladder import climb
 from anisorotor.reduction.time_histories import REDUCE_ABOVE, REDUCE_ACCURACY, Reduction, reduce_choice
 
 __all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicResponse", "harmonic_table", "one_sided",
@@ -671,15 +672,18 @@ def _reduced(model, eq, o, accuracy) -> SimulationResult:
             runs[lv, h] = _run(c, dict(o, dt=h), start, (lambda *a: None) if quiet else None)
         return runs[lv, h]
 
-    lv = red.start(float(np.max(speeds)))
-    while True:
+    found: dict = {}
+
+    def settle(lv: int, idx: np.ndarray) -> np.ndarray:
         comp(lv), comp(lv - 1)
         h = o["dt"] if o["dt"] is not None else min(steps[lv], steps[lv - 1])
         cur, prev = run(lv, h, False), run(lv - 1, h, True)
         est = _history_change(cur, prev) if red.sizes[lv] < red.space.n else np.zeros(cur.n_runs)
-        if np.all(est <= accuracy) or lv == len(red.sizes) - 1:
-            break
-        lv += 1
+        found.update(level=lv, result=cur, estimate=est)
+        return np.array([np.all(est <= accuracy)])
+
+    climb(len(red.sizes) - 1, red.start(float(np.max(speeds))), 1, settle)
+    lv, cur, est = found["level"], found["result"], found["estimate"]
     cur.basis, cur.reduction_estimate = comps[lv].n, est
     cur.params["accuracy"] = float(accuracy)
     if cur.state is not None:
