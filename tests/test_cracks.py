@@ -7,7 +7,7 @@ import pytest
 
 from anisorotor import Crack, load_case, simulate
 from anisorotor.model.cracks import crack_compliance, open_stiffness
-from anisorotor.model.elements import _TV, _TW, ShaftElement, Material
+from anisorotor.model.elements import PLANE_V, PLANE_W, ShaftElement, Material
 from anisorotor.equations import equations
 from anisorotor.analysis.floquet import floquet
 from anisorotor.analysis.hill import hill
@@ -53,7 +53,7 @@ def test_open_crack_element_equals_two_elements_joined_by_rotational_springs():
     idx = [4, 5, 8, 9, 10, 11, 12, 13]  # the right element: joint translations, joint right rotations, node 2
     big[np.ix_(idx, idx)] += right.stiffness()
     c, s = math.cos(angle), math.sin(angle)
-    for row, ci in ((c * _TW + s * _TV, comp[0]), (-s * _TW + c * _TV, comp[1])):
+    for row, ci in ((c * PLANE_W + s * PLANE_V, comp[0]), (-s * PLANE_W + c * PLANE_V, comp[1])):
         slope = row[1, :4]  # the plane's slope in (zeta, eta, phi_zeta, phi_eta) of one node
         jump = np.zeros(14)
         jump[[8, 9]] = slope[2:]

@@ -170,14 +170,14 @@ def test_identical_parts_turned_once_are_turned_right():
 
 def _dense_rigid_body(elements, bearings) -> bool:
     """The rigid-body check as it was: the smallest eigenvalue of the layout's dense stiffness."""
-    from anisorotor.model.elements import _TV, _TW, _hermite_stiffness
+    from anisorotor.model.elements import PLANE_V, PLANE_W, _hermite_stiffness
 
     n = 4 * (len(elements) + 1)
     k = np.zeros((n, n))
     scale = 1.0 / max(e.length for e in elements)
     for i, e in enumerate(elements):
         kh = _hermite_stiffness(e.length * scale)
-        k[4 * i:4 * i + 8, 4 * i:4 * i + 8] += _TW.T @ kh @ _TW + _TV.T @ kh @ _TV
+        k[4 * i:4 * i + 8, 4 * i:4 * i + 8] += PLANE_W.T @ kh @ PLANE_W + PLANE_V.T @ kh @ PLANE_V
     held = set()
     for b in bearings:
         if isinstance(b, FlexibleBearing):

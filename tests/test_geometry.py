@@ -17,7 +17,7 @@ from scipy.integrate import quad
 
 from anisorotor import natural_frequencies
 from anisorotor.model.elements import (Material, ShaftElement, _plane_stiffness, _tapered_plane_stiffness,
-                                 _tapered_plane_stiffness_shapes, _TW)
+                                 _tapered_plane_stiffness_shapes, PLANE_W)
 from anisorotor.cases.files import CaseError, build_rotor, dumps_case, rotor_to_dict, validate
 from anisorotor.model.sections import Annulus, Circle, FlattedCircle
 
@@ -113,7 +113,7 @@ def test_tapered_element_equals_rosss(shear, geom):
     plane = [0, 4, 6, 10]  # ROSS's (x, beta) plane: deflection and slope at both nodes
     for key, ross_m in (("K0", ross.K()), ("M", ross.M())):
         want = ross_m[np.ix_(plane, plane)]
-        assert np.allclose(_TW @ ours[key] @ _TW.T, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+        assert np.allclose(PLANE_W @ ours[key] @ PLANE_W.T, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
 
 
 def _cone_case(n_el=1, divisions=1, stepped=0, taper="shapes"):

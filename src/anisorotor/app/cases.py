@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from anisorotor.cases.files import (_SECTION_KEYS, CaseError, SectionSpec, build_rotor, builtin_text, dumps_case,
+from anisorotor.cases.files import (SECTION_KEYS, CaseError, SectionSpec, build_rotor, builtin_text, dumps_case,
                                     list_cases, loads_raw, validate)
 from anisorotor.analysis.modal import rest_frequency_summary
 from anisorotor.app.render import figure_bytes
@@ -188,7 +188,7 @@ def typed(raw: dict) -> dict:
 def section_keys() -> dict:
     """The keys each section shape takes (the schema's own table), for the section forms."""
     out = {}
-    table: dict[str, Any] = _SECTION_KEYS
+    table: dict[str, Any] = SECTION_KEYS
     for shape, (need, alternatives) in table.items():
         extra: set[str] = set()
         for alt in alternatives:

@@ -62,7 +62,7 @@ class MaterialSpec(_Strict):
         return v
 
 
-_SECTION_KEYS = {
+SECTION_KEYS = {
     "rectangle": ({"width"}, [{"thickness"}, {"anisotropy"}]),
     "circle": ({"diameter"}, [set(), {"anisotropy"}]),
     "annulus": ({"diameter"}, [set(), {"inner_diameter", "thickness", "anisotropy"}]),
@@ -87,7 +87,7 @@ class SectionSpec(_Strict):
 
     @model_validator(mode="after")
     def _keys(self):
-        need, alternatives = _SECTION_KEYS[self.shape]
+        need, alternatives = SECTION_KEYS[self.shape]
         given = {k for k, v in self if v is not None and k != "shape"}
         for k in sorted(need):
             if k not in given:
@@ -483,7 +483,7 @@ def list_cases() -> dict[str, str]:
     return out
 
 
-def _resolve(case) -> tuple[str, str]:
+def resolve_case(case) -> tuple[str, str]:
     """(label, TOML text) of a built-in name or a path."""
     p = Path(str(case))
     if p.suffix == ".toml" or p.exists():
@@ -506,7 +506,7 @@ def builtin_text(name: str, what: str = "no such built-in case") -> str:
 
 def load_raw(case) -> tuple[str, dict]:
     """(label, raw TOML dict) of a case name or file."""
-    label, text = _resolve(case)
+    label, text = resolve_case(case)
     return label, loads_raw(text, label)
 
 

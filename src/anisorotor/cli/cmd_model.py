@@ -102,9 +102,9 @@ def cmd_cases(args):
 
 
 def cmd_show(args):
-    from anisorotor.cases.files import _resolve
+    from anisorotor.cases.files import resolve_case
 
-    _, text = _resolve(args.case)
+    _, text = resolve_case(args.case)
     print(text, end="" if text.endswith("\n") else "\n")
 
 

@@ -50,7 +50,7 @@ from functools import lru_cache
 import numpy as np
 from scipy import integrate
 
-from anisorotor.model.elements import _TV, _TW, Terms, node_dofs
+from anisorotor.model.elements import PLANE_V, PLANE_W, Terms, node_dofs
 from anisorotor.model.sections import Circle
 
 __all__ = ["Crack", "crack_compliance", "open_stiffness", "BREATHING", "MAX_DEPTH"]
@@ -124,8 +124,8 @@ def open_stiffness(k: np.ndarray, length: float, position: float, angle: float,
     """
     c, s = math.cos(angle), math.sin(angle)
     lever = np.array([length * (1.0 - position), 1.0])  # tip force and tip moment -> moment at the crack
-    planes = ((c * _TW + s * _TV, compliance[0]),     # deflection towards the mouth: the crack opens
-              (-s * _TW + c * _TV, compliance[1]))    # deflection along the crack front
+    planes = ((c * PLANE_W + s * PLANE_V, compliance[0]),     # deflection towards the mouth: the crack opens
+              (-s * PLANE_W + c * PLANE_V, compliance[1]))    # deflection along the crack front
     k22 = k[4:, 4:]
     flex = np.linalg.inv(k22)
     for t, ci in planes:

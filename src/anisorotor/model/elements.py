@@ -121,7 +121,7 @@ def _plane_maps() -> tuple[np.ndarray, np.ndarray]:
     return tw, tv
 
 
-_TW, _TV = _plane_maps()
+PLANE_W, PLANE_V = _plane_maps()
 
 
 def timoshenko_shapes(xi, length: float, phi: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -165,7 +165,7 @@ def _plane_stiffness(ei: float, L: float, f: float) -> np.ndarray:
 def _principal_stiffness(e, L, tw, tv, phi_w, phi_v) -> np.ndarray:
     """8 x 8 stiffness in the principal frame: the two bending planes decouple (Eq. 2.35)."""
     kw, kv = _plane_stiffness(e * tw, L, phi_w), _plane_stiffness(e * tv, L, phi_v)
-    return _TW.T @ kw @ _TW + _TV.T @ kv @ _TV
+    return PLANE_W.T @ kw @ PLANE_W + PLANE_V.T @ kv @ PLANE_V
 
 
 #: 5-point Gauss-Legendre rule on [0, 1]: exact for the degree-6 products of cubic shape functions
@@ -180,8 +180,8 @@ def _interpolation(xi: float, L: float, phi_w: float, phi_v: float) -> tuple[np.
     """
     nw, pw = timoshenko_shapes(xi, L, phi_w)
     nv, pv = timoshenko_shapes(xi, L, phi_v)
-    nt = np.vstack([nw @ _TW, nv @ _TV])
-    nr = np.vstack([pv @ _TV, -(pw @ _TW)])
+    nt = np.vstack([nw @ PLANE_W, nv @ PLANE_V])
+    nr = np.vstack([pv @ PLANE_V, -(pw @ PLANE_W)])
     return nt, nr
 
 
@@ -399,8 +399,8 @@ class ShaftElement:
             return self.matrices(with_mass=False, taper=taper)["K0"]
         kh = self.material.young_modulus * _hermite_stiffness(self.length)
         t = self.section.tensor(self.orientation)  # [[I_eta, -I_eta_zeta], [-I_eta_zeta, I_zeta]]
-        return (t[0, 0] * _TW.T @ kh @ _TW + t[1, 1] * _TV.T @ kh @ _TV
-                + t[0, 1] * (_TW.T @ kh @ _TV + _TV.T @ kh @ _TW))
+        return (t[0, 0] * PLANE_W.T @ kh @ PLANE_W + t[1, 1] * PLANE_V.T @ kh @ PLANE_V
+                + t[0, 1] * (PLANE_W.T @ kh @ PLANE_V + PLANE_V.T @ kh @ PLANE_W))
 
     # ------------------------------------------------- distributed-mass model
     @property
@@ -487,7 +487,7 @@ class ShaftElement:
             total = float(sum(wi * L * ga(xi) for xi, wi in zip(x, w))) if phi else 0.0
             return _tapered_plane_stiffness_shapes(ei, total, L, phi)
 
-        return _TW.T @ plane(0, phi_w) @ _TW + _TV.T @ plane(1, phi_v) @ _TV
+        return PLANE_W.T @ plane(0, phi_w) @ PLANE_W + PLANE_V.T @ plane(1, phi_v) @ PLANE_V
 
     def matrices(self, rotary_inertia: bool = True, lumped: bool = False, shear: bool = False,
                  with_mass: bool = True, taper: str = "shapes") -> dict[str, np.ndarray]:

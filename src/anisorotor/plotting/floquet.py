@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from anisorotor.plotting.modal import _done, _one_axes
+from anisorotor.plotting.axes import done, one_axes
 
 
 def plot_multipliers(res, ax=None, title: str | None = None):
     """Characteristic multipliers with the unit circle (stable inside), into ``ax`` or a new figure."""
-    fig, ax, new = _one_axes(ax, (4.8, 4.8), "the multiplier plot")
+    fig, ax, new = one_axes(ax, (4.8, 4.8), "the multiplier plot")
     t = np.linspace(0, 2 * np.pi, 361)
     ax.plot(np.cos(t), np.sin(t), color="0.5", lw=0.8)
     mu = res.multipliers
@@ -29,7 +29,7 @@ def plot_multipliers(res, ax=None, title: str | None = None):
                            f"({res.classification})"), fontsize=9)
     ax.legend(fontsize=8, loc="upper right")
     ax.grid(alpha=0.3)
-    return _done(fig, new)
+    return done(fig, new)
 
 
 def plot_floquet_chart(res, ax=None, title: str | None = None, label: str | None = None):
@@ -41,7 +41,7 @@ def plot_floquet_chart(res, ax=None, title: str | None = None, label: str | None
     when the chart is).
     ``label`` names the parameter's axis (default: the chart's key).
     """
-    fig, ax, new = _one_axes(ax, (6.4, 4.8), "the Floquet chart")
+    fig, ax, new = one_axes(ax, (6.4, 4.8), "the Floquet chart")
     x = res.speeds
     wn = res.natural_frequencies / res.omega1[:, None] if res.normalized else res.natural_frequencies
     u = res.unstable.astype(float)
@@ -70,4 +70,4 @@ def plot_floquet_chart(res, ax=None, title: str | None = None, label: str | None
     if title:
         ax.set_title(title, fontsize=10)
     ax.legend(loc="upper right", fontsize=8)
-    return _done(fig, new)
+    return done(fig, new)

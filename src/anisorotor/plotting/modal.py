@@ -27,67 +27,10 @@ True
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from anisorotor.numerics.scanning import growing
-
-
-def _pyplot():
-    """matplotlib.pyplot, imported on first use; the backend stays the user's (or the command line's)."""
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _refuse_path(ax) -> None:
-    if isinstance(ax, (str, bytes, os.PathLike)):
-        raise TypeError(f"ax: got the file name {ax!r}; plotting saves nothing: "
-                        "fig = result.plot(); fig.savefig(path)")
-
-
-def _axes_list(ax) -> list | None:
-    """The Axes of a sequence or array of them as a list; None when ``ax`` is a single Axes."""
-    _refuse_path(ax)
-    if hasattr(ax, "figure") and not isinstance(ax, (list, tuple, np.ndarray)):
-        return None
-    axes = list(np.ravel(np.asarray(ax, dtype=object)))
-    if not axes or not all(hasattr(a, "figure") for a in axes):
-        raise ValueError(f"ax: expected a matplotlib Axes or a sequence of them, got {ax!r}")
-    return axes
-
-
-def _one_axes(ax, figsize, what: str, **subplot_kw):
-    """(figure, Axes, new) of a one-panel figure: ``ax`` and its figure, or a new figure of ``figsize``."""
-    if ax is None:
-        fig = _pyplot().figure(figsize=figsize)
-        return fig, fig.add_subplot(**subplot_kw), True
-    axes = _axes_list(ax)
-    if axes is not None:
-        if len(axes) != 1:
-            raise ValueError(f"ax: {what} draws one panel: pass one Axes, got {len(axes)}")
-        ax = axes[0]
-    return ax.figure, ax, False
-
-
-def _panels(ax, n: int, what: str, figsize, **subplots_kw):
-    """(figure, list of n Axes, new) of an n-panel figure in one column: new, or the n Axes given."""
-    if ax is None:
-        fig, axes = _pyplot().subplots(n, 1, figsize=figsize, squeeze=False, **subplots_kw)
-        return fig, list(axes[:, 0]), True
-    axes = _axes_list(ax)
-    axes = [ax] if axes is None else axes
-    if len(axes) != n:
-        raise ValueError(f"ax: {what} draws {n} panel(s): pass a sequence of {n} Axes, got {len(axes)}")
-    return axes[0].figure, axes, False
-
-
-def _done(fig, new: bool):
-    """The figure, laid out when it is ours (a figure the caller gave keeps its own layout)."""
-    if new:
-        fig.tight_layout()
-    return fig
+from anisorotor.plotting.axes import axes_list, done, one_axes, panels
 
 
 def plot_campbell(res, ax=None, max_ratio: float | None = None, decay: bool | None = None):
@@ -103,13 +46,13 @@ def plot_campbell(res, ax=None, max_ratio: float | None = None, decay: bool | No
     max_ratio : upper limit of the whirl-speed axis in omega_1 (default: twice the top speed).
     decay : draw the decay rates in a second panel; by default when a new figure or two Axes are given.
     """
-    axes = None if ax is None else _axes_list(ax)
+    axes = None if ax is None else axes_list(ax)
     if decay is None:
         decay = ax is None or (axes is not None and len(axes) == 2)
     if decay and axes is None and ax is not None:
         raise ValueError("ax: the Campbell diagram with decay=True draws two panels: pass ax=(whirl_ax, decay_ax), "
                          "or one Axes with decay=False")
-    fig, axes, new = _panels(ax, 2 if decay else 1, "the Campbell diagram" + (" with decay=True" if decay else ""),
+    fig, axes, new = panels(ax, 2 if decay else 1, "the Campbell diagram" + (" with decay=True" if decay else ""),
                              (6.4, 7.2 if decay else 4.8), sharex=True,
                              gridspec_kw={"height_ratios": [2, 1]} if decay else None)
     _whirl(axes[0], res, max_ratio)
@@ -122,7 +65,7 @@ def plot_campbell(res, ax=None, max_ratio: float | None = None, decay: bool | No
         axes[1].set_ylabel(r"decay rate $\Re(\lambda)$ [1/s]")
         axes[1].grid(alpha=0.3)
     axes[-1].set_xlabel(r"$\Omega/\omega_1$ at $\Omega = 0$")
-    return _done(fig, new)
+    return done(fig, new)
 
 
 def _whirl(ax, res, max_ratio):
@@ -156,7 +99,7 @@ def _shade(ax, x, mask, color="0.85", label=None):
 
 def plot_growth(res, ax=None):
     """Max Re(lambda) over speed with the unstable intervals shaded, into ``ax`` or a new figure."""
-    fig, ax, new = _one_axes(ax, (6.4, 3.6), "the growth-rate plot")
+    fig, ax, new = one_axes(ax, (6.4, 3.6), "the growth-rate plot")
     w1 = res.natural_frequencies[0]
     ax.plot(res.speeds / w1, res.growth, color="C0", lw=1)
     for a, b in res.unstable:
@@ -165,12 +108,12 @@ def plot_growth(res, ax=None):
     ax.set_xlabel(r"$\Omega/\omega_1$ at $\Omega = 0$")
     ax.set_ylabel(r"max $\Re(\lambda)$ [1/s]")
     ax.grid(alpha=0.3)
-    return _done(fig, new)
+    return done(fig, new)
 
 
 def plot_chart(res, ax=None, title: str | None = None):
     """Stability chart (Figs. 2.12, 2.16, 3.3, 3.6): shaded unstable areas, rest frequencies drawn in."""
-    fig, ax, new = _one_axes(ax, (6.4, 4.8), "the stability chart")
+    fig, ax, new = one_axes(ax, (6.4, 4.8), "the stability chart")
     x = res.speeds
     if res.normalized:
         xlabel = r"$\Omega/\omega_1$ at $\Omega = 0$"
@@ -190,7 +133,7 @@ def plot_chart(res, ax=None, title: str | None = None):
     if title:
         ax.set_title(title)
     ax.legend(loc="lower right", fontsize=8)
-    return _done(fig, new)
+    return done(fig, new)
 
 
 def plot_rotor(rotor, ax=None):
@@ -200,14 +143,14 @@ def plot_rotor(rotor, ax=None):
     ``ax``: None (a new figure: the sketch above a row of cross-sections), one Axes (the sketch
     only) or a sequence of two Axes (the sketch, the cross-sections).
     """
-    axes = None if ax is None else _axes_list(ax)
+    axes = None if ax is None else axes_list(ax)
     n = 2 if ax is None else 1 if axes is None else min(len(axes), 2)
-    fig, axes, new = _panels(ax, n, "the rotor sketch", (9, 4.6),
+    fig, axes, new = panels(ax, n, "the rotor sketch", (9, 4.6),
                              gridspec_kw={"height_ratios": [2.2, 1]})
     _sketch(axes[0], rotor)
     if len(axes) == 2:
         _sections(axes[1], rotor, axes[0].get_xlim())
-    return _done(fig, new)
+    return done(fig, new)
 
 
 def _sketch(ax, rotor):
@@ -281,7 +224,7 @@ def plot_modes(res, ax=None, modes: int = 4):
     drawn (``min(modes, len(res.pairs))``; a single Axes when that is one).
     """
     pairs = res.pairs[:modes]
-    fig, axes, new = _panels(ax, len(pairs), f"the mode shapes ({len(pairs)} modes)", (6.4, 1.9 * len(pairs)),
+    fig, axes, new = panels(ax, len(pairs), f"the mode shapes ({len(pairs)} modes)", (6.4, 1.9 * len(pairs)),
                              sharex=True)
     for a, i in zip(axes, pairs):
         nodes, z, e = res.shape(i)
@@ -297,4 +240,4 @@ def plot_modes(res, ax=None, modes: int = 4):
     axes[-1].set_xlabel("x [m]" if res.positions is not None else "node")
     if new:
         fig.suptitle(f"mode shapes at Omega = {res.speed:g} rad/s ({res.frame} frame)", fontsize=10)
-    return _done(fig, new)
+    return done(fig, new)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from anisorotor.plotting.modal import _one_axes
+from anisorotor.plotting.axes import one_axes
 
 __all__ = ["plot_components", "plot_orbit", "plot_runs", "plot_spectrogram", "plot_time_history",
            "plot_waterfall", "plot_steady_state"]
@@ -47,7 +47,7 @@ def plot_runs(results, labels, ax=None, disk: int = 0, normalize: bool = True, t
     True
     >>> plt.close(fig); plt.close(fig2)
     """
-    fig, ax, _ = _one_axes(ax, (7, 4), "the run plot")
+    fig, ax, _ = one_axes(ax, (7, 4), "the run plot")
     scale, lab = _norm(results[0], normalize)
     for r, name in zip(results, labels):
         ax.plot(r.time[0], r.z[0, :, disk] / scale, lw=0.6, label=name)
@@ -65,7 +65,7 @@ def plot_runs(results, labels, ax=None, disk: int = 0, normalize: bool = True, t
 
 def plot_time_history(res, ax=None, run: int = 0, normalize: bool = True, hz: bool = False):
     """Z of each disk against time, the speed on a second axis; the divergence point marked."""
-    fig, ax, _ = _one_axes(ax, (7, 4), "the time history")
+    fig, ax, _ = one_axes(ax, (7, 4), "the time history")
     scale, lab = _norm(res, normalize)
     t = res.time[run]
     for d, node in enumerate(res.disk_nodes):
@@ -86,7 +86,7 @@ def plot_time_history(res, ax=None, run: int = 0, normalize: bool = True, hz: bo
 
 def plot_orbit(res, ax=None, run: int = 0, revolutions: float = 5.0, normalize: bool = False):
     """Orbits y-z (fixed frame) of each disk over the last ``revolutions`` revolutions (Fig. 4.8)."""
-    fig, ax, _ = _one_axes(ax, (5, 5), "the orbit plot")
+    fig, ax, _ = one_axes(ax, (5, 5), "the orbit plot")
     t = res.time[run]
     ok = np.isfinite(t)
     ang = res.angle[run][ok]
@@ -110,7 +110,7 @@ def plot_waterfall(smap, ax=None, disk: int = 0, normalize: bool = True, hz: boo
     edge of an unstable interval does not flatten every other line.  A given ``ax`` must be
     3-D (``fig.add_subplot(projection="3d")``).
     """
-    fig, ax, _ = _one_axes(ax, (7, 5), "the waterfall", projection="3d")
+    fig, ax, _ = one_axes(ax, (7, 5), "the waterfall", projection="3d")
     if getattr(ax, "name", None) != "3d":
         raise ValueError('ax: the waterfall is 3-D: pass an Axes made with projection="3d"')
     eps = float(smap.eccentricity[disk]) if normalize and smap.eccentricity[disk] > 0 else 1.0
@@ -135,7 +135,7 @@ def plot_waterfall(smap, ax=None, disk: int = 0, normalize: bool = True, hz: boo
 
 def plot_components(smap, ax=None, disk: int = 0, normalize: bool = True, hz: bool = True, marks=()):
     """Amplitudes of the Omega and 2 Omega components of z against speed."""
-    fig, ax, _ = _one_axes(ax, (7, 4), "the components plot")
+    fig, ax, _ = one_axes(ax, (7, 4), "the components plot")
     eps = float(smap.eccentricity[disk]) if normalize and smap.eccentricity[disk] > 0 else 1.0
     x = smap.speeds / (2 * np.pi) if hz else smap.speeds
     ax.semilogy(x, smap.z1[:, disk] / eps, "o-", ms=2, label="Omega")
@@ -154,7 +154,7 @@ def plot_components(smap, ax=None, disk: int = 0, normalize: bool = True, hz: bo
 
 def plot_spectrogram(sg, ax=None, hz: bool = True, fmax: float | None = None, orders=(1, 2)):
     """Spectrogram of a run: frequency against the run's speed, colour the amplitude (Fig. 4.10)."""
-    fig, ax, _ = _one_axes(ax, (7, 4.5), "the spectrogram")
+    fig, ax, _ = one_axes(ax, (7, 4.5), "the spectrogram")
     f = 1 / (2 * np.pi) if hz else 1.0
     x = sg.speeds * f
     y = sg.frequencies * (1.0 if hz else 2 * np.pi)
@@ -183,7 +183,7 @@ def plot_steady_state(res, ax=None, kind: str = "bode", node=None, orders=None, 
     """
     if kind not in STEADY_KINDS:
         raise ValueError(f"kind: one of {', '.join(STEADY_KINDS)}, got {kind!r}")
-    fig, ax, _ = _one_axes(ax, (6.5, 4.5) if kind == "bode" else (5.5, 5), "plot_steady_state")
+    fig, ax, _ = one_axes(ax, (6.5, 4.5) if kind == "bode" else (5.5, 5), "plot_steady_state")
     if node is not None and node not in res.nodes:
         raise ValueError(f"node: no disk at node {node} (disks at {res.nodes})")
     d = res.nodes.index(node) if node is not None else 0

@@ -76,9 +76,9 @@ class MonteCarloSummary:
         """P(unstable) over speed (solid) and the onset speeds' distribution, P(onset <= speed) (dashed),
         per grid point (at most six), into ``ax`` or a new figure; returns the Figure, saves nothing.
         """
-        from anisorotor.plotting.modal import _done, _one_axes
+        from anisorotor.plotting.axes import done, one_axes
 
-        fig, ax, new = _one_axes(ax, (7.2, 4.2), "the Monte Carlo summary")
+        fig, ax, new = one_axes(ax, (7.2, 4.2), "the Monte Carlo summary")
         for g in range(min(6, self.probability.shape[0])):
             (line,) = ax.step(self.speeds, self.probability[g], where="mid", label=self.labels[g] or "P(unstable)")
             o = np.sort(self.onset[g][np.isfinite(self.onset[g])])
@@ -96,7 +96,7 @@ class MonteCarloSummary:
         if any(self.labels):
             ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         ax.grid(alpha=0.3)
-        return _done(fig, new)
+        return done(fig, new)
 
 
 def monte_carlo(ds) -> MonteCarloSummary:
@@ -194,16 +194,16 @@ class PlaneResult:
 
     def plot(self, ax=None, **kw):
         """Unstable cells grey over the two keys, into ``ax`` or a new figure; returns the Figure."""
-        from anisorotor.plotting.modal import _done, _one_axes
+        from anisorotor.plotting.axes import done, one_axes
 
-        fig, ax, new = _one_axes(ax, (5.6, 4.6), "the two-key map")
+        fig, ax, new = one_axes(ax, (5.6, 4.6), "the two-key map")
         ax.pcolormesh(self.x_values, self.y_values, self.unstable.T.astype(float), shading="nearest",
                       cmap="Greys", vmin=0, vmax=1.8)
         ax.set_xlabel(self.x_key)
         ax.set_ylabel(self.y_key)
         unit = r"$\omega_1$" if self.normalized else "rad/s"
         ax.set_title(kw.get("title") or f"unstable (grey) at speed {self.speed:.4g} {unit}", fontsize=10)
-        return _done(fig, new)
+        return done(fig, new)
 
 
 def plane(ds, x_key: str, y_key: str, speed: float, at=None) -> PlaneResult:

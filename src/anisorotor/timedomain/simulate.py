@@ -963,7 +963,7 @@ class Solver:
         b = op.runs
         hb = np.full(b, self.h)
         if self.method == "rk4":
-            _integrate_rk4(comp, y, events.t_end, events.status, op.par, hb, np.full(b, out.nsteps, dtype=np.int64),
+            integrate_rk4(comp, y, events.t_end, events.status, op.par, hb, np.full(b, out.nsteps, dtype=np.int64),
                            np.full(b, out.stride, dtype=np.int64), events.limit, out.index, out.rec, out.nrec,
                            events.peak, events.peak_w, events.peak_t, progress, events.disk)
         else:
@@ -1101,7 +1101,7 @@ def _result(comp, op, solver, out, ev, y, given) -> SimulationResult:
                             state, ecc, ev.limits.copy())
 
 
-def _integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
+def integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
                    progress, disk):
     """Run the compiled RK4 kernel in chunks (a progress report between chunks); ``disk`` the disk table
     with each disk's bound (:class:`Events`).

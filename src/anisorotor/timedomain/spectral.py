@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from anisorotor.numerics import time_kernels as K
-from anisorotor.timedomain.simulate import (SimulationResult, _integrate_rk4, check_budget, compile_model, default_step,
+from anisorotor.timedomain.simulate import (SimulationResult, integrate_rk4, check_budget, compile_model, default_step,
                        Events, initial_state, operation)
 from anisorotor.numerics.scanning import growing
 
@@ -197,7 +197,7 @@ def spectral_map(model, speeds, revolutions: int = 48, samples_per_rev: int = 32
     nrec = np.ones(speeds.size, dtype=np.int64)
     ev = Events.make(comp, op, limit, y)
     ev.status[:] = 0
-    _integrate_rk4(comp, y, ev.t_end, ev.status, op.par, sch.h, sch.nsteps, sch.sub, ev.limit, index, rec, nrec,
+    integrate_rk4(comp, y, ev.t_end, ev.status, op.par, sch.h, sch.nsteps, sch.sub, ev.limit, index, rec, nrec,
                    ev.peak, ev.peak_w, ev.peak_t, progress, ev.disk)
     diverged = ev.status != K.DONE
     if comp.H == 0:
