@@ -88,6 +88,11 @@ from anisorotor.analysis.modal import rest_frequencies, natural_frequencies
 from anisorotor.numerics.scanning import RHO_TOL, boundary, growing, intervals_from_mask, outside_unit_circle
 from anisorotor.analysis.stability_results import ChartResult, ReductionReport, ScanReport, StabilityResult, padded
 from anisorotor.analysis.tongues import RESOLUTION, refine_scan
+from anisorotor.analysis.hill import HillSystem, SparseHarmonics, hill
+from anisorotor.equations import equations, time_invariant_frame
+from anisorotor.model.speed_table import SpeedTableError
+from anisorotor.plotting.floquet import plot_floquet_chart, plot_multipliers
+from anisorotor.reduction.growth import sparse_parts
 
 __all__ = ["TabulatedFloquet", "prepare", "floquet", "FloquetResult", "floquet_unstable_intervals", "floquet_chart",
            "FloquetChartResult", "steps_per_period", "Floquet", "TOL", "ACCURACY", "INTERVAL_ACCURACY",
@@ -228,6 +233,14 @@ class Floquet:
         protocol, :class:`~anisorotor.equations.Equations`).
         """
         return self
+
+    @property
+    def cached_bytes(self) -> int:
+        """Bytes of the phase grids kept (:meth:`grid`), a reduction's bases' included."""
+        own = sum(a.nbytes for g, _, tr in self._grids.values() for a in (*g, tr))
+        if self.reduction is not None:
+            own += sum(e.cached_bytes for e in self.reduction._engines.values())
+        return own
 
     def phase_matrices(self, phases):
         return self.equations.at_phase(np.atleast_1d(np.asarray(phases, dtype=float)))
@@ -506,8 +519,6 @@ class _Reduction:
         (:func:`_hill_radius`); None where they have no exact sparse Fourier series (phase-wise condensed
         equations: sampling them would be dense, so they go unchecked).
         """
-        from anisorotor.analysis.hill import HillSystem, SparseHarmonics
-
         try:
             SparseHarmonics(self.space.equations)
         except ValueError:
@@ -519,8 +530,6 @@ class _Reduction:
         """The unreduced equations' coefficients as scipy.sparse, made once for the shift-invert check of a
         time-invariant reduction (:func:`_unreduced_radius`) at every speed it is asked at.
         """
-        from anisorotor.reduction.growth import sparse_parts
-
         return sparse_parts(self.space.equations)
 
     def engine(self, k: int) -> Floquet:
@@ -701,8 +710,6 @@ class FloquetResult:
 
         Keywords as :func:`anisorotor.plotting.floquet.plot_multipliers` (``title``).
         """
-        from anisorotor.plotting.floquet import plot_multipliers
-
         return plot_multipliers(self, ax, **kw)
 
 
@@ -867,8 +874,6 @@ def _hill_radius(fq, basis: int, speed: float, period: float, mu, accuracy: floa
     it sees the lightly damped mesh mode that every nested basis gets wrong alike, and not a left-out mode
     growing faster than its estimate.  None where the equations have no exact sparse Fourier series.
     """
-    from anisorotor.analysis.hill import hill
-
     hs = fq.reduction.hill_system
     if hs is None:
         return None
@@ -924,7 +929,6 @@ def needs_floquet(rotor, method: str = "auto") -> bool:
         raise ValueError(f"method: expected auto, eigen, floquet or hill, got {method!r}")
     if method != "auto":
         return method in ("floquet", "hill")
-    from anisorotor.equations import time_invariant_frame
 
     return time_invariant_frame(rotor) is None
 
@@ -933,8 +937,6 @@ def _chart_frequencies(rotor, fq, normalized: bool) -> np.ndarray:
     """Natural frequencies at rest of a chart row; for a bearing table that does not reach speed 0, those at
     the table's first speed (the scale of the row's resolution), which a normalised chart cannot take.
     """
-    from anisorotor.model.speed_table import SpeedTableError
-
     try:
         return natural_frequencies(rotor)
     except SpeedTableError as exc:
@@ -950,8 +952,6 @@ class TabulatedFloquet:
     """
 
     def __init__(self, rotor, frame: str | None = None, reduce: bool | None = None):
-        from anisorotor.equations import equations
-
         self.rotor = rotor
         self.equations = equations(rotor, frame)
         self.frame = self.equations.frame
@@ -964,13 +964,20 @@ class TabulatedFloquet:
         self.phase_period = ref.phase_period
 
     def at_speed(self, speed: float) -> Floquet:
-        """The Floquet analysis of the rotor with its coefficients at ``speed``."""
+        """The Floquet analysis of the rotor with its coefficients at ``speed``.
+
+        The analyses of the speeds asked for last are kept while their phase grids together take at most
+        :data:`CACHE_BYTES` (the oldest go first): a scan asks each speed once, and a root search a few times
+        in a row, so memory stays bounded however many speeds a scan has.
+        """
         w = float(speed)
-        if w not in self._at:
-            if len(self._at) > 256:
-                self._at.clear()
-            self._at[w] = Floquet(self.rotor.at_speed(w), self.frame, self.reduce)
-        return self._at[w]
+        eng = self._at.pop(w, None)
+        if eng is None:
+            eng = Floquet(self.rotor.at_speed(w), self.frame, self.reduce)
+        self._at[w] = eng  # the newest last
+        while len(self._at) > 1 and sum(e.cached_bytes for e in self._at.values()) > CACHE_BYTES:
+            self._at.pop(next(iter(self._at)))
+        return eng
 
     def steps(self, speeds, accuracy=ACCURACY):
         return np.array([int(self.at_speed(w).steps([w], accuracy)[0]) for w in np.atleast_1d(speeds)])
@@ -1211,8 +1218,6 @@ class FloquetChartResult(ChartResult):
 
         Keywords as :func:`anisorotor.plotting.floquet.plot_floquet_chart` (``title``, ``label``).
         """
-        from anisorotor.plotting.floquet import plot_floquet_chart
-
         return plot_floquet_chart(self, ax, **kw)
 
 

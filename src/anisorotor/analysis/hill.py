@@ -52,6 +52,7 @@ from scipy.optimize import linear_sum_assignment
 
 from anisorotor.equations import as_equations
 from anisorotor.numerics.scanning import RHO_TOL, outside_unit_circle
+from anisorotor.equations import LinearSystem, phase
 
 __all__ = ["hill", "HillResult", "HillSystem", "SparseHarmonics", "N_START", "COEFF_TOL"]
 
@@ -92,7 +93,6 @@ class SparseHarmonics:
     def __init__(self, eq):
         import scipy.sparse as sp
 
-        from anisorotor.equations import LinearSystem, phase
 
         if not isinstance(eq, LinearSystem):
             raise ValueError("hill: phase-wise condensed equations have no exact sparse Fourier series")

@@ -30,6 +30,7 @@ from anisorotor.equations.damping import rest_modes
 from anisorotor.numerics.few_modes import DENSE_LIMIT, finite_count, quadratic_modes, static_coordinates
 from anisorotor.numerics.scanning import growing
 from anisorotor.model.speed_table import SpeedTableError
+from anisorotor.plotting.modal import plot_campbell, plot_modes
 
 __all__ = ["modal", "campbell", "ModalResult", "CampbellResult", "natural_frequencies",
            "time_invariant_equations", "rest_frequency_summary",
@@ -136,8 +137,6 @@ class ModalResult:
         One panel per mode, into the sequence of Axes ``ax`` or a new figure; returns the Figure
         and saves nothing (see :func:`anisorotor.plotting.modal.plot_modes`).
         """
-        from anisorotor.plotting.modal import plot_modes
-
         return plot_modes(self, ax, modes, **kw)
 
     @property
@@ -462,8 +461,6 @@ class CampbellResult:
         True
         >>> plt.close(fig)
         """
-        from anisorotor.plotting.modal import plot_campbell
-
         return plot_campbell(self, ax, **kw)
 
 

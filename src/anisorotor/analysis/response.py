@@ -40,6 +40,11 @@ from anisorotor.equations.frames import fixed_frame_harmonics
 from anisorotor.analysis.hill import HillSystem, hill
 from anisorotor.numerics.scanning import RHO_TOL, outside_unit_circle
 from anisorotor.timedomain.simulate import harmonic_table, one_sided
+from anisorotor.analysis.eigen_stability import growth_rate
+from anisorotor.analysis.floquet import prepare
+from anisorotor.equations import equations, time_invariant_frame
+from anisorotor.plotting.time_domain import plot_steady_state
+from anisorotor.reduction.growth import growth_basis, reduces
 
 __all__ = ["steady_state", "SteadyStateResult", "H_START", "harmonic_balance"]
 
@@ -121,11 +126,6 @@ def _stability(model, eq, speeds, tol, reduce):
     basis sized to it unless ``reduce`` is False), else Hill's method where the monodromy's phase grid would
     be too large.
     """
-    from anisorotor.equations import equations, time_invariant_frame
-    from anisorotor.analysis.floquet import prepare
-    from anisorotor.reduction.growth import growth_basis, reduces
-    from anisorotor.analysis.eigen_stability import growth_rate
-
     none = np.zeros(speeds.size, dtype=int), np.full(speeds.size, np.nan)
     frame = time_invariant_frame(model)
     if frame is not None:
@@ -260,8 +260,6 @@ class SteadyStateResult:
         into ``ax`` or a new figure; returns the Figure and saves nothing.  Default: Bode over a sweep,
         the orbit at one speed.
         """
-        from anisorotor.plotting.time_domain import plot_steady_state
-
         kind = kind or ("orbit" if self.speeds.size == 1 else "bode")
         return plot_steady_state(self, ax, kind=kind, node=node, orders=orders, speed=speed, **kw)
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from anisorotor.plotting.modal import plot_chart, plot_growth
 
 
 @dataclass(frozen=True)
@@ -153,8 +154,6 @@ class StabilityResult:
 
         Returns the Figure and saves nothing (see :func:`anisorotor.plotting.modal.plot_growth`).
         """
-        from anisorotor.plotting.modal import plot_growth
-
         return plot_growth(self, ax, **kw)
 
 
@@ -211,8 +210,6 @@ class ChartResult:
 
         Keywords as :func:`anisorotor.plotting.modal.plot_chart` (``title``).
         """
-        from anisorotor.plotting.modal import plot_chart
-
         return plot_chart(self, ax, **kw)
 
 

@@ -8,7 +8,6 @@ a tongue the unstable multiplier moves continuously; its argument is ``0`` in a
 ``+1`` tongue, ``pi`` in a ``-1`` tongue and in between in a combination tongue.
 So a grid cell ``[a, b]`` (two neighbouring speeds) may hide a gap or a region only
 if the multipliers at its ends show one of these (:func:`cell_flags`):
-
 1. the classification flips (stable/unstable), or the number of multipliers
    outside the circle (``|mu| > 1 + tol``) changes;
 2. both ends unstable, but the dominant multiplier changes type (real positive,

@@ -18,6 +18,10 @@ from anisorotor.cases.requests import RequestError, check_chart_size, count, fin
 from anisorotor.cases.files import raw_builder
 from anisorotor.app import views
 from anisorotor.app.cases import LABEL, rotor_of, without_nulls
+from anisorotor.analysis.floquet import floquet
+from anisorotor.analysis.modal import campbell, modal
+from anisorotor.analysis.response import steady_state
+from anisorotor.timedomain.simulate import simulate
 
 FRAMES = ("auto", "rotating", "fixed")
 METHODS = ("auto", "eigen", "floquet")
@@ -92,8 +96,6 @@ def speed_range(params: dict) -> tuple[float, float]:
 
 # ----------------------------------------------------------------- the analyses
 def modal_job(raw: dict, params: dict):
-    from anisorotor.analysis.modal import modal
-
     speed = finite_speed(number(params, "speed", 0.0), "speed")
     fr = frame(params)
     rotor = rotor_of(raw)
@@ -106,8 +108,6 @@ def modal_job(raw: dict, params: dict):
 
 
 def campbell_job(raw: dict, params: dict):
-    from anisorotor.analysis.modal import campbell
-
     lo, hi = speed_range(params)
     steps = count(integer(params, "steps", 101), "steps", 2, 100_000)  # the command line's --steps
     fr = frame(params)
@@ -169,8 +169,6 @@ def chart_job(raw: dict, params: dict, method: str | None = None):
 
 
 def floquet_job(raw: dict, params: dict):
-    from anisorotor.analysis.floquet import floquet
-
     speed = finite_speed(number(params, "speed"), "speed", positive=True)
     accuracy = positive(number(params, "accuracy", 1e-8), "accuracy")
     fr = frame(params)
@@ -206,7 +204,6 @@ def simulation_job(raw: dict, params: dict):
 
     def work(progress):
         # simulate refuses a run of too many steps (its own budget), naming the key
-        from anisorotor.timedomain.simulate import simulate
 
         res = simulate(rotor, limit=limit, progress=progress, **kw)
         return views.simulation_results(res, disk % len(rotor.disks), mode)
@@ -249,8 +246,6 @@ def response_job(raw: dict, params: dict):
     ``harmonics`` (the truncation H, 1 to 512; empty: doubled until converged), and ``gravity`` and
     ``unbalance`` (the loads, both on by default; ``gravity`` off is ``--no-gravity``).
     """
-    from anisorotor.analysis.response import steady_state
-
     speeds = response_speeds(params)
     orders = count(integer(params, "orders", 3), "orders", 0, 64)
     harmonics = None if not given(params, "harmonics") else count(integer(params, "harmonics"), "harmonics", 1, 512)

@@ -19,6 +19,8 @@ from anisorotor.cases.files import (SECTION_KEYS, CaseError, SectionSpec, build_
                                     list_cases, loads_raw, validate)
 from anisorotor.analysis.modal import rest_frequency_summary
 from anisorotor.app.render import figure_bytes
+from anisorotor.app.schema import TABLES, fields
+from anisorotor.plotting.modal import plot_rotor
 
 #: the largest TOML upload, bytes (the built-in cases are 1 to 3 kB)
 MAX_UPLOAD_BYTES = 256 * 1024
@@ -88,7 +90,6 @@ def check(raw):
     except (CaseError, ValueError) as exc:
         out["error"] = field_error(exc)
         return out
-    from anisorotor.plotting.modal import plot_rotor
 
     out["ok"] = True
     out["sketch"] = "data:image/png;base64," + base64.b64encode(figure_bytes(lambda: plot_rotor(rotor), "png")).decode()
@@ -162,7 +163,6 @@ def typed(raw: dict) -> dict:
     >>> typed({"gravity": 0, "material": {"young_modulus": 210000000000}, "elements": [{"length": 1}]})
     {'gravity': 0.0, 'material': {'young_modulus': 210000000000.0}, 'elements': [{'length': 1.0}]}
     """
-    from anisorotor.app.schema import TABLES, fields
 
     def fix(obj, model):
         if not isinstance(obj, dict):

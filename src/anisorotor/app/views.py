@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from anisorotor.cases.requests import plain
+from anisorotor.timedomain.simulate import one_sided
+from anisorotor.timedomain.spectral import amplitude_spectrum, spectrogram
 
 #: the most points of one trace sent to the browser
 MAX_POINTS = 4000
@@ -136,8 +138,6 @@ def simulation_results(res, disk: int, mode: str):
     """(results, view) of a simulation: the run, its orbit and its spectrum (a constant-speed run's amplitude
     spectrum of z over its last three quarters; a run-up's spectrogram).
     """
-    from anisorotor.timedomain.spectral import amplitude_spectrum, spectrogram
-
     t = res.time[0]
     ok = np.isfinite(t)
     t, z, y, w = t[ok], res.z[0][ok][:, disk], res.y[0][ok][:, disk], res.speed[0][ok]
@@ -205,8 +205,6 @@ def unstable_runs(speeds, stable) -> list:
 
 def _bode(res) -> dict:
     """One-sided amplitude of every order against speed, one panel per disk: z solid, y dashed."""
-    from anisorotor.timedomain.simulate import one_sided
-
     n = len(res.nodes)
     few = res.speeds.size < 30
     data: list = []

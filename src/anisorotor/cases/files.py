@@ -24,6 +24,8 @@ from anisorotor.model.elements import BEARING_COEFFICIENTS, Disk, FlexibleBearin
 from anisorotor.model.rotor import GRAVITY, Rotor, RotorError
 from anisorotor.model.sections import Annulus, Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
 from anisorotor.model.speed_table import SpeedTable
+from anisorotor.model.cracks import Crack
+from anisorotor.model.elements import PointMass
 
 __all__ = ["CaseError", "load_case", "load_raw", "save_case", "list_cases", "case_builder",
            "apply_override", "build_rotor", "loads_raw", "raw_builder", "builtin_text", "validate",
@@ -363,8 +365,6 @@ class CrackSpec(_Strict):
         return self
 
     def build(self):
-        from anisorotor.model.cracks import Crack
-
         return Crack(self.element, self.depth, self.position, DiskSpec._angle(self.angle, self.angle_deg),
                      self.breathing, DiskSpec._angle(self.tension, self.tension_deg), self.poisson)
 
@@ -608,7 +608,6 @@ def build_rotor(spec: CaseSpec, label: str = "case") -> Rotor:
                              shear=e.shear, rotary_inertia=e.rotary_inertia, gyroscopic=e.gyroscopic)
                 for e in spec.elements]
     damping = Damping(**spec.damping.model_dump())
-    from anisorotor.model.elements import PointMass
 
     cracks = []
     for k, c in enumerate(spec.cracks):

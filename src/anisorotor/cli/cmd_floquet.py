@@ -6,6 +6,7 @@ import math
 
 from anisorotor.cli import UsageError
 from anisorotor.cli.common import check_out_path, check_plot_path, print_json, rotor_from_args, write_outputs
+from anisorotor.analysis.floquet import floquet
 
 #: multipliers printed (the largest); all of them where there are at most twice as many
 SHOWN = 24
@@ -30,8 +31,6 @@ def register(sub, common):
 
 
 def cmd_floquet(args):
-    from anisorotor.analysis.floquet import floquet
-
     if not math.isfinite(args.speed) or args.speed <= 0:
         raise UsageError(f"--speed: Floquet analysis needs a finite speed > 0 rad/s, got {args.speed}")
     if args.steps is not None and args.steps < 2:

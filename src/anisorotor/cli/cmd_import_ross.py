@@ -6,6 +6,8 @@ import math
 import sys
 
 from anisorotor.cli import UsageError
+from anisorotor.cases.files import dumps_case
+from anisorotor.cases.ross import import_ross
 
 
 def register(sub, common):
@@ -21,9 +23,6 @@ def register(sub, common):
 
 
 def cmd_import_ross(args):
-    from anisorotor.cases.files import dumps_case
-    from anisorotor.cases.ross import import_ross
-
     if args.speed is not None and not math.isfinite(args.speed):
         raise UsageError(f"--speed: must be a finite number, got {args.speed}")
     if args.resample < 0:

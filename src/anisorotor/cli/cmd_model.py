@@ -12,6 +12,9 @@ from anisorotor.cases.files import list_cases, load_raw
 from anisorotor.cli import QUIET, UsageError
 from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args,
                                    save_figure, speed_range, write_dataset, write_outputs)
+from anisorotor.analysis.modal import campbell, modal
+from anisorotor.cases.files import case_builder, resolve_case
+from anisorotor.model.elements import FlexibleBearing
 
 
 def register(sub, common):
@@ -102,15 +105,11 @@ def cmd_cases(args):
 
 
 def cmd_show(args):
-    from anisorotor.cases.files import resolve_case
-
     _, text = resolve_case(args.case)
     print(text, end="" if text.endswith("\n") else "\n")
 
 
 def cmd_check(args):
-    from anisorotor.model.elements import FlexibleBearing
-
     rotor = rotor_from_args(args)
     label, raw = load_raw(args.case)
     wn, note = rest_frequency_summary(rotor)
@@ -182,8 +181,6 @@ def _few_modes_args(args) -> dict:
 
 
 def cmd_modal(args):
-    from anisorotor.analysis.modal import modal
-
     finite_speed(args.speed, "--speed")
     check_out_path(args.out)
     check_plot_path(args.plot)
@@ -270,8 +267,6 @@ def _method(args, rotors, **options):
 
 
 def cmd_campbell(args):
-    from anisorotor.analysis.modal import campbell
-
     lo, hi = speed_range(args)
     check_plot_path(args.plot)
     check_out_path(args.out)
@@ -288,7 +283,6 @@ def cmd_campbell(args):
 
 
 def cmd_chart(args):
-    from anisorotor.cases.files import case_builder
     key, values = parse_vary(args.vary)
     lo, hi = speed_range(args)
     check_plot_path(args.plot)

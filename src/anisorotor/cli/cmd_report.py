@@ -7,6 +7,9 @@ import time
 
 from anisorotor.cli import QUIET
 from anisorotor.cli.common import check_plot_path, rotor_from_args, save_figure
+from anisorotor.numerics.progress import Progress
+from anisorotor.plotting.modal import plot_rotor
+from anisorotor.report.build import SectionsFailed, build_report
 
 
 def register(sub, common):
@@ -24,9 +27,6 @@ def register(sub, common):
 
 def cmd_reproduce(args):
     """Build the report; exit status 1, with one line on stderr naming them, when sections failed."""
-    from anisorotor.numerics.progress import Progress
-    from anisorotor.report.build import SectionsFailed, build_report
-
     t0 = time.perf_counter()
     try:
         index = build_report(args.out, quick=args.quick, progress=Progress("reproduce", args.quiet))
@@ -39,8 +39,6 @@ def cmd_reproduce(args):
 
 
 def cmd_draw(args):
-    from anisorotor.plotting.modal import plot_rotor
-
     check_plot_path(args.plot)
     save_figure(plot_rotor(rotor_from_args(args)), args.plot)
     print(f"wrote {args.plot}")

@@ -7,6 +7,9 @@ import numpy as np
 from anisorotor.cli import QUIET, UsageError
 from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args,
                                    save_figure)
+from anisorotor.analysis.response import steady_state
+from anisorotor.cli.common import write_dataset
+from anisorotor.numerics.progress import Progress
 
 KINDS = ("bode", "polar", "orbit")
 
@@ -51,9 +54,6 @@ def _speeds(args) -> np.ndarray:
 
 
 def cmd_response(args):
-    from anisorotor.numerics.progress import Progress
-    from anisorotor.analysis.response import steady_state
-
     speeds = _speeds(args)
     count(args.orders, "--orders", 0, 64)
     if args.harmonics is not None:
@@ -73,8 +73,6 @@ def cmd_response(args):
     if args.plot:
         save_figure(res.plot(kind=args.kind, node=args.node), args.plot)
     if args.out:
-        from anisorotor.cli.common import write_dataset
-
         write_dataset(res.to_xarray(), args.out)
     if args.json:
         print_json(res.to_dict())

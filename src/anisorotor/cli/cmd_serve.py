@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from anisorotor.cli import UsageError
 from anisorotor.cli.common import count
+from anisorotor.app import serve
 
 
 def register(sub, common):
@@ -28,7 +29,6 @@ def cmd_serve(args):
         raise UsageError("serve: needs the 'app' extra: pip install 'anisorotor[app]'") from None
     import socket
 
-    from anisorotor.app import serve
 
     try:  # a port in use or not allowed: one line now, not a server log later
         with socket.socket(socket.AF_INET6 if ":" in args.host else socket.AF_INET) as probe:

@@ -11,6 +11,10 @@ from anisorotor.cases.requests import positive as _positive
 from anisorotor.cli import QUIET, UsageError
 from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args,
                                    save_figure, write_dataset)
+from anisorotor.numerics.progress import Progress
+from anisorotor.plotting.time_domain import plot_orbit
+from anisorotor.timedomain.simulate import simulate
+from anisorotor.timedomain.spectral import spectral_map, spectrogram
 
 LIMIT_HELP = ("radial amplitude sqrt(y^2+z^2) of any disk, in m, at which a run counts as diverged and stops "
               "(default: each disk's safety-bearing clearance from the case, e.g. the test rig's 1.5e-3; "
@@ -87,14 +91,10 @@ def register(sub, common):
 
 
 def _progress(args, label):
-    from anisorotor.numerics.progress import Progress
-
     return Progress(label, quiet=args.quiet)
 
 
 def cmd_simulate(args):
-    from anisorotor.timedomain.simulate import simulate
-
     check_plot_path(args.plot)
     check_out_path(args.out)
     if args.limit is not None:
@@ -180,8 +180,6 @@ def _disk(args, n):
 
 
 def cmd_spectral_map(args):
-    from anisorotor.timedomain.spectral import spectral_map
-
     check_plot_path(args.plot)
     check_out_path(args.out)
     count(args.revolutions, "--revolutions", 8, 100_000)
@@ -208,7 +206,6 @@ def cmd_spectral_map(args):
 
 def cmd_spectrogram(args):
     from anisorotor.timedomain.simulate import simulate
-    from anisorotor.timedomain.spectral import spectrogram
 
     check_plot_path(args.plot)
     check_out_path(args.out)
@@ -246,8 +243,6 @@ def cmd_orbit(args):
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
-        from anisorotor.plotting.time_domain import plot_orbit
-
         save_figure(plot_orbit(res, revolutions=args.show), args.plot)
     for node, a in zip(res.disk_nodes, res.peak_amplitude[0]):
         print(f"disk at node {node}: largest radial amplitude {a:.4g} m ({res.status[0]})")

@@ -10,6 +10,8 @@ import numpy as np
 
 from anisorotor.cli import QUIET, UsageError
 from anisorotor.cli.common import check_plot_path, count, print_json, save_figure, speed_range
+from anisorotor.numerics.progress import Progress
+from anisorotor.sweeps import chart, local_client, monte_carlo, open_sweep, parse_distribution, parse_grid, run_sweep
 
 _MEMORY = ("A worker holds one chunk: its results take about CHUNK x STEPS x 21 bytes (Floquet; 9 for eigen), "
            "plus one point's working set (for Floquet the phase grid, 48 n^2 N bytes for n states and N steps); "
@@ -56,8 +58,6 @@ def register(sub, common):
 
 
 def _parse(args):
-    from anisorotor.sweeps import parse_distribution, parse_grid
-
     vary, sample = {}, {}
     for text in args.vary:
         key, values = parse_grid(text)  # a ValueError "--vary: ..." on bad input
@@ -106,8 +106,6 @@ def _start(args, info, progress):
 def cmd_sweep(args):
     import contextlib
 
-    from anisorotor.numerics.progress import Progress
-    from anisorotor.sweeps import local_client, run_sweep
 
     speeds = _checked(args)
     vary, sample = _parse(args)
@@ -128,8 +126,6 @@ def cmd_sweep(args):
 
 
 def _report(args, info):
-    from anisorotor.sweeps import chart, monte_carlo, open_sweep
-
     ds = open_sweep(args.store)
     res = monte_carlo(ds) if args.samples else chart(ds)
     if args.plot:

@@ -5,7 +5,6 @@ A coefficient ``X`` of the equations (``M, D0, D1, K0 .. K3``) is
     X(phi) = X + sum_parts w_part(phi) X_part
 
 with every part kept in the same dict as ``X``, under ``X`` followed by a suffix that names its weight:
-
 * ``c{k}`` / ``s{k}``: ``cos k phi`` / ``sin k phi``.  A part that does not turn with the frame gives
   order 2 (an anisotropic bearing in the rotating frame, an asymmetric shaft in the fixed frame,
   Eqs. 2.104-2.108); a breathing crack gives order 1 in the rotating frame and 1 and 3 in the fixed one.

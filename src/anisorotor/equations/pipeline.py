@@ -17,6 +17,7 @@ from anisorotor.equations.reduction import massless_sets, modal_reduction, needs
 from anisorotor.equations.system import COEFFICIENTS, LinearSystem, PeriodicError
 from anisorotor.equations.protocol import Equations
 from anisorotor.equations.tabulated import TabulatedSystem
+from anisorotor.equations.damping import external_coefficient
 
 __all__ = ["time_invariant_frame", "equations", "sparse_equations", "as_equations", "default_frame",
            "is_time_invariant", "require_time_invariant", "is_equations", "rest_matrices", "add_damping",
@@ -168,8 +169,6 @@ def sparse_equations(rotor, frame: str | None = None, speed: float | None = None
 
 def external_damping_coefficient(rotor) -> float:
     """The rotor's external damping coefficient d_a in N s/m (converted from D_a if given that way)."""
-    from anisorotor.equations.damping import external_coefficient
-
     if not rotor.damping.has_external:
         return 0.0
     eq = equations(rotor, "rotating", damping=False, modes=None)

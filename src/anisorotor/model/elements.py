@@ -31,6 +31,7 @@ import numpy as np
 from anisorotor.model.options import ModelOptions
 from anisorotor.model.sections import Section
 from anisorotor.model.speed_table import SpeedTable
+from anisorotor.model.sections import Annulus, Circle, Ellipse, FlattedCircle, Rectangle
 
 __all__ = ["Material", "ShaftElement", "Disk", "RigidSupport", "FlexibleBearing",
            "DOF_NAMES", "twisted_shaft", "STEEL", "PointMass", "cowper_shear_coefficients",
@@ -305,8 +306,6 @@ def cowper_shear_coefficients(section: Section, poisson: float) -> tuple[float, 
     >>> round(cowper_shear_coefficients(Rectangle(0.02, 0.01), 0.3)[1], 4)
     0.8497
     """
-    from anisorotor.model.sections import Annulus, Circle, Ellipse, FlattedCircle, Rectangle
-
     nu = poisson
     if isinstance(section, (Circle, FlattedCircle)):
         k = 6 * (1 + nu) / (7 + 6 * nu)

@@ -81,7 +81,6 @@ def monodromy_numpy(g0, g1, g2, speeds, h, psi=None):
 
 
 if HAVE_NUMBA:
-
     @njit(cache=True, inline="always", fastmath=True)
     def _mm(a, b, out, dot):
         n = a.shape[0]

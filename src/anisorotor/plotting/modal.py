@@ -31,6 +31,7 @@ import numpy as np
 
 from anisorotor.numerics.scanning import growing
 from anisorotor.plotting.axes import axes_list, done, one_axes, panels
+from anisorotor.model.elements import FlexibleBearing
 
 
 def plot_campbell(res, ax=None, max_ratio: float | None = None, decay: bool | None = None):
@@ -157,7 +158,6 @@ def _sketch(ax, rotor):
     """Elements as bars shaded by orientation, disks, rigid supports (triangles), flexible bearings (springs)."""
     from matplotlib.patches import Polygon, Rectangle
 
-    from anisorotor.model.elements import FlexibleBearing
 
     pos = rotor.node_positions
     length = rotor.total_length

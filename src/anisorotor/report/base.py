@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from anisorotor.cases.files import load_case
 
 
 @dataclass
@@ -116,8 +117,6 @@ def disk_inertia() -> tuple[float, float, float]:
 
     The cases carry the fitted value; the stated one is the thin disk m r^2 / 2.
     """
-    from anisorotor.cases.files import load_case
-
     disk = load_case("model1").disks[0]
     return disk.polar_inertia, 0.5 * SEED_DISK_MASS * SEED_DISK_RADIUS ** 2, disk.polar_inertia / disk.axial_inertia
 

@@ -22,13 +22,13 @@ import traceback
 from pathlib import Path
 
 from anisorotor.report.base import Figure, Row, Section, Summary, Table
+from anisorotor import __version__
+from anisorotor.report import __path__ as pkg_path
 
 BANDS = (1e-3, 1e-2, 5e-2)
 
 
 def discover_sections():
-    from anisorotor.report import __path__ as pkg_path
-
     mods = []
     for info in sorted(pkgutil.iter_modules(pkg_path), key=lambda m: m.name):
         if info.name.startswith("sec_"):
@@ -256,7 +256,6 @@ def build_report(out_dir, quick: bool = False, progress=None, only=None) -> Path
                     f'<div class="err">{html.escape(tb)}</div></section>')
     summary = ("".join(_render_summary(item) for sec in sections for item in sec.summary)
                + _counts_table(rows, nfig, failures))
-    from anisorotor import __version__
 
     page = (f"<!doctype html><html lang=en><head><meta charset=utf-8><title>anisorotor reproduction report</title>"
             f"<style>{CSS}</style></head><body><h1>anisorotor {__version__}: reproduction of Malta (2009)</h1>"

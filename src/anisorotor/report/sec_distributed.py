@@ -18,6 +18,10 @@ import numpy as np
 
 from anisorotor.report.base import Row, Section, Table, fitted_note, sci
 from anisorotor.report.sec_rigid import RIG_MEASURED_HZ, RIG_SEED_HZ, TWISTED
+from anisorotor import load_case
+from anisorotor.analysis.eigen_stability import unstable_intervals
+from anisorotor.analysis.modal import modal, natural_frequencies
+from anisorotor.cases.files import build_rotor, load_raw, validate
 
 __all__ = ["sections", "rig_variant", "FRISWELL_ROSS", "RIG_MEASURED_HZ", "DAMPER_MASS", "BEARING_STIFFNESS",
            "BEARING_MASS"]
@@ -49,8 +53,6 @@ def rig_variant(divisions: int = 1, damper_mass: float = 0.0, bearing_stiffness:
     >>> [round(float(f), 2) for f in natural_frequencies(r)[:2] / (2 * np.pi)]
     [26.51, 34.82]
     """
-    from anisorotor.cases.files import build_rotor, load_raw, validate
-
     _, raw = load_raw("test-rig")
     raw = copy.deepcopy(raw)
     els = raw["elements"]
@@ -71,15 +73,10 @@ def rig_variant(divisions: int = 1, damper_mass: float = 0.0, bearing_stiffness:
 
 
 def _hz(rotor) -> np.ndarray:
-    from anisorotor.analysis.modal import natural_frequencies
-
     return natural_frequencies(rotor)[:4] / (2.0 * np.pi)
 
 
 def _friswell() -> Table:
-    from anisorotor import load_case
-    from anisorotor.analysis.modal import modal
-
     rotor = load_case("friswell-5.9.1")
     rows = []
     for speed, ref in FRISWELL_ROSS.items():
@@ -139,7 +136,6 @@ def _measured_table() -> Table:
 
 def _twisted_table() -> Table:
     from anisorotor import load_case
-    from anisorotor.analysis.eigen_stability import unstable_intervals
 
     rows, shift = [], []
     for n in (3, 6, 24):

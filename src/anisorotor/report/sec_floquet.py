@@ -8,6 +8,10 @@ import numpy as np
 
 from anisorotor.analysis.tongues import RESOLUTION
 from anisorotor.report.base import Figure, Row, Section, Table, fitted_note
+from anisorotor.analysis.floquet import floquet_chart
+from anisorotor.cases.files import case_builder, load_case
+from anisorotor.plotting.floquet import plot_floquet_chart
+from anisorotor.plotting.modal import plot_rotor
 
 KEY = "sections.flat.anisotropy"
 
@@ -36,9 +40,6 @@ MERGE_RESOLUTION = 1e-5
 
 
 def _chart(case, top, n_values, n_speeds, accuracy, resolution):
-    from anisorotor.analysis.floquet import floquet_chart
-    from anisorotor.cases.files import case_builder
-
     build = case_builder(case, KEY)
     # the fast modes' multipliers cross often at low speed (combination tongues of high order): refining
     # every such cell of a 16-state chart to 1e-3 costs 20 times the grid, for a figure that cannot show it
@@ -182,10 +183,6 @@ def _structure_table(quick):
 
 
 def sections(quick: bool) -> list[Section]:
-    from anisorotor.plotting.floquet import plot_floquet_chart
-
-    from anisorotor.cases.files import load_case
-    from anisorotor.plotting.modal import plot_rotor
 
     items = [Figure("Fig. 2.17", "Anisotropic rotor with different shaft orientation supported by anisotropic "
                     "flexible bearings (anisorotor draw flexible3-mu03)", plot_rotor(load_case("flexible3-mu03"))),

@@ -13,14 +13,17 @@ from __future__ import annotations
 import numpy as np
 
 from anisorotor.report.base import Figure, Row, Section, Table
+from anisorotor import load_case
+from anisorotor.analysis.eigen_stability import unstable_intervals
+from anisorotor.analysis.floquet import floquet
+from anisorotor.analysis.hill import hill
+from anisorotor.analysis.modal import campbell, modal, natural_frequencies
+from anisorotor.analysis.response import steady_state
 
 __all__ = ["sections", "two_bladed_band"]
 
 
 def _cross_coupled() -> Table:
-    from anisorotor import load_case
-    from anisorotor.analysis.eigen_stability import unstable_intervals
-
     r = load_case("cross-coupled")
     bearing, disk, e = r.bearings[1], r.disks[0], r.elements[0]
     length = sum(x.length for x in r.elements)
@@ -63,8 +66,6 @@ def two_bladed_band(disk, e, span: float = 0.6, overhang: float = 0.3) -> list[f
 
 def _two_bladed() -> list:
     from anisorotor import load_case
-    from anisorotor.analysis.floquet import floquet
-    from anisorotor.analysis.modal import campbell, modal
     from anisorotor.analysis.eigen_stability import unstable_intervals
 
     undamped = load_case("two-bladed")
@@ -108,9 +109,6 @@ def _cracked(quick: bool) -> list:
     """The breathing crack's signature (case cracked-shaft): 2x and 3x peaks at 1/2 and 1/3 of the critical."""
     from anisorotor import load_case
     from anisorotor.analysis.floquet import floquet
-    from anisorotor.analysis.hill import hill
-    from anisorotor.analysis.modal import natural_frequencies
-    from anisorotor.analysis.response import steady_state
 
     r = load_case("cracked-shaft")
     w_open = natural_frequencies(load_case("cracked-shaft", ["cracks.0.breathing=open"]))[:2]

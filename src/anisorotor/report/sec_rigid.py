@@ -21,6 +21,9 @@ from anisorotor.report.base import (
     fitted_note,
     sci,
 )
+from anisorotor.model.elements import RigidSupport, twisted_shaft
+from anisorotor.model.rotor import Rotor
+from anisorotor.plotting.modal import plot_rotor
 
 HZ = 2.0 * np.pi
 
@@ -269,9 +272,6 @@ def _campbell_readings():
 
 
 def _twist_convergence():
-    from anisorotor.model.elements import twisted_shaft
-    from anisorotor.model.rotor import Rotor
-
     import matplotlib.pyplot as plt
 
     base = load_case("twisted3")
@@ -282,7 +282,6 @@ def _twist_convergence():
         els = twisted_shaft(0.3, sec, n, 0.0, np.pi / 3)
         disks = [type(disk)(n // 3, disk.mass, disk.polar_inertia, disk.axial_inertia),
                  type(disk)(2 * n // 3, disk.mass, disk.polar_inertia, disk.axial_inertia)]
-        from anisorotor.model.elements import RigidSupport
 
         r = Rotor(els, disks, [RigidSupport(0), RigidSupport(n)])
         res = unstable_intervals(r, 0.0, 1200.0)
@@ -361,7 +360,6 @@ def _rig_section(quick):
     t42 = _table_4_2(res)
     cb = campbell(rotor, np.linspace(0.0, 90 * HZ, 300 if quick else 900))
     fig = plot_campbell(cb, max_ratio=4)
-    from anisorotor.plotting.modal import plot_rotor
 
     lengths = "/".join(f"{1e3 * e.length:.0f}" for e in rotor.elements)
     angles = "/".join(f"{np.degrees(e.orientation):.0f}" for e in rotor.elements)

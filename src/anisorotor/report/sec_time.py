@@ -15,6 +15,8 @@ from anisorotor.timedomain.spectral import spectral_map
 from anisorotor.analysis.eigen_stability import unstable_intervals
 from anisorotor.report.base import Figure, Row, Section, Table, fitted_note, sci
 from anisorotor.report.sec_rigid import main_interval
+from anisorotor.plotting.time_domain import plot_orbit, plot_runs, plot_spectrogram, plot_time_history
+from anisorotor.timedomain.spectral import spectrogram
 
 HZ = 2 * np.pi
 SEC_2_11 = ["damping.internal_ratio=0.001", "damping.external_ratio=0.02"]
@@ -44,8 +46,6 @@ def _table_4_3(p1, p2):
 
 
 def sections(quick: bool) -> list[Section]:
-    from anisorotor.plotting.time_domain import plot_runs, plot_time_history
-
     items = []
     # Fig. 2.14: model 3 undamped, spectral map and Omega / 2 Omega components
     m3 = load_case("model3")
@@ -114,8 +114,6 @@ def sections(quick: bool) -> list[Section]:
                            f"{s['diverged_at_speed'] / HZ:.2f} Hz (seed: grows without bound above 58.5 Hz; "
                            f"the eigenvalues give instability from {lo / HZ:.2f} Hz)"
                            if s["diverged"] else s["status"])))
-    from anisorotor.plotting.time_domain import plot_orbit, plot_spectrogram
-    from anisorotor.timedomain.spectral import spectrogram
 
     sg = spectrogram(run, disk=0, fmax=200.0)
     items.append(Figure("Fig. 4.10", "Dynamic responses in the spectrogram of disk 1 in z-direction, the rotor "

@@ -24,6 +24,10 @@ import numpy as np
 from anisorotor.sweeps.compute import Plan, build_point, compute_chunk
 from anisorotor.sweeps.space import Distribution, Space, parse_distribution, parse_grid
 from anisorotor.sweeps.store import chunk_runs, identity, prepare, write_chunk
+from anisorotor._version import __version__
+from anisorotor.analysis.floquet import needs_floquet
+from anisorotor.cases.files import apply_override, dumps_case, load_raw, rotor_to_dict, validate
+from anisorotor.model.rotor import Rotor
 
 __all__ = ["sweep", "run_sweep", "SweepRun", "run_chunk", "local_client", "connect", "open_sweep",
            "CONNECT_TIMEOUT", "DEFAULT_CHUNK"]
@@ -65,8 +69,6 @@ def _case(model, overrides) -> tuple[dict, str]:
     """(raw case dictionary, label) of a Rotor, a case name or file, or a case dictionary."""
     import copy
 
-    from anisorotor.cases.files import apply_override, load_raw, rotor_to_dict, validate
-    from anisorotor.model.rotor import Rotor
 
     if isinstance(model, Rotor):
         raw, label = rotor_to_dict(model), model.name or "rotor"
@@ -107,7 +109,6 @@ def _check_points(plan: Plan, method: str) -> str:
     """
     from itertools import product
 
-    from anisorotor.analysis.floquet import needs_floquet
 
     space = plan.space
     corners = [(0, n - 1) if n > 1 else (0,) for n in space.shape]
@@ -233,9 +234,6 @@ def run_sweep(model, vary=None, speeds=None, store=None, *, sample=None, samples
     """Run (or resume) a sweep into ``store``; what it did.  The arguments as :func:`sweep`;
     ``on_start(run)`` is called once the store is ready, before any chunk is computed.
     """
-    from anisorotor._version import __version__
-    from anisorotor.cases.files import dumps_case
-
     if store is None or speeds is None:
         raise ValueError("store: a sweep needs speeds and a store (a folder, e.g. 'sweep.zarr')")
     if what not in ("chart", "onset"):

@@ -20,6 +20,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from anisorotor.cases.requests import parse_vary
 
 __all__ = ["Distribution", "parse_distribution", "parse_grid", "Space", "MAX_POINTS"]
 
@@ -88,8 +89,6 @@ def parse_grid(text: str, name: str = "--vary") -> tuple[str, np.ndarray]:
     >>> parse_grid("sections.flat.anisotropy=0.2:0.4:3")
     ('sections.flat.anisotropy', array([0.2, 0.3, 0.4]))
     """
-    from anisorotor.cases.requests import parse_vary
-
     return parse_vary(text, name)
 
 

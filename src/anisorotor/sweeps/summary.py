@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from anisorotor.analysis.stability_results import ChartResult
+from anisorotor.analysis.floquet import FloquetChartResult, TOL
+from anisorotor.plotting.axes import done, one_axes
 
 __all__ = ["MonteCarloSummary", "monte_carlo", "chart", "plane", "PlaneResult"]
 
@@ -76,8 +78,6 @@ class MonteCarloSummary:
         """P(unstable) over speed (solid) and the onset speeds' distribution, P(onset <= speed) (dashed),
         per grid point (at most six), into ``ax`` or a new figure; returns the Figure, saves nothing.
         """
-        from anisorotor.plotting.axes import done, one_axes
-
         fig, ax, new = one_axes(ax, (7.2, 4.2), "the Monte Carlo summary")
         for g in range(min(6, self.probability.shape[0])):
             (line,) = ax.step(self.speeds, self.probability[g], where="mid", label=self.labels[g] or "P(unstable)")
@@ -158,8 +158,6 @@ def chart(ds, key: str | None = None, at=None) -> ChartResult:
     base = (key, s[key].values, s["speed"].values, s["unstable"].values == 1, s["growth_rate"].values,
             s["omega1"].values, s["natural_frequencies"].values, _normalized(ds))
     if ds.attrs.get("method") == "floquet":
-        from anisorotor.analysis.floquet import TOL, FloquetChartResult
-
         return FloquetChartResult(*base, "floquet", spectral_radius=s["spectral_radius"].values,
                                   steps=s["steps"].values, boundaries=[[] for _ in s[key].values], tolerance=TOL)
     growth = base[4] if np.isfinite(base[4]).all() else None

@@ -53,6 +53,10 @@ from anisorotor.equations import LinearSystem, PeriodicSystem, as_equations, ext
 from anisorotor.timedomain.implicit import FullModel, Motion, newmark_controlled
 from anisorotor.reduction.ladder import climb
 from anisorotor.reduction.time_histories import REDUCE_ABOVE, REDUCE_ACCURACY, Reduction, reduce_choice
+from anisorotor.equations.assembly import free_dofs
+from anisorotor.equations.frames import fixed_frame_harmonics
+from anisorotor.model.elements import SKEW
+from anisorotor.plotting.time_domain import plot_time_history
 
 __all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicResponse", "harmonic_table", "one_sided",
            "compile_model",
@@ -205,7 +209,6 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     if nd:
         smat[:, : 2 * nd, :] = full[:, idx, :]
         smat[3 * nh:, :, :] = 0.0  # D1, K2, K3 rows at a disk are its own inertia (Eqs. 2.71, 2.75)
-        from anisorotor.model.elements import SKEW
 
         for k in range(nd):
             r = slice(2 * k, 2 * k + 2)
@@ -304,8 +307,6 @@ class HarmonicResponse:
         phase], "y": [...]}]`` (one-sided amplitudes in m, ``z = A cos(p phi + theta)``; order 0 static),
         the form of :meth:`anisorotor.analysis.response.SteadyStateResult.to_dict`.
         """
-        from anisorotor.equations.frames import fixed_frame_harmonics
-
         zeta, eta = self.rotating_harmonics(node)
         z, y = fixed_frame_harmonics(zeta, eta, orders)
         return harmonic_table(z, y)
@@ -535,8 +536,6 @@ class SimulationResult:
         or a new figure; returns the Figure and saves nothing
         (:func:`~anisorotor.plotting.time_domain.plot_time_history`).
         """
-        from anisorotor.plotting.time_domain import plot_time_history
-
         return plot_time_history(self, ax, run=run, **kw)
 
 
@@ -719,8 +718,6 @@ def _newmark_by_default(model, o, reduce, compiled):
     ``reduce``,
     ``compiled``, ``dt``, ``rtol``, ``atol``, and a rotor the full-model route takes (else None: rk4).
     """
-    from anisorotor.equations.assembly import free_dofs
-
     if (reduce is not None or compiled is not None or is_equations(model) or not getattr(model, "disks", None)
             or any(o[k] is not None for k in ("torque", "dt", "rtol", "atol"))
             or 2 * len(free_dofs(model)) <= REDUCE_ABOVE):

@@ -33,6 +33,7 @@ from anisorotor.numerics import time_kernels as K
 from anisorotor.timedomain.simulate import (SimulationResult, integrate_rk4, check_budget, compile_model, default_step,
                        Events, initial_state, operation)
 from anisorotor.numerics.scanning import growing
+from anisorotor.plotting.time_domain import plot_components, plot_spectrogram, plot_waterfall
 
 __all__ = ["spectral_map", "SpectralMap", "amplitude_spectrum", "spectrogram", "Spectrogram"]
 
@@ -143,16 +144,12 @@ class SpectralMap:
         """3-D waterfall (Figs. 2.14a, 4.4, 4.13a) into ``ax`` (a 3-D Axes) or a new figure; returns the
         Figure and saves nothing.
         """
-        from anisorotor.plotting.time_domain import plot_waterfall
-
         return plot_waterfall(self, ax, **kw)
 
     def plot_components(self, ax=None, **kw):
         """Omega and 2 Omega amplitudes against speed (Figs. 2.14b, 4.13b, 4.15), into ``ax`` or a new
         figure; returns the Figure and saves nothing.
         """
-        from anisorotor.plotting.time_domain import plot_components
-
         return plot_components(self, ax, **kw)
 
 
@@ -294,8 +291,6 @@ class Spectrogram:
 
     def plot(self, ax=None, **kw):
         """The spectrogram into ``ax`` or a new figure; returns the Figure and saves nothing."""
-        from anisorotor.plotting.time_domain import plot_spectrogram
-
         return plot_spectrogram(self, ax, **kw)
 
 

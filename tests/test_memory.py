@@ -1,0 +1,35 @@
+"""Memory that stays bounded however long the job: a Floquet scan of a rotor whose bearing coefficients are
+tabulated over speed keeps one analysis per speed, and those analyses' phase grids must not pile up (the
+journal generator's scan over 100-500 rad/s grew to 23.8 GB and was killed when every speed's grid was kept).
+"""
+
+from __future__ import annotations
+
+import tracemalloc
+
+import numpy as np
+
+from anisorotor import load_case
+from anisorotor.analysis import floquet
+from anisorotor.analysis.floquet import prepare
+
+
+def _peak(speeds) -> tuple[int, int]:
+    fq = prepare(load_case("journal-generator"))
+    tracemalloc.start()
+    try:
+        fq.multipliers(speeds, accuracy=1e-4)
+        return tracemalloc.get_traced_memory()[1], max(e.cached_bytes for e in fq._at.values())
+    finally:
+        tracemalloc.stop()
+
+
+def test_tabulated_scan_peak_memory_does_not_grow_with_its_speeds(monkeypatch):
+    """Kept grids are bounded by CACHE_BYTES (here lowered to about two speeds' worth): four times the speeds,
+    the same peak within a quarter (each kept grid would add one speed's worth: 16 speeds, eight times as many)."""
+    one = _peak(np.array([310.0]))[1]  # one speed's grids
+    monkeypatch.setattr(floquet, "CACHE_BYTES", 2 * one)
+    few, _ = _peak(np.linspace(300.0, 320.0, 4))
+    many, _ = _peak(np.linspace(300.0, 320.0, 16))
+    assert many <= 1.25 * few, (few / 2**20, many / 2**20, one / 2**20)
+    assert many < few + 4 * one
