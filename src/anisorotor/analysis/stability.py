@@ -220,6 +220,19 @@ def as_method(method, rotors=(), **options) -> Method:
     return cls(**given)
 
 
+#: the options each use of a method leaves unused: given, they are refused rather than ignored
+_UNUSED = {"intervals": {"chart_cells": "only a chart finds cells (chart)"},
+           "chart": {"grid": "a chart's speeds are given (speeds); grid is a scan's",
+                     "rtol": "a chart's cells are not root-found; rtol is a scan's"}}
+
+
+def _refuse_unused(m: Method, use: str) -> None:
+    for name, why in _UNUSED[use].items():
+        f = next((f for f in fields(m) if f.name == name), None)
+        if f is not None and getattr(m, name) != f.default:
+            raise ValueError(f"{name}: {why}")
+
+
 def _check_range(lo: float, hi: float) -> None:
     if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo < hi):
         raise ValueError(f"speed range: need 0 <= from < to, got [{lo}, {hi}]")
@@ -264,6 +277,7 @@ def stability(model, lo: float, hi: float, method="auto", *, frame: str | None =
     """
     _check_range(lo, hi)
     m = as_method(method, (model,) if method == "auto" else (), **options)
+    _refuse_unused(m, "intervals")
     return m.intervals(model, float(lo), float(hi), frame, progress)
 
 
@@ -295,4 +309,5 @@ def chart(build, key: str, values, speeds, method="auto", *, normalized: bool = 
         ``FloquetChartResult`` for the periodic methods.
     """
     m = as_method(method, (build(v) for v in values) if method == "auto" else (), **options)
+    _refuse_unused(m, "chart")
     return m.chart(build, key, values, speeds, normalized, progress)
