@@ -79,6 +79,7 @@ nav:
           - plotting.time_domain: api/plotting.time_domain.md
       - Time domain:
           - timedomain.implicit: api/timedomain.implicit.md
+          - timedomain.pieces: api/timedomain.pieces.md
           - timedomain.simulate: api/timedomain.simulate.md
           - timedomain.spectral: api/timedomain.spectral.md
       - Analysis:

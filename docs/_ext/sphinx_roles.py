@@ -25,7 +25,8 @@ RENDERED = {"anisorotor", "anisorotor.equations", "anisorotor.model.elements", "
             "anisorotor.model.rotor", "anisorotor.model.options", "anisorotor.model.damping",
             "anisorotor.analysis.modal", "anisorotor.analysis.eigen_stability", "anisorotor.analysis.floquet",
             "anisorotor.analysis.stability", "anisorotor.analysis.stability_results",
-            "anisorotor.numerics.scanning", "anisorotor.timedomain.simulate", "anisorotor.timedomain.spectral",
+            "anisorotor.numerics.scanning", "anisorotor.timedomain.simulate", "anisorotor.timedomain.pieces",
+            "anisorotor.timedomain.spectral",
             "anisorotor.cases.files", "anisorotor.plotting.modal", "anisorotor.plotting.floquet",
             "anisorotor.plotting.time_domain"} | {
     f"anisorotor.equations.{m}" for m in ("assembly", "frames", "damping", "reduction", "system", "periodic",

@@ -25,6 +25,7 @@ from anisorotor.cases.files import load_case, save_case, list_cases, CaseError
 from anisorotor.cases.ross import from_ross, import_ross
 from anisorotor.analysis.floquet import floquet, floquet_chart, floquet_unstable_intervals, FloquetResult
 from anisorotor.timedomain.simulate import simulate, harmonic_response, SimulationResult
+from anisorotor.timedomain.pieces import ConstantSpeed, RunUp, Torque, RK4, Dopri5, Newmark, SaveAt, Limit
 from anisorotor.timedomain.spectral import spectral_map, spectrogram
 from anisorotor.sweeps import sweep
 
@@ -39,5 +40,6 @@ __all__ = [
     "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
     "load_case", "save_case", "list_cases", "CaseError", "PointMass", "Crack", "from_ross", "import_ross", "Annulus",
     "floquet", "floquet_chart", "floquet_unstable_intervals", "FloquetResult",
-    "simulate", "harmonic_response", "SimulationResult", "spectral_map", "spectrogram", "sweep",
+    "simulate", "harmonic_response", "SimulationResult", "ConstantSpeed", "RunUp", "Torque", "RK4", "Dopri5",
+    "Newmark", "SaveAt", "Limit", "spectral_map", "spectrogram", "sweep",
 ]

@@ -51,6 +51,7 @@ from anisorotor.numerics import time_kernels as K
 from anisorotor.equations import phase
 from anisorotor.equations import LinearSystem, PeriodicSystem, as_equations, external_damping_coefficient, is_equations
 from anisorotor.timedomain.implicit import FullModel, Motion, newmark_controlled
+from anisorotor.timedomain.pieces import keywords
 from anisorotor.reduction.ladder import climb
 from anisorotor.reduction.time_histories import REDUCE_ABOVE, REDUCE_ACCURACY, Reduction, reduce_choice
 from anisorotor.equations.assembly import free_dofs
@@ -58,7 +59,8 @@ from anisorotor.equations.frames import fixed_frame_harmonics
 from anisorotor.model.elements import SKEW
 from anisorotor.plotting.time_domain import plot_time_history
 
-__all__ = ["simulate", "SimulationResult", "harmonic_response", "HarmonicResponse", "harmonic_table", "one_sided",
+__all__ = ["simulate", "simulate_keywords", "SimulationResult", "harmonic_response", "HarmonicResponse",
+           "harmonic_table", "one_sided",
            "compile_model",
            "default_step", "DIVERGENCE_BOUND"]
 
@@ -544,14 +546,53 @@ def _as_array(x):
     return np.atleast_1d(np.asarray(x, dtype=float))
 
 
-def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float = 0.0,
+def simulate(model, operation=None, *, solver=None, saveat=None, events=None, **options) -> SimulationResult:
+    """Integrate the forced response in time, composed of pieces or given as keywords.
+
+    Parameters
+    ----------
+    model : Rotor or LinearSystem
+    operation : ConstantSpeed, RunUp or Torque, optional
+        How the rotor is driven (:mod:`anisorotor.timedomain.pieces`).
+    solver : RK4, Dopri5 or Newmark, optional
+        How the equations are integrated (default: Newmark on large rotors where it applies, else RK4).
+    saveat : SaveAt, optional
+        What a run keeps (default: the disks, every step, at most 200 000 records).
+    events : Limit, optional
+        The amplitude at which a run stops as diverged (default: each disk's clearance).
+    **options
+        The keywords of :func:`simulate_keywords` that no piece sets (``initial``, ``start_angle``, ``gravity``,
+        ``unbalance``, ``reduce`` and a reduced run's ``accuracy``, ``progress``, ``compiled``); without an
+        operation, every keyword there (the interface before the pieces, kept for one release).
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> from anisorotor.timedomain.pieces import RK4, RunUp
+    >>> r = simulate(load_case("model1"), RunUp(accel=551.0, stop_speed=60.0), solver=RK4())
+    >>> r.status, round(float(r.end_speed[0]))
+    (['reached stop speed'], 60)
+    """
+    if operation is None:
+        given = [name for name, x in (("solver", solver), ("saveat", saveat), ("events", events)) if x is not None]
+        if given:
+            raise ValueError(f"{given[0]}: goes with an operation (ConstantSpeed, RunUp or Torque)")
+        return simulate_keywords(model, **options)
+    pieces = keywords(operation, solver, saveat, events)
+    twice = sorted(set(pieces) & set(options))
+    if twice:
+        raise ValueError(f"{twice[0]}: set by the pieces (operation, solver, saveat, events); give it once")
+    return simulate_keywords(model, **pieces, **options)
+
+
+def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed: float = 0.0,
              stop_speed: float | None = None, duration: float | None = None, method: str | None = None,
              dt: float | None = None, points_per_period: float = 40.0, output_dt: float | None = None,
              max_records: int = 200_000, limit: float | None = None, initial="auto", start_angle: float = 0.0,
              gravity: bool = True, unbalance: bool = True, rtol: float | None = None, atol=None,
              record: str = "disks", progress=None, compiled: Compiled | None = None, reduce: bool | None = None,
              accuracy: float | None = None) -> SimulationResult:
-    """Integrate the forced response in time.
+    """Integrate the forced response in time, every choice a keyword (:func:`simulate` composes them of pieces).
 
     Parameters
     ----------
@@ -602,7 +643,7 @@ def simulate(model, *, speed=None, accel=None, torque=None, start_speed: float =
     Examples
     --------
     >>> from anisorotor import load_case
-    >>> r = simulate(load_case("model1"), accel=551.0, start_speed=0.0, stop_speed=60.0)
+    >>> r = simulate_keywords(load_case("model1"), accel=551.0, start_speed=0.0, stop_speed=60.0)
     >>> r.status, round(float(r.end_speed[0]))
     (['reached stop speed'], 60)
     """
