@@ -50,7 +50,7 @@ vectors at the coordinates the phase variation touches (the bearings), no state 
 model.  The modes left out are estimated alone, or with the mode the speed terms couple them to
 (their multipliers ``exp(lambda T)`` join the reduced ones, so the count is the full state size): an
 undamped high mode, which the bearings hardly move, decides the spectral radius of the full model
-wherever nothing is unstable (``rho = 1 - 4e-9`` on the issue's 50-element rotor at 60 rad/s, where
+wherever nothing is unstable (``rho = 1 - 4e-9`` on a 50-element rotor at 60 rad/s, where
 the lowest modes give ``0.99953``).  The basis grows by about 1.5 at each speed (8, 12, 18, 28, ...
 modes) until the spectral radius changes by at most ``acc`` from the next smaller basis on the same
 steps; that change is the reported estimate (:class:`Multipliers`, ``FloquetResult.reduction_estimate``)

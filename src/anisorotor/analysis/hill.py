@@ -355,8 +355,8 @@ class _RealHarmonics:
     """The unitary change ``U`` from the harmonics ``x_j`` (``j = -N..N``, each ``n`` coordinates, for ``q`` and
     for ``v``) to the real coefficients of ``1, cos(j w t), sin(j w t)``: ``a_j = (x_j + x_-j) / sqrt 2``,
     ``b_j = -i (x_j - x_-j) / sqrt 2``.  The Hill pencil of real equations (``X_-k = conj(X_k)``) is real in
-    them, and LAPACK's real eigensolver takes a third of the complex one's time (2112 states: 6.6 s
-    against 19.9 s); the eigenvalues are the same, the eigenvectors mapped back (:meth:`back`).
+    them, and LAPACK's real eigensolver takes about a third of the complex one's time
+    (``benchmarks/hill_dense.py``); the eigenvalues are the same, the eigenvectors mapped back (:meth:`back`).
     """
 
     def __init__(self, n: int, truncation: int):

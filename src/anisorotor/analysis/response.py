@@ -215,7 +215,7 @@ class SteadyStateResult:
         return out
 
     def to_dict(self) -> dict:
-        """One speed: exactly ``{"speed", "stable", "disks"}`` (issue 12's format); several:
+        """One speed: exactly ``{"speed", "stable", "disks"}``; several:
         ``{"steady_states": [...]}``, one such object per speed.
         """
         if self.speeds.size == 1:

@@ -30,7 +30,7 @@ Flagged cells are bisected (all of them in one batch per round) until they are
 certified or no wider than the target ``resolution``.  The guarantee reported with
 the result: a stable gap or unstable region wider than the widest cell left
 flagged (at most the target) is not missed, under the smoothness assumption of
-test 3.  On the issue's case (flexible3-mu03, [26.13, 261.28] rad/s) the stable
+test 3.  On flexible3-mu03 over [26.13, 261.28] rad/s the stable
 gap at 94.33-94.76 rad/s, missed by the plain 401-point grid, is found this way.
 """
 

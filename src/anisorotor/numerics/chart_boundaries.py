@@ -1,4 +1,4 @@
-"""Stability charts from their boundaries, not their cells (issue 13).
+"""Stability charts from their boundaries, not their cells.
 
 A chart row (one parameter value, the rotor time-invariant) is unstable at a speed
 ``Omega`` where ``max Re(lambda) > GROWTH_TOL max(|lambda|_max, 1)``

@@ -1,4 +1,4 @@
-"""The growth rates of large time-invariant equations on a modal basis with error control (issue 13).
+"""The growth rates of large time-invariant equations on a modal basis with error control.
 
 Every eigenvalue of a large model's state matrix at every speed of a scan is dense work: at 200
 elements (1608 states) one speed takes about 3 s, and the 2001 speeds of
