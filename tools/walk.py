@@ -34,8 +34,9 @@ def walk(argv: list[str], depth: int) -> dict:
         if not mod.startswith("anisorotor") or mod == "anisorotor.cli" and frame.f_code.co_name == "main":
             return
         key = (mod, frame.f_code.co_qualname if hasattr(frame.f_code, "co_qualname") else frame.f_code.co_name)
-        if "<" in key[1].rsplit(".", 1)[-1] or "__create_fn__" in key[1]:
-            return  # comprehensions, lambdas, generator expressions (part of their function); dataclass methods
+        if "<" in key[1].rsplit(".", 1)[-1] or "__create_fn__" in key[1] or not frame.f_code.co_flags & 0x1:
+            return  # comprehensions, lambdas, generator expressions (part of their function); dataclass methods;
+            # class bodies, which run at import (not CO_OPTIMIZED: no function's code)
         if event == "call":
             if len(stack) < depth and key not in seen:
                 seen.add(key)
@@ -50,7 +51,7 @@ def walk(argv: list[str], depth: int) -> dict:
             main(argv)
         finally:
             sys.setprofile(None)
-    hops, back, left, cur = 0, 0, set(), None
+    hops, back, left = 0, 0, set()
     path = []
     for caller, callee in order:
         if caller is not None and caller[0] != callee[0]:

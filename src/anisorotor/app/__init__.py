@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import secrets
 import sys
-from anisorotor.app.server import create_app as _create
 
 __all__ = ["create_app", "serve", "is_local", "server_token"]
 
@@ -41,6 +40,9 @@ def server_token(host: str, token: str | None) -> tuple[str | None, bool]:
 
 def create_app(token: str | None = None, local: bool = True):
     """The Starlette application (see :mod:`anisorotor.app.server`)."""
+    # loaded here on purpose: Starlette is the optional 'app' extra, and the CLI imports this package to parse
+    from anisorotor.app.server import create_app as _create
+
     return _create(token, local)
 
 

@@ -9,7 +9,6 @@ from anisorotor.cli import QUIET
 from anisorotor.cli.common import check_plot_path, rotor_from_args, save_figure
 from anisorotor.numerics.progress import Progress
 from anisorotor.plotting.modal import plot_rotor
-from anisorotor.report.build import SectionsFailed, build_report
 
 
 def register(sub, common):
@@ -27,6 +26,9 @@ def register(sub, common):
 
 def cmd_reproduce(args):
     """Build the report; exit status 1, with one line on stderr naming them, when sections failed."""
+    # loaded when the command runs, on purpose: every section of the report, which no other command needs
+    from anisorotor.report.build import SectionsFailed, build_report
+
     t0 = time.perf_counter()
     try:
         index = build_report(args.out, quick=args.quick, progress=Progress("reproduce", args.quiet))
