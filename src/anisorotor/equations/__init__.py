@@ -5,7 +5,7 @@
 * :mod:`.damping`: internal and external damping as functions of matrices;
 * :mod:`.reduction`: reductors (condensation, modal reduction);
 * :class:`Equations` (:mod:`.protocol`): the one protocol every set of equations answers (``at_speed``,
-  ``at_phase``, ``state_matrix``), and :func:`by_speed`, the groups of speeds that share equations;
+  ``at_phase``, ``state_matrix``);
 * :class:`LinearSystem` and :class:`PeriodicSystem`: the two kinds of equations;
 * :class:`TabulatedSystem` (:mod:`.tabulated`): equations built at each speed, for speed-tabulated parts;
 * :func:`equations` and :func:`as_equations` (:mod:`.pipeline`): rotor -> equations.
@@ -21,11 +21,10 @@ from anisorotor.equations.pipeline import (add_damping, as_equations, default_fr
 from anisorotor.equations.reduction import condense, modal_reduction, static_condensation, truncation_error
 from anisorotor.equations.system import COEFFICIENTS, FORCES, LinearSystem, PeriodicError, PhaseMatrices
 from anisorotor.equations.tabulated import TabulatedSystem
-from anisorotor.equations.protocol import Equations, by_speed
+from anisorotor.equations.protocol import Equations
 
 __all__ = ["assemble", "FRAMES", "to_frame", "PeriodicSystem", "as_equations", "default_frame", "equations",
            "is_equations", "is_time_invariant", "time_invariant_frame", "external_damping_coefficient",
            "require_time_invariant", "rest_matrices", "add_damping", "condense", "modal_reduction",
            "static_condensation", "truncation_error", "COEFFICIENTS", "FORCES", "LinearSystem",
-           "PeriodicError", "PhaseMatrices", "TabulatedSystem", "sparse_equations", "Equations",
-           "by_speed"]
+           "PeriodicError", "PhaseMatrices", "TabulatedSystem", "sparse_equations", "Equations"]

@@ -11,8 +11,7 @@ is answered by the equations themselves:
 * ``at_phase(phases)``: the matrices on a phase grid, shared by every speed;
 * ``state_matrix(speed, accel, phase)``: the first-order matrix, batched over speeds.
 
-An analysis batched over speeds asks :func:`by_speed` for the groups of speeds that share one set of
-equations: one group for speed-independent equations, one per speed for tabulated ones.
+``speed_dependent`` says whether ``at_speed`` differs from speed to speed (parts tabulated over speed).
 """
 
 from __future__ import annotations
@@ -21,7 +20,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Equations", "by_speed"]
+__all__ = ["Equations"]
 
 
 @runtime_checkable
@@ -70,20 +69,3 @@ class Equations(Protocol):
     def displacements(self, states: np.ndarray) -> np.ndarray:
         """The physical displacements of first-order states."""
         ...
-
-
-def by_speed(eq: Equations, speeds) -> list[tuple[Equations, np.ndarray]]:
-    """``speeds`` grouped by the equations valid at them: ``[(equations, indices), ...]``, one group for
-    equations that do not depend on speed, one per distinct speed where parts are tabulated.
-
-    Examples
-    --------
-    >>> from anisorotor import load_case
-    >>> from anisorotor.equations import equations
-    >>> [(type(e).__name__, i.tolist()) for e, i in by_speed(equations(load_case("model3")), [10.0, 20.0])]
-    [('LinearSystem', [0, 1])]
-    """
-    speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
-    if not eq.speed_dependent:
-        return [(eq, np.arange(speeds.size))]
-    return [(eq.at_speed(float(w)), np.flatnonzero(speeds == w)) for w in np.unique(speeds)]
