@@ -1,6 +1,7 @@
 """Bad input: one clear line naming the key and the reason, exit status 2, never a traceback."""
 
 import subprocess
+import time
 import sys
 
 import pytest
@@ -175,3 +176,21 @@ def test_main_leaves_the_callers_backend_and_the_command_defaults_to_agg(tmp_pat
     out = subprocess.run([sys.executable, "-c", code], env={**env, "MPLBACKEND": "svg"}, capture_output=True,
                          text=True, check=True)
     assert out.stdout.strip() == "svg"
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["stability", "model3", "--from", "0", "--to", "400", "--out", "/nonexistent-folder/x.nc"], "--out"),
+    (["stability", "model3", "--from", "0", "--to", "400", "--plot", "/proc/x.png"], "--plot"),
+    (["simulate", "model3", "--speed", "100", "--duration", "0.1", "--out", "/proc/x.nc"], "--out"),
+    (["reproduce", "--quick", "--out", "/proc/report"], "--out"),
+    (["sweep", "flexible3-mu03", "--vary", "sections.flat.anisotropy=0:0.8:2", "--from", "0.5", "--to", "2",
+      "--steps", "5", "--normalized", "--store", "/proc/x.zarr"], "--store"),
+])
+def test_an_unwritable_output_fails_before_any_work(argv, option, capsys):
+    """An output that cannot be written is refused in under a second, naming its option, before the case is
+    even loaded (it was found after the whole computation, in HDF5's or errno's words)."""
+    t0 = time.perf_counter()
+    assert main(argv) == 2
+    assert time.perf_counter() - t0 < 1.0
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"anisorotor: error: {option}: ") and "\n" not in err, err

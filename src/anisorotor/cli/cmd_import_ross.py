@@ -6,6 +6,7 @@ import math
 import sys
 
 from anisorotor.cli import UsageError
+from anisorotor.cli.common import check_writable
 from anisorotor.cases.files import dumps_case
 from anisorotor.cases.ross import import_ross
 
@@ -29,6 +30,8 @@ def cmd_import_ross(args):
         raise UsageError(f"--resample: must not be negative, got {args.resample}")
     if args.out is not None and not args.out.lower().endswith(".toml"):
         raise UsageError(f"--out: {args.out}: a case file ends in .toml")
+    if args.out is not None:
+        check_writable(args.out, "--out")
     case = import_ross(args.file, args.out, speed=args.speed, resample=args.resample)
     if args.out is None:
         sys.stdout.write(dumps_case(case))

@@ -6,7 +6,7 @@ import sys
 import time
 
 from anisorotor.cli import QUIET
-from anisorotor.cli.common import check_plot_path, rotor_from_args, save_figure
+from anisorotor.cli.common import check_plot_path, check_writable, rotor_from_args, save_figure
 from anisorotor.numerics.progress import Progress
 from anisorotor.plotting.modal import plot_rotor
 
@@ -26,6 +26,7 @@ def register(sub, common):
 
 def cmd_reproduce(args):
     """Build the report; exit status 1, with one line on stderr naming them, when sections failed."""
+    check_writable(args.out, "--out", folder=True)
     # loaded when the command runs, on purpose: every section of the report, which no other command needs
     from anisorotor.report.build import SectionsFailed, build_report
 

@@ -9,7 +9,7 @@ import time
 import numpy as np
 
 from anisorotor.cli import QUIET, UsageError
-from anisorotor.cli.common import check_plot_path, count, print_json, save_figure, speed_range
+from anisorotor.cli.common import check_plot_path, check_writable, count, print_json, save_figure, speed_range
 from anisorotor.numerics.progress import Progress
 from anisorotor.sweeps import chart, local_client, monte_carlo, open_sweep, parse_distribution, parse_grid, run_sweep
 
@@ -77,6 +77,7 @@ def _parse(args):
 def _checked(args):
     lo, hi = speed_range(args)
     check_plot_path(args.plot)
+    check_writable(args.store, "--store", folder=True)
     count(args.steps, "--steps", 2, 1_000_000)
     count(args.samples, "--samples", 0, 10**9)
     if args.seed < 0:

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import json
 import sys
+import tempfile
 from pathlib import Path
-
 
 from anisorotor.cases.requests import count, finite_speed, plain, write_dataset  # noqa: F401  (for the subcommands)
 from anisorotor.cases.files import load_case
@@ -25,14 +25,54 @@ def speed_range(args) -> tuple[float, float]:
     return lo, hi
 
 
+def check_writable(path, option: str, folder: bool = False) -> None:
+    """Refuse, before any work, an output that cannot be written: a file (or with ``folder`` a folder) whose
+    place does not exist, is not a folder or cannot be written in, or a folder where a file is due (and the
+    other way round).  The place is probed by making a file there and removing it: permissions alone do not
+    tell (a read-only file system, or root, for whom every permission is granted).
+    """
+    p = Path(path)
+    if folder:
+        if p.exists() and not p.is_dir():
+            raise UsageError(f"{option}: {path}: exists and is not a folder")
+        place = p
+        while not place.exists() and place != place.parent:  # the folder is made, with its parents
+            place = place.parent
+    else:
+        if p.is_dir():
+            raise UsageError(f"{option}: {path}: is a folder; give a file name")
+        place = p.parent
+        if not place.is_dir():
+            raise UsageError(f"{option}: {path}: the folder {place} does not exist")
+    if not place.is_dir():
+        raise UsageError(f"{option}: {path}: {place} is not a folder")
+    try:
+        with tempfile.TemporaryFile(dir=place):
+            pass
+    except OSError as exc:
+        raise UsageError(f"{option}: {path}: cannot write in {place} ({exc.strerror or exc})") from None
+    if p.is_file():
+        try:
+            with open(p, "ab"):
+                pass
+        except OSError as exc:
+            raise UsageError(f"{option}: {path}: cannot be written ({exc.strerror or exc})") from None
+
+
 def check_plot_path(path) -> None:
-    if path is not None and Path(path).suffix.lower() not in PLOT_SUFFIXES:
+    if path is None:
+        return
+    if Path(path).suffix.lower() not in PLOT_SUFFIXES:
         raise UsageError(f"--plot: {path}: the extension must be one of {', '.join(PLOT_SUFFIXES)}")
+    check_writable(path, "--plot")
 
 
 def check_out_path(path) -> None:
-    if path is not None and Path(path).suffix.lower() not in (".nc", ".csv"):
+    if path is None:
+        return
+    if Path(path).suffix.lower() not in (".nc", ".csv"):
         raise UsageError(f"--out: {path}: the extension must be .nc (NetCDF) or .csv")
+    check_writable(path, "--out")
 
 
 def print_json(obj) -> None:
