@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from anisorotor.cli import UsageError
 from anisorotor.cli.common import count
-from anisorotor.app import serve
+from anisorotor import app
 
 
 def register(sub, common):
@@ -29,11 +29,10 @@ def cmd_serve(args):
         raise UsageError("serve: needs the 'app' extra: pip install 'anisorotor[app]'") from None
     import socket
 
-
     try:  # a port in use or not allowed: one line now, not a server log later
         with socket.socket(socket.AF_INET6 if ":" in args.host else socket.AF_INET) as probe:
             probe.bind((args.host, args.port))
     except OSError as exc:
         raise UsageError(f"--port: cannot listen on {args.host}:{args.port} ({exc.strerror or exc})") from None
-    serve(args.host, args.port, open_browser=not args.no_browser, token=args.token)
+    app.serve(args.host, args.port, open_browser=not args.no_browser, token=args.token)
     return 0
