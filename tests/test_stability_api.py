@@ -40,8 +40,8 @@ def test_hill_boundaries_agree_with_floquets():
     """flexible3-mu03 between 85 and 100 rad/s (three tongues of Fig. 2.16, two gaps): the boundaries from Hill's
     infinite determinant and from the monodromy matrix, each root-found to 1e-10, agree within 1e-4 relative."""
     rotor = ar.load_case("flexible3-mu03")
-    fl = ar.stability(rotor, 85.0, 100.0, FloquetMethod(rtol=1e-10))
-    hl = ar.stability(rotor, 85.0, 100.0, HillMethod(rtol=1e-10))
+    fl = ar.stability(rotor, 85.0, 100.0, FloquetMethod(grid=61, rtol=1e-10))
+    hl = ar.stability(rotor, 85.0, 100.0, HillMethod(grid=61, rtol=1e-10))
     assert (fl.method, hl.method) == ("floquet", "hill")
     assert len(fl.unstable) == len(hl.unstable) == 3
     np.testing.assert_allclose(np.array(hl.unstable), np.array(fl.unstable), rtol=1e-4)
