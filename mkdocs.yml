@@ -87,6 +87,8 @@ nav:
           - analysis.floquet: api/analysis.floquet.md
           - analysis.hill: api/analysis.hill.md
           - analysis.modal: api/analysis.modal.md
+          - analysis.monodromy: api/analysis.monodromy.md
+          - analysis.reduced_floquet: api/analysis.reduced_floquet.md
           - analysis.response: api/analysis.response.md
           - analysis.stability: api/analysis.stability.md
           - analysis.stability_results: api/analysis.stability_results.md

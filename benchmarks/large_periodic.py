@@ -48,7 +48,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement  # noqa: E402
-from anisorotor.analysis.floquet import Floquet, central_exponent, prepare  # noqa: E402
+from anisorotor.analysis.floquet import Floquet, prepare  # noqa: E402
 from anisorotor.model.sections import FlattedCircle  # noqa: E402
 
 LENGTH, DIAMETER, FLATS = 1.5, 0.05, 0.04
@@ -86,7 +86,7 @@ def step_time(full: Floquet, speed: float, n: int, steps: int = 1) -> float:
 def references(rotor, speeds, res):
     """Projected seconds of the unreduced scan: old step rule, and new rule from the reduced scan's steps
     (each step timed at the two ends of the range on its own step size, interpolated)."""
-    full = Floquet(rotor, reduce=False)
+    full = Floquet(rotor)
     old = full.steps(speeds, ACCURACY)
     ends = np.array([0, speeds.size - 1])
     t_old = np.interp(speeds, speeds[ends], [step_time(full, speeds[i], int(old[i])) for i in ends])
@@ -105,10 +105,10 @@ def hill_error(rotor, fq, speeds, truncation: int = 32):
     """Per speed: |rho_reduced - |mu||, ``mu`` the unreduced equations' multiplier nearest the reduced dominant
     one, by the sparse Hill solver (:func:`anisorotor.analysis.hill.hill`, harmonics -32..32), and the distance of the
     two in the complex plane; also the largest change of ``|mu|`` from -16..16.  Hill is asked near the
-    dominant multiplier's central exponent (:func:`~anisorotor.analysis.floquet.central_exponent`, the modal shift of
-    the
-    package's own check, which also shifts to the principal copy and stops doubling the harmonics from 4 once
-    the multiplier settles: this one takes the modal shift alone, at 16 and 32).
+    dominant multiplier's central exponent
+    (:meth:`~anisorotor.analysis.reduced_floquet.ReducedFloquet.central_exponent`, the modal shift of the package's
+    own check, which also shifts to the principal copy and stops doubling the harmonics from 4 once the multiplier
+    settles: this one takes the modal shift alone, at 16 and 32).
     A second, unreduced route: it checks that the reduced dominant multiplier is one of the unreduced
     equations', not that no other is larger.
     """
@@ -118,7 +118,7 @@ def hill_error(rotor, fq, speeds, truncation: int = 32):
     out, change = [], 0.0
     for i, w in enumerate(speeds):
         mu = red.values[i][np.argmax(np.abs(red.values[i]))]
-        shift = central_exponent(fq, int(red.basis[i]), w, mu)
+        shift = fq.central_exponent(int(red.basis[i]), w, mu)
         found = []
         for n in (truncation // 2, truncation):
             h = hill(rotor, w, solver="sparse", shifts=[shift], k=8, truncation=n, check=False)
@@ -131,9 +131,9 @@ def hill_error(rotor, fq, speeds, truncation: int = 32):
 def larger_basis_error(fq, speeds):
     """Largest |rho_reported - rho of the basis two sizes larger| at ``speeds`` (same steps)."""
     red = fq.multipliers(speeds, accuracy=ACCURACY)
-    r = fq.reduction
+    r = fq
     level = min(len(r.sizes) - 1, r.level + 2)
-    big = np.concatenate([r.at(level, np.array([w]), int(n), ACCURACY, False, "auto").spectral_radius
+    big = np.concatenate([r._at(level, np.array([w]), int(n), ACCURACY, False, "auto").spectral_radius
                           for w, n in zip(speeds, red.steps)])
     return float(np.max(np.abs(red.spectral_radius - big))), int(r.engine(r.sizes[level]).n_state // 2)
 
@@ -143,7 +143,7 @@ def kernel_table(fq, speeds, steps: int = 64):
     engines of ``fq`` (all speeds at once, ``steps`` steps)."""
     from anisorotor.numerics.floquet_kernels import monodromy
 
-    r = fq.reduction
+    r = fq
     rows = []
     for k in r.sizes[:4]:
         (g0, g1, g2), h, _ = r.engine(k).grid(steps)
@@ -167,7 +167,7 @@ def main():
     n_speeds = 30 if args.quick else 100
     ref_sizes = set(args.reference_elements if args.reference_elements is not None else [50])
     speeds = np.linspace(50.0, 350.0, n_speeds)
-    Floquet(build(4, args.twist), reduce=False).multipliers([100.0], steps=4)  # compile the kernel, untimed
+    Floquet(build(4, args.twist)).multipliers([100.0], steps=4)  # compile the kernel, untimed
     print(f"Floquet scan, {n_speeds} speeds {speeds[0]:g}..{speeds[-1]:g} rad/s, accuracy {ACCURACY:g}, "
           f"twist {args.twist:g} deg; reference speeds {', '.join(f'{w:g}' for w in REF_SPEEDS)} rad/s")
     print(f"{'elements':>8} {'states':>6} {'scan [s]':>9} {'basis':>7} {'steps':>9} {'red. est':>9} "

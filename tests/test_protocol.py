@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from anisorotor import load_case
+from anisorotor.analysis.floquet import Floquet, ReducedFloquet, prepare
 from anisorotor.equations import (Equations, LinearSystem, PeriodicSystem, TabulatedSystem, equations,
                                   is_equations)
 
@@ -39,3 +40,33 @@ def test_tabulated_equations_at_a_speed_are_the_rotors_there():
     stacked = eq.state_matrix(np.array([w, w + 5.0]))
     np.testing.assert_array_equal(stacked[0], direct.state_matrix(w))
     np.testing.assert_array_equal(stacked[1], equations(rotor.at_speed(w + 5.0)).state_matrix(w + 5.0))
+
+
+def test_floquet_of_tabulated_equations_goes_speed_by_speed():
+    """prepare() of a rotor with speed tables answers at_speed with the Floquet analysis of the equations there,
+    and its batched multipliers are those of that analysis at each speed (asked one speed at a time); a plain
+    Floquet refuses equations that differ from speed to speed, naming the model."""
+    rotor = load_case("journal-generator")
+    fq = prepare(rotor)
+    speeds = np.array([300.0, 310.0, 320.0])
+    batch = fq.multipliers(speeds, accuracy=1e-6)
+    for w, mu in zip(speeds, batch.values):
+        one = Floquet(equations(rotor.at_speed(w))).multipliers([w], accuracy=1e-6)
+        np.testing.assert_allclose(mu, one.values[0], rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match=r"^model: its equations differ from speed to speed"):
+        Floquet(rotor)
+
+
+def test_a_reduced_floquet_is_floquet_of_the_reduced_equations():
+    """Each basis of a ReducedFloquet is a plain Floquet of the projected equations; on every mode (the ladder's
+    top) its multipliers are the unreduced equations' (a second route: the modal coordinates are a change of
+    basis), and the reduction's estimate there is 0."""
+    rotor = load_case("flexible3-mu03")
+    red = ReducedFloquet(rotor)
+    top = red.engine(red.sizes[-1])
+    assert type(top) is Floquet and top.equations.n == red.space.n
+    assert top.equations.expand.shape == (len(top.equations.all_dofs), red.space.n)  # back to every coordinate
+    res = red.multipliers([150.0], accuracy=1e-9)
+    full = Floquet(rotor).multipliers([150.0], accuracy=1e-9)
+    assert res.reduction_estimate[0] == 0.0 and res.basis[0] == red.space.n
+    np.testing.assert_allclose(np.sort_complex(res.values[0]), np.sort_complex(full.values[0]), rtol=0, atol=1e-7)

@@ -534,14 +534,14 @@ def _sparse_sweep(model, speeds, frame, modes, below):
     matched to them as it comes (:func:`_match`): tracked eigenvalues and whirl, and nothing of the
     model's size kept but the last speed's vectors.
     """
-    sys = sparse_equations(model, frame, speeds[0])
+    every = sparse_equations(model, frame)  # the equations' protocol: at_speed, itself unless tabulated
+    sys = every.at_speed(speeds[0])
     pairs = _sparse_pairs(sys, speeds[0], modes, below)
     lam = np.empty((speeds.size, 2 * pairs), complex)
     whirl = np.empty((speeds.size, 2 * pairs), int)
     v0 = last = None
     for i, w in enumerate(speeds):
-        if model.is_speed_dependent and i:
-            sys = sparse_equations(model, frame, w)
+        sys = every.at_speed(w)
         m, d, c = _sparse_at(sys, w)
         now, z = quadratic_modes(m, d, c, 2 * pairs, 0.0, v0=v0)
         q = z[: sys.n] / np.linalg.norm(z[: sys.n], axis=0).clip(1e-300)
@@ -596,11 +596,10 @@ def _sparse_omega1(model, sys) -> float:
     """:func:`_omega1` by the sparse route: the undamped quadratic problem at rest (coefficients tabulated
     over speed taken at speed 0; NaN where the table does not reach it).
     """
-    if model.is_speed_dependent:
-        try:
-            sys = sparse_equations(model, sys.frame, 0.0)
-        except SpeedTableError:
-            return float("nan")
+    try:
+        sys = sparse_equations(model, sys.frame).at_speed(0.0)
+    except SpeedTableError:
+        return float("nan")
     m, k0 = sys.mats["M"], sys.mats["K0"]
     return float(np.min(np.abs(quadratic_modes(m, 0.0 * m, k0, 2)[0])))
 

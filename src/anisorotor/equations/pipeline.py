@@ -129,7 +129,7 @@ def equations(rotor, frame: str | None = None, *, condense: bool = True, damping
     return eq
 
 
-def sparse_equations(rotor, frame: str | None = None, speed: float | None = None) -> LinearSystem:
+def sparse_equations(rotor, frame: str | None = None, speed: float | None = None) -> LinearSystem | TabulatedSystem:
     """The rotor's equations with scipy.sparse CSR matrices, for the few-modes eigensolver.
 
     The same assembly as :func:`equations`, kept sparse and not condensed: for a time-invariant
@@ -139,7 +139,9 @@ def sparse_equations(rotor, frame: str | None = None, speed: float | None = None
     (:mod:`anisorotor.numerics.few_modes`), so the condensed modes come out with nothing dense formed.
     Bearing damping is a part's; the rotor's damping may be an external coefficient ``d_a``
     (sparse, on the disks).  Modal internal damping, ``D_a`` and periodic equations are refused
-    with the reason: the dense :func:`equations` takes them.
+    with the reason: the dense :func:`equations` takes them.  ``speed``, as for :func:`equations`: a rotor with
+    coefficients tabulated over speed gives the equations at that speed, or without it a
+    :class:`~anisorotor.equations.tabulated.TabulatedSystem` that builds them at each speed asked for.
 
     Examples
     --------
@@ -150,8 +152,9 @@ def sparse_equations(rotor, frame: str | None = None, speed: float | None = None
     """
     frame = check_frame(frame or default_frame(rotor))
     if rotor.is_speed_dependent:
-        if speed is None:
-            raise ValueError("speed: the bearing coefficients are tabulated over speed; give the speed")
+        if speed is None:  # built at each speed asked for, as equations() does
+            return TabulatedSystem(rotor, frame, lambda r: sparse_equations(r, frame),
+                                   not is_time_invariant(rotor, frame))
         rotor = rotor.at_speed(speed)
     full = assemble(rotor, frame, sparse=True)
     if full.is_periodic:

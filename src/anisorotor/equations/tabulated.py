@@ -53,11 +53,15 @@ class TabulatedSystem:
             self._cache[w] = self._build(self.rotor.at_speed(w))
         return self._cache[w]
 
+    @property
+    def first_speed(self) -> float:
+        """The lowest speed (rad/s) at which a coefficient table starts."""
+        return min(b.table.range[0] for b in self.rotor.bearings if getattr(b, "is_speed_dependent", False))
+
     def _any(self):
         if self._cache:
             return next(iter(self._cache.values()))
-        lo = min(b.table.range[0] for b in self.rotor.bearings if getattr(b, "is_speed_dependent", False))
-        return self.at_speed(lo)
+        return self.at_speed(self.first_speed)
 
     @property
     def dofs(self) -> list:

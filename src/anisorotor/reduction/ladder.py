@@ -38,10 +38,16 @@ def basis_ladder(size, n: int) -> list[int]:
 
 def first_level(sizes: list[int], frequencies: np.ndarray, top_speed: float) -> int:
     """The first rung of ``sizes`` worth trying: every mode up to :data:`REDUCED_FREQUENCY` times the top speed,
-    and at least the second (the first is the estimate's comparison).
+    and at least the second (the first is the estimate's comparison), where there is one: a ladder of one rung
+    (every mode) starts there.
+
+    Examples
+    --------
+    >>> first_level([8, 12, 18, 28, 40], np.arange(1.0, 41.0), 2.5), first_level([4], np.arange(1.0, 5.0), 2.5)
+    (1, 0)
     """
     need = int(np.sum(frequencies <= REDUCED_FREQUENCY * top_speed))
-    return max(1, next((j for j, k in enumerate(sizes) if k >= need), len(sizes) - 1))
+    return min(len(sizes) - 1, max(1, next((j for j, k in enumerate(sizes) if k >= need), len(sizes) - 1)))
 
 
 def climb(top: int, start: int, items: int, settle: Callable[[int, np.ndarray], np.ndarray]) -> np.ndarray:

@@ -14,6 +14,8 @@ against the next smaller basis's on the same steps) is :func:`anisorotor.timedom
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from anisorotor.equations import LinearSystem, as_equations, is_equations
@@ -122,8 +124,6 @@ class Reduction:
     def equations(self, k: int) -> LinearSystem:
         """The equations on the basis of size ``k`` (its first coordinates the disks' ``zeta, eta``)."""
         if k not in self._eqs:
-            from dataclasses import replace
-
             t = self.basis(k)
             red = project(self.full, t)
             dofs = self.disks + [(j, "mode") for j in range(t.shape[1] - len(self.disks))]

@@ -1,0 +1,285 @@
+"""Floquet multipliers of a large model on a modal basis sized to the accuracy (:class:`ReducedFloquet`).
+
+Large models are reduced by default above :data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states
+(:func:`~anisorotor.analysis.floquet.prepare`, :func:`~anisorotor.analysis.floquet.floquet` and the scans;
+``reduce=False`` or ``--no-reduce`` turns it off). The equations are projected on a basis of a
+:class:`~anisorotor.reduction.modal_space.ModalSpace`: the lowest undamped modes of the phase-mean equations at
+rest, the least damped of the others, static correction vectors at the coordinates the phase variation touches (the
+bearings), no state matrix of the full model. The modes left out are estimated alone, or with the mode the speed
+terms couple them to (their multipliers ``exp(lambda T)`` join the reduced ones, so the count is the full state
+size): an undamped high mode, which the bearings hardly move, decides the spectral radius of the full model wherever
+nothing is unstable (``rho = 1 - 4e-9`` on a 50-element rotor at 60 rad/s, where the lowest modes give ``0.99953``).
+The basis grows by about 1.5 at each speed (8, 12, 18, 28, ... modes) until the spectral radius changes by at most
+``acc`` from the next smaller basis on the same steps; that change is the reported estimate
+(:class:`~anisorotor.analysis.monodromy.Multipliers`, ``FloquetResult.reduction_estimate``) and the larger basis's
+result is returned. The last size is every mode (exact, estimate 0). At one speed
+(:func:`~anisorotor.analysis.floquet.floquet`) the estimate is checked against the unreduced equations by a second
+route: the distance of the reduced spectral radius from the unreduced equations' eigenvalue (time-invariant,
+shift-invert) or multiplier (periodic, sparse Hill near the central exponent,
+:meth:`ReducedFloquet.central_exponent`) nearest the reduced dominant one. That catches a lightly damped mesh mode
+that every nested basis gets wrong alike, which the change between bases misses; it cannot catch a left-out mode
+growing faster than its estimate. A scan checks its boundaries and a few speeds so
+(:func:`~anisorotor.analysis.floquet.checked`), and reports the largest distance beside the nested estimate
+(docs/floquet.md).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from anisorotor.analysis.hill import HillSystem, SparseHarmonics, hill
+from anisorotor.analysis.modal import rest_frequencies
+from anisorotor.analysis.monodromy import ACCURACY, Floquet, Multipliers, check_speeds, sorted_multipliers
+from anisorotor.equations import as_equations
+from anisorotor.equations.reduction import project
+from anisorotor.reduction.growth import dominant_eigenvalue, nearest_eigenvalue, sparse_parts
+from anisorotor.reduction.ladder import REDUCED_FREQUENCY, basis_ladder, climb, first_level
+from anisorotor.reduction.modal_space import ModalSpace
+
+__all__ = ["ReducedFloquet", "HILL_CHECK_TRUNCATIONS"]
+
+#: harmonics of the sparse Hill check of a reduced periodic multiplier: doubled from the first until the
+#: multiplier found changes by at most the accuracy, up to the last
+HILL_CHECK_TRUNCATIONS = (4, 8, 16, 32)
+
+
+class ReducedFloquet:
+    """Floquet analysis of equations on a modal basis grown at each speed until the spectral radius settles.
+
+    A :class:`~anisorotor.reduction.modal_space.ModalSpace` of the equations and a ladder of bases on it
+    (:func:`~anisorotor.reduction.ladder.basis_ladder`); the equations projected on each basis are a
+    :class:`~anisorotor.analysis.monodromy.Floquet` of their own, the reduced system, and the one adaptive loop
+    (:func:`~anisorotor.reduction.ladder.climb`) takes the spectral radius as its error quantity.  It answers
+    what a :class:`~anisorotor.analysis.monodromy.Floquet` does, with the full state's count of multipliers
+    (the modes left out as their estimates) and the reduction's estimate in :class:`Multipliers`.
+
+    Parameters
+    ----------
+    model : Rotor, PeriodicSystem or LinearSystem
+        Equations the same at every speed (take a tabulated rotor at one speed, ``at_speed``).
+    frame : {"rotating", "fixed"}, optional
+        For a Rotor.
+
+    Examples
+    --------
+    >>> from anisorotor import load_case
+    >>> fq = ReducedFloquet(load_case("flexible3-mu03"))
+    >>> res = fq.multipliers([150.0], accuracy=1e-6)
+    >>> res.values.shape[1] == fq.n_state, bool(res.reduction_estimate[0] <= 1e-6)
+    (True, True)
+    """
+
+    def __init__(self, model, frame: str | None = None):
+        self.equations = as_equations(model, frame)
+        self.frame = self.equations.frame
+        self.phase_period = float(self.equations.phase_period)
+        self.space = ModalSpace(self.equations)
+        self.sizes = basis_ladder(self.space.size, self.space.n)  # the last: every mode, nothing left out (exact)
+        self.level = 0  # the highest level a call has needed: later calls start there
+        self._engines: dict[int, Floquet] = {}
+        pm0 = self.equations.at_phase(np.array([0.0]))
+        self.n_state, self.dofs = pm0.n_state, pm0.dofs
+        self.w_max = float(self.space.frequencies.max(initial=0.0))
+
+    def at_speed(self, speed: float) -> ReducedFloquet:
+        """Itself: its equations hold at every speed."""
+        return self
+
+    @property
+    def cached_bytes(self) -> int:
+        """Bytes of the phase grids its bases' analyses keep."""
+        return sum(e.cached_bytes for e in self._engines.values())
+
+    @property
+    def basis_size(self) -> int:
+        """Coordinates of the largest basis used so far."""
+        return self.engine(self.sizes[self.level]).n_state // 2
+
+    def phase_matrices(self, phases):
+        """The unreduced equations' matrices at ``phases``."""
+        return self.equations.at_phase(np.atleast_1d(np.asarray(phases, dtype=float)))
+
+    @functools.cached_property
+    def hill_system(self):
+        """The unreduced equations prepared for the sparse Hill check of a reduced multiplier
+        (:meth:`_hill_radius`); None where they have no exact sparse Fourier series (phase-wise condensed
+        equations: sampling them would be dense, so they go unchecked).
+        """
+        try:
+            SparseHarmonics(self.equations)
+        except ValueError:
+            return None
+        return HillSystem(self.equations)
+
+    @functools.cached_property
+    def sparse_parts(self) -> dict:
+        """The unreduced equations' coefficients as scipy.sparse, made once for the shift-invert check of a
+        time-invariant reduction (:meth:`_unreduced_radius`) at every speed it is asked at.
+        """
+        return sparse_parts(self.equations)
+
+    def engine(self, k: int) -> Floquet:
+        """The :class:`~anisorotor.analysis.monodromy.Floquet` of the equations on the ladder's basis ``k``."""
+        if k not in self._engines:
+            basis = self.space.basis(k) if k < self.space.n else self.space.modes
+            self._engines[k] = Floquet(project(self.equations, basis))
+        return self._engines[k]
+
+    def _at(self, level, speeds, steps, accuracy, check, backend, start=None) -> Multipliers:
+        k = self.sizes[level]
+        res = self.engine(k).multipliers(speeds, steps, accuracy, check, backend, start=start)
+        if k < self.space.n:
+            res.values = sorted_multipliers(np.concatenate([res.values, self.space.omitted_multipliers(k, speeds)],
+                                                           axis=1))
+        res.basis[:] = self.engine(k).n_state // 2
+        return res
+
+    def _radius(self, level, speeds, nsteps, backend):
+        """Spectral radius at ``level`` on given steps per speed (no step control: for the estimate)."""
+        out = np.empty(speeds.size)
+        for n in np.unique(nsteps):
+            sel = np.flatnonzero(nsteps == n)
+            out[sel] = self._at(level, speeds[sel], int(n), ACCURACY, False, backend).spectral_radius
+        return out
+
+    def _start(self, speeds) -> int:
+        """The first level: :func:`~anisorotor.reduction.ladder.first_level`, or the highest used before."""
+        return max(self.level, first_level(self.sizes, self.space.frequencies, float(np.max(speeds))))
+
+    def multipliers(self, speeds, steps=None, accuracy: float = ACCURACY, check: bool = False,
+                    backend: str = "auto") -> Multipliers:
+        """The multipliers at each speed (:meth:`~anisorotor.analysis.monodromy.Floquet.multipliers`), the basis
+        grown at each speed until the spectral radius changes by at most ``accuracy``: the reduction's estimate,
+        the change from the next smaller basis on the same steps (0 on every mode).
+        """
+        speeds = check_speeds(speeds)
+        if steps is not None and int(steps) < 1:
+            raise ValueError(f"steps: need at least 1 step per period, got {steps}")
+        if not speeds.size:
+            return self._at(0, speeds, steps, accuracy, check, backend)
+        found: list[Multipliers] = []
+
+        def settle(lv: int, idx: np.ndarray) -> np.ndarray:
+            start = None if not found or steps is not None else found[0].steps[idx]  # a climb keeps its steps
+            res = self._at(lv, speeds[idx], steps, accuracy, check, backend, start=start)
+            if self.sizes[lv] == self.space.n:
+                est = np.zeros(idx.size)  # every mode: the equations themselves
+            else:
+                est = np.abs(res.spectral_radius - self._radius(lv - 1, speeds[idx], res.steps, backend))
+            if not found:
+                found.append(res)
+            else:
+                found[0].assign(idx, res)
+            found[0].reduction_estimate[idx] = est
+            return ~(est > accuracy)
+
+        level = climb(len(self.sizes) - 1, self._start(speeds), speeds.size, settle)
+        self.level = max(self.level, int(level.max()))
+        return found[0]
+
+    def monodromy(self, speeds, steps=None, accuracy: float = ACCURACY, backend: str = "auto"):
+        """Psi(T) of the reduced equations on the basis each speed settles on, and the steps used."""
+        res = self.multipliers(speeds, steps, accuracy, backend=backend)
+        return res.monodromy, res.steps
+
+    first_speed = 0.0  # the equations hold from rest
+
+    def rest_frequencies(self, hi: float | None = None) -> np.ndarray:
+        """The lowest natural frequencies at rest, by shift-invert: those up to the basis's reach of a scan up to
+        ``hi`` (:data:`~anisorotor.reduction.ladder.REDUCED_FREQUENCY` times ``hi``), every one without ``hi``.
+        """
+        reach = None if hi is None else max(1, int(np.sum(self.space.frequencies <= REDUCED_FREQUENCY * hi)))
+        return rest_frequencies(self.equations, reach)
+
+    def rest_growth(self) -> float:
+        """Largest real part of the eigenvalues at rest (phase 0): the basis's, and the modes left out's."""
+        k = self.sizes[max(self.level, 1)]
+        eng = self.engine(k)
+        g = eng.rest_growth()
+        return max(g, self.space.rest_growth(k)) if k < self.space.n else g
+
+    # ------------------------------------------------------------ the check on the unreduced equations
+    def unreduced_distance(self, basis: int, speed: float, mu, accuracy: float) -> float | None:
+        """How far a reduced spectral radius (multipliers ``mu`` at ``speed`` on ``basis`` coordinates) lies from
+        the unreduced equations' value nearest its dominant multiplier: the eigenvalue found by shift-invert for
+        time-invariant equations (:meth:`_unreduced_radius`), the multiplier found by the sparse Hill solver
+        for periodic ones (:meth:`_hill_radius`).  A lower bound of the error: it does not see a left-out mode
+        growing faster than its estimate.  None where no check exists (periodic equations condensed phase by
+        phase).
+        """
+        period = self.phase_period / speed
+        check = self._hill_radius if self.equations.is_periodic else self._unreduced_radius
+        return check(basis, speed, period, mu, accuracy)
+
+    def _level_of(self, basis: int) -> int:
+        """The basis size (the ladder's ``k``) whose reduced equations have ``basis`` coordinates."""
+        return next(k for k in self.sizes if self.engine(k).n_state // 2 == basis)
+
+    def _unreduced_radius(self, basis: int, speed: float, period: float, mu, accuracy: float) -> float:
+        """Time-invariant equations reduced: the distance of the reduced spectral radius from ``exp(Re(lambda) T)``
+        of the unreduced equations' eigenvalue nearest the reduced equations' dominant one (shift-invert,
+        :func:`~anisorotor.reduction.growth.nearest_eigenvalue`).  The reduction's estimate takes it: where every
+        nested basis gets a lightly damped mode of the mesh wrong alike, the nested estimate misses it and this
+        does not.
+        """
+        reduced = self.engine(self._level_of(basis)).equations
+        near = nearest_eigenvalue(self.equations, speed, dominant_eigenvalue(reduced, speed), self.sparse_parts)
+        return abs(float(np.abs(mu).max()) - math.exp(near.real * period))
+
+    def central_exponent(self, basis: int, speed: float, mu: complex) -> complex:
+        """The exponent of a reduced multiplier ``mu`` at ``speed`` as Hill's method sees it, in its central copy.
+
+        ``log(mu) / T`` holds the exponent modulo the base frequency ``2 pi / T``; Hill's truncated spectrum
+        holds each exponent's copies near its own mode's frequency accurately, and the far ones not.  Where
+        ``mu`` is a left-out mode's estimate
+        (:meth:`~anisorotor.reduction.modal_space.ModalSpace.omitted_multipliers`), that estimate's exponent;
+        else ``log(mu) / T`` moved by a multiple of the base frequency to the copy nearest the modal space's
+        estimate of one of the basis's modes whose multiplier is nearest ``mu``.
+        """
+        space = self.space
+        period = self.phase_period / speed
+        k = self._level_of(basis)
+        w = np.array([speed])
+        if k < space.n:
+            left = space.exponents(w, space.omitted(k))[0]
+            j = np.argmin(np.abs(np.exp(left * period) - mu)) if left.size else None
+            if j is not None and abs(np.exp(left[j] * period) - mu) <= 1e-12:
+                return complex(left[j])
+        base = 2.0 * np.pi / period
+        lam = np.log(complex(mu)) / period
+        est = space.exponents(w, space.selected(k) if k < space.n else np.arange(space.n))[0]
+        near = est[np.argmin(np.abs(np.exp((est - lam) * period) - 1.0))]
+        return complex(lam + 1j * base * np.round((near.imag - lam.imag) / base))
+
+    def _hill_radius(self, basis: int, speed: float, period: float, mu, accuracy: float) -> float | None:
+        """Periodic equations reduced: the distance of the reduced spectral radius from ``|mu|`` of the unreduced
+        equations' multiplier nearest the reduced dominant one, found by the sparse Hill solver near its central
+        exponent (:meth:`central_exponent`) and near the principal ``log(mu) / T`` (harmonics doubled from
+        :data:`HILL_CHECK_TRUNCATIONS`' first until that multiplier changes by at most ``accuracy``), plus that
+        last change.  The second route of the time-invariant check (:meth:`_unreduced_radius`) for periodic
+        equations: it sees the lightly damped mesh mode that every nested basis gets wrong alike, and not a
+        left-out mode growing faster than its estimate.  None where the equations have no exact sparse Fourier
+        series.
+        """
+        hs = self.hill_system
+        if hs is None:
+            return None
+        dominant = complex(mu[np.argmax(np.abs(mu))])
+        # two shifts: the central copy by the modes' estimates, and the principal copy of log(mu) / T.  A
+        # multiplier that no single mode explains (a parametric resonance couples two) has no estimate to go
+        # by: the modes' nearest one there was a mesh mode's, 0.09 off, whose copy lies beyond the truncation
+        shifts = list(dict.fromkeys([self.central_exponent(basis, speed, dominant), np.log(dominant) / period]))
+        found: complex = complex(np.nan)
+        change = np.inf
+        for n in HILL_CHECK_TRUNCATIONS:
+            h = hill(hs, speed, truncation=n, solver="sparse", shifts=shifts, k=4, check=False)
+            near = np.exp(h.all_eigenvalues * period)  # every copy found near the shift: one multiplier
+            m = complex(near[np.argmin(np.abs(near - dominant))])
+            change = abs(m - found) if np.isfinite(found) else np.inf
+            found = m
+            if change <= accuracy:
+                break
+        return abs(float(np.abs(mu).max()) - abs(found)) + (change if np.isfinite(change) else 0.0)
