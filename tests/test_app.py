@@ -251,3 +251,30 @@ def test_steady_state_response_needs_a_disk(server):
     status, out = server.request("/api/jobs", {"session": "testsession0003", "analysis": "response", "case": raw,
                                                "params": {"speed": "60"}}, session="testsession0003")
     assert status == 400 and out["error"]["key"] == "disks", out
+
+
+def test_downloaded_figures_use_the_pages_axes_and_mode_numbers_match_the_modal_table():
+    """The page draws Campbell diagrams and growth rates over Omega in rad/s; their downloaded PNG/SVG are drawn
+    with the keywords the view declares, on the same axes (the library's default is Omega/omega_1, the seed's).
+    The Campbell legend numbers the modes as the modal table does at the first speed (ascending frequency)."""
+    import numpy as np
+
+    from anisorotor import campbell, modal, stability
+    from anisorotor.app import views
+
+    rotor = load_case("model3")
+    speeds = np.linspace(0.0, 300.0, 31)
+    res = campbell(rotor, speeds)
+    view = views.campbell_view(res)
+    fig = res.plot(**view["plot"]["campbell"])
+    assert "rad/s" in fig.axes[-1].get_xlabel() and view["figures"]["campbell"]["layout"]["xaxis"]["title"]["text"] \
+        == "Omega [rad/s]"
+    np.testing.assert_allclose(fig.axes[0].lines[0].get_xdata(), speeds)  # not speeds / omega_1
+    table = {f"mode {r['mode']}": r["im"] for r in views.modal_view(modal(rotor, 0.0))["summary"]["rows"]}
+    curves = view["figures"]["campbell"]["data"][:-1]  # the last: the line Omega
+    assert {d["name"].split(" (")[0] for d in curves} == set(table)  # a mode crossing Im = 0 may show twice
+    for d in curves:  # the curve a number names starts at that row's frequency
+        assert abs(float(d["y"][0]) - table[d["name"].split(" (")[0]]) <= 1e-9 * max(table.values()), d["name"]
+    st = stability(rotor, 0.0, 400.0)
+    sv = views.stability_view(st)
+    assert "rad/s" in st.plot(**sv["plot"]["stability"]).axes[0].get_xlabel()

@@ -262,3 +262,17 @@ def test_a_crack_is_edited_in_the_forms_and_checked_beside_its_field(page):
     edit(page, "cracks.0.depth", "0.7")
     err = page.wait_for_selector('.field-error[data-for="cracks.0.depth"]')
     assert "0.5" in err.text_content()
+
+
+def test_a_result_says_its_case_and_another_case_marks_it(page):
+    """Every result is labelled with its case, analysis and settings; opening another case keeps the old result
+    on screen only with a notice that it is of the case before (it never passes for the new one's)."""
+    open_case(page, "model3")
+    run(page, "modal", speed=100)
+    label = page.wait_for_selector("#result-modal .result-label")
+    assert label.get_attribute("data-case") == "model 3"  # the case's own name
+    assert "case model 3 · modal · speed 100" in label.text_content()
+    assert page.locator("#result-modal .stale").count() == 0
+    open_case(page, "model1")
+    stale = page.wait_for_selector("#result-modal .stale")
+    assert "not the case now open" in stale.text_content() and "model 3" in stale.text_content()

@@ -49,10 +49,12 @@ def dataset_bytes(ds, fmt: str) -> bytes:
         os.unlink(path)
 
 
-def result_bytes(result, fmt: str) -> bytes:
-    """A result (anything with ``to_xarray()`` and ``plot()``) in one of :data:`MEDIA`'s formats."""
+def result_bytes(result, fmt: str, plot: dict | None = None) -> bytes:
+    """A result (anything with ``to_xarray()`` and ``plot()``) in one of :data:`MEDIA`'s formats; ``plot``: the
+    keywords of its ``plot()`` that draw the figure as the page shows it (its units).
+    """
     if fmt in ("png", "svg"):
-        return figure_bytes(result.plot, fmt)
+        return figure_bytes(lambda: result.plot(**(plot or {})), fmt)
     if fmt in ("nc", "csv"):
         return dataset_bytes(result.to_xarray(), fmt)
     raise ValueError(f"format: one of {', '.join(MEDIA)}, got {fmt!r}")

@@ -69,21 +69,33 @@ def modal_view(res, modes: int = 6) -> dict:
             "figures": {"modes": fig}, "json": plain(res.to_dict())}
 
 
+def _mode_numbers(lam) -> dict:
+    """Column -> mode number, as the modal table numbers the modes at that speed (ascending Im(lambda) > 0,
+    from 1); a column of Im(lambda) < 0 there takes the number of its conjugate."""
+    up = sorted((j for j in range(lam.size) if lam[j].imag >= 0), key=lambda j: lam[j].imag)
+    number = {j: k + 1 for k, j in enumerate(up)}
+    for j in range(lam.size):
+        if j not in number:
+            number[j] = number[min(up, key=lambda i: abs(lam[i] - np.conj(lam[j])))]
+    return number
+
+
 def campbell_view(res) -> dict:
     w = res.whirl_speeds
     fwd = res.whirl > 0
     data = []
-    for j in range(w.shape[1]):
-        if np.all(res.eigenvalues[:, j].imag < 0):
-            continue  # one of each conjugate pair
+    cols = [j for j in range(w.shape[1]) if not np.all(res.eigenvalues[:, j].imag < 0)]  # one of each pair
+    number = _mode_numbers(res.eigenvalues[0])
+    for j in cols:
         color = "#1f77b4" if fwd[len(fwd) // 2, j] else "#d62728"
         data.append({"x": res.speeds, "y": np.abs(w[:, j]), "mode": "lines", "line": {"color": color, "width": 1.5},
-                     "name": f"mode {j} ({'forward' if color == '#1f77b4' else 'backward'})"})
+                     "name": f"mode {number[j]} ({'forward' if color == '#1f77b4' else 'backward'})"})
     data.append({"x": res.speeds, "y": res.speeds, "mode": "lines", "name": "Omega", "line": {"color": "gray",
                  "dash": "dot"}})
-    decay = [{"x": res.speeds, "y": res.eigenvalues[:, j].real, "mode": "lines", "name": f"mode {j}",
-              "line": {"width": 1}} for j in range(w.shape[1]) if not np.all(res.eigenvalues[:, j].imag < 0)]
+    decay = [{"x": res.speeds, "y": res.eigenvalues[:, j].real, "mode": "lines", "name": f"mode {number[j]}",
+              "line": {"width": 1}} for j in cols]
     return {"summary": {"speeds": len(res.speeds), "omega1": res.omega1, "frame": res.frame},
+            "plot": {"campbell": {"units": "rad/s"}},  # the download on the page's axes
             "figures": {"campbell": figure(data, "Campbell diagram (fixed-frame whirl speeds; blue forward, red "
                                                  "backward)", "Omega [rad/s]", "whirl speed [rad/s]"),
                         "decay": figure(decay, "decay rates", "Omega [rad/s]", "Re(lambda) [1/s]")},
@@ -97,6 +109,7 @@ def stability_view(res) -> dict:
     w1 = res.natural_frequencies[0] if len(res.natural_frequencies) else float("nan")
     return {"summary": {"unstable": [[a, b, a / w1, b / w1] for a, b in res.unstable], "method": res.method,
                         "natural_frequencies": res.natural_frequencies, "range": [res.lo, res.hi]},
+            "plot": {"stability": {"units": "rad/s"}},  # the download on the page's axes
             "figures": {"growth": fig}, "json": plain(res.to_dict())}
 
 

@@ -34,7 +34,8 @@ from anisorotor.plotting.axes import axes_list, done, one_axes, panels
 from anisorotor.model.elements import FlexibleBearing
 
 
-def plot_campbell(res, ax=None, max_ratio: float | None = None, decay: bool | None = None):
+def plot_campbell(res, ax=None, max_ratio: float | None = None, decay: bool | None = None,
+                  units: str = "omega1"):
     """Campbell diagram (Figs. 2.15a, 3.4a, 4.12a) with the decay-rate plot beneath.
 
     Forward whirl ``(Im(lambda) + Omega)/omega_1`` for Im(lambda) > 0 solid,
@@ -44,8 +45,10 @@ def plot_campbell(res, ax=None, max_ratio: float | None = None, decay: bool | No
     Parameters
     ----------
     ax : None (a new figure), one Axes (the whirl speeds only) or two Axes (whirl speeds, decay rates).
-    max_ratio : upper limit of the whirl-speed axis in omega_1 (default: twice the top speed).
+    max_ratio : upper limit of the whirl-speed axis in the units of the axes (default: twice the top speed).
     decay : draw the decay rates in a second panel; by default when a new figure or two Axes are given.
+    units : {"omega1", "rad/s"}
+        Speeds and whirl speeds over omega_1 at rest (the seed's figures), or in rad/s.
     """
     axes = None if ax is None else axes_list(ax)
     if decay is None:
@@ -56,8 +59,9 @@ def plot_campbell(res, ax=None, max_ratio: float | None = None, decay: bool | No
     fig, axes, new = panels(ax, 2 if decay else 1, "the Campbell diagram" + (" with decay=True" if decay else ""),
                              (6.4, 7.2 if decay else 4.8), sharex=True,
                              gridspec_kw={"height_ratios": [2, 1]} if decay else None)
-    _whirl(axes[0], res, max_ratio)
-    x = res.speeds / res.omega1
+    w1 = _unit(res.omega1, units)
+    _whirl(axes[0], res, max_ratio, w1)
+    x = res.speeds / w1
     bad = growing(res.eigenvalues.real.max(axis=1), np.abs(res.eigenvalues).max(axis=1))
     for a in axes:
         _shade(a, x, bad)
@@ -65,13 +69,25 @@ def plot_campbell(res, ax=None, max_ratio: float | None = None, decay: bool | No
         axes[1].plot(x, res.eigenvalues.real, color="C0", lw=1)
         axes[1].set_ylabel(r"decay rate $\Re(\lambda)$ [1/s]")
         axes[1].grid(alpha=0.3)
-    axes[-1].set_xlabel(r"$\Omega/\omega_1$ at $\Omega = 0$")
+    axes[-1].set_xlabel(_SPEED_LABEL[units])
     return done(fig, new)
 
 
-def _whirl(ax, res, max_ratio):
-    """The whirl speeds of a Campbell diagram, forward solid and backward dashed, with Omega and 2 Omega."""
-    w1 = res.omega1
+#: the speed axis of a figure in each of its units
+_SPEED_LABEL = {"omega1": r"$\Omega/\omega_1$ at $\Omega = 0$", "rad/s": r"$\Omega$ [rad/s]"}
+
+
+def _unit(w1: float, units: str) -> float:
+    """The speed a figure's axes divide by: omega_1 at rest, or 1 for rad/s."""
+    if units not in _SPEED_LABEL:
+        raise ValueError(f"units: one of {', '.join(_SPEED_LABEL)}, got {units!r}")
+    return float(w1) if units == "omega1" else 1.0
+
+
+def _whirl(ax, res, max_ratio, w1):
+    """The whirl speeds of a Campbell diagram, forward solid and backward dashed, with Omega and 2 Omega,
+    speeds divided by ``w1`` (omega_1, or 1 for rad/s).
+    """
     x = res.speeds / w1
     lam = res.eigenvalues
     for j in range(lam.shape[1]):
@@ -84,7 +100,7 @@ def _whirl(ax, res, max_ratio):
     ax.plot(x, 2 * x, "-.", color="0.4", lw=1, label=r"$2\Omega$")
     top = max_ratio or float(np.nanmax(2 * x) if x.size else 1)
     ax.set_ylim(0, min(top, 1.2 * np.nanmax(np.abs(lam.imag) + res.frame_shift[:, None]) / w1))
-    ax.set_ylabel(r"whirl speed $\omega'$ = $\omega/\omega_1$")
+    ax.set_ylabel(r"whirl speed $\omega'$ = $\omega/\omega_1$" if w1 != 1.0 else r"whirl speed $\omega$ [rad/s]")
     ax.legend(loc="upper left", fontsize=8)
     ax.grid(alpha=0.3)
 
@@ -98,15 +114,17 @@ def _shade(ax, x, mask, color="0.85", label=None):
         ax.axvspan(x[a], x[min(b, x.size) - 1], color=color, zorder=0, label=label if k == 0 else None)
 
 
-def plot_growth(res, ax=None):
-    """Max Re(lambda) over speed with the unstable intervals shaded, into ``ax`` or a new figure."""
+def plot_growth(res, ax=None, units: str = "omega1"):
+    """Max Re(lambda) over speed with the unstable intervals shaded, into ``ax`` or a new figure; speeds over
+    omega_1 at rest (``units="omega1"``, the seed's figures) or in rad/s (``"rad/s"``).
+    """
+    w1 = _unit(res.natural_frequencies[0], units)
     fig, ax, new = one_axes(ax, (6.4, 3.6), "the growth-rate plot")
-    w1 = res.natural_frequencies[0]
     ax.plot(res.speeds / w1, res.growth, color="C0", lw=1)
     for a, b in res.unstable:
         ax.axvspan(a / w1, b / w1, color="C3", alpha=0.2, label="unstable")
     ax.axhline(0, color="k", lw=0.6)
-    ax.set_xlabel(r"$\Omega/\omega_1$ at $\Omega = 0$")
+    ax.set_xlabel(_SPEED_LABEL[units])
     ax.set_ylabel(r"max $\Re(\lambda)$ [1/s]")
     ax.grid(alpha=0.3)
     return done(fig, new)

@@ -352,6 +352,7 @@ async function upload(ev) {
     const out = await api("/api/upload", { text: await file.text() });
     S.lastCheck = null;
     setCase(out.case, out.check);
+    markResultsStale();
   } catch (err) { showError(err); }
 }
 
@@ -372,7 +373,11 @@ async function run(form) {
   form.querySelectorAll(".field-error").forEach((e) => e.remove());
   const status = document.getElementById("job-status");
   try {
-    const job = await api("/api/jobs", { session: S.session, analysis, case: S.case, params: formParams(form) });
+    const params = formParams(form);
+    const job = await api("/api/jobs", { session: S.session, analysis, case: S.case, params });
+    // what the result will be labelled with: its case, the analysis's settings, when it was asked for
+    S.labels = S.labels || {};
+    S.labels[job.id] = { caseName: S.case.name || "(unnamed case)", params, at: new Date() };
     S.job = job; setJobUi(true); showJob(job);
     clearInterval(S.poll);
     S.poll = setInterval(pollJob, 150);
@@ -469,9 +474,27 @@ function valuesTable(head, rows) {
     ...rows.map((r) => el("tr", {}, ...r.map((c) => el("td", { text: String(c) })))));
 }
 
+// the line that says which case and settings a result belongs to, and when it was run
+function resultLabel(job) {
+  const lab = (S.labels || {})[job.id] || { caseName: "?", params: {}, at: new Date() };
+  const settings = Object.entries(lab.params).filter(([, v]) => v !== "" && v !== false)
+    .map(([k, v]) => (v === true ? k : `${k} ${v}`)).join(", ");
+  return el("p", { class: "result-label", "data-case": lab.caseName,
+    text: `case ${lab.caseName} · ${job.analysis}${settings ? " · " + settings : ""} · ${lab.at.toLocaleTimeString()}` });
+}
+
+// another case opened: a result on screen says it belongs to the case before
+function markResultsStale() {
+  for (const box of document.querySelectorAll("#results .result")) {
+    if (box.querySelector(".stale")) continue;
+    const was = box.querySelector(".result-label");
+    box.prepend(el("p", { class: "stale", text: `not the case now open: this result is of case ${was ? was.dataset.case : "?"}` }));
+  }
+}
+
 function showResult(job) {
   const box = el("div", { id: `result-${job.analysis}`, class: "result", "data-job": job.id });
-  box.append(el("h3", { text: job.analysis }), SUMMARY[job.analysis](job.view.summary));
+  box.append(el("h3", { text: job.analysis }), resultLabel(job), SUMMARY[job.analysis](job.view.summary));
   const links = el("p", { class: "downloads" }, "download: ");
   for (const part of job.downloads) {
     for (const fmt of ["nc", "csv", "png", "svg"]) {
@@ -503,10 +526,10 @@ async function start() {
   const sel = document.getElementById("builtin");
   for (const [name, desc] of Object.entries(S.info.cases)) sel.append(el("option", { value: name, text: name, title: desc }));
   document.getElementById("open").onclick = async () => {
-    try { S.lastCheck = null; setCase((await api(`/api/cases/${encodeURIComponent(sel.value)}`)).case); }
+    try { S.lastCheck = null; setCase((await api(`/api/cases/${encodeURIComponent(sel.value)}`)).case); markResultsStale(); }
     catch (err) { showError(err); }
   };
-  document.getElementById("empty").onclick = () => { S.lastCheck = null; setCase(structuredClone(S.info.empty)); };
+  document.getElementById("empty").onclick = () => { S.lastCheck = null; setCase(structuredClone(S.info.empty)); markResultsStale(); };
   document.getElementById("upload").addEventListener("change", upload);
   document.getElementById("download").onclick = downloadCase;
   document.getElementById("cancel").onclick = cancel;
