@@ -276,3 +276,29 @@ def test_a_result_says_its_case_and_another_case_marks_it(page):
     open_case(page, "model1")
     stale = page.wait_for_selector("#result-modal .stale")
     assert "not the case now open" in stale.text_content() and "model 3" in stale.text_content()
+
+
+def test_workbench_case_beside_results_and_runs_remembered(page):
+    """At 1400 x 900 the case and the results sit side by side with no horizontal scrolling (wide tables scroll
+    in their own panel); every run is listed, any earlier one can be shown again, and one of the same analysis
+    overlaid on the plot on screen."""
+    page.set_viewport_size({"width": 1400, "height": 900})
+    open_case(page, "test-rig")
+    assert page.evaluate("document.documentElement.scrollWidth") <= 1400
+    case_box = page.locator("#case-column").bounding_box()
+    results_box = page.locator("#results-column").bounding_box()
+    assert case_box["x"] + case_box["width"] <= results_box["x"] + 1 and results_box["y"] < 200  # side by side
+    run(page, "campbell", **{"from": 0, "to": 300, "steps": 31})
+    page.wait_for_selector("#history-list li:nth-child(1)")
+    open_case(page, "model3")
+    run(page, "campbell", **{"from": 0, "to": 300, "steps": 31})
+    page.wait_for_selector("#history-list li:nth-child(2)")
+    assert "case model 3" in page.text_content("#results .result-label")
+    traces = page.evaluate("document.getElementById('plot-campbell-campbell').data.length")
+    page.click("#history-list li:nth-child(1) button.overlay")
+    page.wait_for_selector("#results .overlaid")
+    assert page.evaluate("document.getElementById('plot-campbell-campbell').data.length") > traces
+    page.click("#history-list li:nth-child(1) button.show")
+    page.wait_for_selector("#results .result-label[data-case='test rig']")
+    assert page.locator("#history-list li.current").get_attribute("data-job") == \
+        page.locator("#results .result").get_attribute("data-job")

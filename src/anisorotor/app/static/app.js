@@ -418,7 +418,51 @@ function showJob(job) {
       `${job.error.key ? job.error.key + ": " : ""}${job.error.message}` });
     if (target) target.insertAdjacentElement("afterend", span); else form.append(span);
   }
-  if (job.state === "done" && job.view) showResult(job);
+  if (job.state === "done" && job.view) { showResult(job); remember(job); }
+}
+
+// ------------------------------------------------------------------ the runs remembered
+// every finished run since the page was opened: shown again, downloaded, or overlaid on the one on screen
+function remember(job) {
+  S.history = S.history || [];
+  if (!S.history.some((h) => h.id === job.id)) S.history.push(job);
+  renderHistory();
+}
+
+function renderHistory() {
+  const list = document.getElementById("history-list");
+  const shownId = (document.querySelector("#results .result") || { dataset: {} }).dataset.job;
+  const shown = S.history.find((h) => h.id === shownId);
+  list.replaceChildren(...S.history.map((job) => {
+    const li = el("li", { "data-job": job.id, class: job.id === shownId ? "current" : "" },
+      resultLabel(job).textContent);
+    li.append(el("button", { class: "show", text: "show", onclick: () => { showResult(job); renderHistory(); } }));
+    if (shown && job.id !== shownId && job.analysis === shown.analysis && Object.keys(job.view.figures).length) {
+      li.append(el("button", { class: "overlay", text: "overlay", onclick: () => overlay(job) }));
+    }
+    for (const part of job.downloads) {
+      li.append(el("a", { href: `/api/jobs/${job.id}/${part}.nc?session=${S.session}`, download:
+        `${job.analysis}-${part}.nc`, text: ` ${part}.nc` }));
+    }
+    return li;
+  }));
+  document.getElementById("history").hidden = !S.history.length;
+}
+
+// an earlier run's curves drawn into the plots on screen (same analysis), dotted and named by their case
+function overlay(job) {
+  const lab = (S.labels || {})[job.id] || { caseName: "?", at: new Date() };
+  const tag = `${lab.caseName} ${lab.at.toLocaleTimeString()}`;
+  for (const [name, fig] of Object.entries(job.view.figures)) {
+    const div = document.getElementById(`plot-${job.analysis}-${name}`);
+    if (!div) continue;
+    const traces = fig.data.filter((t) => t.type === undefined || t.type === "scatter").map((t) => ({
+      ...t, name: `${t.name || ""} [${tag}]`, line: { ...(t.line || {}), dash: "dot" }, legendgroup: `overlay-${job.id}`,
+      meta: { overlay: job.id } }));
+    Plotly.addTraces(div, traces);
+  }
+  const box = document.querySelector("#results .result");
+  box.append(el("p", { class: "overlaid", "data-job": job.id, text: `overlaid (dotted): ${resultLabel(job).textContent}` }));
 }
 
 const SUMMARY = {
