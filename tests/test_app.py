@@ -278,3 +278,20 @@ def test_downloaded_figures_use_the_pages_axes_and_mode_numbers_match_the_modal_
     st = stability(rotor, 0.0, 400.0)
     sv = views.stability_view(st)
     assert "rad/s" in st.plot(**sv["plot"]["stability"]).axes[0].get_xlabel()
+
+
+def test_hill_beside_floquet_with_its_truncation(server):
+    """The Hill tab: the multipliers by Hill's method at one speed, with the truncation used, agree with the
+    Floquet tab's monodromy multipliers (two routes to the same spectral radius); a bad truncation is refused
+    by name."""
+    raw = load_raw("flexible3-mu03")[1]
+    hill_job = run_job(server, "hill", raw, {"speed": "140"})
+    floquet_job = run_job(server, "floquet", raw, {"speed": "140"})
+    assert hill_job["state"] == "done" and floquet_job["state"] == "done", (hill_job, floquet_job)
+    h, f = hill_job["view"]["summary"], floquet_job["view"]["summary"]
+    assert h["truncation"] >= 1 and abs(h["spectral_radius"] - f["spectral_radius"]) <= 1e-6
+    assert f"-{h['truncation']}..{h['truncation']}" in hill_job["view"]["figures"]["multipliers"]["layout"]["title"]["text"]
+    status, out = server.request("/api/jobs", {"session": "testsession0001", "analysis": "hill", "case": raw,
+                                              "params": {"speed": "140", "truncation": "0"}},
+                                 session="testsession0001")
+    assert status == 400 and out["error"]["key"] == "truncation", out

@@ -302,3 +302,12 @@ def test_workbench_case_beside_results_and_runs_remembered(page):
     page.wait_for_selector("#results .result-label[data-case='test rig']")
     assert page.locator("#history-list li.current").get_attribute("data-job") == \
         page.locator("#results .result").get_attribute("data-job")
+
+
+def test_hill_tab_shows_its_truncation(page):
+    open_case(page, "flexible3-mu03")
+    run(page, "hill", speed=140)
+    p = page.wait_for_selector("#result-hill .truncation")
+    n = int(p.get_attribute("data-truncation"))
+    assert n >= 1 and f"harmonics -{n}..{n}" in p.text_content()
+    page.wait_for_selector("#plot-hill-multipliers .main-svg")

@@ -19,6 +19,7 @@ from anisorotor.cases.files import raw_builder
 from anisorotor.app import views
 from anisorotor.app.cases import LABEL, rotor_of, without_nulls
 from anisorotor.analysis.floquet import floquet
+from anisorotor.analysis.hill import hill
 from anisorotor.analysis.modal import campbell, modal
 from anisorotor.analysis.response import steady_state
 from anisorotor.timedomain.simulate import simulate
@@ -181,6 +182,20 @@ def floquet_job(raw: dict, params: dict):
     return work
 
 
+def hill_job(raw: dict, params: dict):
+    speed = finite_speed(number(params, "speed"), "speed", positive=True)
+    truncation = None if optional_number(params, "truncation") is None else count(
+        integer(params, "truncation"), "truncation", 1, 200)
+    fr = frame(params)
+    rotor = rotor_of(raw)
+
+    def work(progress):
+        res = hill(rotor, speed, frame=fr, truncation=truncation)
+        return {"hill": res}, views.hill_view(res)
+
+    return work
+
+
 def simulation_job(raw: dict, params: dict):
     mode = choice(params, "mode", ("speed", "run-up"), "speed")
     limit = optional_number(params, "limit")
@@ -271,6 +286,7 @@ ANALYSES = {
     "stability": stability_job,
     "chart": chart_job,
     "floquet": floquet_job,
+    "hill": hill_job,
     "floquet-chart": lambda raw, params: chart_job(raw, params, method="floquet"),
     "simulation": simulation_job,
     "response": response_job,

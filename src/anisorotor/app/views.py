@@ -71,7 +71,8 @@ def modal_view(res, modes: int = 6) -> dict:
 
 def _mode_numbers(lam) -> dict:
     """Column -> mode number, as the modal table numbers the modes at that speed (ascending Im(lambda) > 0,
-    from 1); a column of Im(lambda) < 0 there takes the number of its conjugate."""
+    from 1); a column of Im(lambda) < 0 there takes the number of its conjugate.
+    """
     up = sorted((j for j in range(lam.size) if lam[j].imag >= 0), key=lambda j: lam[j].imag)
     number = {j: k + 1 for k, j in enumerate(up)}
     for j in range(lam.size):
@@ -132,19 +133,33 @@ def chart_view(res) -> dict:
             "json": None}
 
 
-def floquet_view(res) -> dict:
+def _multipliers_view(res, title: str) -> dict:
+    """The multipliers of a Floquet or Hill result in the complex plane and as a table, with what both report."""
     t = np.linspace(0, 2 * np.pi, 181)
     mu = res.multipliers
     data = [{"x": np.cos(t), "y": np.sin(t), "mode": "lines", "name": "unit circle", "line": {"color": "gray"}},
             {"x": mu.real, "y": mu.imag, "mode": "markers", "name": "multipliers mu", "marker": {"size": 8},
              "text": [f"|mu| = {abs(m):.9f}" for m in mu]}]
-    fig = figure(data, f"Floquet multipliers at Omega = {res.speed:g} rad/s: {res.classification}", "Re(mu)",
-                 "Im(mu)", yaxis={"scaleanchor": "x"})
+    fig = figure(data, f"{title} at Omega = {res.speed:g} rad/s: {res.classification}", "Re(mu)", "Im(mu)",
+                 yaxis={"scaleanchor": "x"})
     rows = [{"k": k + 1, "re": m.real, "im": m.imag, "abs": abs(m), "lre": lam.real, "lim": lam.imag}
             for k, (m, lam) in enumerate(zip(mu, res.exponents))]
     return {"summary": {"rows": rows, "spectral_radius": res.spectral_radius, "classification": res.classification,
-                        "period": res.period, "steps": res.steps, "frame": res.frame},
+                        "period": res.period, "frame": res.frame},
             "figures": {"multipliers": fig}, "json": plain(res.to_dict())}
+
+
+def floquet_view(res) -> dict:
+    view = _multipliers_view(res, "Floquet multipliers")
+    view["summary"]["steps"] = res.steps
+    return view
+
+
+def hill_view(res) -> dict:
+    """Hill's multipliers at one speed, drawn and tabulated as the Floquet ones are, with the truncation used."""
+    view = _multipliers_view(res, f"Hill's multipliers (harmonics -{res.truncation}..{res.truncation})")
+    view["summary"].update(truncation=res.truncation, truncation_change=res.truncation_change)
+    return view
 
 
 def simulation_results(res, disk: int, mode: str):

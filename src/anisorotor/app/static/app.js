@@ -483,6 +483,11 @@ const SUMMARY = {
   response: (s) => (s.kind === "speed" ? responseAtSpeed(s) : responseSweep(s)),
 };
 SUMMARY["floquet-chart"] = SUMMARY.chart;
+SUMMARY.hill = (s) => el("div", {}, el("p", { class: "truncation", "data-truncation": s.truncation,
+  text: `spectral radius ${s.spectral_radius.toFixed(9)}: ${s.classification}; T = ${s.period.toPrecision(6)} s; harmonics -${s.truncation}..${s.truncation}` +
+    (s.truncation_change === null ? "" : ` (change of the exponents from the truncation before: ${s.truncation_change.toExponential(1)} 1/s)`) + `, ${s.frame} frame` }),
+  valuesTable(["k", "Re(mu)", "Im(mu)", "|mu|", "Re(lambda) [1/s]", "Im(lambda) [rad/s]"],
+    s.rows.map((r) => [r.k, r.re.toFixed(9), r.im.toFixed(9), r.abs.toFixed(9), r.lre.toPrecision(6), r.lim.toPrecision(6)])));
 
 // the steady state at one speed: the harmonics of every disk (as `anisorotor response --speed`), or none
 function responseAtSpeed(s) {
