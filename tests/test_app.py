@@ -290,8 +290,34 @@ def test_hill_beside_floquet_with_its_truncation(server):
     assert hill_job["state"] == "done" and floquet_job["state"] == "done", (hill_job, floquet_job)
     h, f = hill_job["view"]["summary"], floquet_job["view"]["summary"]
     assert h["truncation"] >= 1 and abs(h["spectral_radius"] - f["spectral_radius"]) <= 1e-6
-    assert f"-{h['truncation']}..{h['truncation']}" in hill_job["view"]["figures"]["multipliers"]["layout"]["title"]["text"]
+    title = hill_job["view"]["figures"]["multipliers"]["layout"]["title"]["text"]
+    assert f"-{h['truncation']}..{h['truncation']}" in title
     status, out = server.request("/api/jobs", {"session": "testsession0001", "analysis": "hill", "case": raw,
                                               "params": {"speed": "140", "truncation": "0"}},
                                  session="testsession0001")
     assert status == 400 and out["error"]["key"] == "truncation", out
+
+
+def test_modal_result_draws_each_mode_in_3d_with_its_whirl():
+    """The modal view's 3D mode shapes: one mode visible at a time, chosen from a menu; each mode's bold line is
+    the shape (both planes) at phase 0 scaled to the largest amplitude, and its title says the frequency and
+    whirl direction of the modal table's row."""
+    import numpy as np
+
+    from anisorotor import modal
+    from anisorotor.app import views
+
+    res = modal(load_case("friswell-5.9.1"), 300.0)
+    view = views.modal_view(res)
+    fig, rows = view["figures"]["shape3d"], view["summary"]["rows"]
+    buttons = fig["layout"]["updatemenus"][0]["buttons"]
+    assert len(buttons) == min(6, len(rows))
+    for k, b in enumerate(buttons):
+        shown = [t for t, v in zip(fig["data"], b["args"][0]["visible"]) if v]
+        bold = [t for t in shown if t["line"]["width"] == 6]
+        assert len(bold) == 1
+        nodes, z, e = res.shape(res.pairs[k])
+        scale = max(np.abs(z).max(), np.abs(e).max())
+        np.testing.assert_allclose(bold[0]["y"], z.real / scale, atol=1e-12)
+        np.testing.assert_allclose(bold[0]["z"], e.real / scale, atol=1e-12)
+        assert f"{rows[k]['whirl']} whirl" in b["args"][1]["title"]["text"]

@@ -66,7 +66,56 @@ def modal_view(res, modes: int = 6) -> dict:
     fig = figure(data, f"mode shapes at Omega = {res.speed:g} rad/s ({res.frame} frame)", "x [m]", "", **layout)
     fig["layout"]["height"] = 150 * n + 80
     return {"summary": {"rows": rows, "stable": res.is_stable, "max_growth": res.max_growth, "frame": res.frame},
-            "figures": {"modes": fig}, "json": plain(res.to_dict())}
+            "figures": {"modes": fig, "shape3d": mode_shape_3d(res, p[:n])}, "json": plain(res.to_dict())}
+
+
+#: snapshots of a mode's deflected line over one period of its motion, drawn as a 3D line each
+SNAPSHOTS = 12
+
+
+def mode_shape_3d(res, pairs) -> dict:
+    """The shapes of the modes ``pairs`` (eigenvalue indices) as 3D lines along the shaft: the deflected line
+    ``(x, Re(zeta e^{i phi}), Re(eta e^{i phi}))`` at :data:`SNAPSHOTS` phases of its motion (the first bold) and
+    each node's orbit, both planes at once, with the whirl direction; one mode shown at a time, chosen from a
+    menu (Plotly's updatemenus).
+    """
+    data: list = []
+    owner: list[int] = []
+    titles = []
+    phases = np.linspace(0.0, 2.0 * np.pi, SNAPSHOTS, endpoint=False)
+    around = np.linspace(0.0, 2.0 * np.pi, 61)
+    for k, i in enumerate(pairs):
+        nodes, z, e = res.shape(i)
+        x = res.positions[nodes] if res.positions is not None else nodes.astype(float)
+        scale = max(float(np.max(np.abs(z))), float(np.max(np.abs(e))), 1e-300)
+        z, e = z / scale, e / scale
+        for j, ph in enumerate(phases):
+            turn = np.exp(1j * ph)
+            data.append({"type": "scatter3d", "mode": "lines", "x": x, "y": (z * turn).real, "z": (e * turn).real,
+                         "line": {"width": 6 if j == 0 else 2, "color": "#1f77b4" if j == 0 else "#9ecae1"},
+                         "name": "deflected line" if j == 0 else f"phase {ph:.2f}", "showlegend": j == 0,
+                         "visible": k == 0})
+            owner.append(k)
+        orbit = np.exp(1j * around)
+        for node_x, zz, ee in zip(x, z, e):
+            data.append({"type": "scatter3d", "mode": "lines", "x": np.full(around.size, node_x),
+                         "y": (zz * orbit).real, "z": (ee * orbit).real, "line": {"width": 1, "color": "#d62728"},
+                         "name": "node orbits", "showlegend": False, "visible": k == 0})
+            owner.append(k)
+        lam = res.eigenvalues[i]
+        whirl = "forward" if res.whirl[i] > 0 else "backward"
+        titles.append(f"mode {k + 1}: Im(lambda) = {lam.imag:.4g} rad/s, {whirl} whirl ({res.frame} frame)")
+    buttons = [{"label": f"mode {k + 1}", "method": "update",
+                "args": [{"visible": [o == k for o in owner]}, {"title": {"text": titles[k]}}]}
+               for k in range(len(pairs))]
+    fig = figure(data, titles[0] if titles else "no mode", "x [m]", "")
+    fig["layout"].update(scene={"xaxis": {"title": {"text": "x [m]"}}, "yaxis": {"title": {"text": "zeta"}},
+                                "zaxis": {"title": {"text": "eta"}}, "aspectmode": "manual",
+                                "aspectratio": {"x": 2.0, "y": 0.8, "z": 0.8},
+                                "camera": {"eye": {"x": 0.5, "y": -2.3, "z": 1.1}}},
+                         updatemenus=[{"buttons": buttons, "direction": "down", "x": 1.0, "y": 1.0,
+                                       "xanchor": "right", "showactive": True}], height=460)
+    return plain(fig)
 
 
 def _mode_numbers(lam) -> dict:
