@@ -80,6 +80,10 @@ def field_error(exc: Exception) -> dict:
     return {"key": "", "message": text}
 
 
+#: the sketch's size on the page (at the 120 dpi of figure_bytes)
+SKETCH_INCHES = (6.0, 3.6)
+
+
 def check(raw):
     """What the page shows of a case as it is edited: valid or the first schema error, the rotor sketch
     (PNG, the library's :func:`~anisorotor.plotting.modal.plot_rotor`), each section drawn with mu_W, a summary.
@@ -92,7 +96,9 @@ def check(raw):
         return out
 
     out["ok"] = True
-    out["sketch"] = "data:image/png;base64," + base64.b64encode(figure_bytes(lambda: plot_rotor(rotor), "png")).decode()
+    # drawn at about the width it is shown at (half a 1400 px window), so that its labels are >= 11 px there
+    png = figure_bytes(lambda: plot_rotor(rotor, figsize=SKETCH_INCHES), "png")
+    out["sketch"] = "data:image/png;base64," + base64.b64encode(png).decode()
     wn, note = rest_frequency_summary(rotor)
     out["summary"] = {"name": rotor.name, "total_length": rotor.total_length, "elements": len(rotor.elements),
                       "disks": len(rotor.disks), "bearings": len(rotor.bearings), "nodes": len(rotor.node_positions),

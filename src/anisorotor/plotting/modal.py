@@ -155,16 +155,16 @@ def plot_chart(res, ax=None, title: str | None = None):
     return done(fig, new)
 
 
-def plot_rotor(rotor, ax=None):
+def plot_rotor(rotor, ax=None, figsize=(9, 4.6)):
     """Sketch of a rotor: elements (with their orientation and a turned cross-section glyph),
     disks, rigid supports (triangles) and flexible bearings (springs).
 
-    ``ax``: None (a new figure: the sketch above a row of cross-sections), one Axes (the sketch
-    only) or a sequence of two Axes (the sketch, the cross-sections).
+    ``ax``: None (a new figure of ``figsize`` inches: the sketch above a row of cross-sections), one Axes
+    (the sketch only) or a sequence of two Axes (the sketch, the cross-sections).
     """
     axes = None if ax is None else axes_list(ax)
     n = 2 if ax is None else 1 if axes is None else min(len(axes), 2)
-    fig, axes, new = panels(ax, n, "the rotor sketch", (9, 4.6),
+    fig, axes, new = panels(ax, n, "the rotor sketch", figsize,
                              gridspec_kw={"height_ratios": [2.2, 1]})
     _sketch(axes[0], rotor)
     if len(axes) == 2:
@@ -175,7 +175,6 @@ def plot_rotor(rotor, ax=None):
 def _sketch(ax, rotor):
     """Elements as bars shaded by orientation, disks, rigid supports (triangles), flexible bearings (springs)."""
     from matplotlib.patches import Polygon, Rectangle
-
 
     pos = rotor.node_positions
     length = rotor.total_length
@@ -198,7 +197,7 @@ def _sketch(ax, rotor):
             xx = x + 0.01 * length * np.array([0, 1, -1, 1, -1, 1, -1, 1, 0])
             ax.plot(xx, zz, color="C3", lw=1)
             ax.text(x, -4.6 * h, f"c_z {b.stiffness_z:.3g}\nc_y {b.stiffness_y:.3g}", ha="center", va="top",
-                    fontsize=7, color="C3")
+                    fontsize=8, color="C3")
         else:
             ax.add_patch(Polygon([[x, -h / 2], [x - 0.015 * length, -2.5 * h], [x + 0.015 * length, -2.5 * h]],
                                  closed=True, facecolor="w", edgecolor="k"))
