@@ -315,3 +315,24 @@ def test_hill_tab_shows_its_truncation(page):
     n = int(p.get_attribute("data-truncation"))
     assert n >= 1 and f"harmonics -{n}..{n}" in p.text_content()
     page.wait_for_selector("#plot-hill-multipliers .main-svg")
+
+
+def test_tabulated_coefficients_in_a_table_editor_with_their_plot(page):
+    """A bearing tabulated over speed gets a table (a row per speed, a column per coefficient) and a plot of each
+    coefficient against speed; a cell edits that value of the case's list (the "a, b, c" box follows), the plot
+    follows, and the edited case is what the schema checks."""
+    open_case(page, "journal-generator")
+    table = page.wait_for_selector("#table-bearings-0")
+    assert page.locator("#table-bearings-0 tr[data-row]").count() == 9
+    page.wait_for_selector("#plot-bearings-0 .main-svg")
+    n_coefficients = page.locator("#table-bearings-0 th").count() - 1  # less the speed column
+    assert page.evaluate("document.getElementById('plot-bearings-0').data.length") == n_coefficients
+    page.fill('[data-path="bearings.0.stiffness_z.2"]', "2.5e8")
+    page.wait_for_function("document.getElementById('case-status').textContent !== 'checking...'")
+    assert page.input_value('[data-path="bearings.0.stiffness_z"]').split(", ")[2] == "250000000"
+    y = page.evaluate("document.getElementById('plot-bearings-0').data.find(t => t.name === 'stiffness_z').y[2]")
+    assert y == 2.5e8
+    page.wait_for_selector("#case-status[data-valid=true]")
+    page.fill('[data-path="bearings.0.speeds.3"]', "120")  # no longer increasing: the schema names the key
+    err = page.wait_for_selector('.field-error[data-for="bearings.0.speeds"]')
+    assert "strictly ascending" in err.text_content() and table.is_visible()

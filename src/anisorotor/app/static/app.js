@@ -63,6 +63,7 @@ function setPath(path, value) {
   if (value === undefined) { if (Array.isArray(node)) node.splice(last, 1); else delete node[last]; }
   else node[last] = value;
   sessionStorage.setItem("anisorotor-case", JSON.stringify(S.case));
+  if (path[0] === "bearings") drawCoefficients(path[1]);  // a tabulated bearing's plot (and table) as edited
   scheduleCheck();
 }
 
@@ -233,6 +234,65 @@ function listForm(legend, table) {
   return fs;
 }
 
+// ------------------------------------------------------------------ coefficient tables over speed
+// a bearing whose coefficients are tabulated over speed: its table as rows of speeds (each cell one value of the
+// case's lists), rows added or removed together, and each coefficient drawn against speed as it is edited
+function coefficientTables() {
+  const out = [];
+  (S.case.bearings || []).forEach((b, i) => {
+    if (!b || !Array.isArray(b.speeds)) return;
+    const keys = Object.keys(b).filter((k) => k !== "speeds" && Array.isArray(b[k]));
+    const fs = el("fieldset", { class: "coefficients", id: `table-bearings-${i}`, "data-path": `bearings.${i}` },
+      el("legend", { text: `Bearing ${i} (node ${b.node}): coefficients over speed` }));
+    const tbl = el("table", { class: "items" },
+      el("tr", {}, el("th", { text: "speed [rad/s]" }), ...keys.map((k) => el("th", { text: k }))));
+    b.speeds.forEach((_, r) => {
+      const tr = el("tr", { "data-row": r });
+      for (const k of ["speeds", ...keys]) {
+        const input = el("input", { "data-path": `bearings.${i}.${k}.${r}`, value: String(b[k][r] ?? "") });
+        input.addEventListener("input", () => {
+          const t = input.value.trim();
+          setPath(["bearings", i, k, r], NUMBER.test(t) ? Number(t) : input.value);  // the schema says why not
+          const list = document.querySelector(`[data-path="bearings.${i}.${k}"]`);  // the same list, as "a, b, c"
+          if (list) list.value = b[k].join(", ");
+        });
+        tr.append(el("td", {}, input));
+      }
+      tr.append(el("td", {}, el("button", { type: "button", text: "✕", title: "remove this speed", onclick: () => {
+        for (const k of ["speeds", ...keys]) b[k].splice(r, 1);
+        setPath(["bearings", i], b); renderEditor();
+      } })));
+      tbl.append(tr);
+    });
+    fs.append(el("div", { class: "table-scroll" }, tbl), el("button", { type: "button", text: "+ speed", onclick: () => {
+      for (const k of ["speeds", ...keys]) b[k].push(b[k].length ? b[k][b[k].length - 1] : 0);
+      setPath(["bearings", i], b); renderEditor();
+    } }), el("div", { class: "plot coefficient-plot", id: `plot-bearings-${i}` }));
+    out.push(fs);
+  });
+  return out;
+}
+
+function drawCoefficients(i) {
+  const b = S.case.bearings[i];
+  const div = document.getElementById(`plot-bearings-${i}`);
+  if (!div || !b || !Array.isArray(b.speeds)) return;
+  const keys = Object.keys(b).filter((k) => k !== "speeds" && Array.isArray(b[k]));
+  const trace = (k) => ({ x: b.speeds, y: b[k], name: k, mode: "lines+markers",
+    yaxis: k.startsWith("damping") ? "y2" : "y" });
+  for (const k of ["speeds", ...keys]) {  // the table's cells follow an edit of the list as "a, b, c"
+    b[k].forEach((v, r) => {
+      const cell = document.querySelector(`[data-path="bearings.${i}.${k}.${r}"]`);
+      if (cell && cell !== document.activeElement) cell.value = String(v);
+    });
+  }
+  Plotly.react(div, keys.map(trace), { height: 280, margin: { l: 60, r: 60, t: 30, b: 40 },
+    title: { text: `bearing ${i}: coefficients against speed`, font: { size: 12 } },
+    xaxis: { title: { text: "speed [rad/s]" } }, yaxis: { title: { text: "stiffness [N/m]" } },
+    yaxis2: { title: { text: "damping [N s/m]" }, overlaying: "y", side: "right" }, legend: { font: { size: 10 } } },
+  { displaylogo: false, responsive: true });
+}
+
 function renderEditor() {
   const ed = document.getElementById("editor");
   ed.replaceChildren(
@@ -242,6 +302,7 @@ function renderEditor() {
     listForm("Elements (node k to k + 1)", "elements"),
     listForm("Disks", "disks"),
     listForm("Bearings", "bearings"),
+    ...coefficientTables(),
     listForm("Point masses", "point_masses"),
     listForm("Cracks (breathing, on an element)", "cracks"),
     scalarsForm("Damping", "damping", ["damping"]),
@@ -251,6 +312,7 @@ function renderEditor() {
       document.getElementById("form-general").append(unknownBox([k], S.case[k], renderEditor));
     }
   }
+  (S.case.bearings || []).forEach((_, i) => drawCoefficients(i));
   if (S.lastCheck) showCheck(S.lastCheck);
 }
 
