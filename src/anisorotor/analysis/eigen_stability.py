@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg
-from scipy.optimize import brentq
 
 from anisorotor.numerics.chart_boundaries import chart_rows, divergence_speeds
 from anisorotor.equations import LinearSystem, require_time_invariant
@@ -136,6 +135,9 @@ def _unreduced_boundary(red, x: float, lo: float, hi: float, rtol: float) -> flo
 
     def f(w):
         return red.nearest(w, sigma).real
+
+    # scipy.optimize (a quarter of a second to import) where it is used, not at every import of the analyses
+    from scipy.optimize import brentq
 
     try:
         return float(brentq(f, a, b, xtol=rtol * max(abs(x), 1.0), rtol=4 * np.finfo(float).eps))

@@ -48,7 +48,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
-from scipy.optimize import linear_sum_assignment
 
 from anisorotor.equations import as_equations
 from anisorotor.numerics.scanning import RHO_TOL, outside_unit_circle
@@ -440,6 +439,9 @@ def _exponent_change(l1, l2, period):
     if l1.size == 0 or l2.size == 0:
         return 0.0
     cost = _multiplier_ratio(l1[:, None] - l2[None, :], period) / period
+    # scipy.optimize (a quarter of a second to import) where it is used, not at every import of the analyses
+    from scipy.optimize import linear_sum_assignment
+
     i, j = linear_sum_assignment(cost)
     return float(cost[i, j].max())
 

@@ -21,7 +21,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
-from scipy.optimize import linear_sum_assignment
 
 from anisorotor.equations import (LinearSystem, as_equations, equations, is_equations,
                                   require_time_invariant, rest_matrices, sparse_equations)
@@ -574,6 +573,10 @@ def _match(last_lam, last_q, lam, q) -> np.ndarray:
     """The order of ``lam`` (and the columns ``q``, unit norm) that follows the modes ``last_lam``, ``last_q``
     of the neighbouring speed: modal assurance criterion and eigenvalue distance, optimal assignment.
     """
+    # scipy.optimize (a quarter of a second to import) only for the Campbell diagram's mode tracking, not
+    # for every modal analysis
+    from scipy.optimize import linear_sum_assignment
+
     mac = np.abs(last_q.conj().T @ q) ** 2
     scale = max(1.0, np.max(np.abs(lam)))
     dist = np.abs(last_lam[:, None] - lam[None, :]) / scale

@@ -39,7 +39,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from anisorotor.numerics.scanning import RHO_TOL, outside_unit_circle
 
@@ -72,6 +71,9 @@ def _dominant(mu):
 
 def _aligned(mu):
     """The multipliers relabelled along the scan: each point's matched optimally to the previous one's."""
+    # scipy.optimize (a quarter of a second to import) where it is used, not at every import of the analyses
+    from scipy.optimize import linear_sum_assignment
+
     out = mu.copy()
     for i in range(1, mu.shape[0]):
         _, j = linear_sum_assignment(np.abs(out[i - 1][:, None] - mu[i][None, :]))

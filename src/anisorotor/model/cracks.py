@@ -48,7 +48,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy import integrate
 
 from anisorotor.model.elements import PLANE_V, PLANE_W, Terms, node_dofs
 from anisorotor.model.sections import Circle
@@ -89,6 +88,10 @@ def _dimensionless(depth: float) -> tuple[float, float]:
     def other(h, x):
         hp = 2.0 * math.sqrt(R * R - x * x)
         return (4.0 * x / (math.pi * R**4)) ** 2 * math.pi * h * _f_tension(h / hp) ** 2
+
+    # scipy.integrate (with scipy.special and scipy.optimize: a third of a second) loaded only where a crack
+    # is evaluated, not by every import of the model
+    from scipy import integrate
 
     opts = {"epsabs": 0.0, "epsrel": 1e-11}
     c1 = integrate.dblquad(opening, -b, b, 0.0, alpha, **opts)[0]

@@ -16,7 +16,6 @@ Unstable means:
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import brentq
 
 __all__ = ["GROWTH_TOL", "RHO_TOL", "growing", "outside_unit_circle", "intervals_from_mask", "boundary",
            "eigen_growth"]
@@ -98,4 +97,7 @@ def boundary(indicator, a: float, b: float, rtol: float) -> float:
         return a
     if np.sign(fa) == np.sign(fb):
         return 0.5 * (a + b)
+    # scipy.optimize (a quarter of a second to import) where a boundary is refined, not with every analysis
+    from scipy.optimize import brentq
+
     return brentq(indicator, a, b, xtol=rtol * max(abs(b), 1.0), rtol=4 * np.finfo(float).eps, maxiter=200)
