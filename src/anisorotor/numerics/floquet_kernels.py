@@ -12,9 +12,10 @@ is computed by scaling and squaring with a degree-12 Taylor polynomial
 (Paterson-Stockmeyer, 6 products), scaled to a 1-norm of at most 1/2 (truncation
 below 2e-14).  Every speed uses the same coefficient arrays ``g0, g1, g2``
 (shape (N, 2, n, n), the two Gauss points of every step): the phase grid is shared.
-The compiled kernel runs the speeds in parallel and multiplies through BLAS (``np.dot``, dgemm) from
-:data:`_DOT_FROM` states up: 2-3x its own loops from 24 states, measured.  A grid may come in pieces
-(``psi``: the product so far), so that a large model's grid need not be held at once.
+The compiled kernel runs blocks of speeds in threads (:mod:`~anisorotor.numerics.threads`) and
+multiplies through BLAS (``np.dot``, dgemm) from :data:`_DOT_FROM` states up: 2-3x its own loops from 24
+states, measured.  A grid may come in pieces (``psi``: the product so far), so that a large model's grid need
+not be held at once.
 """
 
 from __future__ import annotations
@@ -25,8 +26,11 @@ import math
 
 import numpy as np
 
+from anisorotor.numerics.threads import in_blocks
+from anisorotor.numerics.warmup import first_use
+
 try:
-    from numba import njit, prange
+    from numba import njit
 
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover
@@ -81,7 +85,9 @@ def monodromy_numpy(g0, g1, g2, speeds, h, psi=None):
 
 
 if HAVE_NUMBA:
-    @njit(cache=True, inline="always", fastmath=True)
+    # a plain call (LLVM inlines it), not numba's inline="always": inlining at numba's level doubled the
+    # compile time of the kernel (15.4 s against 8.0 s, measured) for the same arithmetic
+    @njit(cache=True, fastmath=True)
     def _mm(a, b, out, dot):
         n = a.shape[0]
         if dot:
@@ -144,12 +150,14 @@ if HAVE_NUMBA:
                 for j in range(n):
                     e[i, j] = t1[i, j]
 
-    @njit(parallel=True, cache=True, fastmath=True)
+    # serial and nogil, run on blocks of speeds in threads (numerics.threads): parallel=True compiled 1.7
+    # times slower (8.0 s against 4.6 s, measured)
+    @njit(cache=True, fastmath=True, nogil=True)
     def _monodromy_nb(g0, g1, g2, speeds, h, coef, theta, out, dot):
         nsteps = g0.shape[0]
         n = g0.shape[2]
         c = math.sqrt(3.0) / 12.0 * h * h
-        for p in prange(speeds.size):
+        for p in range(speeds.size):
             w = speeds[p]
             iw = 1.0 / w
             psi = out[p].copy()  # the start: the identity, or a product over earlier steps
@@ -276,9 +284,14 @@ def monodromy(g0, g1, g2, speeds, h, backend: str = "auto", psi=None) -> np.ndar
         return monodromy_blas(g0, g1, g2, speeds, h, psi)
     out = _start(psi, speeds.size, g0.shape[-1])
     dot = backend != "loops" and g0.shape[-1] >= _DOT_FROM
+    g0, g1, g2 = np.ascontiguousarray(g0), np.ascontiguousarray(g1), np.ascontiguousarray(g2)
+    first_use("floquet", _monodromy_nb)
+
+    def block(lo, hi):
+        _monodromy_nb(g0, g1, g2, speeds[lo:hi], float(h), _C, _THETA, out[lo:hi], dot)
+
     with _one_blas_thread(dot):
-        _monodromy_nb(np.ascontiguousarray(g0), np.ascontiguousarray(g1), np.ascontiguousarray(g2), speeds,
-                      float(h), _C, _THETA, out, dot)
+        in_blocks(speeds.size, block)
     return out
 
 

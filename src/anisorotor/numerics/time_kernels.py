@@ -26,13 +26,15 @@ import math
 
 import numpy as np
 
+from anisorotor.numerics.threads import in_blocks
+from anisorotor.numerics.warmup import first_use
+
 try:  # numba is a dependency; the fallback keeps the package importable where numba cannot be installed
-    from numba import njit, prange
+    from numba import njit
 
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover
     HAVE_NUMBA = False
-    prange = range  # type: ignore[misc]
 
     def njit(*args, **kwargs):  # type: ignore[no-redef]
         if args and callable(args[0]):
@@ -126,9 +128,16 @@ def _rhs_const(y, dy, n, De, Ke, fc, vecs):
 @njit(cache=True)
 def _const_parts(mats, vecs, n, W):
     """M^-1 D(W), M^-1 C(W) and M^-1 (W^2 f2 + W f1) of a time-invariant system (nh = 1)."""
-    De = mats[0] + W * mats[3]
-    Ke = mats[1] + W * mats[2] + W * W * mats[4]
-    fc = W * W * vecs[0] + W * vecs[2]
+    # loops, not array expressions: those bring the compile of numba's broadcast-error message (3.6 s, measured)
+    De = np.empty((n, n))
+    Ke = np.empty((n, n))
+    fc = np.empty(n)
+    W2 = W * W
+    for i in range(n):
+        for j in range(n):
+            De[i, j] = mats[0, i, j] + W * mats[3, i, j]
+            Ke[i, j] = mats[1, i, j] + W * mats[2, i, j] + W2 * mats[4, i, j]
+        fc[i] = W2 * vecs[0, i] + W * vecs[2, i]
     return De, Ke, fc
 
 
@@ -177,14 +186,16 @@ def _record(rec, nrec, rec_idx, y, t, b):
         nrec[b] = k + 1
 
 
-@njit(cache=True, parallel=True)
-def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
+@njit(cache=True, nogil=True)
+def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
               limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk):
-    """Advance each run by up to ``chunk`` classical RK4 steps (the seed's integrator, Sec. 2.9.2)."""
+    """The runs of one block, one after the other: :func:`rk4_chunk`'s compiled part (serial and nogil, for
+    the threads of :mod:`~anisorotor.numerics.threads`: parallel=True compiled 3.7 times slower, measured).
+    """
     B = Y.shape[0]
     N = Y.shape[1]
     nd = disk.shape[0]
-    for b in prange(B):
+    for b in range(B):
         if status[b] != RUNNING:
             continue
         y = Y[b].copy()
@@ -238,7 +249,8 @@ def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
                 _record(rec, nrec, rec_idx, y, t, b)
             if st != RUNNING:
                 break
-        Y[b] = y
+        for i in range(N):  # a loop, as in _const_parts
+            Y[b, i] = y[i]
         T[b] = t
         if st != RUNNING:
             status[b] = st
@@ -261,17 +273,14 @@ _B5 = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0])
 _E = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])  # b5 - b4
 
 
-@njit(cache=True, parallel=True)
-def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit,
+@njit(cache=True, nogil=True)
+def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit,
                 rtol, atol, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin):
-    """Advance each run by up to ``chunk`` accepted Dormand-Prince 5(4) steps with error control.
-
-    The step is clipped so that every output time ``k dt_out`` is hit exactly.
-    """
+    """The runs of one block, one after the other: :func:`dopri_chunk`'s compiled part (serial, nogil)."""
     Bn = Y.shape[0]
     N = Y.shape[1]
     nd = disk.shape[0]
-    for b in prange(Bn):
+    for b in range(Bn):
         if status[b] != RUNNING:
             continue
         y = Y[b].copy()
@@ -332,10 +341,51 @@ def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
                 hb = hh * max(0.1, fac)
                 if hb < hmin[b]:
                     st = STEP_UNDERFLOW
-        Y[b] = y
+        for i in range(N):  # a loop, as in _const_parts
+            Y[b, i] = y[i]
         T[b] = t
         h[b] = hb
         if st != RUNNING:
             status[b] = st
         elif t >= t_end[b] * (1.0 - 1e-14):
             status[b] = DONE
+
+
+#: the arguments of :func:`_rk4_runs` and :func:`_dopri_runs` indexed by run (first axis), given to each thread
+#: as its block of runs; the others are shared
+_RK4_PER_RUN = (0, 1, 2, 3, 4, 5, 6, 14, 17, 18, 19, 20, 21)
+_DOPRI_PER_RUN = (0, 1, 2, 3, 4, 5, 13, 18, 19, 20, 21, 22, 27)
+
+
+def _by_blocks(kernel, per_run, args) -> None:
+    runs = args[0].shape[0]
+
+    def block(lo, hi):
+        kernel(*(a[lo:hi] if i in per_run else a for i, a in enumerate(args)))
+
+    in_blocks(runs, block)
+
+
+def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
+              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk):
+    """Advance each run by up to ``chunk`` classical RK4 steps (the seed's integrator, Sec. 2.9.2).
+
+    The runs go in blocks, one thread each (:mod:`~anisorotor.numerics.threads`), through the compiled
+    :func:`_rk4_runs`; the arrays indexed by run are updated in place.
+    """
+    first_use("rk4", _rk4_runs)
+    _by_blocks(_rk4_runs, _RK4_PER_RUN, (Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat,
+                                         disk, theta, par, limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk))
+
+
+def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit, rtol, atol,
+                rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin):
+    """Advance each run by up to ``chunk`` accepted Dormand-Prince 5(4) steps with error control.
+
+    The step is clipped so that every output time ``k dt_out`` is hit exactly.  The runs go in blocks, one
+    thread each, through the compiled :func:`_dopri_runs`; the arrays indexed by run are updated in place.
+    """
+    first_use("dopri5", _dopri_runs)
+    _by_blocks(_dopri_runs, _DOPRI_PER_RUN, (Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta,
+                                             par, limit, rtol, atol, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk,
+                                             A, B5, E, hmin))
