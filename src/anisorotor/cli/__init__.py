@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import pkgutil
 import sys
 
 __all__ = ["main", "console", "UsageError", "QUIET"]
@@ -19,12 +18,16 @@ def console() -> int:
     """The ``anisorotor`` executable (and ``python -m anisorotor``): :func:`main` on the process's arguments.
 
     The command line writes figure files only, so its default backend is one without a display, Agg, given as
-    ``MPLBACKEND`` before matplotlib loads; a ``MPLBACKEND`` the user set stays.  :func:`main` itself, called
-    from Python, leaves the backend alone: the caller's.
+    ``MPLBACKEND`` before matplotlib loads; a ``MPLBACKEND`` the user set stays.  Where a command must first
+    compile numba kernels (once after install) it says so on stderr (:mod:`anisorotor.numerics.warmup`).
+    :func:`main` itself, called from Python, leaves the backend and the notice alone: the caller's.
     """
     import os
 
+    from anisorotor.numerics.warmup import set_notice
+
     os.environ.setdefault("MPLBACKEND", "Agg")
+    set_notice(lambda line: print(f"anisorotor: {line}", file=sys.stderr, flush=True))
     return main()
 
 
@@ -52,29 +55,84 @@ class OneLineParser(argparse.ArgumentParser):
                      f"(see '{self.prog} --help')\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+#: every subcommand: the module that registers it and its line in ``anisorotor --help``, so that a command
+#: imports its own module only (``--help``, ``--version`` and ``modal`` load no compiled kernels);
+#: ``tests/test_cli_errors.py`` checks the table against what the modules register
+COMMANDS: dict[str, tuple[str, str]] = {
+    "floquet": ("cmd_floquet", "Floquet multipliers of a (periodic) rotor at one speed"),
+    "import-ross": ("cmd_import_ross", "write a rotor saved by ROSS (Rotor.save, .toml) as an anisorotor case"),
+    "cases": ("cmd_model", "list the built-in cases"),
+    "show": ("cmd_model", "print a built-in case (or a file) as TOML"),
+    "check": ("cmd_model", "validate a case and print a summary"),
+    "modal": ("cmd_model", "natural frequencies, eigenvalues and whirl at a speed"),
+    "stability": ("cmd_model", "unstable speed intervals in a range"),
+    "campbell": ("cmd_model", "Campbell diagram over a speed range"),
+    "chart": ("cmd_model", "stability chart: a case key against speed"),
+    "reproduce": ("cmd_report", "recompute the seed's tables and figures into DIR/index.html"),
+    "draw": ("cmd_report", "sketch of the rotor: elements, orientations, disks, bearings"),
+    "response": ("cmd_response", "periodic steady state of the disks (unbalance, gravity): harmonics in z and y"),
+    "serve": ("cmd_serve", "a local web app: the case on screen, every analysis a click away"),
+    "simulate": ("cmd_simulate", "forced response in time (constant speed, run-up, torque)"),
+    "spectral-map": ("cmd_simulate", "steady-state spectra over a speed range (waterfall)"),
+    "spectrogram": ("cmd_simulate", "spectrogram of a run-up at constant acceleration"),
+    "orbit": ("cmd_simulate", "orbits of the disks at a constant speed"),
+    "sweep": ("cmd_sweep", "stability over a grid and/or random samples of case keys, against speed, into a Zarr "
+                           "store"),
+    "warm-up": ("cmd_warmup", "compile the numba kernels now (done once after install; otherwise on first use)"),
+}
+
+
+def build_parser(argv=None) -> argparse.ArgumentParser:
+    """The command-line parser.
+
+    ``argv``: the arguments it is built for; only the module of the command named among them is imported
+    (and registers its options), every other command is listed by its line in :data:`COMMANDS`.  ``None``:
+    the whole parser, every module imported.
+    """
     parser = OneLineParser(prog="anisorotor",
                            description="Dynamics of anisotropic rotors (Malta 2009 and beyond).")
-    from anisorotor import __version__
-
-    parser.add_argument("--version", action="version", version=f"anisorotor {__version__}")
+    parser.add_argument("--version", action=_Version)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
     common = _common()
-    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
-        if info.name.startswith("cmd_"):
-            importlib.import_module(f"{__name__}.{info.name}").register(sub, common)
+    if argv is None:
+        modules = {module for module, _ in COMMANDS.values()}
+    else:  # the top level takes no option with a value: the first word that is no option names the command
+        named = next((a for a in argv if not a.startswith("-")), None)
+        modules = {COMMANDS[named][0]} if named in COMMANDS else set()
+    for module in sorted(modules):
+        importlib.import_module(f"{__name__}.{module}").register(sub, common)
+    for name, (module, text) in COMMANDS.items():  # the other commands, by name and line
+        if module not in modules:
+            sub.add_parser(name, help=text, add_help=False)
+    order = list(COMMANDS)
+    sub._choices_actions.sort(key=lambda a: order.index(a.dest) if a.dest in order else len(order))
     return parser
 
 
+class _Version(argparse.Action):
+    """``--version``: the installed version, read from the package metadata only when asked."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings=option_strings, dest=dest, default=default, nargs=0,
+                         help="show program's version number and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from anisorotor._version import __version__
+
+        sys.stdout.write(f"anisorotor {__version__}\n")
+        parser.exit()
+
+
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser(argv).parse_args(argv)
+    # loaded after parsing: --help, --version and a usage error need none of them
     import numpy as np
 
     from anisorotor.cases.files import CaseError
     from anisorotor.model.rotor import RotorError
 
-    parser = build_parser()
-    args = parser.parse_args(argv)
     try:
         with np.errstate(all="ignore"):
             return int(args.func(args) or 0)

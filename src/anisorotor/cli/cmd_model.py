@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 from anisorotor.analysis.modal import rest_frequency_summary
-from anisorotor.analysis.stability import as_method, chart, stability
 from anisorotor.cases.requests import check_chart_size, parse_vary
 from anisorotor.numerics.progress import Progress
 from anisorotor.cases.files import list_cases, load_raw
@@ -217,7 +216,7 @@ def cmd_stability(args):
     rotor = rotor_from_args(args)
     method = _method(args, [rotor], grid=args.grid)
     progress = Progress(method.name, args.quiet) if method.name != "eigen" else None
-    res = stability(rotor, lo, hi, method, frame=args.frame, progress=progress)
+    res = _stability().stability(rotor, lo, hi, method, frame=args.frame, progress=progress)
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
@@ -251,6 +250,15 @@ def cmd_stability(args):
               "(--no-reduce: none)")
 
 
+def _stability():
+    """:mod:`anisorotor.analysis.stability`, imported by the commands that use it: with it come the Floquet and
+    Hill solvers and numba, which ``modal``, ``check`` and ``campbell`` do without.
+    """
+    from anisorotor.analysis import stability
+
+    return stability
+
+
 #: the command-line option of each method option, for the refusals of :func:`anisorotor.analysis.stability.as_method`
 FLAGS = {"grid": "--grid", "resolution": "--resolution", "reduce": "--no-reduce", "method": "--method"}
 
@@ -260,7 +268,7 @@ def _method(args, rotors, **options):
     refusal naming its command-line option.
     """
     try:
-        return as_method(args.method, rotors, resolution=args.resolution, reduce=args.reduce, **options)
+        return _stability().as_method(args.method, rotors, resolution=args.resolution, reduce=args.reduce, **options)
     except ValueError as exc:
         key, _, why = str(exc).partition(": ")
         raise UsageError(f"{FLAGS.get(key, key)}: {why}") from None
@@ -294,7 +302,7 @@ def cmd_chart(args):
     build(values[0])  # validates the key with the first value: one clear line if it is wrong
     speeds = np.linspace(lo, hi, args.steps)
     method = _method(args, (build(v) for v in values) if args.method == "auto" else ())
-    res = chart(build, key, values, speeds, method, normalized=args.normalized,
+    res = _stability().chart(build, key, values, speeds, method, normalized=args.normalized,
                 progress=Progress("chart", args.quiet))
     write_outputs(res, args)
     if args.json:

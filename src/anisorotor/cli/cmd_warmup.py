@@ -1,0 +1,55 @@
+"""Subcommand ``warm-up``: compile the numba kernels now (once after install), saying what and how long.
+
+Each family of kernels is compiled by a short analysis of a built-in case that goes through it, so that the
+kernels get exactly the argument types of a real run (and numba's cache holds what later runs load).
+"""
+
+from __future__ import annotations
+
+import time
+
+from anisorotor.numerics.warmup import KERNELS
+
+
+def register(sub, common):
+    p = sub.add_parser("warm-up", help="compile the numba kernels now (done once after install; otherwise on "
+                                       "first use)")
+    p.add_argument("--only", choices=list(KERNELS), action="append", default=None,
+                   help="one family of kernels (repeatable; default: all)")
+    p.set_defaults(func=cmd_warmup)
+
+
+def _floquet():
+    from anisorotor.analysis.floquet import floquet
+    from anisorotor.cases.files import load_case
+
+    floquet(load_case("flexible3-mu03"), 150.0, steps=8, check=False)
+
+
+def _simulate(method):
+    from anisorotor.cases.files import load_case
+    from anisorotor.timedomain.simulate import simulate_keywords
+
+    simulate_keywords(load_case("model3"), speed=100.0, duration=1e-3, method=method)
+
+
+#: what compiles each family
+RUNS = {"floquet": _floquet, "rk4": lambda: _simulate("rk4"), "dopri5": lambda: _simulate("dopri5")}
+
+
+def cmd_warmup(args):
+    from anisorotor.numerics import floquet_kernels, time_kernels
+    from anisorotor.numerics.warmup import is_cached
+
+    kernels = {"floquet": floquet_kernels._monodromy_nb, "rk4": time_kernels._rk4_runs,
+               "dopri5": time_kernels._dopri_runs}
+    t0 = time.perf_counter()
+    for family in args.only or list(KERNELS):
+        label = KERNELS[family][0]
+        cached = is_cached(kernels[family])
+        t = time.perf_counter()
+        RUNS[family]()
+        how = "loaded from the cache" if cached else "compiled"
+        print(f"{label}: {how} in {time.perf_counter() - t:.1f} s", flush=True)
+    print(f"ready in {time.perf_counter() - t0:.1f} s (later runs load the compiled kernels from numba's cache)")
+    return 0

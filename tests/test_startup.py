@@ -1,0 +1,161 @@
+"""Start-up: the lazy package, the command line importing only its command's modules, the kernels run in
+blocks of a batch, and the notice of a first compilation.  No timings (benchmarks/startup.py measures them).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import anisorotor
+from anisorotor import cli
+from anisorotor.numerics import floquet_kernels, threads, warmup
+
+HEAVY = ("numpy", "scipy", "numba", "xarray", "matplotlib", "pydantic")
+
+
+def _loaded_after(code: str) -> list[str]:
+    """The heavy top-level packages a fresh interpreter holds after running ``code``."""
+    probe = (f"import sys\n{code}\n"
+             "import json; print(json.dumps(sorted({m.split('.')[0] for m in sys.modules} & set(%r))))" % (HEAVY,))
+    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return json.loads(proc.stdout.splitlines()[-1])
+
+
+def test_every_public_name_resolves_to_its_definition():
+    import importlib
+
+    assert len(set(anisorotor.__all__)) == len(anisorotor.__all__)
+    for name in anisorotor.__all__:
+        module = importlib.import_module(anisorotor._WHERE[name])
+        assert getattr(anisorotor, name) is getattr(module, name), name
+    assert set(anisorotor.__all__) <= set(dir(anisorotor))
+    assert {"model", "analysis", "timedomain", "__version__"} <= set(dir(anisorotor))
+    assert anisorotor.timedomain.simulate.__name__ == "anisorotor.timedomain.simulate"
+    assert anisorotor.__version__ == importlib.import_module("anisorotor._version").__version__
+    with pytest.raises(AttributeError, match="no_such_name"):
+        anisorotor.no_such_name  # noqa: B018
+
+
+def test_every_defined_public_name_is_in_all():
+    """Every name the table makes lazy is public, and nothing of ``__all__`` lacks a source."""
+    assert set(anisorotor._WHERE) - {"__version__"} == set(anisorotor.__all__)
+
+
+def test_import_loads_nothing_heavy():
+    assert _loaded_after("import anisorotor") == []
+    assert _loaded_after("from anisorotor import __version__") == []
+
+
+@pytest.mark.parametrize("argv", [["--version"], ["--help"], ["no-such-command"]])
+def test_version_and_help_load_nothing_heavy(argv):
+    code = f"from anisorotor.cli import main\ntry:\n    main({argv!r})\nexcept SystemExit:\n    pass"
+    loaded = _loaded_after(code)
+    assert loaded == [], loaded
+
+
+def test_modal_loads_no_compiled_kernels():
+    loaded = _loaded_after("from anisorotor.cli import main\nmain(['modal', 'model3', '--speed', '100'])")
+    assert "numba" not in loaded and "numpy" in loaded
+
+
+def _subcommands(parser):
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return sub, [(a.dest, a.help) for a in sub._choices_actions]
+
+
+def test_command_table_matches_what_the_modules_register():
+    """``anisorotor --help`` lists the commands from :data:`anisorotor.cli.COMMANDS`: the same names, lines,
+    order and modules as the full parser, which imports every module.
+    """
+    sub, listed = _subcommands(cli.build_parser())
+    assert listed == [(name, text) for name, (_, text) in cli.COMMANDS.items()]
+    for name, (module, _) in cli.COMMANDS.items():
+        assert sub.choices[name].get_default("func").__module__ == f"anisorotor.cli.{module}", name
+
+
+@pytest.mark.parametrize("command", ["floquet", "modal", "simulate", "warm-up"])
+def test_a_command_gets_the_same_options_from_its_own_module(command):
+    def options(parser):
+        sp = _subcommands(parser)[0].choices[command]
+        return [(a.option_strings, a.dest, a.default) for a in sp._actions]
+
+    assert options(cli.build_parser([command, "x"])) == options(cli.build_parser())
+    assert _subcommands(cli.build_parser([command]))[1] == _subcommands(cli.build_parser())[1]
+
+
+def test_in_blocks_covers_each_item_once_and_raises_a_blocks_error(monkeypatch):
+    monkeypatch.setattr(threads, "thread_count", lambda items: min(items, 3))
+    seen = []
+    threads.in_blocks(10, lambda lo, hi: seen.append((lo, hi)))
+    assert sorted(seen) == [(0, 3), (3, 6), (6, 10)]
+
+    def fails(lo, hi):
+        if lo > 0:
+            raise ValueError("block")
+
+    with pytest.raises(ValueError, match="block"):
+        threads.in_blocks(4, fails)
+
+
+def test_monodromy_the_same_in_one_block_or_several(monkeypatch):
+    """The speeds of a batch split over threads: each speed's product is the one of a lone run, bit for bit."""
+    rng = np.random.default_rng(3)
+    for n in (4, 8):  # own product loops, and BLAS
+        g = [rng.standard_normal((12, 2, n, n)) * s for s in (1.0, 0.1, 1e-3)]
+        speeds = np.array([40.0, 90.0, 130.0, 260.0, 300.0])
+        alone = np.concatenate([floquet_kernels.monodromy(*g, speeds[i:i + 1], np.pi / 12) for i in range(5)])
+        monkeypatch.setattr(threads, "thread_count", lambda items: min(items, 2))
+        assert np.all(np.isfinite(alone))
+        assert np.array_equal(floquet_kernels.monodromy(*g, speeds, np.pi / 12), alone)
+        monkeypatch.undo()
+
+
+class _Dispatcher:
+    """A stand-in for a numba dispatcher: no machine code in the process, a cache index as given."""
+
+    signatures: list = []
+
+    def __init__(self, index):
+        class File:
+            def _load_index(self):
+                return index
+
+        class Cache:
+            _cache_file = File()
+
+        self._cache = Cache()
+
+
+def test_first_use_notice_once_and_only_when_compiling(monkeypatch):
+    lines = []
+    monkeypatch.setattr(warmup, "_seen", set())
+    monkeypatch.setattr(warmup, "_notice", None)
+    warmup.set_notice(lines.append)
+    warmup.first_use("rk4", _Dispatcher({"sig": "cached"}))
+    assert lines == []  # in the cache: nothing to say
+    warmup.first_use("floquet", _Dispatcher({}))
+    warmup.first_use("floquet", _Dispatcher({}))
+    assert len(lines) == 1 and lines[0].startswith("compiling the Floquet kernel, once after install: ~")
+    warmup.set_notice(None)
+
+
+def test_warm_up_names_each_kernel(capsys):
+    assert cli.main(["warm-up", "--only", "floquet"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("the Floquet kernel: ") and out[-1].startswith("ready in ")
+    assert floquet_kernels._monodromy_nb.signatures
+
+
+def test_warm_up_refuses_an_unknown_family(capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["warm-up", "--only", "gpu"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "--only" in err
