@@ -87,7 +87,9 @@ def test_a_command_gets_the_same_options_from_its_own_module(command):
         return [(a.option_strings, a.dest, a.default) for a in sp._actions]
 
     assert options(cli.build_parser([command, "x"])) == options(cli.build_parser())
-    assert _subcommands(cli.build_parser([command]))[1] == _subcommands(cli.build_parser())[1]
+    full = _subcommands(cli.build_parser())[1]
+    assert _subcommands(cli.build_parser(["--help", command]))[1] == full  # the top level's help: all of them
+    assert _subcommands(cli.build_parser(["no-such-command"]))[1] == full  # and its error's list
 
 
 def test_in_blocks_covers_each_item_once_and_raises_a_blocks_error(monkeypatch):

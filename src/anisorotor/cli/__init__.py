@@ -95,15 +95,19 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
     common = _common()
+    listing = True  # the other commands by their lines: for the top level's help and its errors
     if argv is None:
         modules = {module for module, _ in COMMANDS.values()}
     else:  # the top level takes no option with a value: the first word that is no option names the command
-        named = next((a for a in argv if not a.startswith("-")), None)
+        at = next((i for i, a in enumerate(argv) if not a.startswith("-")), len(argv))
+        named = argv[at] if at < len(argv) else None
         modules = {COMMANDS[named][0]} if named in COMMANDS else set()
+        # a known command parses without the others' entries (argparse's gettext makes each one cost ~5 ms)
+        listing = not modules or any(a in ("-h", "--help") for a in argv[:at])
     for module in sorted(modules):
         importlib.import_module(f"{__name__}.{module}").register(sub, common)
-    for name, (module, text) in COMMANDS.items():  # the other commands, by name and line
-        if module not in modules:
+    for name, (module, text) in COMMANDS.items():
+        if module not in modules and listing:
             sub.add_parser(name, help=text, add_help=False)
     order = list(COMMANDS)
     sub._choices_actions.sort(key=lambda a: order.index(a.dest) if a.dest in order else len(order))
