@@ -12,11 +12,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-#: each family of kernels: what it is called in the notice, and its compile time on a 2-core machine (s)
+#: each family of kernels: what it is called in the notice, and about how long it compiles on a 2-core
+#: machine that others share (s; measured with numba's start, at load 2-3: 4.6-5.5, 6.2-8, 4-6)
 KERNELS: dict[str, tuple[str, float]] = {
-    "floquet": ("the Floquet kernel", 4.0),
-    "rk4": ("the RK4 integrator", 6.0),
-    "dopri5": ("the Dopri5 integrator", 6.0),
+    "floquet": ("the Floquet kernel", 5.0),
+    "rk4": ("the RK4 integrator", 8.0),
+    "dopri5": ("the Dopri5 integrator", 5.0),
 }
 
 _seen: set[str] = set()
