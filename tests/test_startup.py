@@ -161,3 +161,15 @@ def test_warm_up_refuses_an_unknown_family(capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "--only" in err
+
+
+def test_version_read_from_the_dist_info_beside_the_package(tmp_path):
+    from anisorotor import _version
+
+    assert _version._from_dist_info(str(tmp_path)) is None  # none: importlib.metadata answers
+    meta = tmp_path / "anisorotor-1.2.3.dist-info"
+    meta.mkdir()
+    (meta / "METADATA").write_text("Metadata-Version: 2.4\nName: anisorotor\nVersion: 1.2.3\n\nVersion: 9\n")
+    assert _version._from_dist_info(str(tmp_path)) == "1.2.3"
+    (tmp_path / "anisorotor-0.9.dist-info").mkdir()  # two installs' leftovers: not guessed
+    assert _version._from_dist_info(str(tmp_path)) is None

@@ -1,8 +1,42 @@
-"""The package version: one source, pyproject.toml, through the installed metadata."""
+"""The package version: one source, pyproject.toml, through the installed metadata.
 
-from importlib.metadata import PackageNotFoundError, version as _version
+A regular install has its ``anisorotor-X.dist-info`` beside the package in site-packages; its ``METADATA`` is
+read directly (importing :mod:`importlib.metadata` takes 0.1-0.2 s, most of ``anisorotor --version``).
+Anywhere else (an editable install, a source tree) :func:`importlib.metadata.version` answers.
+"""
 
-try:
-    __version__ = _version("anisorotor")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree that was never installed
-    __version__ = "0+unknown"
+import os
+
+
+def _from_dist_info(folder: str) -> str | None:
+    """The ``Version:`` of the one ``anisorotor-*.dist-info`` in ``folder``; None if there is none, several,
+    or it cannot be read.
+    """
+    try:
+        found = [n for n in os.listdir(folder) if n.startswith("anisorotor-") and n.endswith(".dist-info")]
+        if len(found) != 1:
+            return None
+        with open(os.path.join(folder, found[0], "METADATA"), encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("Version:"):
+                    return line.partition(":")[2].strip() or None
+                if not line.strip():  # the headers end here
+                    return None
+    except OSError:
+        return None
+    return None
+
+
+def _version() -> str:
+    beside = _from_dist_info(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    if beside is not None:
+        return beside
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("anisorotor")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree that was never installed
+        return "0+unknown"
+
+
+__version__ = _version()
