@@ -30,7 +30,10 @@ def _simulate(method):
     from anisorotor.cases.files import load_case
     from anisorotor.timedomain.simulate import simulate_keywords
 
-    simulate_keywords(load_case("model3"), speed=100.0, duration=1e-3, method=method)
+    rotor = load_case("model3")
+    simulate_keywords(rotor, speed=100.0, duration=1e-3, method=method)
+    if method == "rk4":  # the kernel of the other runs (run-ups, torque, periodic systems)
+        simulate_keywords(rotor, accel=100.0, start_speed=50.0, duration=1e-3, method=method)
 
 
 #: what compiles each family
@@ -41,12 +44,13 @@ def cmd_warmup(args):
     from anisorotor.numerics import floquet_kernels, time_kernels
     from anisorotor.numerics.warmup import is_cached
 
-    kernels = {"floquet": floquet_kernels._monodromy_nb, "rk4": time_kernels._rk4_runs,
-               "dopri5": time_kernels._dopri_runs}
+    kernels = {"floquet": (floquet_kernels._monodromy_nb,),
+               "rk4": (time_kernels._rk4_const_runs, time_kernels._rk4_runs),
+               "dopri5": (time_kernels._dopri_runs,)}
     t0 = time.perf_counter()
     for family in args.only or list(KERNELS):
         label = KERNELS[family][0]
-        cached = is_cached(kernels[family])
+        cached = all(is_cached(k) for k in kernels[family])
         t = time.perf_counter()
         RUNS[family]()
         how = "loaded from the cache" if cached else "compiled"

@@ -189,8 +189,9 @@ def _record(rec, nrec, rec_idx, y, t, b):
 @njit(cache=True, nogil=True)
 def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
               limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk):
-    """The runs of one block, one after the other: :func:`rk4_chunk`'s compiled part (serial and nogil, for
-    the threads of :mod:`~anisorotor.numerics.threads`: parallel=True compiled 3.7 times slower, measured).
+    """The runs of one block that are not at constant speed or have a periodic system, one after the other:
+    :func:`rk4_chunk`'s compiled part (serial and nogil, for the threads of :mod:`~anisorotor.numerics.threads`:
+    parallel=True compiled 3.7 times slower, measured).
     """
     B = Y.shape[0]
     N = Y.shape[1]
@@ -215,31 +216,71 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
         t = T[b]
         st = RUNNING
         todo = min(chunk, nsteps[b] - steps_done[b])
-        const = mode == 0 and a0 == 0.0 and harm.shape[0] == 1
+        for _ in range(todo):
+            _rhs(y, k1, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+            for i in range(N):
+                tmp[i] = y[i] + 0.5 * hb * k1[i]
+            _rhs(tmp, k2, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+            for i in range(N):
+                tmp[i] = y[i] + 0.5 * hb * k2[i]
+            _rhs(tmp, k3, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+            for i in range(N):
+                tmp[i] = y[i] + hb * k3[i]
+            _rhs(tmp, k4, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+            for i in range(N):
+                y[i] += hb / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            steps_done[b] += 1
+            t = steps_done[b] * hb
+            st = _stop(y, disk, limit, peak, peak_w, peak_t, t, b, wstop, mode)
+            if steps_done[b] % stride[b] == 0 or st != RUNNING:
+                _record(rec, nrec, rec_idx, y, t, b)
+            if st != RUNNING:
+                break
+        for i in range(N):  # a loop, as in _const_parts
+            Y[b, i] = y[i]
+        T[b] = t
+        if st != RUNNING:
+            status[b] = st
+        elif steps_done[b] >= nsteps[b]:
+            status[b] = DONE
+
+
+@njit(cache=True, nogil=True)
+def _rk4_const_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
+                    limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk):
+    """The runs of one block at constant speed of a time-invariant system (:func:`_rhs_const`), one after the
+    other: apart from :func:`_rk4_runs`, so that a first constant-speed run compiles only this, less than half
+    the time of both (measured).
+    """
+    B = Y.shape[0]
+    N = Y.shape[1]
+    for b in range(B):
+        if status[b] != RUNNING:
+            continue
+        y = Y[b].copy()
+        k1 = np.empty(N)
+        k2 = np.empty(N)
+        k3 = np.empty(N)
+        k4 = np.empty(N)
+        tmp = np.empty(N)
+        mode = int(par[b, 0])
+        wstop = par[b, 3]
+        hb = h[b]
+        t = T[b]
+        st = RUNNING
+        todo = min(chunk, nsteps[b] - steps_done[b])
         De, Ke, fc = _const_parts(mats, vecs, n, y[N - 1])
         for _ in range(todo):
-            if const:
-                _rhs_const(y, k1, n, De, Ke, fc, vecs)
-                for i in range(N):
-                    tmp[i] = y[i] + 0.5 * hb * k1[i]
-                _rhs_const(tmp, k2, n, De, Ke, fc, vecs)
-                for i in range(N):
-                    tmp[i] = y[i] + 0.5 * hb * k2[i]
-                _rhs_const(tmp, k3, n, De, Ke, fc, vecs)
-                for i in range(N):
-                    tmp[i] = y[i] + hb * k3[i]
-                _rhs_const(tmp, k4, n, De, Ke, fc, vecs)
-            else:
-                _rhs(y, k1, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
-                for i in range(N):
-                    tmp[i] = y[i] + 0.5 * hb * k1[i]
-                _rhs(tmp, k2, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
-                for i in range(N):
-                    tmp[i] = y[i] + 0.5 * hb * k2[i]
-                _rhs(tmp, k3, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
-                for i in range(N):
-                    tmp[i] = y[i] + hb * k3[i]
-                _rhs(tmp, k4, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+            _rhs_const(y, k1, n, De, Ke, fc, vecs)
+            for i in range(N):
+                tmp[i] = y[i] + 0.5 * hb * k1[i]
+            _rhs_const(tmp, k2, n, De, Ke, fc, vecs)
+            for i in range(N):
+                tmp[i] = y[i] + 0.5 * hb * k2[i]
+            _rhs_const(tmp, k3, n, De, Ke, fc, vecs)
+            for i in range(N):
+                tmp[i] = y[i] + hb * k3[i]
+            _rhs_const(tmp, k4, n, De, Ke, fc, vecs)
             for i in range(N):
                 y[i] += hb / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             steps_done[b] += 1
@@ -371,11 +412,24 @@ def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
     """Advance each run by up to ``chunk`` classical RK4 steps (the seed's integrator, Sec. 2.9.2).
 
     The runs go in blocks, one thread each (:mod:`~anisorotor.numerics.threads`), through the compiled
-    :func:`_rk4_runs`; the arrays indexed by run are updated in place.
+    :func:`_rk4_const_runs` (constant speed, time-invariant) or :func:`_rk4_runs` (the others); the arrays
+    indexed by run are updated in place.
     """
-    first_use("rk4", _rk4_runs)
-    _by_blocks(_rk4_runs, _RK4_PER_RUN, (Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat,
-                                         disk, theta, par, limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk))
+    args = (Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par, limit,
+            rec_idx, rec, nrec, peak, peak_w, peak_t, chunk)
+    # a run at constant speed (mode 0, no acceleration) of a time-invariant system (one phase weight)
+    const = (par[:, 0].astype(np.int64) == 0) & (par[:, 2] == 0.0) & (harm.shape[0] == 1)
+    if const.all() or not const.any():
+        kernel = _rk4_const_runs if const.all() else _rk4_runs
+        first_use("rk4", kernel)
+        _by_blocks(kernel, _RK4_PER_RUN, args)
+        return
+    for kernel, sel in ((_rk4_const_runs, np.flatnonzero(const)), (_rk4_runs, np.flatnonzero(~const))):
+        first_use("rk4", kernel)
+        part = tuple(a[sel] if i in _RK4_PER_RUN else a for i, a in enumerate(args))
+        _by_blocks(kernel, _RK4_PER_RUN, part)
+        for i in _RK4_PER_RUN:
+            args[i][sel] = part[i]
 
 
 def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit, rtol, atol,

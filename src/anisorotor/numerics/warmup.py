@@ -13,14 +13,15 @@ from __future__ import annotations
 from collections.abc import Callable
 
 #: each family of kernels: what it is called in the notice, and about how long it compiles on a 2-core
-#: machine that others share (s; measured with numba's start, at load 2-3: 4.6-5.5, 6.2-8, 4-6)
+#: machine that others share (s; measured with numba's start, at load 2-3: 4.6-5.5; RK4 at constant speed
+#: or the other one, each about 0.43 of the 6.2-8 s of both together; 4-6)
 KERNELS: dict[str, tuple[str, float]] = {
     "floquet": ("the Floquet kernel", 5.0),
-    "rk4": ("the RK4 integrator", 8.0),
+    "rk4": ("the RK4 integrator", 4.0),
     "dopri5": ("the Dopri5 integrator", 5.0),
 }
 
-_seen: set[str] = set()
+_seen: set[tuple] = set()
 _notice: Callable[[str], None] | None = None
 
 
@@ -45,10 +46,13 @@ def is_cached(dispatcher) -> bool:
 
 
 def first_use(family: str, *dispatchers) -> None:
-    """At the first call of a kernel family in this process: the notice, if any of ``dispatchers`` must compile."""
-    if family in _seen:
+    """At the first call of these ``dispatchers`` of a kernel family in this process: the notice, if any of them
+    must compile.
+    """
+    key = (family, *(id(d) for d in dispatchers))
+    if key in _seen:
         return
-    _seen.add(family)
+    _seen.add(key)
     if _notice is not None and not all(is_cached(d) for d in dispatchers):
         label, seconds = KERNELS[family]
         _notice(f"compiling {label}, once after install: ~{seconds:.0f} s")
