@@ -142,8 +142,9 @@ def test_first_use_notice_once_and_only_when_compiling(monkeypatch):
     warmup.set_notice(lines.append)
     warmup.first_use("rk4", _Dispatcher({"sig": "cached"}))
     assert lines == []  # in the cache: nothing to say
-    warmup.first_use("floquet", _Dispatcher({}))
-    warmup.first_use("floquet", _Dispatcher({}))
+    kernel = _Dispatcher({})
+    warmup.first_use("floquet", kernel)
+    warmup.first_use("floquet", kernel)
     assert len(lines) == 1 and lines[0].startswith("compiling the Floquet kernel, once after install: ~")
     warmup.set_notice(None)
 
@@ -173,3 +174,35 @@ def test_version_read_from_the_dist_info_beside_the_package(tmp_path):
     assert _version._from_dist_info(str(tmp_path)) == "1.2.3"
     (tmp_path / "anisorotor-0.9.dist-info").mkdir()  # two installs' leftovers: not guessed
     assert _version._from_dist_info(str(tmp_path)) is None
+
+
+def test_rk4_mixed_batch_runs_each_as_alone(monkeypatch):
+    """A batch with runs at constant speed and others (two kernels, the batch in two parts): each run's
+    state, records and peaks are those of the run alone, bit for bit.
+    """
+    import copy
+
+    from anisorotor.cases.files import load_case
+    from anisorotor.numerics import time_kernels as K
+    from anisorotor.timedomain.simulate import simulate_keywords
+
+    seen, real = [], K.rk4_chunk
+
+    def spy(*args):
+        if not seen:
+            seen.append(copy.deepcopy(args))
+        return real(*args)
+
+    monkeypatch.setattr(K, "rk4_chunk", spy)
+    simulate_keywords(load_case("model3"), speed=np.array([80.0, 100.0]), duration=2e-3)
+    args = list(seen[0])
+    args[14] = args[14].copy()
+    args[14][1, 2] = 50.0  # run 1 accelerates: the kernel of the other runs
+    mixed = copy.deepcopy(args)
+    real(*mixed)
+    for b in (0, 1):
+        alone = [a[b:b + 1].copy() if i in K._RK4_PER_RUN else a for i, a in enumerate(copy.deepcopy(args))]
+        real(*alone)
+        for i in K._RK4_PER_RUN:
+            assert np.array_equal(mixed[i][b:b + 1], alone[i], equal_nan=True), (b, i)
+    assert not np.array_equal(mixed[0][0], mixed[0][1])  # the two runs differ
