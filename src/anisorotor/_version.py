@@ -1,7 +1,7 @@
 """The package version: one source, pyproject.toml, through the installed metadata.
 
 A regular install has its ``anisorotor-X.dist-info`` beside the package in site-packages; its ``METADATA`` is
-read directly (importing :mod:`importlib.metadata` takes 0.1-0.2 s, most of ``anisorotor --version``).
+read directly, without importing :mod:`importlib.metadata` (most of the time ``anisorotor --version`` took).
 Anywhere else (an editable install, a source tree) :func:`importlib.metadata.version` answers.
 """
 

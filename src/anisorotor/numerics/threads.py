@@ -2,9 +2,9 @@
 
 The kernels of :mod:`~anisorotor.numerics.floquet_kernels` and :mod:`~anisorotor.numerics.time_kernels` are
 compiled serial (``nogil``) and given a contiguous block of the batch (views along its first axis) in each
-thread, rather than compiled ``parallel`` with ``prange``: the parallel transform compiled three to four
-times slower, which every user met at the first analysis after installing.  The number of blocks follows
-numba's thread count (:func:`numba.get_num_threads`, so that ``numba.set_num_threads`` still applies).
+thread, in place of numba's ``parallel=True`` and ``prange``, whose transform makes the first compile after
+an install much longer.  The number of blocks follows numba's thread count (:func:`numba.get_num_threads`,
+so that ``numba.set_num_threads`` still applies).
 """
 
 from __future__ import annotations

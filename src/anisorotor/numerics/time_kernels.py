@@ -190,9 +190,9 @@ def _record(rec, nrec, rec_idx, y, t, b):
 def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
               limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk):
     """The runs of one block that are not at constant speed or have a periodic system, one after the other:
-    :func:`rk4_chunk`'s compiled part (serial and nogil, for the threads of :mod:`~anisorotor.numerics.threads`:
-    parallel=True compiled 3.7 times slower, measured).
+    :func:`rk4_chunk`'s compiled part (serial and nogil, for the threads of :mod:`~anisorotor.numerics.threads`).
     """
+    # serial, not parallel=True: the parallel transform compiled 3.7 times slower (30 s against 8.2 s, measured)
     B = Y.shape[0]
     N = Y.shape[1]
     nd = disk.shape[0]
@@ -249,9 +249,9 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
 def _rk4_const_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
                     limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk):
     """The runs of one block at constant speed of a time-invariant system (:func:`_rhs_const`), one after the
-    other: apart from :func:`_rk4_runs`, so that a first constant-speed run compiles only this, less than half
-    the time of both (measured).
+    other: apart from :func:`_rk4_runs`, so that a constant-speed run compiles only this kernel.
     """
+    # alone, 0.43 of the compile time of one kernel with both paths (16.3 s against 37.6 s, measured)
     B = Y.shape[0]
     N = Y.shape[1]
     for b in range(B):
