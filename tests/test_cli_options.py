@@ -247,6 +247,8 @@ ROWS = {
     ("response", "--kind"): (RESP + ["--plot", PLOT], RESP + ["--plot", PLOT, "--kind", "polar"], "differs"),
     ("response", "--node"): (RESP_S + ["--plot", PLOT], RESP_S + ["--plot", PLOT, "--node", "2"], "differs"),
     ("response", "--quiet"): (_with(RESP_S, drop=["--json"]), _with(RESP_S, "--quiet", drop=["--json"]), "quiet"),
+    # that it compiles only the one named: tests/test_startup.py
+    ("warm-up", "--only"): (["warm-up", "--only", "dopri5"], ["warm-up", "--only", "floquet"], "differs"),
 }
 #: options checked elsewhere: reproduce's (test_reproduce_options below) and the positional case
 ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick"),

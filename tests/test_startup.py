@@ -152,7 +152,7 @@ def test_first_use_notice_once_and_only_when_compiling(monkeypatch):
 def test_warm_up_names_each_kernel(capsys):
     assert cli.main(["warm-up", "--only", "floquet"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[0].startswith("the Floquet kernel: ") and out[-1].startswith("ready in ")
+    assert len(out) == 2 and out[0].startswith("the Floquet kernel: ") and out[1].startswith("ready in ")
     assert floquet_kernels._monodromy_nb.signatures
 
 
