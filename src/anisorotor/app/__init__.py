@@ -50,7 +50,7 @@ def addresses(host: str) -> list[str]:
         return [f"[{host}]" if ":" in host else host]
     name = socket.gethostname()
     try:
-        found = {info[4][0] for info in socket.getaddrinfo(name, None, proto=socket.IPPROTO_TCP)}
+        found = {str(info[4][0]) for info in socket.getaddrinfo(name, None, proto=socket.IPPROTO_TCP)}
     except OSError:  # the name does not resolve: the name alone
         found = set()
     ips = sorted(a for a in found if not (a.startswith("127.") or a == "::1" or a.startswith("fe80")))

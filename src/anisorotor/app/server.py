@@ -180,7 +180,8 @@ class App:
             raise Refused(f"download: no {part}.{fmt} in this job ({', '.join(job.results) or 'no results'}; "
                           f"formats {', '.join(MEDIA)})", 404)
         # a figure drawn on the page's axes: the view says which keywords of the result's plot() it takes
-        data = await run_in_threadpool(result_bytes, job.results[part], fmt, job.view.get("plot", {}).get(part, {}))
+        plot = (job.view or {}).get("plot", {}).get(part, {})
+        data = await run_in_threadpool(result_bytes, job.results[part], fmt, plot)
         return Response(data, media_type=MEDIA[fmt], headers={
             "content-disposition": f'attachment; filename="{job.analysis}-{part}.{fmt}"'})
 
