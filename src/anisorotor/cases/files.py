@@ -17,6 +17,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, model_validator
 
 from anisorotor.model.damping import Damping
@@ -33,6 +34,8 @@ __all__ = ["CaseError", "load_case", "load_raw", "save_case", "list_cases", "cas
 
 
 MAX_DIVISIONS = 1000
+#: the largest magnitude of any number in a case file (SI units)
+MAX_MAGNITUDE = 1e30
 
 
 class CaseError(ValueError):
@@ -41,14 +44,22 @@ class CaseError(ValueError):
 
 # ----------------------------------------------------------------- the schema
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=False, allow_inf_nan=True)
+    # strict: a bool or a string where a number is due is an error, not 1.0 or a parsed number (an integer is
+    # taken where a float is due; a float is not taken where an integer is due)
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=True)
 
-    @model_validator(mode="after")
-    def _finite(self):
-        for name, value in self:
-            if isinstance(value, float) and not math.isfinite(value):
-                raise ValueError(f"{name}: must be a finite number, got {value}")
-        return self
+    @field_validator("*", mode="after")
+    @classmethod
+    def _finite(cls, value):
+        """Every number, and every number of a list, finite and within :data:`MAX_MAGNITUDE`: checked before
+        the models' own checks, so that no check computes with an infinity or overflows."""
+        for v in value if isinstance(value, list) else [value]:
+            if isinstance(v, float) and not math.isfinite(v):
+                raise ValueError(f"must be a finite number, got {v}")
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and abs(v) > MAX_MAGNITUDE:
+                raise ValueError("must be at most 1e30 in magnitude (SI units: no rotor comes near it, and beyond "
+                                 f"it the arithmetic overflows), got {v:.6g}")
+        return value
 
 
 class MaterialSpec(_Strict):
@@ -616,12 +627,30 @@ def build_rotor(spec: CaseSpec, label: str = "case") -> Rotor:
         except ValueError as exc:  # Crack names the key: "depth: ..."
             raise CaseError(f"{label}: cracks.{k}.{exc}") from None
     try:
-        return Rotor(cracks=cracks, elements=elements, disks=[d.build() for d in spec.disks],
-                     bearings=[b.build() for b in spec.bearings], damping=damping, gravity=spec.gravity,
-                     name=spec.name, point_masses=[PointMass(p.node, p.mass) for p in spec.point_masses],
-                     model=spec.model.model_dump() | {"divisions": [e.divisions for e in spec.elements]})
+        rotor = Rotor(cracks=cracks, elements=elements, disks=[d.build() for d in spec.disks],
+                      bearings=[b.build() for b in spec.bearings], damping=damping, gravity=spec.gravity,
+                      name=spec.name, point_masses=[PointMass(p.node, p.mass) for p in spec.point_masses],
+                      model=spec.model.model_dump() | {"divisions": [e.divisions for e in spec.elements]})
     except RotorError as exc:
         raise CaseError(f"{label}: {exc}") from None
+    _check_arithmetic(rotor, spec, label)
+    return rotor
+
+
+def _check_arithmetic(rotor: Rotor, spec: CaseSpec, label: str) -> None:
+    """Refuse a case whose numbers, each within :data:`MAX_MAGNITUDE`, still combine to an element stiffness
+    out of floating-point range (a length of 1e-300 m: 1/L^3 overflows), naming the element."""
+    taper = spec.model.taper
+    for k, e in enumerate(rotor.elements):
+        try:
+            with np.errstate(all="ignore"):
+                ok = bool(np.all(np.isfinite(e.stiffness(taper))))
+        except (OverflowError, ZeroDivisionError):
+            ok = False
+        if not ok:
+            raise CaseError(f"{label}: elements.{k}.length: the element's stiffness is out of floating-point range "
+                            f"(length {e.length:.3g} m, section {spec.elements[k].section!r}): a length or a "
+                            "section far outside any rotor's")
 
 
 def load_case(case, overrides=()) -> Rotor:

@@ -155,7 +155,9 @@ def cmd_simulate(args):
         for node, a, w in zip(res.disk_nodes, summary["peak_amplitude"], summary["peak_speed"]):
             print(f"  disk at node {node}: peak radial amplitude {a:.4g} m at {w:.5g} rad/s")
         if summary["diverged"]:
-            print(f"  diverged: passed {res.limit:g} m at {summary['diverged_at_speed']:.5g} rad/s")
+            why = f"passed {res.limit:g} m" if summary["status"] == "diverged" else \
+                "the state left the floating-point range"
+            print(f"  diverged: {why} at {summary['diverged_at_speed']:.5g} rad/s")
         if res.steps is not None:
             print(f"  newmark: {summary['steps']} steps; the disk histories change by {summary['step_estimate']:.2e} "
                   "(relative) from half as many")

@@ -408,9 +408,10 @@ class SimulationResult:
     time : ndarray (R, S)   seconds (NaN past the end of a run)
     zeta, eta : ndarray (R, S, disks)   rotating-frame disk displacements, m
     angle, speed : ndarray (R, S)   phi (rad) and Omega (rad/s)
-    status : list of str   "completed", "diverged", "reached stop speed", ...
+    status : list of str   "completed", "diverged", "reached stop speed", "non-finite", ...
     peak_amplitude, peak_speed, peak_time : ndarray (R, disks)
-        largest radial amplitude sqrt(y^2 + z^2) over every step, and when.
+        largest radial amplitude sqrt(y^2 + z^2) over every step, and when; infinite for a run whose state
+        left the floating-point range ("non-finite", which counts as diverged).
     end_time, end_speed : ndarray (R,)   where each run stopped
     basis : int   coordinates of the reduced equations integrated (0: the equations as they are)
     reduction_estimate : ndarray (R,) or None
@@ -446,6 +447,12 @@ class SimulationResult:
     steps: np.ndarray | None = None  # (R,): newmark runs' steps
     step_estimate: np.ndarray | None = None  # (R,): their change from the run with half as many steps
 
+    def __post_init__(self):
+        # a state that overflowed has no finite peak: inf, not the 0 it was never raised from
+        for run, s in enumerate(self.status):
+            if s == "non-finite":
+                self.peak_amplitude[run] = np.inf
+
     @property
     def z(self):
         """Fixed-frame z (Eq. 2.4): zeta cos phi - eta sin phi."""
@@ -464,7 +471,8 @@ class SimulationResult:
 
     @property
     def diverged(self) -> np.ndarray:
-        return np.array([s == "diverged" for s in self.status])
+        """Each run stopped as diverged: past its limit, or its state out of floating-point range."""
+        return np.array([s in ("diverged", "non-finite") for s in self.status])
 
     @property
     def n_runs(self) -> int:
