@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -52,7 +53,8 @@ class _Strict(BaseModel):
     @classmethod
     def _finite(cls, value):
         """Every number, and every number of a list, finite and within :data:`MAX_MAGNITUDE`: checked before
-        the models' own checks, so that no check computes with an infinity or overflows."""
+        the models' own checks, so that no check computes with an infinity or overflows.
+        """
         for v in value if isinstance(value, list) else [value]:
             if isinstance(v, float) and not math.isfinite(v):
                 raise ValueError(f"must be a finite number, got {v}")
@@ -438,9 +440,27 @@ class CaseSpec(_Strict):
 
 
 # --------------------------------------------------------------------- errors
+#: pydantic's name of a union member in an error's location ("stiffness_z.float"): not a key of the case
+_MEMBER = re.compile(r"^(float|int|str|bool|list\[.*\]|dict\[.*\]|function-.*)$")
+
+
+def _rank(e) -> int:
+    """Which of pydantic's errors to report: an unknown key first (a misspelt key is also reported missing
+    under its right name; the misspelling is what the user wrote), then the error of the union member that
+    matches the input's kind (a list's bad item, not "a list is not a number").
+    """
+    if e["type"] == "extra_forbidden":
+        return 0
+    member = next((p for p in e["loc"] if isinstance(p, str) and _MEMBER.match(p)), None)
+    if member is not None and ((not member.startswith("list") and isinstance(e.get("input"), list))
+                               or (member.startswith("list") and e["type"] == "list_type")):
+        return 2
+    return 1
+
+
 def _format_validation(err: ValidationError, raw: dict) -> str:
-    e = err.errors()[0]
-    loc = [str(p) for p in e["loc"]]
+    e = min(err.errors(), key=_rank)  # min keeps the first of equal rank
+    loc = [str(p) for p in e["loc"] if not (isinstance(p, str) and _MEMBER.match(p))]
     msg = e["msg"]
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, "):]
@@ -502,7 +522,11 @@ def resolve_case(case) -> tuple[str, str]:
             raise CaseError(f"{case}: no such file")
         if p.is_dir():
             raise CaseError(f"{case}: is a directory, not a case file")
-        return str(p), p.read_text()
+        try:
+            return str(p), p.read_text(encoding="utf-8")
+        except UnicodeDecodeError as exc:
+            raise CaseError(f"{case}: not a text file (a case file is TOML, UTF-8 text; byte {exc.start} is "
+                            f"{exc.object[exc.start:exc.start + 1]!r})") from None
     return str(case), builtin_text(str(case), "no such file or built-in case")
 
 
@@ -544,11 +568,18 @@ def _parse_value(text: str):
         return text
 
 
-def apply_override(raw: dict, assignment: str) -> dict:
+#: the tables of named tables: a dotted key through one of them names an entry that must exist
+_NAMED = {"sections": "section", "materials": "material"}
+
+
+def apply_override(raw: dict, assignment: str, option: str = "--set") -> dict:
     """Apply ``KEY=VALUE`` (dotted path, list indices as numbers) to a copy of ``raw``.
 
     The copy is new along ``KEY``'s path (every table and list on it), and shares the rest with
-    ``raw``: neither is changed by the other, as long as neither is changed in place.
+    ``raw``: neither is changed by the other, as long as neither is changed in place.  A missing table
+    on the path is made (``damping.internal_ratio`` in a case without ``[damping]``), except an entry of
+    ``sections`` or ``materials``: a key through a section the case does not have is refused, naming it.
+    Errors name ``option`` (``--set``, or ``--vary`` for the key of a chart).
 
     Examples
     --------
@@ -558,7 +589,7 @@ def apply_override(raw: dict, assignment: str) -> dict:
     key, sep, value = assignment.partition("=")
     key = key.strip()
     if not sep or not key or any(not part for part in key.split(".")):
-        raise CaseError(f"--set: expected KEY=VALUE with a dotted KEY, got {assignment!r}")
+        raise CaseError(f"{option}: expected KEY=VALUE with a dotted KEY, got {assignment!r}")
     out = _fresh(raw)
     parts = key.split(".")
     node = out
@@ -567,26 +598,32 @@ def apply_override(raw: dict, assignment: str) -> dict:
         where = ".".join(parts[: depth + 1])
         if isinstance(node, list):
             if not part.isdigit():
-                raise CaseError(f"--set {key}: {'.'.join(parts[:depth]) or key} is a list; "
+                raise CaseError(f"{option} {key}: {'.'.join(parts[:depth]) or key} is a list; "
                                 f"expected an index, got {part!r}")
             idx = int(part)
             if idx >= len(node):
-                raise CaseError(f"--set {key}: no item {idx} in {'.'.join(parts[:depth])} (it has {len(node)})")
+                raise CaseError(f"{option} {key}: no item {idx} in {'.'.join(parts[:depth])} (it has {len(node)})")
             if last:
                 node[idx] = _parse_value(value)
             else:
                 node[idx] = _fresh(node[idx])
                 node = node[idx]
         elif isinstance(node, dict):
+            if depth == 1 and parts[0] in _NAMED and part not in node:
+                names = [str(n) for n in node]
+                hint = difflib.get_close_matches(part, names, n=1)
+                raise CaseError(f"{option} {key}: {where}: the case has no {_NAMED[parts[0]]} {part!r}"
+                                + (f" (did you mean {hint[0]!r}?)" if hint else
+                                   f" (it has: {', '.join(names) or 'none'})"))
             if last:
                 node[part] = _parse_value(value)
             else:
                 node[part] = _fresh(node[part]) if part in node else {}
                 node = node[part]
                 if not isinstance(node, (dict, list)):
-                    raise CaseError(f"--set {key}: {where} is a value, not a table")
+                    raise CaseError(f"{option} {key}: {where} is a value, not a table")
         else:
-            raise CaseError(f"--set {key}: {where} is a value, not a table")
+            raise CaseError(f"{option} {key}: {where} is a value, not a table")
     return out
 
 
@@ -639,7 +676,8 @@ def build_rotor(spec: CaseSpec, label: str = "case") -> Rotor:
 
 def _check_arithmetic(rotor: Rotor, spec: CaseSpec, label: str) -> None:
     """Refuse a case whose numbers, each within :data:`MAX_MAGNITUDE`, still combine to an element stiffness
-    out of floating-point range (a length of 1e-300 m: 1/L^3 overflows), naming the element."""
+    out of floating-point range (a length of 1e-300 m: 1/L^3 overflows), naming the element.
+    """
     taper = spec.model.taper
     for k, e in enumerate(rotor.elements):
         try:
@@ -668,20 +706,24 @@ def load_case(case, overrides=()) -> Rotor:
     return build_rotor(validate(raw, label), label)
 
 
-def case_builder(case, key: str, overrides=()):
-    """A function ``value -> Rotor`` that sets ``key`` of a case: for stability charts."""
+def case_builder(case, key: str, overrides=(), option: str = "--vary"):
+    """A function ``value -> Rotor`` that sets ``key`` of a case: for stability charts (a wrong key is
+    refused naming ``option``).
+    """
     label, raw = load_raw(case)
     for o in overrides:
         raw = apply_override(raw, o)
-    return raw_builder(raw, key, label)
+    return raw_builder(raw, key, label, option)
 
 
-def raw_builder(raw: dict, key: str, label: str = "case"):
-    """A function ``value -> Rotor`` that sets ``key`` of the raw case dictionary ``raw`` (validated first)."""
+def raw_builder(raw: dict, key: str, label: str = "case", option: str = "--vary"):
+    """A function ``value -> Rotor`` that sets ``key`` of the raw case dictionary ``raw`` (validated first);
+    a key that does not lead to a value is refused naming ``option``.
+    """
     validate(raw, label)
 
     def build(value):
-        return build_rotor(validate(apply_override(raw, f"{key}={float(value)!r}"), label), label)
+        return build_rotor(validate(apply_override(raw, f"{key}={float(value)!r}", option), label), label)
 
     return build
 

@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 __all__ = ["RequestError", "finite_speed", "positive", "count", "write_dataset", "parse_vary", "check_chart_size",
-           "plain", "MAX_CHART_POINTS"]
+           "plain", "MAX_CHART_POINTS", "check_table_range"]
 
 #: the most (parameter value, speed) points of one stability chart: 1e7 eigenvalue problems already take
 #: hours; a typo (an extra zero or two) must be refused, not run
@@ -84,6 +84,29 @@ def check_chart_size(n_values: int, n_speeds: int, name: str) -> None:
     if n_values * n_speeds > MAX_CHART_POINTS:
         raise RequestError(f"{name}: {n_values} values x {n_speeds} speeds = {n_values * n_speeds:.3g} points, "
                            f"more than {MAX_CHART_POINTS:.0e}; use fewer values or speeds")
+
+
+def check_table_range(rotor, lo: float, hi: float, name: str) -> None:
+    """Refuse speeds from ``lo`` to ``hi`` (rad/s) that leave a bearing's coefficient table: the tables are
+    interpolated inside and never extrapolated, so such a request would fail at its first speed outside,
+    perhaps after hours of work.
+
+    Examples
+    --------
+    >>> from anisorotor.cases.files import load_case
+    >>> try:
+    ...     check_table_range(load_case("journal-generator"), 100.0, 600.0, "--to")
+    ... except RequestError as exc:
+    ...     print(str(exc)[:74])
+    --to: 600 rad/s is outside the coefficient table of the bearing at node 0
+    """
+    for b in getattr(rotor, "bearings", ()):
+        if getattr(b, "is_speed_dependent", False):
+            a, z = b.table.range
+            for w in (lo, hi):
+                if not a <= w <= z:
+                    raise RequestError(f"{name}: {w:g} rad/s is outside the coefficient table of the bearing at node "
+                                       f"{b.node} ({a:g} to {z:g} rad/s); the coefficients are not extrapolated")
 
 
 def write_dataset(ds, path) -> None:

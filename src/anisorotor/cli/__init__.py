@@ -44,8 +44,31 @@ QUIET = argparse.ArgumentParser(add_help=False)
 QUIET.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+class _Once(argparse._StoreAction):
+    """An option that takes one value: given twice, it is refused (argparse keeps the last one silently)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = getattr(parser, "_given", None)
+        if given is not None:
+            if self.dest in given:
+                parser.error(f"{option_string}: given twice ({given[self.dest]!r} and {values!r}); give it once")
+            given[self.dest] = values
+        super().__call__(parser, namespace, values, option_string)
+
+
 class OneLineParser(argparse.ArgumentParser):
-    """argparse with usage errors as one line (and exit status 2), like every other error here."""
+    """argparse with usage errors as one line (and exit status 2), like every other error here, and an option
+    of one value refused when it is given twice.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.register("action", "store", _Once)
+        self.register("action", None, _Once)
+
+    def parse_known_args(self, args=None, namespace=None):
+        self._given: dict = {}
+        return super().parse_known_args(args, namespace)
 
     def error(self, message):
         self.exit(2, f"anisorotor: error: {self.prog.removeprefix('anisorotor ')}: {message} "

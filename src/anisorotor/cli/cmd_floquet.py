@@ -5,7 +5,8 @@ from __future__ import annotations
 import math
 
 from anisorotor.cli import UsageError
-from anisorotor.cli.common import check_out_path, check_plot_path, print_json, rotor_from_args, write_outputs
+from anisorotor.cli.common import (check_out_path, check_plot_path, check_table_range, print_json, rotor_from_args,
+                                   write_outputs)
 from anisorotor.analysis.floquet import floquet
 
 #: multipliers printed (the largest); all of them where there are at most twice as many
@@ -42,6 +43,7 @@ def cmd_floquet(args):
     check_plot_path(args.plot)
     check_out_path(args.out)
     rotor = rotor_from_args(args)
+    check_table_range(rotor, args.speed, args.speed, "--speed")
     res = floquet(rotor, args.speed, frame=args.frame, steps=args.steps, accuracy=args.accuracy, tol=args.tol,
                   reduce=args.reduce)
     write_outputs(res, args)

@@ -15,6 +15,9 @@ from anisorotor.cli.common import (check_out_path, check_plot_path, count, finit
 from anisorotor.analysis.modal import campbell, modal
 from anisorotor.cases.files import case_builder, resolve_case
 from anisorotor.model.elements import FlexibleBearing
+from anisorotor.equations import equations
+from anisorotor.cli.common import check_overrides, check_table_range
+from anisorotor.cases.files import CaseError
 
 
 def register(sub, common):
@@ -180,12 +183,23 @@ def _few_modes_args(args) -> dict:
     return {"modes": args.modes, "near": near, "solver": args.solver}
 
 
+def _check_modes(args, rotor) -> None:
+    """``--modes K`` of a rotor with fewer than K modes would give them all: refused."""
+    if args.modes is not None:
+        have = equations(rotor).n  # coordinates: at most this many eigenvalue pairs
+        if args.modes > have:
+            raise UsageError(f"--modes: the rotor has {have} modes (eigenvalue pairs), asked for {args.modes}; "
+                             f"give at most {have}, or leave --modes out for all of them")
+
+
 def cmd_modal(args):
     finite_speed(args.speed, "--speed")
     check_out_path(args.out)
     check_plot_path(args.plot)
     few = _few_modes_args(args)
     rotor = rotor_from_args(args)
+    _check_modes(args, rotor)
+    check_table_range(rotor, args.speed, args.speed, "--speed")
     res = modal(rotor, args.speed, frame=args.frame, **few)
     if args.out:
         write_dataset(res.to_xarray(), args.out)
@@ -215,6 +229,7 @@ def cmd_stability(args):
     if args.grid is not None:
         count(args.grid, "--grid", 3, 1_000_000)
     rotor = rotor_from_args(args)
+    check_table_range(rotor, lo, hi, "--from/--to")
     method = _method(args, [rotor], grid=args.grid)
     progress = Progress(method.name, args.quiet) if method.name != "eigen" else None
     res = stability(rotor, lo, hi, method, frame=args.frame, progress=progress)
@@ -273,6 +288,8 @@ def cmd_campbell(args):
     count(args.steps, "--steps", 2, 100_000)
     few = _few_modes_args(args)
     rotor = rotor_from_args(args)
+    _check_modes(args, rotor)
+    check_table_range(rotor, lo, hi, "--from/--to")
     # refuses a rotor periodic in both frames
     res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame, **few)
     write_outputs(res, args)
@@ -290,8 +307,14 @@ def cmd_chart(args):
     count(args.steps, "--steps", 2, 100_000)
     count(values.size, "--vary N", 1, 100_000)
     check_chart_size(values.size, args.steps, "--vary N x --steps")
+    check_overrides(args, {key})
     build = case_builder(args.case, key, args.overrides)
-    build(values[0])  # validates the key with the first value: one clear line if it is wrong
+    try:
+        build(values[0])  # validates the key with the first value: one clear line if it is wrong
+    except CaseError as exc:
+        raise UsageError(str(exc) if str(exc).startswith("--vary") else f"--vary {key}: {exc}") from None
+    if not args.normalized:
+        check_table_range(build(values[0]), lo, hi, "--from/--to")
     speeds = np.linspace(lo, hi, args.steps)
     method = _method(args, (build(v) for v in values) if args.method == "auto" else ())
     res = chart(build, key, values, speeds, method, normalized=args.normalized,

@@ -27,12 +27,19 @@ def cmd_serve(args):
         import uvicorn  # noqa: F401
     except ImportError:
         raise UsageError("serve: needs the 'app' extra: pip install 'anisorotor[app]'") from None
+    import errno
     import socket
 
     try:  # a port in use or not allowed: one line now, not a server log later
         with socket.socket(socket.AF_INET6 if ":" in args.host else socket.AF_INET) as probe:
             probe.bind((args.host, args.port))
+    except (socket.gaierror, UnicodeError) as exc:  # the address, not the port
+        raise UsageError(f"--host: {args.host!r} is not an address of this computer "
+                         f"({getattr(exc, 'strerror', None) or exc})") from None
     except OSError as exc:
+        if exc.errno == errno.EADDRNOTAVAIL:
+            raise UsageError(f"--host: {args.host} is not an address of this computer "
+                             f"({exc.strerror or exc})") from None
         raise UsageError(f"--port: cannot listen on {args.host}:{args.port} ({exc.strerror or exc})") from None
     app.serve(args.host, args.port, open_browser=not args.no_browser, token=args.token)
     return 0

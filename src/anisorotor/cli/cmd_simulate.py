@@ -9,8 +9,8 @@ import numpy as np
 
 from anisorotor.cases.requests import positive as _positive
 from anisorotor.cli import QUIET, UsageError
-from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args,
-                                   save_figure, write_dataset)
+from anisorotor.cli.common import (check_out_path, check_plot_path, check_table_range, count, finite_speed, print_json,
+                                   rotor_from_args, save_figure, write_dataset)
 from anisorotor.numerics.progress import Progress
 from anisorotor.plotting.time_domain import plot_orbit
 from anisorotor.timedomain.simulate import simulate
@@ -29,7 +29,8 @@ def register(sub, common):
     g.add_argument("--speed", type=float, help="constant speed, rad/s")
     g.add_argument("--accelerate", type=float, metavar="ALPHA", help="constant angular acceleration, rad/s^2")
     g.add_argument("--torque", type=float, metavar="T", help="constant driving torque T_a, N m (speed is a state)")
-    p.add_argument("--from", dest="lo", type=float, default=0.0, help="start speed, rad/s (default 0)")
+    p.add_argument("--from", dest="lo", type=float, default=None,
+                   help="start speed, rad/s, with --accelerate or --torque (default 0)")
     p.add_argument("--to", dest="hi", type=float, help="stop speed, rad/s (required with --accelerate "
                    "unless --duration is given; optional with --torque)")
     p.add_argument("--duration", type=float, help="seconds (required for --speed and --torque)")
@@ -107,7 +108,7 @@ def cmd_simulate(args):
         if args.method != "dopri5":
             raise UsageError("--rtol: only with --method dopri5 (RK4 takes a fixed step, --dt)")
         _positive(args.rtol, "--rtol")
-    lo = finite_speed(args.lo, "--from")
+    lo = finite_speed(args.lo if args.lo is not None else 0.0, "--from")
     if args.accuracy is not None:
         _positive(args.accuracy, "--accuracy")
         if args.reduce is False and args.method != "newmark":
@@ -121,6 +122,8 @@ def cmd_simulate(args):
             raise UsageError("--duration: needed with --speed")
         if args.hi is not None:
             raise UsageError("--to: only with --accelerate or --torque")
+        if args.lo is not None:
+            raise UsageError("--from: only with --accelerate or --torque (--speed is the one speed of the run)")
         kw.update(speed=args.speed, duration=args.duration)
     elif args.accelerate is not None:
         if not math.isfinite(args.accelerate) or args.accelerate == 0:
@@ -141,6 +144,10 @@ def cmd_simulate(args):
             finite_speed(args.hi, "--to")
         kw.update(torque=args.torque, start_speed=lo, stop_speed=args.hi, duration=args.duration)
     rotor = rotor_from_args(args)
+    if args.speed is not None:
+        check_table_range(rotor, args.speed, args.speed, "--speed")
+    elif args.hi is not None:
+        check_table_range(rotor, min(lo, args.hi), max(lo, args.hi), "--from/--to")
     res = simulate(rotor, **kw)
     if args.out:
         write_dataset(res.to_xarray(), args.out)
@@ -187,6 +194,7 @@ def cmd_spectral_map(args):
     count(args.revolutions, "--revolutions", 8, 100_000)
     speeds = _speeds(args)
     rotor = rotor_from_args(args)
+    check_table_range(rotor, speeds[0], speeds[-1], "--from/--to")
     d = _disk(args, len(rotor.disks))
     smap = spectral_map(rotor, speeds, revolutions=args.revolutions, progress=_progress(args, "spectral map"))
     if args.out:
@@ -218,7 +226,10 @@ def cmd_spectrogram(args):
         raise UsageError(f"--accelerate: a run at {args.accelerate} rad/s^2 from {lo} never reaches {hi}")
     if args.window is not None:
         _positive(args.window, "--window")
+    if args.fmax is not None:
+        _positive(args.fmax, "--fmax")
     rotor = rotor_from_args(args)
+    check_table_range(rotor, min(lo, hi), max(lo, hi), "--from/--to")
     d = _disk(args, len(rotor.disks))
     res = simulate(rotor, accel=args.accelerate, start_speed=lo, stop_speed=hi, limit=args.limit,
                    progress=_progress(args, "run-up"))
@@ -240,6 +251,7 @@ def cmd_orbit(args):
     _positive(args.revolutions, "--revolutions")
     _positive(args.show, "--show")
     rotor = rotor_from_args(args)
+    check_table_range(rotor, w, w, "--speed")
     res = simulate(rotor, speed=w, duration=args.revolutions * 2 * np.pi / w, limit=args.limit,
                    progress=_progress(args, "orbit"))
     if args.out:

@@ -9,7 +9,9 @@ import time
 import numpy as np
 
 from anisorotor.cli import QUIET, UsageError
-from anisorotor.cli.common import check_plot_path, check_writable, count, print_json, save_figure, speed_range
+from anisorotor.cli.common import (check_overrides, check_plot_path, check_writable, count, print_json, save_figure,
+                                   speed_range)
+from anisorotor.cases.files import CaseError, case_builder
 from anisorotor.numerics.progress import Progress
 from anisorotor.sweeps import chart, local_client, monte_carlo, open_sweep, parse_distribution, parse_grid, run_sweep
 
@@ -31,7 +33,8 @@ def register(sub, common):
     p.add_argument("--sample", action="append", default=[], metavar="KEY=DIST",
                    help="a sampled key: normal:MEAN:SD, uniform:A:B or lognormal:MU:SIGMA (repeatable)")
     p.add_argument("--samples", type=int, default=0, help="draws of the --sample keys (the dimension 'sample')")
-    p.add_argument("--seed", type=int, default=0, help="draw s comes from numpy default_rng([SEED, s])")
+    p.add_argument("--seed", type=int, default=None,
+                   help="with --sample: draw s comes from numpy default_rng([SEED, s]) (default 0)")
     p.add_argument("--from", dest="lo", type=float, required=True,
                    help="speed (rad/s, or Omega/omega_1 with --normalized)")
     p.add_argument("--to", dest="hi", type=float, required=True)
@@ -44,7 +47,8 @@ def register(sub, common):
     p.add_argument("--workers", type=int, default=None,
                    help="a LocalCluster of K worker processes (default: one per core unless --scheduler)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on an existing Dask cluster")
-    p.add_argument("--connect-timeout", type=float, default=10.0, help="seconds to wait for --scheduler")
+    p.add_argument("--connect-timeout", type=float, default=None,
+                   help="with --scheduler: seconds to wait for it (default 10)")
     p.add_argument("--in-process", action="store_true", help="no Dask cluster: run the chunks in this process")
     p.add_argument("--chunk", type=int, default=None,
                    help="at most P parameter points per chunk (default: at most 100, at least 16 chunks; "
@@ -62,16 +66,41 @@ def _parse(args):
     for text in args.vary:
         key, values = parse_grid(text)  # a ValueError "--vary: ..." on bad input
         count(values.size, "--vary N", 1, 1_000_000)
+        if key in vary:  # a dictionary would keep the last one silently
+            raise UsageError(f"--vary {key}: given twice; give each key once")
         vary[key] = values
     for text in args.sample:
         key, sep, dist = text.partition("=")
         if not sep or not key.strip():
             raise UsageError(f"--sample: expected KEY=DIST, got {text!r}")
+        key = key.strip()
+        if key in sample or key in vary:
+            raise UsageError(f"--sample {key}: {'given twice' if key in sample else 'also given to --vary'}; "
+                             "give each key once")
         try:
-            sample[key.strip()] = parse_distribution(dist)
+            sample[key] = parse_distribution(dist)
         except ValueError as exc:
-            raise UsageError(f"--sample {key.strip()}: {exc}") from None
+            raise UsageError(f"--sample {key}: {exc}") from None
+    if sample and not args.samples:
+        raise UsageError("--samples: --sample keys are drawn --samples times; give --samples N (N >= 1)")
+    if args.samples and not sample:
+        raise UsageError("--samples: draws of the --sample keys, and none is given")
+    if args.seed is not None and not sample:
+        raise UsageError("--seed: seeds the draws of --sample keys, and none is given")
+    check_overrides(args, set(vary) | set(sample), "--vary/--sample")
+    for option, keys in (("--vary", {k: v[0] for k, v in vary.items()}),
+                         ("--sample", {k: _typical(d) for k, d in sample.items()})):
+        for key, value in keys.items():  # each key with one value: a wrong key refused now, naming its option
+            try:
+                case_builder(args.case, key, args.overrides, option)(value)
+            except CaseError as exc:
+                raise UsageError(str(exc) if str(exc).startswith(option) else f"{option} {key}: {exc}") from None
     return vary, sample
+
+
+def _typical(d) -> float:
+    """A value a distribution draws often (the one the key is checked with): the mean, the midpoint, exp(MU)."""
+    return d.a if d.kind == "normal" else 0.5 * (d.a + d.b) if d.kind == "uniform" else float(np.exp(d.a))
 
 
 def _checked(args):
@@ -80,7 +109,7 @@ def _checked(args):
     check_writable(args.store, "--store", folder=True)
     count(args.steps, "--steps", 2, 1_000_000)
     count(args.samples, "--samples", 0, 10**9)
-    if args.seed < 0:
+    if args.seed is not None and args.seed < 0:
         raise UsageError(f"--seed: must be an integer >= 0, got {args.seed}")
     if args.chunk is not None:
         count(args.chunk, "--chunk", 1, 10**7)
@@ -90,8 +119,11 @@ def _checked(args):
                             ("--in-process", args.in_process)) if v]
     if len(given) > 1:
         raise UsageError(f"{given[1]}: give one of --workers, --scheduler and --in-process")
-    if not (np.isfinite(args.connect_timeout) and args.connect_timeout > 0):
-        raise UsageError(f"--connect-timeout: must be a positive number of seconds, got {args.connect_timeout}")
+    if args.connect_timeout is not None:
+        if not args.scheduler:
+            raise UsageError("--connect-timeout: the wait for --scheduler, and none is given")
+        if not (np.isfinite(args.connect_timeout) and args.connect_timeout > 0):
+            raise UsageError(f"--connect-timeout: must be a positive number of seconds, got {args.connect_timeout}")
     return np.linspace(lo, hi, args.steps)
 
 
@@ -118,10 +150,12 @@ def cmd_sweep(args):
         where = local_client(args.workers or os.cpu_count() or 1)
     progress = Progress("sweep", args.quiet)
     with where as client:
-        info = run_sweep(args.case, vary, speeds, args.store, sample=sample, samples=args.samples, seed=args.seed,
+        info = run_sweep(args.case, vary, speeds, args.store, sample=sample, samples=args.samples,
+                         seed=args.seed or 0,
                          client=client, method=args.method, what=args.what, normalized=args.normalized,
                          chunk=args.chunk, resume=args.resume, overrides=args.overrides,
-                         progress=progress, connect_timeout=args.connect_timeout,
+                         progress=progress,
+                         connect_timeout=args.connect_timeout if args.connect_timeout is not None else 10.0,
                          on_start=lambda info: _start(args, info, progress))
     return _report(args, info)
 

@@ -7,7 +7,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from anisorotor.cases.requests import count, finite_speed, plain, write_dataset  # noqa: F401  (for the subcommands)
+from anisorotor.cases.requests import (check_table_range, count, finite_speed, plain,  # noqa: F401  (for the subcommands)
+                                       write_dataset)
 from anisorotor.cases.files import load_case
 from anisorotor.cli import UsageError
 
@@ -15,7 +16,23 @@ PLOT_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def rotor_from_args(args):
+    check_overrides(args)
     return load_case(args.case, args.overrides)
+
+
+def check_overrides(args, varied=(), option: str = "--vary") -> None:
+    """Refuse a ``--set`` key given twice (the last would win silently) or one that ``option`` also sets
+    (``--vary``, ``--sample``: its values would replace the ``--set`` one at every point).
+    """
+    seen: dict[str, str] = {}
+    for text in args.overrides:
+        key = text.partition("=")[0].strip()
+        if key in seen:
+            raise UsageError(f"--set {key}: given twice ({seen[key]!r} and {text!r}); give it once")
+        seen[key] = text
+        if key in varied:
+            raise UsageError(f"--set {key}: the key is also given to {option}, whose values replace it; give it "
+                             "to one of them")
 
 
 def speed_range(args) -> tuple[float, float]:

@@ -82,7 +82,8 @@ def build_point(plan: Plan, values: dict[str, float]):
     """The rotor of one point: the case with each key set to its value (the checks of ``load_case``)."""
     raw = plan.raw
     for key, value in values.items():
-        raw = apply_override(raw, f"{key}={float(value)!r}")
+        sampled = any(key == k for k, _ in plan.space.sample)
+        raw = apply_override(raw, f"{key}={float(value)!r}", "--sample" if sampled else "--vary")
     try:
         return build_rotor(validate(raw, plan.label), plan.label)
     except ValueError as exc:
