@@ -103,7 +103,7 @@ ROWS = {
     ("stability", "--set"): (STAB, STAB + ["--set", "sections.flat.anisotropy=0.5"], "differs"),
     ("stability", "--from"): (STAB, _set(STAB, "--from", "120"), "differs"),
     ("stability", "--to"): (STAB, _set(STAB, "--to", "120"), "differs"),
-    ("stability", "--method"): (STAB, STAB + ["--method", "floquet", "--from", "100", "--grid", "11"], "differs"),
+    ("stability", "--method"): (STAB, _set(STAB, "--from", "100") + ["--method", "floquet", "--grid", "11"], "differs"),
     ("stability", "--grid"): (_with(STAB_F, drop=["--grid"]), STAB_F, "differs"),
     ("stability", "--frame"): (STAB, STAB + ["--frame", "fixed"], "refused"),
     ("stability", "--resolution"): (STAB_F, STAB_F + ["--resolution", "0.1"], "differs"),
@@ -250,6 +250,9 @@ ROWS = {
 }
 #: options checked elsewhere: reproduce's (test_reproduce_options below) and the positional case
 ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick"),
+             # --force lifts the bound on the estimated time: tests/test_cli_edges.py, every command that has it
+             *((c, "--force") for c in ("stability", "chart", "simulate", "spectral-map", "spectrogram", "orbit",
+                                        "response", "sweep", "reproduce")),
              # serve runs until stopped: test_serve_options below (and tests/test_app.py, the real server)
              ("serve", "--host"), ("serve", "--port"), ("serve", "--no-browser"), ("serve", "--token")}
 

@@ -39,9 +39,13 @@ def _common() -> argparse.ArgumentParser:
     return common
 
 
-#: ``--quiet``, for the subcommands that show a progress bar (and only those: no option is parsed and dropped)
+#: ``--quiet`` and ``--force``, for the subcommands that report progress (and only those: no option is parsed and
+#: dropped); off a terminal progress is plain lines on stderr, every 10 s
 QUIET = argparse.ArgumentParser(add_help=False)
-QUIET.add_argument("--quiet", action="store_true", help="no progress bar")
+QUIET.add_argument("--quiet", action="store_true", help="no progress bar (or, off a terminal, no progress lines)")
+QUIET.add_argument("--force", action="store_true",
+                   help="run even when the work is estimated (after its first seconds) to take more than 2 hours; "
+                        "without it such a run stops, saying so")
 
 
 class _Once(argparse._StoreAction):

@@ -231,7 +231,7 @@ def cmd_stability(args):
     rotor = rotor_from_args(args)
     check_table_range(rotor, lo, hi, "--from/--to")
     method = _method(args, [rotor], grid=args.grid)
-    progress = Progress(method.name, args.quiet) if method.name != "eigen" else None
+    progress = Progress(method.name, args.quiet, force=args.force) if method.name != "eigen" else None
     res = stability(rotor, lo, hi, method, frame=args.frame, progress=progress)
     write_outputs(res, args)
     if args.json:
@@ -318,7 +318,7 @@ def cmd_chart(args):
     speeds = np.linspace(lo, hi, args.steps)
     method = _method(args, (build(v) for v in values) if args.method == "auto" else ())
     res = chart(build, key, values, speeds, method, normalized=args.normalized,
-                progress=Progress("chart", args.quiet))
+                progress=Progress("chart", args.quiet, force=args.force))
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())

@@ -32,7 +32,8 @@ def cmd_reproduce(args):
 
     t0 = time.perf_counter()
     try:
-        index = build_report(args.out, quick=args.quick, progress=Progress("reproduce", args.quiet))
+        index = build_report(args.out, quick=args.quick, progress=Progress("reproduce", args.quiet,
+                                                                                 force=args.force))
     except SectionsFailed as exc:
         print(f"wrote {exc.index} in {time.perf_counter() - t0:.1f} s")
         print(f"anisorotor: error: reproduce: {exc}", file=sys.stderr)

@@ -69,7 +69,7 @@ def cmd_response(args):
     if args.node is not None and args.node not in [d.node for d in rotor.disks]:
         raise UsageError(f"--node: no disk at node {args.node} (disks at {[d.node for d in rotor.disks]})")
     res = steady_state(rotor, speeds, orders=args.orders, harmonics=args.harmonics, gravity=not args.no_gravity,
-                       unbalance=not args.no_unbalance, progress=Progress("response", args.quiet),
+                       unbalance=not args.no_unbalance, progress=Progress("response", args.quiet, force=args.force),
                        reduce=args.reduce)
     if args.plot:
         save_figure(res.plot(kind=args.kind, node=args.node), args.plot)

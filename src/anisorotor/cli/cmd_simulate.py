@@ -92,7 +92,7 @@ def register(sub, common):
 
 
 def _progress(args, label):
-    return Progress(label, quiet=args.quiet)
+    return Progress(label, quiet=args.quiet, force=args.force)
 
 
 def cmd_simulate(args):

@@ -148,7 +148,7 @@ def cmd_sweep(args):
         where = contextlib.nullcontext(None)
     else:
         where = local_client(args.workers or os.cpu_count() or 1)
-    progress = Progress("sweep", args.quiet)
+    progress = Progress("sweep", args.quiet, force=args.force)
     with where as client:
         info = run_sweep(args.case, vary, speeds, args.store, sample=sample, samples=args.samples,
                          seed=args.seed or 0,
