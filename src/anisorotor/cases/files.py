@@ -481,7 +481,8 @@ def _format_validation(err: ValidationError, raw: dict) -> str:
         msg = f"{msg.lower()} (got {e.get('input')!r})"
     elif e["type"] == "literal_error":
         msg = f"{msg} (got {e.get('input')!r})"
-    return f"{'.'.join(loc) if loc else '(top level)'}: {msg}"
+    where = ".".join(p if re.fullmatch(r"[\w-]+", p) else repr(p) for p in loc)  # a key "" or "a b" quoted
+    return f"{where or '(top level)'}: {msg}"
 
 
 def _allowed_keys(loc, raw) -> list[str]:

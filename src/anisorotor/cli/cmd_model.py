@@ -15,7 +15,7 @@ from anisorotor.cli.common import (check_out_path, check_plot_path, count, finit
 from anisorotor.analysis.modal import campbell, modal
 from anisorotor.cases.files import case_builder, resolve_case
 from anisorotor.model.elements import FlexibleBearing
-from anisorotor.equations import equations
+from anisorotor.equations import PeriodicError, equations
 from anisorotor.cli.common import check_overrides, check_table_range
 from anisorotor.cases.files import CaseError
 
@@ -200,7 +200,10 @@ def cmd_modal(args):
     rotor = rotor_from_args(args)
     _check_modes(args, rotor)
     check_table_range(rotor, args.speed, args.speed, "--speed")
-    res = modal(rotor, args.speed, frame=args.frame, **few)
+    try:
+        res = modal(rotor, args.speed, frame=args.frame, **few)
+    except PeriodicError as exc:  # refused before any work: the speed is what cannot be had
+        raise UsageError(f"--speed: {str(exc).removeprefix('modal: ')}") from None
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
@@ -291,7 +294,10 @@ def cmd_campbell(args):
     _check_modes(args, rotor)
     check_table_range(rotor, lo, hi, "--from/--to")
     # refuses a rotor periodic in both frames
-    res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame, **few)
+    try:
+        res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame, **few)
+    except PeriodicError as exc:
+        raise UsageError(f"--from/--to: {str(exc).removeprefix('campbell: ')}") from None
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
