@@ -248,3 +248,25 @@ def test_reproduce_hands_force_to_its_progress(tmp_path, monkeypatch):
     monkeypatch.setattr(sys, "stdout", io.StringIO())
     assert main(["reproduce", "--out", str(tmp_path / "r"), "--force"]) == 0 and seen == {"force": True}
     assert main(["reproduce", "--out", str(tmp_path / "r")]) == 0 and seen == {"force": False}
+
+
+# ------------------------------------------------------------ outputs that exist
+def test_existing_outputs_are_overwritten_and_the_wrong_kind_refused(tmp_path, capsys):
+    """The policy every --help states (cli.OUTPUTS): files overwritten, a folder where a file is due (and the
+    other way round) refused before any work."""
+    from anisorotor.cli import OUTPUTS
+
+    out, plot, case = tmp_path / "e.csv", tmp_path / "m.png", tmp_path / "c.toml"
+    for p in (out, plot, case):
+        p.write_text("old")
+    assert main(["modal", "model3", "--out", str(out), "--plot", str(plot)]) == 0
+    assert out.read_text() != "old" and "eigenvalue" in out.read_text().splitlines()[0]
+    assert plot.read_bytes()[:4] == b"\x89PNG"
+    assert main(["import-ross", ROSS23, "--out", str(case)]) == 0 and "[[elements]]" in case.read_text()
+    capsys.readouterr()
+    (tmp_path / "d.csv").mkdir()
+    _refused(capsys, ["modal", "model3", "--out", str(tmp_path / "d.csv")], "--out", "is a folder")
+    _refused(capsys, ["reproduce", "--quick", "--out", str(out)], "--out", "not a folder")
+    with pytest.raises(SystemExit):
+        main(["modal", "--help"])
+    assert "is overwritten" in capsys.readouterr().out.replace("\n", " ") and "overwritten" in OUTPUTS

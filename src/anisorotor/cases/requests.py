@@ -14,11 +14,14 @@ import math
 import numpy as np
 
 __all__ = ["RequestError", "finite_speed", "positive", "count", "write_dataset", "parse_vary", "check_chart_size",
-           "plain", "MAX_CHART_POINTS", "check_table_range"]
+           "plain", "MAX_CHART_POINTS", "MAX_SPEED", "check_table_range"]
 
 #: the most (parameter value, speed) points of one stability chart: 1e7 eigenvalue problems already take
 #: hours; a typo (an extra zero or two) must be refused, not run
 MAX_CHART_POINTS = 10_000_000
+#: the largest speed or frequency asked for, rad/s: far above any rotor's, and far below where the arithmetic
+#: of the equations (speed squared times the largest values a case may hold) overflows
+MAX_SPEED = 1e8
 
 
 class RequestError(ValueError):
@@ -39,6 +42,8 @@ def finite_speed(value: float, name: str, positive: bool = False, allow_zero: bo
     """
     if not math.isfinite(value):
         raise RequestError(f"{name}: must be a finite number, got {value}")
+    if value > MAX_SPEED:
+        raise RequestError(f"{name}: must be at most 1e8 rad/s (far above any rotor's speed), got {value:g}")
     if value < 0 or (positive and value == 0):
         raise RequestError(f"{name}: must be {'positive' if positive else 'zero or positive'}, got {value}")
     return value

@@ -79,6 +79,13 @@ class OneLineParser(argparse.ArgumentParser):
                      f"(see '{self.prog} --help')\n")
 
 
+#: what happens to outputs that exist, in the --help of every subcommand that writes one (docs/user-guide.md)
+OUTPUTS = ("Outputs: a file that exists (--out, --plot) is overwritten; a folder that does not is made (reproduce "
+           "--out), and the files written into one that does are overwritten, the others left; a path that is a "
+           "folder where a file is due, or a file where a folder is due, is refused, as is a place that cannot be "
+           "written, before any work. A sweep writes into an existing --store only with --resume.")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(prog="anisorotor",
                            description="Dynamics of anisotropic rotors (Malta 2009 and beyond).")
@@ -91,6 +98,9 @@ def build_parser() -> argparse.ArgumentParser:
     for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
         if info.name.startswith("cmd_"):
             importlib.import_module(f"{__name__}.{info.name}").register(sub, common)
+    for sp in sub.choices.values():
+        if any(o in ("--out", "--plot", "--store") for a in sp._actions for o in a.option_strings):
+            sp.epilog = OUTPUTS
     return parser
 
 

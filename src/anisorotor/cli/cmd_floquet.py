@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from anisorotor.cli import UsageError
-from anisorotor.cli.common import (check_out_path, check_plot_path, check_table_range, print_json, rotor_from_args,
-                                   write_outputs)
+from anisorotor.cli.common import (check_no_reduce, check_out_path, check_plot_path, check_table_range, finite_speed,
+                                   print_json, rotor_from_args, write_outputs)
 from anisorotor.analysis.floquet import floquet
 
 #: multipliers printed (the largest); all of them where there are at most twice as many
@@ -34,6 +36,7 @@ def register(sub, common):
 def cmd_floquet(args):
     if not math.isfinite(args.speed) or args.speed <= 0:
         raise UsageError(f"--speed: Floquet analysis needs a finite speed > 0 rad/s, got {args.speed}")
+    finite_speed(args.speed, "--speed")  # and not beyond any rotor's
     if args.steps is not None and args.steps < 2:
         raise UsageError(f"--steps: need at least 2 steps per period, got {args.steps}")
     if not (math.isfinite(args.accuracy) and args.accuracy > 0):
@@ -44,8 +47,16 @@ def cmd_floquet(args):
     check_out_path(args.out)
     rotor = rotor_from_args(args)
     check_table_range(rotor, args.speed, args.speed, "--speed")
-    res = floquet(rotor, args.speed, frame=args.frame, steps=args.steps, accuracy=args.accuracy, tol=args.tol,
-                  reduce=args.reduce)
+    check_no_reduce(args, rotor)
+    try:
+        res = floquet(rotor, args.speed, frame=args.frame, steps=args.steps, accuracy=args.accuracy, tol=args.tol,
+                      reduce=args.reduce)
+    except np.linalg.LinAlgError:  # the transition matrices overflowed: too long a step for the equations
+        if args.steps is None:
+            raise
+        raise UsageError(f"--steps: {args.steps} steps per period are too few at {args.speed:g} rad/s: the monodromy "
+                         "matrix (or the one of half as many steps that checks it) leaves the floating-point range; "
+                         "give more, or leave --steps out") from None
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())

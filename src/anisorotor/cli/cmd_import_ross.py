@@ -17,17 +17,21 @@ def register(sub, common):
     p.add_argument("--out", help="the case file to write (.toml; default: print it)")
     p.add_argument("--speed", type=float, default=None,
                    help="freeze every bearing and seal coefficient at this speed (rad/s), as ROSS evaluates it")
-    p.add_argument("--resample", type=int, default=10,
+    p.add_argument("--resample", type=int, default=None,
                    help="points added per interval of a coefficient table that ROSS interpolates non-linearly "
-                        "(default 10)")
+                        "(default 10; not with --speed, which keeps no table)")
     p.set_defaults(func=cmd_import_ross)
 
 
 def cmd_import_ross(args):
     if args.speed is not None and not math.isfinite(args.speed):
         raise UsageError(f"--speed: must be a finite number, got {args.speed}")
-    if args.resample < 0:
-        raise UsageError(f"--resample: must not be negative, got {args.resample}")
+    if args.resample is not None:
+        if args.speed is not None:
+            raise UsageError("--resample: resamples the coefficient tables, and --speed freezes them at one speed")
+        if args.resample < 0:
+            raise UsageError(f"--resample: must not be negative, got {args.resample}")
+    resample = args.resample if args.resample is not None else 10
     if args.out is not None and not args.out.lower().endswith(".toml"):
         raise UsageError(f"--out: {args.out}: a case file ends in .toml")
     if args.out is not None:
@@ -40,7 +44,7 @@ def cmd_import_ross(args):
                 raise UsageError(f"--speed: {args.speed:g} rad/s is outside the coefficient table of the bearing at "
                                  f"node {b['node']} ({sp[0]:g} to {sp[-1]:g} rad/s); coefficients are not "
                                  "extrapolated")
-    case = import_ross(args.file, args.out, speed=args.speed, resample=args.resample)
+    case = import_ross(args.file, args.out, speed=args.speed, resample=resample)
     if args.out is None:
         sys.stdout.write(dumps_case(case))
     return 0

@@ -16,7 +16,7 @@ from anisorotor.analysis.modal import campbell, modal
 from anisorotor.cases.files import case_builder, resolve_case
 from anisorotor.model.elements import FlexibleBearing
 from anisorotor.equations import PeriodicError, equations
-from anisorotor.cli.common import check_overrides, check_table_range
+from anisorotor.cli.common import check_no_reduce, check_overrides, check_table_range
 from anisorotor.cases.files import CaseError
 
 
@@ -233,8 +233,9 @@ def cmd_stability(args):
         count(args.grid, "--grid", 3, 1_000_000)
     rotor = rotor_from_args(args)
     check_table_range(rotor, lo, hi, "--from/--to")
+    check_no_reduce(args, rotor)
     method = _method(args, [rotor], grid=args.grid)
-    progress = Progress(method.name, args.quiet, force=args.force) if method.name != "eigen" else None
+    progress = Progress(method.name, args.quiet, force=args.force)
     res = stability(rotor, lo, hi, method, frame=args.frame, progress=progress)
     write_outputs(res, args)
     if args.json:
@@ -321,6 +322,7 @@ def cmd_chart(args):
         raise UsageError(str(exc) if str(exc).startswith("--vary") else f"--vary {key}: {exc}") from None
     if not args.normalized:
         check_table_range(build(values[0]), lo, hi, "--from/--to")
+    check_no_reduce(args, build(values[0]))
     speeds = np.linspace(lo, hi, args.steps)
     method = _method(args, (build(v) for v in values) if args.method == "auto" else ())
     res = chart(build, key, values, speeds, method, normalized=args.normalized,

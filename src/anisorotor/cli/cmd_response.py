@@ -8,7 +8,7 @@ from anisorotor.cli import QUIET, UsageError
 from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args,
                                    save_figure)
 from anisorotor.analysis.response import steady_state
-from anisorotor.cli.common import check_table_range, write_dataset
+from anisorotor.cli.common import check_no_reduce, check_table_range, write_dataset
 from anisorotor.numerics.progress import Progress
 
 KINDS = ("bode", "polar", "orbit")
@@ -66,6 +66,7 @@ def cmd_response(args):
         raise UsageError("--no-unbalance: with --no-gravity nothing loads the rotor (the response is zero)")
     rotor = rotor_from_args(args)
     check_table_range(rotor, speeds[0], speeds[-1], "--speed" if args.speed is not None else "--from/--to")
+    check_no_reduce(args, rotor)
     if args.node is not None and args.node not in [d.node for d in rotor.disks]:
         raise UsageError(f"--node: no disk at node {args.node} (disks at {[d.node for d in rotor.disks]})")
     res = steady_state(rotor, speeds, orders=args.orders, harmonics=args.harmonics, gravity=not args.no_gravity,

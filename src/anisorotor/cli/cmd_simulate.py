@@ -9,8 +9,8 @@ import numpy as np
 
 from anisorotor.cases.requests import positive as _positive
 from anisorotor.cli import QUIET, UsageError
-from anisorotor.cli.common import (check_out_path, check_plot_path, check_table_range, count, finite_speed, print_json,
-                                   rotor_from_args, save_figure, write_dataset)
+from anisorotor.cli.common import (check_no_reduce, check_out_path, check_plot_path, check_table_range, count,
+                                   finite_speed, print_json, rotor_from_args, save_figure, write_dataset)
 from anisorotor.numerics.progress import Progress
 from anisorotor.plotting.time_domain import plot_orbit
 from anisorotor.timedomain.simulate import simulate
@@ -39,7 +39,8 @@ def register(sub, common):
                    help="fixed-step RK4 (the seed's), adaptive Dormand-Prince 5(4), or Newmark's average acceleration "
                         "on the full sparse equations, its steps doubled until the disk histories change by at most "
                         "--accuracy (default: newmark above 100 states where it applies, else rk4)")
-    p.add_argument("--dt", type=float, help="RK4 step in s (default: 1/40 of the shortest natural period)")
+    p.add_argument("--dt", type=float,
+                   help="RK4 step in s (default: 1/40 of the shortest natural period); dopri5's first step")
     p.add_argument("--rtol", type=float, default=None, help="dopri5 relative tolerance (default 1e-8)")
     p.add_argument("--no-gravity", action="store_true")
     p.add_argument("--no-reduce", dest="reduce", action="store_false", default=None,
@@ -84,11 +85,17 @@ def register(sub, common):
     p.add_argument("case")
     p.add_argument("--speed", type=float, required=True, help="rad/s")
     p.add_argument("--revolutions", type=float, default=20.0, help="revolutions simulated (default 20)")
-    p.add_argument("--show", type=float, default=3.0, help="last revolutions drawn (default 3)")
+    p.add_argument("--show", type=float, default=None, help="with --plot: the last revolutions drawn (default 3)")
     p.add_argument("--limit", type=float, default=None, help=LIMIT_HELP)
     p.add_argument("--plot", help="figure (.png, .svg, .pdf)")
     p.add_argument("--out", help="write the time histories (.nc or .csv)")
     p.set_defaults(func=cmd_orbit)
+
+
+#: the command-line option of each keyword of :func:`anisorotor.simulate` that it may refuse
+SIMULATE_OPTIONS = {"dt": "--dt", "accuracy": "--accuracy", "rtol": "--rtol", "limit": "--limit",
+                    "duration": "--duration", "method": "--method", "reduce": "--no-reduce", "speed": "--speed",
+                    "accel": "--accelerate", "torque": "--torque", "start_speed": "--from", "stop_speed": "--to"}
 
 
 def _progress(args, label):
@@ -148,7 +155,12 @@ def cmd_simulate(args):
         check_table_range(rotor, args.speed, args.speed, "--speed")
     elif args.hi is not None:
         check_table_range(rotor, min(lo, args.hi), max(lo, args.hi), "--from/--to")
-    res = simulate(rotor, **kw)
+    check_no_reduce(args, rotor)
+    try:
+        res = simulate(rotor, **kw)
+    except ValueError as exc:  # the library names its keyword: the option is what the user gave
+        key, sep, why = str(exc).partition(": ")
+        raise UsageError(f"{SIMULATE_OPTIONS[key]}: {why}" if sep and key in SIMULATE_OPTIONS else str(exc)) from None
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
@@ -249,7 +261,13 @@ def cmd_orbit(args):
     check_out_path(args.out)
     w = finite_speed(args.speed, "--speed", positive=True)
     _positive(args.revolutions, "--revolutions")
-    _positive(args.show, "--show")
+    if args.show is not None:
+        _positive(args.show, "--show")
+        if not args.plot:
+            raise UsageError("--show: the revolutions --plot draws; give --plot")
+        if args.show > args.revolutions:
+            raise UsageError(f"--show: draws the last of the {args.revolutions:g} revolutions simulated "
+                             f"(--revolutions), got {args.show:g}")
     rotor = rotor_from_args(args)
     check_table_range(rotor, w, w, "--speed")
     res = simulate(rotor, speed=w, duration=args.revolutions * 2 * np.pi / w, limit=args.limit,
@@ -257,6 +275,7 @@ def cmd_orbit(args):
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
-        save_figure(plot_orbit(res, revolutions=args.show), args.plot)
+        save_figure(plot_orbit(res, revolutions=args.show if args.show is not None else min(3.0, args.revolutions)),
+                    args.plot)
     for node, a in zip(res.disk_nodes, res.peak_amplitude[0]):
         print(f"disk at node {node}: largest radial amplitude {a:.4g} m ({res.status[0]})")

@@ -11,6 +11,8 @@ from anisorotor.cases.requests import (check_table_range, count, finite_speed, p
                                        write_dataset)
 from anisorotor.cases.files import load_case
 from anisorotor.cli import UsageError
+from anisorotor.equations.assembly import free_dofs
+from anisorotor.equations.reduction import REDUCE_ABOVE
 
 PLOT_SUFFIXES = (".png", ".svg", ".pdf")
 
@@ -33,6 +35,17 @@ def check_overrides(args, varied=(), option: str = "--vary") -> None:
         if key in varied:
             raise UsageError(f"--set {key}: the key is also given to {option}, whose values replace it; give it "
                              "to one of them")
+
+
+def check_no_reduce(args, rotor) -> None:
+    """``--no-reduce`` on a model that no analysis reduces (at most ``REDUCE_ABOVE`` states, counted before any
+    condensation) would do nothing: refused.
+    """
+    if getattr(args, "reduce", None) is False:
+        states = 2 * len(free_dofs(rotor))
+        if states <= REDUCE_ABOVE:
+            raise UsageError(f"--no-reduce: the model has {states} states, and only models above {REDUCE_ABOVE} are "
+                             "reduced; leave it out")
 
 
 def speed_range(args) -> tuple[float, float]:
