@@ -99,6 +99,13 @@ SW = ["sweep", "model3", "--from", "0.5", "--to", "1.5", "--steps", "3", "--norm
     (["campbell", "model3", "--from", "0", "--to", "10", "--steps", "3", "--modes", "5"], ["--modes", "4 modes"]),
     (["spectrogram", "model1", "--accelerate", "551", "--to", "100", "--fmax", "0"], ["--fmax"]),
     (["import-ross", ROSS23, "--speed", "1e6"], ["--speed", "outside the coefficient table"]),
+    (["import-ross", ROSS23, "--speed", "300", "--resample", "5"], ["--resample", "--speed"]),
+    (["stability", "model3", "--from", "0", "--to", "100", "--no-reduce"], ["--no-reduce", "16 states"]),
+    (["orbit", "model3", "--speed", "50", "--show", "2"], ["--show", "--plot"]),
+    (["orbit", "model3", "--speed", "50", "--revolutions", "4", "--show", "8", "--plot", "{tmp}/o.png"],
+     ["--show", "--revolutions"]),
+    (["simulate", "model1", "--speed", "50", "--duration", "0.01", "--method", "newmark", "--dt", "1e-4"], ["--dt"]),
+    (["simulate", "model1", "--speed", "50", "--duration", "0.01", "--accuracy", "1e-4"], ["--accuracy"]),
 ])
 def test_an_option_that_would_do_nothing_is_refused(capsys, tmp_path, argv, words):
     _refused(capsys, [a.format(tmp=tmp_path) for a in argv], *words)
@@ -125,6 +132,10 @@ def test_import_ross_speed_inside_the_table_is_taken(capsys):
     (["stability", "journal-generator", "--from", "100", "--to", "600"], ["--from/--to", "600 rad/s", "table"]),
     (["floquet", "journal-generator", "--speed", "50"], ["--speed", "table"]),
     (["response", "journal-generator", "--from", "200", "--to", "900", "--steps", "3"], ["--from/--to", "table"]),
+    (["modal", "flexible3-mu03", "--speed", "10"], ["--speed", "periodic"]),
+    (["floquet", "model7", "--speed", "1e308"], ["--speed", "at most 1e8"]),
+    (["modal", "model7", "--speed", "1e308"], ["--speed", "at most 1e8"]),
+    (["floquet", "flexible3-mu03", "--speed", "2.5", "--steps", "8"], ["--steps", "too few"]),
 ])
 def test_the_key_or_option_at_fault_is_named(capsys, tmp_path, argv, words):
     line = _refused(capsys, [a.format(tmp=tmp_path) for a in argv], *words)

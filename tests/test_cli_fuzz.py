@@ -125,9 +125,14 @@ def _command(data, path: str, raw, commands=("check", "check", "modal", "modal",
     return argv
 
 
+#: a case key at the head of a message that does not name the file (the rotor's own checks)
+CASE_KEY = re.compile(r"^(name|gravity|material|materials|sections|elements|disks|bearings|point_masses|cracks|damping"
+                      r"|model)(\.\S+)?: ")
+
+
 def _names_key_or_option(msg: str, path: str) -> bool:
-    """``FILE: KEY: reason`` (a key: no spaces), or a message naming an option (``--x``) or a command's usage."""
-    if re.search(r"(^|[\s('/])--[a-z]", msg):
+    """``FILE: KEY: reason`` (a key: no spaces), ``KEY: reason`` for a case key, or a message naming an option."""
+    if re.search(r"(^|[\s('/])--[a-z]", msg) or CASE_KEY.match(msg):
         return True
     rest = msg.removeprefix(f"{path}: ")
     head = rest.partition(": ")[0]

@@ -102,7 +102,7 @@ def check_table_range(rotor, lo: float, hi: float, name: str) -> None:
     >>> try:
     ...     check_table_range(load_case("journal-generator"), 100.0, 600.0, "--to")
     ... except RequestError as exc:
-    ...     print(str(exc)[:74])
+    ...     print(str(exc).split(" (")[0])
     --to: 600 rad/s is outside the coefficient table of the bearing at node 0
     """
     for b in getattr(rotor, "bearings", ()):
