@@ -108,6 +108,14 @@ COMMANDS = {
                   ["--out", "OUT.csv"]]),
     "floquet": ([["--speed", None], ["--steps", "8"], ["--accuracy", "1e-2"]],
                 [["--json"], ["--tol", None], ["--frame", "fixed"], ["--no-reduce"], ["--out", "OUT.csv"]]),
+    # dearer: in the wider runs of the same property (all of COMMANDS), not in the suite's
+    "stability": ([["--from", None], ["--to", None], ["--grid", "5"], ["--method", "eigen"]],
+                  [["--json"], ["--resolution", None], ["--method", "floquet"], ["--no-reduce"], ["--grid", None]]),
+    "response": ([["--speed", None], ["--harmonics", "2"]],
+                 [["--json"], ["--orders", None], ["--no-gravity"], ["--no-unbalance"], ["--node", None]]),
+    "simulate": ([["--speed", None], ["--duration", "0.005"]],
+                 [["--json"], ["--limit", None], ["--dt", None], ["--method", "rk4"], ["--from", None],
+                  ["--accuracy", None], ["--rtol", None]]),
 }
 
 

@@ -671,6 +671,10 @@ def build_rotor(spec: CaseSpec, label: str = "case") -> Rotor:
                       model=spec.model.model_dump() | {"divisions": [e.divisions for e in spec.elements]})
     except RotorError as exc:
         raise CaseError(f"{label}: {exc}") from None
+    if rotor.shaft_model == "massless" and not (rotor.disks or rotor.point_masses or any(
+            b.mass or b.pedestal_mass for b in spec.bearings)):
+        raise CaseError(f"{label}: disks: a massless shaft with no disk, point mass or bearing mass has no inertia, "
+                        "so no motion to analyse; give it disks (or [model] shaft = \"distributed\" with a density)")
     _check_arithmetic(rotor, spec, label)
     return rotor
 

@@ -40,6 +40,7 @@ def finite_speed(value: float, name: str, positive: bool = False, allow_zero: bo
     ...
     anisorotor.cases.requests.RequestError: --speed: must be a finite number, got nan
     """
+    _number(value, name)
     if not math.isfinite(value):
         raise RequestError(f"{name}: must be a finite number, got {value}")
     if value > MAX_SPEED:
@@ -49,8 +50,18 @@ def finite_speed(value: float, name: str, positive: bool = False, allow_zero: bo
     return value
 
 
+def _number(value, name: str) -> None:
+    """Refuse what is not a real number (a string, a bool, None from a form): compared, it would raise
+    Python's own TypeError ("'<' not supported between instances of 'str' and 'int'").
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise RequestError(f"{name}: must be a number, got {value!r}")
+
+
 def positive(value, name: str) -> float:
     """``value`` when it is a finite positive number; else refused, naming ``name``."""
+    if value is not None:
+        _number(value, name)
     if value is None or not math.isfinite(value) or value <= 0:
         raise RequestError(f"{name}: must be a positive number, got {value}")
     return value
@@ -58,6 +69,8 @@ def positive(value, name: str) -> float:
 
 def count(value: int, name: str, lo: int, hi: int) -> int:
     """A count within [lo, hi] (the upper bound keeps a typo from filling the memory)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise RequestError(f"{name}: must be a whole number, got {value!r}")
     if not lo <= value <= hi:
         raise RequestError(f"{name}: must be between {lo} and {hi}, got {value}")
     return value
