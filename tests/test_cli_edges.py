@@ -281,3 +281,12 @@ def test_existing_outputs_are_overwritten_and_the_wrong_kind_refused(tmp_path, c
     with pytest.raises(SystemExit):
         main(["modal", "--help"])
     assert "is overwritten" in capsys.readouterr().out.replace("\n", " ") and "overwritten" in OUTPUTS
+
+
+def test_the_app_refuses_a_scan_past_a_bearing_table_up_front():
+    from anisorotor.app.analyses import stability_job
+    from anisorotor.cases.files import load_raw
+    from anisorotor.cases.requests import RequestError
+
+    with pytest.raises(RequestError, match=r"^to: 600 rad/s is outside the coefficient table"):
+        stability_job(load_raw("journal-generator")[1], {"from": 100, "to": 600})

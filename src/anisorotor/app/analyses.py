@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from anisorotor.analysis.stability import as_method, chart, stability
-from anisorotor.cases.requests import RequestError, check_chart_size, count, finite_speed, positive
+from anisorotor.cases.requests import RequestError, check_chart_size, check_table_range, count, finite_speed, positive
 from anisorotor.cases.files import raw_builder
 from anisorotor.app import views
 from anisorotor.app.cases import LABEL, rotor_of, without_nulls
@@ -134,6 +134,7 @@ def stability_job(raw: dict, params: dict):
     method = choice(params, "method", METHODS, "auto")
     fr = frame(params)
     rotor = rotor_of(raw)
+    check_table_range(rotor, lo, hi, "to")  # as the command line: refused now, not at the first speed outside
     chosen = stability_method(method, [rotor], grid=grid)
 
     def work(progress):
