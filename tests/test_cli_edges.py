@@ -111,6 +111,12 @@ def test_an_option_that_would_do_nothing_is_refused(capsys, tmp_path, argv, word
     _refused(capsys, [a.format(tmp=tmp_path) for a in argv], *words)
 
 
+def test_a_run_far_shorter_than_a_step_is_one_step(capsys):
+    """A duration of 1e-300 s was a ZeroDivisionError (exit 1): it is one step of that length."""
+    assert main(["simulate", "model1", "--speed", "50", "--duration", "1e-300", "--json"]) == 0
+    assert '"status": "completed"' in capsys.readouterr().out
+
+
 def test_import_ross_speed_inside_the_table_is_taken(capsys):
     assert main(["import-ross", ROSS23, "--speed", "300"]) == 0
     assert "speeds" not in capsys.readouterr().out  # frozen: no table left
@@ -136,6 +142,13 @@ def test_import_ross_speed_inside_the_table_is_taken(capsys):
     (["floquet", "model7", "--speed", "1e308"], ["--speed", "at most 1e8"]),
     (["modal", "model7", "--speed", "1e308"], ["--speed", "at most 1e8"]),
     (["floquet", "flexible3-mu03", "--speed", "2.5", "--steps", "8"], ["--steps", "too few"]),
+    (["simulate", "model1", "--torque", "1e308", "--duration", "0.01"], ["--torque", "1e30"]),
+    (["spectrogram", "model1", "--accelerate", "1e308", "--to", "100"], ["--accelerate", "samples"]),
+    (["orbit", "model3", "--speed", "50", "--revolutions", "1e9"], ["--revolutions", "integration steps"]),
+    (["campbell", "model3", "--from", "0", "--to", "100", "--below", "1e-300", "--steps", "3"], ["--below"]),
+    (["chart", "journal-generator", "--vary", "disks.0.mass=1:2:2", "--from", "0.5", "--to", "1", "--normalized"],
+     ["--vary disks.0.mass", "no disks"]),
+    (["check", "flexible3-mu03", "--set", "disks=[]"], ["disks", "no inertia"]),
 ])
 def test_the_key_or_option_at_fault_is_named(capsys, tmp_path, argv, words):
     line = _refused(capsys, [a.format(tmp=tmp_path) for a in argv], *words)

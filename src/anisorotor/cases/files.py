@@ -478,7 +478,7 @@ def _format_validation(err: ValidationError, raw: dict) -> str:
         msg = "missing required key"
     elif e["type"] in ("float_parsing", "float_type", "int_parsing", "int_type", "string_type", "bool_type",
                        "dict_type", "list_type", "model_type", "int_from_float"):
-        msg = f"{msg.lower()} (got {e.get('input')!r})"
+        msg = f"{msg[:1].lower()}{msg[1:]} (got {e.get('input')!r})"
     elif e["type"] == "literal_error":
         msg = f"{msg} (got {e.get('input')!r})"
     where = ".".join(p if re.fullmatch(r"[\w-]+", p) else repr(p) for p in loc)  # a key "" or "a b" quoted
@@ -610,6 +610,8 @@ def apply_override(raw: dict, assignment: str, option: str = "--set") -> dict:
                 node[idx] = _fresh(node[idx])
                 node = node[idx]
         elif isinstance(node, dict):
+            if depth == 0 and part in _ARRAYS and not last and not isinstance(node.get(part), list):
+                raise CaseError(f"{option} {key}: the case has no {part} (a list of tables, [[{part}]] in the file)")
             if depth == 1 and parts[0] in _NAMED and part not in node:
                 names = [str(n) for n in node]
                 hint = difflib.get_close_matches(part, names, n=1)

@@ -8,7 +8,7 @@ import numpy as np
 
 from anisorotor.cli import UsageError
 from anisorotor.cli.common import (check_no_reduce, check_out_path, check_plot_path, check_table_range, finite_speed,
-                                   print_json, rotor_from_args, write_outputs)
+                                   options_named, print_json, rotor_from_args, write_outputs)
 from anisorotor.analysis.floquet import floquet
 
 #: multipliers printed (the largest); all of them where there are at most twice as many
@@ -49,8 +49,10 @@ def cmd_floquet(args):
     check_table_range(rotor, args.speed, args.speed, "--speed")
     check_no_reduce(args, rotor)
     try:
-        res = floquet(rotor, args.speed, frame=args.frame, steps=args.steps, accuracy=args.accuracy, tol=args.tol,
-                      reduce=args.reduce)
+        with options_named({"steps": "--steps", "accuracy": "--accuracy", "tol": "--tol", "speed": "--speed",
+                            "frame": "--frame", "reduce": "--no-reduce"}):
+            res = floquet(rotor, args.speed, frame=args.frame, steps=args.steps, accuracy=args.accuracy,
+                          tol=args.tol, reduce=args.reduce)
     except np.linalg.LinAlgError:  # the transition matrices overflowed: too long a step for the equations
         if args.steps is None:
             raise

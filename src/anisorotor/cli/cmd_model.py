@@ -16,7 +16,7 @@ from anisorotor.analysis.modal import campbell, modal
 from anisorotor.cases.files import case_builder, resolve_case
 from anisorotor.model.elements import FlexibleBearing
 from anisorotor.equations import PeriodicError, equations
-from anisorotor.cli.common import check_no_reduce, check_overrides, check_table_range
+from anisorotor.cli.common import check_no_reduce, check_overrides, check_table_range, options_named
 from anisorotor.cases.files import CaseError
 
 
@@ -183,6 +183,10 @@ def _few_modes_args(args) -> dict:
     return {"modes": args.modes, "near": near, "solver": args.solver}
 
 
+#: the options of the few-modes keywords, for the library's refusals
+FEW_MODES = {"modes": "--modes", "near": "--near", "below": "--below", "solver": "--solver", "frame": "--frame"}
+
+
 def _check_modes(args, rotor) -> None:
     """``--modes K`` of a rotor with fewer than K modes would give them all: refused."""
     if args.modes is not None:
@@ -201,7 +205,8 @@ def cmd_modal(args):
     _check_modes(args, rotor)
     check_table_range(rotor, args.speed, args.speed, "--speed")
     try:
-        res = modal(rotor, args.speed, frame=args.frame, **few)
+        with options_named(FEW_MODES):
+            res = modal(rotor, args.speed, frame=args.frame, **few)
     except PeriodicError as exc:  # refused before any work: the speed is what cannot be had
         raise UsageError(f"--speed: {str(exc).removeprefix('modal: ')}") from None
     if args.out:
@@ -296,7 +301,8 @@ def cmd_campbell(args):
     check_table_range(rotor, lo, hi, "--from/--to")
     # refuses a rotor periodic in both frames
     try:
-        res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame, **few)
+        with options_named(FEW_MODES):
+            res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame, **few)
     except PeriodicError as exc:
         raise UsageError(f"--from/--to: {str(exc).removeprefix('campbell: ')}") from None
     write_outputs(res, args)

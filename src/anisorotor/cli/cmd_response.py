@@ -8,7 +8,7 @@ from anisorotor.cli import QUIET, UsageError
 from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args,
                                    save_figure)
 from anisorotor.analysis.response import steady_state
-from anisorotor.cli.common import check_no_reduce, check_table_range, write_dataset
+from anisorotor.cli.common import check_no_reduce, check_table_range, options_named, write_dataset
 from anisorotor.numerics.progress import Progress
 
 KINDS = ("bode", "polar", "orbit")
@@ -69,9 +69,11 @@ def cmd_response(args):
     check_no_reduce(args, rotor)
     if args.node is not None and args.node not in [d.node for d in rotor.disks]:
         raise UsageError(f"--node: no disk at node {args.node} (disks at {[d.node for d in rotor.disks]})")
-    res = steady_state(rotor, speeds, orders=args.orders, harmonics=args.harmonics, gravity=not args.no_gravity,
-                       unbalance=not args.no_unbalance, progress=Progress("response", args.quiet, force=args.force),
-                       reduce=args.reduce)
+    with options_named({"orders": "--orders", "harmonics": "--harmonics", "reduce": "--no-reduce",
+                        "unbalance": "--no-unbalance", "gravity": "--no-gravity"}):
+        res = steady_state(rotor, speeds, orders=args.orders, harmonics=args.harmonics, gravity=not args.no_gravity,
+                           unbalance=not args.no_unbalance,
+                           progress=Progress("response", args.quiet, force=args.force), reduce=args.reduce)
     if args.plot:
         save_figure(res.plot(kind=args.kind, node=args.node), args.plot)
     if args.out:

@@ -10,7 +10,8 @@ import numpy as np
 from anisorotor.cases.requests import positive as _positive
 from anisorotor.cli import QUIET, UsageError
 from anisorotor.cli.common import (check_no_reduce, check_out_path, check_plot_path, check_table_range, count,
-                                   finite_speed, print_json, rotor_from_args, save_figure, write_dataset)
+                                   finite_speed, options_named, print_json, rotor_from_args, save_figure,
+                                   write_dataset)
 from anisorotor.numerics.progress import Progress
 from anisorotor.plotting.time_domain import plot_orbit
 from anisorotor.timedomain.simulate import simulate
@@ -143,8 +144,8 @@ def cmd_simulate(args):
                 raise UsageError(f"--to: a run at {args.accelerate} rad/s^2 from {lo} never reaches {hi}")
         kw.update(accel=args.accelerate, start_speed=lo, stop_speed=args.hi, duration=args.duration)
     else:
-        if not math.isfinite(args.torque):
-            raise UsageError(f"--torque: must be finite, got {args.torque}")
+        if not (math.isfinite(args.torque) and abs(args.torque) <= 1e30):
+            raise UsageError(f"--torque: must be finite and at most 1e30 N m in magnitude, got {args.torque}")
         if args.duration is None:
             raise UsageError("--duration: needed with --torque")
         if args.hi is not None:
@@ -156,11 +157,8 @@ def cmd_simulate(args):
     elif args.hi is not None:
         check_table_range(rotor, min(lo, args.hi), max(lo, args.hi), "--from/--to")
     check_no_reduce(args, rotor)
-    try:
+    with options_named(SIMULATE_OPTIONS):  # the library names its keyword: the option is what the user gave
         res = simulate(rotor, **kw)
-    except ValueError as exc:  # the library names its keyword: the option is what the user gave
-        key, sep, why = str(exc).partition(": ")
-        raise UsageError(f"{SIMULATE_OPTIONS[key]}: {why}" if sep and key in SIMULATE_OPTIONS else str(exc)) from None
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
@@ -208,7 +206,8 @@ def cmd_spectral_map(args):
     rotor = rotor_from_args(args)
     check_table_range(rotor, speeds[0], speeds[-1], "--from/--to")
     d = _disk(args, len(rotor.disks))
-    smap = spectral_map(rotor, speeds, revolutions=args.revolutions, progress=_progress(args, "spectral map"))
+    with options_named({"duration": "--revolutions", "revolutions": "--revolutions", "speeds": "--from/--to"}):
+        smap = spectral_map(rotor, speeds, revolutions=args.revolutions, progress=_progress(args, "spectral map"))
     if args.out:
         write_dataset(smap.to_xarray(), args.out)
     if args.plot:
@@ -243,9 +242,11 @@ def cmd_spectrogram(args):
     rotor = rotor_from_args(args)
     check_table_range(rotor, min(lo, hi), max(lo, hi), "--from/--to")
     d = _disk(args, len(rotor.disks))
-    res = simulate(rotor, accel=args.accelerate, start_speed=lo, stop_speed=hi, limit=args.limit,
-                   progress=_progress(args, "run-up"))
-    sg = spectrogram(res, disk=d, window_s=args.window, fmax=args.fmax)
+    with options_named({"run": "--accelerate", "duration": "--accelerate", "limit": "--limit",
+                        "window_s": "--window", "fmax": "--fmax", "window": "--window"}):
+        res = simulate(rotor, accel=args.accelerate, start_speed=lo, stop_speed=hi, limit=args.limit,
+                       progress=_progress(args, "run-up"))
+        sg = spectrogram(res, disk=d, window_s=args.window, fmax=args.fmax)
     if args.out:
         write_dataset(sg.to_xarray(), args.out)
     if args.plot:
@@ -270,8 +271,9 @@ def cmd_orbit(args):
                              f"(--revolutions), got {args.show:g}")
     rotor = rotor_from_args(args)
     check_table_range(rotor, w, w, "--speed")
-    res = simulate(rotor, speed=w, duration=args.revolutions * 2 * np.pi / w, limit=args.limit,
-                   progress=_progress(args, "orbit"))
+    with options_named({"duration": "--revolutions", "speed": "--speed", "limit": "--limit"}):
+        res = simulate(rotor, speed=w, duration=args.revolutions * 2 * np.pi / w, limit=args.limit,
+                       progress=_progress(args, "orbit"))
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:

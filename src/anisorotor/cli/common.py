@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 import tempfile
@@ -35,6 +36,22 @@ def check_overrides(args, varied=(), option: str = "--vary") -> None:
         if key in varied:
             raise UsageError(f"--set {key}: the key is also given to {option}, whose values replace it; give it "
                              "to one of them")
+
+
+@contextlib.contextmanager
+def options_named(mapping: dict):
+    """Inside: a library refusal ``KEY: reason`` whose KEY is a keyword the command fills from an option is
+    re-raised naming the option (``mapping``: keyword -> option), as the user wrote it.
+    """
+    try:
+        yield
+    except UsageError:
+        raise
+    except ValueError as exc:
+        key, sep, why = str(exc).partition(": ")
+        if sep and key in mapping:
+            raise UsageError(f"{mapping[key]}: {why}") from None
+        raise
 
 
 def check_no_reduce(args, rotor) -> None:

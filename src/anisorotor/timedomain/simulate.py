@@ -995,7 +995,8 @@ class Solver:
                              "numerical blow-up, not the rotor's")
         check_budget(op.runs * op.duration / h, 0, "duration")
         if method == "rk4":  # end exactly on the duration: dt is an upper bound
-            return cls(method, op.duration / math.ceil(op.duration / h - 1e-9), points_per_period)
+            # at least one step: a run far shorter than a step (a duration of 1e-300 s) is one shorter step
+            return cls(method, op.duration / max(1, math.ceil(op.duration / h - 1e-9)), points_per_period)
         n = comp.n
         if atol is None:
             wscale = max(float(np.max(op.bounds)), 1.0)
