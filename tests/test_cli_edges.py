@@ -106,6 +106,7 @@ SW = ["sweep", "model3", "--from", "0.5", "--to", "1.5", "--steps", "3", "--norm
      ["--show", "--revolutions"]),
     (["simulate", "model1", "--speed", "50", "--duration", "0.01", "--method", "newmark", "--dt", "1e-4"], ["--dt"]),
     (["simulate", "model1", "--speed", "50", "--duration", "0.01", "--accuracy", "1e-4"], ["--accuracy"]),
+    (["floquet", "flexible3-mu03", "--speed", "140", "--steps", "16", "--accuracy", "1e-4"], ["--accuracy", "--steps"]),
 ])
 def test_an_option_that_would_do_nothing_is_refused(capsys, tmp_path, argv, words):
     _refused(capsys, [a.format(tmp=tmp_path) for a in argv], *words)

@@ -106,8 +106,9 @@ COMMANDS = {
     "campbell": ([["--from", None], ["--to", None], ["--steps", "3"]],
                  [["--json"], ["--modes", None], ["--below", None], ["--steps", None], ["--frame", "rotating"],
                   ["--out", "OUT.csv"]]),
-    "floquet": ([["--speed", None], ["--steps", "8"], ["--accuracy", "1e-2"]],
-                [["--json"], ["--tol", None], ["--frame", "fixed"], ["--no-reduce"], ["--out", "OUT.csv"]]),
+    "floquet": ([["--speed", None], ["--steps", "8"]],
+                [["--json"], ["--tol", None], ["--frame", "fixed"], ["--no-reduce"], ["--out", "OUT.csv"],
+                 ["--accuracy", None]]),
     # dearer: in the wider runs of the same property (all of COMMANDS), not in the suite's
     "stability": ([["--from", None], ["--to", None], ["--grid", "5"], ["--method", "eigen"]],
                   [["--json"], ["--resolution", None], ["--method", "floquet"], ["--no-reduce"], ["--grid", None]]),
@@ -116,7 +117,23 @@ COMMANDS = {
     "simulate": ([["--speed", None], ["--duration", "0.005"]],
                  [["--json"], ["--limit", None], ["--dt", None], ["--method", "rk4"], ["--from", None],
                   ["--accuracy", None], ["--rtol", None]]),
+    "chart": ([["--vary", "VARY"], ["--from", None], ["--to", None], ["--steps", "3"], ["--method", "eigen"]],
+              [["--json"], ["--normalized"], ["--resolution", None], ["--no-reduce"], ["--steps", None]]),
+    "orbit": ([["--speed", None], ["--revolutions", "2"]],
+              [["--show", None], ["--limit", None], ["--out", "OUT.csv"]]),
 }
+
+
+def _token(data, raw, tok):
+    """An option's value: drawn (None), a --set assignment ("SET"), a --vary range ("VARY") or as given."""
+    if tok is None:
+        return data.draw(OPTION_VALUES)
+    if tok == "SET":
+        return _assignment(data, raw)
+    if tok == "VARY":
+        key = _assignment(data, raw).partition("=")[0]
+        return f"{key}={data.draw(st.sampled_from(['0.1:0.2:2', '1:2:2', 'nan:1:2', '1:2:0', '0.2:0.3', 'a:b:c']))}"
+    return tok
 
 
 def _command(data, path: str, raw, commands=("check", "check", "modal", "modal", "campbell", "floquet")) -> list[str]:
@@ -125,11 +142,11 @@ def _command(data, path: str, raw, commands=("check", "check", "modal", "modal",
     argv = [cmd, path]
     for opt, value in needed:
         if data.draw(st.integers(0, 9)):  # now and then a required option left out
-            argv += [opt, data.draw(OPTION_VALUES) if value is None else value]
+            argv += [opt, _token(data, raw, value)]
     for _ in range(data.draw(st.integers(0, 3))):
         extra = data.draw(st.sampled_from(extras + [["--set", "SET"]]))
         for tok in extra:
-            argv.append(data.draw(OPTION_VALUES) if tok is None else _assignment(data, raw) if tok == "SET" else tok)
+            argv.append(_token(data, raw, tok))
     return argv
 
 

@@ -88,7 +88,8 @@ ROWS = {
     ("floquet", "--json"): (_with(FLOQ, drop=["--json"]), FLOQ, "differs"),
     ("floquet", "--plot"): (FLOQ, FLOQ + ["--plot", PLOT], "file"),
     ("floquet", "--out"): (FLOQ, FLOQ + ["--out", OUT], "file"),
-    ("floquet", "--no-reduce"): (FLOQ_L, FLOQ_L + ["--no-reduce"], "differs"),
+    # unreduced on fixed steps, the accuracy has nothing to choose (refused): left out
+    ("floquet", "--no-reduce"): (FLOQ_L, _with(FLOQ_L, "--no-reduce", drop=["--accuracy"]), "differs"),
     ("check", "--set"): (["check", M3, "--json"], ["check", M3, "--json", "--set", "disks.0.mass=2"], "differs"),
     ("check", "--json"): (["check", M3], ["check", M3, "--json"], "differs"),
     ("modal", "--set"): (MODAL, MODAL + ["--set", "material.young_modulus=2e11"], "differs"),

@@ -10,6 +10,8 @@ from anisorotor.cli import UsageError
 from anisorotor.cli.common import (check_no_reduce, check_out_path, check_plot_path, check_table_range, finite_speed,
                                    options_named, print_json, rotor_from_args, write_outputs)
 from anisorotor.analysis.floquet import floquet
+from anisorotor.equations.assembly import free_dofs
+from anisorotor.equations.reduction import REDUCE_ABOVE
 
 #: multipliers printed (the largest); all of them where there are at most twice as many
 SHOWN = 24
@@ -23,7 +25,9 @@ def register(sub, common):
     p.add_argument("--frame", choices=["rotating", "fixed"], default=None,
                    help="frame of the equations (default: the time-invariant one, if any; else rotating)")
     p.add_argument("--steps", type=int, default=None, help="Magnus steps per period (default: automatic)")
-    p.add_argument("--accuracy", type=float, default=1e-8, help="requested accuracy of the multipliers")
+    p.add_argument("--accuracy", type=float, default=None,
+                   help="requested accuracy of the multipliers (default 1e-8): it chooses the steps, unless --steps "
+                        "does, and the basis of a reduced model")
     p.add_argument("--tol", type=float, default=1e-6, help="tolerance on the spectral radius")
     p.add_argument("--no-reduce", dest="reduce", action="store_false", default=None,
                    help="no modal reduction (default: above 100 states, with error control)")
@@ -39,7 +43,7 @@ def cmd_floquet(args):
     finite_speed(args.speed, "--speed")  # and not beyond any rotor's
     if args.steps is not None and args.steps < 2:
         raise UsageError(f"--steps: need at least 2 steps per period, got {args.steps}")
-    if not (math.isfinite(args.accuracy) and args.accuracy > 0):
+    if args.accuracy is not None and not (math.isfinite(args.accuracy) and args.accuracy > 0):
         raise UsageError(f"--accuracy: must be a positive number, got {args.accuracy}")
     if not (math.isfinite(args.tol) and args.tol >= 0):
         raise UsageError(f"--tol: must be a finite number >= 0, got {args.tol}")
@@ -48,10 +52,15 @@ def cmd_floquet(args):
     rotor = rotor_from_args(args)
     check_table_range(rotor, args.speed, args.speed, "--speed")
     check_no_reduce(args, rotor)
+    if args.accuracy is not None and args.steps is not None and (
+            args.reduce is False or 2 * len(free_dofs(rotor)) <= REDUCE_ABOVE):
+        raise UsageError("--accuracy: --steps fixes the steps and the model is not reduced, so nothing is left for "
+                         "an accuracy to choose; give one of them")
+    accuracy = args.accuracy if args.accuracy is not None else 1e-8
     try:
         with options_named({"steps": "--steps", "accuracy": "--accuracy", "tol": "--tol", "speed": "--speed",
                             "frame": "--frame", "reduce": "--no-reduce"}):
-            res = floquet(rotor, args.speed, frame=args.frame, steps=args.steps, accuracy=args.accuracy,
+            res = floquet(rotor, args.speed, frame=args.frame, steps=args.steps, accuracy=accuracy,
                           tol=args.tol, reduce=args.reduce)
     except np.linalg.LinAlgError:  # the transition matrices overflowed: too long a step for the equations
         if args.steps is None:
