@@ -20,6 +20,8 @@ def register(sub, common):
 
 def cmd_serve(args):
     count(args.port, "--port", 1, 65535)
+    if not args.host.strip():  # the socket layer takes "" for every interface: say it, do not guess it
+        raise UsageError("--host: empty; give an address (127.0.0.1, this computer only, or 0.0.0.0, every interface)")
     if args.token is not None and (len(args.token) < 8 or not all(c.isalnum() or c in "-_.~" for c in args.token)):
         raise UsageError("--token: at least 8 letters, digits or -_.~ (it goes into the page's address)")
     try:
