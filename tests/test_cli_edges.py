@@ -173,7 +173,8 @@ def test_a_binary_file_is_not_a_case(tmp_path, capsys):
 def test_a_bad_host_is_named_as_the_host(capsys):
     pytest.importorskip("uvicorn", reason="the web app needs the 'app' extra")
     _refused(capsys, ["serve", "--host", "no-such-host.invalid", "--port", "8999", "--no-browser"], "--host")
-    _refused(capsys, ["serve", "--host", "", "--port", "8999", "--no-browser", "--token", "abcdefghij"], "--host: empty")
+    _refused(capsys, ["serve", "--host", "", "--port", "8999", "--no-browser", "--token", "abcdefghij"],
+             "--host: empty")
 
 
 # ------------------------------------------------------------ 4. long work says something
