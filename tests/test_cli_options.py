@@ -88,7 +88,8 @@ ROWS = {
     ("floquet", "--json"): (_with(FLOQ, drop=["--json"]), FLOQ, "differs"),
     ("floquet", "--plot"): (FLOQ, FLOQ + ["--plot", PLOT], "file"),
     ("floquet", "--out"): (FLOQ, FLOQ + ["--out", OUT], "file"),
-    ("floquet", "--no-reduce"): (FLOQ_L, FLOQ_L + ["--no-reduce"], "differs"),
+    # unreduced on fixed steps, the accuracy has nothing to choose (refused): left out
+    ("floquet", "--no-reduce"): (FLOQ_L, _with(FLOQ_L, "--no-reduce", drop=["--accuracy"]), "differs"),
     ("check", "--set"): (["check", M3, "--json"], ["check", M3, "--json", "--set", "disks.0.mass=2"], "differs"),
     ("check", "--json"): (["check", M3], ["check", M3, "--json"], "differs"),
     ("modal", "--set"): (MODAL, MODAL + ["--set", "material.young_modulus=2e11"], "differs"),
@@ -103,7 +104,7 @@ ROWS = {
     ("stability", "--set"): (STAB, STAB + ["--set", "sections.flat.anisotropy=0.5"], "differs"),
     ("stability", "--from"): (STAB, _set(STAB, "--from", "120"), "differs"),
     ("stability", "--to"): (STAB, _set(STAB, "--to", "120"), "differs"),
-    ("stability", "--method"): (STAB, STAB + ["--method", "floquet", "--from", "100", "--grid", "11"], "differs"),
+    ("stability", "--method"): (STAB, _set(STAB, "--from", "100") + ["--method", "floquet", "--grid", "11"], "differs"),
     ("stability", "--grid"): (_with(STAB_F, drop=["--grid"]), STAB_F, "differs"),
     ("stability", "--frame"): (STAB, STAB + ["--frame", "fixed"], "refused"),
     ("stability", "--resolution"): (STAB_F, STAB_F + ["--resolution", "0.1"], "differs"),
@@ -252,6 +253,9 @@ ROWS = {
 }
 #: options checked elsewhere: reproduce's (test_reproduce_options below) and the positional case
 ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick"),
+             # --force lifts the bound on the estimated time: tests/test_cli_edges.py, every command that has it
+             *((c, "--force") for c in ("stability", "chart", "simulate", "spectral-map", "spectrogram", "orbit",
+                                        "response", "sweep", "reproduce")),
              # serve runs until stopped: test_serve_options below (and tests/test_app.py, the real server)
              ("serve", "--host"), ("serve", "--port"), ("serve", "--no-browser"), ("serve", "--token")}
 

@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 import tomllib
 from importlib import resources
 from pathlib import Path
 from typing import Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, model_validator
 
 from anisorotor.model.damping import Damping
@@ -33,6 +35,8 @@ __all__ = ["CaseError", "load_case", "load_raw", "save_case", "list_cases", "cas
 
 
 MAX_DIVISIONS = 1000
+#: the largest magnitude of any number in a case file (SI units)
+MAX_MAGNITUDE = 1e30
 
 
 class CaseError(ValueError):
@@ -41,14 +45,23 @@ class CaseError(ValueError):
 
 # ----------------------------------------------------------------- the schema
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=False, allow_inf_nan=True)
+    # strict: a bool or a string where a number is due is an error, not 1.0 or a parsed number (an integer is
+    # taken where a float is due; a float is not taken where an integer is due)
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=True)
 
-    @model_validator(mode="after")
-    def _finite(self):
-        for name, value in self:
-            if isinstance(value, float) and not math.isfinite(value):
-                raise ValueError(f"{name}: must be a finite number, got {value}")
-        return self
+    @field_validator("*", mode="after")
+    @classmethod
+    def _finite(cls, value):
+        """Every number, and every number of a list, finite and within :data:`MAX_MAGNITUDE`: checked before
+        the models' own checks, so that no check computes with an infinity or overflows.
+        """
+        for v in value if isinstance(value, list) else [value]:
+            if isinstance(v, float) and not math.isfinite(v):
+                raise ValueError(f"must be a finite number, got {v}")
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and abs(v) > MAX_MAGNITUDE:
+                raise ValueError("must be at most 1e30 in magnitude (SI units: no rotor comes near it, and beyond "
+                                 f"it the arithmetic overflows), got {v:.6g}")
+        return value
 
 
 class MaterialSpec(_Strict):
@@ -427,9 +440,27 @@ class CaseSpec(_Strict):
 
 
 # --------------------------------------------------------------------- errors
+#: pydantic's name of a union member in an error's location ("stiffness_z.float"): not a key of the case
+_MEMBER = re.compile(r"^(float|int|str|bool|list\[.*\]|dict\[.*\]|function-.*)$")
+
+
+def _rank(e) -> int:
+    """Which of pydantic's errors to report: an unknown key first (a misspelt key is also reported missing
+    under its right name; the misspelling is what the user wrote), then the error of the union member that
+    matches the input's kind (a list's bad item, not "a list is not a number").
+    """
+    if e["type"] == "extra_forbidden":
+        return 0
+    member = next((p for p in e["loc"] if isinstance(p, str) and _MEMBER.match(p)), None)
+    if member is not None and ((not member.startswith("list") and isinstance(e.get("input"), list))
+                               or (member.startswith("list") and e["type"] == "list_type")):
+        return 2
+    return 1
+
+
 def _format_validation(err: ValidationError, raw: dict) -> str:
-    e = err.errors()[0]
-    loc = [str(p) for p in e["loc"]]
+    e = min(err.errors(), key=_rank)  # min keeps the first of equal rank
+    loc = [str(p) for p in e["loc"] if not (isinstance(p, str) and _MEMBER.match(p))]
     msg = e["msg"]
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, "):]
@@ -447,10 +478,11 @@ def _format_validation(err: ValidationError, raw: dict) -> str:
         msg = "missing required key"
     elif e["type"] in ("float_parsing", "float_type", "int_parsing", "int_type", "string_type", "bool_type",
                        "dict_type", "list_type", "model_type", "int_from_float"):
-        msg = f"{msg.lower()} (got {e.get('input')!r})"
+        msg = f"{msg[:1].lower()}{msg[1:]} (got {e.get('input')!r})"
     elif e["type"] == "literal_error":
         msg = f"{msg} (got {e.get('input')!r})"
-    return f"{'.'.join(loc) if loc else '(top level)'}: {msg}"
+    where = ".".join(p if re.fullmatch(r"[\w-]+", p) else repr(p) for p in loc)  # a key "" or "a b" quoted
+    return f"{where or '(top level)'}: {msg}"
 
 
 def _allowed_keys(loc, raw) -> list[str]:
@@ -491,7 +523,11 @@ def resolve_case(case) -> tuple[str, str]:
             raise CaseError(f"{case}: no such file")
         if p.is_dir():
             raise CaseError(f"{case}: is a directory, not a case file")
-        return str(p), p.read_text()
+        try:
+            return str(p), p.read_text(encoding="utf-8")
+        except UnicodeDecodeError as exc:
+            raise CaseError(f"{case}: not a text file (a case file is TOML, UTF-8 text; byte {exc.start} is "
+                            f"{exc.object[exc.start:exc.start + 1]!r})") from None
     return str(case), builtin_text(str(case), "no such file or built-in case")
 
 
@@ -533,11 +569,18 @@ def _parse_value(text: str):
         return text
 
 
-def apply_override(raw: dict, assignment: str) -> dict:
+#: the tables of named tables: a dotted key through one of them names an entry that must exist
+_NAMED = {"sections": "section", "materials": "material"}
+
+
+def apply_override(raw: dict, assignment: str, option: str = "--set") -> dict:
     """Apply ``KEY=VALUE`` (dotted path, list indices as numbers) to a copy of ``raw``.
 
     The copy is new along ``KEY``'s path (every table and list on it), and shares the rest with
-    ``raw``: neither is changed by the other, as long as neither is changed in place.
+    ``raw``: neither is changed by the other, as long as neither is changed in place.  A missing table
+    on the path is made (``damping.internal_ratio`` in a case without ``[damping]``), except an entry of
+    ``sections`` or ``materials``: a key through a section the case does not have is refused, naming it.
+    Errors name ``option`` (``--set``, or ``--vary`` for the key of a chart).
 
     Examples
     --------
@@ -547,7 +590,7 @@ def apply_override(raw: dict, assignment: str) -> dict:
     key, sep, value = assignment.partition("=")
     key = key.strip()
     if not sep or not key or any(not part for part in key.split(".")):
-        raise CaseError(f"--set: expected KEY=VALUE with a dotted KEY, got {assignment!r}")
+        raise CaseError(f"{option}: expected KEY=VALUE with a dotted KEY, got {assignment!r}")
     out = _fresh(raw)
     parts = key.split(".")
     node = out
@@ -556,26 +599,34 @@ def apply_override(raw: dict, assignment: str) -> dict:
         where = ".".join(parts[: depth + 1])
         if isinstance(node, list):
             if not part.isdigit():
-                raise CaseError(f"--set {key}: {'.'.join(parts[:depth]) or key} is a list; "
+                raise CaseError(f"{option} {key}: {'.'.join(parts[:depth]) or key} is a list; "
                                 f"expected an index, got {part!r}")
             idx = int(part)
             if idx >= len(node):
-                raise CaseError(f"--set {key}: no item {idx} in {'.'.join(parts[:depth])} (it has {len(node)})")
+                raise CaseError(f"{option} {key}: no item {idx} in {'.'.join(parts[:depth])} (it has {len(node)})")
             if last:
                 node[idx] = _parse_value(value)
             else:
                 node[idx] = _fresh(node[idx])
                 node = node[idx]
         elif isinstance(node, dict):
+            if depth == 0 and part in _ARRAYS and not last and not isinstance(node.get(part), list):
+                raise CaseError(f"{option} {key}: the case has no {part} (a list of tables, [[{part}]] in the file)")
+            if depth == 1 and parts[0] in _NAMED and part not in node:
+                names = [str(n) for n in node]
+                hint = difflib.get_close_matches(part, names, n=1)
+                raise CaseError(f"{option} {key}: {where}: the case has no {_NAMED[parts[0]]} {part!r}"
+                                + (f" (did you mean {hint[0]!r}?)" if hint else
+                                   f" (it has: {', '.join(names) or 'none'})"))
             if last:
                 node[part] = _parse_value(value)
             else:
                 node[part] = _fresh(node[part]) if part in node else {}
                 node = node[part]
                 if not isinstance(node, (dict, list)):
-                    raise CaseError(f"--set {key}: {where} is a value, not a table")
+                    raise CaseError(f"{option} {key}: {where} is a value, not a table")
         else:
-            raise CaseError(f"--set {key}: {where} is a value, not a table")
+            raise CaseError(f"{option} {key}: {where} is a value, not a table")
     return out
 
 
@@ -616,12 +667,35 @@ def build_rotor(spec: CaseSpec, label: str = "case") -> Rotor:
         except ValueError as exc:  # Crack names the key: "depth: ..."
             raise CaseError(f"{label}: cracks.{k}.{exc}") from None
     try:
-        return Rotor(cracks=cracks, elements=elements, disks=[d.build() for d in spec.disks],
-                     bearings=[b.build() for b in spec.bearings], damping=damping, gravity=spec.gravity,
-                     name=spec.name, point_masses=[PointMass(p.node, p.mass) for p in spec.point_masses],
-                     model=spec.model.model_dump() | {"divisions": [e.divisions for e in spec.elements]})
+        rotor = Rotor(cracks=cracks, elements=elements, disks=[d.build() for d in spec.disks],
+                      bearings=[b.build() for b in spec.bearings], damping=damping, gravity=spec.gravity,
+                      name=spec.name, point_masses=[PointMass(p.node, p.mass) for p in spec.point_masses],
+                      model=spec.model.model_dump() | {"divisions": [e.divisions for e in spec.elements]})
     except RotorError as exc:
         raise CaseError(f"{label}: {exc}") from None
+    if rotor.shaft_model == "massless" and not (rotor.disks or rotor.point_masses or any(
+            b.mass or b.pedestal_mass for b in spec.bearings)):
+        raise CaseError(f"{label}: disks: a massless shaft with no disk, point mass or bearing mass has no inertia, "
+                        "so no motion to analyse; give it disks (or [model] shaft = \"distributed\" with a density)")
+    _check_arithmetic(rotor, spec, label)
+    return rotor
+
+
+def _check_arithmetic(rotor: Rotor, spec: CaseSpec, label: str) -> None:
+    """Refuse a case whose numbers, each within :data:`MAX_MAGNITUDE`, still combine to an element stiffness
+    out of floating-point range (a length of 1e-300 m: 1/L^3 overflows), naming the element.
+    """
+    taper = spec.model.taper
+    for k, e in enumerate(rotor.elements):
+        try:
+            with np.errstate(all="ignore"):
+                ok = bool(np.all(np.isfinite(e.stiffness(taper))))
+        except (OverflowError, ZeroDivisionError):
+            ok = False
+        if not ok:
+            raise CaseError(f"{label}: elements.{k}.length: the element's stiffness is out of floating-point range "
+                            f"(length {e.length:.3g} m, section {spec.elements[k].section!r}): a length or a "
+                            "section far outside any rotor's")
 
 
 def load_case(case, overrides=()) -> Rotor:
@@ -639,20 +713,24 @@ def load_case(case, overrides=()) -> Rotor:
     return build_rotor(validate(raw, label), label)
 
 
-def case_builder(case, key: str, overrides=()):
-    """A function ``value -> Rotor`` that sets ``key`` of a case: for stability charts."""
+def case_builder(case, key: str, overrides=(), option: str = "--vary"):
+    """A function ``value -> Rotor`` that sets ``key`` of a case: for stability charts (a wrong key is
+    refused naming ``option``).
+    """
     label, raw = load_raw(case)
     for o in overrides:
         raw = apply_override(raw, o)
-    return raw_builder(raw, key, label)
+    return raw_builder(raw, key, label, option)
 
 
-def raw_builder(raw: dict, key: str, label: str = "case"):
-    """A function ``value -> Rotor`` that sets ``key`` of the raw case dictionary ``raw`` (validated first)."""
+def raw_builder(raw: dict, key: str, label: str = "case", option: str = "--vary"):
+    """A function ``value -> Rotor`` that sets ``key`` of the raw case dictionary ``raw`` (validated first);
+    a key that does not lead to a value is refused naming ``option``.
+    """
     validate(raw, label)
 
     def build(value):
-        return build_rotor(validate(apply_override(raw, f"{key}={float(value)!r}"), label), label)
+        return build_rotor(validate(apply_override(raw, f"{key}={float(value)!r}", option), label), label)
 
     return build
 

@@ -14,11 +14,14 @@ import math
 import numpy as np
 
 __all__ = ["RequestError", "finite_speed", "positive", "count", "write_dataset", "parse_vary", "check_chart_size",
-           "plain", "MAX_CHART_POINTS"]
+           "plain", "MAX_CHART_POINTS", "MAX_SPEED", "check_table_range"]
 
 #: the most (parameter value, speed) points of one stability chart: 1e7 eigenvalue problems already take
 #: hours; a typo (an extra zero or two) must be refused, not run
 MAX_CHART_POINTS = 10_000_000
+#: the largest speed or frequency asked for, rad/s: far above any rotor's, and far below where the arithmetic
+#: of the equations (speed squared times the largest values a case may hold) overflows
+MAX_SPEED = 1e8
 
 
 class RequestError(ValueError):
@@ -37,15 +40,28 @@ def finite_speed(value: float, name: str, positive: bool = False, allow_zero: bo
     ...
     anisorotor.cases.requests.RequestError: --speed: must be a finite number, got nan
     """
+    _number(value, name)
     if not math.isfinite(value):
         raise RequestError(f"{name}: must be a finite number, got {value}")
+    if value > MAX_SPEED:
+        raise RequestError(f"{name}: must be at most 1e8 rad/s (far above any rotor's speed), got {value:g}")
     if value < 0 or (positive and value == 0):
         raise RequestError(f"{name}: must be {'positive' if positive else 'zero or positive'}, got {value}")
     return value
 
 
+def _number(value, name: str) -> None:
+    """Refuse what is not a real number (a string, a bool, None from a form): compared, it would raise
+    Python's own TypeError ("'<' not supported between instances of 'str' and 'int'").
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise RequestError(f"{name}: must be a number, got {value!r}")
+
+
 def positive(value, name: str) -> float:
     """``value`` when it is a finite positive number; else refused, naming ``name``."""
+    if value is not None:
+        _number(value, name)
     if value is None or not math.isfinite(value) or value <= 0:
         raise RequestError(f"{name}: must be a positive number, got {value}")
     return value
@@ -53,6 +69,8 @@ def positive(value, name: str) -> float:
 
 def count(value: int, name: str, lo: int, hi: int) -> int:
     """A count within [lo, hi] (the upper bound keeps a typo from filling the memory)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise RequestError(f"{name}: must be a whole number, got {value!r}")
     if not lo <= value <= hi:
         raise RequestError(f"{name}: must be between {lo} and {hi}, got {value}")
     return value
@@ -84,6 +102,29 @@ def check_chart_size(n_values: int, n_speeds: int, name: str) -> None:
     if n_values * n_speeds > MAX_CHART_POINTS:
         raise RequestError(f"{name}: {n_values} values x {n_speeds} speeds = {n_values * n_speeds:.3g} points, "
                            f"more than {MAX_CHART_POINTS:.0e}; use fewer values or speeds")
+
+
+def check_table_range(rotor, lo: float, hi: float, name: str) -> None:
+    """Refuse speeds from ``lo`` to ``hi`` (rad/s) that leave a bearing's coefficient table: the tables are
+    interpolated inside and never extrapolated, so such a request would fail at its first speed outside,
+    perhaps after hours of work.
+
+    Examples
+    --------
+    >>> from anisorotor.cases.files import load_case
+    >>> try:
+    ...     check_table_range(load_case("journal-generator"), 100.0, 600.0, "--to")
+    ... except RequestError as exc:
+    ...     print(str(exc).split(" (")[0])
+    --to: 600 rad/s is outside the coefficient table of the bearing at node 0
+    """
+    for b in getattr(rotor, "bearings", ()):
+        if getattr(b, "is_speed_dependent", False):
+            a, z = b.table.range
+            for w in (lo, hi):
+                if not a <= w <= z:
+                    raise RequestError(f"{name}: {w:g} rad/s is outside the coefficient table of the bearing at node "
+                                       f"{b.node} ({a:g} to {z:g} rad/s); the coefficients are not extrapolated")
 
 
 def write_dataset(ds, path) -> None:

@@ -42,17 +42,51 @@ def _common() -> argparse.ArgumentParser:
     return common
 
 
-#: ``--quiet``, for the subcommands that show a progress bar (and only those: no option is parsed and dropped)
+#: ``--quiet`` and ``--force``, for the subcommands that report progress (and only those: no option is parsed and
+#: dropped); off a terminal progress is plain lines on stderr, every 10 s
 QUIET = argparse.ArgumentParser(add_help=False)
-QUIET.add_argument("--quiet", action="store_true", help="no progress bar")
+QUIET.add_argument("--quiet", action="store_true", help="no progress bar (or, off a terminal, no progress lines)")
+QUIET.add_argument("--force", action="store_true",
+                   help="run even when the work is estimated (after its first seconds) to take more than 2 hours; "
+                        "without it such a run stops, saying so")
+
+
+class _Once(argparse._StoreAction):
+    """An option that takes one value: given twice, it is refused (argparse keeps the last one silently)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = getattr(parser, "_given", None)
+        if given is not None:
+            if self.dest in given:
+                parser.error(f"{option_string}: given twice ({given[self.dest]!r} and {values!r}); give it once")
+            given[self.dest] = values
+        super().__call__(parser, namespace, values, option_string)
 
 
 class OneLineParser(argparse.ArgumentParser):
-    """argparse with usage errors as one line (and exit status 2), like every other error here."""
+    """argparse with usage errors as one line (and exit status 2), like every other error here, and an option
+    of one value refused when it is given twice.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.register("action", "store", _Once)
+        self.register("action", None, _Once)
+
+    def parse_known_args(self, args=None, namespace=None):
+        self._given: dict = {}
+        return super().parse_known_args(args, namespace)
 
     def error(self, message):
         self.exit(2, f"anisorotor: error: {self.prog.removeprefix('anisorotor ')}: {message} "
                      f"(see '{self.prog} --help')\n")
+
+
+#: what happens to outputs that exist, in the --help of every subcommand that writes one (docs/user-guide.md)
+OUTPUTS = ("Outputs: a file that exists (--out, --plot) is overwritten; a folder that does not is made (reproduce "
+           "--out), and the files written into one that does are overwritten, the others left; a path that is a "
+           "folder where a file is due, or a file where a folder is due, is refused, as is a place that cannot be "
+           "written, before any work. A sweep writes into an existing --store only with --resume.")
 
 
 #: every subcommand: the module that registers it and its line in ``anisorotor --help``, so that a command
@@ -111,6 +145,9 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
             sub.add_parser(name, help=text, add_help=False)
     order = list(COMMANDS)
     sub._choices_actions.sort(key=lambda a: order.index(a.dest) if a.dest in order else len(order))
+    for sp in sub.choices.values():  # what happens to outputs that exist, in every writing command's --help
+        if any(o in ("--out", "--plot", "--store") for a in sp._actions for o in a.option_strings):
+            sp.epilog = OUTPUTS
     return parser
 
 

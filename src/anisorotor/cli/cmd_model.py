@@ -14,6 +14,9 @@ from anisorotor.cli.common import (check_out_path, check_plot_path, count, finit
 from anisorotor.analysis.modal import campbell, modal
 from anisorotor.cases.files import case_builder, resolve_case
 from anisorotor.model.elements import FlexibleBearing
+from anisorotor.equations import PeriodicError, equations
+from anisorotor.cli.common import check_no_reduce, check_overrides, check_table_range, options_named
+from anisorotor.cases.files import CaseError
 
 
 def register(sub, common):
@@ -179,13 +182,32 @@ def _few_modes_args(args) -> dict:
     return {"modes": args.modes, "near": near, "solver": args.solver}
 
 
+#: the options of the few-modes keywords, for the library's refusals
+FEW_MODES = {"modes": "--modes", "near": "--near", "below": "--below", "solver": "--solver", "frame": "--frame"}
+
+
+def _check_modes(args, rotor) -> None:
+    """``--modes K`` of a rotor with fewer than K modes would give them all: refused."""
+    if args.modes is not None:
+        have = equations(rotor).n  # coordinates: at most this many eigenvalue pairs
+        if args.modes > have:
+            raise UsageError(f"--modes: the rotor has {have} modes (eigenvalue pairs), asked for {args.modes}; "
+                             f"give at most {have}, or leave --modes out for all of them")
+
+
 def cmd_modal(args):
     finite_speed(args.speed, "--speed")
     check_out_path(args.out)
     check_plot_path(args.plot)
     few = _few_modes_args(args)
     rotor = rotor_from_args(args)
-    res = modal(rotor, args.speed, frame=args.frame, **few)
+    _check_modes(args, rotor)
+    check_table_range(rotor, args.speed, args.speed, "--speed")
+    try:
+        with options_named(FEW_MODES):
+            res = modal(rotor, args.speed, frame=args.frame, **few)
+    except PeriodicError as exc:  # refused before any work: the speed is what cannot be had
+        raise UsageError(f"--speed: {str(exc).removeprefix('modal: ')}") from None
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
@@ -214,8 +236,10 @@ def cmd_stability(args):
     if args.grid is not None:
         count(args.grid, "--grid", 3, 1_000_000)
     rotor = rotor_from_args(args)
+    check_table_range(rotor, lo, hi, "--from/--to")
+    check_no_reduce(args, rotor)
     method = _method(args, [rotor], grid=args.grid)
-    progress = Progress(method.name, args.quiet) if method.name != "eigen" else None
+    progress = Progress(method.name, args.quiet, force=args.force)
     res = _stability().stability(rotor, lo, hi, method, frame=args.frame, progress=progress)
     write_outputs(res, args)
     if args.json:
@@ -281,8 +305,14 @@ def cmd_campbell(args):
     count(args.steps, "--steps", 2, 100_000)
     few = _few_modes_args(args)
     rotor = rotor_from_args(args)
+    _check_modes(args, rotor)
+    check_table_range(rotor, lo, hi, "--from/--to")
     # refuses a rotor periodic in both frames
-    res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame, **few)
+    try:
+        with options_named(FEW_MODES):
+            res = campbell(rotor, np.linspace(lo, hi, args.steps), frame=args.frame, **few)
+    except PeriodicError as exc:
+        raise UsageError(f"--from/--to: {str(exc).removeprefix('campbell: ')}") from None
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())
@@ -298,12 +328,19 @@ def cmd_chart(args):
     count(args.steps, "--steps", 2, 100_000)
     count(values.size, "--vary N", 1, 100_000)
     check_chart_size(values.size, args.steps, "--vary N x --steps")
+    check_overrides(args, {key})
     build = case_builder(args.case, key, args.overrides)
-    build(values[0])  # validates the key with the first value: one clear line if it is wrong
+    try:
+        build(values[0])  # validates the key with the first value: one clear line if it is wrong
+    except CaseError as exc:
+        raise UsageError(str(exc) if str(exc).startswith("--vary") else f"--vary {key}: {exc}") from None
+    if not args.normalized:
+        check_table_range(build(values[0]), lo, hi, "--from/--to")
+    check_no_reduce(args, build(values[0]))
     speeds = np.linspace(lo, hi, args.steps)
     method = _method(args, (build(v) for v in values) if args.method == "auto" else ())
     res = _stability().chart(build, key, values, speeds, method, normalized=args.normalized,
-                progress=Progress("chart", args.quiet))
+                             progress=Progress("chart", args.quiet, force=args.force))
     write_outputs(res, args)
     if args.json:
         print_json(res.to_dict())

@@ -9,8 +9,9 @@ import numpy as np
 
 from anisorotor.cases.requests import positive as _positive
 from anisorotor.cli import QUIET, UsageError
-from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args,
-                                   save_figure, write_dataset)
+from anisorotor.cli.common import (check_no_reduce, check_out_path, check_plot_path, check_table_range, count,
+                                   finite_speed, options_named, print_json, rotor_from_args, save_figure,
+                                   write_dataset)
 from anisorotor.numerics.progress import Progress
 from anisorotor.plotting.time_domain import plot_orbit
 from anisorotor.timedomain.simulate import simulate
@@ -29,7 +30,8 @@ def register(sub, common):
     g.add_argument("--speed", type=float, help="constant speed, rad/s")
     g.add_argument("--accelerate", type=float, metavar="ALPHA", help="constant angular acceleration, rad/s^2")
     g.add_argument("--torque", type=float, metavar="T", help="constant driving torque T_a, N m (speed is a state)")
-    p.add_argument("--from", dest="lo", type=float, default=0.0, help="start speed, rad/s (default 0)")
+    p.add_argument("--from", dest="lo", type=float, default=None,
+                   help="start speed, rad/s, with --accelerate or --torque (default 0)")
     p.add_argument("--to", dest="hi", type=float, help="stop speed, rad/s (required with --accelerate "
                    "unless --duration is given; optional with --torque)")
     p.add_argument("--duration", type=float, help="seconds (required for --speed and --torque)")
@@ -38,7 +40,8 @@ def register(sub, common):
                    help="fixed-step RK4 (the seed's), adaptive Dormand-Prince 5(4), or Newmark's average acceleration "
                         "on the full sparse equations, its steps doubled until the disk histories change by at most "
                         "--accuracy (default: newmark above 100 states where it applies, else rk4)")
-    p.add_argument("--dt", type=float, help="RK4 step in s (default: 1/40 of the shortest natural period)")
+    p.add_argument("--dt", type=float,
+                   help="RK4 step in s (default: 1/40 of the shortest natural period); dopri5's first step")
     p.add_argument("--rtol", type=float, default=None, help="dopri5 relative tolerance (default 1e-8)")
     p.add_argument("--no-gravity", action="store_true")
     p.add_argument("--no-reduce", dest="reduce", action="store_false", default=None,
@@ -83,15 +86,21 @@ def register(sub, common):
     p.add_argument("case")
     p.add_argument("--speed", type=float, required=True, help="rad/s")
     p.add_argument("--revolutions", type=float, default=20.0, help="revolutions simulated (default 20)")
-    p.add_argument("--show", type=float, default=3.0, help="last revolutions drawn (default 3)")
+    p.add_argument("--show", type=float, default=None, help="with --plot: the last revolutions drawn (default 3)")
     p.add_argument("--limit", type=float, default=None, help=LIMIT_HELP)
     p.add_argument("--plot", help="figure (.png, .svg, .pdf)")
     p.add_argument("--out", help="write the time histories (.nc or .csv)")
     p.set_defaults(func=cmd_orbit)
 
 
+#: the command-line option of each keyword of :func:`anisorotor.simulate` that it may refuse
+SIMULATE_OPTIONS = {"dt": "--dt", "accuracy": "--accuracy", "rtol": "--rtol", "limit": "--limit",
+                    "duration": "--duration", "method": "--method", "reduce": "--no-reduce", "speed": "--speed",
+                    "accel": "--accelerate", "torque": "--torque", "start_speed": "--from", "stop_speed": "--to"}
+
+
 def _progress(args, label):
-    return Progress(label, quiet=args.quiet)
+    return Progress(label, quiet=args.quiet, force=args.force)
 
 
 def cmd_simulate(args):
@@ -107,7 +116,7 @@ def cmd_simulate(args):
         if args.method != "dopri5":
             raise UsageError("--rtol: only with --method dopri5 (RK4 takes a fixed step, --dt)")
         _positive(args.rtol, "--rtol")
-    lo = finite_speed(args.lo, "--from")
+    lo = finite_speed(args.lo if args.lo is not None else 0.0, "--from")
     if args.accuracy is not None:
         _positive(args.accuracy, "--accuracy")
         if args.reduce is False and args.method != "newmark":
@@ -121,6 +130,8 @@ def cmd_simulate(args):
             raise UsageError("--duration: needed with --speed")
         if args.hi is not None:
             raise UsageError("--to: only with --accelerate or --torque")
+        if args.lo is not None:
+            raise UsageError("--from: only with --accelerate or --torque (--speed is the one speed of the run)")
         kw.update(speed=args.speed, duration=args.duration)
     elif args.accelerate is not None:
         if not math.isfinite(args.accelerate) or args.accelerate == 0:
@@ -133,15 +144,21 @@ def cmd_simulate(args):
                 raise UsageError(f"--to: a run at {args.accelerate} rad/s^2 from {lo} never reaches {hi}")
         kw.update(accel=args.accelerate, start_speed=lo, stop_speed=args.hi, duration=args.duration)
     else:
-        if not math.isfinite(args.torque):
-            raise UsageError(f"--torque: must be finite, got {args.torque}")
+        if not (math.isfinite(args.torque) and abs(args.torque) <= 1e30):
+            raise UsageError(f"--torque: must be finite and at most 1e30 N m in magnitude, got {args.torque}")
         if args.duration is None:
             raise UsageError("--duration: needed with --torque")
         if args.hi is not None:
             finite_speed(args.hi, "--to")
         kw.update(torque=args.torque, start_speed=lo, stop_speed=args.hi, duration=args.duration)
     rotor = rotor_from_args(args)
-    res = simulate(rotor, **kw)
+    if args.speed is not None:
+        check_table_range(rotor, args.speed, args.speed, "--speed")
+    elif args.hi is not None:
+        check_table_range(rotor, min(lo, args.hi), max(lo, args.hi), "--from/--to")
+    check_no_reduce(args, rotor)
+    with options_named(SIMULATE_OPTIONS):  # the library names its keyword: the option is what the user gave
+        res = simulate(rotor, **kw)
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
@@ -155,7 +172,9 @@ def cmd_simulate(args):
         for node, a, w in zip(res.disk_nodes, summary["peak_amplitude"], summary["peak_speed"]):
             print(f"  disk at node {node}: peak radial amplitude {a:.4g} m at {w:.5g} rad/s")
         if summary["diverged"]:
-            print(f"  diverged: passed {res.limit:g} m at {summary['diverged_at_speed']:.5g} rad/s")
+            why = f"passed {res.limit:g} m" if summary["status"] == "diverged" else \
+                "the state left the floating-point range"
+            print(f"  diverged: {why} at {summary['diverged_at_speed']:.5g} rad/s")
         if res.steps is not None:
             print(f"  newmark: {summary['steps']} steps; the disk histories change by {summary['step_estimate']:.2e} "
                   "(relative) from half as many")
@@ -185,8 +204,10 @@ def cmd_spectral_map(args):
     count(args.revolutions, "--revolutions", 8, 100_000)
     speeds = _speeds(args)
     rotor = rotor_from_args(args)
+    check_table_range(rotor, speeds[0], speeds[-1], "--from/--to")
     d = _disk(args, len(rotor.disks))
-    smap = spectral_map(rotor, speeds, revolutions=args.revolutions, progress=_progress(args, "spectral map"))
+    with options_named({"duration": "--revolutions", "revolutions": "--revolutions", "speeds": "--from/--to"}):
+        smap = spectral_map(rotor, speeds, revolutions=args.revolutions, progress=_progress(args, "spectral map"))
     if args.out:
         write_dataset(smap.to_xarray(), args.out)
     if args.plot:
@@ -216,11 +237,16 @@ def cmd_spectrogram(args):
         raise UsageError(f"--accelerate: a run at {args.accelerate} rad/s^2 from {lo} never reaches {hi}")
     if args.window is not None:
         _positive(args.window, "--window")
+    if args.fmax is not None:
+        _positive(args.fmax, "--fmax")
     rotor = rotor_from_args(args)
+    check_table_range(rotor, min(lo, hi), max(lo, hi), "--from/--to")
     d = _disk(args, len(rotor.disks))
-    res = simulate(rotor, accel=args.accelerate, start_speed=lo, stop_speed=hi, limit=args.limit,
-                   progress=_progress(args, "run-up"))
-    sg = spectrogram(res, disk=d, window_s=args.window, fmax=args.fmax)
+    with options_named({"run": "--accelerate", "duration": "--accelerate", "limit": "--limit",
+                        "window_s": "--window", "fmax": "--fmax", "window": "--window"}):
+        res = simulate(rotor, accel=args.accelerate, start_speed=lo, stop_speed=hi, limit=args.limit,
+                       progress=_progress(args, "run-up"))
+        sg = spectrogram(res, disk=d, window_s=args.window, fmax=args.fmax)
     if args.out:
         write_dataset(sg.to_xarray(), args.out)
     if args.plot:
@@ -236,13 +262,22 @@ def cmd_orbit(args):
     check_out_path(args.out)
     w = finite_speed(args.speed, "--speed", positive=True)
     _positive(args.revolutions, "--revolutions")
-    _positive(args.show, "--show")
+    if args.show is not None:
+        _positive(args.show, "--show")
+        if not args.plot:
+            raise UsageError("--show: the revolutions --plot draws; give --plot")
+        if args.show > args.revolutions:
+            raise UsageError(f"--show: draws the last of the {args.revolutions:g} revolutions simulated "
+                             f"(--revolutions), got {args.show:g}")
     rotor = rotor_from_args(args)
-    res = simulate(rotor, speed=w, duration=args.revolutions * 2 * np.pi / w, limit=args.limit,
-                   progress=_progress(args, "orbit"))
+    check_table_range(rotor, w, w, "--speed")
+    with options_named({"duration": "--revolutions", "speed": "--speed", "limit": "--limit"}):
+        res = simulate(rotor, speed=w, duration=args.revolutions * 2 * np.pi / w, limit=args.limit,
+                       progress=_progress(args, "orbit"))
     if args.out:
         write_dataset(res.to_xarray(), args.out)
     if args.plot:
-        save_figure(plot_orbit(res, revolutions=args.show), args.plot)
+        save_figure(plot_orbit(res, revolutions=args.show if args.show is not None else min(3.0, args.revolutions)),
+                    args.plot)
     for node, a in zip(res.disk_nodes, res.peak_amplitude[0]):
         print(f"disk at node {node}: largest radial amplitude {a:.4g} m ({res.status[0]})")

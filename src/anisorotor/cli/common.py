@@ -2,20 +2,67 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 import tempfile
 from pathlib import Path
 
-from anisorotor.cases.requests import count, finite_speed, plain, write_dataset  # noqa: F401  (for the subcommands)
+from anisorotor.cases.requests import (check_table_range, count, finite_speed, plain,  # noqa: F401  (for the subcommands)
+                                       write_dataset)
 from anisorotor.cases.files import load_case
 from anisorotor.cli import UsageError
+from anisorotor.equations.assembly import free_dofs
+from anisorotor.equations.reduction import REDUCE_ABOVE
 
 PLOT_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def rotor_from_args(args):
+    check_overrides(args)
     return load_case(args.case, args.overrides)
+
+
+def check_overrides(args, varied=(), option: str = "--vary") -> None:
+    """Refuse a ``--set`` key given twice (the last would win silently) or one that ``option`` also sets
+    (``--vary``, ``--sample``: its values would replace the ``--set`` one at every point).
+    """
+    seen: dict[str, str] = {}
+    for text in args.overrides:
+        key = text.partition("=")[0].strip()
+        if key in seen:
+            raise UsageError(f"--set {key}: given twice ({seen[key]!r} and {text!r}); give it once")
+        seen[key] = text
+        if key in varied:
+            raise UsageError(f"--set {key}: the key is also given to {option}, whose values replace it; give it "
+                             "to one of them")
+
+
+@contextlib.contextmanager
+def options_named(mapping: dict):
+    """Inside: a library refusal ``KEY: reason`` whose KEY is a keyword the command fills from an option is
+    re-raised naming the option (``mapping``: keyword -> option), as the user wrote it.
+    """
+    try:
+        yield
+    except UsageError:
+        raise
+    except ValueError as exc:
+        key, sep, why = str(exc).partition(": ")
+        if sep and key in mapping:
+            raise UsageError(f"{mapping[key]}: {why}") from None
+        raise
+
+
+def check_no_reduce(args, rotor) -> None:
+    """``--no-reduce`` on a model that no analysis reduces (at most ``REDUCE_ABOVE`` states, counted before any
+    condensation) would do nothing: refused.
+    """
+    if getattr(args, "reduce", None) is False:
+        states = 2 * len(free_dofs(rotor))
+        if states <= REDUCE_ABOVE:
+            raise UsageError(f"--no-reduce: the model has {states} states, and only models above {REDUCE_ABOVE} are "
+                             "reduced; leave it out")
 
 
 def speed_range(args) -> tuple[float, float]:
