@@ -188,7 +188,9 @@ def test_main_leaves_the_callers_backend_and_the_command_defaults_to_agg(tmp_pat
 ])
 def test_an_unwritable_output_fails_before_any_work(argv, option, capsys):
     """An output that cannot be written is refused in under a second, naming its option, before the case is
-    even loaded (it was found after the whole computation, in HDF5's or errno's words)."""
+    even loaded (it was found after the whole computation, in HDF5's or errno's words).  The command's module is
+    imported first (``build_parser``, as ``main`` does): loading the code is not the work being timed."""
+    build_parser(argv)
     t0 = time.perf_counter()
     assert main(argv) == 2
     assert time.perf_counter() - t0 < 1.0
