@@ -25,7 +25,7 @@ from anisorotor.model.rotor import GRAVITY, Rotor, RotorError
 from anisorotor.model.sections import Annulus, Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
 from anisorotor.model.speed_table import SpeedTable
 from anisorotor.model.cracks import Crack
-from anisorotor.model.elements import PointMass
+from anisorotor.model.elements import Layer, PointMass
 
 __all__ = ["CaseError", "load_case", "load_raw", "save_case", "list_cases", "case_builder",
            "apply_override", "build_rotor", "loads_raw", "raw_builder", "builtin_text", "validate",
@@ -167,6 +167,32 @@ class ElementSpec(_Strict):
             raise ValueError("orientation: give 'orientation_deg' or 'orientation' (rad), not both")
         if not 1 <= self.divisions <= MAX_DIVISIONS:
             raise ValueError(f"divisions: must be between 1 and {MAX_DIVISIONS}, got {self.divisions}")
+        return self
+
+    @property
+    def beta(self) -> float:
+        if self.orientation is not None:
+            return self.orientation
+        return math.radians(self.orientation_deg or 0.0)
+
+
+class LayerSpec(_Strict):
+    """A layer over an element (a sleeve, an impeller hub): on its nodes, of its length, added in parallel."""
+
+    element: int  # index into [[elements]]
+    section: str
+    section_right: str | None = None  # a tapered layer: the section at its right end
+    material: str | None = None  # a key of [materials] (default: the case's [material])
+    shear: bool | None = None
+    rotary_inertia: bool | None = None
+    gyroscopic: bool | None = None
+    orientation_deg: float | None = None  # deg
+    orientation: float | None = None  # rad
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.orientation is not None and self.orientation_deg is not None:
+            raise ValueError("orientation: give 'orientation_deg' or 'orientation' (rad), not both")
         return self
 
     @property
@@ -398,6 +424,7 @@ class CaseSpec(_Strict):
     bearings: list[BearingSpec]
     point_masses: list[PointMassSpec] = []
     cracks: list[CrackSpec] = []
+    layers: list[LayerSpec] = []  # layered elements: sleeves and hubs over [[elements]]
     damping: DampingSpec = DampingSpec()
     model: ModelSpec = ModelSpec()
 
@@ -419,11 +446,31 @@ class CaseSpec(_Strict):
                     self.sections[e.section_right].shape != self.sections[e.section].shape:
                 raise ValueError(f"elements.{k}.section_right: a tapered element joins two sections of one shape, "
                                  f"got {self.sections[e.section].shape} and {self.sections[e.section_right].shape}")
+        for k, layer in enumerate(self.layers):
+            _layer_refs(self, k, layer)
         if not self.elements:
             raise ValueError("elements: a rotor needs at least one shaft element")
         if not self.bearings:
             raise ValueError("bearings: a rotor needs bearings")
         return self
+
+
+def _layer_refs(spec: CaseSpec, k: int, layer: LayerSpec) -> None:
+    """Layer ``k`` names an element of the shaft, sections and a material the case defines."""
+    if not 0 <= layer.element < len(spec.elements):
+        raise ValueError(f"layers.{k}.element: element {layer.element} does not exist (the shaft has elements "
+                         f"0..{len(spec.elements) - 1})")
+    for key, table in (("section", spec.sections), ("section_right", spec.sections), ("material", spec.materials)):
+        name = getattr(layer, key)
+        if name is not None and name not in table:
+            hint = difflib.get_close_matches(name, list(table), n=1)
+            more = f" (did you mean {hint[0]!r}?)" if hint else f" (defined: {', '.join(table) or 'none'})"
+            raise ValueError(f"layers.{k}.{key}: unknown {'material' if key == 'material' else 'section'} "
+                             f"{name!r}{more}")
+    shapes = [spec.sections[n].shape for n in (layer.section, layer.section_right) if n is not None]
+    if len(set(shapes)) > 1:
+        raise ValueError(f"layers.{k}.section_right: a tapered layer joins two sections of one shape, got "
+                         f"{shapes[0]} and {shapes[1]}")
 
 
 # --------------------------------------------------------------------- errors
@@ -458,7 +505,7 @@ def _allowed_keys(loc, raw) -> list[str]:
         "": CaseSpec, "material": MaterialSpec, "materials": MaterialSpec, "sections": SectionSpec,
         "elements": ElementSpec,
         "disks": DiskSpec, "bearings": BearingSpec, "damping": DampingSpec, "model": ModelSpec,
-        "point_masses": PointMassSpec, "cracks": CrackSpec}
+        "point_masses": PointMassSpec, "cracks": CrackSpec, "layers": LayerSpec}
     top = loc[0] if loc else ""
     model = BladesSpec if top == "disks" and "blades" in loc else models.get(top, CaseSpec)
     return list(model.model_fields)
@@ -607,6 +654,13 @@ def build_rotor(spec: CaseSpec, label: str = "case") -> Rotor:
                              section_right=sections[e.section_right] if e.section_right else None,
                              shear=e.shear, rotary_inertia=e.rotary_inertia, gyroscopic=e.gyroscopic)
                 for e in spec.elements]
+    layers = [Layer(la.element, ShaftElement(spec.elements[la.element].length, sections[la.section], la.beta,
+                                             mats.get(la.material or "", mat),
+                                             shear_coefficient=spec.sections[la.section].shear_coefficient,
+                                             section_right=sections[la.section_right] if la.section_right else None,
+                                             shear=la.shear, rotary_inertia=la.rotary_inertia,
+                                             gyroscopic=la.gyroscopic))
+              for la in spec.layers]
     damping = Damping(**spec.damping.model_dump())
 
     cracks = []
@@ -616,7 +670,7 @@ def build_rotor(spec: CaseSpec, label: str = "case") -> Rotor:
         except ValueError as exc:  # Crack names the key: "depth: ..."
             raise CaseError(f"{label}: cracks.{k}.{exc}") from None
     try:
-        return Rotor(cracks=cracks, elements=elements, disks=[d.build() for d in spec.disks],
+        return Rotor(cracks=cracks, elements=elements, layers=layers, disks=[d.build() for d in spec.disks],
                      bearings=[b.build() for b in spec.bearings], damping=damping, gravity=spec.gravity,
                      name=spec.name, point_masses=[PointMass(p.node, p.mass) for p in spec.point_masses],
                      model=spec.model.model_dump() | {"divisions": [e.divisions for e in spec.elements]})
@@ -688,13 +742,14 @@ def rotor_to_dict(rotor: Rotor) -> dict:
             out["shear_modulus"] = mat.shear_modulus
         return out
 
-    mats = list(dict.fromkeys(e.material for e in rotor.elements))
+    shafts = rotor.elements + [layer.shaft for layer in rotor.layers]
+    mats = list(dict.fromkeys(e.material for e in shafts))
     out: dict = {"name": rotor.name, "gravity": rotor.gravity, "material": material_dict(mats[0]),
                  "sections": sections, "elements": [], "disks": [], "bearings": []}
     if len(mats) > 1:  # several materials: each element names its own
         out["materials"] = {f"material{k}": material_dict(m) for k, m in enumerate(mats)}
-    for e in rotor.elements:
-        el = {"length": e.length, "section": name_of(e.section, e.shear_coefficient)}
+    def shaft_dict(e) -> dict:
+        el = {"section": name_of(e.section, e.shear_coefficient)}
         if e.tapered:
             el["section_right"] = name_of(e.section_right, e.shear_coefficient)
         if len(mats) > 1:
@@ -702,7 +757,11 @@ def rotor_to_dict(rotor: Rotor) -> dict:
         for key in ("shear", "rotary_inertia", "gyroscopic"):
             if getattr(e, key) is not None:
                 el[key] = getattr(e, key)
-        out["elements"].append(el | _deg_or_rad(e.orientation, "orientation"))
+        return el | _deg_or_rad(e.orientation, "orientation")
+
+    out["elements"] = [{"length": e.length} | shaft_dict(e) for e in rotor.elements]
+    if rotor.layers:
+        out["layers"] = [{"element": int(layer.element)} | shaft_dict(layer.shaft) for layer in rotor.layers]
     for d in rotor.disks:
         inertia = {"axial_inertia": d.axial_inertia} if d.is_round else {
             "axial_inertia_z": d.axial_inertia, "axial_inertia_y": d.axial_inertia_y,
@@ -753,7 +812,7 @@ def _bearing_dict(b: FlexibleBearing) -> dict:
 
 
 _TABLES = ("material", "materials", "damping", "model")
-_ARRAYS = ("elements", "disks", "bearings", "point_masses", "cracks")
+_ARRAYS = ("elements", "layers", "disks", "bearings", "point_masses", "cracks")
 
 
 def dumps_case(data: dict) -> str:

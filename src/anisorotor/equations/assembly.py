@@ -33,7 +33,7 @@ _ROUND_TOL = 1e-12
 
 
 def _shaft_is_round(rotor) -> bool:
-    for e in rotor.elements:
+    for e in rotor.elements + [layer.shaft for layer in rotor.layers]:
         lo, hi = e.section.principal_moments
         if abs(hi - lo) > _ROUND_TOL * hi or abs(e.section.i_eta_zeta_star) > _ROUND_TOL * hi:
             return False
@@ -65,9 +65,9 @@ def is_time_invariant(rotor, frame: str) -> bool:
 
 
 def part_terms(rotor) -> list[Terms]:
-    """The terms of every part of ``rotor`` (shaft mesh, cracks, disks, point masses, flexible bearings)."""
+    """The terms of every part of ``rotor``: shaft mesh and its layers, cracks, disks, point masses, bearings."""
     opts, g = rotor.options, rotor.gravity
-    out = [e.terms(a, b, opts, g) for e, a, b in rotor.mesh()]
+    out = [e.terms(a, b, opts, g) for e, a, b in rotor.mesh() + rotor.layer_mesh()]
     out += [crack_terms(c, e, a, b, x, opts) for c, e, a, b, x in rotor.cracked_mesh()]
     out += [d.terms(g) for d in rotor.disks]
     out += [p.terms(g) for p in rotor.point_masses]

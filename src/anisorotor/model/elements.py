@@ -33,7 +33,7 @@ from anisorotor.model.sections import Section
 from anisorotor.model.speed_table import SpeedTable
 from anisorotor.model.sections import Annulus, Circle, Ellipse, FlattedCircle, Rectangle
 
-__all__ = ["Material", "ShaftElement", "Disk", "RigidSupport", "FlexibleBearing",
+__all__ = ["Material", "ShaftElement", "Layer", "Disk", "RigidSupport", "FlexibleBearing",
            "DOF_NAMES", "twisted_shaft", "STEEL", "PointMass", "cowper_shear_coefficients",
            "timoshenko_shapes", "Terms", "node_dofs", "BEARING_COEFFICIENTS", "PEDESTAL_NAMES"]
 
@@ -618,6 +618,28 @@ class ShaftElement:
             return [replace(self, length=self.length / n) for _ in range(n)]
         return [replace(self, length=self.length / n, section=self.section_at(k / n),
                         section_right=self.section_at((k + 1) / n)) for k in range(n)]
+
+
+@dataclass(frozen=True)
+class Layer:
+    """A layer over shaft element ``element``: a sleeve or an impeller hub on the shaft.
+
+    The layer is a shaft element of its own (``shaft``: its section, material and options) on the
+    nodes of element ``element`` and of the same length; its stiffness, mass and gyroscopic matrices
+    are added to the element's, in parallel (the layers bend with the shaft, plane sections of both
+    staying together at the nodes).  It is divided as its element is (``divisions``).
+
+    Examples
+    --------
+    >>> from anisorotor.model.sections import Annulus, Circle
+    >>> core = ShaftElement(0.2, Circle(0.05))
+    >>> sleeve = Layer(0, ShaftElement(0.2, Annulus(0.08, 0.05)))
+    >>> bool(np.allclose(core.stiffness() + sleeve.shaft.stiffness(), ShaftElement(0.2, Circle(0.08)).stiffness()))
+    True
+    """
+
+    element: int
+    shaft: ShaftElement
 
 
 @functools.lru_cache(maxsize=4096)

@@ -34,6 +34,9 @@ class RotorError(ValueError):
 class Rotor:
     """A rotor: shaft elements in a row, disks and bearings at nodes, damping.
 
+    ``layers`` (:class:`~anisorotor.model.elements.Layer`) are shaft elements over others (a sleeve,
+    an impeller hub): on the nodes of the element they name, added in parallel.
+
     Examples
     --------
     Model 3 of the seed (Table 2.1): two 0.25 m elements at 0 and 30 deg, mu_W = 0.3.
@@ -62,9 +65,11 @@ class Rotor:
     point_masses: list = field(default_factory=list)
     model: dict = field(default_factory=dict)
     cracks: list = field(default_factory=list)
+    layers: list = field(default_factory=list)
 
     def __post_init__(self):
         object.__setattr__(self, "elements", list(self.elements))
+        object.__setattr__(self, "layers", list(self.layers))
         object.__setattr__(self, "cracks", list(self.cracks))
         object.__setattr__(self, "disks", list(self.disks))
         object.__setattr__(self, "bearings", list(self.bearings))
@@ -112,12 +117,37 @@ class Rotor:
         >>> [(a, b) for _, a, b in r.mesh()]
         [(0, 3), (3, 1), (1, 2)]
         """
+        return [(sub, a, b) for e, n, nodes in zip(self.elements, self.divisions, self._element_nodes())
+                for sub, a, b in zip(e.subdivide(n) if n > 1 else [e], nodes[:-1], nodes[1:])]
+
+    def layer_mesh(self) -> list[tuple]:
+        """``(sub-element, node_a, node_b)`` of every layer (:attr:`layers`), divided as its element is
+        and on the same mesh nodes as that element's sub-elements (:meth:`mesh`).
+
+        Examples
+        --------
+        >>> from anisorotor import load_case
+        >>> from anisorotor.model.elements import Layer
+        >>> from dataclasses import replace
+        >>> r = load_case("model3", ["elements.1.divisions=2"])
+        >>> r = replace(r, layers=[Layer(1, r.elements[1])])
+        >>> [(a, b) for _, a, b in r.layer_mesh()]
+        [(1, 3), (3, 2)]
+        """
+        nodes, divisions = self._element_nodes(), self.divisions
+        out = []
+        for layer in self.layers:
+            n, at = divisions[layer.element], nodes[layer.element]
+            subs = layer.shaft.subdivide(n) if n > 1 else [layer.shaft]
+            out += [(sub, a, b) for sub, a, b in zip(subs, at[:-1], at[1:])]
+        return out
+
+    def _element_nodes(self) -> list[list[int]]:
+        """The mesh nodes along each case element, its end nodes included (see :meth:`mesh`)."""
         out, nxt = [], self.n_nodes
-        for k, (e, n) in enumerate(zip(self.elements, self.divisions)):
-            nodes = [k] + list(range(nxt, nxt + n - 1)) + [k + 1]
+        for k, n in enumerate(self.divisions):
+            out.append([k] + list(range(nxt, nxt + n - 1)) + [k + 1])
             nxt += n - 1
-            for sub, a, b in zip(e.subdivide(n) if n > 1 else [e], nodes[:-1], nodes[1:]):
-                out.append((sub, a, b))
         return out
 
     @property
@@ -152,6 +182,8 @@ class Rotor:
             lo, hi = e.section.principal_moments
             if not (np.isfinite(lo) and lo > 0):
                 raise RotorError(f"elements.{k}.section", "the section's second moments must be positive")
+        for k, layer in enumerate(self.layers):
+            self._check_layer(k, layer)
         last = self.n_nodes - 1
         for kind, items in (("disks", self.disks), ("bearings", self.bearings),
                             ("point_masses", self.point_masses)):
@@ -203,6 +235,25 @@ class Rotor:
             except ValueError as err:
                 raise RotorError(f"cracks.{k}", str(err).split(": ", 1)[-1]) from None
         self._check_rigid_body()
+
+    def _check_layer(self, k: int, layer) -> None:
+        """A layer names an element of the shaft and has its length, a section and a material."""
+        n = len(self.elements)
+        if not (0 <= layer.element < n) or int(layer.element) != layer.element:
+            raise RotorError(f"layers.{k}.element", f"element {layer.element} does not exist (the shaft has "
+                             f"elements 0..{n - 1})")
+        e, length = layer.shaft, self.elements[int(layer.element)].length
+        if not (np.isfinite(e.length) and abs(e.length - length) <= 1e-12 * length):
+            raise RotorError(f"layers.{k}.length", f"a layer has the length of its element ({length} m), "
+                             f"got {e.length}")
+        if not (np.isfinite(e.material.young_modulus) and 0 < e.material.young_modulus < 1e13):
+            raise RotorError(f"layers.{k}.material", f"young_modulus must be positive and below 1e13 Pa, got "
+                             f"{e.material.young_modulus}")
+        lo, _ = e.section.principal_moments
+        if not (np.isfinite(lo) and lo > 0):
+            raise RotorError(f"layers.{k}.section", "the section's second moments must be positive")
+        if not np.isfinite(e.orientation):
+            raise RotorError(f"layers.{k}.orientation_deg", "must be finite")
 
     def cracked_mesh(self) -> list[tuple]:
         """``(crack, sub-element, node_a, node_b, position)`` for every crack: the sub-element of the mesh
