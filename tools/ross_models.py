@@ -80,11 +80,16 @@ def build_rotor(rs, seed: int, n_elements: int | None = None):
     return rs.Rotor(shaft, disks, bearings)
 
 
-def lateral_eigenvalues(rotor, speed):
+def lateral_eigenvalues(rotor, speed, num_modes=None):
     """ROSS's eigenvalues at ``speed`` whose modes are lateral (x, y, alpha, beta carry most of the
     mode's amplitude, not the axial z or torsion theta), with positive imaginary part, ascending.
+    ``num_modes``: ROSS's sparse solver for that many eigenvalues nearest zero (the lowest); None: all,
+    dense.
     """
-    modal = rotor.run_modal(speed=speed, num_modes=2 * rotor.ndof, sparse=False)
+    if num_modes is None:
+        modal = rotor.run_modal(speed=speed, num_modes=2 * rotor.ndof, sparse=False)
+    else:
+        modal = rotor.run_modal(speed=speed, num_modes=num_modes, sparse=True)
     ev, vec = np.asarray(modal.evalues), np.asarray(modal.evectors)
     nd = rotor.ndof
     disp = vec[:nd, :] if vec.shape[0] == 2 * nd else vec
