@@ -203,6 +203,47 @@ def test_pedestals_on_support_nodes(tmp_path, capsys):
         assert np.allclose(_ours(capsys, tmp_path / "c.toml", speed)[:12], ross_ev, rtol=1e-9)
 
 
+@pytest.mark.ross
+@pytest.mark.slow
+def test_compressor_example_matches_run_modal(tmp_path, capsys):
+    # ROSS's own compressor (ross.compressor_example: 91 shaft elements on 55 positions, sleeves and impeller
+    # hubs layered over the shaft, 7 disks, 2 bearings and 12 seals tabulated over frequency), saved by the
+    # installed ROSS and imported: its layers become [[layers]], and run_modal at 900 rad/s is matched
+    rs = pytest.importorskip("ross")
+    rotor = rs.compressor_example()
+    ross_file, case = tmp_path / "compressor.toml", tmp_path / "case.toml"
+    rotor.save(ross_file)
+    _import(capsys, ross_file, case)
+    rotor_case = load_case(case)
+    assert len(rotor_case.elements) == 55 and len(rotor_case.layers) == 36
+    _compare(ross_models.lateral_eigenvalues(rotor, 900.0, num_modes=40), _ours(capsys, case, 900.0))
+
+
+@pytest.mark.ross
+def test_cylindrical_bearing_table_over_speed(tmp_path, capsys):
+    # ROSS 2.3 saves a CylindricalBearing's table over 'speed' (not 'frequency') and reads it back as its
+    # frequency axis: imported the same way, ROSS's interpolant at every speed, and run_modal matched
+    rs = pytest.importorskip("ross")
+    from anisorotor.cases.ross import read_ross, ross_coefficient
+
+    steel = rs.Material(name="st", rho=7810.0, E=211e9, G_s=81.2e9)
+    shaft = [rs.ShaftElement(L=0.25, idl=0.0, odl=0.05, material=steel) for _ in range(4)]
+    brg = [rs.CylindricalBearing(n=n, speed=[100.0, 300.0, 600.0, 900.0, 1200.0], weight=525.0, bearing_length=0.1,
+                                 journal_diameter=0.05, radial_clearance=1e-4, oil_viscosity=0.02) for n in (0, 4)]
+    rotor = rs.Rotor(shaft, [rs.DiskElement(n=2, m=30.0, Id=0.15, Ip=0.3)], brg)
+    rotor.save(tmp_path / "r.toml")
+    _, data = read_ross(tmp_path / "r.toml")
+    table = next(v for k, v in data.items() if k.startswith("CylindricalBearing"))
+    version = int(rs.__version__.split(".")[0])
+    for name in ("kxx", "kxy", "cyx"):
+        f, axis, _ = ross_coefficient(table, name, version, "b")
+        assert axis.size == 5
+        for s in (150.0, 500.0, 1100.0):
+            assert f(s) == pytest.approx(float(getattr(brg[0], f"{name}_interpolated")(s)), rel=1e-12)
+    _import(capsys, tmp_path / "r.toml", tmp_path / "c.toml")
+    _compare(ross_models.lateral_eigenvalues(rotor, 500.0), _ours(capsys, tmp_path / "c.toml", 500.0), n=6)
+
+
 # ---------------------------------------------------------------- ROSS 3.1
 def _ross31_reference():
     path = DATA / "ross31_reference.json"
@@ -276,6 +317,17 @@ EDITS = {
     "support node": (lambda t: t + '\n["PointMass_P"]\nn = 30\nm = 1.0\nmx = 1.0\nmy = 1.0\n',
                      "no bearing links to it"),
     "3.x as 9.x": (lambda t: t.replace('ross_version = "2.3.0"', 'ross_version = "9.0"'), "ross_version"),
+    # a save that stopped midway: ROSS writes the elements one by one, shaft elements and disks first
+    "partial save": (lambda t: t[:t.index('["BearingElement')], "no BearingElement: a ROSS rotor file has its "
+                     "bearings (or seals) after the shaft and disks; a file whose save stopped early ends before"),
+    "bearing without its table": (lambda t: t.replace("\nkxx = [ 13429080", "\nkxx_ = [ 13429080", 1),
+                                  "[BearingElement_Bearing 0].kxx: missing"),
+    "empty table": (lambda t: t.replace("\nkxx = [ 651780.5918182629,]", "\nkxx = []", 1), ".kxx: an empty table"),
+    "node as a table": (lambda t: t.replace('tag = "Bearing 0"', 'tag = "Bearing 0"\nn_link = [1]', 1),
+                        "[BearingElement_Bearing 0].n_link: expected a node number"),
+    "layers of two lengths": (lambda t: t + '\n["ShaftElement_Sleeve"]\nL = 9.0\nidl = 0.05\nodl = 0.08\nn = 0\n'
+                              '\n["ShaftElement_Sleeve".material]\nrho = 7800.0\nE = 2e11\nG_s = 8e10\n',
+                              "[ShaftElement_Sleeve].L: the layered elements at n = 0 have one length, got 9.0"),
 }
 
 
@@ -301,3 +353,111 @@ def test_failed_import_leaves_an_existing_case_alone(tmp_path, capsys):
     (tmp_path / "bad.toml").write_text("a = 1\n")
     assert _cli(capsys, "import-ross", tmp_path / "bad.toml", "--out", out)[0] == 2
     assert out.read_text() == "# mine\n"
+
+
+#: what the reason of a refusal never is: another library's or Python's words
+PYTHON_WORDS = ("argument", "NoneType", "not supported", "object", "unhashable", "subscript", "index",
+                "iterable", "inhomogeneous", "internal error")
+
+
+def test_every_damaged_element_gets_one_line(tmp_path, capsys):
+    # every key of every kind of element in a ROSS 2.3 and a ROSS 3.1 file, left out or given the wrong type
+    # (as a half-written or hand-edited file has it): imported, or refused in one line naming the element
+    # (frozen at one speed, so that no table is resampled: the tables' checks are the same)
+    from anisorotor.cases.ross import read_ross, ross_to_case
+    from anisorotor.cases.files import CaseError, build_rotor, validate
+
+    refused = 0
+    for name in ("ross23_rotor.toml", "ross31_rotor_31.toml"):
+        label, data = read_ross(DATA / name)
+        seen = set()
+        for key, el in data.items():
+            if not isinstance(el, dict) or (key.split("_")[0], tuple(el)) in seen:
+                continue
+            seen.add((key.split("_")[0], tuple(el)))
+            for k in el:
+                for value in (None, "x", [], True, [[1.0, 2.0]]):
+                    bad = {**data, key: {**el, k: value} if value is not None else
+                           {kk: v for kk, v in el.items() if kk != k}}
+                    try:
+                        build_rotor(validate(ross_to_case(bad, label, speed=300.0), label), label)
+                    except CaseError as exc:
+                        msg = str(exc)
+                        refused += 1
+                        assert "\n" not in msg and msg.startswith(label), msg
+                        assert f"[{key}]" in msg or "parameters." in msg, (key, k, value, msg)
+                        assert not any(w in msg for w in PYTHON_WORDS), (key, k, value, msg)
+    assert refused > 250
+
+
+def _dense_error(data, case, version):
+    """The largest difference between the imported tables (linear between their speeds) and ROSS's curves,
+    relative to each bearing's largest stiffness (damping), on 2001 speeds per table."""
+    from anisorotor.cases.ross import ROSS_TO_ANISOROTOR, ross_coefficient
+
+    worst = 0.0
+    for b in case["bearings"]:
+        if "speeds" not in b:
+            continue
+        sp = np.asarray(b["speeds"])
+        x = np.linspace(sp[0], sp[-1], 2001)
+        tables = [v for v in data.values() if isinstance(v, dict) and "kxx" in v and v.get("n") == b["node"]]
+        for part, ours in (("k", "stiffness"), ("c", "damping")):
+            ross = {ij: sum(ross_coefficient(t, part + ij if part + ij in t or ij != "yy" else part + "xx", version,
+                                             "b")[0](x) for t in tables) for ij in ("xx", "yy", "xy", "yx")}
+            scale = max(np.abs(v).max() for v in ross.values())
+            for suffix, (ij, sign) in ROSS_TO_ANISOROTOR.items():
+                table = b.get(f"{ours}_{suffix}", 0.0)
+                lin = np.interp(x, sp, table) if isinstance(table, list) else np.full(x.size, table)
+                worst = max(worst, float(np.max(np.abs(lin - sign * ross[ij]))) / scale)
+    return worst
+
+
+@pytest.mark.parametrize("name", ["ross23_rotor.toml", "ross31_rotor_31.toml", "ross31_compressor.toml"])
+def test_resampled_tables_follow_rosss_curves_to_rtol(name):
+    # ROSS 2.3's UnivariateSpline, ROSS 3.1's PCHIP and its 2-D table's diagonal, resampled to rtol: the
+    # written tables are within rtol of ROSS's curves between the probes too (1.1 rtol: the quarter points
+    # measure the error of a cubic piece, not its exact maximum)
+    from anisorotor.cases.ross import RTOL, read_ross, ross_to_case
+
+    path = DATA / name
+    if not path.exists():
+        pytest.fail(f"tests/data/{name}: run tools/ross31_reference.py with ROSS 3.1")
+    label, data = read_ross(path)
+    version = 2 if str(data["ross_version"]).startswith("2") else 3
+    for rtol in (RTOL, 1e-4):
+        case = ross_to_case(data, label, rtol=rtol)
+        error = _dense_error(data, case, version)
+        assert error < 1.1 * rtol, (rtol, error)
+    # a fixed number of points per interval is what it was: a coarser, unchecked table
+    fixed = ross_to_case(data, label, resample=2)
+    assert _dense_error(data, fixed, version) > 10 * RTOL
+
+
+def test_default_resampling_gives_rosss_eigenvalues_closely(tmp_path, capsys):
+    # the docs' figure for the default resampling (docs/ross.md): ROSS 3.1's PCHIP tables of a held-out
+    # rotor at speeds between the table points, damped frequencies to 1e-6 and decay rates to 1e-5
+    ref = _ross31_reference()["rotors"]
+    name = "ross31_rotor_32.toml"
+    assert name in ref, "tests/data/ross31_reference.json: run tools/ross31_reference.py with ROSS 3.1"
+    _import(capsys, DATA / name, tmp_path / "c.toml")
+    for speed, values in ref[name].items():
+        ross_ev = np.array([complex(re, im) for re, im in values])[:12]
+        ours = _ours(capsys, tmp_path / "c.toml", float(speed))
+        k = [int(np.argmin(np.abs(ours - lam))) for lam in ross_ev]
+        assert np.max(np.abs(ours[k].imag - ross_ev.imag) / ross_ev.imag) < 1e-6
+        assert np.max(np.abs(ours[k].real - ross_ev.real) / np.abs(ross_ev.real)) < 1e-5
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["--rtol", "0"], "--rtol: must be between 0 and 1, got 0.0"),
+    (["--rtol", "nan"], "--rtol: must be between 0 and 1"),
+    (["--rtol", "1e-5", "--resample", "4"], "--rtol: the tables are resampled either by a number of points"),
+    (["--speed", "300", "--rtol", "1e-5"], "--rtol: --speed writes constant coefficients"),
+    (["--speed", "300", "--resample", "4"], "--resample: --speed writes constant coefficients"),
+    (["--resample", "-1"], "--resample: must not be negative"),
+])
+def test_resampling_options_one_line(argv, expected, tmp_path, capsys):
+    code, out, err = _cli(capsys, "import-ross", DATA / "ross23_rotor.toml", "--out", tmp_path / "c.toml", *argv)
+    assert code == 2 and err.count("\n") == 1 and expected in err, err
+    assert not (tmp_path / "c.toml").exists()

@@ -27,8 +27,9 @@ whirl frequency = speed): ROSS 2.3 fits ``scipy.interpolate.UnivariateSpline`` t
 points (linear / quadratic ``interp1d`` for two / three), ROSS 3.1 interpolates by PCHIP (or
 linearly, its ``interpolation`` key) with linear extrapolation from the end slopes, and a 2-D
 (speed x frequency) table on its diagonal.  anisorotor's tables are linear in speed, so where ROSS's
-rule is not linear the table is resampled from ROSS's own interpolant (``resample`` points in every
-interval).  Or ``speed=W`` freezes every coefficient at W.
+rule is not linear the table is resampled from ROSS's own interpolant: points are added by bisection
+until the linear table is within ``rtol`` of ROSS's curve (:func:`refined_grid`), or ``resample`` points
+in every interval.  Or ``speed=W`` freezes every coefficient at W.
 """
 
 from __future__ import annotations
@@ -45,7 +46,8 @@ import numpy as np
 
 from anisorotor.cases.files import CaseError, build_rotor, dumps_case, validate
 
-__all__ = ["read_ross", "ross_to_case", "import_ross", "from_ross", "ross_coefficient", "ROSS_TO_ANISOROTOR"]
+__all__ = ["read_ross", "ross_to_case", "import_ross", "from_ross", "ross_coefficient", "ROSS_TO_ANISOROTOR",
+           "refined_grid", "RTOL"]
 
 #: anisorotor bearing key -> (ROSS coefficient, sign): K = P^T K_R P with q_R = P q, P = [[0, 1], [-1, 0]]
 ROSS_TO_ANISOROTOR = {
@@ -99,13 +101,50 @@ def _get(el: dict, key: str, where: str):
 
 def _number(el: dict, key: str, where: str, default=None) -> float:
     v = el.get(key, default) if default is not None else _get(el, key, where)
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        raise ValueError(f"{where}.{key}: expected a number, got {v!r}") from None
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ValueError(f"{where}.{key}: expected a number, got {v!r}")
+    x = float(v)
     if not math.isfinite(x):
         raise ValueError(f"{where}.{key}: must be finite, got {v!r}")
     return x
+
+
+def _node(el: dict, key: str, where: str) -> int:
+    """A node number: an integer, not negative."""
+    v = _get(el, key, where)
+    if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+        raise ValueError(f"{where}.{key}: expected a node number (an integer, 0 or more), got {v!r}")
+    return v
+
+
+def _flag(el: dict, key: str, where: str) -> bool:
+    """A shaft element's option (true where the file leaves it out, as ROSS's default)."""
+    v = el.get(key, True)
+    if not isinstance(v, bool):
+        raise ValueError(f"{where}.{key}: expected true or false, got {v!r}")
+    return v
+
+
+def _numbers(raw) -> bool:
+    """Whether ``raw`` is a number or a (nested) list of numbers (TOML's, not bools)."""
+    if isinstance(raw, list):
+        return all(_numbers(r) for r in raw)
+    return isinstance(raw, (int, float)) and not isinstance(raw, bool)
+
+
+def _array(raw, where: str) -> np.ndarray:
+    """A coefficient or axis of a bearing table as an array: numbers in rows of one length, finite, not empty."""
+    if not _numbers(raw):
+        raise ValueError(f"{where}: expected a number or a table of numbers, got {raw!r}")
+    try:
+        values = np.asarray(raw, dtype=float)
+    except ValueError:
+        raise ValueError(f"{where}: a table's rows must have one length, got {raw!r}") from None
+    if values.size == 0:
+        raise ValueError(f"{where}: an empty table")
+    if not np.all(np.isfinite(values)):
+        raise ValueError(f"{where}: must be finite, got {raw!r}")
+    return values
 
 
 # -------------------------------------------------------- ROSS's interpolation
@@ -146,38 +185,51 @@ def ross_coefficient(el: dict, name: str, version: int, where: str):
     """``(f, axis, linear)``: ROSS's synchronous value ``f(speed)`` of coefficient ``name`` of a
     bearing table ``el``, its tabulation points and whether ROSS's rule is linear between them.
     """
-    raw = el.get(name, 0.0)
-    values = np.asarray(raw, dtype=float)
-    if not np.all(np.isfinite(values)):
-        raise ValueError(f"{where}.{name}: must be finite, got {raw!r}")
-    if version == 2:
-        freq = el.get("frequency")
+    values = _array(el.get(name, 0.0), f"{where}.{name}")
+    if version == 2:  # BearingElement's 'frequency'; a CylindricalBearing saves its table over 'speed', which
+        # ROSS 2.3 passes on as the frequency when it reads the file back
+        key = "frequency" if "frequency" in el else "speed"
         rule = "ross2"
-        axes = [np.atleast_1d(np.asarray(freq, dtype=float))] if freq is not None and values.size > 1 else []
+        axes = [np.atleast_1d(_array(el[key], f"{where}.{key}"))] if key in el and values.size > 1 else []
     else:
-        rule = str(el.get("interpolation", "pchip"))
+        rule = el.get("interpolation", "pchip")
         if rule not in ("pchip", "linear"):
             raise ValueError(f"{where}.interpolation: 'pchip' or 'linear', got {rule!r}")
-        axes = [np.asarray(el[k], dtype=float) for k in ("speed", "frequency")
-                if el.get(k) is not None] if values.size > 1 else []
+        axes = [np.atleast_1d(_array(el[k], f"{where}.{k}")) for k in ("speed", "frequency")
+                if k in el] if values.size > 1 else []
+    names = [key] if version == 2 else [k for k in ("speed", "frequency") if k in el]
+    for a, k in zip(axes, names):
+        if a.ndim != 1 or np.any(np.diff(a) <= 0):
+            raise ValueError(f"{where}.{k}: the table's axis must be a list of ascending numbers, got {a.tolist()}")
     values = values.reshape(-1) if values.ndim <= 1 else values
     if not axes and values.size > 1 and not np.all(values == values.flat[0]):
         raise ValueError(f"{where}.{name}: a table of {values.size} values without its speed or frequency axis")
     if not axes or values.size == 1 or np.all(values == values.flat[0]):
         c = float(values.flat[0])
-        return (lambda s: c), np.array([]), True
+        return (lambda s: _like(s, np.full(np.shape(s), c))), np.array([]), True
     if values.shape != tuple(a.size for a in axes):
         raise ValueError(f"{where}.{name}: a table of shape {values.shape} on axes of "
                          f"{tuple(a.size for a in axes)} points")
     first = _axis_interpolant(axes[0], values, rule)
     if len(axes) == 1:
         linear = rule == "linear" or axes[0].size == 2
-        return (lambda s: float(first(s))), axes[0], linear
+        return (lambda s: _like(s, first(s))), axes[0], linear
 
     def diagonal(s):  # 3.1: along speed first, then along frequency, at frequency = speed
-        return float(_axis_interpolant(axes[1], first(s), rule)(s))
+        x = np.atleast_1d(np.asarray(s, dtype=float))
+        out = np.empty(x.size)
+        for i in range(0, x.size, 256):  # the frequency interpolant of each row, all rows at once, in blocks
+            xs = x[i:i + 256]
+            along = _axis_interpolant(axes[1], np.asarray(first(xs)).T, rule)(xs)
+            out[i:i + xs.size] = np.diagonal(along)
+        return _like(s, out.reshape(np.shape(s)))
 
     return diagonal, np.union1d(axes[0], axes[1]), False
+
+
+def _like(s, value):
+    """``value`` as a float where the speed ``s`` is a number, as an array of its shape where it is an array."""
+    return float(value) if np.ndim(s) == 0 else np.asarray(value, dtype=float)
 
 
 # ------------------------------------------------------------------ elements
@@ -193,16 +245,34 @@ def _hutchinson(idl, odl, idr, odr, nu) -> float:
 
 
 def _shaft(shafts: list[tuple[str, dict]]):
-    """Sections, materials, elements and the model options of the shaft elements."""
-    shafts = sorted(shafts, key=lambda kv: kv[1].get("n", -1))
-    ns = [el.get("n") for _, el in shafts]
-    if ns != list(range(len(shafts))):
-        raise ValueError(f"ShaftElement.n: shaft elements must be numbered 0..{len(shafts) - 1} along the "
-                         f"shaft, one per position (got {ns}); layered or parallel elements are not supported")
+    """Sections, materials, elements and layers of the shaft elements.
+
+    ROSS numbers its shaft elements ``n = 0, 1, ...`` along the shaft; several elements with one ``n``
+    (a sleeve or an impeller hub over the shaft) share its nodes and are added in parallel: the innermost
+    (smallest ``idl``) is the case's element, the others its layers (``[[layers]]``).
+    """
+    by_n: dict = {}
+    for key, el in shafts:
+        by_n.setdefault(_node(el, "n", f"[{key}]"), []).append((key, el))
+    ns = sorted(by_n)
+    if ns != list(range(len(by_n))):
+        raise ValueError(f"ShaftElement.n: shaft elements must be numbered 0..{len(by_n) - 1} along the "
+                         f"shaft (got {ns})")
+    ordered, positions = [], []
+    for n in ns:
+        group = sorted(by_n[n], key=lambda kv: _number(kv[1], "idl", f"[{kv[0]}]"))
+        lengths = [_number(el, "L", f"[{key}]") for key, el in group]
+        for (key, _), length in zip(group[1:], lengths[1:]):
+            if abs(length - lengths[0]) > 1e-9 * lengths[0]:
+                raise ValueError(f"[{key}].L: the layered elements at n = {n} have one length, got {length} and "
+                                 f"{lengths[0]} ([{group[0][0]}])")
+        ordered += group
+        positions += [None] + [n] * (len(group) - 1)
     sections: dict[str, dict] = {}
     materials: dict[tuple, tuple[str, dict]] = {}
-    elements = []
-    for key, el in shafts:
+    elements: list[dict] = []
+    layers: list[dict] = []
+    for (key, el), layer_of in zip(ordered, positions):
         where = f"[{key}]"
         for k in _SHAFT_KEYS:
             _get(el, k, where)
@@ -210,7 +280,8 @@ def _shaft(shafts: list[tuple[str, dict]]):
             if _number(el, k, where, 0.0) != 0.0:
                 raise ValueError(f"{where}.{k}: {k.replace('_', ' ')} is not modelled by anisorotor "
                                  f"(only 0 can be imported)")
-        if not el.get("gyroscopic", True) and el.get("rotary_inertia", True):
+        gyro, rotary = _flag(el, "gyroscopic", where), _flag(el, "rotary_inertia", where)
+        if not gyro and rotary:
             raise ValueError(f"{where}.gyroscopic: anisorotor drops the gyroscopic moments only together with the "
                              f"rotary inertia (rotary_inertia = false)")
         mat = el["material"]
@@ -225,7 +296,7 @@ def _shaft(shafts: list[tuple[str, dict]]):
         geometry = [_number(el, k, where, el.get(k.replace("r", "l")) if k.endswith("r") else None)
                     for k in ("idl", "odl", "idr", "odr")]
         idl, odl, idr, odr = geometry
-        shear = bool(el.get("shear_effects", True))
+        shear = _flag(el, "shear_effects", where)
         kappa = None
         if shear and el.get("shear_method_calc", "cowper") == "hutchinson":
             kappa = _hutchinson(idl, odl, idr, odr, e / (2 * g) - 1)
@@ -243,17 +314,17 @@ def _shaft(shafts: list[tuple[str, dict]]):
             sections[name] = spec
             return name
 
-        item = {"length": _number(el, "L", where), "section": section(odl, idl), "_material": mkey,
-                "_shear": shear, "_rotary": bool(el.get("rotary_inertia", True)),
-                "_gyro": bool(el.get("gyroscopic", True))}
+        head = {"length": _number(el, "L", where)} if layer_of is None else {"element": layer_of}
+        item = {**head, "section": section(odl, idl), "_material": mkey,
+                "_shear": shear, "_rotary": rotary, "_gyro": gyro}
         if (idr, odr) != (idl, odl):
             item["section_right"] = section(odr, idr)
-        elements.append(item)
-    return sections, materials, elements
+        (elements if layer_of is None else layers).append(item)
+    return sections, materials, elements, layers
 
 
 def _options(elements: list[dict], materials: dict) -> tuple[dict, dict, dict]:
-    """The [model], [material] / [materials] and per-element keys of the shaft."""
+    """The [model], [material] / [materials] and per-element keys of the shaft (its elements and layers)."""
     model: dict = {"shaft": "distributed"}
     for flag, key in (("_shear", "shear"), ("_rotary", "rotary_inertia")):
         values = [el[flag] for el in elements]
@@ -276,9 +347,9 @@ def _options(elements: list[dict], materials: dict) -> tuple[dict, dict, dict]:
     return model, first, extra
 
 
-def _bearing_tables(items: list[tuple[str, dict]], version: int, speed, resample: int) -> dict:
+def _bearing_tables(items: list[tuple[str, dict]], version: int, speed, resample: int | None, rtol: float) -> dict:
     """One anisorotor bearing (dict) for the bearing-like ROSS elements at one node, summed."""
-    node = int(items[0][1]["n"])
+    node = _node(items[0][1], "n", f"[{items[0][0]}]")
     funcs: dict[str, list] = {}
     grid: np.ndarray = np.array([])
     linear = True
@@ -297,16 +368,22 @@ def _bearing_tables(items: list[tuple[str, dict]], version: int, speed, resample
                 funcs.setdefault(part + ij, []).append(f)
                 grid = np.union1d(grid, axis)
                 linear = linear and lin
+    def curve(name):
+        return lambda s: sum(f(s) for f in funcs[name])
+
     if speed is not None:
         grid = np.array([float(speed)])
-    elif grid.size > 1 and not linear:
+    elif grid.size > 1 and not linear and resample is not None:
         fine = [np.linspace(a, b, resample + 2)[:-1] for a, b in zip(grid[:-1], grid[1:])]
         grid = np.union1d(np.concatenate(fine), grid)
+    elif grid.size > 1 and not linear:
+        grid = refined_grid([[curve(part + ij) for ij in ("xx", "yy", "xy", "yx")] for part in "kcm"], grid, rtol,
+                            f"[{items[0][0]}]")
     if grid.size == 0:
         grid = np.array([0.0])
 
     def table(name):
-        return np.array([sum(f(s) for f in funcs[name]) for s in grid])
+        return np.asarray(curve(name)(grid), dtype=float)
 
     out: dict = {"node": node, "kind": "flexible"}
     variable = False
@@ -328,6 +405,53 @@ def _bearing_tables(items: list[tuple[str, dict]], version: int, speed, resample
     if m["xx"][0]:
         out["mass"] = float(m["xx"][0])
     return out
+
+
+#: the default resampling tolerance (:func:`refined_grid`)
+RTOL = 1e-6
+#: the most points a resampled coefficient table may have (a bearing's, all its coefficients on one grid)
+MAX_TABLE_POINTS = 20000
+#: where the linear interpolant's error is measured in every interval (fractions of its width)
+_PROBES = (0.25, 0.5, 0.75)
+
+
+def refined_grid(groups, knots, rtol: float, where: str = "table") -> np.ndarray:
+    """``knots`` with points added by bisection until, in every interval, linear interpolation between its
+    ends is within ``rtol`` of each curve of ``groups`` (lists of functions of speed, on arrays: ROSS's
+    interpolants) at the interval's quarter points, relative to the largest magnitude of its group at the
+    knots (a bearing's stiffness coefficients are one group, its damping coefficients another: an error in
+    a cross-coupling counts against the bearing's stiffness, as it acts beside it).
+
+    ROSS's interpolants are cubic (or, on a 2-D table's diagonal, of degree six) between the table points,
+    all of which are knots here, so the error of the linear interpolant falls as the square of the interval
+    and the probes measure it.  More than :data:`MAX_TABLE_POINTS` points is an error naming ``where``.
+    """
+    knots = np.asarray(knots, dtype=float)
+    curves, scales = [], []
+    for group in groups:
+        scale = max(float(np.max(np.abs(c(knots)))) for c in group) or 1.0
+        curves += list(group)
+        scales += [scale] * len(group)
+    probes = np.asarray(_PROBES)[:, None]
+    lo, hi = knots[:-1], knots[1:]
+    accepted = [knots]
+    count = knots.size
+    while lo.size:
+        x = np.concatenate([lo, hi, (lo + probes * (hi - lo)).ravel()])
+        worst = np.zeros(lo.size)
+        for c, scale in zip(curves, scales):
+            y = c(x).reshape(-1, lo.size)
+            line = y[0] + probes * (y[1] - y[0])
+            worst = np.maximum(worst, np.max(np.abs(y[2:] - line), axis=0) / scale)
+        bad = worst > rtol
+        count += int(bad.sum())
+        if count > MAX_TABLE_POINTS:
+            raise ValueError(f"{where}: resampling ROSS's coefficient curves to rtol {rtol:g} needs more than "
+                             f"{MAX_TABLE_POINTS} speeds; give a larger rtol, resample or speed")
+        mid = 0.5 * (lo[bad] + hi[bad])
+        accepted.append(mid)
+        lo, hi = np.concatenate([lo[bad], mid]), np.concatenate([mid, hi[bad]])
+    return np.unique(np.concatenate(accepted))
 
 
 def _pedestal(items: list[tuple[str, dict]], mass: float, version: int) -> dict:
@@ -357,7 +481,8 @@ def _pedestal(items: list[tuple[str, dict]], mass: float, version: int) -> dict:
     return out
 
 
-def ross_to_case(data: dict, label: str = "ROSS file", speed: float | None = None, resample: int = 10) -> dict:
+def ross_to_case(data: dict, label: str = "ROSS file", speed: float | None = None, resample: int | None = None,
+                 rtol: float = RTOL) -> dict:
     """The anisorotor case dictionary of a ROSS rotor file's ``data`` (see the module notes).
 
     Parameters
@@ -369,30 +494,33 @@ def ross_to_case(data: dict, label: str = "ROSS file", speed: float | None = Non
     speed : float or None
         Freeze every bearing coefficient at this speed (rad/s), as ROSS evaluates it there;
         None: keep the speed tables.
-    resample : int
-        Points added in every interval of a table whose ROSS interpolation is not linear.
+    resample : int or None
+        Points added in every interval of a table whose ROSS interpolation is not linear;
+        None: as many as ``rtol`` needs (:func:`refined_grid`).
+    rtol : float
+        With ``resample`` None: the largest error of the written (linear) table against ROSS's curves at
+        the probe points, relative to the bearing's largest stiffness (for its stiffness coefficients) or
+        damping (for its damping coefficients) over the table.
 
     Raises
     ------
     CaseError
         One line naming the file, the element and key, and the reason.
     """
-    if resample < 0:
+    if resample is not None and resample < 0:
         raise CaseError(f"{label}: resample: must not be negative, got {resample}")
+    if not (math.isfinite(rtol) and 0 < rtol < 1):
+        raise CaseError(f"{label}: rtol: must be between 0 and 1, got {rtol}")
     try:
-        return _to_case(data, label, speed, resample)
+        return _to_case(data, label, speed, resample, rtol)
     except CaseError:
         raise
     except (ValueError, TypeError, KeyError) as exc:
         raise _RossError(f"{label}: {exc}") from None
 
 
-def _to_case(data: dict, label: str, speed, resample: int) -> dict:
-    version = _version(data)
-    params = data.get("parameters", {}) or {}
-    for k in ("alpha", "beta", "default_damping_ratio"):
-        if _number(params, k, "parameters", 0.0) != 0.0:
-            raise ValueError(f"parameters.{k}: ROSS's proportional damping is not modelled by anisorotor")
+def _groups(data: dict) -> dict[str, list]:
+    """The file's element tables ``(key, table)`` by kind: shaft, disk, bearing (bearings and seals), mass."""
     groups: dict[str, list] = {"shaft": [], "disk": [], "bearing": [], "mass": []}
     for key, el in data.items():
         if key in ("ross_version", "parameters") or key.startswith("_"):
@@ -408,28 +536,45 @@ def _to_case(data: dict, label: str, speed, resample: int) -> dict:
             groups["mass"].append((key, el))
         elif "kxx" in el:  # BearingElement, SealElement and their kinds: coefficient tables
             groups["bearing"].append((key, el))
+        elif "Bearing" in cls or "Seal" in cls:  # one that ROSS's save left without its coefficients
+            raise ValueError(f"[{key}].kxx: missing: a ROSS {cls} is saved with its coefficient tables (kxx, ...)")
         else:
             raise ValueError(f"[{key}]: a ROSS {cls} cannot be imported (shaft elements, disks, bearings, "
                              f"seals and point masses can)")
-    sections, materials, elements = _shaft(groups["shaft"])
-    model, material, extra = _options(elements, materials)
+    if not groups["bearing"]:
+        raise ValueError("no BearingElement: a ROSS rotor file has its bearings (or seals) after the shaft and disks; "
+                         "a file whose save stopped early ends before them")
+    return groups
+
+
+def _to_case(data: dict, label: str, speed, resample: int | None, rtol: float) -> dict:
+    version = _version(data)
+    params = data.get("parameters", {}) or {}
+    if not isinstance(params, dict):
+        raise ValueError(f"parameters: expected the rotor's parameters table, got {params!r}")
+    for k in ("alpha", "beta", "default_damping_ratio"):
+        if _number(params, k, "parameters", 0.0) != 0.0:
+            raise ValueError(f"parameters.{k}: ROSS's proportional damping is not modelled by anisorotor")
+    groups = _groups(data)
+    sections, materials, elements, layers = _shaft(groups["shaft"])
+    model, material, extra = _options(elements + layers, materials)
     n_nodes = len(elements) + 1
     disks: dict[int, dict] = {}
     for key, el in groups["disk"]:
         where = f"[{key}]"
-        node = int(_get(el, "n", where))
+        node = _node(el, "n", where)
         d = disks.setdefault(node, {"node": node, "mass": 0.0, "polar_inertia": 0.0, "axial_inertia": 0.0})
         d["mass"] += _number(el, "m", where)
         d["polar_inertia"] += _number(el, "Ip", where)
         d["axial_inertia"] += _number(el, "Id", where)
     by_node: dict[int, list] = {}
     for key, el in groups["bearing"]:
-        by_node.setdefault(int(_get(el, "n", f"[{key}]")), []).append((key, el))
+        by_node.setdefault(_node(el, "n", f"[{key}]"), []).append((key, el))
     point_masses: list[dict] = []
     pedestal_mass: dict[int, float] = {}
     for key, el in groups["mass"]:
         where = f"[{key}]"
-        node = int(_get(el, "n", where))
+        node = _node(el, "n", where)
         mx, my = _number(el, "mx", where, el.get("m")), _number(el, "my", where, el.get("m"))
         if mx != my:
             raise ValueError(f"{where}.mx: an anisotropic point mass (mx != my) cannot be imported")
@@ -439,10 +584,11 @@ def _to_case(data: dict, label: str, speed, resample: int) -> dict:
             pedestal_mass[node] = pedestal_mass.get(node, 0.0) + mx
     bearings, linked = [], set()
     for n in sorted(k for k in by_node if k < n_nodes):
-        links = {el.get("n_link") for _, el in by_node[n]}
+        links = {_node(el, "n_link", f"[{key}]") if el.get("n_link") is not None else None
+                 for key, el in by_node[n]}
         if len(links) > 1:
             raise ValueError(f"[{by_node[n][0][0]}].n_link: the bearings at node {n} link to different nodes")
-        bearing = _bearing_tables(by_node[n], version, speed, resample)
+        bearing = _bearing_tables(by_node[n], version, speed, resample, rtol)
         link = links.pop()
         if link is not None:
             link = int(link)
@@ -464,20 +610,23 @@ def _to_case(data: dict, label: str, speed, resample: int) -> dict:
                   "reference": "ROSS Rotor.save file; anisorotor import-ross", "material": material, **extra,
                   "sections": sections, "elements": elements, "disks": list(disks.values()), "bearings": bearings,
                   "model": model}
+    if layers:
+        case["layers"] = layers
     if point_masses:
         case["point_masses"] = point_masses
     return case
 
 
 # --------------------------------------------------------------- public API
-def import_ross(path, out=None, speed: float | None = None, resample: int = 10) -> dict:
+def import_ross(path, out=None, speed: float | None = None, resample: int | None = None,
+                rtol: float = RTOL) -> dict:
     """Read a ROSS rotor file and, with ``out``, write it as an anisorotor case file.
 
     The case is validated (and its rotor built) before anything is written; the file is
     written whole or not at all.  Returns the case dictionary.
     """
     label, data = read_ross(path)
-    case = ross_to_case(data, label, speed=speed, resample=resample)
+    case = ross_to_case(data, label, speed=speed, resample=resample, rtol=rtol)
     build_rotor(validate(case, label), label)
     if out is not None:
         text = dumps_case(case)
@@ -493,7 +642,7 @@ def import_ross(path, out=None, speed: float | None = None, resample: int = 10) 
     return case
 
 
-def from_ross(rotor, speed: float | None = None, resample: int = 10):
+def from_ross(rotor, speed: float | None = None, resample: int | None = None, rtol: float = RTOL):
     """The anisorotor :class:`~anisorotor.model.rotor.Rotor` of a live ROSS rotor (needs ROSS installed).
 
     The rotor is written by ROSS's own ``Rotor.save`` to a temporary file and read back by
@@ -503,5 +652,5 @@ def from_ross(rotor, speed: float | None = None, resample: int = 10):
         path = Path(tmp) / "rotor.toml"
         rotor.save(path)
         label, data = read_ross(path)
-        case = ross_to_case(data, "ROSS rotor", speed=speed, resample=resample)
+        case = ross_to_case(data, "ROSS rotor", speed=speed, resample=resample, rtol=rtol)
     return build_rotor(validate(case, "ROSS rotor"), "ROSS rotor")
