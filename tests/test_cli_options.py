@@ -230,6 +230,7 @@ ROWS = {
     ("import-ross", "--out"): (IMP, IMP + ["--out", "{tmp}/case.toml"], "file"),
     ("import-ross", "--speed"): (IMP, IMP + ["--speed", "300"], "differs"),
     ("import-ross", "--resample"): (IMP, IMP + ["--resample", "3"], "differs"),
+    ("import-ross", "--rtol"): (IMP, IMP + ["--rtol", "1e-4"], "differs"),
     ("import-ross", "--speed nan"): (IMP, IMP + ["--speed", "nan"], "refused"),
     ("response", "--set"): (RESP, RESP + ["--set", "disks.0.mass=2"], "differs"),
     ("response", "--speed"): (RESP, _set(RESP, "--speed", "70"), "differs"),

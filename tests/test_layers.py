@@ -119,3 +119,15 @@ def test_bad_layers_one_line(what, tmp_path, capsys):
     code = main(["check", str(path)])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and expected in err, err
+
+
+def test_check_lists_the_layers(tmp_path, capsys):
+    path = tmp_path / "c.toml"
+    path.write_text(dumps_case(_case(True)))
+    assert main(["check", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "5 elements (2 layers over them)" in out
+    rows = out.split("\nlayer  element")[1].splitlines()[1:3]
+    assert [r.split()[:3] for r in rows] == [["0", "1", "sleeve"], ["1", "2", "sleeve"]]
+    assert main(["check", str(path), "--json"]) == 0
+    assert '"layers": 2' in capsys.readouterr().out

@@ -115,12 +115,14 @@ def cmd_check(args):
     wn, note = rest_frequency_summary(rotor)
     pos = rotor.node_positions
     if args.json:
-        print_json({"name": rotor.name, "elements": len(rotor.elements), "disks": len(rotor.disks),
+        print_json({"name": rotor.name, "elements": len(rotor.elements), "layers": len(rotor.layers),
+                    "disks": len(rotor.disks),
                     "bearings": len(rotor.bearings), "total_length": rotor.total_length,
                     "natural_frequencies": wn, **({"note": note} if note else {})})
         return 0
     print(f"{label}: {rotor.name or '(unnamed)'}: valid")
-    print(f"total length {rotor.total_length:.4g} m, {len(rotor.elements)} elements, "
+    layers = f" ({len(rotor.layers)} layers over them)" if rotor.layers else ""
+    print(f"total length {rotor.total_length:.4g} m, {len(rotor.elements)} elements{layers}, "
           f"{len(rotor.disks)} disks, {len(rotor.bearings)} bearings")
     print("\nelement  from [m]  length [m]  beta [deg]  section      mu_W    I_min [m^4]  I_max [m^4]")
     sec_names = [e["section"] for e in raw.get("elements", [])]
@@ -128,6 +130,13 @@ def cmd_check(args):
         lo, hi = e.section.principal_moments
         print(f"{k:7d}  {pos[k]:8.4f}  {e.length:10.4f}  {np.degrees(e.orientation):10.3f}  "
               f"{sec_names[k] if k < len(sec_names) else '':<11s}  {e.section.anisotropy:6.4f}  {lo:11.4e}  {hi:11.4e}")
+    if rotor.layers:
+        print("\nlayer  element  section      I_min [m^4]  I_max [m^4]")
+        layer_sections = [la.get("section", "") for la in raw.get("layers", [])]
+        for k, la in enumerate(rotor.layers):
+            lo, hi = la.shaft.section.principal_moments
+            name = layer_sections[k] if k < len(layer_sections) else ""
+            print(f"{k:5d}  {la.element:7d}  {name:<11s}  {lo:11.4e}  {hi:11.4e}")
     if rotor.disks:
         print("\ndisk  node  x [m]    mass [kg]  Theta_p [kg m^2]  Theta_a [kg m^2]  eps [m]")
         for k, d in enumerate(rotor.disks):
