@@ -208,7 +208,8 @@ def test_pedestals_on_support_nodes(tmp_path, capsys):
 def test_compressor_example_matches_run_modal(tmp_path, capsys):
     # ROSS's own compressor (ross.compressor_example: 91 shaft elements on 55 positions, sleeves and impeller
     # hubs layered over the shaft, 7 disks, 2 bearings and 12 seals tabulated over frequency), saved by the
-    # installed ROSS and imported: its layers become [[layers]], and run_modal at 900 rad/s is matched
+    # installed ROSS and imported: its layers become [[layers]], and run_modal's eigenvalues at 900 rad/s (its
+    # sparse solver's 40 nearest zero, 25 of them lateral) are matched
     rs = pytest.importorskip("ross")
     rotor = rs.compressor_example()
     ross_file, case = tmp_path / "compressor.toml", tmp_path / "case.toml"

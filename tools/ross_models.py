@@ -83,14 +83,16 @@ def build_rotor(rs, seed: int, n_elements: int | None = None):
 def lateral_eigenvalues(rotor, speed, num_modes=None):
     """ROSS's eigenvalues at ``speed`` whose modes are lateral (x, y, alpha, beta carry most of the
     mode's amplitude, not the axial z or torsion theta), with positive imaginary part, ascending.
-    ``num_modes``: ROSS's sparse solver for that many eigenvalues nearest zero (the lowest); None: all,
-    dense.
+    ``num_modes``: ROSS's sparse solver for that many eigenvalues nearest zero (the lowest), called as
+    ``run_modal(speed, num_modes, sparse=True)`` calls it (``Rotor._eigen``) without run_modal's
+    mode-shape post-processing (ROSS 2.3 spends about 25 s on it for the compressor); None: all, dense,
+    by ``run_modal`` itself.
     """
     if num_modes is None:
         modal = rotor.run_modal(speed=speed, num_modes=2 * rotor.ndof, sparse=False)
+        ev, vec = np.asarray(modal.evalues), np.asarray(modal.evectors)
     else:
-        modal = rotor.run_modal(speed=speed, num_modes=num_modes, sparse=True)
-    ev, vec = np.asarray(modal.evalues), np.asarray(modal.evectors)
+        ev, vec = (np.asarray(a) for a in rotor._eigen(speed, num_modes=num_modes, sparse=True))
     nd = rotor.ndof
     disp = vec[:nd, :] if vec.shape[0] == 2 * nd else vec
     lateral = np.isin(np.arange(disp.shape[0]) % rotor.number_dof, [0, 1, 3, 4])
