@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from anisorotor.cli import main
+from anisorotor.cli import build_parser, main
 
 GOOD = """
 name = "ok"
