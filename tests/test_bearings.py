@@ -285,3 +285,55 @@ def test_floquet_scan_with_a_bearing_table_is_the_scan_at_each_speed():
                                                  f"bearings.0.stiffness_yz={-10.0 * w}"])
             if 80.0 < w < 110.0:
                 assert abs(floquet(const, w).spectral_radius - 1.0) < 1e-5
+
+
+def test_massless_bearing_damped_in_one_plane_has_its_whirl(tmp_path):
+    """A massless shaft on bearings damped in z only keeps those nodes' zeta as first-order coordinates and
+    condenses their eta: the whirl is read from the coordinates expanded to every node (it failed with a
+    KeyError, exit 1), and equals the whirl of the same rotor with a vanishing damping in y (both planes kept:
+    1e-3 N s/m, a pole at -k/c = -2e10 1/s; far smaller ones ill-condition the reference's state matrix)."""
+    from anisorotor import load_case, modal
+
+    base = """name = "one-plane damping"
+[material]
+young_modulus = 210e9
+density = 7800.0
+[sections.round]
+shape = "circle"
+diameter = 0.05
+[[elements]]
+length = 0.3
+section = "round"
+[[elements]]
+length = 0.3
+section = "round"
+[[disks]]
+node = 1
+mass = 10.0
+polar_inertia = 0.1
+axial_inertia = 0.05
+[[bearings]]
+node = 0
+kind = "flexible"
+stiffness_z = 1e7
+stiffness_y = 2e7
+damping_z = 200.0
+{extra}
+[[bearings]]
+node = 2
+kind = "flexible"
+stiffness_z = 1e7
+stiffness_y = 2e7
+damping_z = 200.0
+{extra}
+[model]
+shaft = "massless"
+"""
+    one, both = tmp_path / "one.toml", tmp_path / "both.toml"
+    one.write_text(base.format(extra=""))
+    both.write_text(base.format(extra="damping_y = 1e-3"))
+    a, b = modal(load_case(str(one)), 100.0), modal(load_case(str(both)), 100.0)
+    osc = lambda r: [(float(r.eigenvalues[i].imag), int(r.whirl[i])) for i in r.pairs  # noqa: E731
+                     if r.eigenvalues[i].imag > 1.0]
+    assert osc(a) and [w for _, w in osc(a)] == [w for _, w in osc(b)]
+    np.testing.assert_allclose([f for f, _ in osc(a)], [f for f, _ in osc(b)], rtol=1e-6)

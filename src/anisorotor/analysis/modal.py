@@ -68,15 +68,19 @@ def natural_frequencies(model) -> np.ndarray:
 def _whirl(sys: LinearSystem, vecs: np.ndarray) -> np.ndarray:
     """+1 forward, -1 backward (rotating frame), from the translational DOFs of eigenvectors."""
     dofs = sys.dofs
-    if sys.expand is not None and not any(name == "zeta" for _, name in dofs):
-        vecs, dofs = sys.expand @ vecs, sys.all_dofs  # modal coordinates: read the node DOFs
+    kept = set(dofs)
+    planes = [node for node, name in dofs if name == "zeta" and (node, "eta") in kept]
+    if sys.expand is not None and (not planes or len(planes) < sum(name == "zeta" for _, name in dofs)):
+        # modal coordinates, or a node with one plane kept (a massless bearing damped in z alone: its eta
+        # condensed): read the node DOFs the coordinates expand to
+        vecs, dofs = sys.expand @ vecs, sys.all_dofs
     return _whirl_on(dofs, vecs)
 
 
 def _whirl_on(dofs: list, vecs: np.ndarray) -> np.ndarray:
     """:func:`_whirl` on coordinates ``dofs`` (rows of ``vecs``)."""
     index = {d: i for i, d in enumerate(dofs)}
-    iz = [i for i, (node, name) in enumerate(dofs) if name == "zeta"]
+    iz = [i for i, (node, name) in enumerate(dofs) if name == "zeta" and (node, "eta") in index]
     ie = [index[(node, "eta")] for (node, name) in (dofs[i] for i in iz)]
     a, b = vecs[..., iz, :], vecs[..., ie, :]
     fwd = np.sum(np.abs(a + 1j * b) ** 2, axis=-2)
