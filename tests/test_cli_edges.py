@@ -136,9 +136,10 @@ def test_import_ross_speed_inside_the_table_is_taken(capsys):
     (["check", "flexible3-mu03", "--set", 'bearings.0.stiffness_z="a"'], ["bearings.0.stiffness_z: input"]),
     (["check", "flexible3-mu03", "--set", 'bearings.0.stiffness_z=[1.0, "a"]', "--set", "bearings.0.speeds=[1.0, 2.0]"],
      ["bearings.0.stiffness_z.1: input"]),
-    (["stability", "journal-generator", "--from", "100", "--to", "600"], ["--from/--to", "600 rad/s", "table"]),
+    (["stability", "journal-generator", "--from", "100", "--to", "600"], ["--to: 600 rad/s", "table"]),
+    (["stability", "journal-generator", "--from", "50", "--to", "400"], ["--from: 50 rad/s", "table"]),
     (["floquet", "journal-generator", "--speed", "50"], ["--speed", "table"]),
-    (["response", "journal-generator", "--from", "200", "--to", "900", "--steps", "3"], ["--from/--to", "table"]),
+    (["response", "journal-generator", "--from", "200", "--to", "900", "--steps", "3"], ["--to: 900", "table"]),
     (["modal", "flexible3-mu03", "--speed", "10"], ["--speed", "periodic"]),
     (["floquet", "model7", "--speed", "1e308"], ["--speed", "at most 1e8"]),
     (["modal", "model7", "--speed", "1e308"], ["--speed", "at most 1e8"]),
@@ -306,3 +307,5 @@ def test_the_app_refuses_a_scan_past_a_bearing_table_up_front():
 
     with pytest.raises(RequestError, match=r"^to: 600 rad/s is outside the coefficient table"):
         stability_job(load_raw("journal-generator")[1], {"from": 100, "to": 600})
+    with pytest.raises(RequestError, match=r"^from: 50 rad/s is outside the coefficient table"):  # the end outside
+        stability_job(load_raw("journal-generator")[1], {"from": 50, "to": 400})

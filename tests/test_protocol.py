@@ -10,6 +10,7 @@ import pytest
 
 from anisorotor import load_case
 from anisorotor.analysis.floquet import Floquet, ReducedFloquet, prepare
+from anisorotor.analysis.hill import hill
 from anisorotor.equations import (Equations, LinearSystem, PeriodicSystem, TabulatedSystem, equations,
                                   is_equations)
 
@@ -43,9 +44,11 @@ def test_tabulated_equations_at_a_speed_are_the_rotors_there():
 
 
 def test_floquet_of_tabulated_equations_goes_speed_by_speed():
-    """prepare() of a rotor with speed tables answers at_speed with the Floquet analysis of the equations there,
-    and its batched multipliers are those of that analysis at each speed (asked one speed at a time); a plain
-    Floquet refuses equations that differ from speed to speed, naming the model."""
+    """prepare() of a rotor with speed tables answers at_speed with the Floquet analysis of the equations there:
+    its batched multipliers are those of one speed at a time (the batching over runs of speeds), and their
+    spectral radius is Hill's of the equations at that speed (a second route, harmonics -4..4: 1.3e-8 apart
+    at 310 rad/s); Floquet and ReducedFloquet refuse equations that differ from speed to speed, naming the
+    model."""
     rotor = load_case("journal-generator")
     fq = prepare(rotor)
     speeds = np.array([300.0, 310.0, 320.0])
@@ -53,8 +56,11 @@ def test_floquet_of_tabulated_equations_goes_speed_by_speed():
     for w, mu in zip(speeds, batch.values):
         one = Floquet(equations(rotor.at_speed(w))).multipliers([w], accuracy=1e-6)
         np.testing.assert_allclose(mu, one.values[0], rtol=0, atol=1e-12)
-    with pytest.raises(ValueError, match=r"^model: its equations differ from speed to speed"):
-        Floquet(rotor)
+    by_hill = hill(equations(rotor.at_speed(310.0)), 310.0, truncation=4, check=False).spectral_radius
+    assert abs(by_hill - batch.spectral_radius[1]) <= 1e-6
+    for kind in (Floquet, ReducedFloquet):
+        with pytest.raises(ValueError, match=r"^model: its equations differ from speed to speed"):
+            kind(rotor)
 
 
 def test_a_reduced_floquet_is_floquet_of_the_reduced_equations():

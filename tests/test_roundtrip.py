@@ -72,3 +72,12 @@ def test_random_cases_round_trip(tmp_path, rotor):
     assert again.elements == rotor.elements and again.disks == rotor.disks and again.bearings == rotor.bearings
     if time_invariant_frame(rotor):
         np.testing.assert_array_equal(modal(again, 50.0).eigenvalues, modal(rotor, 50.0).eigenvalues)
+
+
+def test_an_integer_key_can_be_varied_under_the_strict_schema():
+    """A chart or sweep varies a key by numbers; a whole number reaches an integer key as an integer (the strict
+    schema refuses 1.0 for a node), a fraction a float key as it is."""
+    from anisorotor.cases.files import case_builder
+
+    assert case_builder("model3", "disks.0.node")(1.0).disks[0].node == 1
+    assert case_builder("model3", "sections.flat.anisotropy")(0.25).elements[0].section.given_anisotropy == 0.25

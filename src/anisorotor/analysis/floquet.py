@@ -277,7 +277,7 @@ def _chart_frequencies(rotor, fq, normalized: bool) -> np.ndarray:
     try:
         return natural_frequencies(rotor)
     except SpeedTableError as exc:
-        if normalized:
+        if normalized or not fq.first_speed:  # a normalised chart, or no table start to take instead
             raise SpeedTableError(f"normalized: speeds in units of omega_1 at rest need the bearing coefficients "
                                   f"at speed 0 ({exc})") from None
         return natural_frequencies(rotor.at_speed(fq.first_speed))

@@ -30,6 +30,11 @@ error is ``C N^-4`` (Richardson: ``d / 15`` on a doubling) and the steps jump st
 that meets ``acc``; before that the error is taken as ``d`` itself and the steps double
 (:class:`_LadderState`).  An interaction-picture Magnus (``exp(A_mean h)`` exactly, the periodic
 part integrated by the same Gauss rule) was measured and is worse: its quadrature of the rotating
+couplings ``exp((lambda_j - lambda_i) s)`` between fast and slow modes fails until the steps resolve
+the fast ones (same case, 64 steps: 2.8e-4 against 1.0e-6).  Accuracy checks shown with every
+:class:`~anisorotor.analysis.floquet.FloquetResult`: that estimate (or, on the a-priori rule, the change with
+half the steps, over 15; the steps double until ``acc`` is met) and Liouville's formula
+``det Psi(T) = exp(int_0^T tr A dt)``.
 """
 
 from __future__ import annotations
@@ -47,13 +52,14 @@ from anisorotor.numerics.floquet_kernels import monodromy as _monodromy_kernel
 from anisorotor.numerics.scanning import RHO_TOL
 
 __all__ = ["Floquet", "Multipliers", "steps_per_period", "TOL", "ACCURACY", "INTERVAL_ACCURACY", "CHART_ACCURACY",
-           "PRIOR_LIMIT", "CACHE_BYTES", "MAX_GRID_BYTES", "sorted_multipliers", "match_change", "check_speeds"]
+           "PRIOR_LIMIT", "CACHE_BYTES", "MAX_GRID_BYTES", "sorted_multipliers", "match_change", "check_speeds",
+           "one_speed_equations"]
 
 #: default tolerance on the spectral radius for the classification
 TOL = RHO_TOL
-#: default accuracy requested of the multipliers (absolute)
-#: the accuracy of the multipliers asked for by default, one per quantity: the multipliers at one speed
-#: (:func:`floquet`), the boundaries of a scan's intervals, a chart's cells (their classification only)
+#: the accuracy of the multipliers asked for by default (absolute), one per quantity: the multipliers at one
+#: speed (:func:`~anisorotor.analysis.floquet.floquet`), the boundaries of a scan's intervals, a chart's cells
+#: (their classification only)
 ACCURACY = 1e-8
 INTERVAL_ACCURACY = 1e-7
 CHART_ACCURACY = 1e-6
@@ -150,6 +156,19 @@ def sorted_multipliers(mu):
     return np.take_along_axis(mu, order, axis=-1)
 
 
+def one_speed_equations(model, frame: str | None = None):
+    """The equations of ``model`` for an analysis that holds one set of them for every speed: refused, naming
+    the model, where parts are tabulated over speed (take them at one speed, ``at_speed``, or let
+    :func:`~anisorotor.analysis.floquet.prepare` make one analysis per speed).
+    """
+    eq = as_equations(model, frame)
+    if eq.speed_dependent:
+        raise ValueError("model: its equations differ from speed to speed (parts tabulated over speed); a "
+                         "Floquet analysis holds the equations at one speed (equations.at_speed(speed)), or use "
+                         "anisorotor.analysis.floquet.prepare")
+    return eq
+
+
 def check_speeds(speeds):
     """``speeds`` as a 1-d float array, refused unless every one is finite and > 0."""
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
@@ -183,11 +202,7 @@ class Floquet:
     """
 
     def __init__(self, model, frame: str | None = None):
-        self.equations = as_equations(model, frame)
-        if self.equations.speed_dependent:
-            raise ValueError("model: its equations differ from speed to speed (parts tabulated over speed); a "
-                             "Floquet holds the equations at one speed (equations.at_speed(speed)), or use "
-                             "anisorotor.analysis.floquet.prepare")
+        self.equations = one_speed_equations(model, frame)
         self.frame = self.equations.frame
         #: the period in phi: pi, or 2 pi with a breathing crack (the period in time is this / Omega)
         self.phase_period = float(self.equations.phase_period)

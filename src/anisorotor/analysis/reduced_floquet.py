@@ -32,8 +32,8 @@ import numpy as np
 
 from anisorotor.analysis.hill import HillSystem, SparseHarmonics, hill
 from anisorotor.analysis.modal import rest_frequencies
-from anisorotor.analysis.monodromy import ACCURACY, Floquet, Multipliers, check_speeds, sorted_multipliers
-from anisorotor.equations import as_equations
+from anisorotor.analysis.monodromy import (ACCURACY, Floquet, Multipliers, check_speeds, one_speed_equations,
+                                           sorted_multipliers)
 from anisorotor.equations.reduction import project
 from anisorotor.reduction.growth import dominant_eigenvalue, nearest_eigenvalue, sparse_parts
 from anisorotor.reduction.ladder import REDUCED_FREQUENCY, basis_ladder, climb, first_level
@@ -73,7 +73,7 @@ class ReducedFloquet:
     """
 
     def __init__(self, model, frame: str | None = None):
-        self.equations = as_equations(model, frame)
+        self.equations = one_speed_equations(model, frame)
         self.frame = self.equations.frame
         self.phase_period = float(self.equations.phase_period)
         self.space = ModalSpace(self.equations)

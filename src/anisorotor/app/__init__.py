@@ -98,8 +98,9 @@ def serve(host: str = "127.0.0.1", port: int = 8050, open_browser: bool = True, 
     for url in urls[1:]:
         print(f"anisorotor serve: or {url}", file=stream, flush=True)
     app = create_app(token, is_local(host))
-    if open_browser:  # this computer's browser: the first address works here whatever the host
-        threading.Timer(1.0, webbrowser.open, args=(urls[0],)).start()
+    if open_browser:  # this computer's browser: the loopback, which every host listens on but a named one
+        here = urls[0] if host not in WILDCARD else f"http://{'[::1]' if host == '::' else '127.0.0.1'}:{port}/{query}"
+        threading.Timer(1.0, webbrowser.open, args=(here,)).start()
     try:
         uvicorn.run(app, host=host, port=port, log_level="warning")
     finally:

@@ -135,7 +135,7 @@ def stability_job(raw: dict, params: dict):
     method = choice(params, "method", METHODS, "auto")
     fr = frame(params)
     rotor = rotor_of(raw)
-    check_table_range(rotor, lo, hi, "to")  # as the command line: refused now, not at the first speed outside
+    check_table_range(rotor, lo, hi, "from/to")  # as the command line: refused now, not at the first speed outside
     chosen = stability_method(method, [rotor], grid=grid)
 
     def work(progress):

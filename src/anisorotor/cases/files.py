@@ -620,6 +620,20 @@ def _parse_value(text: str):
 _NAMED = {"sections": "section", "materials": "material"}
 
 
+def key_value(key: str, value: float) -> str:
+    """``KEY=VALUE`` of a varied or sampled value for :func:`apply_override`: a whole number as an integer, so
+    that an integer key (``disks.0.node``, ``elements.0.divisions``) takes it under the strict schema, as a
+    float key does.
+
+    Examples
+    --------
+    >>> key_value("disks.0.node", 2.0), key_value("sections.flat.anisotropy", 0.25)
+    ('disks.0.node=2', 'sections.flat.anisotropy=0.25')
+    """
+    v = float(value)
+    return f"{key}={int(v)}" if v.is_integer() and abs(v) < 2**53 else f"{key}={v!r}"
+
+
 def apply_override(raw: dict, assignment: str, option: str = "--set") -> dict:
     """Apply ``KEY=VALUE`` (dotted path, list indices as numbers) to a copy of ``raw``.
 
@@ -784,7 +798,7 @@ def raw_builder(raw: dict, key: str, label: str = "case", option: str = "--vary"
     validate(raw, label)
 
     def build(value):
-        return build_rotor(validate(apply_override(raw, f"{key}={float(value)!r}", option), label), label)
+        return build_rotor(validate(apply_override(raw, key_value(key, value), option), label), label)
 
     return build
 

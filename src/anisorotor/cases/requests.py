@@ -107,7 +107,8 @@ def check_chart_size(n_values: int, n_speeds: int, name: str) -> None:
 def check_table_range(rotor, lo: float, hi: float, name: str) -> None:
     """Refuse speeds from ``lo`` to ``hi`` (rad/s) that leave a bearing's coefficient table: the tables are
     interpolated inside and never extrapolated, so such a request would fail at its first speed outside,
-    perhaps after hours of work.
+    perhaps after hours of work.  ``name``: the option or field refused, or ``"LO/HI"`` for a range (the one of
+    the end outside is named).
 
     Examples
     --------
@@ -118,12 +119,13 @@ def check_table_range(rotor, lo: float, hi: float, name: str) -> None:
     ...     print(str(exc).split(" (")[0])
     --to: 600 rad/s is outside the coefficient table of the bearing at node 0
     """
+    lo_name, _, hi_name = name.partition("/")
     for b in getattr(rotor, "bearings", ()):
         if getattr(b, "is_speed_dependent", False):
             a, z = b.table.range
-            for w in (lo, hi):
+            for w, which in ((lo, lo_name), (hi, hi_name or lo_name)):
                 if not a <= w <= z:
-                    raise RequestError(f"{name}: {w:g} rad/s is outside the coefficient table of the bearing at node "
+                    raise RequestError(f"{which}: {w:g} rad/s is outside the coefficient table of the bearing at node "
                                        f"{b.node} ({a:g} to {z:g} rad/s); the coefficients are not extrapolated")
 
 

@@ -155,7 +155,7 @@ def cmd_simulate(args):
     if args.speed is not None:
         check_table_range(rotor, args.speed, args.speed, "--speed")
     elif args.hi is not None:
-        check_table_range(rotor, min(lo, args.hi), max(lo, args.hi), "--from/--to")
+        check_table_range(rotor, lo, args.hi, "--from/--to")
     check_no_reduce(args, rotor)
     with options_named(SIMULATE_OPTIONS):  # the library names its keyword: the option is what the user gave
         res = simulate(rotor, **kw)
@@ -240,7 +240,7 @@ def cmd_spectrogram(args):
     if args.fmax is not None:
         _positive(args.fmax, "--fmax")
     rotor = rotor_from_args(args)
-    check_table_range(rotor, min(lo, hi), max(lo, hi), "--from/--to")
+    check_table_range(rotor, lo, hi, "--from/--to")
     d = _disk(args, len(rotor.disks))
     with options_named({"run": "--accelerate", "duration": "--accelerate", "limit": "--limit",
                         "window_s": "--window", "fmax": "--fmax", "window": "--window"}):

@@ -153,7 +153,9 @@ class Progress:
 
 
 def _heartbeat(ref) -> None:
-    """The thread of a :class:`Progress` off a terminal: a tick a second while the progress lives."""
+    """The thread of a :class:`Progress` off a terminal: a tick every half second while the progress lives and
+    is not finished (each tick writes only when a line is due).
+    """
     while True:
         time.sleep(0.5)
         progress = ref()

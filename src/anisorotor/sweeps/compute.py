@@ -19,7 +19,7 @@ from anisorotor.analysis.eigen_stability import instability_boundary
 from anisorotor.analysis.floquet import CHART_ACCURACY, FloquetChartResult, multipliers_of, prepare, rho_indicator
 from anisorotor.analysis.modal import time_invariant_equations
 from anisorotor.analysis.stability import EigenMethod, FloquetMethod, chart
-from anisorotor.cases.files import apply_override, build_rotor, validate
+from anisorotor.cases.files import apply_override, build_rotor, key_value, validate
 from anisorotor.numerics.scanning import boundary
 from anisorotor.sweeps.space import Space
 
@@ -83,7 +83,7 @@ def build_point(plan: Plan, values: dict[str, float]):
     raw = plan.raw
     for key, value in values.items():
         sampled = any(key == k for k, _ in plan.space.sample)
-        raw = apply_override(raw, f"{key}={float(value)!r}", "--sample" if sampled else "--vary")
+        raw = apply_override(raw, key_value(key, value), "--sample" if sampled else "--vary")
     try:
         return build_rotor(validate(raw, plan.label), plan.label)
     except ValueError as exc:
