@@ -85,6 +85,9 @@ SW = ["sweep", "model3", "--from", "0.5", "--to", "1.5", "--steps", "3", "--norm
     (["modal", "model3", "--set", "disks.0.mass=2", "--set", "disks.0.mass=3"], ["--set disks.0.mass: given twice"]),
     (["chart", "model3", "--vary", "disks.0.mass=1:2:3", "--set", "disks.0.mass=3", "--from", "0", "--to", "2"],
      ["--set disks.0.mass", "--vary"]),
+    # a later value refused before the chart starts, not at its row: the value named
+    (["chart", "model3", "--vary", "elements.0.length=0.1:-0.1:3", "--from", "0", "--to", "3", "--normalized"],
+     ["--vary elements.0.length=0", "must be positive"]),
     (SW + ["--vary", "disks.0.mass=1:2:2", "--vary", "disks.0.mass=1:3:2", "--store", "{tmp}/s.zarr"],
      ["--vary disks.0.mass: given twice"]),
     (SW + ["--vary", "disks.0.mass=1:2:2", "--sample", "disks.0.mass=uniform:1:2", "--samples", "2",

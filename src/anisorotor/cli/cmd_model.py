@@ -339,13 +339,17 @@ def cmd_chart(args):
     check_chart_size(values.size, args.steps, "--vary N x --steps")
     check_overrides(args, {key})
     build = case_builder(args.case, key, args.overrides)
-    try:
-        build(values[0])  # validates the key with the first value: one clear line if it is wrong
-    except CaseError as exc:
-        raise UsageError(str(exc) if str(exc).startswith("--vary") else f"--vary {key}: {exc}") from None
-    if not args.normalized:
-        check_table_range(build(values[0]), lo, hi, "--from/--to")
-    check_no_reduce(args, build(values[0]))
+    first = None
+    for v in values:  # every value checked before any work (one clear line for the first refused), none kept
+        try:
+            rotor = build(v)
+        except CaseError as exc:
+            text = str(exc) if str(exc).startswith("--vary") else f"--vary {key}: {exc}"
+            raise UsageError(text if v == values[0] else f"--vary {key}={v:g}: {exc}") from None
+        if not args.normalized:
+            check_table_range(rotor, lo, hi, "--from/--to")
+        first = rotor if first is None else first
+    check_no_reduce(args, first)
     speeds = np.linspace(lo, hi, args.steps)
     method = _method(args, (build(v) for v in values) if args.method == "auto" else ())
     res = _stability().chart(build, key, values, speeds, method, normalized=args.normalized,
