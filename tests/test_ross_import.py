@@ -462,3 +462,16 @@ def test_resampling_options_one_line(argv, expected, tmp_path, capsys):
     code, out, err = _cli(capsys, "import-ross", DATA / "ross23_rotor.toml", "--out", tmp_path / "c.toml", *argv)
     assert code == 2 and err.count("\n") == 1 and expected in err, err
     assert not (tmp_path / "c.toml").exists()
+
+
+def test_the_library_refuses_a_speed_outside_a_coefficient_table():
+    """import_ross(speed=) freezes the coefficients at a speed inside ROSS's tables and refuses one outside
+    (ROSS itself extrapolates from the end slopes; the docs say no extrapolation), with the table named; the
+    command line names --speed for the same refusal."""
+    from anisorotor.cases.ross import import_ross
+    from anisorotor.model.speed_table import SpeedTableError
+
+    inside = import_ross(DATA / "ross23_rotor.toml", speed=500.0)
+    assert all("speeds" not in b for b in inside["bearings"])
+    with pytest.raises(SpeedTableError, match=r"^speed: 1e\+06 rad/s is outside the coefficient table of \["):
+        import_ross(DATA / "ross23_rotor.toml", speed=1e6)

@@ -45,6 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from anisorotor.cases.files import CaseError, build_rotor, dumps_case, validate
+from anisorotor.model.speed_table import SpeedTableError
 
 __all__ = ["read_ross", "ross_to_case", "import_ross", "from_ross", "ross_coefficient", "ROSS_TO_ANISOROTOR",
            "refined_grid", "RTOL"]
@@ -372,6 +373,9 @@ def _bearing_tables(items: list[tuple[str, dict]], version: int, speed, resample
         return lambda s: sum(f(s) for f in funcs[name])
 
     if speed is not None:
+        if grid.size > 1 and not grid[0] <= speed <= grid[-1]:  # ROSS itself would extrapolate from the ends
+            raise SpeedTableError(f"speed: {speed:g} rad/s is outside the coefficient table of [{items[0][0]}] at node "
+                             f"{node} ({grid[0]:g} to {grid[-1]:g} rad/s); coefficients are not extrapolated")
         grid = np.array([float(speed)])
     elif grid.size > 1 and not linear and resample is not None:
         fine = [np.linspace(a, b, resample + 2)[:-1] for a, b in zip(grid[:-1], grid[1:])]
@@ -513,7 +517,7 @@ def ross_to_case(data: dict, label: str = "ROSS file", speed: float | None = Non
         raise CaseError(f"{label}: rtol: must be between 0 and 1, got {rtol}")
     try:
         return _to_case(data, label, speed, resample, rtol)
-    except CaseError:
+    except (CaseError, SpeedTableError):  # a speed outside a table is the argument's fault, not the file's
         raise
     except (ValueError, TypeError, KeyError) as exc:
         raise _RossError(f"{label}: {exc}") from None

@@ -6,7 +6,7 @@ import math
 import sys
 
 from anisorotor.cli import UsageError
-from anisorotor.cli.common import check_writable
+from anisorotor.cli.common import check_writable, options_named
 from anisorotor.cases.files import dumps_case
 from anisorotor.cases.ross import RTOL, import_ross
 
@@ -43,16 +43,9 @@ def cmd_import_ross(args):
         raise UsageError(f"--out: {args.out}: a case file ends in .toml")
     if args.out is not None:
         check_writable(args.out, "--out")
-    if args.speed is not None:  # inside every coefficient table: ROSS's tables are not extrapolated here
-        tables = import_ross(args.file, None, resample=0)
-        for b in tables.get("bearings", []):
-            sp = b.get("speeds")
-            if sp and not sp[0] <= args.speed <= sp[-1]:
-                raise UsageError(f"--speed: {args.speed:g} rad/s is outside the coefficient table of the bearing at "
-                                 f"node {b['node']} ({sp[0]:g} to {sp[-1]:g} rad/s); coefficients are not "
-                                 "extrapolated")
-    case = import_ross(args.file, args.out, speed=args.speed, resample=args.resample,
-                       rtol=RTOL if args.rtol is None else args.rtol)
+    with options_named({"speed": "--speed"}):  # a speed outside a coefficient table: refused, not extrapolated
+        case = import_ross(args.file, args.out, speed=args.speed, resample=args.resample,
+                           rtol=RTOL if args.rtol is None else args.rtol)
     if args.out is None:
         sys.stdout.write(dumps_case(case))
     return 0
