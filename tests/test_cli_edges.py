@@ -103,7 +103,7 @@ SW = ["sweep", "model3", "--from", "0.5", "--to", "1.5", "--steps", "3", "--norm
     (["spectrogram", "model1", "--accelerate", "551", "--to", "100", "--fmax", "0"], ["--fmax"]),
     (["import-ross", ROSS23, "--speed", "1e6"], ["--speed", "outside the coefficient table"]),
     (["import-ross", ROSS23, "--speed", "300", "--resample", "5"], ["--resample", "--speed"]),
-    (["stability", "model3", "--from", "0", "--to", "100", "--no-reduce"], ["--no-reduce", "16 states"]),
+    (["stability", "model3", "--from", "0", "--to", "100", "--no-reduce"], ["--no-reduce", "8 states"]),
     (["orbit", "model3", "--speed", "50", "--show", "2"], ["--show", "--plot"]),
     (["orbit", "model3", "--speed", "50", "--revolutions", "4", "--show", "8", "--plot", "{tmp}/o.png"],
      ["--show", "--revolutions"]),

@@ -8,9 +8,8 @@ import numpy as np
 
 from anisorotor.cli import UsageError
 from anisorotor.cli.common import (check_no_reduce, check_out_path, check_plot_path, check_table_range, finite_speed,
-                                   options_named, print_json, rotor_from_args, write_outputs)
+                                   options_named, print_json, reduced_states, rotor_from_args, write_outputs)
 from anisorotor.analysis.floquet import floquet
-from anisorotor.equations.assembly import free_dofs
 from anisorotor.equations.reduction import REDUCE_ABOVE
 
 #: multipliers printed (the largest); all of them where there are at most twice as many
@@ -53,7 +52,7 @@ def cmd_floquet(args):
     check_table_range(rotor, args.speed, args.speed, "--speed")
     check_no_reduce(args, rotor)
     if args.accuracy is not None and args.steps is not None and (
-            args.reduce is False or 2 * len(free_dofs(rotor)) <= REDUCE_ABOVE):
+            args.reduce is False or reduced_states(rotor) <= REDUCE_ABOVE):
         raise UsageError("--accuracy: --steps fixes the steps and the model is not reduced, so nothing is left for "
                          "an accuracy to choose; give one of them")
     accuracy = args.accuracy if args.accuracy is not None else 1e-8

@@ -12,7 +12,7 @@ from anisorotor.cases.requests import (check_table_range, count, finite_speed, p
                                        write_dataset)
 from anisorotor.cases.files import load_case
 from anisorotor.cli import UsageError
-from anisorotor.equations.assembly import free_dofs
+from anisorotor.equations import as_equations
 from anisorotor.equations.reduction import REDUCE_ABOVE
 
 PLOT_SUFFIXES = (".png", ".svg", ".pdf")
@@ -54,12 +54,19 @@ def options_named(mapping: dict):
         raise
 
 
+def reduced_states(rotor) -> int:
+    """The states the reductions count to decide (those of the condensed equations: the Floquet analysis's
+    ``prepare``, the eigenvalue scans' ``reduces``, the time integration's ``reduce_choice``).
+    """
+    return 2 * as_equations(rotor).n
+
+
 def check_no_reduce(args, rotor) -> None:
-    """``--no-reduce`` on a model that no analysis reduces (at most ``REDUCE_ABOVE`` states, counted before any
-    condensation) would do nothing: refused.
+    """``--no-reduce`` on a model that no analysis reduces (at most ``REDUCE_ABOVE`` states of its condensed
+    equations, :func:`reduced_states`) would do nothing: refused.
     """
     if getattr(args, "reduce", None) is False:
-        states = 2 * len(free_dofs(rotor))
+        states = reduced_states(rotor)
         if states <= REDUCE_ABOVE:
             raise UsageError(f"--no-reduce: the model has {states} states, and only models above {REDUCE_ABOVE} are "
                              "reduced; leave it out")
