@@ -119,3 +119,31 @@ def test_cli_hill_method_agrees_with_floquet(capsys):
     f = json.loads(capsys.readouterr().out)
     assert h["method"] == "hill" and f["method"] == "floquet" and len(h["unstable"]) == len(f["unstable"]) == 3
     assert np.allclose(h["unstable"], f["unstable"], rtol=1e-6)
+
+
+def test_collision_test_over_cells_is_the_cell_by_cell_rule():
+    """Test 3 of the module notes, evaluated for all cells at once, against its statement written out for one
+    cell (moves, a lone multiplier reaching the circle, two near it that could have met), on random cells of
+    multipliers on, near and off the unit circle."""
+    from anisorotor.analysis.tongues import _NEAR, KAPPA, MAX_MOVE, _collision_possible
+
+    def one(a, b, tol):
+        move = np.abs(a - b)
+        if move.max() > MAX_MOVE:
+            return True
+        ra, rb = np.abs(a), np.abs(b)
+        for j in range(a.size):
+            on = abs(ra[j] - 1) <= tol and abs(rb[j] - 1) <= tol
+            if not on and KAPPA * move[j] >= (1 + tol - ra[j]) + (1 + tol - rb[j]):
+                return True
+        near = [j for j in range(a.size) if abs(ra[j] - 1) <= _NEAR or abs(rb[j] - 1) <= _NEAR]
+        return any(KAPPA * (move[j] + move[k]) >= abs(a[j] - a[k]) + abs(b[j] - b[k])
+                   for j in near for k in near if j != k)
+
+    rng = np.random.default_rng(7)
+    radius = rng.choice([1.0, 1.0, 0.99, 0.97, 0.5], size=(400, 6))
+    a = radius * np.exp(1j * rng.uniform(-np.pi, np.pi, (400, 6)))
+    b = a * np.exp(1j * rng.normal(0.0, 0.05, (400, 6))) * (1 + rng.normal(0.0, 0.01, (400, 6)))
+    got = _collision_possible(a, b, 1e-6)
+    assert got.tolist() == [one(x, y, 1e-6) for x, y in zip(a, b)]
+    assert 0 < got.sum() < got.size  # both answers occur

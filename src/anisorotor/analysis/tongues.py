@@ -92,27 +92,21 @@ def _nearest(a, tol):
 
 
 def _collision_possible(a, b, tol):
-    """Test 3 of the module notes for one cell with multipliers ``a``, ``b`` (N,), matched."""
+    """Test 3 of the module notes for cells with multipliers ``a``, ``b`` (C, N) at their ends, matched: (C,)."""
     move = np.abs(a - b)
-    if move.size == 0:
-        return False
-    if move.max() > MAX_MOVE:
-        return True
+    if move.shape[-1] == 0:
+        return np.zeros(move.shape[0], bool)
     ra, rb = np.abs(a), np.abs(b)
     on_circle = (np.abs(ra - 1.0) <= tol) & (np.abs(rb - 1.0) <= tol)
     lone = ~on_circle & (KAPPA * move >= (1.0 + tol - ra) + (1.0 + tol - rb))
-    if lone.any():
-        return True
     near = (np.abs(ra - 1.0) <= _NEAR) | (np.abs(rb - 1.0) <= _NEAR)
-    if near.sum() < 2:
-        return False
-    a, b, move = a[near], b[near], move[near]
-    ga = np.abs(a[:, None] - a[None, :])
-    gb = np.abs(b[:, None] - b[None, :])
-    reach = KAPPA * (move[:, None] + move[None, :])
-    hit = reach >= ga + gb
-    np.fill_diagonal(hit, False)
-    return bool(hit.any())
+    ga = np.abs(a[:, :, None] - a[:, None, :])
+    gb = np.abs(b[:, :, None] - b[:, None, :])
+    hit = KAPPA * (move[:, :, None] + move[:, None, :]) >= ga + gb  # two near the circle could have met
+    hit &= near[:, :, None] & near[:, None, :]
+    idx = np.arange(move.shape[1])
+    hit[:, idx, idx] = False
+    return (move.max(axis=1) > MAX_MOVE) | lone.any(axis=1) | hit.any(axis=(1, 2))
 
 
 def cell_flags(mu, tol: float = RHO_TOL) -> np.ndarray:
@@ -156,8 +150,8 @@ def cell_flags(mu, tol: float = RHO_TOL) -> np.ndarray:
         flags[k] = True
     al = _aligned(mu)
     calm = ~bad[1:] & ~bad[:-1]
-    for c in np.flatnonzero(~flags & calm):
-        flags[c] = _collision_possible(al[c], al[c + 1], tol)
+    c = np.flatnonzero(~flags & calm)
+    flags[c] = _collision_possible(al[c], al[c + 1], tol)
     if mu.shape[0] >= 3:  # the endpoints of two cells cannot tell passing from bouncing: a pair's closest approach
         nn = _nearest(al, tol)
         move = np.abs(np.diff(al, axis=0))
