@@ -321,3 +321,40 @@ def test_modal_result_draws_each_mode_in_3d_with_its_whirl():
         np.testing.assert_allclose(bold[0]["y"], z.real / scale, atol=1e-12)
         np.testing.assert_allclose(bold[0]["z"], e.real / scale, atol=1e-12)
         assert f"{rows[k]['whirl']} whirl" in b["args"][1]["title"]["text"]
+
+
+def test_a_job_waiting_for_a_first_compilation_says_so():
+    """A kernel that must compile on first use (numba's cache empty) gives its notice to the job whose worker
+    waits for it, which the page shows beside the progress ("compiling the Floquet kernel, once after
+    install: ~5 s"); a kernel already compiled gives none."""
+    import time as _time
+
+    from anisorotor.app.jobs import JobManager
+    from anisorotor.numerics import warmup
+
+    class Uncompiled:  # a dispatcher whose on-disk cache holds nothing (numba's internals, as is_cached reads them)
+        signatures: list = []
+
+        class _cache:
+            class _cache_file:
+                @staticmethod
+                def _load_index():
+                    return {}
+
+    jobs = JobManager(workers=1)
+    try:
+        def work(progress):
+            warmup.first_use("floquet", Uncompiled())
+            return {}, {}
+
+        job = jobs.submit("testsession0002", "floquet", work)
+        while job.state in ("queued", "running"):
+            _time.sleep(0.01)
+        assert job.status()["note"] == "compiling the Floquet kernel, once after install: ~5 s"
+        done = jobs.submit("testsession0002", "floquet", lambda progress: ({}, {}))
+        while done.state in ("queued", "running"):
+            _time.sleep(0.01)
+        assert done.status()["note"] == ""
+    finally:
+        jobs.shutdown()
+        warmup.set_notice(None)

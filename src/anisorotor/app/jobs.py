@@ -14,6 +14,8 @@ from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
+from anisorotor.numerics.warmup import set_notice
+
 #: worker threads where numba's parallel kernels may run in two threads at once (the analyses use the
 #: cores themselves: numba, LAPACK); else one, and other tabs' jobs wait their turn ("queued")
 WORKERS = 2
@@ -32,6 +34,19 @@ def threadsafe_numba() -> bool:
     return False
 #: finished jobs kept for their downloads (a simulation's records can take tens of MB)
 KEEP = 16
+
+
+#: the job each worker thread runs (for :func:`_note_on_job`)
+_running = threading.local()
+
+
+def _note_on_job(line: str) -> None:
+    """The notice of :mod:`anisorotor.numerics.warmup` (a kernel compiling once after install), kept on the job
+    of the worker thread it came from, which the page shows beside its progress.
+    """
+    job = getattr(_running, "job", None)
+    if job is not None:
+        job.note = line
 
 
 class Cancelled(Exception):
@@ -56,6 +71,8 @@ class Job:
     started: float = field(default_factory=time.time)
     finished: float | None = None
     cancel: threading.Event = field(default_factory=threading.Event)
+    #: what the job is waiting for besides its work, for the page: a one-time compilation of a kernel
+    note: str = ""
 
     def progress(self, done: int, total: int) -> None:
         """The library's progress callback: records the step, stops the work once cancelled."""
@@ -69,7 +86,7 @@ class Job:
                 "total": self.total, "fraction": 1.0 if self.state == "done" else frac, "error": self.error,
                 "elapsed": (self.finished or time.time()) - self.started,
                 "view": self.view if self.state == "done" else None,
-                "downloads": sorted(self.results) if self.state == "done" else []}
+                "downloads": sorted(self.results) if self.state == "done" else [], "note": self.note}
 
 
 class JobManager:
@@ -83,6 +100,7 @@ class JobManager:
         self._lock = threading.Lock()
         self._keep = keep
         self._describe = describe_error or (lambda exc: {"key": "", "message": str(exc)})
+        set_notice(_note_on_job)  # a kernel compiling on first use: said on the page of the job that waits
 
     def submit(self, session: str, analysis: str, work) -> Job:
         """Start ``work(progress) -> (results, view)`` for tab ``session``; refused while its last job runs."""
@@ -101,6 +119,7 @@ class JobManager:
             job.state, job.finished = "cancelled", time.time()
             return
         job.state = "running"
+        _running.job = job
         try:
             job.results, job.view = work(job.progress)
             job.state = "cancelled" if job.cancel.is_set() else "done"  # work without progress steps
@@ -111,6 +130,7 @@ class JobManager:
             job.state = "error"
         finally:
             job.finished = time.time()
+            _running.job = None
 
     def get(self, job_id: str, session: str) -> Job:
         with self._lock:

@@ -467,7 +467,8 @@ function showJob(job) {
   bar.value = job.fraction;
   bar.dataset.state = job.state;
   document.getElementById("progress-text").textContent = `${Math.round(100 * job.fraction)} %` +
-    (job.total ? ` (${job.done}/${job.total})` : "");
+    (job.total ? ` (${job.done}/${job.total})` : "") +
+    (job.note && ["queued", "running"].includes(job.state) ? ` - ${job.note}` : "");  // a first compilation
   const status = document.getElementById("job-status");
   status.dataset.state = job.state;
   status.textContent = `${job.analysis}: ${job.state}` + (job.state === "done" ? ` in ${job.elapsed.toFixed(2)} s` : "")
