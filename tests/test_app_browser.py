@@ -121,10 +121,14 @@ def test_a_rotor_built_from_an_empty_case_in_the_forms(page):
         page.click("#form-elements button:has-text('+ element')")
         page.click("#form-bearings button:has-text('+ bearing')")
     edit(page, "bearings.1.node", "2")
+    # a massless shaft (the default) with no disk has no inertia: refused, naming the disks
+    err = page.wait_for_selector('.field-error[data-for="disks"]')
+    assert "no inertia" in err.text_content()
+    page.click("#form-disks button:has-text('+ disk')")
     page.wait_for_selector("#case-status[data-valid=true]")
     assert page.get_attribute("#sketch", "src").startswith("data:image/png;base64,")
     assert "mu_W = 0.0000" in page.text_content("span.mu[data-section=section0]")  # a circle
-    assert "2 elements, 0 disks, 2 bearings" in page.text_content("#summary")
+    assert "2 elements, 1 disks, 2 bearings" in page.text_content("#summary")
 
 
 def test_chart_cancelled_then_run_to_the_end_with_progress(page):

@@ -1,6 +1,5 @@
 """Floquet of large models: steps chosen from the accuracy, BLAS kernel, modal reduction with error control."""
 
-import json
 import sys
 
 import numpy as np
@@ -201,17 +200,13 @@ def test_large_rotor_reduces_by_default():
 @pytest.mark.parametrize("argv, key", [
     (["stability", "flexible3-mu03", "--from", "70", "--to", "110", "--method", "hill", "--no-reduce"],
      "--no-reduce"),
+    # 8 states: nothing reduces it (the unreduced route of a large model: test_cli_options' floquet --no-reduce)
+    (["floquet", "flexible3-mu03", "--speed", "87", "--no-reduce", "--json"], "--no-reduce: the model has 8 states"),
 ])
 def test_cli_no_reduce_refused_where_meaningless(argv, key, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and key in err[0], err
-
-
-def test_cli_no_reduce(capsys):
-    assert main(["floquet", "flexible3-mu03", "--speed", "87", "--no-reduce", "--json"]) == 0
-    out = json.loads(capsys.readouterr().out)
-    assert out["basis_size"] is None and out["stable"] is False
 
 
 def test_reduced_floquet_chart_has_the_unreduced_cells():

@@ -514,7 +514,7 @@ def _format_validation(err: ValidationError, raw: dict) -> str:
         # our validators lead their message with the key inside the object
         head, sep, rest = msg.partition(": ")
         if sep and " " not in head and head.replace("_", "").replace(".", "").isalnum():
-            loc = loc + [head]
+            loc = loc + head.split(".")  # a dotted key ("elements.0.section") is its parts, each shown bare
             msg = rest
     if e["type"] == "extra_forbidden":
         key = loc[-1]
