@@ -23,6 +23,7 @@ if TYPE_CHECKING:  # the eager imports, for type checkers and editors
     from anisorotor.model.elements import (Disk, FlexibleBearing, Material, PointMass, RigidSupport, ShaftElement,
                                            twisted_shaft)
     from anisorotor.model.cracks import Crack
+    from anisorotor.model.contacts import Contact
     from anisorotor.model.rotor import Rotor, RotorError
     from anisorotor.model.sections import Annulus, Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
     from anisorotor.model.options import ModelOptions
@@ -46,6 +47,7 @@ _SOURCES: dict[str, tuple[str, ...]] = {
     "anisorotor.model.elements": ("Disk", "FlexibleBearing", "Material", "PointMass", "RigidSupport", "ShaftElement",
                                   "twisted_shaft"),
     "anisorotor.model.cracks": ("Crack",),
+    "anisorotor.model.contacts": ("Contact",),
     "anisorotor.model.rotor": ("Rotor", "RotorError"),
     "anisorotor.model.sections": ("Annulus", "Circle", "Ellipse", "FlattedCircle", "GeneralSection", "Rectangle"),
     "anisorotor.model.options": ("ModelOptions",),
@@ -76,7 +78,8 @@ __all__ = [
     "GeneralSection", "Rectangle", "modal", "campbell", "ModalResult", "CampbellResult",
     "stability", "chart", "EigenMethod", "FloquetMethod", "HillMethod",
     "unstable_intervals", "stability_chart", "StabilityResult", "ChartResult",
-    "load_case", "save_case", "list_cases", "CaseError", "PointMass", "Crack", "from_ross", "import_ross", "Annulus",
+    "load_case", "save_case", "list_cases", "CaseError", "PointMass", "Crack", "Contact", "from_ross", "import_ross",
+    "Annulus",
     "floquet", "floquet_chart", "floquet_unstable_intervals", "FloquetResult",
     "simulate", "harmonic_response", "SimulationResult", "ConstantSpeed", "RunUp", "Torque", "RK4", "Dopri5",
     "Newmark", "SaveAt", "Limit", "spectral_map", "spectrogram", "sweep",

@@ -26,6 +26,7 @@ from anisorotor.model.elements import BEARING_COEFFICIENTS, Disk, FlexibleBearin
 from anisorotor.model.rotor import GRAVITY, Rotor, RotorError
 from anisorotor.model.sections import Annulus, Circle, Ellipse, FlattedCircle, GeneralSection, Rectangle
 from anisorotor.model.speed_table import SpeedTable
+from anisorotor.model.contacts import SLIP_VELOCITY, Contact
 from anisorotor.model.cracks import Crack
 from anisorotor.model.elements import Layer, PointMass
 
@@ -408,6 +409,19 @@ class CrackSpec(_Strict):
                      self.breathing, DiskSpec._angle(self.tension, self.tension_deg), self.poisson)
 
 
+class ContactSpec(_Strict):
+    node: int
+    clearance: float  # m, radial clearance of the stator ring around the undeflected axis
+    stiffness: float  # N/m, contact stiffness
+    damping: float = 0.0  # N s/m, contact damping (it only pushes)
+    friction: float = 0.0  # Coulomb friction coefficient
+    radius: float = 0.0  # m, radius of the rotor surface that slides on the stator (needed with friction)
+    slip_velocity: float = SLIP_VELOCITY  # m/s, regularization of the Coulomb friction
+
+    def build(self) -> Contact:
+        return Contact(**self.model_dump())
+
+
 class ModelSpec(_Strict):
     shaft: Literal["massless", "distributed"] = "massless"
     shear: bool = False
@@ -438,6 +452,7 @@ class CaseSpec(_Strict):
     point_masses: list[PointMassSpec] = []
     cracks: list[CrackSpec] = []
     layers: list[LayerSpec] = []  # layered elements: sleeves and hubs over [[elements]]
+    contacts: list[ContactSpec] = []  # stator contacts (safety bearings, seals): the time simulation's
     damping: DampingSpec = DampingSpec()
     model: ModelSpec = ModelSpec()
 
@@ -537,7 +552,7 @@ def _allowed_keys(loc, raw) -> list[str]:
         "": CaseSpec, "material": MaterialSpec, "materials": MaterialSpec, "sections": SectionSpec,
         "elements": ElementSpec,
         "disks": DiskSpec, "bearings": BearingSpec, "damping": DampingSpec, "model": ModelSpec,
-        "point_masses": PointMassSpec, "cracks": CrackSpec, "layers": LayerSpec}
+        "point_masses": PointMassSpec, "cracks": CrackSpec, "layers": LayerSpec, "contacts": ContactSpec}
     top = loc[0] if loc else ""
     model = BladesSpec if top == "disks" and "blades" in loc else models.get(top, CaseSpec)
     return list(model.model_fields)
@@ -738,6 +753,7 @@ def build_rotor(spec: CaseSpec, label: str = "case") -> Rotor:
         rotor = Rotor(cracks=cracks, elements=elements, layers=layers, disks=[d.build() for d in spec.disks],
                       bearings=[b.build() for b in spec.bearings], damping=damping, gravity=spec.gravity,
                       name=spec.name, point_masses=[PointMass(p.node, p.mass) for p in spec.point_masses],
+                      contacts=[c.build() for c in spec.contacts],
                       model=spec.model.model_dump() | {"divisions": [e.divisions for e in spec.elements]})
     except RotorError as exc:
         raise CaseError(f"{label}: {exc}") from None
@@ -874,6 +890,8 @@ def rotor_to_dict(rotor: Rotor) -> dict:
                           **_deg_or_rad(c.angle, "angle"), "breathing": c.breathing,
                           **_deg_or_rad(c.tension, "tension"),
                           **({"poisson": c.poisson} if c.poisson is not None else {})} for c in rotor.cracks]
+    if rotor.contacts:
+        out["contacts"] = [dict(vars(c)) for c in rotor.contacts]
     dmp = rotor.damping.to_dict()
     if dmp:
         out["damping"] = dmp
@@ -904,7 +922,7 @@ def _bearing_dict(b: FlexibleBearing) -> dict:
 
 
 _TABLES = ("material", "materials", "damping", "model")
-_ARRAYS = ("elements", "layers", "disks", "bearings", "point_masses", "cracks")
+_ARRAYS = ("elements", "layers", "disks", "bearings", "point_masses", "cracks", "contacts")
 
 
 def dumps_case(data: dict) -> str:

@@ -52,7 +52,10 @@ def register(sub, common):
                    help="relative accuracy of a newmark or reduced run's disk histories (default 1e-3)")
     p.add_argument("--out", help="write the time histories (.nc or .csv)")
     p.add_argument("--plot", help="time history with the speed on a second axis (.png, .svg, .pdf)")
-    p.add_argument("--json", action="store_true", help="print a JSON summary (peaks, divergence)")
+    p.add_argument("--contact-gap", type=float, default=None, metavar="S",
+                   help="seconds apart after which a stator contact's next touch starts a new contact interval "
+                        "(default 0.1; only for a case with [[contacts]])")
+    p.add_argument("--json", action="store_true", help="print a JSON summary (peaks, divergence, contact intervals)")
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("spectral-map", parents=[common, QUIET],
@@ -96,7 +99,21 @@ def register(sub, common):
 #: the command-line option of each keyword of :func:`anisorotor.simulate` that it may refuse
 SIMULATE_OPTIONS = {"dt": "--dt", "accuracy": "--accuracy", "rtol": "--rtol", "limit": "--limit",
                     "duration": "--duration", "method": "--method", "reduce": "--no-reduce", "speed": "--speed",
-                    "accel": "--accelerate", "torque": "--torque", "start_speed": "--from", "stop_speed": "--to"}
+                    "accel": "--accelerate", "torque": "--torque", "start_speed": "--from", "stop_speed": "--to",
+                    "contact_gap": "--contact-gap"}
+
+
+def _print_contacts(spans, contacts) -> None:
+    """One line per stator contact: how often it touched, over which speeds, its largest force."""
+    for c in contacts:
+        mine = [s for s in spans if s.node == c.node]
+        if not mine:
+            print(f"  contact at node {c.node}: never touched (clearance {c.clearance:g} m)")
+            continue
+        lo, hi = min(s.start_speed for s in mine), max(s.end_speed for s in mine)
+        print(f"  contact at node {c.node}: {sum(s.touches for s in mine)} touches in {len(mine)} intervals between "
+              f"{lo:.5g} and {hi:.5g} rad/s ({lo / 2 / np.pi:.4g}-{hi / 2 / np.pi:.4g} Hz), deepest "
+              f"{max(s.max_penetration for s in mine):.3g} m, largest force {max(s.max_force for s in mine):.4g} N")
 
 
 def _progress(args, label):
@@ -152,6 +169,11 @@ def cmd_simulate(args):
             finite_speed(args.hi, "--to")
         kw.update(torque=args.torque, start_speed=lo, stop_speed=args.hi, duration=args.duration)
     rotor = rotor_from_args(args)
+    if args.contact_gap is not None:
+        _positive(args.contact_gap, "--contact-gap")
+        if not rotor.contacts:
+            raise UsageError("--contact-gap: only for a case with stator contacts ([[contacts]])")
+        kw["contact_gap"] = args.contact_gap
     if args.speed is not None:
         check_table_range(rotor, args.speed, args.speed, "--speed")
     elif args.hi is not None:
@@ -175,6 +197,7 @@ def cmd_simulate(args):
             why = f"passed {res.limit:g} m" if summary["status"] == "diverged" else \
                 "the state left the floating-point range"
             print(f"  diverged: {why} at {summary['diverged_at_speed']:.5g} rad/s")
+        _print_contacts(res.contacts[0] if res.contacts else [], rotor.contacts)
         if res.steps is not None:
             print(f"  newmark: {summary['steps']} steps; the disk histories change by {summary['step_estimate']:.2e} "
                   "(relative) from half as many")

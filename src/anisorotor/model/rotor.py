@@ -66,6 +66,7 @@ class Rotor:
     model: dict = field(default_factory=dict)
     cracks: list = field(default_factory=list)
     layers: list = field(default_factory=list)
+    contacts: list = field(default_factory=list)  # stator contacts (safety bearings), time simulation only
 
     def __post_init__(self):
         object.__setattr__(self, "elements", list(self.elements))
@@ -73,6 +74,7 @@ class Rotor:
         object.__setattr__(self, "cracks", list(self.cracks))
         object.__setattr__(self, "disks", list(self.disks))
         object.__setattr__(self, "bearings", list(self.bearings))
+        object.__setattr__(self, "contacts", list(self.contacts))
         self.validate()
 
     # ------------------------------------------------------------------ checks
@@ -186,7 +188,7 @@ class Rotor:
             self._check_layer(k, layer)
         last = self.n_nodes - 1
         for kind, items in (("disks", self.disks), ("bearings", self.bearings),
-                            ("point_masses", self.point_masses)):
+                            ("point_masses", self.point_masses), ("contacts", self.contacts)):
             for k, item in enumerate(items):
                 if not (0 <= item.node <= last) or int(item.node) != item.node:
                     raise RotorError(f"{kind}.{k}.node",
@@ -215,9 +217,25 @@ class Rotor:
             if isinstance(b, RigidSupport):
                 if b.kind not in ("pinned", "clamped"):
                     raise RotorError(f"bearings.{k}.kind", f"unknown rigid support kind {b.kind!r}")
-        for k, d in enumerate(self.disks):
-            if d.node in seen and isinstance(self.bearings[seen[d.node]], RigidSupport):
-                raise RotorError(f"disks.{k}.node", f"node {d.node} is a rigid support: a disk there cannot move")
+        for kind, items in (("disks", self.disks), ("contacts", self.contacts)):
+            for k, d in enumerate(items):
+                if d.node in seen and isinstance(self.bearings[seen[d.node]], RigidSupport):
+                    raise RotorError(f"{kind}.{k}.node", f"node {d.node} is a rigid support: a "
+                                     f"{kind[:-1]} there cannot move")
+        at: dict[int, int] = {}
+        heavy = {p.node for p in self.disks + self.point_masses} | {
+            b.node for b in self.bearings if getattr(b, "mass", 0.0) or getattr(b, "pedestal_mass", 0.0)}
+        for k, c in enumerate(self.contacts):
+            bad = c.problem()
+            if bad is not None:
+                raise RotorError(f"contacts.{k}.{bad[0]}", bad[1])
+            if c.node in at:
+                raise RotorError(f"contacts.{k}.node", f"node {c.node} already has contact {at[c.node]}")
+            if self.shaft_model == "massless" and c.node not in heavy:
+                raise RotorError(f"contacts.{k}.node", f"node {c.node} has no mass of its own on a massless shaft "
+                                 "(its coordinates are condensed out); put the contact at a disk, a point mass or a "
+                                 "bearing with mass, or use [model] shaft = \"distributed\"")
+            at[c.node] = k
         if self.damping.has_internal and any(isinstance(b, FlexibleBearing) for b in self.bearings):
             key = "damping.internal_ratio" if self.damping.internal_ratio else "damping.internal_alpha_c"
             raise RotorError(key, "internal damping together with flexible bearings is not supported: its modal "

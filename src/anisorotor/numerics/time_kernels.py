@@ -18,6 +18,12 @@ coefficient arrays are packed by :mod:`anisorotor.timedomain.simulate`:
     amplitude (m) at which the disk stops the run (its safety bearing's clearance; inf for none).
 ``par`` (B, 4): ``mode`` (0 prescribed acceleration, 1 driving torque), ``T_a``,
     ``alpha``, ``Omega_stop`` (stop when Omega reaches it; inf for none).
+``cont`` (nc, 9): each stator contact (:mod:`anisorotor.model.contacts`): ``i_zeta, i_eta, clearance,
+    stiffness, damping, friction, radius, slip velocity, gap``; ``gap`` (s) the pause after which its next
+    touch opens a new contact interval.  ``cmin`` (nc, 2, n): the columns of ``M^-1`` at its coordinates.
+``cint`` (B, nc, cap, 7): each run's contact intervals ``start time, end time, start speed, end speed, max
+    penetration, max normal force, touches``; ``cstate`` (B, nc, 3): ``intervals, last time in contact, in
+    contact now``.
 """
 
 from __future__ import annotations
@@ -70,7 +76,85 @@ def _apply(mats, nrows, nh, wv, W, alpha, y, n, out):
 
 
 @njit(cache=True)
-def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, buf, fel):
+def _contact(y, n, cont, c, W):
+    """Penetration, normal force and friction force of contact ``c`` (:mod:`anisorotor.model.contacts`),
+    and the unit vectors' sines: ``(delta, F_n, F_t, zeta / r, eta / r)``; ``F_n = F_t = 0`` when apart.
+    """
+    iz = int(cont[c, 0])
+    ie = int(cont[c, 1])
+    z = y[iz]
+    e = y[ie]
+    r = math.sqrt(z * z + e * e)
+    delta = r - cont[c, 2]
+    if delta <= 0.0:
+        return delta, 0.0, 0.0, 0.0, 0.0
+    cz = z / r
+    ce = e / r
+    zd = y[n + iz]
+    ed = y[n + ie]
+    fn = cont[c, 3] * delta + cont[c, 4] * (cz * zd + ce * ed)  # spring-dashpot on delta' (only pushes)
+    if fn <= 0.0:
+        return delta, 0.0, 0.0, cz, ce
+    # sliding velocity: the centre's fixed-frame whirl velocity (zeta eta' - eta zeta') / r + Omega r, written
+    # in the rotating frame, plus the surface's spin Omega R
+    v = cz * ed - ce * zd + W * r + W * cont[c, 6]
+    ft = -cont[c, 5] * fn * v / math.sqrt(v * v + cont[c, 7] * cont[c, 7])
+    return delta, fn, ft, cz, ce
+
+
+@njit(cache=True)
+def _contacts(y, n, cont, cmin, W, acc):
+    """``acc = M^-1 f_c``, the contact forces' part of q''; returns their braking torque ``sum F_t R``."""
+    for i in range(n):
+        acc[i] = 0.0
+    tq = 0.0
+    for c in range(cont.shape[0]):
+        _, fn, ft, cz, ce = _contact(y, n, cont, c, W)
+        if fn == 0.0:
+            continue
+        fz = -fn * cz - ft * ce  # -F_n e_r + F_t e_t, e_r = (cz, ce), e_t = (-ce, cz)
+        fe = -fn * ce + ft * cz
+        for i in range(n):
+            acc[i] += cmin[c, 0, i] * fz + cmin[c, 1, i] * fe
+        tq += ft * cont[c, 6]
+    return tq
+
+
+@njit(cache=True)
+def _track(y, n, cont, cint, cstate, t, b):
+    """Record the contacts of run ``b`` after an accepted step at time ``t`` into its intervals: a touch
+    after more than ``gap`` s apart opens a new one (past the capacity, the last one grows).
+    """
+    W = y[2 * n + 1]
+    cap = cint.shape[2]
+    for c in range(cont.shape[0]):
+        delta, fn, _, _, _ = _contact(y, n, cont, c, W)
+        if delta <= 0.0:
+            cstate[b, c, 2] = 0.0
+            continue
+        k = int(cstate[b, c, 0])
+        if k == 0 or (t - cstate[b, c, 1] > cont[c, 8] and k < cap):
+            k += 1
+            cstate[b, c, 0] = k
+            j = k - 1
+            cint[b, c, j, 0] = t
+            cint[b, c, j, 2] = W
+            cint[b, c, j, 4] = 0.0
+            cint[b, c, j, 5] = 0.0
+            cint[b, c, j, 6] = 0.0
+        j = k - 1
+        cint[b, c, j, 1] = t
+        cint[b, c, j, 3] = W
+        cint[b, c, j, 4] = max(cint[b, c, j, 4], delta)
+        cint[b, c, j, 5] = max(cint[b, c, j, 5], fn)
+        if cstate[b, c, 2] == 0.0:
+            cint[b, c, j, 6] += 1.0
+        cstate[b, c, 1] = t
+        cstate[b, c, 2] = 1.0
+
+
+@njit(cache=True)
+def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, buf, fel, cont, cmin, cbuf):
     phi = y[2 * n]
     W = y[2 * n + 1]
     nh = harm.shape[0]
@@ -82,6 +166,9 @@ def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, bu
         if not math.isnan(harm[h, 2]) and math.cos(phi + harm[h, 2]) <= 0.0:
             w = 0.0  # a closed crack (Gasch's switching gate)
         wv[h] = w
+    tc = 0.0
+    if cont.shape[0]:
+        tc = _contacts(y, n, cont, cmin, W, cbuf)
     alpha = alpha0
     if mode == 1:
         # torque equation, Eqs. 2.79-2.81 / 3.22-3.24 with A.20 and B.11:
@@ -94,7 +181,7 @@ def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, bu
             iz = int(disk[d, 0])
             ie = int(disk[d, 1])
             tq += (y[iz] + disk[d, 2]) * fel[2 * d + 1] - (y[ie] + disk[d, 3]) * fel[2 * d]
-        alpha = tq / theta
+        alpha = (tq + tc) / theta  # and the contacts' friction brakes the rotor
     _apply(mats, n, nh, wv, W, alpha, y, n, buf)
     c = math.cos(phi)
     s = math.sin(phi)
@@ -103,6 +190,9 @@ def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, bu
         # p = Omega^2 f2 + alpha f3 + Omega f1 + g_c cos phi + g_s sin phi (Eq. 2.77)
         dy[n + i] = (W * W * vecs[0, i] + alpha * vecs[1, i] + W * vecs[2, i] + c * vecs[3, i]
                      + s * vecs[4, i] - buf[i])
+    if cont.shape[0]:
+        for i in range(n):
+            dy[n + i] += cbuf[i]
     dy[2 * n] = W
     dy[2 * n + 1] = alpha
 
@@ -188,7 +278,7 @@ def _record(rec, nrec, rec_idx, y, t, b):
 
 @njit(cache=True, nogil=True)
 def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
-              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk):
+              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate):
     """The runs of one block that are not at constant speed or have a periodic system, one after the other:
     :func:`rk4_chunk`'s compiled part (serial and nogil, for the threads of :mod:`~anisorotor.numerics.threads`).
     """
@@ -207,6 +297,7 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
         tmp = np.empty(N)
         wv = np.empty(harm.shape[0])
         buf = np.empty(n)
+        cbuf = np.empty(n)
         fel = np.empty(max(2 * nd, 1))
         mode = int(par[b, 0])
         Ta = par[b, 1]
@@ -217,21 +308,23 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
         st = RUNNING
         todo = min(chunk, nsteps[b] - steps_done[b])
         for _ in range(todo):
-            _rhs(y, k1, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+            _rhs(y, k1, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
             for i in range(N):
                 tmp[i] = y[i] + 0.5 * hb * k1[i]
-            _rhs(tmp, k2, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+            _rhs(tmp, k2, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
             for i in range(N):
                 tmp[i] = y[i] + 0.5 * hb * k2[i]
-            _rhs(tmp, k3, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+            _rhs(tmp, k3, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
             for i in range(N):
                 tmp[i] = y[i] + hb * k3[i]
-            _rhs(tmp, k4, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+            _rhs(tmp, k4, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
             for i in range(N):
                 y[i] += hb / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             steps_done[b] += 1
             t = steps_done[b] * hb
             st = _stop(y, disk, limit, peak, peak_w, peak_t, t, b, wstop, mode)
+            if cont.shape[0]:
+                _track(y, n, cont, cint, cstate, t, b)
             if steps_done[b] % stride[b] == 0 or st != RUNNING:
                 _record(rec, nrec, rec_idx, y, t, b)
             if st != RUNNING:
@@ -247,7 +340,7 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
 
 @njit(cache=True, nogil=True)
 def _rk4_const_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
-                    limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk):
+                    limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate):
     """The runs of one block at constant speed of a time-invariant system (:func:`_rhs_const`), one after the
     other: apart from :func:`_rk4_runs`, so that a constant-speed run compiles only this kernel.
     """
@@ -316,7 +409,7 @@ _E = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525,
 
 @njit(cache=True, nogil=True)
 def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit,
-                rtol, atol, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin):
+                rtol, atol, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate):
     """The runs of one block, one after the other: :func:`dopri_chunk`'s compiled part (serial, nogil)."""
     Bn = Y.shape[0]
     N = Y.shape[1]
@@ -330,6 +423,7 @@ def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
         ynew = np.empty(N)
         wv = np.empty(harm.shape[0])
         buf = np.empty(n)
+        cbuf = np.empty(n)
         fel = np.empty(max(2 * nd, 1))
         mode = int(par[b, 0])
         Ta = par[b, 1]
@@ -352,7 +446,7 @@ def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
                     for j in range(s):
                         acc += hh * A[s, j] * K[j, i]
                     tmp[i] = acc
-                _rhs(tmp, K[s], n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel)
+                _rhs(tmp, K[s], n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
             err = 0.0
             for i in range(N):
                 acc = y[i]
@@ -372,6 +466,8 @@ def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
                     y[i] = ynew[i]
                 accepted += 1
                 st = _stop(y, disk, limit, peak, peak_w, peak_t, t, b, wstop, mode)
+                if cont.shape[0]:
+                    _track(y, n, cont, cint, cstate, t, b)
                 if abs(t - t_next) <= 1e-12 * max(1.0, t) or st != RUNNING:
                     _record(rec, nrec, rec_idx, y, t, b)
                 fac = 0.9 * (1.0 / max(err, 1e-10)) ** 0.2
@@ -394,8 +490,8 @@ def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
 
 #: the arguments of :func:`_rk4_runs` and :func:`_dopri_runs` indexed by run (first axis), given to each thread
 #: as its block of runs; the others are shared
-_RK4_PER_RUN = (0, 1, 2, 3, 4, 5, 6, 14, 17, 18, 19, 20, 21)
-_DOPRI_PER_RUN = (0, 1, 2, 3, 4, 5, 13, 18, 19, 20, 21, 22, 27)
+_RK4_PER_RUN = (0, 1, 2, 3, 4, 5, 6, 14, 17, 18, 19, 20, 21, 25, 26)
+_DOPRI_PER_RUN = (0, 1, 2, 3, 4, 5, 13, 18, 19, 20, 21, 22, 27, 30, 31)
 
 
 def _by_blocks(kernel, per_run, args) -> None:
@@ -408,7 +504,7 @@ def _by_blocks(kernel, per_run, args) -> None:
 
 
 def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
-              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk):
+              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate):
     """Advance each run by up to ``chunk`` classical RK4 steps (the seed's integrator, Sec. 2.9.2).
 
     The runs go in blocks, one thread each (:mod:`~anisorotor.numerics.threads`), through the compiled
@@ -416,9 +512,10 @@ def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
     indexed by run are updated in place.
     """
     args = (Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par, limit,
-            rec_idx, rec, nrec, peak, peak_w, peak_t, chunk)
-    # a run at constant speed (mode 0, no acceleration) of a time-invariant system (one phase weight)
-    const = (par[:, 0].astype(np.int64) == 0) & (par[:, 2] == 0.0) & (harm.shape[0] == 1)
+            rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate)
+    # a run at constant speed (mode 0, no acceleration) of a time-invariant system (one phase weight), no contacts
+    const = ((par[:, 0].astype(np.int64) == 0) & (par[:, 2] == 0.0) & (harm.shape[0] == 1)
+             & (cont.shape[0] == 0))
     if const.all() or not const.any():
         kernel = _rk4_const_runs if const.all() else _rk4_runs
         first_use("rk4", kernel)
@@ -433,7 +530,7 @@ def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
 
 
 def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit, rtol, atol,
-                rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin):
+                rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate):
     """Advance each run by up to ``chunk`` accepted Dormand-Prince 5(4) steps with error control.
 
     The step is clipped so that every output time ``k dt_out`` is hit exactly.  The runs go in blocks, one
@@ -442,4 +539,4 @@ def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
     first_use("dopri5", _dopri_runs)
     _by_blocks(_dopri_runs, _DOPRI_PER_RUN, (Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta,
                                              par, limit, rtol, atol, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk,
-                                             A, B5, E, hmin))
+                                             A, B5, E, hmin, cont, cmin, cint, cstate))

@@ -59,7 +59,8 @@ from anisorotor.equations.frames import fixed_frame_harmonics
 from anisorotor.model.elements import SKEW
 from anisorotor.plotting.time_domain import plot_time_history
 
-__all__ = ["simulate", "simulate_keywords", "SimulationResult", "harmonic_response", "HarmonicResponse",
+__all__ = ["simulate", "simulate_keywords", "SimulationResult", "ContactInterval", "harmonic_response",
+           "HarmonicResponse",
            "harmonic_table", "one_sided",
            "compile_model",
            "default_step", "DIVERGENCE_BOUND"]
@@ -75,6 +76,11 @@ NEWMARK_ACCURACY = 1e-3
 #: the most integration steps (runs x steps) one call may take, and the most memory for its records
 MAX_STEPS = 2e8
 MAX_RECORD_BYTES = 4 * 2**30
+#: seconds apart after which a stator contact's next touch opens a new contact interval (closer touches, the
+#: bounces of one rub, extend the interval)
+CONTACT_GAP = 0.1
+#: the most contact intervals kept per contact and run (past it, the last one grows)
+MAX_CONTACT_INTERVALS = 1000
 
 STATUS = {K.RUNNING: "running", K.DIVERGED: "diverged", K.REACHED: "reached stop speed",
           K.NONFINITE: "non-finite", K.STEP_UNDERFLOW: "step size underflow", K.DONE: "completed"}
@@ -98,6 +104,9 @@ class Compiled:
     mean: LinearSystem  # the phase-mean system (the system itself when time-invariant)
     gravity: bool = True  # the loads it was packed with
     unbalance: bool = True
+    cont: np.ndarray = field(default_factory=lambda: np.zeros((0, 9)))  # the stator contacts, the kernels' cont
+    cmin: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 1)))  # M^-1 at their coordinates
+    contact_nodes: list = field(default_factory=list)
 
 
 def _weight_rows(suffixes: list[str]) -> np.ndarray:
@@ -197,6 +206,8 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
                 f["f1"] if unbalance else 0 * f["f1"], f["g_c"] if gravity else 0 * f["g_c"],
                 f["g_s"] if gravity else 0 * f["g_s"]]
     vecs = np.ascontiguousarray(np.array(vec_list) @ minv.T)
+    contacts = list(rotor.contacts) if rotor is not None else []
+    touching = {c.node for c in contacts}  # a disk in a stator contact runs through it: no stop at its clearance
     # shaft force on each disk (rows zeta, eta of each disk), less the disk's own terms
     idx = []
     drow = []
@@ -205,7 +216,8 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
         idx += [iz, ie]
         c, s = math.cos(d.eccentricity_angle), math.sin(d.eccentricity_angle)
         e = d.eccentricity if unbalance else 0.0
-        drow.append([iz, ie, e * c, e * s, d.clearance if d.clearance is not None else np.inf])
+        stop = d.clearance if d.clearance is not None and d.node not in touching else np.inf
+        drow.append([iz, ie, e * c, e * s, stop])
     nd = len(disks)
     smat = np.zeros((3 * nh + 3, max(2 * nd, 1), n))
     if nd:
@@ -224,9 +236,26 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
         for part in phase.parts(mean_mats, key):
             del mean_mats[part]
     mean = LinearSystem(mean_mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
+    cont, cmin = _pack_contacts(contacts, sys.dofs, minv)
     return Compiled(sys, n, nh - 1, _weight_rows(suffixes), mats, vecs, np.ascontiguousarray(smat),
                     np.array(drow, dtype=float).reshape(nd, 5), theta, [d.node for d in disks], mean,
-                    bool(gravity), bool(unbalance))
+                    bool(gravity), bool(unbalance), cont, cmin, [c.node for c in contacts])
+
+
+def _pack_contacts(contacts, dofs, minv):
+    """The kernels' ``cont`` and ``cmin`` (:mod:`anisorotor.numerics.time_kernels`) of the stator contacts."""
+    n = minv.shape[0]
+    cont, cmin = np.zeros((len(contacts), 9)), np.zeros((len(contacts), 2, n))
+    for k, c in enumerate(contacts):
+        if (c.node, "zeta") not in dofs:
+            raise ValueError(f"contacts.{k}.node: node {c.node} has no mass of its own in these equations (a "
+                             "massless shaft keeps only the coordinates of its disks, point masses and bearings "
+                             "with mass); put the contact at one of those, or use [model] shaft = \"distributed\"")
+        iz, ie = dofs.index((c.node, "zeta")), dofs.index((c.node, "eta"))
+        cont[k] = [iz, ie, c.clearance, c.stiffness, c.damping, c.friction, c.radius, c.slip_velocity,
+                   CONTACT_GAP]
+        cmin[k] = minv[:, [iz, ie]].T
+    return np.ascontiguousarray(cont), np.ascontiguousarray(cmin)
 
 
 def check_budget(steps: float, record_bytes: float, key: str) -> None:
@@ -253,7 +282,7 @@ def default_step(comp: Compiled, speeds, points_per_period: float = 40.0) -> flo
     0.0001409
     """
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
-    a = comp.mean.state_matrix(speeds)
+    a = _touching(comp.mean, comp.cont).state_matrix(speeds)
     wmax = float(np.max(np.abs(np.linalg.eigvals(a))))
     wmax = max(wmax, 2.0 * float(np.max(np.abs(speeds))), 1e-9)
     return 2.0 * np.pi / (points_per_period * wmax)
@@ -398,7 +427,67 @@ def harmonic_response(model, speed: float, gravity: bool = True, unbalance: bool
     return HarmonicResponse(float(speed), qu, qg, sys.dofs)
 
 
+def _touching(sys: LinearSystem, cont: np.ndarray) -> LinearSystem:
+    """``sys`` with each stator contact's stiffness and damping added at its coordinates, in both directions:
+    the fastest the rotor moves while it touches (for the step size).
+    """
+    if not len(cont):
+        return sys
+    mats = dict(sys.mats, K0=sys.mats["K0"].copy(), D0=sys.mats["D0"].copy())
+    for c in cont:
+        for i in (int(c[0]), int(c[1])):
+            mats["K0"][i, i] += c[3]
+            mats["D0"][i, i] += c[4]
+    return LinearSystem(mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
+
+
 # --------------------------------------------------------------------------- result
+@dataclass(frozen=True)
+class ContactInterval:
+    """Touches of one stator contact, each less than the run's ``contact_gap`` s after the last.
+
+    ``node`` the contact's node (``disk``: a disk's node); ``start_time``, ``end_time`` (s) and the speeds
+    then (rad/s); ``max_penetration`` (m) the deepest ``r - clearance`` and ``max_force`` (N) the largest
+    normal force, both at the accepted steps; ``touches`` the separate touches in it.
+    """
+
+    node: int
+    disk: bool
+    start_time: float
+    end_time: float
+    start_speed: float
+    end_speed: float
+    max_penetration: float
+    max_force: float
+    touches: int
+
+    def to_dict(self) -> dict:
+        out: dict = {("disk" if self.disk else "node"): self.node}
+        out.update({k: getattr(self, k) for k in ("start_time", "end_time", "start_speed", "end_speed",
+                                                    "max_penetration", "max_force", "touches")})
+        return out
+
+
+_CONTACT_UNITS = {"start_time": "s", "end_time": "s", "start_speed": "rad/s", "end_speed": "rad/s",
+                  "max_penetration": "m", "max_force": "N", "touches": "1"}
+
+
+def _contact_variables(contacts: list) -> dict:
+    """The contact intervals as (run, contact_interval) variables, NaN (node -1) past a run's last."""
+    m = max((len(r) for r in contacts), default=0)
+    out = {}
+    node = np.full((len(contacts), m), -1, dtype=np.int64)
+    for b, run in enumerate(contacts):
+        node[b, : len(run)] = [c.node for c in run]
+    out["contact_node"] = (("run", "contact_interval"), node, {"long_name": "node of the stator contact"})
+    for key, unit in _CONTACT_UNITS.items():
+        v = np.full((len(contacts), m), np.nan)
+        for b, run in enumerate(contacts):
+            v[b, : len(run)] = [getattr(c, key) for c in run]
+        out[f"contact_{key}"] = (("run", "contact_interval"), v, {"units": unit})
+    return out
+
+
 @dataclass
 class SimulationResult:
     """Time histories of one run or a batch of runs (first axis ``run``).
@@ -422,6 +511,9 @@ class SimulationResult:
     step_estimate : ndarray (R,) or None
         ``method="newmark"``: largest change of the disk histories from the run with half as many steps,
         relative to their largest amplitude (about 3 times the run's own error, :mod:`~anisorotor.timedomain.implicit`)
+    contacts : list of list of ContactInterval
+        Each run's touches of its stator contacts (:mod:`anisorotor.model.contacts`), touches less than
+        ``contact_gap`` s apart in one interval (empty without contacts).
     """
 
     time: np.ndarray
@@ -446,6 +538,7 @@ class SimulationResult:
     reduction_estimate: np.ndarray | None = None  # (R,): the change from the next smaller basis (reduced runs)
     steps: np.ndarray | None = None  # (R,): newmark runs' steps
     step_estimate: np.ndarray | None = None  # (R,): their change from the run with half as many steps
+    contacts: list = field(default_factory=list)  # (R,) lists of ContactInterval: each run's stator contacts
 
     def __post_init__(self):
         # a state that overflowed has no finite peak: inf, not the 0 it was never raised from
@@ -496,6 +589,7 @@ class SimulationResult:
                                                             if self.reduction_estimate is not None else None),
             "steps": int(self.steps[run]) if self.steps is not None else None,
             "step_estimate": float(self.step_estimate[run]) if self.step_estimate is not None else None,
+            "contacts": [c.to_dict() for c in self.contacts[run]] if self.contacts else [],
         }
 
     def to_xarray(self):
@@ -535,6 +629,8 @@ class SimulationResult:
             vars_["step_estimate"] = (("run",), self.step_estimate, {
                 "long_name": "change of the disk histories from the run with half as many steps (relative)"})
         attrs["basis"] = int(self.basis)
+        if self.contacts:
+            vars_.update(_contact_variables(self.contacts))
         ds = xr.Dataset(vars_, coords={"time": (("run", "sample"), self.time, {"units": "s"}),
                                        "disk": ("disk", np.array(self.disk_nodes), {"long_name": "disk node"}),
                                        "run": ("run", np.arange(self.n_runs))})
@@ -599,7 +695,7 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
              max_records: int = 200_000, limit: float | None = None, initial="auto", start_angle: float = 0.0,
              gravity: bool = True, unbalance: bool = True, rtol: float | None = None, atol=None,
              record: str = "disks", progress=None, compiled: Compiled | None = None, reduce: bool | None = None,
-             accuracy: float | None = None) -> SimulationResult:
+             accuracy: float | None = None, contact_gap: float = CONTACT_GAP) -> SimulationResult:
     """Integrate the forced response in time, every choice a keyword (:func:`simulate` composes them of pieces).
 
     Parameters
@@ -647,6 +743,10 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
     accuracy : float, optional
         The relative change of the disk histories at which a reduced run's basis, or a newmark run's steps,
         stop growing (default 1e-3).
+    contact_gap : float
+        Seconds apart after which a stator contact's next touch opens a new contact interval of the result
+        (default :data:`CONTACT_GAP`).  A rotor with contacts (:mod:`anisorotor.model.contacts`) runs through
+        them, on its equations as they are, by rk4 or dopri5.
 
     Examples
     --------
@@ -656,10 +756,12 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
     (['reached stop speed'], 60)
     """
     model = _at_constant_speed(model, speed, accel, torque)
+    reduce = _contact_refusals(model, method, reduce, contact_gap)
     opts = dict(speed=speed, accel=accel, torque=torque, start_speed=start_speed, stop_speed=stop_speed,
                 duration=duration, method=method, dt=dt, points_per_period=points_per_period, output_dt=output_dt,
                 max_records=max_records, limit=limit, initial=initial, start_angle=start_angle, gravity=gravity,
-                unbalance=unbalance, rtol=rtol, atol=atol, record=record, progress=progress)
+                unbalance=unbalance, rtol=rtol, atol=atol, record=record, progress=progress,
+                contact_gap=contact_gap)
     fm = _newmark_by_default(model, opts, reduce, compiled) if method is None else None
     if method == "newmark" or fm is not None:
         return _newmark(model, opts, dict(reduce=reduce, compiled=compiled),
@@ -675,6 +777,23 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
     return _run(_compiled(model, compiled, gravity, unbalance, eq), opts)
 
 
+def _contact_refusals(model, method, reduce, gap):
+    """What a rotor with stator contacts does not take, as one line naming the key; returns ``reduce``
+    (False for such a rotor: its equations are integrated as they are).
+    """
+    if not (isinstance(gap, (int, float)) and math.isfinite(gap) and gap > 0):
+        raise ValueError(f"contact_gap: must be a positive number of seconds, got {gap!r}")
+    if not getattr(model, "contacts", None):
+        return reduce
+    if method == "newmark":
+        raise ValueError("method: newmark integrates the linear equations, and this rotor has stator contacts; "
+                         "method='rk4' or 'dopri5'")
+    if reduce:
+        raise ValueError("reduce: a rotor with stator contacts is integrated on its equations as they are (a modal "
+                         "basis of the linear rotor does not bound the contact's error); reduce=False")
+    return False
+
+
 def _run(comp, o, initial=None, progress=None) -> SimulationResult:
     """One integration of packed equations with the options ``o`` of :func:`simulate` (``initial`` and
     ``progress`` replace theirs where given).
@@ -684,7 +803,7 @@ def _run(comp, o, initial=None, progress=None) -> SimulationResult:
     solver = Solver.make(comp, op, o["method"], o["dt"], o["points_per_period"], o["rtol"], o["atol"])
     y0, init = initial_state(comp, op, o["initial"] if initial is None else initial, o["start_angle"])
     out = Recorder.make(comp, op, solver, o["output_dt"], o["max_records"], o["record"], y0)
-    events = Events.make(comp, op, o["limit"], y0)
+    events = Events.make(comp, op, o["limit"], y0, o["contact_gap"])
     solver.run(comp, op, y0, out, events, o["progress"] if progress is None else progress)
     return _result(comp, op, solver, out, events, y0, dict(gravity=o["gravity"], unbalance=o["unbalance"],
                                                            accel=o["accel"], torque=o["torque"], speed=o["speed"],
@@ -1012,14 +1131,14 @@ class Solver:
         if self.method == "rk4":
             integrate_rk4(comp, y, events.t_end, events.status, op.par, hb, np.full(b, out.nsteps, dtype=np.int64),
                            np.full(b, out.stride, dtype=np.int64), events.limit, out.index, out.rec, out.nrec,
-                           events.peak, events.peak_w, events.peak_t, progress, events.disk)
+                           events.peak, events.peak_w, events.peak_t, progress, events.disk, events)
         else:
             disk = events.disk
             with _threads(b):
                 _dopri_loop(comp, y, events.t_end, events.status, hb, np.full(b, float(op.duration)),
                             np.full(b, out.dt), comp.n, disk, op.par, events.limit, self.rtol, self.atol, out.index,
                             out.rec, out.nrec, events.peak, events.peak_w, events.peak_t, 2000,
-                            np.full(b, 1e-14 * op.duration), progress, op.duration)
+                            np.full(b, 1e-14 * op.duration), progress, op.duration, events)
         if progress is not None:
             progress(1, 1)
 
@@ -1109,9 +1228,12 @@ class Events:
     peak: np.ndarray
     peak_w: np.ndarray
     peak_t: np.ndarray
+    cont: np.ndarray  # the stator contacts (the kernels' cont, with the gap)
+    cint: np.ndarray  # (runs, contacts, MAX_CONTACT_INTERVALS, 7): their intervals
+    cstate: np.ndarray  # (runs, contacts, 3)
 
     @classmethod
-    def make(cls, comp, op, limit, y0) -> "Events":
+    def make(cls, comp, op, limit, y0, contact_gap: float = CONTACT_GAP) -> "Events":
         disk = np.ascontiguousarray(comp.disk.copy() if len(comp.disk_nodes) else np.zeros((0, 5)))
         if limit is None:
             limit = DIVERGENCE_BOUND
@@ -1120,8 +1242,12 @@ class Events:
                 raise ValueError(f"limit: must be a positive length in m, got {limit}")
             disk[:, 4] = np.inf  # a limit given overrides the safety bearings' clearances
         b, nd = op.runs, max(len(comp.disk_nodes), 1)
+        cont = comp.cont.copy()
+        cont[:, 8] = contact_gap
+        nc = max(cont.shape[0], 1)
+        cint = np.full((b, nc, MAX_CONTACT_INTERVALS if len(cont) else 1, 7), np.nan)
         ev = cls(float(limit), disk, np.minimum(disk[:, 4], float(limit)), np.zeros(b, dtype=np.int64), np.zeros(b),
-                 np.zeros((b, nd)), np.zeros((b, nd)), np.zeros((b, nd)))
+                 np.zeros((b, nd)), np.zeros((b, nd)), np.zeros((b, nd)), cont, cint, np.zeros((b, nc, 3)))
         ev.status[:] = [K._check(y0[k], ev.disk, ev.limit, ev.peak, ev.peak_w, ev.peak_t, 0.0, k)
                         for k in range(b)]
         return ev
@@ -1141,24 +1267,40 @@ def _result(comp, op, solver, out, ev, y, given) -> SimulationResult:
         params["speed"] = float(op.w0[0]) if one else None
         params["speeds"] = op.w0
     ecc = np.hypot(comp.disk[:, 2], comp.disk[:, 3]) if nd else None
+    if len(comp.contact_nodes):
+        params["contact_gap"] = float(ev.cont[0, 8])
     return SimulationResult(rec[:, :, -1], rec[:, :, 0: 2 * nd: 2], rec[:, :, 1: 2 * nd: 2], rec[:, :, -3],
                             rec[:, :, -2], [STATUS.get(int(s), str(s)) for s in ev.status], ev.peak[:, :nd],
                             ev.peak_w[:, :nd], ev.peak_t[:, :nd], ev.t_end.copy(), y[:, -1].copy(),
                             list(comp.disk_nodes), float(np.min(ev.limits, initial=ev.limit)), op.mode, params,
-                            state, ecc, ev.limits.copy())
+                            state, ecc, ev.limits.copy(), contacts=_intervals(comp, ev))
+
+
+def _intervals(comp, ev) -> list:
+    """Each run's contact intervals (:class:`ContactInterval`), in the order of the contacts, then of time."""
+    disks = set(comp.disk_nodes)
+    out = []
+    for b in range(ev.cstate.shape[0]):
+        run = []
+        for c, node in enumerate(comp.contact_nodes):
+            for row in ev.cint[b, c, : int(ev.cstate[b, c, 0])]:
+                t0, t1, w0, w1, pen, force, touches = (float(v) for v in row)
+                run.append(ContactInterval(node, node in disks, t0, t1, w0, w1, pen, force, int(touches)))
+        out.append(run)
+    return out
 
 
 def integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
-                   progress, disk):
+                   progress, disk, events=None):
     """Run the compiled RK4 kernel in chunks (a progress report between chunks); ``disk`` the disk table
-    with each disk's bound (:class:`Events`).
+    with each disk's bound, ``events`` the contacts' record (:class:`Events`; None: the runs have no contacts).
     """
     done = np.zeros(Y.shape[0], dtype=np.int64)
     total = int(nsteps.max())
     chunk = max(2000, total // 100)
     with _threads(Y.shape[0]):
         _rk4_loop(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
-                  progress, disk, done, total, chunk)
+                  progress, disk, done, total, chunk, _contact_args(comp, events, Y.shape[0]))
     return done
 
 
@@ -1185,22 +1327,29 @@ class _threads:
             numba.set_num_threads(self.old)
 
 
+def _contact_args(comp, events, runs):
+    """The kernels' contact arguments ``cont, cmin, cint, cstate`` of :class:`Events` (empty without)."""
+    if events is not None:
+        return events.cont, comp.cmin, events.cint, events.cstate
+    return np.zeros((0, 9)), np.zeros((0, 2, comp.n)), np.zeros((runs, 1, 1, 7)), np.zeros((runs, 1, 3))
+
+
 def _rk4_loop(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
-              progress, disk, done, total, chunk):
+              progress, disk, done, total, chunk, contacts):
     while np.any(status == K.RUNNING):
         K.rk4_chunk(Y, T, status, hb, nsteps, strides, done, comp.n, comp.harm, comp.mats, comp.vecs, comp.smat,
                     disk, comp.theta, np.ascontiguousarray(par), float(limit), rec_idx, rec, nrec, peak, peak_w,
-                    peak_t, chunk)
+                    peak_t, chunk, *contacts)
         if progress is not None:
             running = status == K.RUNNING
             progress(int(done[running].min()) if np.any(running) else total, total)
 
 
 def _dopri_loop(comp, Y, T, status, hb, t_end, dto, n, disk, par, limit, rtol, atol_v, rec_idx, rec, nrec, peak,
-                peak_w, peak_t, chunk, hmin, progress, duration):
+                peak_w, peak_t, chunk, hmin, progress, duration, events):
     while np.any(status == K.RUNNING):
         K.dopri_chunk(Y, T, status, hb, t_end, dto, n, comp.harm, comp.mats, comp.vecs, comp.smat, disk, comp.theta,
                       par, limit, float(rtol), atol_v, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, K._A, K._B5,
-                      K._E, hmin)
+                      K._E, hmin, *_contact_args(comp, events, Y.shape[0]))
         if progress is not None:
             progress(int(1000 * T.min() / duration), 1000)
