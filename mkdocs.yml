@@ -31,6 +31,7 @@ nav:
       - Conventions: conventions.md
       - Floquet stability: floquet.md
       - Breathing cracks: cracks.md
+      - Contacts and safety bearings: contacts.md
       - Time domain: time-domain.md
       - Distributed mass and ROSS: distributed.md
       - ROSS models in: ross.md
@@ -40,6 +41,7 @@ nav:
       - Overview: api/index.md
       - anisorotor: api/anisorotor.md
       - Model:
+          - model.contacts: api/model.contacts.md
           - model.cracks: api/model.cracks.md
           - model.damping: api/model.damping.md
           - model.elements: api/model.elements.md

@@ -132,15 +132,21 @@ def test_the_normal_force_only_pushes_and_friction_opposes_sliding():
     assert at(1.002e-3, 0.0)[2] == 0.0
 
 
-def test_the_test_rig_runs_through_its_unstable_band_in_its_safety_bearings():
-    """Issue 26: the run-up of Figs. 4.9-4.10 (4.71 rad/s^2, 283 to 503 rad/s) continues through contact; the
-    contact intervals lie inside the measured band (about 52-76 Hz) and each disk stays within 1.5 clearances.
-    Without contacts (test-rig) the same run stops as diverged at the clearance.
+@pytest.fixture(scope="module")
+def rig_run():
+    """The run-up of Figs. 4.9-4.10 in the safety bearings: 4.71 rad/s^2 from 283 to 503 rad/s."""
+    rotor = load_case("test-rig-contact")
+    return rotor, simulate(rotor, accel=4.71, start_speed=283.0, stop_speed=503.0)
+
+
+def test_the_test_rig_runs_through_its_unstable_band_in_its_safety_bearings(rig_run):
+    """Issue 26: the run-up continues through contact; the contact intervals lie inside the measured band
+    (about 52-76 Hz) and each disk stays within 1.5 clearances.  Without contacts (test-rig) the same run
+    stops as diverged at the clearance.
     """
     free = simulate(load_case("test-rig"), accel=4.71, start_speed=283.0, stop_speed=503.0)
     assert free.status == ["diverged"] and free.end_speed[0] < 400
-    rotor = load_case("test-rig-contact")
-    res = simulate(rotor, accel=4.71, start_speed=283.0, stop_speed=503.0)
+    rotor, res = rig_run
     assert res.status == ["reached stop speed"]
     assert res.end_speed[0] == pytest.approx(503.0, rel=1e-6)
     spans = res.contacts[0]
@@ -156,6 +162,24 @@ def test_the_test_rig_runs_through_its_unstable_band_in_its_safety_bearings():
     ds = res.to_xarray()
     assert ds["contact_start_speed"].dims == ("run", "contact_interval")
     assert int(ds.sizes["contact_interval"]) == len(spans)
+
+
+def test_the_spectrogram_is_broadband_in_contact_and_not_outside(rig_run):
+    """Fig. 4.10's observation: impacts spread the spectrum.  The broadband share (RMS away from the speed's
+    harmonics) of each window of disk 1's spectrogram, for windows that overlap a contact interval of either
+    disk against those that overlap none.
+    """
+    from anisorotor.timedomain.spectral import spectrogram
+
+    _, res = rig_run
+    sg = spectrogram(res, disk=0, fmax=400.0)
+    half = 0.5 * sg.nperseg * float(np.nanmedian(np.diff(res.time[0])))
+    spans = res.contacts[0]
+    touching = np.array([any(c.start_time < t + half and c.end_time > t - half for c in spans) for t in sg.times])
+    share = sg.broadband()
+    assert touching.sum() >= 20 and (~touching).sum() >= 20
+    assert share[~touching].max() < 0.05  # harmonics of the speed only
+    assert np.median(share[touching]) > 0.5  # most of the response away from them
 
 
 def test_contacts_refuse_what_they_cannot_take(capsys):

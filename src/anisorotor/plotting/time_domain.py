@@ -76,6 +76,9 @@ def plot_time_history(res, ax=None, run: int = 0, normalize: bool = True, hz: bo
     f = 1 / (2 * np.pi) if hz else 1.0
     ax2.plot(t, res.speed[run] * f, "k--", lw=1.0)
     ax2.set_ylabel("speed [Hz]" if hz else "angular speed [rad/s]")
+    for k, span in enumerate(res.contacts[run] if res.contacts else []):  # stator contacts, shaded
+        ax.axvspan(span.start_time, span.end_time, color="tab:red", alpha=0.15, lw=0,
+                   label="in contact" if k == 0 else None)
     if res.status[run] == "diverged":
         ax.axvline(res.end_time[run], color="r", lw=0.8)
         ax.set_title(f"diverged at t = {res.end_time[run]:.3g} s, "

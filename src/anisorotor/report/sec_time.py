@@ -45,6 +45,43 @@ def _table_4_3(p1, p2):
                  rows)
 
 
+def _rig_in_contact(start: float) -> list:
+    """Figs. 4.9-4.10 as measured: the run-up through the unstable band in the safety bearings (test-rig-contact),
+    its spectrogram, and the measured contact and broadband speeds (Sec. 4.1) beside the simulated ones.
+    """
+    rig = load_case("test-rig-contact")
+    run = simulate(rig, accel=4.71, start_speed=start, stop_speed=90 * HZ)
+    spans = run.contacts[0]
+    contact = ((min(c.start_speed for c in spans) / HZ, max(c.end_speed for c in spans) / HZ) if spans
+               else (None, None))
+    sg = spectrogram(run, disk=0, fmax=400.0)
+    wide = sg.speeds[sg.broadband() > 0.5] / HZ  # windows with most of the response off the speed's harmonics
+    band = (float(wide.min()), float(wide.max())) if wide.size else (None, None)
+    c = rig.contacts[0]
+    params = (f"contact stiffness {c.stiffness:.3g} N/m, damping {c.damping:g} N s/m, friction {c.friction:g} on "
+              f"the rim (radius {c.radius:g} m), clearance {c.clearance * 1e3:g} mm: chosen, not fitted "
+              "(the case's reference says why; docs/contacts.md shows the sensitivity)")
+    why = "the run did not touch"
+    rows = [Row("first contact (either disk)", 53.0, contact[0], "Hz", kind="measured", failure=why),
+            Row("last contact (either disk)", 70.0, contact[1], "Hz", kind="measured", failure=why),
+            Row("broadband spectrum from (disk 1)", 60.0, band[0], "Hz", kind="measured", failure="no broadband"),
+            Row("broadband spectrum to (disk 1)", 70.0, band[1], "Hz", kind="measured", failure="no broadband")]
+    s = run.to_dict()
+    return [
+        Figure("Fig. 4.9", "Dynamic responses in the time domain of the disks in z-direction, the rotor operated by "
+               "constant angular acceleration through its safety bearings (simulated counterpart of the measured "
+               "figure; contact shaded)", plot_time_history(run, normalize=False, hz=True),
+               note=(f"test-rig-contact, 4.71 rad/s^2 from {start / HZ:.0f} Hz to 90 Hz: {s['status']}; peak radial "
+                     "amplitudes " + ", ".join(f"{a * 1e3:.3f}" for a in s["peak_amplitude"]) + " mm; " + params)),
+        Figure("Fig. 4.10 (contact)", "Dynamic responses in the spectrogram of disk 1 in z-direction, the run-up "
+               "through the safety bearings", plot_spectrogram(sg, fmax=400.0),
+               note="broadband: the windows with more than half of the amplitude's RMS away from the speed's first 8 "
+                    "harmonics (Spectrogram.broadband)"),
+        Table("Sec. 4.1", "The measured run-up through the safety bearings (t = 68-93 s, broadband at t = 80-93 s; "
+              "speeds from the text of Sec. 4.1) against the simulated one", rows),
+    ]
+
+
 def sections(quick: bool) -> list[Section]:
     items = []
     # Fig. 2.14: model 3 undamped, spectral map and Omega / 2 Omega components
@@ -120,6 +157,7 @@ def sections(quick: bool) -> list[Section]:
                         "operated by constant angular acceleration (simulated counterpart of the measured figure)",
                         plot_spectrogram(sg), note=f"the run-up of Fig. 4.14 ({'from 50 Hz, ' if quick else ''}"
                                                     "Hann windows, half overlap); Omega and 2 Omega lines dashed"))
+    items += _rig_in_contact(start)
     orbit_speeds = np.array([1.0, 18.0, 30.0]) * HZ
     orbits = simulate(rig, speed=orbit_speeds, duration=3.5 * 2 * np.pi / orbit_speeds.min(), limit=1.5e-3)
     import matplotlib.pyplot as plt

@@ -293,6 +293,32 @@ class Spectrogram:
         """The spectrogram into ``ax`` or a new figure; returns the Figure and saves nothing."""
         return plot_spectrogram(self, ax, **kw)
 
+    def broadband(self, orders: int = 8, bins: int = 3, floor_hz: float = 2.0) -> np.ndarray:
+        """The broadband share of each window: the RMS of the amplitude away from the speed's first ``orders``
+        harmonics (``bins`` frequency bins either side of each, and everything below ``floor_hz``), relative to
+        the RMS of the whole spectrum.  Near 0 for a response of the speed's harmonics only; impacts spread it.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> f = np.arange(0.0, 100.0, 0.5)
+        >>> amp = np.where(np.isclose(f, 20.0) | np.isclose(f, 40.0), 1.0, 1e-3)[:, None]
+        >>> sg = Spectrogram(np.array([1.0]), np.array([2 * np.pi * 20.0]), f, amp, 1, 256)
+        >>> float(np.round(sg.broadband(orders=2, bins=0), 4)[0])  # sqrt(194 bins x 1e-6 / 2)
+        0.0098
+        """
+        df = float(self.frequencies[1] - self.frequencies[0])
+        out = np.empty(self.times.size)
+        for j, w in enumerate(self.speeds):
+            a2 = self.amplitude[:, j] ** 2
+            fr = w / (2.0 * np.pi)
+            near = self.frequencies < floor_hz
+            for k in range(1, orders + 1):
+                near |= np.abs(self.frequencies - k * fr) <= (bins + 0.5) * df
+            total = float(a2.sum())
+            out[j] = np.sqrt(float(a2[~near].sum()) / total) if total > 0 else 0.0
+        return out
+
 
 def spectrogram(result: SimulationResult, run: int = 0, disk: int = 0, window_s: float | None = None,
                 fmax: float | None = None) -> Spectrogram:
