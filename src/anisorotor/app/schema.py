@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import typing
 
-from anisorotor.cases.files import (BearingSpec, CaseSpec, CrackSpec, DampingSpec, DiskSpec, ElementSpec, MaterialSpec,
-                                    ModelSpec, PointMassSpec, SectionSpec)
+from anisorotor.cases.files import (BearingSpec, CaseSpec, ContactSpec, CrackSpec, DampingSpec, DiskSpec, ElementSpec,
+                                    MaterialSpec, ModelSpec, PointMassSpec, SectionSpec)
 
 #: units of the case keys (docs/case-files.md)
 UNITS = {
@@ -24,13 +24,15 @@ UNITS = {
     "axial_inertia_y": "kg m^2", "principal_angle_deg": "deg", "principal_angle": "rad",
     "angle_deg": "deg", "angle": "rad", "tension_deg": "deg", "tension": "rad",
     "internal_alpha_m": "1/s", "internal_alpha_c": "s", "external_coefficient": "N s/m",
+    "stiffness": "N/m", "damping": "N s/m", "friction": "mu", "radius": "m", "slip_velocity": "m/s",
 }
 
 #: the tables of a case and their models; ``many``: a list of items, ``named``: a table of named items
 TABLES = {
     "": (CaseSpec, "one"), "material": (MaterialSpec, "one"), "sections": (SectionSpec, "named"),
     "elements": (ElementSpec, "many"), "disks": (DiskSpec, "many"), "bearings": (BearingSpec, "many"),
-    "point_masses": (PointMassSpec, "many"), "cracks": (CrackSpec, "many"), "damping": (DampingSpec, "one"),
+    "point_masses": (PointMassSpec, "many"), "cracks": (CrackSpec, "many"), "contacts": (ContactSpec, "many"),
+    "damping": (DampingSpec, "one"),
     "model": (ModelSpec, "one"),
 }
 

@@ -156,8 +156,8 @@ def plot_chart(res, ax=None, title: str | None = None):
 
 
 def plot_rotor(rotor, ax=None, figsize=(9, 4.6)):
-    """Sketch of a rotor: elements (with their orientation and a turned cross-section glyph),
-    disks, rigid supports (triangles) and flexible bearings (springs).
+    """Sketch of a rotor: elements coloured by cross-section (with their orientation and a turned cross-section
+    glyph), disks, rigid supports (triangles), flexible bearings (springs) and stator contacts.
 
     ``ax``: None (a new figure of ``figsize`` inches: the sketch above a row of cross-sections), one Axes
     (the sketch only) or a sequence of two Axes (the sketch, the cross-sections).
@@ -173,23 +173,33 @@ def plot_rotor(rotor, ax=None, figsize=(9, 4.6)):
 
 
 def _sketch(ax, rotor):
-    """Elements as bars shaded by orientation, disks, rigid supports (triangles), flexible bearings (springs)."""
+    """Elements as bars coloured by cross-section (their orientation written below), disks, rigid supports
+    (triangles), flexible bearings (springs), stator contacts (the jaws of a ring).
+    """
     from matplotlib.patches import Polygon, Rectangle
 
     pos = rotor.node_positions
     length = rotor.total_length
     h = 0.03 * length
+    sections: list = []  # the distinct cross-sections, each its colour
     for k, e in enumerate(rotor.elements):
         x0 = pos[k]
-        shade = 0.35 + 0.5 * (np.degrees(e.orientation) % 180) / 180
-        ax.add_patch(Rectangle((x0, -h / 2), e.length, h, facecolor=str(shade), edgecolor="k", lw=0.6))
+        key = repr(e.section)
+        first = key not in sections
+        if first:
+            sections.append(key)
+        ax.add_patch(Rectangle((x0, -h / 2), e.length, h, facecolor=f"C{sections.index(key) % 10}", alpha=0.55,
+                               edgecolor="k", lw=0.6,
+                               label=f"section {sections.index(key) + 1}: {type(e.section).__name__}" if first
+                               else None))
         ax.text(x0 + e.length / 2, -1.6 * h, f"{np.degrees(e.orientation):.0f}°", ha="center", va="top",
                 fontsize=8)
     for d in rotor.disks:
         dh = 6 * h
         ax.add_patch(Rectangle((pos[d.node] - 0.008 * length, -dh / 2), 0.016 * length, dh, facecolor="C0",
                                edgecolor="k"))
-        ax.text(pos[d.node], dh / 2 + 0.3 * h, f"disk {d.mass:g} kg", ha="center", fontsize=8)
+        ringed = d.node in {c.node for c in getattr(rotor, "contacts", [])}  # the label above the contact's jaw
+        ax.text(pos[d.node], dh / 2 + (1.1 if ringed else 0.3) * h, f"disk {d.mass:g} kg", ha="center", fontsize=8)
     for b in rotor.bearings:
         x = pos[b.node]
         if isinstance(b, FlexibleBearing):
@@ -201,6 +211,15 @@ def _sketch(ax, rotor):
         else:
             ax.add_patch(Polygon([[x, -h / 2], [x - 0.015 * length, -2.5 * h], [x + 0.015 * length, -2.5 * h]],
                                  closed=True, facecolor="w", edgecolor="k"))
+    for c in getattr(rotor, "contacts", []):  # a stator ring around the node: two jaws, the clearance between
+        x, top = pos[c.node], (3.4 if c.node in {d.node for d in rotor.disks} else 1.0) * h
+        for sign in (1, -1):
+            ax.add_patch(Rectangle((x - 0.012 * length, sign * top - (0.5 * h if sign < 0 else 0)), 0.024 * length,
+                                   0.5 * h, facecolor="C1", edgecolor="k", lw=0.6))
+        ax.text(x, -top - 0.7 * h, f"contact {c.clearance * 1e3:.3g} mm", ha="center", va="top", fontsize=8,
+                color="C1")
+    if len(sections) > 1:
+        ax.legend(loc="upper right", fontsize=8, frameon=False)
     ax.set_xlim(-0.05 * length, 1.05 * length)
     ax.set_ylim(-7 * h, 5 * h)
     ax.set_aspect("auto")

@@ -192,7 +192,8 @@ function renameSection(old, name) {
   renderEditor();
 }
 
-const ONE = { elements: "element", disks: "disk", bearings: "bearing", point_masses: "point mass", cracks: "crack" };
+const ONE = { elements: "element", disks: "disk", bearings: "bearing", point_masses: "point mass", cracks: "crack",
+  contacts: "contact" };
 
 const NEW_ITEM = {
   elements: () => ({ length: 0.1, section: Object.keys(S.case.sections || {})[0] || "" }),
@@ -200,6 +201,7 @@ const NEW_ITEM = {
   bearings: () => ({ node: 0, kind: "rigid" }),
   point_masses: () => ({ node: 1, mass: 0.1 }),
   cracks: () => ({ element: 0, depth: 0.2 }),
+  contacts: () => ({ node: (S.case.disks || [{ node: 1 }])[0].node, clearance: 0.001, stiffness: 1e7 }),
 };
 
 function listForm(legend, table) {
@@ -305,6 +307,7 @@ function renderEditor() {
     ...coefficientTables(),
     listForm("Point masses", "point_masses"),
     listForm("Cracks (breathing, on an element)", "cracks"),
+    listForm("Contacts (safety bearings, seals: time simulation)", "contacts"),
     scalarsForm("Damping", "damping", ["damping"]),
     scalarsForm("Model", "model", ["model"]));
   for (const k of Object.keys(S.case)) {  // a top-level key that is no key of the schema: shown with its error
