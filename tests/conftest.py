@@ -1,5 +1,9 @@
 import os
 
+# A command line run in a test that interprets a kernel not yet compiled would start a detached compile of it
+# (anisorotor.numerics.warmup): many at once on a fresh clone; the suite compiles where the work needs it.
+os.environ.setdefault("ANISOROTOR_BACKGROUND_COMPILE", "0")
+
 # The suite runs on as many pytest-xdist workers as cores (the README: -n 2): one BLAS thread each (set
 # before numpy loads, for subprocesses, and by threadpoolctl where a plugin loaded it first), or the
 # workers' BLAS pools oversubscribe the cores and a dense eigenproblem takes tens of times longer

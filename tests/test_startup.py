@@ -206,3 +206,88 @@ def test_rk4_mixed_batch_runs_each_as_alone(monkeypatch):
         for i in K._RK4_PER_RUN:
             assert np.array_equal(mixed[i][b:b + 1], alone[i], equal_nan=True), (b, i)
     assert not np.array_equal(mixed[0][0], mixed[0][1])  # the two runs differ
+
+
+def _uncompiled(monkeypatch):
+    """Every kernel counts as neither compiled nor cached, with its whole interpreted budget left."""
+    monkeypatch.setattr(warmup, "is_cached", lambda d: False)
+    monkeypatch.setattr(warmup, "_spent", {})
+    monkeypatch.setattr(warmup, "_interpret", True)
+    monkeypatch.setattr(warmup, "_background", False)
+
+
+@pytest.mark.parametrize("kw", [dict(speed=100.0, duration=0.02), dict(accel=300.0, start_speed=50.0, duration=0.02),
+                                dict(speed=100.0, duration=0.02, method="dopri5")])
+def test_a_small_run_before_the_kernel_is_compiled_is_the_compiled_run(monkeypatch, kw):
+    """The interpreted route (the kernels' own source as Python, warmup.interpreted) gives the compiled
+    kernels' histories, and takes the whole of a small run without compiling.
+    """
+    from anisorotor.cases.files import load_case
+    from anisorotor.timedomain.simulate import simulate_keywords
+
+    rotor = load_case("model3")
+    compiled = simulate_keywords(rotor, **kw)
+    _uncompiled(monkeypatch)
+    family = kw.get("method", "rk4")
+    ran = simulate_keywords(rotor, **kw)
+    assert 0.0 < warmup._spent[family] <= warmup.KERNELS[family][1]
+    np.testing.assert_allclose(ran.zeta, compiled.zeta, rtol=1e-10, atol=1e-14)
+    np.testing.assert_allclose(ran.peak_amplitude, compiled.peak_amplitude, rtol=1e-10)
+    assert ran.status == compiled.status
+
+
+def test_a_large_run_compiles_once_its_pace_says_it_would_take_longer(monkeypatch):
+    """With a budget of 0.2 s the interpreted route takes a few pieces, measures its pace, and leaves the rest of
+    a run of 10,000 steps to the compiled kernel; the histories are the compiled run's.
+    """
+    from anisorotor.cases.files import load_case
+    from anisorotor.numerics import time_kernels as K
+    from anisorotor.timedomain.simulate import simulate_keywords
+
+    rotor = load_case("model3")
+    kw = dict(accel=300.0, start_speed=50.0, duration=1.4)
+    compiled = simulate_keywords(rotor, **kw)
+    _uncompiled(monkeypatch)
+    monkeypatch.setitem(warmup.KERNELS, "rk4", ("the RK4 integrator", 0.2))
+    pieces = []
+    real = warmup.interpreted
+
+    def counting(kernel):
+        fn = real(kernel)
+
+        def run(*args):
+            pieces.append(args[K._RK4_CHUNK])
+            return fn(*args)
+        return run
+
+    monkeypatch.setattr(K, "interpreted", counting)
+    ran = simulate_keywords(rotor, **kw)
+    assert 1 <= len(pieces) and sum(pieces) < 0.5 * ran.time.shape[1]  # a few pieces, then compiled
+    assert warmup._spent["rk4"] <= 0.2 + 2 * max(warmup._spent["rk4"] / len(pieces), 0.0)
+    np.testing.assert_allclose(ran.zeta, compiled.zeta, rtol=1e-9, atol=1e-14)
+
+
+def test_a_small_floquet_before_the_kernel_is_compiled_goes_through_blas(monkeypatch):
+    """The multipliers of the BLAS route in pieces (before the kernel is compiled) are the compiled kernel's."""
+    rng = np.random.default_rng(3)
+    g = [rng.normal(size=(300, 2, 6, 6)) * 0.02 for _ in range(3)]
+    speeds = np.array([90.0, 140.0])
+    ref = floquet_kernels.monodromy(*g, speeds, 1e-3)
+    _uncompiled(monkeypatch)
+    got = floquet_kernels.monodromy(*g, speeds, 1e-3)
+    assert warmup._spent["floquet"] > 0
+    np.testing.assert_allclose(got, ref, rtol=1e-11, atol=1e-13)
+
+
+def test_warm_up_compiles_whatever_the_size_of_the_work(monkeypatch):
+    _uncompiled(monkeypatch)
+    monkeypatch.setattr(cli_warmup_module(), "RUNS", {"rk4": lambda: None, "floquet": lambda: None,
+                                                       "dopri5": lambda: None})
+    assert cli.main(["warm-up", "--only", "rk4"]) == 0
+    assert warmup._interpret is False and warmup.may_interpret("rk4", (floquet_kernels._monodromy_nb,)) is False
+
+
+def cli_warmup_module():
+    from anisorotor.cli import cmd_warmup
+
+    return cmd_warmup

@@ -19,15 +19,17 @@ def console() -> int:
 
     The command line writes figure files only, so its default backend is one without a display, Agg, given as
     ``MPLBACKEND`` before matplotlib loads; a ``MPLBACKEND`` the user set stays.  Where a command must first
-    compile numba kernels (once after install) it says so on stderr (:mod:`anisorotor.numerics.warmup`).
+    compile numba kernels (once after install) it says so on stderr, and where it runs a small job without
+    them it has them compiled in a detached ``anisorotor warm-up`` (:mod:`anisorotor.numerics.warmup`).
     :func:`main` itself, called from Python, leaves the backend and the notice alone: the caller's.
     """
     import os
 
-    from anisorotor.numerics.warmup import set_notice
+    from anisorotor.numerics.warmup import set_notice, set_policy
 
     os.environ.setdefault("MPLBACKEND", "Agg")
     set_notice(lambda line: print(f"anisorotor: {line}", file=sys.stderr, flush=True))
+    set_policy(background=True)  # a kernel run interpreted is compiled for the next command, out of the way
     return main()
 
 

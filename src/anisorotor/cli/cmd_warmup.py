@@ -42,7 +42,9 @@ RUNS = {"floquet": _floquet, "rk4": lambda: _simulate("rk4"), "dopri5": lambda: 
 
 def cmd_warmup(args):
     from anisorotor.numerics import floquet_kernels, time_kernels
-    from anisorotor.numerics.warmup import is_cached
+    from anisorotor.numerics.warmup import is_cached, set_policy
+
+    set_policy(interpret=False, background=False)  # compile, whatever the size of the work
 
     kernels = {"floquet": (floquet_kernels._monodromy_nb,),
                "rk4": (time_kernels._rk4_const_runs, time_kernels._rk4_runs),

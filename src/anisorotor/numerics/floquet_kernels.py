@@ -23,11 +23,12 @@ from __future__ import annotations
 import functools
 
 import math
+import time
 
 import numpy as np
 
 from anisorotor.numerics.threads import in_blocks
-from anisorotor.numerics.warmup import first_use
+from anisorotor.numerics.warmup import first_use, may_interpret, spend
 
 try:
     from numba import njit
@@ -283,6 +284,10 @@ def monodromy(g0, g1, g2, speeds, h, backend: str = "auto", psi=None) -> np.ndar
     if backend == "blas" or (backend in ("auto", "numba", "loops") and not HAVE_NUMBA):
         return monodromy_blas(g0, g1, g2, speeds, h, psi)
     out = _start(psi, speeds.size, g0.shape[-1])
+    if backend == "auto":  # before the kernel is compiled, small work goes through BLAS (warmup)
+        out, g0, g1, g2 = _while_uncompiled(g0, g1, g2, speeds, h, out)
+        if not g0.shape[0]:
+            return out
     dot = backend != "loops" and g0.shape[-1] >= _DOT_FROM
     g0, g1, g2 = np.ascontiguousarray(g0), np.ascontiguousarray(g1), np.ascontiguousarray(g2)
     first_use("floquet", _monodromy_nb)
@@ -293,6 +298,26 @@ def monodromy(g0, g1, g2, speeds, h, backend: str = "auto", psi=None) -> np.ndar
     with _one_blas_thread(dot):
         in_blocks(speeds.size, block)
     return out
+
+
+#: steps of a piece of the BLAS route before the compiled kernel exists, between which its pace is measured
+PIECE = 64
+
+
+def _while_uncompiled(g0, g1, g2, speeds, h, psi):
+    """The steps that :func:`~anisorotor.numerics.warmup.may_interpret` lets the BLAS route take while the
+    compiled kernel is neither compiled nor cached, in pieces of :data:`PIECE`; returns the product so far and
+    the grid left for the kernel.
+    """
+    k, pace = 0, 0.0
+    while k < g0.shape[0] and may_interpret("floquet", (_monodromy_nb,), pace * (g0.shape[0] - k)):
+        t = time.perf_counter()
+        end = min(k + PIECE, g0.shape[0])
+        psi = monodromy_blas(g0[k:end], g1[k:end], g2[k:end], speeds, h, psi)
+        took = time.perf_counter() - t
+        spend("floquet", took)
+        pace, k = took / (end - k), end
+    return psi, g0[k:], g1[k:], g2[k:]
 
 
 def _one_blas_thread(active: bool):

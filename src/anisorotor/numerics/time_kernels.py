@@ -29,11 +29,12 @@ coefficient arrays are packed by :mod:`anisorotor.timedomain.simulate`:
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
 from anisorotor.numerics.threads import in_blocks
-from anisorotor.numerics.warmup import first_use
+from anisorotor.numerics.warmup import first_use, interpreted, may_interpret, spend
 
 try:  # numba is a dependency; the fallback keeps the package importable where numba cannot be installed
     from numba import njit
@@ -494,6 +495,12 @@ _RK4_PER_RUN = (0, 1, 2, 3, 4, 5, 6, 14, 17, 18, 19, 20, 21, 25, 26)
 _DOPRI_PER_RUN = (0, 1, 2, 3, 4, 5, 13, 18, 19, 20, 21, 22, 27, 30, 31)
 
 
+#: the index of ``chunk`` in the arguments of :func:`_rk4_runs` and :func:`_dopri_runs`
+_RK4_CHUNK, _DOPRI_CHUNK = 22, 23
+#: steps of an interpreted piece before the kernel is compiled, between which its pace is measured
+PIECE = 64
+
+
 def _by_blocks(kernel, per_run, args) -> None:
     runs = args[0].shape[0]
 
@@ -501,6 +508,41 @@ def _by_blocks(kernel, per_run, args) -> None:
         kernel(*(a[lo:hi] if i in per_run else a for i, a in enumerate(args)))
 
     in_blocks(runs, block)
+
+
+def _advance(family, kernel, per_run, args, at, left) -> None:
+    """Run ``kernel`` on ``args`` (its ``chunk`` at index ``at``): interpreted in pieces of :data:`PIECE` steps
+    while :func:`~anisorotor.numerics.warmup.may_interpret` allows it at the pace measured (``left(args)``: the
+    work left, in steps or seconds of the runs), the rest compiled, the runs in blocks of threads.
+    """
+    status, chunk = args[2], args[at]
+    done, pace = 0, 0.0
+    while done < chunk and np.any(status == RUNNING):
+        before = left(args)
+        if not may_interpret(family, (kernel,), pace * before):
+            break
+        piece = min(PIECE, chunk - done)
+        t = time.perf_counter()
+        interpreted(kernel)(*args[:at], piece, *args[at + 1:])
+        took = time.perf_counter() - t
+        spend(family, took)
+        done += piece
+        pace = took / max(before - left(args), 1e-300)
+    if done < chunk and np.any(status == RUNNING):
+        first_use(family, kernel)
+        _by_blocks(kernel, per_run, args[:at] + (chunk - done,) + args[at + 1:])
+
+
+def _rk4_left(args) -> float:
+    """The most steps any running run of an RK4 batch has left."""
+    running = args[2] == RUNNING
+    return float(np.max(args[4][running] - args[6][running], initial=0))
+
+
+def _dopri_left(args) -> float:
+    """The most seconds any running run of a Dopri5 batch has left to integrate."""
+    running = args[2] == RUNNING
+    return float(np.max(args[4][running] - args[1][running], initial=0.0))
 
 
 def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
@@ -517,14 +559,11 @@ def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
     const = ((par[:, 0].astype(np.int64) == 0) & (par[:, 2] == 0.0) & (harm.shape[0] == 1)
              & (cont.shape[0] == 0))
     if const.all() or not const.any():
-        kernel = _rk4_const_runs if const.all() else _rk4_runs
-        first_use("rk4", kernel)
-        _by_blocks(kernel, _RK4_PER_RUN, args)
+        _advance("rk4", _rk4_const_runs if const.all() else _rk4_runs, _RK4_PER_RUN, args, _RK4_CHUNK, _rk4_left)
         return
     for kernel, sel in ((_rk4_const_runs, np.flatnonzero(const)), (_rk4_runs, np.flatnonzero(~const))):
-        first_use("rk4", kernel)
         part = tuple(a[sel] if i in _RK4_PER_RUN else a for i, a in enumerate(args))
-        _by_blocks(kernel, _RK4_PER_RUN, part)
+        _advance("rk4", kernel, _RK4_PER_RUN, part, _RK4_CHUNK, _rk4_left)
         for i in _RK4_PER_RUN:
             args[i][sel] = part[i]
 
@@ -536,7 +575,7 @@ def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
     The step is clipped so that every output time ``k dt_out`` is hit exactly.  The runs go in blocks, one
     thread each, through the compiled :func:`_dopri_runs`; the arrays indexed by run are updated in place.
     """
-    first_use("dopri5", _dopri_runs)
-    _by_blocks(_dopri_runs, _DOPRI_PER_RUN, (Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta,
-                                             par, limit, rtol, atol, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk,
-                                             A, B5, E, hmin, cont, cmin, cint, cstate))
+    _advance("dopri5", _dopri_runs, _DOPRI_PER_RUN, (Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
+                                                    theta, par, limit, rtol, atol, rec_idx, rec, nrec, peak, peak_w,
+                                                    peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate),
+             _DOPRI_CHUNK, _dopri_left)

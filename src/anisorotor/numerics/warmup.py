@@ -1,15 +1,26 @@
-"""First use of the compiled kernels: whether numba must compile them, and a notice when it does.
+"""First use of the compiled kernels: interpret small work, compile for large, say when it compiles.
 
 numba compiles a kernel the first time it is called after an install (or an upgrade) and caches the machine
 code next to the source (``cache=True``: ``__pycache__``, or ``NUMBA_CACHE_DIR``); later processes load it in
-milliseconds.  :func:`first_use`, called by each kernel's Python entry, finds out once per process whether the
-cache holds the kernel and, where it does not, passes a line such as "compiling the Floquet kernel, once
-after install: ~4 s" to the notice set by :func:`set_notice` (the command line prints it on stderr; a
-library caller gets none unless it sets one).  ``anisorotor warm-up`` compiles every kernel at once.
+milliseconds.  Before the cache holds a kernel, a small job is done sooner without it: each kernel's entry asks
+:func:`may_interpret` and, while the time it has spent interpreted plus what the rest of the job is predicted
+to take at the measured pace stays within the kernel's compile time (:data:`KERNELS`), runs the same source
+as plain Python (:func:`interpreted`: numba's ``py_func``, the kernels it calls swapped for theirs) or an
+equivalent numpy route; past that it compiles.  The command line also starts ``anisorotor warm-up`` for that
+kernel in a detached process (:func:`set_policy`), so that the next command finds it compiled.
+
+:func:`first_use`, called where a kernel is compiled, finds out once per process whether the cache holds it
+and, where it does not, passes a line such as "compiling the Floquet kernel, once after install: ~4 s" to the
+notice set by :func:`set_notice` (the command line prints it on stderr; a library caller gets none unless it
+sets one).  ``anisorotor warm-up`` compiles every kernel at once.
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import types
 from collections.abc import Callable
 
 #: each family of kernels: what it is called in the notice, and about how long it compiles on a 2-core
@@ -23,6 +34,11 @@ KERNELS: dict[str, tuple[str, float]] = {
 
 _seen: set[tuple] = set()
 _notice: Callable[[str], None] | None = None
+_spent: dict[str, float] = {}  # seconds each family has run interpreted in this process
+_interpret = True  # small work interpreted before the cache holds a kernel (False: always compile)
+_background = False  # start `anisorotor warm-up` for a kernel run interpreted (the command line's choice)
+_launched: set[str] = set()
+_plain: dict = {}  # each kernel's interpreted function
 
 
 def set_notice(notice: Callable[[str], None] | None) -> None:
@@ -56,3 +72,62 @@ def first_use(family: str, *dispatchers) -> None:
     if _notice is not None and not all(is_cached(d) for d in dispatchers):
         label, seconds = KERNELS[family]
         _notice(f"compiling {label}, once after install: ~{seconds:.0f} s")
+
+
+def set_policy(interpret: bool | None = None, background: bool | None = None) -> None:
+    """Whether small work runs interpreted before a kernel is compiled (default True), and whether a kernel run
+    so is compiled in a detached ``anisorotor warm-up`` for later processes (default False; the command line
+    sets it, unless ``ANISOROTOR_BACKGROUND_COMPILE=0``).
+    """
+    global _interpret, _background
+    if interpret is not None:
+        _interpret = bool(interpret)
+    if background is not None:
+        _background = bool(background) and os.environ.get("ANISOROTOR_BACKGROUND_COMPILE", "1") != "0"
+
+
+def may_interpret(family: str, dispatchers, predicted: float = 0.0) -> bool:
+    """Whether the next piece of work of a kernel family runs interpreted: numba is there, the kernels are
+    neither compiled in this process nor cached, and the family's interpreted seconds so far plus ``predicted``
+    (the rest of the job at the measured pace) stay within its compile time (:data:`KERNELS`).
+    """
+    if not _interpret or not all(hasattr(d, "py_func") for d in dispatchers):
+        return False
+    if all(is_cached(d) for d in dispatchers):
+        return False
+    if _spent.get(family, 0.0) + predicted > KERNELS[family][1]:
+        return False
+    if _background and family not in _launched:
+        _launched.add(family)
+        _compile_later(family)
+    return True
+
+
+def spend(family: str, seconds: float) -> None:
+    """Count ``seconds`` of interpreted work of a kernel family against its compile time."""
+    _spent[family] = _spent.get(family, 0.0) + seconds
+
+
+def interpreted(dispatcher):
+    """A numba kernel as plain Python: its source (``py_func``) with the kernels it calls interpreted too."""
+    fn = _plain.get(dispatcher)
+    if fn is None:
+        f = dispatcher.py_func
+        scope = dict(f.__globals__)
+        fn = types.FunctionType(f.__code__, scope, f.__name__, f.__defaults__, f.__closure__)
+        _plain[dispatcher] = fn
+        for name in f.__code__.co_names:  # the kernels it calls (each once, cycles included)
+            callee = f.__globals__.get(name)
+            if callee is not dispatcher and hasattr(callee, "py_func") and hasattr(callee, "signatures"):
+                scope[name] = interpreted(callee)
+    return fn
+
+
+def _compile_later(family: str) -> None:
+    """``anisorotor warm-up --only family`` in a detached process, its output discarded."""
+    try:
+        subprocess.Popen([sys.executable, "-m", "anisorotor", "warm-up", "--only", family],
+                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                         start_new_session=True)
+    except OSError:  # no process to be had: the next command compiles
+        pass
