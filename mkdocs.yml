@@ -89,6 +89,7 @@ nav:
           - analysis.floquet: api/analysis.floquet.md
           - analysis.hill: api/analysis.hill.md
           - analysis.modal: api/analysis.modal.md
+          - analysis.periodic_orbits: api/analysis.periodic_orbits.md
           - analysis.monodromy: api/analysis.monodromy.md
           - analysis.reduced_floquet: api/analysis.reduced_floquet.md
           - analysis.response: api/analysis.response.md

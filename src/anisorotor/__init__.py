@@ -38,6 +38,7 @@ if TYPE_CHECKING:  # the eager imports, for type checkers and editors
     from anisorotor.timedomain.simulate import simulate, harmonic_response, SimulationResult
     from anisorotor.timedomain.pieces import ConstantSpeed, RunUp, Torque, RK4, Dopri5, Newmark, SaveAt, Limit
     from anisorotor.timedomain.spectral import spectral_map, spectrogram
+    from anisorotor.analysis.periodic_orbits import periodic_orbit, orbit_branch
     from anisorotor.sweeps import sweep
     from anisorotor._version import __version__  # noqa: F401  (anisorotor.__version__)
 
@@ -63,6 +64,7 @@ _SOURCES: dict[str, tuple[str, ...]] = {
     "anisorotor.timedomain.pieces": ("ConstantSpeed", "RunUp", "Torque", "RK4", "Dopri5", "Newmark", "SaveAt",
                                      "Limit"),
     "anisorotor.timedomain.spectral": ("spectral_map", "spectrogram"),
+    "anisorotor.analysis.periodic_orbits": ("periodic_orbit", "orbit_branch"),
     "anisorotor.sweeps": ("sweep",),
 }
 _WHERE = {name: module for module, names in _SOURCES.items() for name in names}
@@ -82,7 +84,7 @@ __all__ = [
     "Annulus",
     "floquet", "floquet_chart", "floquet_unstable_intervals", "FloquetResult",
     "simulate", "harmonic_response", "SimulationResult", "ConstantSpeed", "RunUp", "Torque", "RK4", "Dopri5",
-    "Newmark", "SaveAt", "Limit", "spectral_map", "spectrogram", "sweep",
+    "Newmark", "SaveAt", "Limit", "spectral_map", "spectrogram", "periodic_orbit", "orbit_branch", "sweep",
 ]
 
 

@@ -107,6 +107,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "reproduce": ("cmd_report", "recompute the seed's tables and figures into DIR/index.html"),
     "draw": ("cmd_report", "sketch of the rotor: elements, orientations, disks, bearings"),
     "response": ("cmd_response", "periodic steady state of the disks (unbalance, gravity): harmonics in z and y"),
+    "orbit-branch": ("cmd_response", "nonlinear periodic orbits over speed (stator contacts): harmonic balance "
+                                     "through the folds, Floquet stability of each"),
     "serve": ("cmd_serve", "a local web app: the case on screen, every analysis a click away"),
     "simulate": ("cmd_simulate", "forced response in time (constant speed, run-up, torque)"),
     "spectral-map": ("cmd_simulate", "steady-state spectra over a speed range (waterfall)"),

@@ -1,4 +1,6 @@
-"""Subcommand ``response``: the periodic steady state (unbalance and gravity) by harmonic balance."""
+"""Subcommands of the periodic steady state: ``response`` (linear, by harmonic balance) and ``orbit-branch``
+(the nonlinear periodic orbits of a rotor with stator contacts, continued over speed through their folds).
+"""
 
 from __future__ import annotations
 
@@ -7,6 +9,7 @@ import numpy as np
 from anisorotor.cli import QUIET, UsageError
 from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args,
                                    save_figure)
+from anisorotor.analysis.periodic_orbits import HARMONICS, orbit_branch
 from anisorotor.analysis.response import steady_state
 from anisorotor.cli.common import check_no_reduce, check_table_range, options_named, write_dataset
 from anisorotor.numerics.progress import Progress
@@ -37,6 +40,21 @@ def register(sub, common):
     p.add_argument("--kind", choices=KINDS, default=None, help="what --plot draws (default: bode; orbit at one speed)")
     p.add_argument("--node", type=int, default=None, help="the disk node --plot draws (default: the first)")
     p.set_defaults(func=cmd_response)
+
+    p = sub.add_parser("orbit-branch", parents=[common, QUIET],
+                       help="nonlinear periodic orbits over speed (stator contacts): harmonic balance through the "
+                            "folds, Floquet stability of each")
+    p.add_argument("case")
+    p.add_argument("--from", dest="lo", type=float, required=True, help="first speed, rad/s (> 0)")
+    p.add_argument("--to", dest="hi", type=float, required=True, help="speed the branch runs towards, rad/s")
+    p.add_argument("--harmonics", type=int, default=HARMONICS,
+                   help=f"harmonics of the speed in the rotating frame (default {HARMONICS})")
+    p.add_argument("--max-points", type=int, default=400, help="most orbits on the branch (default 400)")
+    p.add_argument("--json", action="store_true", help="print the branch: speeds, peaks, stability, folds")
+    p.add_argument("--out", help="write the branch (.nc or .csv)")
+    p.add_argument("--plot", help="peak amplitude against speed, unstable dashed, folds marked (.png, .svg, .pdf)")
+    p.add_argument("--node", type=int, default=None, help="the disk node --plot draws (default: the first)")
+    p.set_defaults(func=cmd_orbit_branch)
 
 
 def _speeds(args) -> np.ndarray:
@@ -119,3 +137,39 @@ def _print_basis(res):
     if res.basis is not None and np.any(res.basis > 0):
         print(f"stability check reduced: {int(res.basis.min())}..{int(res.basis.max())} coordinates, spectral radius "
               f"estimated error {np.nanmax(res.reduction_estimate):.1e} (--no-reduce: none)")
+
+
+def cmd_orbit_branch(args):
+    lo = finite_speed(args.lo, "--from", positive=True)
+    hi = finite_speed(args.hi, "--to", positive=True)
+    if not lo < hi:
+        raise UsageError(f"--from/--to: need from < to, got {lo} and {hi}")
+    count(args.harmonics, "--harmonics", 1, 256)
+    count(args.max_points, "--max-points", 2, 100_000)
+    check_plot_path(args.plot)
+    check_out_path(args.out)
+    rotor = rotor_from_args(args)
+    if not rotor.contacts:
+        raise UsageError(f"{args.case}: no stator contacts ([[contacts]]): its steady state is linear, "
+                         "'anisorotor response'")
+    disks = [d.node for d in rotor.disks]
+    if args.node is not None and args.node not in disks:
+        raise UsageError(f"--node: no disk at node {args.node} (disks at {disks})")
+    if args.node is not None and not args.plot:
+        raise UsageError("--node: says what --plot draws; give --plot")
+    with options_named({"harmonics": "--harmonics", "max_points": "--max-points"}):
+        branch = orbit_branch(rotor, lo, hi, harmonics=args.harmonics, max_points=args.max_points)
+    if args.plot:
+        save_figure(branch.plot(disk=disks.index(args.node) if args.node is not None else 0), args.plot)
+    if args.out:
+        write_dataset(branch.to_xarray(), args.out)
+    if args.json:
+        print_json(branch.to_dict())
+        return 0
+    w, peak, stable = branch.speeds, branch.peak, branch.stable
+    print(f"{len(w)} orbits from {w[0]:.5g} to {w[-1]:.5g} rad/s, {args.harmonics} harmonics; "
+          f"{int((~stable).sum())} unstable")
+    for i in branch.folds:
+        print(f"  fold at {w[i]:.5g} rad/s ({w[i] / 2 / np.pi:.4g} Hz): peak amplitude "
+              + ", ".join(f"{a:.4g} m" for a in peak[i]))
+    return 0

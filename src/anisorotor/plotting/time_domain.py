@@ -237,3 +237,22 @@ def plot_steady_state(res, ax=None, kind: str = "bode", node=None, orders=None, 
     ax.set_title(f"steady state, disk at node {res.nodes[d]}")
     ax.legend(fontsize=7, ncol=2)
     return fig
+
+
+def plot_orbit_branch(branch, ax=None, disk: int = 0, hz: bool = False):
+    """A branch of periodic orbits (:class:`~anisorotor.analysis.periodic_orbits.OrbitBranch`): a disk's peak
+    radial amplitude against speed, stable orbits solid, unstable dashed, the folds marked.
+    """
+    fig, ax, _ = one_axes(ax, (7, 4.2), "the orbit branch")
+    f = 1 / (2 * np.pi) if hz else 1.0
+    w, a, stable = branch.speeds * f, branch.peak[:, disk], branch.stable
+    for k in range(len(w) - 1):
+        ax.plot(w[k:k + 2], a[k:k + 2], "-" if stable[k] and stable[k + 1] else "--", color="C0", lw=1.2)
+    ax.plot([], [], "-", color="C0", label="stable")
+    ax.plot([], [], "--", color="C0", label="unstable")
+    if branch.folds:
+        ax.plot(w[branch.folds], a[branch.folds], "o", color="C3", ms=5, label="fold")
+    ax.set_xlabel("speed [Hz]" if hz else "speed [rad/s]")
+    ax.set_ylabel(f"peak radial amplitude, disk at node {branch.disk_nodes[disk]} [m]")
+    ax.legend(fontsize=8)
+    return fig
