@@ -254,6 +254,13 @@ def _check(y, disk, limit, peak, peak_w, peak_t, t, b):
     return status
 
 
+def check_state(y, disk, limit, peak, peak_w, peak_t, t, b):
+    """:func:`_check` of one state, from Python: interpreted, a few operations that need not compile or load
+    the compiled kernel before a run has started.
+    """
+    return interpreted(_check)(y, disk, limit, peak, peak_w, peak_t, t, b)
+
+
 @njit(cache=True)
 def _stop(y, disk, limit, peak, peak_w, peak_t, t, b, wstop, mode):
     """The stop events after an accepted step, shared by both integrators: divergence (and the peaks),

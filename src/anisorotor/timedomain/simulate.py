@@ -1248,7 +1248,7 @@ class Events:
         cint = np.full((b, nc, MAX_CONTACT_INTERVALS if len(cont) else 1, 7), np.nan)
         ev = cls(float(limit), disk, np.minimum(disk[:, 4], float(limit)), np.zeros(b, dtype=np.int64), np.zeros(b),
                  np.zeros((b, nd)), np.zeros((b, nd)), np.zeros((b, nd)), cont, cint, np.zeros((b, nc, 3)))
-        ev.status[:] = [K._check(y0[k], ev.disk, ev.limit, ev.peak, ev.peak_w, ev.peak_t, 0.0, k)
+        ev.status[:] = [K.check_state(y0[k], ev.disk, ev.limit, ev.peak, ev.peak_w, ev.peak_t, 0.0, k)
                         for k in range(b)]
         return ev
 
