@@ -392,7 +392,7 @@ class CrackSpec(_Strict):
     position: float = 0.5  # along the element, fraction of its length from its left node
     angle_deg: float | None = None  # deg, the mouth's direction from zeta (rotating frame)
     angle: float | None = None  # rad
-    breathing: Literal["mayes", "gasch", "open"] = "mayes"
+    breathing: Literal["mayes", "gasch", "open", "response"] = "mayes"
     tension_deg: float | None = None  # deg, the tension side of the sag from z (fixed frame); default 0
     tension: float | None = None  # rad
     poisson: float | None = None  # Poisson's ratio; default from the element's material

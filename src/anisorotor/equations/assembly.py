@@ -23,11 +23,11 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse
 
-from anisorotor.model.elements import DOF_NAMES, PEDESTAL_NAMES, FlexibleBearing, RigidSupport, Terms
+from anisorotor.model.elements import DOF_NAMES, PEDESTAL_NAMES, FlexibleBearing, RigidSupport, Terms, node_dofs
 from anisorotor.equations.frames import check_frame, clean_phase_parts, to_frame
 from anisorotor.equations.system import COEFFICIENTS, FORCES, LinearSystem
 
-__all__ = ["assemble", "part_terms", "scatter", "disk_damping_terms", "is_time_invariant"]
+__all__ = ["assemble", "part_terms", "scatter", "disk_damping_terms", "is_time_invariant", "crack_strain_rows"]
 
 _ROUND_TOL = 1e-12
 
@@ -68,19 +68,34 @@ def part_terms(rotor) -> list[Terms]:
     """The terms of every part of ``rotor``: shaft mesh and its layers, cracks, disks, point masses, bearings."""
     opts, g = rotor.options, rotor.gravity
     out = [e.terms(a, b, opts, g) for e, a, b in rotor.mesh() + rotor.layer_mesh()]
-    out += [crack_terms(c, e, a, b, x, opts) for c, e, a, b, x in rotor.cracked_mesh()]
+    out += [crack_terms(c, e, a, b, x, opts, k) for k, (c, e, a, b, x) in enumerate(rotor.cracked_mesh())]
     out += [d.terms(g) for d in rotor.disks]
     out += [p.terms(g) for p in rotor.point_masses]
     out += [b.terms(g) for b in rotor.bearings if isinstance(b, FlexibleBearing)]
     return out
 
 
-def crack_terms(crack, element, node_a: int, node_b: int, position: float, options) -> Terms:
+def crack_terms(crack, element, node_a: int, node_b: int, position: float, options, index: int | None = None
+                ) -> Terms:
     """A crack's breathing stiffness loss on its (sub-)element, against that element's own closed
-    stiffness for the ``[model]`` options (:meth:`anisorotor.model.cracks.Crack.terms`).
+    stiffness for the ``[model]`` options (:meth:`anisorotor.model.cracks.Crack.terms`); ``index`` its place
+    in ``rotor.cracks``.
     """
     closed = element.terms(node_a, node_b, options).mats["K0"]
-    return crack.terms(element, closed, node_a, node_b, position)
+    return crack.terms(element, closed, node_a, node_b, position, index)
+
+
+def crack_strain_rows(rotor) -> dict[int, tuple[list, np.ndarray]]:
+    """The strain at the mouth of each response-driven crack (``breathing = "response"``) as a row on its
+    sub-element's coordinates: ``{index: (dofs, row)}``, ``eps_m = row . q[dofs]``
+    (:meth:`anisorotor.model.cracks.Crack.strain_row`); ``index`` the crack's place in ``rotor.cracks``.
+    """
+    out = {}
+    for k, (c, e, a, b, x) in enumerate(rotor.cracked_mesh()):
+        if c.breathing == "response":
+            closed = e.terms(a, b, rotor.options).mats["K0"]
+            out[k] = (node_dofs(a) + node_dofs(b), c.strain_row(e, closed, x))
+    return out
 
 
 def disk_damping_terms(rotor) -> list[Terms]:

@@ -11,6 +11,10 @@ with every part kept in the same dict as ``X``, under ``X`` followed by a suffix
 * ``...|open:{theta}`` (``theta`` in rad, ``repr`` of a float): the same, times the switching gate
   ``H(cos(phi + theta))``, 1 for half a turn and 0 for the other half (Gasch's crack, open while its
   mouth is on the tension side); ``|open:{theta}`` alone is the gate with no trigonometric factor.
+* ``...|open:{theta}|crack:{k}``: the gate of crack ``k`` of the rotor (``breathing = "response"``), which
+  the time integration opens on the sign of the bending strain at the crack's mouth, computed from the state
+  (:func:`anisorotor.equations.assembly.crack_strain_rows`); every other analysis takes its weight-dominated
+  limit, the phase gate ``H(cos(phi + theta))`` above (:func:`crack_of` reads ``k``).
 
 The equations are periodic in ``phi`` with :func:`period` ``2 pi / g``, ``g`` the greatest common
 divisor of the orders present (a gate counts as order 1): ``pi`` for the seed's rotors, ``2 pi`` with a
@@ -25,6 +29,8 @@ Examples
 (0.5, True)
 >>> parse("K0s3|open:0.5")
 ('K0', 3, 's', 0.5)
+>>> parse("K0|open:0.5|crack:1"), crack_of("K0|open:0.5|crack:1"), crack_of("K0|open:0.5")
+(('K0', 0, None, 0.5), 1, None)
 """
 
 from __future__ import annotations
@@ -36,11 +42,11 @@ from functools import lru_cache
 import numpy as np
 
 __all__ = ["BASES", "parse", "key", "parts", "weight", "value", "period", "is_periodic", "product",
-           "HARMONIC"]
+           "HARMONIC", "crack_of"]
 
 #: the coefficient matrices (longest names first, so that parsing takes the right prefix)
 BASES = ("M", "D0", "D1", "K0", "K1", "K2", "K3")
-_SUFFIX = re.compile(r"^(?:([cs])(\d+))?(?:\|open:(.+))?$")
+_SUFFIX = re.compile(r"^(?:([cs])(\d+))?(?:\|open:([^|]+)(?:\|crack:(\d+))?)?$")
 #: the order of the parts made by a frame change (cos 2 phi, sin 2 phi)
 HARMONIC = 2
 
@@ -57,14 +63,24 @@ def parse(name: str):
             break
     else:
         raise KeyError(f"not a coefficient or phase-part key: {name!r}")
-    kind, order, gate = m.groups()
+    kind, order, gate, _ = m.groups()
     return base, int(order or 0), kind, (float(gate) if gate is not None else None)
 
 
-def key(base: str, order: int = 0, kind: str | None = None, gate: float | None = None) -> str:
-    """The key of a part (inverse of :func:`parse`); order 0 with no gate is ``base`` itself."""
+def crack_of(name: str) -> int | None:
+    """The crack ``k`` of a part gated by the response (``...|crack:{k}``), else None."""
+    head, sep, k = name.rpartition("|crack:")
+    return int(k) if sep and parse(name)[3] is not None else None
+
+
+def key(base: str, order: int = 0, kind: str | None = None, gate: float | None = None,
+        crack: int | None = None) -> str:
+    """The key of a part (inverse of :func:`parse` and :func:`crack_of`); order 0 with no gate is ``base``."""
     trig = f"{kind}{int(order)}" if order else ""
-    return base + trig + (f"|open:{float(gate)!r}" if gate is not None else "")
+    if crack is not None and gate is None:
+        raise ValueError("key: a crack's response gate needs its weight-dominated gate theta")
+    tail = f"|crack:{int(crack)}" if crack is not None else ""
+    return base + trig + (f"|open:{float(gate)!r}" if gate is not None else "") + tail
 
 
 def parts(mats: dict, base: str) -> list[str]:
@@ -80,7 +96,9 @@ def _is_part_of(name: str, base: str) -> bool:
 
 
 def weight(name: str, phases) -> np.ndarray:
-    """The weight ``w(phi)`` of part ``name`` on ``phases`` (P,)."""
+    """The weight ``w(phi)`` of part ``name`` on ``phases`` (P,); a crack's response gate takes its
+    weight-dominated phase gate (module notes).
+    """
     _, order, kind, gate = parse(name)
     phases = np.asarray(phases, dtype=float)
     w = np.ones_like(phases)
@@ -143,12 +161,13 @@ def product(a: str, b: str) -> list[tuple[float, str]]:
     [(-0.5, 's1|open:0.0'), (0.5, 's3|open:0.0')]
     """
     _, ka, sa, gate = parse("K0" + a)
+    crack = crack_of("K0" + a)
     _, kb, sb, gb = parse("K0" + b)
     if gb is not None:
         raise ValueError("product: the second factor must not be gated")
     if ka == 0 or kb == 0:
         order, kind = (kb, sb) if ka == 0 else (ka, sa)
-        return [(1.0, key("", order, kind, gate))]
+        return [(1.0, key("", order, kind, gate, crack))]
     d, s = ka - kb, ka + kb
     out: list[tuple[float, int, str]] = []
     if sa == "c" and sb == "c":      # cos a cos b
@@ -165,5 +184,5 @@ def product(a: str, b: str) -> list[tuple[float, str]]:
             order, coef = -order, (coef if kind == "c" else -coef)
         if order == 0 and kind == "s":
             continue
-        res.append((coef, key("", order, kind if order else None, gate)))
+        res.append((coef, key("", order, kind if order else None, gate, crack)))
     return res

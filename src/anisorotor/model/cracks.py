@@ -38,7 +38,29 @@ the mouth faces the tension side at ``phi + theta = psi`` and the stiffness is
 * ``"gasch"``: ``f = 1`` while ``cos(phi + theta - psi) > 0``, else 0 (Gasch 1976, switching);
 * ``"open"``: ``f = 1`` (an open notch: a time-invariant asymmetry in the rotating frame).
 
-Both breathing models are periodic with ``2 pi / Omega`` (:mod:`anisorotor.equations.phase`).
+* ``"response"``: Gasch's switch driven by the response: ``f = 1`` while the bending strain at the crack's
+  mouth is tensile, ``eps_m(q) > 0``, computed from the current state (below).  Every analysis but the time
+  integration takes its weight-dominated limit, the ``"gasch"`` gate at ``tension``.
+
+The three breathing models but the last are periodic with ``2 pi / Omega``
+(:mod:`anisorotor.equations.phase`).
+
+**The strain at the mouth** (``"response"``).  With ``u_m = cos(theta) zeta + sin(theta) eta`` the
+deflection towards the mouth, the fibre at the mouth (radius ``R`` from the axis) is stretched by
+``eps_m = -R u_m''(x_c)``.  The curvature is the closed element's: its bending moment towards the mouth at
+the crack, from the forces on its right node ``F_2 = K_closed[2, :] u`` (tip force and moment,
+``M_m = g^T F_2``, ``g`` the lever ``b`` of the compliance above in the plane towards the mouth), is
+``E I u_m''(x_c)`` (exact for the Hermite and Timoshenko elements, which carry nodal loads exactly), so
+
+    eps_m = s^T u,   s^T = -(R / E I) g^T K_closed[2, :]      (:meth:`Crack.strain_row`),
+
+linear in the element's nodal coordinates ``u`` (rotating frame).  The moment that opens the crack is the
+same in sign whether the crack is open or closed (the crack's flexibility divides it by ``1 + c g^T F
+g > 0``, Sherman-Morrison), so the switch is consistent from either side.  Under the static sag alone the
+state in the rotating frame is the fixed-frame sag turned by ``-phi``: ``u_m''(x_c) = kappa_z cos(phi +
+theta) + kappa_y sin(phi + theta)`` with ``(kappa_z, kappa_y)`` the sag's curvature, ``eps_m > 0`` exactly
+where ``cos(phi + theta - psi) > 0`` with ``psi`` the direction of ``-(kappa_z, kappa_y)``: Gasch's periodic
+gate at the tension side ``psi`` (``tension``: 0 where the shaft sags, ``kappa_z < 0``).
 """
 
 from __future__ import annotations
@@ -54,7 +76,7 @@ from anisorotor.model.sections import Circle
 
 __all__ = ["Crack", "crack_compliance", "open_stiffness", "BREATHING", "MAX_DEPTH"]
 
-BREATHING = ("mayes", "gasch", "open")
+BREATHING = ("mayes", "gasch", "open", "response")
 #: the deepest crack the compliance law takes (module notes)
 MAX_DEPTH = 0.5
 
@@ -153,10 +175,11 @@ class Crack:
         Where along the element, as a fraction of its length from its left node (0..1).
     angle : float
         The crack mouth's direction in the rotating frame, rad from zeta.
-    breathing : {"mayes", "gasch", "open"}
+    breathing : {"mayes", "gasch", "open", "response"}
     tension : float
         The fixed-frame direction (rad from z) of the tension side of the static sag: 0 for a shaft
-        sagging between its bearings (gravity along +z), pi where it hogs (an overhang).
+        sagging between its bearings (gravity along +z), pi where it hogs (an overhang).  With
+        ``"response"`` the time integration finds it from the state; the other analyses take it.
     poisson : float or None
         Poisson's ratio for the compliance law; None: from the element's material (``E / 2G - 1``).
     """
@@ -194,9 +217,24 @@ class Crack:
             nu = element.poisson_ratio
         return crack_compliance(self.depth, sec.diameter, element.material.young_modulus, nu)
 
-    def terms(self, element, k_closed: np.ndarray, node_a: int, node_b: int, position: float) -> Terms:
+    def strain_row(self, element, k_closed: np.ndarray, position: float) -> np.ndarray:
+        """The bending strain at the crack's mouth per nodal coordinate of its (sub-)element, ``eps_m = s^T u``
+        (8,: node 1 then node 2, ``zeta, eta, phi_zeta, phi_eta``; module notes): ``k_closed`` the element's
+        closed stiffness, the crack at ``position`` along it.
+        """
+        c, s = math.cos(self.angle), math.sin(self.angle)
+        mouth = c * PLANE_W + s * PLANE_V  # (u_m, u_m') of both nodes
+        lever = np.array([element.length * (1.0 - position), 1.0])
+        g = mouth[2:, 4:].T @ lever  # node-2 forces -> bending moment towards the mouth at the crack
+        sec = element.section
+        ei = element.material.young_modulus * sec.principal_moments[0]
+        return -(0.5 * sec.diameter / ei) * (g @ k_closed[4:, :])
+
+    def terms(self, element, k_closed: np.ndarray, node_a: int, node_b: int, position: float,
+              index: int | None = None) -> Terms:
         """The crack's rotating-frame terms on the (sub-)element between ``node_a`` and ``node_b`` whose
-        closed stiffness is ``k_closed``, the crack at ``position`` along it: ``-f(phi) (K_closed - K_open)``.
+        closed stiffness is ``k_closed``, the crack at ``position`` along it: ``-f(phi) (K_closed - K_open)``;
+        ``index`` the crack's place in ``Rotor.cracks`` (needed with ``"response"``: it names the gate).
         """
         loss = k_closed - open_stiffness(k_closed, element.length, position, self.angle, self.compliance(element))
         dofs = node_dofs(node_a) + node_dofs(node_b)
@@ -205,6 +243,10 @@ class Crack:
             mats = {"K0": -loss}
         elif self.breathing == "mayes":  # f = (1 + cos(phi + d)) / 2 = 1/2 + cos d cos(phi) / 2 - sin d sin(phi) / 2
             mats = {"K0": -0.5 * loss, "K0c1": -0.5 * math.cos(d) * loss, "K0s1": 0.5 * math.sin(d) * loss}
-        else:  # Gasch: f = H(cos(phi + d))
+        elif self.breathing == "gasch":  # f = H(cos(phi + d))
             mats = {f"K0|open:{float(d)!r}": -loss}
+        else:  # f = H(eps_m(q)); H(cos(phi + d)) in the weight-dominated limit
+            if index is None:
+                raise ValueError("cracks: a response-driven crack's terms need its index (the name of its gate)")
+            mats = {f"K0|open:{float(d)!r}|crack:{int(index)}": -loss}
         return Terms("rotating", dofs, mats, {})

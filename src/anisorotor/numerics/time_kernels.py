@@ -5,9 +5,12 @@ coefficient arrays are packed by :mod:`anisorotor.timedomain.simulate`:
 
 ``mats`` (3 nh + 3, n, n), already multiplied by ``M^-1`` from the left:
     ``[D0_h ...] [K0_h ...] [K1_h ...] D1 K2 K3`` where ``_h`` runs over the ``nh`` phase
-    weights described by ``harm`` (nh, 3): ``(order k, 0 for cos / 1 for sin, gate theta or NaN)``,
-    ``w_h = cos k phi`` or ``sin k phi``, times ``H(cos(phi + theta))`` where gated
-    (:mod:`anisorotor.equations.phase`); the first row is the mean ``(0, 0, NaN)``.
+    weights described by ``harm`` (nh, 4): ``(order k, 0 for cos / 1 for sin, gate theta or NaN, strain
+    row r or -1)``, ``w_h = cos k phi`` or ``sin k phi``, times ``H(cos(phi + theta))`` where gated
+    (:mod:`anisorotor.equations.phase`), or, where ``r >= 0``, times ``H(gates[r] . q)`` instead: a crack
+    opened by the response, ``gates[r] . q`` the bending strain at its mouth
+    (:meth:`anisorotor.model.cracks.Crack.strain_row`); the first row is the mean ``(0, 0, NaN, -1)``.
+``gates`` (ng, n): those strain rows (``ng >= 1``; a row of zeros where no crack is opened by the response).
     Then ``q'' = M^-1 p - M^-1 (D q' + C q)`` with
     ``D = sum_h w_h D0_h + Omega D1``, ``C = sum_h w_h (K0_h + Omega K1_h) + Omega^2 K2 + alpha K3``
     (Eq. 2.77).
@@ -155,7 +158,7 @@ def _track(y, n, cont, cint, cstate, t, b):
 
 
 @njit(cache=True)
-def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, buf, fel, cont, cmin, cbuf):
+def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, buf, fel, cont, cmin, cbuf, gates):
     phi = y[2 * n]
     W = y[2 * n + 1]
     nh = harm.shape[0]
@@ -164,7 +167,14 @@ def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, bu
         w = 1.0
         if k != 0.0:
             w = math.cos(k * phi) if harm[h, 1] == 0.0 else math.sin(k * phi)
-        if not math.isnan(harm[h, 2]) and math.cos(phi + harm[h, 2]) <= 0.0:
+        if harm[h, 3] >= 0.0:  # a crack opened by the response: the strain at its mouth
+            r = int(harm[h, 3])
+            e = 0.0
+            for j in range(n):
+                e += gates[r, j] * y[j]
+            if e <= 0.0:
+                w = 0.0
+        elif not math.isnan(harm[h, 2]) and math.cos(phi + harm[h, 2]) <= 0.0:
             w = 0.0  # a closed crack (Gasch's switching gate)
         wv[h] = w
     tc = 0.0
@@ -279,7 +289,7 @@ def _record(rec, nrec, rec_idx, y, t, b):
 
 @njit(cache=True, nogil=True)
 def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
-              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate):
+              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate, gates):
     """The runs of one block that are not at constant speed or have a periodic system, one after the other:
     :func:`rk4_chunk`'s compiled part (serial and nogil, for the threads of :mod:`~anisorotor.numerics.threads`).
     """
@@ -309,16 +319,16 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
         st = RUNNING
         todo = min(chunk, nsteps[b] - steps_done[b])
         for _ in range(todo):
-            _rhs(y, k1, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
+            _rhs(y, k1, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf, gates)
             for i in range(N):
                 tmp[i] = y[i] + 0.5 * hb * k1[i]
-            _rhs(tmp, k2, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
+            _rhs(tmp, k2, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf, gates)
             for i in range(N):
                 tmp[i] = y[i] + 0.5 * hb * k2[i]
-            _rhs(tmp, k3, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
+            _rhs(tmp, k3, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf, gates)
             for i in range(N):
                 tmp[i] = y[i] + hb * k3[i]
-            _rhs(tmp, k4, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
+            _rhs(tmp, k4, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf, gates)
             for i in range(N):
                 y[i] += hb / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             steps_done[b] += 1
@@ -341,7 +351,7 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
 
 @njit(cache=True, nogil=True)
 def _rk4_const_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
-                    limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate):
+                    limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate, gates):
     """The runs of one block at constant speed of a time-invariant system (:func:`_rhs_const`), one after the
     other: apart from :func:`_rk4_runs`, so that a constant-speed run compiles only this kernel.
     """
@@ -410,7 +420,8 @@ _E = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525,
 
 @njit(cache=True, nogil=True)
 def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit,
-                rtol, atol, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate):
+                rtol, atol, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate,
+                gates):
     """The runs of one block, one after the other: :func:`dopri_chunk`'s compiled part (serial, nogil)."""
     Bn = Y.shape[0]
     N = Y.shape[1]
@@ -447,7 +458,8 @@ def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
                     for j in range(s):
                         acc += hh * A[s, j] * K[j, i]
                     tmp[i] = acc
-                _rhs(tmp, K[s], n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
+                _rhs(tmp, K[s], n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf,
+                     gates)
             err = 0.0
             for i in range(N):
                 acc = y[i]
@@ -546,7 +558,7 @@ def _dopri_left(args) -> float:
 
 
 def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
-              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate):
+              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate, gates):
     """Advance each run by up to ``chunk`` classical RK4 steps (the seed's integrator, Sec. 2.9.2).
 
     The runs go in blocks, one thread each (:mod:`~anisorotor.numerics.threads`), through the compiled
@@ -554,7 +566,7 @@ def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
     indexed by run are updated in place.
     """
     args = (Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par, limit,
-            rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate)
+            rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate, gates)
     # a run at constant speed (mode 0, no acceleration) of a time-invariant system (one phase weight), no contacts
     const = ((par[:, 0].astype(np.int64) == 0) & (par[:, 2] == 0.0) & (harm.shape[0] == 1)
              & (cont.shape[0] == 0))
@@ -569,7 +581,7 @@ def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
 
 
 def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit, rtol, atol,
-                rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate):
+                rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate, gates):
     """Advance each run by up to ``chunk`` accepted Dormand-Prince 5(4) steps with error control.
 
     The step is clipped so that every output time ``k dt_out`` is hit exactly.  The runs go in blocks, one
@@ -577,5 +589,5 @@ def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
     """
     _advance("dopri5", _dopri_runs, _DOPRI_PER_RUN, (Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
                                                     theta, par, limit, rtol, atol, rec_idx, rec, nrec, peak, peak_w,
-                                                    peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate),
+                                                    peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate, gates),
              _DOPRI_CHUNK, _dopri_left)

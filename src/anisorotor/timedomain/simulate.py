@@ -54,7 +54,7 @@ from anisorotor.timedomain.implicit import FullModel, Motion, newmark_controlled
 from anisorotor.timedomain.pieces import keywords
 from anisorotor.reduction.ladder import climb
 from anisorotor.reduction.time_histories import REDUCE_ABOVE, REDUCE_ACCURACY, Reduction, reduce_choice
-from anisorotor.equations.assembly import free_dofs
+from anisorotor.equations.assembly import crack_strain_rows, free_dofs
 from anisorotor.equations.frames import fixed_frame_harmonics
 from anisorotor.model.elements import SKEW
 from anisorotor.plotting.time_domain import plot_time_history
@@ -94,7 +94,7 @@ class Compiled:
     system: LinearSystem
     n: int
     H: int  # the number of phase parts (0: time-invariant)
-    harm: np.ndarray  # (H + 1, 3): each part's weight, the kernel's ``harm``
+    harm: np.ndarray  # (H + 1, 4): each part's weight, the kernel's ``harm``
     mats: np.ndarray
     vecs: np.ndarray
     smat: np.ndarray
@@ -107,15 +107,48 @@ class Compiled:
     cont: np.ndarray = field(default_factory=lambda: np.zeros((0, 9)))  # the stator contacts, the kernels' cont
     cmin: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 1)))  # M^-1 at their coordinates
     contact_nodes: list = field(default_factory=list)
+    #: the strain at the mouth of each crack opened by the response, a row on the coordinates (the kernels'
+    #: ``gates``; one row of zeros without such a crack) and the crack each row is of
+    gates: np.ndarray = field(default_factory=lambda: np.zeros((1, 1)))
+    gate_cracks: list = field(default_factory=list)
 
 
-def _weight_rows(suffixes: list[str]) -> np.ndarray:
-    """The kernel's ``harm`` rows ``(order, 0 cos / 1 sin, gate or NaN)`` of phase-part suffixes ("" the mean)."""
+def _weight_rows(suffixes: list[str], gate_cracks: list | None = None) -> np.ndarray:
+    """The kernel's ``harm`` rows ``(order, 0 cos / 1 sin, gate or NaN, strain row or -1)`` of phase-part
+    suffixes ("" the mean); ``gate_cracks``: the crack of each strain row (:func:`_strain_gates`).
+    """
     rows = []
     for sfx in suffixes:
         _, order, kind, gate = phase.parse("K0" + sfx)
-        rows.append((float(order), 1.0 if kind == "s" else 0.0, np.nan if gate is None else gate))
-    return np.array(rows, dtype=float).reshape(len(suffixes), 3)
+        crack = phase.crack_of("K0" + sfx)
+        r = -1.0 if crack is None else float((gate_cracks or []).index(crack))
+        rows.append((float(order), 1.0 if kind == "s" else 0.0, np.nan if gate is None else gate, r))
+    return np.array(rows, dtype=float).reshape(len(suffixes), 4)
+
+
+def _strain_gates(rotor, suffixes: list[str], dofs: list) -> tuple[np.ndarray, list]:
+    """The kernels' ``gates``: the strain row on ``dofs`` of each crack opened by the response whose gate is
+    among ``suffixes`` (:func:`anisorotor.equations.assembly.crack_strain_rows`), and their cracks.
+    """
+    cracks = sorted({c for c in (phase.crack_of("K0" + sfx) for sfx in suffixes) if c is not None})
+    gates = np.zeros((max(len(cracks), 1), len(dofs)))
+    if not cracks:
+        return gates, []
+    if rotor is None:
+        raise ValueError("cracks: a crack opened by the response needs the rotor, not its equations (its gate is "
+                         "the strain at the crack, from the cracked element)")
+    rows = crack_strain_rows(rotor)
+    index = {d: i for i, d in enumerate(dofs)}
+    free = set(free_dofs(rotor))  # the others a rigid support holds at 0
+    for r, k in enumerate(cracks):
+        for d, v in zip(*rows[k]):
+            if d in index:
+                gates[r, index[d]] = v
+            elif d in free:
+                raise ValueError(f"cracks.{k}.breathing: the strain at a response-driven crack needs its element's "
+                                 f"coordinates, and these equations do not keep {d}; integrate the rotor's own "
+                                 "equations (reduce=False)")
+    return np.ascontiguousarray(gates), cracks
 
 
 def _harmonics_from_system(sys: LinearSystem):
@@ -182,8 +215,8 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     disks = list(rotor.disks) if rotor is not None else []
     if isinstance(eq, PeriodicSystem):  # massless anisotropic bearings: condensed per phase, Fourier series
         if any(phase.parse(k)[3] is not None for k in eq.full.mats):
-            raise ValueError("cracks: a switching (gasch) crack on a massless shaft is condensed phase by phase, "
-                             "and its Fourier series would smooth the switch; use a distributed shaft "
+            raise ValueError("cracks: a switching (gasch or response) crack on a massless shaft is condensed phase by "
+                             "phase, and its Fourier series would smooth the switch; use a distributed shaft "
                              "([model] shaft = \"distributed\"), where the integrator takes the switch itself")
         harm, suffixes, sys = _harmonics_from_phase_function(eq, harmonics)
     else:  # time-invariant, or with phase parts (bearings with mass, a crack on a distributed shaft): exact
@@ -237,9 +270,10 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
             del mean_mats[part]
     mean = LinearSystem(mean_mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
     cont, cmin = _pack_contacts(contacts, sys.dofs, minv)
-    return Compiled(sys, n, nh - 1, _weight_rows(suffixes), mats, vecs, np.ascontiguousarray(smat),
+    gates, gate_cracks = _strain_gates(rotor, suffixes, sys.dofs)
+    return Compiled(sys, n, nh - 1, _weight_rows(suffixes, gate_cracks), mats, vecs, np.ascontiguousarray(smat),
                     np.array(drow, dtype=float).reshape(nd, 5), theta, [d.node for d in disks], mean,
-                    bool(gravity), bool(unbalance), cont, cmin, [c.node for c in contacts])
+                    bool(gravity), bool(unbalance), cont, cmin, [c.node for c in contacts], gates, gate_cracks)
 
 
 def _pack_contacts(contacts, dofs, minv):
@@ -757,6 +791,7 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
     """
     model = _at_constant_speed(model, speed, accel, torque)
     reduce = _contact_refusals(model, method, reduce, contact_gap)
+    reduce = _response_crack_refusals(model, method, reduce)
     opts = dict(speed=speed, accel=accel, torque=torque, start_speed=start_speed, stop_speed=stop_speed,
                 duration=duration, method=method, dt=dt, points_per_period=points_per_period, output_dt=output_dt,
                 max_records=max_records, limit=limit, initial=initial, start_angle=start_angle, gravity=gravity,
@@ -791,6 +826,23 @@ def _contact_refusals(model, method, reduce, gap):
     if reduce:
         raise ValueError("reduce: a rotor with stator contacts is integrated on its equations as they are (a modal "
                          "basis of the linear rotor does not bound the contact's error); reduce=False")
+    return False
+
+
+def _response_crack_refusals(model, method, reduce):
+    """What a rotor with a crack opened by the response (``breathing = "response"``) does not take, as one line
+    naming the key; returns ``reduce`` (False for such a rotor: the strain at the crack is read from its
+    element's coordinates, which a modal basis does not keep).
+    """
+    cracks = [k for k, c in enumerate(getattr(model, "cracks", None) or []) if c.breathing == "response"]
+    if not cracks:
+        return reduce
+    if method == "newmark":
+        raise ValueError(f"method: newmark integrates linear equations, and crack {cracks[0]} opens on the strain "
+                         "of the response (breathing = \"response\"); method='rk4' or 'dopri5'")
+    if reduce:
+        raise ValueError(f"reduce: crack {cracks[0]} opens on the strain at its element (breathing = \"response\"), "
+                         "read from the rotor's own coordinates; reduce=False")
     return False
 
 
@@ -1166,10 +1218,32 @@ def initial_state(comp, op, initial, start_angle: float):
         f = comp.vecs @ comp.mean.mats["M"].T
         for k, (w, a) in enumerate(zip(op.w0, op.par[:, 2])):
             p = w**2 * f[0] + a * f[1] + w * f[2] + math.cos(start_angle) * f[3] + math.sin(start_angle) * f[4]
-            y[k, :n] = np.linalg.solve(comp.mean.stiffness(w, a), p)
+            y[k, :n] = _static(comp, w, a, p)
     elif init != "rest":
         raise ValueError(f"initial: unknown {initial!r} (auto, rest, static, harmonic or an array)")
     return y, init
+
+
+def _static(comp, w: float, a: float, p: np.ndarray) -> np.ndarray:
+    """The quasi-static deflection ``C q = p`` of the phase-mean system; with cracks opened by the response, each
+    open in ``C`` where the strain at its mouth in ``q`` is tensile (the gates iterated to agree with the
+    deflection they give: a consistent start).
+    """
+    c0 = comp.mean.stiffness(w, a)
+    q = np.linalg.solve(c0, p)
+    rows = [h for h in range(comp.harm.shape[0]) if comp.harm[h, 3] >= 0]
+    if not rows:
+        return q
+    m = comp.mean.mats["M"]
+    nh = comp.harm.shape[0]
+    tried = set()
+    while True:
+        open_ = tuple(h for h in rows if comp.gates[int(comp.harm[h, 3])] @ q > 0.0)
+        if open_ in tried:  # the gates agree with the deflection (or cycle: the last one kept)
+            return q
+        tried.add(open_)
+        c = c0 + sum(m @ (comp.mats[nh + h] + w * comp.mats[2 * nh + h]) for h in open_)  # mats hold M^-1 X
+        q = np.linalg.solve(c, p)
 
 
 @dataclass
@@ -1300,7 +1374,7 @@ def integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, 
     chunk = max(2000, total // 100)
     with _threads(Y.shape[0]):
         _rk4_loop(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
-                  progress, disk, done, total, chunk, _contact_args(comp, events, Y.shape[0]))
+                  progress, disk, done, total, chunk, _contact_args(comp, events, Y.shape[0]) + (comp.gates,))
     return done
 
 
@@ -1350,6 +1424,6 @@ def _dopri_loop(comp, Y, T, status, hb, t_end, dto, n, disk, par, limit, rtol, a
     while np.any(status == K.RUNNING):
         K.dopri_chunk(Y, T, status, hb, t_end, dto, n, comp.harm, comp.mats, comp.vecs, comp.smat, disk, comp.theta,
                       par, limit, float(rtol), atol_v, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, K._A, K._B5,
-                      K._E, hmin, *_contact_args(comp, events, Y.shape[0]))
+                      K._E, hmin, *_contact_args(comp, events, Y.shape[0]), comp.gates)
         if progress is not None:
             progress(int(1000 * T.min() / duration), 1000)
