@@ -257,7 +257,7 @@ def test_periodic_bearings_fourier_matches_condensed_at_phase():
     keep = [full.dofs.index(d) for d in c.system.dofs]
     assert len(keep) < full.n  # the bearing nodes are condensed away
     for phi in (0.3, 1.1):
-        w = [np.cos(order * phi) if kind == 0 else np.sin(order * phi) for order, kind, _ in c.harm]
+        w = [np.cos(order * phi) if kind == 0 else np.sin(order * phi) for order, kind, *_ in c.harm]
         k0 = sum(w[h] * c.mats[nh + h] for h in range(nh))
         flex = np.linalg.inv(full.stiffness(0.0, phase=phi))[np.ix_(keep, keep)]
         ref = np.linalg.solve(full.mats["M"][np.ix_(keep, keep)], np.linalg.inv(flex))
