@@ -55,12 +55,13 @@ the crack, from the forces on its right node ``F_2 = K_closed[2, :] u`` (tip for
     eps_m = s^T u,   s^T = -(R / E I) g^T K_closed[2, :]      (:meth:`Crack.strain_row`),
 
 linear in the element's nodal coordinates ``u`` (rotating frame).  The moment that opens the crack is the
-same in sign whether the crack is open or closed (the crack's flexibility divides it by ``1 + c g^T K_tip
-g > 0``, ``K_tip`` the closed element's stiffness at its right node, Sherman-Morrison), so the switch is consistent from either side.  Under the static sag alone the
-state in the rotating frame is the fixed-frame sag turned by ``-phi``: ``u_m''(x_c) = kappa_z cos(phi +
-theta) + kappa_y sin(phi + theta)`` with ``(kappa_z, kappa_y)`` the sag's curvature, ``eps_m > 0`` exactly
-where ``cos(phi + theta - psi) > 0`` with ``psi`` the direction of ``-(kappa_z, kappa_y)``: Gasch's periodic
-gate at the tension side ``psi`` (``tension``: 0 where the shaft sags, ``kappa_z < 0``).
+same in sign whether the crack is open or closed (the crack's flexibility divides it by
+``1 + c g^T K_tip g > 0``, ``K_tip`` the closed element's stiffness at its right node, Sherman-Morrison), so
+the switch is consistent from either side.  Under the static sag alone the state in the rotating frame is
+the fixed-frame sag turned by ``-phi``: ``u_m''(x_c) = kappa_z cos(phi + theta) + kappa_y sin(phi + theta)``
+with ``(kappa_z, kappa_y)`` the sag's curvature, ``eps_m > 0`` exactly where ``cos(phi + theta - psi) > 0``
+with ``psi`` the direction of ``-(kappa_z, kappa_y)``: Gasch's periodic gate at the tension side ``psi``
+(``tension``: 0 where the shaft sags, ``kappa_z < 0``).
 """
 
 from __future__ import annotations
