@@ -126,6 +126,15 @@ def _weight_rows(suffixes: list[str], gate_cracks: list | None = None) -> np.nda
     return np.array(rows, dtype=float).reshape(len(suffixes), 4)
 
 
+def _with_gates(rotor, suffixes: list[str], comp: Compiled) -> Compiled:
+    """``comp`` with its ``harm`` rows (:func:`_weight_rows`), and the strain rows of its cracks opened by the
+    response (:func:`_strain_gates`) that they name.
+    """
+    comp.gates, comp.gate_cracks = _strain_gates(rotor, suffixes, comp.system.dofs)
+    comp.harm = _weight_rows(suffixes, comp.gate_cracks)
+    return comp
+
+
 def _strain_gates(rotor, suffixes: list[str], dofs: list) -> tuple[np.ndarray, list]:
     """The kernels' ``gates``: the strain row on ``dofs`` of each crack opened by the response whose gate is
     among ``suffixes`` (:func:`anisorotor.equations.assembly.crack_strain_rows`), and their cracks.
@@ -270,10 +279,9 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
             del mean_mats[part]
     mean = LinearSystem(mean_mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
     cont, cmin = _pack_contacts(contacts, sys.dofs, minv)
-    gates, gate_cracks = _strain_gates(rotor, suffixes, sys.dofs)
-    return Compiled(sys, n, nh - 1, _weight_rows(suffixes, gate_cracks), mats, vecs, np.ascontiguousarray(smat),
-                    np.array(drow, dtype=float).reshape(nd, 5), theta, [d.node for d in disks], mean,
-                    bool(gravity), bool(unbalance), cont, cmin, [c.node for c in contacts], gates, gate_cracks)
+    return _with_gates(rotor, suffixes, Compiled(sys, n, nh - 1, np.empty((0, 4)), mats, vecs, np.ascontiguousarray(
+        smat), np.array(drow, dtype=float).reshape(nd, 5), theta, [d.node for d in disks], mean, bool(gravity),
+        bool(unbalance), cont, cmin, [c.node for c in contacts]))
 
 
 def _pack_contacts(contacts, dofs, minv):
@@ -790,8 +798,7 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
     (['reached stop speed'], 60)
     """
     model = _at_constant_speed(model, speed, accel, torque)
-    reduce = _contact_refusals(model, method, reduce, contact_gap)
-    reduce = _response_crack_refusals(model, method, reduce)
+    reduce = _response_crack_refusals(model, method, _contact_refusals(model, method, reduce, contact_gap))
     opts = dict(speed=speed, accel=accel, torque=torque, start_speed=start_speed, stop_speed=stop_speed,
                 duration=duration, method=method, dt=dt, points_per_period=points_per_period, output_dt=output_dt,
                 max_records=max_records, limit=limit, initial=initial, start_angle=start_angle, gravity=gravity,
