@@ -217,3 +217,21 @@ def test_what_a_response_crack_does_not_take_is_refused_in_one_line():
         simulate(load_case(CASE, ["cracks.0.breathing=response"]), speed=50.0, duration=0.01)
     with pytest.raises(CaseError, match=r"cracks\.0\.breathing"):
         load_case(CASE, ["cracks.0.breathing=responsive"])
+
+
+def test_a_tension_that_is_not_the_sags_is_named():
+    """The time integration finds the tension side from the strain; the linear analyses take ``tension``.  Where
+    the two differ (an overhang hogs: its tension side is at 180 deg, not the default 0) packing the rotor warns,
+    naming the key; given right, it does not."""
+    import warnings
+
+    hog = SHALLOW + ["bearings.1.node=1", "disks.0.node=2", "cracks.0.element=1", "cracks.0.position=0.4",
+                     "cracks.0.breathing=response"]
+    with pytest.warns(RuntimeWarning, match=r"^cracks\.0\.tension: .* [+-]180\.0 deg from"):
+        compile_model(load_case(CASE, hog))
+    with pytest.warns(RuntimeWarning, match=r"^cracks\.0\.tension: .* -30\.0 deg from"):  # sags: at 0, not 30
+        compile_model(load_case(CASE, SHALLOW + ["cracks.0.breathing=response", "cracks.0.tension_deg=30"]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        compile_model(load_case(CASE, hog + ["cracks.0.tension_deg=180"]))
+        compile_model(load_case(CASE, SHALLOW + ["cracks.0.breathing=response", "cracks.0.angle_deg=40"]))

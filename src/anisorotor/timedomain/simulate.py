@@ -43,6 +43,7 @@ are reported.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -132,7 +133,35 @@ def _with_gates(rotor, suffixes: list[str], comp: Compiled) -> Compiled:
     """
     comp.gates, comp.gate_cracks = _strain_gates(rotor, suffixes, comp.system.dofs)
     comp.harm = _weight_rows(suffixes, comp.gate_cracks)
+    _check_tension(comp)
     return comp
+
+
+def _check_tension(comp: Compiled) -> None:
+    """Warn, naming the key, where a response-driven crack's ``tension`` (the side its weight-dominated limit,
+    which the linear analyses take, opens it on) is not the tension side of the rotor's own sag at the crack:
+    the phase at which the strain of the sag at rest (the crack closed) is largest against ``angle - tension``.
+    """
+    sys = comp.system
+    forces = sys.forces
+    if not comp.gate_cracks or not comp.gravity:
+        return
+    k0 = sys.mats["K0"]
+    for h in range(comp.harm.shape[0]):
+        r = int(comp.harm[h, 3])
+        if r < 0:
+            continue
+        a = comp.gates[r] @ np.linalg.solve(k0, forces["g_c"])  # the strain a cos(phi) + b sin(phi)
+        b = comp.gates[r] @ np.linalg.solve(k0, forces["g_s"])
+        if math.hypot(a, b) == 0.0:
+            continue
+        # A cos(phi + theta'), theta' = angle - (the sag's tension side); harm's theta = angle - tension
+        off = math.remainder(comp.harm[h, 2] - math.atan2(-b, a), 2 * math.pi)
+        if abs(off) > math.radians(1.0):
+            k = comp.gate_cracks[r]
+            warnings.warn(f"cracks.{k}.tension: the rotor's sag has its tension side at the crack "
+                          f"{math.degrees(off):+.1f} deg from the one given; the time integration follows the "
+                          "strain, the other analyses take tension", RuntimeWarning, stacklevel=4)
 
 
 def _strain_gates(rotor, suffixes: list[str], dofs: list) -> tuple[np.ndarray, list]:
