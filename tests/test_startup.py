@@ -254,6 +254,8 @@ def test_a_large_run_compiles_once_its_pace_says_it_would_take_longer(monkeypatc
 
     def counting(kernel):
         fn = real(kernel)
+        if kernel not in (K._rk4_runs, K._rk4_const_runs):
+            return fn
 
         def run(*args):
             pieces.append(args[K._RK4_CHUNK])
