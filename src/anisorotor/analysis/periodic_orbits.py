@@ -228,7 +228,7 @@ class _Balance:
             y[:n], y[n:2 * n] = q[s], v[s]
             K._contacts(y, n, comp.cont, comp.cmin, w, acc)
             out[s] = acc
-            if derivatives:
+            if jq is not None and jv is not None:  # the derivatives asked for
                 for col, i in enumerate(self.touch):
                     for part, jac in ((0, jq), (n, jv)):
                         step = _FD * size * (w if part else 1.0)  # a displacement's, or a velocity's at Omega

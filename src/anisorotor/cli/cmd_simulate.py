@@ -103,6 +103,16 @@ SIMULATE_OPTIONS = {"dt": "--dt", "accuracy": "--accuracy", "rtol": "--rtol", "l
                     "contact_gap": "--contact-gap"}
 
 
+def _contact_gap(args, rotor) -> dict:
+    """``--contact-gap`` as simulate's keyword, for a case with stator contacts only."""
+    if args.contact_gap is None:
+        return {}
+    _positive(args.contact_gap, "--contact-gap")
+    if not rotor.contacts:
+        raise UsageError("--contact-gap: only for a case with stator contacts ([[contacts]])")
+    return {"contact_gap": args.contact_gap}
+
+
 def _print_contacts(spans, contacts) -> None:
     """One line per stator contact: how often it touched, over which speeds, its largest force."""
     for c in contacts:
@@ -169,11 +179,7 @@ def cmd_simulate(args):
             finite_speed(args.hi, "--to")
         kw.update(torque=args.torque, start_speed=lo, stop_speed=args.hi, duration=args.duration)
     rotor = rotor_from_args(args)
-    if args.contact_gap is not None:
-        _positive(args.contact_gap, "--contact-gap")
-        if not rotor.contacts:
-            raise UsageError("--contact-gap: only for a case with stator contacts ([[contacts]])")
-        kw["contact_gap"] = args.contact_gap
+    kw.update(_contact_gap(args, rotor))
     if args.speed is not None:
         check_table_range(rotor, args.speed, args.speed, "--speed")
     elif args.hi is not None:

@@ -222,20 +222,7 @@ class Rotor:
                 if d.node in seen and isinstance(self.bearings[seen[d.node]], RigidSupport):
                     raise RotorError(f"{kind}.{k}.node", f"node {d.node} is a rigid support: a "
                                      f"{kind[:-1]} there cannot move")
-        at: dict[int, int] = {}
-        heavy = {p.node for p in self.disks + self.point_masses} | {
-            b.node for b in self.bearings if getattr(b, "mass", 0.0) or getattr(b, "pedestal_mass", 0.0)}
-        for k, c in enumerate(self.contacts):
-            bad = c.problem()
-            if bad is not None:
-                raise RotorError(f"contacts.{k}.{bad[0]}", bad[1])
-            if c.node in at:
-                raise RotorError(f"contacts.{k}.node", f"node {c.node} already has contact {at[c.node]}")
-            if self.shaft_model == "massless" and c.node not in heavy:
-                raise RotorError(f"contacts.{k}.node", f"node {c.node} has no mass of its own on a massless shaft "
-                                 "(its coordinates are condensed out); put the contact at a disk, a point mass or a "
-                                 "bearing with mass, or use [model] shaft = \"distributed\"")
-            at[c.node] = k
+        self._check_contacts()
         if self.damping.has_internal and any(isinstance(b, FlexibleBearing) for b in self.bearings):
             key = "damping.internal_ratio" if self.damping.internal_ratio else "damping.internal_alpha_c"
             raise RotorError(key, "internal damping together with flexible bearings is not supported: its modal "
@@ -253,6 +240,23 @@ class Rotor:
             except ValueError as err:
                 raise RotorError(f"cracks.{k}", str(err).split(": ", 1)[-1]) from None
         self._check_rigid_body()
+
+    def _check_contacts(self) -> None:
+        """Each stator contact has its values, a node of its own, and mass there on a massless shaft."""
+        at: dict[int, int] = {}
+        heavy = {p.node for p in self.disks + self.point_masses} | {
+            b.node for b in self.bearings if getattr(b, "mass", 0.0) or getattr(b, "pedestal_mass", 0.0)}
+        for k, c in enumerate(self.contacts):
+            bad = c.problem()
+            if bad is not None:
+                raise RotorError(f"contacts.{k}.{bad[0]}", bad[1])
+            if c.node in at:
+                raise RotorError(f"contacts.{k}.node", f"node {c.node} already has contact {at[c.node]}")
+            at[c.node] = k
+            if self.shaft_model == "massless" and c.node not in heavy:
+                raise RotorError(f"contacts.{k}.node", f"node {c.node} has no mass of its own on a massless shaft "
+                                 "(its coordinates are condensed out); put the contact at a disk, a point mass or a "
+                                 "bearing with mass, or use [model] shaft = \"distributed\"")
 
     def _check_layer(self, k: int, layer) -> None:
         """A layer names an element of the shaft and has its length, a section and a material."""

@@ -278,28 +278,7 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
                 f["g_s"] if gravity else 0 * f["g_s"]]
     vecs = np.ascontiguousarray(np.array(vec_list) @ minv.T)
     contacts = list(rotor.contacts) if rotor is not None else []
-    touching = {c.node for c in contacts}  # a disk in a stator contact runs through it: no stop at its clearance
-    # shaft force on each disk (rows zeta, eta of each disk), less the disk's own terms
-    idx = []
-    drow = []
-    for d in disks:
-        iz, ie = sys.dofs.index((d.node, "zeta")), sys.dofs.index((d.node, "eta"))
-        idx += [iz, ie]
-        c, s = math.cos(d.eccentricity_angle), math.sin(d.eccentricity_angle)
-        e = d.eccentricity if unbalance else 0.0
-        stop = d.clearance if d.clearance is not None and d.node not in touching else np.inf
-        drow.append([iz, ie, e * c, e * s, stop])
-    nd = len(disks)
-    smat = np.zeros((3 * nh + 3, max(2 * nd, 1), n))
-    if nd:
-        smat[:, : 2 * nd, :] = full[:, idx, :]
-        smat[3 * nh:, :, :] = 0.0  # D1, K2, K3 rows at a disk are its own inertia (Eqs. 2.71, 2.75)
-
-        for k in range(nd):
-            r = slice(2 * k, 2 * k + 2)
-            cols = np.array([drow[k][0], drow[k][1]], dtype=np.intp)  # the disk's two node coordinates
-            smat[0, r][:, cols] -= da * np.eye(2)  # external damping D_a acts on S, not via the shaft
-            smat[2 * nh, r][:, cols] -= da * SKEW  # and its C_a = Omega d_a SKEW (Eq. 2.66)
+    disk_table, smat = _disk_tables(sys, disks, full, nh, da, unbalance, {c.node for c in contacts})
     theta = float(sum(d.polar_inertia for d in disks)) if disks else 1.0
     mean_mats = dict(sys.mats)
     for key in ("D0", "K0", "K1"):
@@ -308,9 +287,35 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
             del mean_mats[part]
     mean = LinearSystem(mean_mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
     cont, cmin = _pack_contacts(contacts, sys.dofs, minv)
-    return _with_gates(rotor, suffixes, Compiled(sys, n, nh - 1, np.empty((0, 4)), mats, vecs, np.ascontiguousarray(
-        smat), np.array(drow, dtype=float).reshape(nd, 5), theta, [d.node for d in disks], mean, bool(gravity),
-        bool(unbalance), cont, cmin, [c.node for c in contacts]))
+    return _with_gates(rotor, suffixes, Compiled(sys, n, nh - 1, np.empty((0, 4)), mats, vecs, smat, disk_table,
+                                                 theta, [d.node for d in disks], mean, bool(gravity), bool(unbalance),
+                                                 cont, cmin, [c.node for c in contacts]))
+
+
+def _disk_tables(sys, disks, full, nh, da, unbalance, touching):
+    """The kernels' ``disk`` table (each disk's coordinates, eccentricity and stop; a disk in a stator contact,
+    one of ``touching``, runs through it: no stop at its clearance) and ``smat``, the shaft's force on each disk
+    (rows zeta, eta of each disk of the matrices ``full``), less the disk's own terms.
+    """
+    idx, drow = [], []
+    for d in disks:
+        iz, ie = sys.dofs.index((d.node, "zeta")), sys.dofs.index((d.node, "eta"))
+        idx += [iz, ie]
+        c, s = math.cos(d.eccentricity_angle), math.sin(d.eccentricity_angle)
+        e = d.eccentricity if unbalance else 0.0
+        stop = d.clearance if d.clearance is not None and d.node not in touching else np.inf
+        drow.append([iz, ie, e * c, e * s, stop])
+    nd = len(disks)
+    smat = np.zeros((3 * nh + 3, max(2 * nd, 1), sys.n))
+    if nd:
+        smat[:, : 2 * nd, :] = full[:, idx, :]
+        smat[3 * nh:, :, :] = 0.0  # D1, K2, K3 rows at a disk are its own inertia (Eqs. 2.71, 2.75)
+        for k in range(nd):
+            r = slice(2 * k, 2 * k + 2)
+            cols = np.array([drow[k][0], drow[k][1]], dtype=np.intp)  # the disk's two node coordinates
+            smat[0, r][:, cols] -= da * np.eye(2)  # external damping D_a acts on S, not via the shaft
+            smat[2 * nh, r][:, cols] -= da * SKEW  # and its C_a = Omega d_a SKEW (Eq. 2.66)
+    return np.array(drow, dtype=float).reshape(nd, 5), np.ascontiguousarray(smat)
 
 
 def _pack_contacts(contacts, dofs, minv):
@@ -786,8 +791,7 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
         acceleration on the full sparse equations with its steps doubled until the disk histories change by at
         most ``accuracy`` (:mod:`~anisorotor.timedomain.implicit`: constant speed or acceleration, every coordinate with
         mass).  Default: newmark above :data:`~anisorotor.reduction.time_histories.REDUCE_ABOVE` states where it applies
-        (a rotor with disks, no torque, ``reduce``, ``compiled``, ``dt``, ``rtol`` or ``atol`` not given; measured
-        faster than the reduced RK4 on large rotors, ``benchmarks/large_response.py``), else rk4.
+        (a rotor with disks, no torque, ``reduce``, ``compiled``, ``dt``, ``rtol`` or ``atol`` not given), else rk4.
     dt : float
         RK4 step (default :func:`default_step`); the initial step for dopri5.
     output_dt : float
@@ -815,9 +819,8 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
         The relative change of the disk histories at which a reduced run's basis, or a newmark run's steps,
         stop growing (default 1e-3).
     contact_gap : float
-        Seconds apart after which a stator contact's next touch opens a new contact interval of the result
-        (default :data:`CONTACT_GAP`).  A rotor with contacts (:mod:`anisorotor.model.contacts`) runs through
-        them, on its equations as they are, by rk4 or dopri5.
+        Seconds after which a stator contact's next touch opens a new contact interval (default
+        :data:`CONTACT_GAP`).  Contacts (:mod:`anisorotor.model.contacts`): by rk4 or dopri5, not reduced.
 
     Examples
     --------
@@ -826,13 +829,9 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
     >>> r.status, round(float(r.end_speed[0]))
     (['reached stop speed'], 60)
     """
+    opts = {k: v for k, v in locals().items() if k not in ("model", "compiled", "reduce", "accuracy")}
     model = _at_constant_speed(model, speed, accel, torque)
-    reduce = _response_crack_refusals(model, method, _contact_refusals(model, method, reduce, contact_gap))
-    opts = dict(speed=speed, accel=accel, torque=torque, start_speed=start_speed, stop_speed=stop_speed,
-                duration=duration, method=method, dt=dt, points_per_period=points_per_period, output_dt=output_dt,
-                max_records=max_records, limit=limit, initial=initial, start_angle=start_angle, gravity=gravity,
-                unbalance=unbalance, rtol=rtol, atol=atol, record=record, progress=progress,
-                contact_gap=contact_gap)
+    reduce = _nonlinear_refusals(model, method, reduce, contact_gap)
     fm = _newmark_by_default(model, opts, reduce, compiled) if method is None else None
     if method == "newmark" or fm is not None:
         return _newmark(model, opts, dict(reduce=reduce, compiled=compiled),
@@ -848,37 +847,24 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
     return _run(_compiled(model, compiled, gravity, unbalance, eq), opts)
 
 
-def _contact_refusals(model, method, reduce, gap):
-    """What a rotor with stator contacts does not take, as one line naming the key; returns ``reduce``
-    (False for such a rotor: its equations are integrated as they are).
+def _nonlinear_refusals(model, method, reduce, gap):
+    """What a rotor with nonlinear parts does not take, as one line naming the key; returns ``reduce`` (False for
+    such a rotor: its equations are integrated as they are).  Stator contacts: a modal basis of the linear rotor
+    does not bound the contact's error; a crack opened by the response (``breathing = "response"``): the strain at
+    the crack is read from its element's coordinates, which a modal basis does not keep.  Newmark's route takes
+    linear equations only.
     """
     if not (isinstance(gap, (int, float)) and math.isfinite(gap) and gap > 0):
         raise ValueError(f"contact_gap: must be a positive number of seconds, got {gap!r}")
-    if not getattr(model, "contacts", None):
-        return reduce
-    if method == "newmark":
-        raise ValueError("method: newmark integrates the linear equations, and this rotor has stator contacts; "
-                         "method='rk4' or 'dopri5'")
-    if reduce:
-        raise ValueError("reduce: a rotor with stator contacts is integrated on its equations as they are (a modal "
-                         "basis of the linear rotor does not bound the contact's error); reduce=False")
-    return False
-
-
-def _response_crack_refusals(model, method, reduce):
-    """What a rotor with a crack opened by the response (``breathing = "response"``) does not take, as one line
-    naming the key; returns ``reduce`` (False for such a rotor: the strain at the crack is read from its
-    element's coordinates, which a modal basis does not keep).
-    """
     cracks = [k for k, c in enumerate(getattr(model, "cracks", None) or []) if c.breathing == "response"]
-    if not cracks:
+    part = ("this rotor has stator contacts" if getattr(model, "contacts", None) else
+            f"crack {cracks[0]} opens on the strain of the response (breathing = \"response\")" if cracks else None)
+    if part is None:
         return reduce
     if method == "newmark":
-        raise ValueError(f"method: newmark integrates linear equations, and crack {cracks[0]} opens on the strain "
-                         "of the response (breathing = \"response\"); method='rk4' or 'dopri5'")
+        raise ValueError(f"method: newmark integrates linear equations, and {part}; method='rk4' or 'dopri5'")
     if reduce:
-        raise ValueError(f"reduce: crack {cracks[0]} opens on the strain at its element (breathing = \"response\"), "
-                         "read from the rotor's own coordinates; reduce=False")
+        raise ValueError(f"reduce: {part}, integrated on the rotor's own coordinates; reduce=False")
     return False
 
 
