@@ -213,7 +213,7 @@ def test_time_integration_takes_the_breathing_function_directly(breathing):
     right-hand side evaluates the breathing itself (Gasch's gate as a switch, not a Fourier series): it
     equals the equations' own x' = A(phi) x + M^-1 p at phases either side of the switch."""
     from anisorotor.numerics import time_kernels as K
-    from anisorotor.timedomain.simulate import compile_model
+    from anisorotor.timedomain.simulate import _tables, compile_model
 
     rotor = load_case(CASE, ["model.shaft=distributed", f"cracks.0.breathing={breathing}", "elements.0.divisions=2"])
     eq = equations(rotor)
@@ -225,9 +225,9 @@ def test_time_integration_takes_the_breathing_function_directly(breathing):
     for phi in (0.3, 0.5 * np.pi - 1e-3, 0.5 * np.pi + 1e-3, 2.0, 4.0):
         y = np.r_[rng.normal(size=2 * n) * 1e-4, phi, w]
         dy = np.zeros_like(y)
-        K._rhs(y, dy, n, comp.harm, comp.mats, comp.vecs, comp.smat, comp.disk, comp.theta, 0, 0.0, 0.0,
-               np.empty(comp.harm.shape[0]), np.empty(n), np.empty(max(2 * comp.disk.shape[0], 1)), comp.cont,
-               comp.cmin, np.empty(n), comp.gates)
+        system, _ = _tables(comp, comp.disk, None, (), 1)
+        work = (np.empty(comp.harm.shape[0]), np.empty(n), np.empty(max(2 * comp.disk.shape[0], 1)), np.empty(n))
+        K._rhs(y, dy, system, 0, 0.0, 0.0, work)
         a = eq.state_matrix(w, 0.0, phi)
         m = eq.mass(phi)
         ref = a @ y[:2 * n]

@@ -195,17 +195,17 @@ def test_rk4_mixed_batch_runs_each_as_alone(monkeypatch):
 
     monkeypatch.setattr(K, "rk4_chunk", spy)
     simulate_keywords(load_case("model3"), speed=np.array([80.0, 100.0]), duration=2e-3)
-    args = list(seen[0])
-    args[14] = args[14].copy()
-    args[14][1, 2] = 50.0  # run 1 accelerates: the kernel of the other runs
-    mixed = copy.deepcopy(args)
-    real(*mixed)
+    runs, clock, kept, system, how = seen[0]
+    runs[4][1, 2] = 50.0  # run 1 accelerates (par): the kernel of the other runs
+    mixed = copy.deepcopy((runs, clock, kept))
+    real(*mixed, system, how)
     for b in (0, 1):
-        alone = [a[b:b + 1].copy() if i in K._RK4_PER_RUN else a for i, a in enumerate(copy.deepcopy(args))]
-        real(*alone)
-        for i in K._RK4_PER_RUN:
-            assert np.array_equal(mixed[i][b:b + 1], alone[i], equal_nan=True), (b, i)
-    assert not np.array_equal(mixed[0][0], mixed[0][1])  # the two runs differ
+        alone = K._block(copy.deepcopy((runs, clock, kept)), b, b + 1)
+        real(*alone, system, how)
+        for whole, part in zip(mixed, alone):  # every array indexed by run
+            for i, (a, one) in enumerate(zip(whole, part)):
+                assert np.array_equal(a[b:b + 1], one, equal_nan=True), (b, i)
+    assert not np.array_equal(mixed[0][0][0], mixed[0][0][1])  # the two runs' states differ
 
 
 def _uncompiled(monkeypatch):
@@ -258,7 +258,7 @@ def test_a_large_run_compiles_once_its_pace_says_it_would_take_longer(monkeypatc
             return fn
 
         def run(*args):
-            pieces.append(args[K._RK4_CHUNK])
+            pieces.append(args[4][2])  # how: rec_idx, limit, chunk
             return fn(*args)
         return run
 

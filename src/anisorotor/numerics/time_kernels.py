@@ -27,6 +27,13 @@ coefficient arrays are packed by :mod:`anisorotor.timedomain.simulate`:
 ``cint`` (B, nc, cap, 7): each run's contact intervals ``start time, end time, start speed, end speed, max
     penetration, max normal force, touches``; ``cstate`` (B, nc, 3): ``intervals, last time in contact, in
     contact now``.
+
+The kernels take them in five tuples: the rotor ``system = (n, harm, mats, vecs, smat, disk, theta, cont, cmin,
+gates)``, shared by every run; and, each array indexed by run first, ``runs = (Y, T, status, h, par)`` (the
+states, times, status codes, steps and the operation of each), the integrator's ``clock`` (RK4: ``nsteps,
+stride, steps_done``; Dopri5: ``t_end, dt_out, hmin``) and what is ``kept`` (``rec, nrec, peak, peak_w,
+peak_t, cint, cstate``: the records, the peaks of each disk, the contact intervals); last the settings ``how``
+(RK4: ``rec_idx, limit, chunk``; Dopri5: those and ``rtol, atol, A, B5, E``, the tableau).
 """
 
 from __future__ import annotations
@@ -158,7 +165,10 @@ def _track(y, n, cont, cint, cstate, t, b):
 
 
 @njit(cache=True)
-def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, buf, fel, cont, cmin, cbuf, gates):
+def _rhs(y, dy, system, mode, Ta, alpha0, work):
+    """``dy = y'`` of one run (Eq. 2.77 and the torque equation): ``work = (wv, buf, fel, cbuf)`` its buffers."""
+    n, harm, mats, vecs, smat, disk, theta, cont, cmin, gates = system
+    wv, buf, fel, cbuf = work
     phi = y[2 * n]
     W = y[2 * n + 1]
     nh = harm.shape[0]
@@ -295,12 +305,16 @@ def _record(rec, nrec, rec_idx, y, t, b):
 
 
 @njit(cache=True, nogil=True)
-def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
-              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate, gates):
+def _rk4_runs(runs, clock, kept, system, how):
     """The runs of one block that are not at constant speed or have a periodic system, one after the other:
     :func:`rk4_chunk`'s compiled part (serial and nogil, for the threads of :mod:`~anisorotor.numerics.threads`).
     """
     # serial, not parallel=True: the parallel transform compiled 3.7 times slower (30 s against 8.2 s, measured)
+    Y, T, status, h, par = runs
+    nsteps, stride, steps_done = clock
+    rec, nrec, peak, peak_w, peak_t, cint, cstate = kept
+    n, harm, mats, vecs, smat, disk, theta, cont, cmin, gates = system
+    rec_idx, limit, chunk = how
     B = Y.shape[0]
     N = Y.shape[1]
     nd = disk.shape[0]
@@ -313,10 +327,7 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
         k3 = np.empty(N)
         k4 = np.empty(N)
         tmp = np.empty(N)
-        wv = np.empty(harm.shape[0])
-        buf = np.empty(n)
-        cbuf = np.empty(n)
-        fel = np.empty(max(2 * nd, 1))
+        work = (np.empty(harm.shape[0]), np.empty(n), np.empty(max(2 * nd, 1)), np.empty(n))
         mode = int(par[b, 0])
         Ta = par[b, 1]
         a0 = par[b, 2]
@@ -326,16 +337,16 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
         st = RUNNING
         todo = min(chunk, nsteps[b] - steps_done[b])
         for _ in range(todo):
-            _rhs(y, k1, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf, gates)
+            _rhs(y, k1, system, mode, Ta, a0, work)
             for i in range(N):
                 tmp[i] = y[i] + 0.5 * hb * k1[i]
-            _rhs(tmp, k2, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf, gates)
+            _rhs(tmp, k2, system, mode, Ta, a0, work)
             for i in range(N):
                 tmp[i] = y[i] + 0.5 * hb * k2[i]
-            _rhs(tmp, k3, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf, gates)
+            _rhs(tmp, k3, system, mode, Ta, a0, work)
             for i in range(N):
                 tmp[i] = y[i] + hb * k3[i]
-            _rhs(tmp, k4, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf, gates)
+            _rhs(tmp, k4, system, mode, Ta, a0, work)
             for i in range(N):
                 y[i] += hb / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             steps_done[b] += 1
@@ -357,12 +368,16 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
 
 
 @njit(cache=True, nogil=True)
-def _rk4_const_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
-                    limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate, gates):
+def _rk4_const_runs(runs, clock, kept, system, how):
     """The runs of one block at constant speed of a time-invariant system (:func:`_rhs_const`), one after the
     other: apart from :func:`_rk4_runs`, so that a constant-speed run compiles only this kernel.
     """
     # alone, 0.43 of the compile time of one kernel with both paths (16.3 s against 37.6 s, measured)
+    Y, T, status, h, par = runs
+    nsteps, stride, steps_done = clock
+    rec, nrec, peak, peak_w, peak_t, _, _ = kept
+    n, _, mats, vecs, _, disk, _, _, _, _ = system
+    rec_idx, limit, chunk = how
     B = Y.shape[0]
     N = Y.shape[1]
     for b in range(B):
@@ -426,10 +441,13 @@ _E = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525,
 
 
 @njit(cache=True, nogil=True)
-def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit,
-                rtol, atol, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate,
-                gates):
+def _dopri_runs(runs, clock, kept, system, how):
     """The runs of one block, one after the other: :func:`dopri_chunk`'s compiled part (serial, nogil)."""
+    Y, T, status, h, par = runs
+    t_end, dt_out, hmin = clock
+    rec, nrec, peak, peak_w, peak_t, cint, cstate = kept
+    n, harm, mats, vecs, smat, disk, theta, cont, cmin, gates = system
+    rec_idx, limit, chunk, rtol, atol, A, B5, E = how
     Bn = Y.shape[0]
     N = Y.shape[1]
     nd = disk.shape[0]
@@ -440,10 +458,7 @@ def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
         K = np.empty((7, N))
         tmp = np.empty(N)
         ynew = np.empty(N)
-        wv = np.empty(harm.shape[0])
-        buf = np.empty(n)
-        cbuf = np.empty(n)
-        fel = np.empty(max(2 * nd, 1))
+        work = (np.empty(harm.shape[0]), np.empty(n), np.empty(max(2 * nd, 1)), np.empty(n))
         mode = int(par[b, 0])
         Ta = par[b, 1]
         a0 = par[b, 2]
@@ -465,8 +480,7 @@ def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
                     for j in range(s):
                         acc += hh * A[s, j] * K[j, i]
                     tmp[i] = acc
-                _rhs(tmp, K[s], n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf,
-                     gates)
+                _rhs(tmp, K[s], system, mode, Ta, a0, work)
             err = 0.0
             for i in range(N):
                 acc = y[i]
@@ -508,93 +522,83 @@ def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
             status[b] = DONE
 
 
-#: the arguments of :func:`_rk4_runs` and :func:`_dopri_runs` indexed by run (first axis), given to each thread
-#: as its block of runs; the others are shared
-_RK4_PER_RUN = (0, 1, 2, 3, 4, 5, 6, 14, 17, 18, 19, 20, 21, 25, 26)
-_DOPRI_PER_RUN = (0, 1, 2, 3, 4, 5, 13, 18, 19, 20, 21, 22, 27, 30, 31)
-
-
-#: the index of ``chunk`` in the arguments of :func:`_rk4_runs` and :func:`_dopri_runs`
-_RK4_CHUNK, _DOPRI_CHUNK = 22, 23
 #: steps of an interpreted piece before the kernel is compiled, between which its pace is measured
 PIECE = 64
 
 
-def _by_blocks(kernel, per_run, args) -> None:
-    runs = args[0].shape[0]
+def _block(parts, lo, hi):
+    """Runs ``lo:hi`` of tuples of arrays indexed by run."""
+    return tuple(tuple(a[lo:hi] for a in part) for part in parts)
 
+
+def _by_blocks(kernel, runs, clock, kept, system, how) -> None:
     def block(lo, hi):
-        kernel(*(a[lo:hi] if i in per_run else a for i, a in enumerate(args)))
+        kernel(*_block((runs, clock, kept), lo, hi), system, how)
 
-    in_blocks(runs, block)
+    in_blocks(runs[0].shape[0], block)
 
 
-def _advance(family, kernel, per_run, args, at, left) -> None:
-    """Run ``kernel`` on ``args`` (its ``chunk`` at index ``at``): interpreted in pieces of :data:`PIECE` steps
-    while :func:`~anisorotor.numerics.warmup.may_interpret` allows it at the pace measured (``left(args)``: the
+def _advance(family, kernel, runs, clock, kept, system, how, left) -> None:
+    """Run ``kernel`` (``how[2]`` its ``chunk``): interpreted in pieces of :data:`PIECE` steps while
+    :func:`~anisorotor.numerics.warmup.may_interpret` allows it at the pace measured (``left(runs, clock)``: the
     work left, in steps or seconds of the runs), the rest compiled, the runs in blocks of threads.
     """
-    status, chunk = args[2], args[at]
+    status, chunk = runs[2], how[2]
     done, pace = 0, 0.0
     while done < chunk and np.any(status == RUNNING):
-        before = left(args)
+        before = left(runs, clock)
         if not may_interpret(family, (kernel,), pace * before):
             break
         piece = min(PIECE, chunk - done)
         t = time.perf_counter()
-        interpreted(kernel)(*args[:at], piece, *args[at + 1:])
+        interpreted(kernel)(runs, clock, kept, system, how[:2] + (piece,) + how[3:])
         took = time.perf_counter() - t
         spend(family, took)
         done += piece
-        pace = took / max(before - left(args), 1e-300)
+        pace = took / max(before - left(runs, clock), 1e-300)
     if done < chunk and np.any(status == RUNNING):
         first_use(family, kernel)
-        _by_blocks(kernel, per_run, args[:at] + (chunk - done,) + args[at + 1:])
+        _by_blocks(kernel, runs, clock, kept, system, how[:2] + (chunk - done,) + how[3:])
 
 
-def _rk4_left(args) -> float:
+def _rk4_left(runs, clock) -> float:
     """The most steps any running run of an RK4 batch has left."""
-    running = args[2] == RUNNING
-    return float(np.max(args[4][running] - args[6][running], initial=0))
+    running = runs[2] == RUNNING
+    return float(np.max(clock[0][running] - clock[2][running], initial=0))
 
 
-def _dopri_left(args) -> float:
+def _dopri_left(runs, clock) -> float:
     """The most seconds any running run of a Dopri5 batch has left to integrate."""
-    running = args[2] == RUNNING
-    return float(np.max(args[4][running] - args[1][running], initial=0.0))
+    running = runs[2] == RUNNING
+    return float(np.max(clock[0][running] - runs[1][running], initial=0.0))
 
 
-def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
-              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate, gates):
-    """Advance each run by up to ``chunk`` classical RK4 steps (the seed's integrator, Sec. 2.9.2).
+def rk4_chunk(runs, clock, kept, system, how):
+    """Advance each run by up to ``how[2]`` (``chunk``) classical RK4 steps (the seed's integrator, Sec. 2.9.2).
 
-    The runs go in blocks, one thread each (:mod:`~anisorotor.numerics.threads`), through the compiled
-    :func:`_rk4_const_runs` (constant speed, time-invariant) or :func:`_rk4_runs` (the others); the arrays
-    indexed by run are updated in place.
+    The arguments are the module's tuples.  The runs go in blocks, one thread each
+    (:mod:`~anisorotor.numerics.threads`), through the compiled :func:`_rk4_const_runs` (constant speed,
+    time-invariant) or :func:`_rk4_runs` (the others); the arrays indexed by run are updated in place.
     """
-    args = (Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par, limit,
-            rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate, gates)
+    par, harm, cont = runs[4], system[1], system[7]
     # a run at constant speed (mode 0, no acceleration) of a time-invariant system (one phase weight), no contacts
     const = ((par[:, 0].astype(np.int64) == 0) & (par[:, 2] == 0.0) & (harm.shape[0] == 1)
              & (cont.shape[0] == 0))
     if const.all() or not const.any():
-        _advance("rk4", _rk4_const_runs if const.all() else _rk4_runs, _RK4_PER_RUN, args, _RK4_CHUNK, _rk4_left)
+        _advance("rk4", _rk4_const_runs if const.all() else _rk4_runs, runs, clock, kept, system, how, _rk4_left)
         return
     for kernel, sel in ((_rk4_const_runs, np.flatnonzero(const)), (_rk4_runs, np.flatnonzero(~const))):
-        part = tuple(a[sel] if i in _RK4_PER_RUN else a for i, a in enumerate(args))
-        _advance("rk4", kernel, _RK4_PER_RUN, part, _RK4_CHUNK, _rk4_left)
-        for i in _RK4_PER_RUN:
-            args[i][sel] = part[i]
+        parts = tuple(tuple(a[sel] for a in part) for part in (runs, clock, kept))
+        _advance("rk4", kernel, *parts, system, how, _rk4_left)
+        for whole, part in zip((runs, clock, kept), parts):
+            for a, b in zip(whole, part):
+                a[sel] = b
 
 
-def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit, rtol, atol,
-                rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate, gates):
-    """Advance each run by up to ``chunk`` accepted Dormand-Prince 5(4) steps with error control.
+def dopri_chunk(runs, clock, kept, system, how):
+    """Advance each run by up to ``how[2]`` (``chunk``) accepted Dormand-Prince 5(4) steps with error control.
 
     The step is clipped so that every output time ``k dt_out`` is hit exactly.  The runs go in blocks, one
     thread each, through the compiled :func:`_dopri_runs`; the arrays indexed by run are updated in place.
     """
-    _advance("dopri5", _dopri_runs, _DOPRI_PER_RUN, (Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
-                                                    theta, par, limit, rtol, atol, rec_idx, rec, nrec, peak, peak_w,
-                                                    peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate, gates),
-             _DOPRI_CHUNK, _dopri_left)
+    _advance("dopri5", _dopri_runs, runs, clock, kept, system, how, _dopri_left)

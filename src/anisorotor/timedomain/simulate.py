@@ -1210,7 +1210,7 @@ class Solver:
             disk = events.disk
             with _threads(b):
                 _dopri_loop(comp, y, events.t_end, events.status, hb, np.full(b, float(op.duration)),
-                            np.full(b, out.dt), comp.n, disk, op.par, events.limit, self.rtol, self.atol, out.index,
+                            np.full(b, out.dt), disk, op.par, events.limit, self.rtol, self.atol, out.index,
                             out.rec, out.nrec, events.peak, events.peak_w, events.peak_t, 2000,
                             np.full(b, 1e-14 * op.duration), progress, op.duration, events)
         if progress is not None:
@@ -1389,14 +1389,20 @@ def _intervals(comp, ev) -> list:
 def integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
                    progress, disk, events=None):
     """Run the compiled RK4 kernel in chunks (a progress report between chunks); ``disk`` the disk table
-    with each disk's bound, ``events`` the contacts' record (:class:`Events`; None: the runs have no contacts).
+    with each disk's bound, ``events`` the contacts' record (:class:`Events`; None: the packed contacts, their
+    intervals not kept).
     """
     done = np.zeros(Y.shape[0], dtype=np.int64)
     total = int(nsteps.max())
     chunk = max(2000, total // 100)
     with _threads(Y.shape[0]):
-        _rk4_loop(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
-                  progress, disk, done, total, chunk, _contact_args(comp, events, Y.shape[0]) + (comp.gates,))
+        system, kept = _tables(comp, disk, events, (rec, nrec, peak, peak_w, peak_t), Y.shape[0])
+        runs = (Y, T, status, hb, np.ascontiguousarray(par))
+        while np.any(status == K.RUNNING):
+            K.rk4_chunk(runs, (nsteps, strides, done), kept, system, (rec_idx, float(limit), chunk))
+            if progress is not None:
+                running = status == K.RUNNING
+                progress(int(done[running].min()) if np.any(running) else total, total)
     return done
 
 
@@ -1423,29 +1429,26 @@ class _threads:
             numba.set_num_threads(self.old)
 
 
-def _contact_args(comp, events, runs):
-    """The kernels' contact arguments ``cont, cmin, cint, cstate`` of :class:`Events` (empty without)."""
+def _tables(comp, disk, events, kept, runs):
+    """The kernels' ``system`` and ``kept`` tuples (:mod:`~anisorotor.numerics.time_kernels`): the packed
+    equations with the disk table ``disk`` and the contacts of ``events`` (:class:`Events`, their gap and
+    interval records; None: the packed contacts with the default gap, their intervals not kept), and the records
+    and peaks ``kept`` with those intervals.
+    """
     if events is not None:
-        return events.cont, comp.cmin, events.cint, events.cstate
-    return np.zeros((0, 9)), np.zeros((0, 2, comp.n)), np.zeros((runs, 1, 1, 7)), np.zeros((runs, 1, 3))
+        cont, cint, cstate = events.cont, events.cint, events.cstate
+    else:
+        nc = max(len(comp.cont), 1)
+        cont, cint, cstate = comp.cont, np.zeros((runs, nc, 1, 7)), np.zeros((runs, nc, 3))
+    system = (comp.n, comp.harm, comp.mats, comp.vecs, comp.smat, disk, float(comp.theta), cont, comp.cmin, comp.gates)
+    return system, tuple(kept) + (cint, cstate)
 
 
-def _rk4_loop(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
-              progress, disk, done, total, chunk, contacts):
-    while np.any(status == K.RUNNING):
-        K.rk4_chunk(Y, T, status, hb, nsteps, strides, done, comp.n, comp.harm, comp.mats, comp.vecs, comp.smat,
-                    disk, comp.theta, np.ascontiguousarray(par), float(limit), rec_idx, rec, nrec, peak, peak_w,
-                    peak_t, chunk, *contacts)
-        if progress is not None:
-            running = status == K.RUNNING
-            progress(int(done[running].min()) if np.any(running) else total, total)
-
-
-def _dopri_loop(comp, Y, T, status, hb, t_end, dto, n, disk, par, limit, rtol, atol_v, rec_idx, rec, nrec, peak,
+def _dopri_loop(comp, Y, T, status, hb, t_end, dto, disk, par, limit, rtol, atol_v, rec_idx, rec, nrec, peak,
                 peak_w, peak_t, chunk, hmin, progress, duration, events):
+    system, kept = _tables(comp, disk, events, (rec, nrec, peak, peak_w, peak_t), Y.shape[0])
+    how = (rec_idx, float(limit), chunk, float(rtol), atol_v, K._A, K._B5, K._E)
     while np.any(status == K.RUNNING):
-        K.dopri_chunk(Y, T, status, hb, t_end, dto, n, comp.harm, comp.mats, comp.vecs, comp.smat, disk, comp.theta,
-                      par, limit, float(rtol), atol_v, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, K._A, K._B5,
-                      K._E, hmin, *_contact_args(comp, events, Y.shape[0]), comp.gates)
+        K.dopri_chunk((Y, T, status, hb, par), (t_end, dto, hmin), kept, system, how)
         if progress is not None:
             progress(int(1000 * T.min() / duration), 1000)
