@@ -211,6 +211,7 @@ def test_rk4_mixed_batch_runs_each_as_alone(monkeypatch):
 def _uncompiled(monkeypatch):
     """Every kernel counts as neither compiled nor cached, with its whole interpreted budget left."""
     monkeypatch.setattr(warmup, "is_cached", lambda d: False)
+    monkeypatch.setattr(warmup, "is_compiled", lambda d: False)
     monkeypatch.setattr(warmup, "_spent", {})
     monkeypatch.setattr(warmup, "_interpret", True)
     monkeypatch.setattr(warmup, "_background", False)
@@ -293,3 +294,23 @@ def cli_warmup_module():
     from anisorotor.cli import cmd_warmup
 
     return cmd_warmup
+
+
+def test_a_cached_kernel_is_loaded_only_for_work_longer_than_loading_it(monkeypatch):
+    """Cached but not yet loaded in this process: work predicted to take less than LOAD_SECONDS runs
+    interpreted, more is loaded; a detached compile is started only for a kernel the cache lacks, once.
+    """
+    launched = []
+    monkeypatch.setattr(warmup, "is_compiled", lambda d: False)
+    monkeypatch.setattr(warmup, "_spent", {})
+    monkeypatch.setattr(warmup, "_launched", set())
+    monkeypatch.setattr(warmup, "_background", True)
+    monkeypatch.setattr(warmup, "_compile_later", launched.append)
+    kernel = (floquet_kernels._monodromy_nb,)
+    monkeypatch.setattr(warmup, "is_cached", lambda d: True)
+    assert warmup.may_interpret("floquet", kernel, 0.1) and not warmup.may_interpret("floquet", kernel, 0.6)
+    assert launched == []
+    monkeypatch.setattr(warmup, "is_cached", lambda d: False)
+    assert warmup.may_interpret("floquet", kernel, 0.6) and warmup.may_interpret("floquet", kernel, 1.0)
+    assert not warmup.may_interpret("floquet", kernel, warmup.KERNELS["floquet"][1] + 1.0)
+    assert launched == ["floquet"]

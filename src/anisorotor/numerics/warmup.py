@@ -4,7 +4,8 @@ numba compiles a kernel the first time it is called after an install (or an upgr
 code next to the source (``cache=True``: ``__pycache__``, or ``NUMBA_CACHE_DIR``); later processes load it in
 milliseconds.  Before the cache holds a kernel, a small job is done sooner without it: each kernel's entry asks
 :func:`may_interpret` and, while the time it has spent interpreted plus what the rest of the job is predicted
-to take at the measured pace stays within the kernel's compile time (:data:`KERNELS`), runs the same source
+to take at the measured pace stays within the kernel's compile time (:data:`KERNELS`; or the time to load it,
+:data:`LOAD_SECONDS`, where the cache holds it), runs the same source
 as plain Python (:func:`interpreted`: numba's ``py_func``, the kernels it calls swapped for theirs) or an
 equivalent numpy route; past that it compiles.  The command line also starts ``anisorotor warm-up`` for that
 kernel in a detached process (:func:`set_policy`), so that the next command finds it compiled.
@@ -32,6 +33,10 @@ KERNELS: dict[str, tuple[str, float]] = {
     "dopri5": ("the Dopri5 integrator", 5.0),
 }
 
+#: seconds to load a kernel family from numba's cache in a new process (numba's own start included; 0.7 s
+#: measured on this project's 2-core machine): a smaller job is done sooner interpreted
+LOAD_SECONDS = 0.5
+
 _seen: set[tuple] = set()
 _notice: Callable[[str], None] | None = None
 _spent: dict[str, float] = {}  # seconds each family has run interpreted in this process
@@ -45,6 +50,11 @@ def set_notice(notice: Callable[[str], None] | None) -> None:
     """Where the line about a compilation goes (``None``: nowhere, the default)."""
     global _notice
     _notice = notice
+
+
+def is_compiled(dispatcher) -> bool:
+    """Whether a numba dispatcher has machine code in this process (compiled, or loaded from the cache)."""
+    return bool(getattr(dispatcher, "signatures", None))
 
 
 def is_cached(dispatcher) -> bool:
@@ -87,17 +97,19 @@ def set_policy(interpret: bool | None = None, background: bool | None = None) ->
 
 
 def may_interpret(family: str, dispatchers, predicted: float = 0.0) -> bool:
-    """Whether the next piece of work of a kernel family runs interpreted: numba is there, the kernels are
-    neither compiled in this process nor cached, and the family's interpreted seconds so far plus ``predicted``
-    (the rest of the job at the measured pace) stay within its compile time (:data:`KERNELS`).
+    """Whether the next piece of work of a kernel family runs interpreted: numba is there, the kernels are not
+    compiled in this process, and the family's interpreted seconds so far plus ``predicted`` (the rest of the job
+    at the measured pace) stay within what getting the compiled kernels would cost: their compile time
+    (:data:`KERNELS`), or :data:`LOAD_SECONDS` where numba's cache holds them.
     """
     if not _interpret or not all(hasattr(d, "py_func") for d in dispatchers):
         return False
-    if all(is_cached(d) for d in dispatchers):
+    if all(is_compiled(d) for d in dispatchers):
         return False
-    if _spent.get(family, 0.0) + predicted > KERNELS[family][1]:
+    cached = all(is_cached(d) for d in dispatchers)
+    if _spent.get(family, 0.0) + predicted > (LOAD_SECONDS if cached else KERNELS[family][1]):
         return False
-    if _background and family not in _launched:
+    if _background and not cached and family not in _launched:
         _launched.add(family)
         _compile_later(family)
     return True
