@@ -284,10 +284,11 @@ def test_a_small_floquet_before_the_kernel_is_compiled_goes_through_blas(monkeyp
 
 def test_warm_up_compiles_whatever_the_size_of_the_work(monkeypatch):
     _uncompiled(monkeypatch)
-    monkeypatch.setattr(cli_warmup_module(), "RUNS", {"rk4": lambda: None, "floquet": lambda: None,
-                                                       "dopri5": lambda: None})
+    seen = []
+    monkeypatch.setattr(cli_warmup_module(), "RUNS", {"rk4": lambda: seen.append(warmup.policy())})
     assert cli.main(["warm-up", "--only", "rk4"]) == 0
-    assert warmup._interpret is False and warmup.may_interpret("rk4", (floquet_kernels._monodromy_nb,)) is False
+    assert seen == [(False, False)]  # it compiles, whatever the size of the work
+    assert warmup.policy() == (True, False)  # and leaves its caller's policy as it was
 
 
 def cli_warmup_module():

@@ -41,21 +41,23 @@ RUNS = {"floquet": _floquet, "rk4": lambda: _simulate("rk4"), "dopri5": lambda: 
 
 
 def cmd_warmup(args):
-    from anisorotor.numerics import floquet_kernels, time_kernels
-    from anisorotor.numerics.warmup import is_cached, set_policy
-
-    set_policy(interpret=False, background=False)  # compile, whatever the size of the work
+    from anisorotor.numerics import floquet_kernels, time_kernels, warmup
 
     kernels = {"floquet": (floquet_kernels._monodromy_nb,),
                "rk4": (time_kernels._rk4_const_runs, time_kernels._rk4_runs),
                "dopri5": (time_kernels._dopri_runs,)}
     t0 = time.perf_counter()
-    for family in args.only or list(KERNELS):
-        label = KERNELS[family][0]
-        cached = all(is_cached(k) for k in kernels[family])
-        t = time.perf_counter()
-        RUNS[family]()
-        how = "loaded from the cache" if cached else "compiled"
-        print(f"{label}: {how} in {time.perf_counter() - t:.1f} s", flush=True)
+    policy = warmup.policy()
+    warmup.set_policy(interpret=False, background=False)  # compile, whatever the size of the work
+    try:
+        for family in args.only or list(KERNELS):
+            label = KERNELS[family][0]
+            cached = all(warmup.is_cached(k) for k in kernels[family])
+            t = time.perf_counter()
+            RUNS[family]()
+            how = "loaded from the cache" if cached else "compiled"
+            print(f"{label}: {how} in {time.perf_counter() - t:.1f} s", flush=True)
+    finally:
+        warmup.set_policy(*policy)  # a caller in this process keeps its own
     print(f"ready in {time.perf_counter() - t0:.1f} s (later runs load the compiled kernels from numba's cache)")
     return 0

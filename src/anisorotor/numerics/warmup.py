@@ -96,6 +96,11 @@ def set_policy(interpret: bool | None = None, background: bool | None = None) ->
         _background = bool(background) and os.environ.get("ANISOROTOR_BACKGROUND_COMPILE", "1") != "0"
 
 
+def policy() -> tuple[bool, bool]:
+    """The policy set by :func:`set_policy`: ``(interpret, background)``."""
+    return _interpret, _background
+
+
 def may_interpret(family: str, dispatchers, predicted: float = 0.0) -> bool:
     """Whether the next piece of work of a kernel family runs interpreted: numba is there, the kernels are not
     compiled in this process, and the family's interpreted seconds so far plus ``predicted`` (the rest of the job
