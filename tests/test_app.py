@@ -17,6 +17,7 @@ import pytest
 pytest.importorskip("starlette", reason="the web app needs the 'app' extra")
 pytest.importorskip("uvicorn", reason="the web app needs the 'app' extra")
 
+import cli_inprocess  # noqa: E402
 from app_server import LiveServer, free_port  # noqa: E402
 
 from anisorotor.app.cases import MAX_UPLOAD_BYTES  # noqa: E402
@@ -30,8 +31,8 @@ def server():
 
 
 def cli_json(*argv):
-    out = subprocess.run([sys.executable, "-m", "anisorotor", *argv, "--json"], capture_output=True, text=True,
-                         timeout=300)
+    # in-process (tests/cli_inprocess.py): the command line's output, without a second interpreter to start
+    out = cli_inprocess.run(*argv, "--json")
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout)
 

@@ -1,14 +1,13 @@
 """Full linear bearings: cross-coupled 2 x 2 stiffness and damping, tabulated over speed."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import cli_inprocess
 from anisorotor import Disk, RigidSupport, Rotor, ShaftElement, load_case
 from anisorotor.model.elements import STEEL, FlexibleBearing
 from anisorotor.equations import equations
@@ -119,7 +118,8 @@ ROUND = "sections.body.thickness=0.5"
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "anisorotor", *args], capture_output=True, text=True, timeout=300)
+    # in-process: these tests are about the output and the exit status, not the process (tests/cli_inprocess.py)
+    return cli_inprocess.run(*args)
 
 
 @pytest.mark.parametrize("override, key", [

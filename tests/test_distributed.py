@@ -4,14 +4,13 @@ mesh refinement, the seed's physics with mass, modal reduction and massive suppo
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 import scipy.linalg
 from hypothesis import given, settings, strategies as st
 
+import cli_inprocess
 from anisorotor import Circle, Disk, RigidSupport, Rotor, load_case, natural_frequencies
 from anisorotor.equations import assemble, equations
 from anisorotor.cases.data import reference_rows
@@ -81,8 +80,9 @@ def test_friswell_591_against_ross(speed):
 
 
 def test_cli_modal_json_fixed_frame_frequencies():
-    out = subprocess.run([sys.executable, "-m", "anisorotor", "modal", "friswell-5.9.1", "--speed",
-                          repr(4000 * np.pi / 30), "--json"], capture_output=True, text=True, check=True)
+    # in-process (tests/cli_inprocess.py): the command's JSON, without a second interpreter to start
+    out = cli_inprocess.run("modal", "friswell-5.9.1", "--speed", repr(4000 * np.pi / 30), "--json")
+    assert out.returncode == 0, out.stderr
     got = json.loads(out.stdout)["fixed_frame_frequencies"][:6]
     assert np.allclose(got, FRISWELL_ROSS[4000 * np.pi / 30], rtol=1e-3)
 

@@ -1,8 +1,6 @@
 """A few modes of a large rotor: shift-invert Arnoldi on the sparse equations against the dense solver."""
 
 import json
-import subprocess
-import sys
 import tracemalloc
 
 import numpy as np
@@ -12,6 +10,7 @@ from hypothesis import strategies as st
 
 import scipy.linalg
 
+import cli_inprocess
 from anisorotor import Disk, RigidSupport, Rotor, RotorError, ShaftElement, load_case
 from anisorotor.model.elements import STEEL, FlexibleBearing
 from anisorotor.equations import PeriodicError, assemble, equations, rest_matrices, sparse_equations, to_frame
@@ -243,7 +242,8 @@ def test_a_large_model_forms_nothing_dense():
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "anisorotor", *args], capture_output=True, text=True, timeout=300)
+    # in-process: the test is about the output and the exit status, not the process (tests/cli_inprocess.py)
+    return cli_inprocess.run(*args)
 
 
 def test_cli_modes():

@@ -5,20 +5,19 @@ library call, Hill against Floquet on the same tongues, and refusals that name t
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
+import cli_inprocess
 import anisorotor as ar
 from anisorotor.analysis.stability import EigenMethod, FloquetMethod, HillMethod, as_method
 from anisorotor.cases.files import case_builder
 
 
 def _cli(*argv) -> dict:
-    out = subprocess.run([sys.executable, "-m", "anisorotor", "stability", *argv, "--json"], capture_output=True,
-                         text=True, timeout=600)
+    # in-process (tests/cli_inprocess.py): the command line's parsing and output, without a second interpreter
+    out = cli_inprocess.run("stability", *argv, "--json")
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout)
 
