@@ -50,7 +50,9 @@ def test_sparse_and_dense_modes_agree():
 
 def test_sparse_campbell_tracks_the_same_curves():
     r = load_case("friswell-5.9.1", REFINED)
-    speeds = np.linspace(0.0, 1000.0, 11)
+    # every 200 rad/s over the same range (it was every 100): each speed a dense eigenproblem of 968 states,
+    # 2 s; the routes track the same curves or not at each step whatever its size
+    speeds = np.linspace(0.0, 1000.0, 6)
     a = campbell(r, speeds, modes=4, solver="dense")
     b = campbell(r, speeds, modes=4)
     assert a.frame == b.frame == "fixed"
