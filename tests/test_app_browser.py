@@ -9,8 +9,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -23,6 +21,7 @@ CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 pytestmark = [pytest.mark.browser,
               pytest.mark.skipif(CHROMIUM is None, reason="no Chromium on this machine (CI installs it with apt)")]
 
+import cli_inprocess  # noqa: E402
 from app_server import LiveServer  # noqa: E402
 
 IMG = (Path(__file__).resolve().parents[1] / "docs" / "img" if os.environ.get("ANISOROTOR_SCREENSHOTS") == "docs"
@@ -55,8 +54,8 @@ def page(browser, server):
 
 
 def cli_json(*argv):
-    out = subprocess.run([sys.executable, "-m", "anisorotor", *argv, "--json"], capture_output=True, text=True,
-                         timeout=300)
+    # in-process (tests/cli_inprocess.py): the command line's output, without a second interpreter to start
+    out = cli_inprocess.run(*argv, "--json")
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout)
 
