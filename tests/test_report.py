@@ -2,6 +2,7 @@
 
 import csv
 import html
+import os
 import re
 import shutil
 import subprocess
@@ -46,11 +47,23 @@ def _table_rows(page: str) -> list:
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
-    out = tmp_path_factory.mktemp("report")
-    proc = subprocess.run([sys.executable, "-m", "anisorotor", "reproduce", "--quick", "--out", str(out)],
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    assert "More than 20 figures" not in proc.stderr  # every figure is closed once it is rendered
+    """The quick report, built once per run: pytest-xdist may hand this module's tests to both workers, and each
+    would build it (75 s); the first builds it under a lock in the run's temporary folder, the other reads it."""
+    import fcntl
+    import json
+
+    base = tmp_path_factory.getbasetemp()
+    run_dir = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base  # xdist: popen-gwN of one run
+    out, done = run_dir / "quick-report", run_dir / "quick-report.json"
+    with open(run_dir / "quick-report.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not done.exists():
+            proc = subprocess.run([sys.executable, "-m", "anisorotor", "reproduce", "--quick", "--out", str(out)],
+                                  capture_output=True, text=True, timeout=600)
+            done.write_text(json.dumps({"returncode": proc.returncode, "stderr": proc.stderr}))
+    proc = json.loads(done.read_text())
+    assert proc["returncode"] == 0, proc["stderr"]
+    assert "More than 20 figures" not in proc["stderr"]  # every figure is closed once it is rendered
     return out / "index.html"
 
 
