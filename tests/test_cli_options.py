@@ -297,15 +297,30 @@ def test_every_option_has_a_row():
     assert not missing, f"options without a test of their effect: {missing}"
 
 
+#: the base commands' results, by (command line, on a terminal): many rows share one base command (the same
+#: simulate line is the base of 15), which gives the same output each time; only those that write no file (no
+#: {tmp} in them), so that a cached result holds no other test's paths
+_BASE_RUNS: dict = {}
+
+
+def _base_run(argv, tmp_path, monkeypatch, tty=False):
+    if any("{tmp}" in a for a in argv):
+        return _run(argv, tmp_path, monkeypatch, tty)
+    key = (tuple(argv), tty)
+    if key not in _BASE_RUNS:
+        _BASE_RUNS[key] = _run(argv, tmp_path, monkeypatch, tty)
+    return _BASE_RUNS[key]
+
+
 @pytest.mark.parametrize("key", sorted(ROWS), ids=lambda k: f"{k[0]} {k[1]}")
 def test_option_acts_or_is_refused(key, tmp_path, monkeypatch):
     base, variant, kind = ROWS[key]
     if kind == "quiet":
-        rc0, _, err0, _ = _run(base, tmp_path, monkeypatch, tty=True)
+        rc0, _, err0, _ = _base_run(base, tmp_path, monkeypatch, tty=True)
         rc1, _, err1, _ = _run(variant, tmp_path, monkeypatch, tty=True)
         assert rc0 == rc1 == 0 and "[" in err0 and err1 == ""
         return
-    rc0, out0, err0, files0 = _run(base, tmp_path, monkeypatch)
+    rc0, out0, err0, files0 = _base_run(base, tmp_path, monkeypatch)
     assert rc0 == 0, err0
     rc1, out1, err1, files1 = _run(variant, tmp_path, monkeypatch)
     if kind == "refused":
