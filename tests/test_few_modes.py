@@ -1,8 +1,6 @@
 """A few modes of a large rotor: shift-invert Arnoldi on the sparse equations against the dense solver."""
 
 import json
-import subprocess
-import sys
 import tracemalloc
 
 import numpy as np
@@ -12,6 +10,7 @@ from hypothesis import strategies as st
 
 import scipy.linalg
 
+import cli_inprocess
 from anisorotor import Disk, RigidSupport, Rotor, RotorError, ShaftElement, load_case
 from anisorotor.model.elements import STEEL, FlexibleBearing
 from anisorotor.equations import PeriodicError, assemble, equations, rest_matrices, sparse_equations, to_frame
@@ -51,7 +50,9 @@ def test_sparse_and_dense_modes_agree():
 
 def test_sparse_campbell_tracks_the_same_curves():
     r = load_case("friswell-5.9.1", REFINED)
-    speeds = np.linspace(0.0, 1000.0, 11)
+    # every 200 rad/s over the same range (it was every 100): each speed a dense eigenproblem of 968 states,
+    # 2 s; the routes track the same curves or not at each step whatever its size
+    speeds = np.linspace(0.0, 1000.0, 6)
     a = campbell(r, speeds, modes=4, solver="dense")
     b = campbell(r, speeds, modes=4)
     assert a.frame == b.frame == "fixed"
@@ -243,7 +244,8 @@ def test_a_large_model_forms_nothing_dense():
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "anisorotor", *args], capture_output=True, text=True, timeout=300)
+    # in-process: the test is about the output and the exit status, not the process (tests/cli_inprocess.py)
+    return cli_inprocess.run(*args)
 
 
 def test_cli_modes():
