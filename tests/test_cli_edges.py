@@ -253,6 +253,7 @@ LONG = [
     ["spectrogram", "model1", "--accelerate", "551", "--to", "300", "--limit", "1"],
     ["orbit", "model3", "--speed", "50", "--revolutions", "6"],
     ["response", "model7", "--from", "30", "--to", "60", "--steps", "4"],
+    ["orbit-branch", "jeffcott-rub", "--from", "100", "--to", "104", "--harmonics", "1"],
     ["sweep", "model3", "--vary", "sections.flat.anisotropy=0.2:0.4:3", "--from", "0.5", "--to", "1.5", "--steps",
      "5", "--normalized", "--in-process", "--store", "{tmp}/a.zarr", "--chunk", "1", "--quiet"],
 ]

@@ -44,6 +44,10 @@ SW = ["sweep", M3, "--vary", "sections.flat.anisotropy=0.2:0.4:2", "--from", "0.
       "--normalized", "--json", "--in-process", "--store", "{tmp}/a.zarr"]
 MC = SW + ["--sample", "disks.0.mass=uniform:1:2", "--samples", "3", "--what", "onset"]
 ORBIT = ["orbit", M3, "--speed", "50", "--revolutions", "6", "--out", OUT]
+# an intermittent rub under gravity: the orbit's harmonics matter
+BRANCH = ["orbit-branch", "jeffcott-rub", "--from", "100", "--to", "104", "--harmonics", "2", "--set", "gravity=9.81",
+          "--json"]
+RIG_C = ["simulate", "test-rig-contact", "--speed", "420", "--duration", "0.5", "--json"]
 # a rotor saved by ROSS 2.3 (tests/data; its bearing tables are ROSS splines over 5 speeds)
 IMP = ["import-ross", str(__import__("pathlib").Path(__file__).parent / "data" / "ross23_rotor.toml")]
 RESP = ["response", F3, "--speed", "60", "--json"]
@@ -249,6 +253,19 @@ ROWS = {
     ("response", "--kind"): (RESP + ["--plot", PLOT], RESP + ["--plot", PLOT, "--kind", "polar"], "differs"),
     ("response", "--node"): (RESP_S + ["--plot", PLOT], RESP_S + ["--plot", PLOT, "--node", "2"], "differs"),
     ("response", "--quiet"): (_with(RESP_S, drop=["--json"]), _with(RESP_S, "--quiet", drop=["--json"]), "quiet"),
+    ("orbit-branch", "--set"): (BRANCH, BRANCH + ["--set", "disks.0.eccentricity=0.00015"], "differs"),
+    ("orbit-branch", "--from"): (BRANCH, _set(BRANCH, "--from", "98"), "differs"),
+    ("orbit-branch", "--to"): (BRANCH, _set(BRANCH, "--to", "106"), "differs"),
+    ("orbit-branch", "--harmonics"): (BRANCH, _set(BRANCH, "--harmonics", "4"), "differs"),
+    ("orbit-branch", "--max-points"): (BRANCH, BRANCH + ["--max-points", "2"], "differs"),
+    ("orbit-branch", "--json"): (_with(BRANCH, drop=["--json"]), BRANCH, "differs"),
+    ("orbit-branch", "--out"): (BRANCH, BRANCH + ["--out", OUT], "file"),
+    ("orbit-branch", "--plot"): (BRANCH, BRANCH + ["--plot", PLOT], "file"),
+    ("orbit-branch", "--node"): (BRANCH + ["--plot", PLOT], BRANCH + ["--plot", PLOT, "--node", "2"], "refused"),
+    ("orbit-branch", "--quiet"): (_with(BRANCH, drop=["--json"]), _with(BRANCH, "--quiet", drop=["--json"]),
+                                  "quiet"),
+    ("simulate", "--contact-gap"): (RIG_C, RIG_C + ["--contact-gap", "0.001"], "differs"),
+    ("simulate", "--contact-gap without contacts"): (SIM, SIM + ["--contact-gap", "0.01"], "refused"),
     # that it compiles only the one named: tests/test_startup.py
     ("warm-up", "--only"): (["warm-up", "--only", "dopri5"], ["warm-up", "--only", "floquet"], "differs"),
 }
@@ -256,7 +273,7 @@ ROWS = {
 ELSEWHERE = {("reproduce", "--quiet"), ("reproduce", "--out"), ("reproduce", "--quick"),
              # --force lifts the bound on the estimated time: tests/test_cli_edges.py, every command that has it
              *((c, "--force") for c in ("stability", "chart", "simulate", "spectral-map", "spectrogram", "orbit",
-                                        "response", "sweep", "reproduce")),
+                                        "response", "orbit-branch", "sweep", "reproduce")),
              # serve runs until stopped: test_serve_options below (and tests/test_app.py, the real server)
              ("serve", "--host"), ("serve", "--port"), ("serve", "--no-browser"), ("serve", "--token")}
 

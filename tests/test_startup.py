@@ -232,8 +232,9 @@ def test_a_small_run_before_the_kernel_is_compiled_is_the_compiled_run(monkeypat
     family = kw.get("method", "rk4")
     ran = simulate_keywords(rotor, **kw)
     assert 0.0 < warmup._spent[family] <= warmup.KERNELS[family][1]
-    np.testing.assert_allclose(ran.zeta, compiled.zeta, rtol=1e-10, atol=1e-14)
-    np.testing.assert_allclose(ran.peak_amplitude, compiled.peak_amplitude, rtol=1e-10)
+    # the same source: bit for bit (numba compiles it without fastmath)
+    np.testing.assert_array_equal(ran.zeta, compiled.zeta)
+    np.testing.assert_array_equal(ran.peak_amplitude, compiled.peak_amplitude)
     assert ran.status == compiled.status
 
 
@@ -267,7 +268,7 @@ def test_a_large_run_compiles_once_its_pace_says_it_would_take_longer(monkeypatc
     ran = simulate_keywords(rotor, **kw)
     assert 1 <= len(pieces) and sum(pieces) < 0.5 * ran.time.shape[1]  # a few pieces, then compiled
     assert warmup._spent["rk4"] <= 0.2 + 2 * max(warmup._spent["rk4"] / len(pieces), 0.0)
-    np.testing.assert_allclose(ran.zeta, compiled.zeta, rtol=1e-9, atol=1e-14)
+    np.testing.assert_array_equal(ran.zeta, compiled.zeta)
 
 
 def test_a_small_floquet_before_the_kernel_is_compiled_goes_through_blas(monkeypatch):
@@ -310,6 +311,7 @@ def test_a_cached_kernel_is_loaded_only_for_work_longer_than_loading_it(monkeypa
     kernel = (floquet_kernels._monodromy_nb,)
     monkeypatch.setattr(warmup, "is_cached", lambda d: True)
     assert warmup.may_interpret("floquet", kernel, 0.1) and not warmup.may_interpret("floquet", kernel, 0.6)
+    assert not warmup.may_interpret("floquet", kernel, 0.1, same=False)  # another arithmetic: only uncached
     assert launched == []
     monkeypatch.setattr(warmup, "is_cached", lambda d: False)
     assert warmup.may_interpret("floquet", kernel, 0.6) and warmup.may_interpret("floquet", kernel, 1.0)

@@ -405,18 +405,22 @@ def _shift_invert(a, b, shifts, k):
     return np.concatenate(lams), np.concatenate(vecs, axis=1)
 
 
-def _select(lam, weights, count, period):
+def _select(lam, weights, count, period, repeats: bool = True):
     """The ``count`` eigenvalues with the largest central-harmonic weight, by descending weight, each a
-    different exponent: a copy of one already taken (equal modulo ``2 pi i / T``) is passed over.  Near
-    ``Omega = omega_k`` an eigenvector splits about evenly between two harmonics, and both copies of one
-    exponent outweigh every copy of another.
+    different exponent: a copy of one already taken (equal to it plus a non-zero multiple of ``2 pi i / T``) is
+    passed over.  Near ``Omega = omega_k`` an eigenvector splits about evenly between two harmonics, and both
+    copies of one exponent outweigh every copy of another.  An exponent equal to one taken without a shift is a
+    repeated one (an isotropic rotor's forward and backward whirl of one frequency in the fixed frame): each
+    counts, unless not ``repeats`` (eigenvalues that can be found twice: by several shifts).
     """
     centre = weights.shape[0] // 2
     w0 = weights[centre]
     keep = []
     taken = np.zeros(0, complex)
     for i in np.argsort(-w0, kind="stable"):
-        if taken.size and np.min(_multiplier_ratio(lam[i] - taken, period)) <= SAME_EXPONENT:
+        d = lam[i] - taken
+        shift = np.rint(d.imag * period / (2.0 * np.pi))
+        if taken.size and np.any((_multiplier_ratio(d, period) <= SAME_EXPONENT) & ((shift != 0) | (not repeats))):
             continue
         keep.append(int(i))
         taken = np.append(taken, lam[i])
@@ -627,4 +631,4 @@ def hill(model, speed: float, frame: str | None = None, truncation: int | None =
 
 def _unique(lam, w0, period):
     """Eigenvalues found from several shifts, copies of one exponent (modulo 2 pi i / T) merged."""
-    return _select(lam, w0[None, :], lam.size, period)
+    return _select(lam, w0[None, :], lam.size, period, repeats=False)

@@ -373,13 +373,14 @@ def _resampled(orbit: PeriodicOrbit, h: int) -> np.ndarray:
 
 def orbit_branch(model, lo: float, hi: float, harmonics: int = HARMONICS, samples: int | None = None,
                  step: float | None = None, max_step: float = 0.1, max_points: int = 400,
-                 tolerance: float = TOLERANCE) -> OrbitBranch:
+                 tolerance: float = TOLERANCE, progress=None) -> OrbitBranch:
     """The branch of periodic orbits from speed ``lo`` towards ``hi`` (rad/s) by pseudo-arclength continuation,
     through its folds: each orbit by harmonic balance (:func:`periodic_orbit`'s), its Floquet stability, and
     the points where the speed turns (``folds``), until the speed passes ``hi`` (or falls below ``lo / 2``, or
     ``max_points`` orbits).  ``step``: the first arclength step, in the scaled variables
     (speed over ``lo``, coefficients over the smallest clearance), adapted to Newton's iterations up to
-    ``max_step``.
+    ``max_step``.  ``progress``: called as ``progress(done, 1000)`` with the share of the speed range
+    passed (it goes back at a fold), then the orbits' stability as the rest.
 
     Examples
     --------
@@ -426,8 +427,12 @@ def orbit_branch(model, lo: float, hi: float, harmonics: int = HARMONICS, sample
         err = float(np.max(np.abs(bal.residual(x, w)[0]))) / bal.scale(w)
         orbits.append(PeriodicOrbit(w, x.reshape(2 * h + 1, bal.n), list(comp.system.dofs), h, None, err,
                                     list(comp.disk_nodes)))
-    for o in orbits:
+        if progress is not None:
+            progress(int(800 * min(max((w - lo) / (hi - lo), 0.0), 1.0)), 1000)
+    for k, o in enumerate(orbits):
         o.multipliers = _multipliers(bal, o.coefficients.ravel(), o.speed)
+        if progress is not None:
+            progress(800 + (200 * (k + 1)) // len(orbits), 1000)
     speeds = np.array([o.speed for o in orbits])
     dw = np.sign(np.diff(speeds))
     folds = [int(i) + 1 for i in np.flatnonzero(dw[1:] * dw[:-1] < 0)]

@@ -158,7 +158,8 @@ def cmd_orbit_branch(args):
     if args.node is not None and not args.plot:
         raise UsageError("--node: says what --plot draws; give --plot")
     with options_named({"harmonics": "--harmonics", "max_points": "--max-points"}):
-        branch = orbit_branch(rotor, lo, hi, harmonics=args.harmonics, max_points=args.max_points)
+        branch = orbit_branch(rotor, lo, hi, harmonics=args.harmonics, max_points=args.max_points,
+                              progress=Progress("orbit-branch", args.quiet, force=args.force))
     if args.plot:
         save_figure(branch.plot(disk=disks.index(args.node) if args.node is not None else 0), args.plot)
     if args.out:

@@ -310,7 +310,7 @@ def _while_uncompiled(g0, g1, g2, speeds, h, psi):
     the grid left for the kernel.
     """
     k, pace = 0, 0.0
-    while k < g0.shape[0] and may_interpret("floquet", (_monodromy_nb,), pace * (g0.shape[0] - k)):
+    while k < g0.shape[0] and may_interpret("floquet", (_monodromy_nb,), pace * (g0.shape[0] - k), same=False):
         t = time.perf_counter()
         end = min(k + PIECE, g0.shape[0])
         psi = monodromy_blas(g0[k:end], g1[k:end], g2[k:end], speeds, h, psi)

@@ -101,17 +101,22 @@ def policy() -> tuple[bool, bool]:
     return _interpret, _background
 
 
-def may_interpret(family: str, dispatchers, predicted: float = 0.0) -> bool:
+def may_interpret(family: str, dispatchers, predicted: float = 0.0, same: bool = True) -> bool:
     """Whether the next piece of work of a kernel family runs interpreted: numba is there, the kernels are not
     compiled in this process, and the family's interpreted seconds so far plus ``predicted`` (the rest of the job
     at the measured pace) stay within what getting the compiled kernels would cost: their compile time
-    (:data:`KERNELS`), or :data:`LOAD_SECONDS` where numba's cache holds them.
+    (:data:`KERNELS`), or :data:`LOAD_SECONDS` where numba's cache holds them.  ``same``: whether the interpreted
+    route is the kernel's own arithmetic (its source, bit for bit); a route that is not (numpy's BLAS for the
+    Floquet kernel's products, equal to round-off) is taken only before the kernel is compiled at all, so that
+    once it is, a result does not depend on what this process had loaded.
     """
     if not _interpret or not all(hasattr(d, "py_func") for d in dispatchers):
         return False
     if all(is_compiled(d) for d in dispatchers):
         return False
     cached = all(is_cached(d) for d in dispatchers)
+    if cached and not same:
+        return False
     if _spent.get(family, 0.0) + predicted > (LOAD_SECONDS if cached else KERNELS[family][1]):
         return False
     if _background and not cached and family not in _launched:

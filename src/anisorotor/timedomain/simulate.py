@@ -589,7 +589,7 @@ class SimulationResult:
         relative to their largest amplitude (about 3 times the run's own error, :mod:`~anisorotor.timedomain.implicit`)
     contacts : list of list of ContactInterval
         Each run's touches of its stator contacts (:mod:`anisorotor.model.contacts`), touches less than
-        ``contact_gap`` s apart in one interval (empty without contacts).
+        ``contact_gap`` s apart in one interval (an empty list for a rotor without contacts).
     """
 
     time: np.ndarray
@@ -1369,7 +1369,7 @@ def _result(comp, op, solver, out, ev, y, given) -> SimulationResult:
                             rec[:, :, -2], [STATUS.get(int(s), str(s)) for s in ev.status], ev.peak[:, :nd],
                             ev.peak_w[:, :nd], ev.peak_t[:, :nd], ev.t_end.copy(), y[:, -1].copy(),
                             list(comp.disk_nodes), float(np.min(ev.limits, initial=ev.limit)), op.mode, params,
-                            state, ecc, ev.limits.copy(), contacts=_intervals(comp, ev))
+                            state, ecc, ev.limits.copy(), contacts=_intervals(comp, ev) if comp.contact_nodes else [])
 
 
 def _intervals(comp, ev) -> list:
