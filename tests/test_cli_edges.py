@@ -313,3 +313,21 @@ def test_the_app_refuses_a_scan_past_a_bearing_table_up_front():
         stability_job(load_raw("journal-generator")[1], {"from": 100, "to": 600})
     with pytest.raises(RequestError, match=r"^from: 50 rad/s is outside the coefficient table"):  # the end outside
         stability_job(load_raw("journal-generator")[1], {"from": 50, "to": 400})
+
+
+def test_an_imported_case_file_has_the_mode_of_a_file_written_here(tmp_path, capsys):
+    """import-ross writes through a temporary file (whole or not at all): the case gets the mode of a file
+    written in its place (the umask's for a new one, the old one's when it replaces it), not mkstemp's 0600."""
+    import os
+
+    new, old = tmp_path / "new.toml", tmp_path / "old.toml"
+    old.write_text("old")
+    old.chmod(0o640)
+    umask = os.umask(0o022)
+    try:
+        assert main(["import-ross", ROSS23, "--out", str(new)]) == 0
+        assert main(["import-ross", ROSS23, "--out", str(old)]) == 0
+    finally:
+        os.umask(umask)
+    assert new.stat().st_mode & 0o777 == 0o644
+    assert old.stat().st_mode & 0o777 == 0o640

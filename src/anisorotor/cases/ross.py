@@ -621,6 +621,16 @@ def _to_case(data: dict, label: str, speed, resample: int | None, rtol: float) -
     return case
 
 
+def _file_mode(target: Path) -> int:
+    """The mode of the file ``target`` replaces, or of a new file under the process's umask."""
+    try:
+        return target.stat().st_mode & 0o777
+    except FileNotFoundError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
 # --------------------------------------------------------------- public API
 def import_ross(path, out=None, speed: float | None = None, resample: int | None = None,
                 rtol: float = RTOL) -> dict:
@@ -639,6 +649,7 @@ def import_ross(path, out=None, speed: float | None = None, resample: int | None
         try:
             with os.fdopen(fd, "w") as fh:
                 fh.write(text)
+            os.chmod(tmp, _file_mode(target))  # mkstemp's 0600, not the mode a file written here would have
             os.replace(tmp, target)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
