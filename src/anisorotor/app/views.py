@@ -32,7 +32,9 @@ def figure(data, title: str, xlabel: str, ylabel: str, **layout) -> dict:
 
 
 def _shade(intervals, ymax: float = 1.0) -> list:
-    """Unstable intervals as shaded rectangles over the whole height of a Plotly plot."""
+    """Intervals (unstable speeds, a run's stator contacts) as shaded rectangles over the whole height of a
+    Plotly plot.
+    """
     return [{"type": "rect", "xref": "x", "yref": "paper", "x0": a, "x1": b, "y0": 0, "y1": ymax,
              "fillcolor": "rgba(214,39,40,0.18)", "line": {"width": 0}} for a, b in intervals]
 
@@ -220,11 +222,14 @@ def simulation_results(res, disk: int, mode: str):
     t, z, y, w = t[ok], res.z[0][ok][:, disk], res.y[0][ok][:, disk], res.speed[0][ok]
     r = np.hypot(z, y)
     tt, rr, ww = _thin(t, r, w)
+    spans = res.contacts[0] if res.contacts else []
+    touched = f", {sum(c.touches for c in spans)} stator touches (shaded)" if spans else ""
     hist = figure([{"x": tt, "y": rr, "mode": "lines", "name": "radial amplitude [m]"},
                    {"x": tt, "y": ww, "mode": "lines", "name": "Omega [rad/s]", "yaxis": "y2",
                     "line": {"color": "gray", "dash": "dot"}}],
-                  f"disk at node {res.disk_nodes[disk]}: {res.status[0]}", "t [s]", "sqrt(y^2 + z^2) [m]",
-                  yaxis2={"overlaying": "y", "side": "right", "title": {"text": "Omega [rad/s]"}})
+                  f"disk at node {res.disk_nodes[disk]}: {res.status[0]}{touched}", "t [s]", "sqrt(y^2 + z^2) [m]",
+                  yaxis2={"overlaying": "y", "side": "right", "title": {"text": "Omega [rad/s]"}},
+                  shapes=_shade([(c.start_time, c.end_time) for c in spans]))
     sel = slice(len(t) // 4, None) if mode == "speed" else slice(None)
     oy, oz = _thin(y[sel], z[sel])
     orbit = figure([{"x": oy, "y": oz, "mode": "lines", "name": "orbit", "line": {"width": 1}}],
