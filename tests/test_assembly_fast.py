@@ -103,3 +103,22 @@ def test_an_override_leaves_the_case_it_was_applied_to_unchanged():
     assert out["elements"][1]["orientation_deg"] == 45 and out["sections"]["flat"]["anisotropy"] == 0.7
     assert out["damping"] == {"internal_ratio": 0.01} and "damping" not in raw
     assert out["elements"][0] == raw["elements"][0] and out["disks"] is raw["disks"]  # the rest is shared
+
+
+@pytest.mark.parametrize("frame", ["rotating", "fixed"])
+@pytest.mark.parametrize("case", ["cross-coupled", "journal-generator"])
+def test_speed_assembly_is_the_assembly_at_each_speed_bit_for_bit(case, frame):
+    """A tabulated rotor's equations are built at every speed a scan asks for: its other parts are placed once
+    (SpeedAssembly), the tabulated bearings' terms added; every matrix, phase part and load is assemble's."""
+    from anisorotor.equations.assembly import SpeedAssembly
+
+    rotor = load_case(case)
+    parts = SpeedAssembly(rotor, frame)
+    lo, hi = next(b.table.range for b in rotor.bearings if getattr(b, "is_speed_dependent", False))
+    for w in np.linspace(lo, hi, 5):
+        fast, ref = parts(rotor.at_speed(w)), assemble(rotor.at_speed(w), frame)
+        assert list(fast.mats) == list(ref.mats) and fast.dofs == ref.dofs
+        for k in ref.mats:
+            np.testing.assert_array_equal(fast.mats[k], ref.mats[k])
+        for k in ref.forces:
+            np.testing.assert_array_equal(fast.forces[k], ref.forces[k])

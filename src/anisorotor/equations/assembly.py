@@ -64,14 +64,16 @@ def is_time_invariant(rotor, frame: str) -> bool:
     return _shaft_is_round(rotor) and all(d.is_round for d in rotor.disks) and not cracks
 
 
-def part_terms(rotor) -> list[Terms]:
-    """The terms of every part of ``rotor``: shaft mesh and its layers, cracks, disks, point masses, bearings."""
+def part_terms(rotor, without: frozenset = frozenset()) -> list[Terms]:
+    """The terms of every part of ``rotor``: shaft mesh and its layers, cracks, disks, point masses, bearings
+    (but the bearings numbered in ``without``).
+    """
     opts, g = rotor.options, rotor.gravity
     out = [e.terms(a, b, opts, g) for e, a, b in rotor.mesh() + rotor.layer_mesh()]
     out += [crack_terms(c, e, a, b, x, opts, k) for k, (c, e, a, b, x) in enumerate(rotor.cracked_mesh())]
     out += [d.terms(g) for d in rotor.disks]
     out += [p.terms(g) for p in rotor.point_masses]
-    out += [b.terms(g) for b in rotor.bearings if isinstance(b, FlexibleBearing)]
+    out += [b.terms(g) for k, b in enumerate(rotor.bearings) if isinstance(b, FlexibleBearing) and k not in without]
     return out
 
 
@@ -103,6 +105,39 @@ def disk_damping_terms(rotor) -> list[Terms]:
     return [d.external_damping_terms(1.0) for d in rotor.disks]
 
 
+class SpeedAssembly:
+    """The assembly of a rotor whose bearings are tabulated over speed: every other part's terms placed once,
+    the tabulated bearings' terms at each speed added to them: :func:`assemble` of the rotor at that speed, the
+    same blocks summed, bit for bit where no flexible bearing that is not tabulated follows a tabulated one in
+    ``rotor.bearings`` (else in another order: equal to round-off).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anisorotor import load_case
+    >>> rotor = load_case("cross-coupled")
+    >>> fast = SpeedAssembly(rotor, "fixed")(rotor.at_speed(250.0))
+    >>> bool(np.array_equal(fast.mats["K0"], assemble(rotor.at_speed(250.0), "fixed").mats["K0"]))
+    True
+    """
+
+    def __init__(self, rotor, frame: str, sparse: bool = False):
+        self.frame, self.sparse = check_frame(frame), sparse
+        self.dofs = free_dofs(rotor)
+        self._moving = frozenset(k for k, b in enumerate(rotor.bearings) if getattr(b, "is_speed_dependent", False))
+        self._fixed = _collect(part_terms(rotor, self._moving), self.dofs, self.frame)
+
+    def __call__(self, rotor) -> LinearSystem:
+        """The full equations of ``rotor`` (this one's at a speed) in the frame."""
+        blocks = {k: list(v) for k, v in self._fixed[0].items()}
+        forces = {k: list(v) for k, v in self._fixed[1].items()}
+        moving = [b.terms(rotor.gravity) for k, b in enumerate(rotor.bearings) if k in self._moving]
+        _collect(moving, self.dofs, self.frame, (blocks, forces))
+        mats, loads = _summed_parts(blocks, forces, len(self.dofs), self.sparse)
+        dofs = self.dofs
+        return LinearSystem(mats, loads if self.frame == "rotating" else {}, dofs, None, self.frame, list(dofs))
+
+
 def scatter(terms: list[Terms], dofs: list, frame: str, sparse: bool = False) -> tuple[dict, dict]:
     """Sum ``terms`` into matrices on the coordinates ``dofs`` in ``frame`` (their loads: rotating frame).
 
@@ -112,10 +147,16 @@ def scatter(terms: list[Terms], dofs: list, frame: str, sparse: bool = False) ->
     large model's matrices are banded).  Parts that are the same but for their node numbers (the
     sub-elements of a divided element, a uniform shaft) are turned into another frame once.
     """
+    return _summed_parts(*_collect(terms, dofs, frame), len(dofs), sparse)
+
+
+def _collect(terms: list[Terms], dofs: list, frame: str, into: tuple | None = None) -> tuple[dict, dict]:
+    """The blocks ``(flat indices, values)`` of each coefficient and the loads' ``(rows, values)`` of ``terms``
+    on ``dofs`` in ``frame``, appended to ``into`` (a ``(blocks, forces)`` pair) or to new ones.
+    """
     index = {d: i for i, d in enumerate(dofs)}
-    n = len(dofs)
-    blocks: dict[str, list] = {k: [] for k in COEFFICIENTS}
-    forces: dict[str, list] = {}
+    blocks: dict[str, list] = {k: [] for k in COEFFICIENTS} if into is None else into[0]
+    forces: dict[str, list] = {} if into is None else into[1]
     turned: dict[tuple, dict] = {}
     for t in terms:
         keep, rows, flat = _placement(index, t.dofs)
@@ -135,6 +176,11 @@ def scatter(terms: list[Terms], dofs: list, frame: str, sparse: bool = False) ->
             blocks.setdefault(k, []).append((flat, v))
         for key, f in t.loads.items():
             forces.setdefault(key, []).append((rows, np.asarray(f, dtype=float)[keep]))
+    return blocks, forces
+
+
+def _summed_parts(blocks: dict, forces: dict, n: int, sparse: bool) -> tuple[dict, dict]:
+    """The matrices (phase parts cleaned) and loads of collected blocks (:func:`_collect`)."""
     loads = {k: np.zeros(n) for k in FORCES}
     for key, parts in forces.items():
         rows, vals = (np.concatenate(x) for x in zip(*parts))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from anisorotor.equations.assembly import assemble, disk_damping_terms, is_time_invariant, scatter
+from anisorotor.equations.assembly import SpeedAssembly, assemble, disk_damping_terms, is_time_invariant, scatter
 from anisorotor.equations.damping import damping_terms
 from anisorotor.equations.frames import FRAMES, check_frame
 from anisorotor.equations.periodic import PeriodicSystem
@@ -111,10 +111,15 @@ def equations(rotor, frame: str | None = None, *, condense: bool = True, damping
     frame = check_frame(frame or default_frame(rotor))
     if rotor.is_speed_dependent:
         if speed is None:
-            return TabulatedSystem(rotor, frame, lambda r: equations(r, frame, condense=condense, damping=damping,
-                                                                     modes=modes), not is_time_invariant(rotor, frame))
+            parts = SpeedAssembly(rotor, frame)  # the parts not tabulated over speed placed once
+            return TabulatedSystem(rotor, frame, lambda r: _pipeline(r, frame, condense, damping, modes, parts(r)),
+                                   not is_time_invariant(rotor, frame))
         rotor = rotor.at_speed(speed)
-    full = assemble(rotor, frame)
+    return _pipeline(rotor, frame, condense, damping, modes, assemble(rotor, frame))
+
+
+def _pipeline(rotor, frame, condense, damping, modes, full):
+    """:func:`equations` from the rotor's full assembled equations ``full`` on: condensation, damping, reduction."""
     spec = rotor.damping if damping and (rotor.damping.has_internal or rotor.damping.has_external) else None
     disk_terms = disk_damping_terms(rotor) if spec else []
     if not condense:
