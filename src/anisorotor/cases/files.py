@@ -29,6 +29,7 @@ from anisorotor.model.speed_table import SpeedTable
 from anisorotor.model.contacts import SLIP_VELOCITY, Contact
 from anisorotor.model.cracks import Crack
 from anisorotor.model.elements import Layer, PointMass
+from anisorotor.model.journal import JOURNAL_KEYS, JournalBearing
 
 __all__ = ["CaseError", "load_case", "load_raw", "save_case", "list_cases", "case_builder",
            "apply_override", "build_rotor", "loads_raw", "raw_builder", "builtin_text", "validate",
@@ -308,7 +309,7 @@ Coefficient = float | list[float]
 
 class BearingSpec(_Strict):
     node: int
-    kind: Literal["rigid", "pinned", "clamped", "flexible"] = "rigid"
+    kind: Literal["rigid", "pinned", "clamped", "flexible", "journal"] = "rigid"
     # N/m and N s/m on the fixed-frame pair (z, y); force -K q - C q' (elements.FlexibleBearing)
     stiffness_z: Coefficient | None = None
     stiffness_y: Coefficient | None = None
@@ -325,10 +326,32 @@ class BearingSpec(_Strict):
     support_stiffness_y: float = 0.0  # N/m
     support_damping_z: float = 0.0  # N s/m
     support_damping_y: float = 0.0  # N s/m
+    # journal: a short plain journal bearing's nonlinear film (model.journal.JournalBearing)
+    diameter: float | None = None  # m
+    length: float | None = None  # m
+    clearance: float | None = None  # m, radial
+    viscosity: float | None = None  # Pa s
+    load: float | None = None  # N along +z; default: the rotor's weight on its two bearings
 
     @model_validator(mode="after")
     def _check(self):
         given = {k: getattr(self, k) for k in BEARING_COEFFICIENTS + _PEDESTAL_KEYS}
+        journal = {k: getattr(self, k) for k in JOURNAL_KEYS + ("load",)}
+        if self.kind != "journal":
+            extra = [k for k, v in journal.items() if v is not None]
+            if extra:
+                raise ValueError(f"{extra[0]}: a {self.kind} bearing takes no '{extra[0]}' (it is a journal "
+                                 "bearing's: kind = \"journal\")")
+        else:
+            extra = [k for k, v in given.items() if v not in (None, 0.0)] + (["speeds"] if self.speeds else [])
+            if extra:
+                raise ValueError(f"{extra[0]}: a journal bearing's coefficients come from its film (diameter, "
+                                 "length, clearance, viscosity); it takes no coefficients")
+            for k in JOURNAL_KEYS:
+                if journal[k] is None:
+                    raise ValueError(f"{k}: a journal bearing needs '{k}' ({'Pa s' if k == 'viscosity' else 'm'})")
+            self.build()  # the bearing checks its values ("key: reason")
+            return self
         if self.kind != "flexible":
             extra = [k for k, v in given.items() if v not in (None, 0.0)] + (["speeds"] if self.speeds else [])
             if extra:
@@ -347,6 +370,9 @@ class BearingSpec(_Strict):
         return self
 
     def build(self):
+        if self.kind == "journal":
+            return JournalBearing(self.node, **{k: getattr(self, k) for k in JOURNAL_KEYS}, load=self.load,
+                                  mass=self.mass)
         if self.kind != "flexible":
             return RigidSupport(self.node, "clamped" if self.kind == "clamped" else "pinned")
         given = {k: getattr(self, k) for k in BEARING_COEFFICIENTS}
@@ -881,6 +907,9 @@ def rotor_to_dict(rotor: Rotor) -> dict:
     for b in rotor.bearings:
         if isinstance(b, FlexibleBearing):
             out["bearings"].append(_bearing_dict(b))
+        elif isinstance(b, JournalBearing):
+            out["bearings"].append({"node": b.node, "kind": "journal", **b.geometry, "mass": b.mass,
+                                    **({"load": b.load} if b.load is not None else {})})
         else:
             out["bearings"].append({"node": b.node, "kind": "rigid" if b.kind == "pinned" else "clamped"})
     if rotor.point_masses:

@@ -122,8 +122,11 @@ def check_table_range(rotor, lo: float, hi: float, name: str) -> None:
     lo_name, _, hi_name = name.partition("/")
     for b in getattr(rotor, "bearings", ()):
         if getattr(b, "is_speed_dependent", False):
-            a, z = b.table.range
+            a, z = b.speed_range
             for w, which in ((lo, lo_name), (hi, hi_name or lo_name)):
+                if getattr(b, "kind", "") == "journal" and not w > 0:
+                    raise RequestError(f"{which}: {w:g} rad/s: the journal bearing at node {b.node} has no oil "
+                                       "film at rest, so no linearization there; start above 0 rad/s")
                 if not a <= w <= z:
                     raise RequestError(f"{which}: {w:g} rad/s is outside the coefficient table of the bearing at node "
                                        f"{b.node} ({a:g} to {z:g} rad/s); the coefficients are not extrapolated")

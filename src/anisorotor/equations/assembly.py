@@ -24,6 +24,7 @@ import numpy as np
 import scipy.sparse
 
 from anisorotor.model.elements import DOF_NAMES, PEDESTAL_NAMES, FlexibleBearing, RigidSupport, Terms
+from anisorotor.model.journal import JournalBearing
 from anisorotor.equations.frames import check_frame, clean_phase_parts, to_frame
 from anisorotor.equations.system import COEFFICIENTS, FORCES, LinearSystem
 
@@ -60,7 +61,7 @@ def is_time_invariant(rotor, frame: str) -> bool:
     if any(c.breathing != "open" for c in cracks):
         return False
     if frame == "rotating":
-        return not any(isinstance(b, FlexibleBearing) and not b.is_isotropic for b in rotor.bearings)
+        return not any(isinstance(b, (FlexibleBearing, JournalBearing)) and not b.is_isotropic for b in rotor.bearings)
     return _shaft_is_round(rotor) and all(d.is_round for d in rotor.disks) and not cracks
 
 
@@ -71,7 +72,7 @@ def part_terms(rotor) -> list[Terms]:
     out += [crack_terms(c, e, a, b, x, opts) for c, e, a, b, x in rotor.cracked_mesh()]
     out += [d.terms(g) for d in rotor.disks]
     out += [p.terms(g) for p in rotor.point_masses]
-    out += [b.terms(g) for b in rotor.bearings if isinstance(b, FlexibleBearing)]
+    out += [b.terms(g) for b in rotor.bearings if isinstance(b, (FlexibleBearing, JournalBearing))]
     return out
 
 

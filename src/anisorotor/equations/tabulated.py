@@ -55,8 +55,9 @@ class TabulatedSystem:
 
     @property
     def first_speed(self) -> float:
-        """The lowest speed (rad/s) at which a coefficient table starts."""
-        return min(b.table.range[0] for b in self.rotor.bearings if getattr(b, "is_speed_dependent", False))
+        """The lowest speed (rad/s) at which a coefficient table starts (0 for a journal bearing, which has
+        no linearization there)."""
+        return min(b.speed_range[0] for b in self.rotor.bearings if getattr(b, "is_speed_dependent", False))
 
     def _any(self):
         if self._cache:

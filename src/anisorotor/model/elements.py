@@ -900,6 +900,11 @@ class FlexibleBearing:
         return self.table is not None
 
     @property
+    def speed_range(self) -> tuple[float, float]:
+        """Speeds (rad/s) at which the bearing has coefficients: its table's, or all for a constant one."""
+        return self.table.range if self.table is not None else (0.0, math.inf)
+
+    @property
     def has_pedestal(self) -> bool:
         """A pedestal: the bearing's K and C act between the node and a pedestal of ``pedestal_mass``
         on its own coordinates, which stands on the ground through the support stiffness and damping.

@@ -14,6 +14,7 @@ import numpy as np
 
 from anisorotor.model.damping import Damping
 from anisorotor.model.elements import DOF_NAMES, FlexibleBearing, RigidSupport
+from anisorotor.model.journal import JournalBearing
 from anisorotor.model.options import ModelOptions
 
 __all__ = ["Rotor", "RotorError", "GRAVITY"]
@@ -236,7 +237,7 @@ class Rotor:
                                  "(its coordinates are condensed out); put the contact at a disk, a point mass or a "
                                  "bearing with mass, or use [model] shaft = \"distributed\"")
             at[c.node] = k
-        if self.damping.has_internal and any(isinstance(b, FlexibleBearing) for b in self.bearings):
+        if self.damping.has_internal and any(isinstance(b, (FlexibleBearing, JournalBearing)) for b in self.bearings):
             key = "damping.internal_ratio" if self.damping.internal_ratio else "damping.internal_alpha_c"
             raise RotorError(key, "internal damping together with flexible bearings is not supported: its modal "
                              "and Rayleigh forms are built on the stiffness at rest, which would damp the bearing "
@@ -253,6 +254,9 @@ class Rotor:
             except ValueError as err:
                 raise RotorError(f"cracks.{k}", str(err).split(": ", 1)[-1]) from None
         self._check_rigid_body()
+        # a load that cannot be found is an error now, naming the bearing's key; kept for at_speed
+        object.__setattr__(self, "_journal_loads", self._find_journal_loads()
+                           if any(isinstance(b, JournalBearing) for b in self.bearings) else {})
 
     def _check_layer(self, k: int, layer) -> None:
         """A layer names an element of the shaft and has its length, a section and a material."""
@@ -303,7 +307,7 @@ class Rotor:
         x = self.node_positions / max(self.total_length, 1e-300)
         rows: dict[int, list] = {0: [], 1: []}  # plane 0: (zeta, phi_eta), plane 1: (eta, phi_zeta)
         for b in self.bearings:
-            held = [0, 1] if isinstance(b, FlexibleBearing) else [int(d) for d in b.fixed_dofs]
+            held = [0, 1] if isinstance(b, (FlexibleBearing, JournalBearing)) else [int(d) for d in b.fixed_dofs]
             for d in held:
                 plane = 0 if d in (0, 3) else 1
                 rows[plane].append([1.0, x[b.node]] if d in (0, 1) else [0.0, 1.0])
@@ -339,10 +343,11 @@ class Rotor:
     @property
     def is_speed_dependent(self) -> bool:
         """Whether a part's coefficients are tabulated over speed (a journal bearing, a seal)."""
-        return any(isinstance(b, FlexibleBearing) and b.is_speed_dependent for b in self.bearings)
+        return any(isinstance(b, (FlexibleBearing, JournalBearing)) and b.is_speed_dependent for b in self.bearings)
 
     def at_speed(self, speed: float) -> "Rotor":
-        """The rotor with every tabulated coefficient taken at ``speed`` (rad/s): constant parts.
+        """The rotor with every tabulated coefficient taken at ``speed`` (rad/s): constant parts.  A journal
+        bearing becomes its linearization at its static equilibrium there (:meth:`journal_loads`).
 
         Examples
         --------
@@ -353,8 +358,90 @@ class Rotor:
         """
         if not self.is_speed_dependent:
             return self
-        return replace(self, bearings=[b.at_speed(speed) if isinstance(b, FlexibleBearing) else b
-                                       for b in self.bearings])
+        loads = self.journal_loads()
+        return replace(self, bearings=[
+            b.at_speed(speed) if isinstance(b, FlexibleBearing)
+            else b.linearized(speed, loads[k]) if isinstance(b, JournalBearing) and not b.nonlinear else b
+            for k, b in enumerate(self.bearings)])
+
+    def with_nonlinear_journals(self) -> "Rotor":
+        """The rotor whose journal bearings leave their film out of its equations (their mass stays): the
+        time integration adds the film's nonlinear force (:class:`~anisorotor.model.journal.JournalBearing`).
+        """
+        if not any(isinstance(b, JournalBearing) and not b.nonlinear for b in self.bearings):
+            return self
+        loads = self.journal_loads()
+        return replace(self, bearings=[replace(b, nonlinear=True, load=loads[k]) if isinstance(b, JournalBearing)
+                                       else b for k, b in enumerate(self.bearings)])
+
+    def journal_loads(self) -> dict[int, float]:
+        """The static load (N) of each journal bearing by its index in :attr:`bearings`
+        (:meth:`_find_journal_loads`, found when the rotor is made)."""
+        return dict(self._journal_loads)
+
+    def _find_journal_loads(self) -> dict[int, float]:
+        """The static load (N, along +z) of each journal bearing, by its index in :attr:`bearings`.
+
+        A bearing's own ``load`` where given.  Otherwise the rotor's weight carried by its two bearings,
+        statically determinate whatever the shaft: with ``F`` the weight (N) of every part with mass (the
+        shaft where it is distributed, disks, point masses, bearing masses) and ``M`` its moment about
+        ``x = 0``, both from the parts' own consistent gravity loads, the bearings at ``x_a``, ``x_b`` carry
+        ``(F x_b - M) / (x_b - x_a)`` and ``(M - F x_a) / (x_b - x_a)``.  With more than two bearings the
+        reactions depend on the stiffness of the shaft and of the bearings themselves (and, for a linearized
+        film, on the loads being sought), so each journal bearing's load must then be given.
+        """
+        out: dict[int, float] = {}
+        missing = []
+        for k, b in enumerate(self.bearings):
+            if isinstance(b, JournalBearing):
+                if b.load is None:
+                    missing.append(k)
+                else:
+                    out[k] = float(b.load)
+        if not missing:
+            return out
+        k = missing[0]
+        if len(self.bearings) != 2:
+            raise RotorError(f"bearings.{k}.load", f"the rotor has {len(self.bearings)} bearings, so their static "
+                             "reactions depend on the stiffness of the shaft and the bearings; give the journal "
+                             "bearing's load (N)")
+        if not (self.gravity > 0):
+            raise RotorError(f"bearings.{k}.load", f"with gravity = {self.gravity} the rotor's weight loads no "
+                             "bearing; give the journal bearing's load (N)")
+        force, moment = self._weight_resultant()
+        (xa, xb) = (self.mesh_node_positions[b.node] for b in self.bearings)
+        reactions = ((force * xb - moment) / (xb - xa), (moment - force * xa) / (xb - xa))
+        for j in missing:
+            if not reactions[j] > 0:
+                raise RotorError(f"bearings.{j}.load", f"the rotor's weight loads this bearing with "
+                                 f"{reactions[j]:.4g} N (it would lift off its film); give its load (N)")
+            out[j] = float(reactions[j])
+        return out
+
+    def _weight_resultant(self) -> tuple[float, float]:
+        """The weight ``F`` (N, along +z) of every part with mass and its moment ``M`` (N m) about x = 0,
+        from each part's consistent gravity loads at phase 0 (forces on zeta; moments on phi_eta = -zeta').
+        """
+        opts, g = self.options, self.gravity
+        parts = [e.terms(a, b, opts, g) for e, a, b in self.mesh() + self.layer_mesh()]
+        parts += [d.terms(g) for d in self.disks] + [p.terms(g) for p in self.point_masses]
+        x = self.mesh_node_positions
+        force = moment = 0.0
+        for t in parts:
+            load = t.loads.get("g_c")
+            if load is None:
+                continue
+            for (node, name), v in zip(t.dofs, load):
+                if name == "zeta":
+                    force += v
+                    moment += v * x[node]
+                elif name == "phi_eta":  # a rigid tilt zeta = b x has phi_eta = -b
+                    moment -= v
+        for b in self.bearings:  # a bearing's housing moves with the node: its film carries it
+            m = getattr(b, "mass", 0.0)
+            force += m * g
+            moment += m * g * x[b.node]
+        return float(force), float(moment)
 
     def with_damping(self, damping: Damping) -> "Rotor":
         return replace(self, damping=damping)
