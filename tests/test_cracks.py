@@ -227,7 +227,7 @@ def test_time_integration_takes_the_breathing_function_directly(breathing):
         dy = np.zeros_like(y)
         K._rhs(y, dy, n, comp.harm, comp.mats, comp.vecs, comp.smat, comp.disk, comp.theta, 0, 0.0, 0.0,
                np.empty(comp.harm.shape[0]), np.empty(n), np.empty(max(2 * comp.disk.shape[0], 1)), comp.cont,
-               comp.cmin, np.empty(n))
+               comp.cmin, np.empty(n), comp.jour, comp.jmin, comp.jq, np.empty(n))
         a = eq.state_matrix(w, 0.0, phi)
         m = eq.mass(phi)
         ref = a @ y[:2 * n]

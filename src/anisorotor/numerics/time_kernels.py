@@ -24,6 +24,11 @@ coefficient arrays are packed by :mod:`anisorotor.timedomain.simulate`:
 ``cint`` (B, nc, cap, 7): each run's contact intervals ``start time, end time, start speed, end speed, max
     penetration, max normal force, touches``; ``cstate`` (B, nc, 3): ``intervals, last time in contact, in
     contact now``.
+``jour`` (nj, 6): each journal bearing's film (:mod:`anisorotor.model.journal`): ``i_zeta, i_eta, radius,
+    length, clearance, viscosity``; ``jmin`` (nj, 2, n) the columns of ``M^-1`` at its coordinates; ``jq``
+    (points, 3) the film's quadrature ``cos s_k, sin s_k, w_k`` (:func:`anisorotor.model.journal.film_quadrature`).
+    The film force is computed in the fixed frame from the journal's fixed-frame position and velocity and
+    turned into the rotating frame; the equations packed carry no film terms (their mass only).
 """
 
 from __future__ import annotations
@@ -155,7 +160,56 @@ def _track(y, n, cont, cint, cstate, t, b):
 
 
 @njit(cache=True)
-def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, buf, fel, cont, cmin, cbuf):
+def _film(z, e, zd, ed, W, radius, length, clearance, viscosity, jq):
+    """The short-bearing film force ``(F_z, F_y)`` on a journal at ``(z, e)`` moving at ``(zd, ed)``, fixed
+    frame (:func:`anisorotor.model.journal.short_bearing_force`, the same sums).
+    """
+    a = 0.5 * W * z - ed
+    b = -0.5 * W * e - zd
+    rho = math.sqrt(a * a + b * b)
+    if rho == 0.0:
+        return 0.0, 0.0
+    c1 = -a / rho
+    s1 = b / rho
+    fz = 0.0
+    fe = 0.0
+    for k in range(jq.shape[0]):
+        ct = c1 * jq[k, 0] - s1 * jq[k, 1]
+        st = s1 * jq[k, 0] + c1 * jq[k, 1]
+        h = clearance - z * ct - e * st
+        g = jq[k, 2] * jq[k, 1] / (h * h * h)
+        fz += g * ct
+        fe += g * st
+    scale = -radius * viscosity * length * length * length * rho
+    return scale * fz, scale * fe
+
+
+@njit(cache=True)
+def _journals(y, n, jour, jmin, jq, W, acc):
+    """``acc = M^-1 f_j``, the journal bearings' film forces' part of q'' (rotating frame)."""
+    for i in range(n):
+        acc[i] = 0.0
+    phi = y[2 * n]
+    c = math.cos(phi)
+    s = math.sin(phi)
+    for j in range(jour.shape[0]):
+        iz = int(jour[j, 0])
+        ie = int(jour[j, 1])
+        ze = y[iz]
+        et = y[ie]
+        vz = y[n + iz] - W * et  # the fixed-frame velocity, in rotating components
+        ve = y[n + ie] + W * ze
+        fz, fy = _film(ze * c - et * s, ze * s + et * c, vz * c - ve * s, vz * s + ve * c, W, jour[j, 2],
+                       jour[j, 3], jour[j, 4], jour[j, 5], jq)
+        fze = fz * c + fy * s
+        fet = -fz * s + fy * c
+        for i in range(n):
+            acc[i] += jmin[j, 0, i] * fze + jmin[j, 1, i] * fet
+
+
+@njit(cache=True)
+def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, buf, fel, cont, cmin, cbuf, jour,
+         jmin, jq, jbuf):
     phi = y[2 * n]
     W = y[2 * n + 1]
     nh = harm.shape[0]
@@ -194,6 +248,10 @@ def _rhs(y, dy, n, harm, mats, vecs, smat, disk, theta, mode, Ta, alpha0, wv, bu
     if cont.shape[0]:
         for i in range(n):
             dy[n + i] += cbuf[i]
+    if jour.shape[0]:
+        _journals(y, n, jour, jmin, jq, W, jbuf)
+        for i in range(n):
+            dy[n + i] += jbuf[i]
     dy[2 * n] = W
     dy[2 * n + 1] = alpha
 
@@ -286,7 +344,7 @@ def _record(rec, nrec, rec_idx, y, t, b):
 
 @njit(cache=True, nogil=True)
 def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
-              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate):
+              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate, jour, jmin, jq):
     """The runs of one block that are not at constant speed or have a periodic system, one after the other:
     :func:`rk4_chunk`'s compiled part (serial and nogil, for the threads of :mod:`~anisorotor.numerics.threads`).
     """
@@ -306,6 +364,7 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
         wv = np.empty(harm.shape[0])
         buf = np.empty(n)
         cbuf = np.empty(n)
+        jbuf = np.empty(n)
         fel = np.empty(max(2 * nd, 1))
         mode = int(par[b, 0])
         Ta = par[b, 1]
@@ -316,16 +375,20 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
         st = RUNNING
         todo = min(chunk, nsteps[b] - steps_done[b])
         for _ in range(todo):
-            _rhs(y, k1, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
+            _rhs(y, k1, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf,
+                 jour, jmin, jq, jbuf)
             for i in range(N):
                 tmp[i] = y[i] + 0.5 * hb * k1[i]
-            _rhs(tmp, k2, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
+            _rhs(tmp, k2, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf,
+                 jour, jmin, jq, jbuf)
             for i in range(N):
                 tmp[i] = y[i] + 0.5 * hb * k2[i]
-            _rhs(tmp, k3, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
+            _rhs(tmp, k3, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf,
+                 jour, jmin, jq, jbuf)
             for i in range(N):
                 tmp[i] = y[i] + hb * k3[i]
-            _rhs(tmp, k4, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
+            _rhs(tmp, k4, n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf,
+                 jour, jmin, jq, jbuf)
             for i in range(N):
                 y[i] += hb / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             steps_done[b] += 1
@@ -348,7 +411,8 @@ def _rk4_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
 
 @njit(cache=True, nogil=True)
 def _rk4_const_runs(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
-                    limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate):
+                    limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate, jour, jmin,
+                    jq):
     """The runs of one block at constant speed of a time-invariant system (:func:`_rhs_const`), one after the
     other: apart from :func:`_rk4_runs`, so that a constant-speed run compiles only this kernel.
     """
@@ -417,7 +481,8 @@ _E = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525,
 
 @njit(cache=True, nogil=True)
 def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit,
-                rtol, atol, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate):
+                rtol, atol, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate,
+                jour, jmin, jq):
     """The runs of one block, one after the other: :func:`dopri_chunk`'s compiled part (serial, nogil)."""
     Bn = Y.shape[0]
     N = Y.shape[1]
@@ -432,6 +497,7 @@ def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
         wv = np.empty(harm.shape[0])
         buf = np.empty(n)
         cbuf = np.empty(n)
+        jbuf = np.empty(n)
         fel = np.empty(max(2 * nd, 1))
         mode = int(par[b, 0])
         Ta = par[b, 1]
@@ -454,7 +520,8 @@ def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
                     for j in range(s):
                         acc += hh * A[s, j] * K[j, i]
                     tmp[i] = acc
-                _rhs(tmp, K[s], n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf)
+                _rhs(tmp, K[s], n, harm, mats, vecs, smat, disk, theta, mode, Ta, a0, wv, buf, fel, cont, cmin, cbuf,
+                     jour, jmin, jq, jbuf)
             err = 0.0
             for i in range(N):
                 acc = y[i]
@@ -553,7 +620,7 @@ def _dopri_left(args) -> float:
 
 
 def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par,
-              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate):
+              limit, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate, jour, jmin, jq):
     """Advance each run by up to ``chunk`` classical RK4 steps (the seed's integrator, Sec. 2.9.2).
 
     The runs go in blocks, one thread each (:mod:`~anisorotor.numerics.threads`), through the compiled
@@ -561,10 +628,11 @@ def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
     indexed by run are updated in place.
     """
     args = (Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, smat, disk, theta, par, limit,
-            rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate)
+            rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, cont, cmin, cint, cstate, jour, jmin, jq)
     # a run at constant speed (mode 0, no acceleration) of a time-invariant system (one phase weight), no contacts
+    # and no journal films
     const = ((par[:, 0].astype(np.int64) == 0) & (par[:, 2] == 0.0) & (harm.shape[0] == 1)
-             & (cont.shape[0] == 0))
+             & (cont.shape[0] == 0) & (jour.shape[0] == 0))
     if const.all() or not const.any():
         _advance("rk4", _rk4_const_runs if const.all() else _rk4_runs, _RK4_PER_RUN, args, _RK4_CHUNK, _rk4_left)
         return
@@ -576,7 +644,8 @@ def rk4_chunk(Y, T, status, h, nsteps, stride, steps_done, n, harm, mats, vecs, 
 
 
 def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk, theta, par, limit, rtol, atol,
-                rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate):
+                rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate, jour, jmin,
+                jq):
     """Advance each run by up to ``chunk`` accepted Dormand-Prince 5(4) steps with error control.
 
     The step is clipped so that every output time ``k dt_out`` is hit exactly.  The runs go in blocks, one
@@ -584,5 +653,6 @@ def dopri_chunk(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
     """
     _advance("dopri5", _dopri_runs, _DOPRI_PER_RUN, (Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
                                                     theta, par, limit, rtol, atol, rec_idx, rec, nrec, peak, peak_w,
-                                                    peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate),
+                                                    peak_t, chunk, A, B5, E, hmin, cont, cmin, cint, cstate, jour,
+                                                    jmin, jq),
              _DOPRI_CHUNK, _dopri_left)

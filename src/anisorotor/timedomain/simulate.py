@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from anisorotor.numerics import time_kernels as K
+from anisorotor.numerics.warmup import interpreted
 from anisorotor.equations import phase
 from anisorotor.equations import LinearSystem, PeriodicSystem, as_equations, external_damping_coefficient, is_equations
 from anisorotor.timedomain.implicit import FullModel, Motion, newmark_controlled
@@ -55,15 +56,16 @@ from anisorotor.timedomain.pieces import keywords
 from anisorotor.reduction.ladder import climb
 from anisorotor.reduction.time_histories import REDUCE_ABOVE, REDUCE_ACCURACY, Reduction, reduce_choice
 from anisorotor.equations.assembly import free_dofs
-from anisorotor.equations.frames import fixed_frame_harmonics
+from anisorotor.equations.frames import fixed_frame_harmonics, pair_skew
 from anisorotor.model.elements import SKEW
+from anisorotor.model.journal import JournalBearing, film_quadrature
 from anisorotor.plotting.time_domain import plot_time_history
 
 __all__ = ["simulate", "simulate_keywords", "SimulationResult", "ContactInterval", "harmonic_response",
            "HarmonicResponse",
            "harmonic_table", "one_sided",
            "compile_model",
-           "default_step", "DIVERGENCE_BOUND"]
+           "default_step", "journal_equilibrium", "DIVERGENCE_BOUND"]
 
 #: radial amplitude (m) past which a disk without a safety bearing stops a run as diverged: numerical
 #: growth of an unstable rotor, far beyond any linear model's validity (module notes)
@@ -107,6 +109,10 @@ class Compiled:
     cont: np.ndarray = field(default_factory=lambda: np.zeros((0, 9)))  # the stator contacts, the kernels' cont
     cmin: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 1)))  # M^-1 at their coordinates
     contact_nodes: list = field(default_factory=list)
+    jour: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # the journal films, the kernels' jour
+    jmin: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 1)))  # M^-1 at their coordinates
+    jq: np.ndarray = field(default_factory=lambda: film_quadrature())  # the films' quadrature
+    journals: list = field(default_factory=list)  # the JournalBearings (each with its static load)
 
 
 def _weight_rows(suffixes: list[str]) -> np.ndarray:
@@ -176,9 +182,9 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     >>> c.n, c.H, c.disk_nodes
     (4, 0, [1])
     """
-    # the time integration is written in the rotating frame
-    eq = as_equations(model, "rotating") if equations is None else equations
-    rotor = None if is_equations(model) else model
+    # the time integration is written in the rotating frame; a journal bearing's film is its nonlinear force
+    rotor = None if is_equations(model) else model.with_nonlinear_journals()
+    eq = as_equations(rotor if rotor is not None else model, "rotating") if equations is None else equations
     disks = list(rotor.disks) if rotor is not None else []
     if isinstance(eq, PeriodicSystem):  # massless anisotropic bearings: condensed per phase, Fourier series
         if any(phase.parse(k)[3] is not None for k in eq.full.mats):
@@ -237,9 +243,31 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
             del mean_mats[part]
     mean = LinearSystem(mean_mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
     cont, cmin = _pack_contacts(contacts, sys.dofs, minv)
+    journals = [b for b in (rotor.bearings if rotor is not None else []) if isinstance(b, JournalBearing)]
+    if journals and equations is not None:
+        raise ValueError("reduce: a rotor on journal bearings is integrated on its equations as they are (the "
+                         "film's force needs the journals' own coordinates)")
+    jour, jmin = _pack_journals(rotor, sys.dofs, minv) if journals else (np.zeros((0, 6)), np.zeros((0, 2, n)))
     return Compiled(sys, n, nh - 1, _weight_rows(suffixes), mats, vecs, np.ascontiguousarray(smat),
                     np.array(drow, dtype=float).reshape(nd, 5), theta, [d.node for d in disks], mean,
-                    bool(gravity), bool(unbalance), cont, cmin, [c.node for c in contacts])
+                    bool(gravity), bool(unbalance), cont, cmin, [c.node for c in contacts], jour, jmin,
+                    film_quadrature(), journals)
+
+
+def _pack_journals(rotor, dofs, minv):
+    """The kernels' ``jour`` and ``jmin`` (:mod:`anisorotor.numerics.time_kernels`) of the journal bearings."""
+    rows, cols = [], []
+    for k, b in enumerate(rotor.bearings):
+        if not isinstance(b, JournalBearing):
+            continue
+        if (b.node, "zeta") not in dofs:
+            raise ValueError(f"bearings.{k}.mass: the journal at node {b.node} has no mass of its own (a massless "
+                             "shaft's node is condensed out), and its film's force needs its coordinates; give the "
+                             "bearing a mass (the journal's) or use [model] shaft = \"distributed\"")
+        iz, ie = dofs.index((b.node, "zeta")), dofs.index((b.node, "eta"))
+        rows.append([iz, ie, 0.5 * b.diameter, b.length, b.clearance, b.viscosity])
+        cols.append(minv[:, [iz, ie]].T)
+    return np.ascontiguousarray(np.array(rows, dtype=float)), np.ascontiguousarray(np.array(cols))
 
 
 def _pack_contacts(contacts, dofs, minv):
@@ -282,7 +310,11 @@ def default_step(comp: Compiled, speeds, points_per_period: float = 40.0) -> flo
     0.0001409
     """
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
-    a = _touching(comp.mean, comp.cont).state_matrix(speeds)
+    sys = _touching(comp.mean, comp.cont)
+    if comp.journals:  # each film linearized at each speed (at rest: none)
+        a = np.stack([_with_films(sys, comp, w).state_matrix(w) for w in speeds if w > 0] or [sys.state_matrix(0.0)])
+    else:
+        a = sys.state_matrix(speeds)
     wmax = float(np.max(np.abs(np.linalg.eigvals(a))))
     wmax = max(wmax, 2.0 * float(np.max(np.abs(speeds))), 1e-9)
     return 2.0 * np.pi / (points_per_period * wmax)
@@ -438,6 +470,20 @@ def _touching(sys: LinearSystem, cont: np.ndarray) -> LinearSystem:
         for i in (int(c[0]), int(c[1])):
             mats["K0"][i, i] += c[3]
             mats["D0"][i, i] += c[4]
+    return LinearSystem(mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
+
+
+def _with_films(sys: LinearSystem, comp: Compiled, speed: float) -> LinearSystem:
+    """``sys`` with each journal film's largest linearized stiffness and damping at ``speed`` added at its
+    coordinates in both directions (for the step size, as :func:`_touching`).
+    """
+    mats = dict(sys.mats, K0=sys.mats["K0"].copy(), D0=sys.mats["D0"].copy())
+    for b, row in zip(comp.journals, comp.jour):
+        lin = b.linearized(speed)
+        k, c = np.abs(lin.stiffness_matrix()).max(), np.abs(lin.damping_matrix()).max()
+        for i in (int(row[0]), int(row[1])):
+            mats["K0"][i, i] += k
+            mats["D0"][i, i] += c
     return LinearSystem(mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
 
 
@@ -757,6 +803,7 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
     """
     model = _at_constant_speed(model, speed, accel, torque)
     reduce = _contact_refusals(model, method, reduce, contact_gap)
+    reduce = _journal_refusals(model, method, reduce)
     opts = dict(speed=speed, accel=accel, torque=torque, start_speed=start_speed, stop_speed=stop_speed,
                 duration=duration, method=method, dt=dt, points_per_period=points_per_period, output_dt=output_dt,
                 max_records=max_records, limit=limit, initial=initial, start_angle=start_angle, gravity=gravity,
@@ -791,6 +838,19 @@ def _contact_refusals(model, method, reduce, gap):
     if reduce:
         raise ValueError("reduce: a rotor with stator contacts is integrated on its equations as they are (a modal "
                          "basis of the linear rotor does not bound the contact's error); reduce=False")
+    return False
+
+
+def _journal_refusals(model, method, reduce):
+    """As :func:`_contact_refusals`, for a rotor on journal bearings (their film is a nonlinear force)."""
+    if not any(isinstance(b, JournalBearing) for b in getattr(model, "bearings", ())):
+        return reduce
+    if method == "newmark":
+        raise ValueError("method: newmark integrates the linear equations, and this rotor's journal bearings are "
+                         "nonlinear; method='rk4' or 'dopri5'")
+    if reduce:
+        raise ValueError("reduce: a rotor on journal bearings is integrated on its equations as they are (a modal "
+                         "basis of the linear rotor does not bound the film's error); reduce=False")
     return False
 
 
@@ -989,6 +1049,8 @@ def _at_constant_speed(model, speed, accel, torque):
     """A rotor with speed-tabulated coefficients, taken at its one constant speed; a run-up is refused
     (the integrator's matrices are polynomials in Omega, a table is not).
     """
+    if hasattr(model, "with_nonlinear_journals"):  # the films are the integration's force, at every speed
+        model = model.with_nonlinear_journals()
     if not getattr(model, "is_speed_dependent", False):
         return model
     speeds = np.unique(np.atleast_1d(np.asarray(speed, dtype=float))) if speed is not None else np.zeros(0)
@@ -1156,8 +1218,14 @@ def initial_state(comp, op, initial, start_angle: float):
     if not isinstance(initial, str):
         y[:, : 2 * n] = np.broadcast_to(np.asarray(initial, dtype=float), (b, 2 * n))
         return y, "given"
-    init = ("harmonic" if comp.H == 0 else "static") if initial == "auto" else initial
-    if init == "harmonic":
+    init = ("harmonic" if comp.H == 0 and not comp.journals else "static") if initial == "auto" else initial
+    if comp.journals and init == "harmonic":
+        raise ValueError("initial: the harmonic start solves linear equations, and the journal bearings' film is "
+                         "nonlinear; 'static' (their equilibrium, the default), 'rest' or an array")
+    if comp.journals and init == "static":
+        for k, (w, a) in enumerate(zip(op.w0, op.par[:, 2])):
+            y[k, : 2 * n] = journal_equilibrium(comp, float(w), float(a), float(start_angle))
+    elif init == "harmonic":
         if comp.H:
             raise ValueError("initial: the harmonic start needs a time-invariant system")
         for k in range(b):
@@ -1170,6 +1238,58 @@ def initial_state(comp, op, initial, start_angle: float):
     elif init != "rest":
         raise ValueError(f"initial: unknown {initial!r} (auto, rest, static, harmonic or an array)")
     return y, init
+
+
+def journal_equilibrium(comp: Compiled, speed: float, accel: float = 0.0, angle: float = 0.0) -> np.ndarray:
+    """The quasi-static state ``(q, q')`` of packed equations with journal films at ``speed`` (rad/s) and
+    rotation angle ``angle``: the state at rest in the fixed frame (``q' = -Omega S q``, no fixed-frame
+    acceleration: ``q'' = -Omega^2 q - alpha S q``, ``S`` the pairwise skew) where the kernel's own forces
+    balance, solved by Newton's method.  The journals start at their closed-form equilibrium under their static
+    loads (:meth:`~anisorotor.model.journal.JournalBearing.equilibrium`), the rest of the rotor from the linear
+    equations with the journals held there; the film's Jacobian is a central difference.  With two bearings
+    (statically determinate loads) that start is the answer up to the shaft's own coupling.
+    """
+    if not speed > 0:
+        raise ValueError(f"start_speed: {speed:g} rad/s: a journal bearing's film carries no load at rest (the "
+                         "journal lies on the bearing); start above 0 rad/s, or give initial ('rest' or an array)")
+    n = comp.n
+    skew = pair_skew(comp.system.dofs)
+    wv, buf, fel = np.empty(comp.harm.shape[0]), np.empty(n), np.empty(max(2 * comp.disk.shape[0], 1))
+    cbuf, jbuf, none = np.empty(n), np.empty(n), np.zeros((0, 6))
+    rhs = interpreted(K._rhs)  # the kernel's own right-hand side, without compiling an entry of its own
+
+    def residual(q, jour):
+        y = np.r_[q, -speed * (skew @ q), angle, speed]
+        dy = np.zeros_like(y)
+        rhs(y, dy, n, comp.harm, comp.mats, comp.vecs, comp.smat, comp.disk, comp.theta, 0, 0.0, accel, wv,
+            buf, fel, comp.cont, comp.cmin, cbuf, jour, comp.jmin, comp.jq, jbuf)
+        return dy[n: 2 * n] + speed**2 * q + accel * (skew @ q)
+
+    base = residual(np.zeros(n), none)
+    lin = np.column_stack([residual(e, none) - base for e in np.eye(n)])  # the linear part is exact
+    held = np.array([int(i) for row in comp.jour for i in row[:2]])
+    q = np.zeros(n)
+    c, s = math.cos(angle), math.sin(angle)
+    for b, row in zip(comp.journals, comp.jour):
+        z, yy = b.equilibrium(speed)
+        q[int(row[0])], q[int(row[1])] = z * c + yy * s, -z * s + yy * c
+    free = np.setdiff1d(np.arange(n), held)
+    q[free] = np.linalg.solve(lin[np.ix_(free, free)], -base[free] - lin[np.ix_(free, held)] @ q[held])
+    scale = float(np.min(comp.jour[:, 4]))
+    for _ in range(50):
+        r = residual(q, comp.jour)
+        jac = lin.copy()
+        for i, cl in zip(held, np.repeat(comp.jour[:, 4], 2)):
+            d = 1e-7 * cl
+            e = np.zeros(n)
+            e[i] = d
+            jac[:, i] = (residual(q + e, comp.jour) - residual(q - e, comp.jour)) / (2.0 * d)
+        step = np.linalg.solve(jac, r)
+        q -= step
+        if np.max(np.abs(step[held])) <= 1e-13 * scale:
+            return np.r_[q, -speed * (skew @ q)]
+    raise ValueError(f"initial: no static equilibrium on the journal bearings found at {speed:g} rad/s (Newton's "
+                     "method did not converge); give initial ('rest' or an array)")
 
 
 @dataclass
@@ -1300,7 +1420,8 @@ def integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, 
     chunk = max(2000, total // 100)
     with _threads(Y.shape[0]):
         _rk4_loop(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
-                  progress, disk, done, total, chunk, _contact_args(comp, events, Y.shape[0]))
+                  progress, disk, done, total, chunk, _contact_args(comp, events, Y.shape[0]) + (comp.jour, comp.jmin,
+                                                                                                 comp.jq))
     return done
 
 
@@ -1350,6 +1471,6 @@ def _dopri_loop(comp, Y, T, status, hb, t_end, dto, n, disk, par, limit, rtol, a
     while np.any(status == K.RUNNING):
         K.dopri_chunk(Y, T, status, hb, t_end, dto, n, comp.harm, comp.mats, comp.vecs, comp.smat, disk, comp.theta,
                       par, limit, float(rtol), atol_v, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, K._A, K._B5,
-                      K._E, hmin, *_contact_args(comp, events, Y.shape[0]))
+                      K._E, hmin, *_contact_args(comp, events, Y.shape[0]), comp.jour, comp.jmin, comp.jq)
         if progress is not None:
             progress(int(1000 * T.min() / duration), 1000)
