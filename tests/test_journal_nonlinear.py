@@ -162,8 +162,8 @@ def test_linear_analyses_take_the_bearing_linearized_at_each_speed(jeffcott):
         ref = short_bearing_coefficients(load=load, speed=w, **FILM)
         assert {k: getattr(lin, k) for k in ref} == ref and lin.mass == 0.5
     assert jeffcott.is_speed_dependent
-    eq = equations(jeffcott, "fixed")
-    np.testing.assert_array_equal(eq.at_speed(700.0).mats["K0"], equations(jeffcott.at_speed(700.0), "fixed").mats["K0"])
+    eq, at = equations(jeffcott, "fixed"), equations(jeffcott.at_speed(700.0), "fixed")
+    np.testing.assert_array_equal(eq.at_speed(700.0).mats["K0"], at.mats["K0"])
 
 
 def test_the_simulation_starts_and_stays_at_the_static_equilibrium(jeffcott, packed):

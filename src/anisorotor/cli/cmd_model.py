@@ -146,8 +146,9 @@ def cmd_check(args):
                   f"{d.axial_inertia:16.4e}  {d.eccentricity:.3e}")
     print("\nbearing  node  x [m]    kind")
     for k, b in enumerate(rotor.bearings):
-        kind = (b.kind if b.kind != "journal" else "journal (short-bearing film) D={:g} L={:g} c={:g} m, {:g} Pa s".format(
-            b.diameter, b.length, b.clearance, b.viscosity)) if not isinstance(b, FlexibleBearing) else (
+        film = "journal (short-bearing film) D={:g} L={:g} c={:g} m, {:g} Pa s".format(
+            *(getattr(b, k, 0.0) for k in ("diameter", "length", "clearance", "viscosity")))
+        kind = (b.kind if b.kind != "journal" else film) if not isinstance(b, FlexibleBearing) else (
             "flexible, {} tabulated over {:g}..{:g} rad/s".format(", ".join(b.table.names), *b.table.range)
             if b.is_speed_dependent else f"flexible c_z={b.stiffness_z:.4g} c_y={b.stiffness_y:.4g} N/m"
             + (" cross-coupled" if b.stiffness_zy or b.stiffness_yz or b.damping_zy or b.damping_yz else "")

@@ -56,7 +56,8 @@ class TabulatedSystem:
     @property
     def first_speed(self) -> float:
         """The lowest speed (rad/s) at which a coefficient table starts (0 for a journal bearing, which has
-        no linearization there)."""
+        no linearization there).
+        """
         return min(b.speed_range[0] for b in self.rotor.bearings if getattr(b, "is_speed_dependent", False))
 
     def _any(self):

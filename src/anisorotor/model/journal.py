@@ -34,7 +34,8 @@ gives ``p = 6 eta G (x^2 - L^2 / 4) / h^3`` along the bearing's axis ``x``, and 
 ``G < 0``: with ``G = rho sin(theta + beta)`` that is the half circle ``theta = pi - beta + s``,
 ``0 < s < pi``, on which ``G = -rho sin(s)``.  The force on the journal,
 
-``(F_z, F_y) = -R int p (cos(theta), sin(theta)) dtheta dx = -eta R L^3 rho int_0^pi sin(s) (cos, sin)(theta) / h^3 ds``,
+``(F_z, F_y) = -R int p (cos(theta), sin(theta)) dtheta dx``
+``= -eta R L^3 rho int_0^pi sin(s) (cos(theta), sin(theta)) / h^3 ds``,
 
 is integrated by Gauss-Legendre over ``s`` (:data:`FILM_POINTS` points; the integrand is smooth and its
 nearest complex singularity stays off the interval while ``e < 1``).  The boundary moves with the state, but

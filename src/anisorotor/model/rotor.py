@@ -254,9 +254,7 @@ class Rotor:
             except ValueError as err:
                 raise RotorError(f"cracks.{k}", str(err).split(": ", 1)[-1]) from None
         self._check_rigid_body()
-        # a load that cannot be found is an error now, naming the bearing's key; kept for at_speed
-        object.__setattr__(self, "_journal_loads", self._find_journal_loads()
-                           if any(isinstance(b, JournalBearing) for b in self.bearings) else {})
+        object.__setattr__(self, "_journal_loads", self._find_journal_loads())  # an error now, naming the key
 
     def _check_layer(self, k: int, layer) -> None:
         """A layer names an element of the shaft and has its length, a section and a material."""
@@ -376,7 +374,8 @@ class Rotor:
 
     def journal_loads(self) -> dict[int, float]:
         """The static load (N) of each journal bearing by its index in :attr:`bearings`
-        (:meth:`_find_journal_loads`, found when the rotor is made)."""
+        (:meth:`_find_journal_loads`, found when the rotor is made).
+        """
         return dict(self._journal_loads)
 
     def _find_journal_loads(self) -> dict[int, float]:
@@ -391,7 +390,7 @@ class Rotor:
         film, on the loads being sought), so each journal bearing's load must then be given.
         """
         out: dict[int, float] = {}
-        missing = []
+        missing: list[int] = []
         for k, b in enumerate(self.bearings):
             if isinstance(b, JournalBearing):
                 if b.load is None:

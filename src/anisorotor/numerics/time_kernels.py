@@ -496,8 +496,7 @@ def _dopri_runs(Y, T, status, h, t_end, dt_out, n, harm, mats, vecs, smat, disk,
         ynew = np.empty(N)
         wv = np.empty(harm.shape[0])
         buf = np.empty(n)
-        cbuf = np.empty(n)
-        jbuf = np.empty(n)
+        cbuf, jbuf = np.empty(n), np.empty(n)
         fel = np.empty(max(2 * nd, 1))
         mode = int(par[b, 0])
         Ta = par[b, 1]

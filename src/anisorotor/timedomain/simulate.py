@@ -243,19 +243,23 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
             del mean_mats[part]
     mean = LinearSystem(mean_mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
     cont, cmin = _pack_contacts(contacts, sys.dofs, minv)
-    journals = [b for b in (rotor.bearings if rotor is not None else []) if isinstance(b, JournalBearing)]
-    if journals and equations is not None:
-        raise ValueError("reduce: a rotor on journal bearings is integrated on its equations as they are (the "
-                         "film's force needs the journals' own coordinates)")
-    jour, jmin = _pack_journals(rotor, sys.dofs, minv) if journals else (np.zeros((0, 6)), np.zeros((0, 2, n)))
+    jour, jmin, journals = _pack_journals(rotor, sys.dofs, minv, equations)
     return Compiled(sys, n, nh - 1, _weight_rows(suffixes), mats, vecs, np.ascontiguousarray(smat),
                     np.array(drow, dtype=float).reshape(nd, 5), theta, [d.node for d in disks], mean,
                     bool(gravity), bool(unbalance), cont, cmin, [c.node for c in contacts], jour, jmin,
                     film_quadrature(), journals)
 
 
-def _pack_journals(rotor, dofs, minv):
-    """The kernels' ``jour`` and ``jmin`` (:mod:`anisorotor.numerics.time_kernels`) of the journal bearings."""
+def _pack_journals(rotor, dofs, minv, equations=None):
+    """The kernels' ``jour`` and ``jmin`` (:mod:`anisorotor.numerics.time_kernels`) of the journal bearings, and
+    the bearings (``equations``: other equations packed instead of the rotor's, refused with journal bearings).
+    """
+    journals = [b for b in (rotor.bearings if rotor is not None else []) if isinstance(b, JournalBearing)]
+    if not journals:
+        return np.zeros((0, 6)), np.zeros((0, 2, minv.shape[0])), []
+    if equations is not None:
+        raise ValueError("reduce: a rotor on journal bearings is integrated on its equations as they are (the "
+                         "film's force needs the journals' own coordinates)")
     rows, cols = [], []
     for k, b in enumerate(rotor.bearings):
         if not isinstance(b, JournalBearing):
@@ -267,7 +271,7 @@ def _pack_journals(rotor, dofs, minv):
         iz, ie = dofs.index((b.node, "zeta")), dofs.index((b.node, "eta"))
         rows.append([iz, ie, 0.5 * b.diameter, b.length, b.clearance, b.viscosity])
         cols.append(minv[:, [iz, ie]].T)
-    return np.ascontiguousarray(np.array(rows, dtype=float)), np.ascontiguousarray(np.array(cols))
+    return np.ascontiguousarray(np.array(rows, dtype=float)), np.ascontiguousarray(np.array(cols)), journals
 
 
 def _pack_contacts(contacts, dofs, minv):
@@ -802,8 +806,7 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
     (['reached stop speed'], 60)
     """
     model = _at_constant_speed(model, speed, accel, torque)
-    reduce = _contact_refusals(model, method, reduce, contact_gap)
-    reduce = _journal_refusals(model, method, reduce)
+    reduce = _journal_refusals(model, method, _contact_refusals(model, method, reduce, contact_gap))
     opts = dict(speed=speed, accel=accel, torque=torque, start_speed=start_speed, stop_speed=stop_speed,
                 duration=duration, method=method, dt=dt, points_per_period=points_per_period, output_dt=output_dt,
                 max_records=max_records, limit=limit, initial=initial, start_angle=start_angle, gravity=gravity,
