@@ -77,6 +77,7 @@ class Rotor:
         object.__setattr__(self, "bearings", list(self.bearings))
         object.__setattr__(self, "contacts", list(self.contacts))
         self.validate()
+        object.__setattr__(self, "_journal_loads", self._find_journal_loads())  # an error now, naming the key
 
     # ------------------------------------------------------------------ checks
     @property
@@ -254,7 +255,6 @@ class Rotor:
             except ValueError as err:
                 raise RotorError(f"cracks.{k}", str(err).split(": ", 1)[-1]) from None
         self._check_rigid_body()
-        object.__setattr__(self, "_journal_loads", self._find_journal_loads())  # an error now, naming the key
 
     def _check_layer(self, k: int, layer) -> None:
         """A layer names an element of the shaft and has its length, a section and a material."""

@@ -243,20 +243,19 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
             del mean_mats[part]
     mean = LinearSystem(mean_mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
     cont, cmin = _pack_contacts(contacts, sys.dofs, minv)
-    jour, jmin, journals = _pack_journals(rotor, sys.dofs, minv, equations)
     return Compiled(sys, n, nh - 1, _weight_rows(suffixes), mats, vecs, np.ascontiguousarray(smat),
                     np.array(drow, dtype=float).reshape(nd, 5), theta, [d.node for d in disks], mean,
-                    bool(gravity), bool(unbalance), cont, cmin, [c.node for c in contacts], jour, jmin,
-                    film_quadrature(), journals)
+                    bool(gravity), bool(unbalance), cont, cmin, [c.node for c in contacts],
+                    *_pack_journals(rotor, sys.dofs, minv, equations))
 
 
 def _pack_journals(rotor, dofs, minv, equations=None):
-    """The kernels' ``jour`` and ``jmin`` (:mod:`anisorotor.numerics.time_kernels`) of the journal bearings, and
-    the bearings (``equations``: other equations packed instead of the rotor's, refused with journal bearings).
+    """The kernels' ``jour``, ``jmin`` and ``jq`` (:mod:`anisorotor.numerics.time_kernels`) of the journal
+    bearings, and the bearings (``equations``: other equations packed instead of the rotor's, refused with them).
     """
     journals = [b for b in (rotor.bearings if rotor is not None else []) if isinstance(b, JournalBearing)]
     if not journals:
-        return np.zeros((0, 6)), np.zeros((0, 2, minv.shape[0])), []
+        return np.zeros((0, 6)), np.zeros((0, 2, minv.shape[0])), film_quadrature(), []
     if equations is not None:
         raise ValueError("reduce: a rotor on journal bearings is integrated on its equations as they are (the "
                          "film's force needs the journals' own coordinates)")
@@ -271,7 +270,8 @@ def _pack_journals(rotor, dofs, minv, equations=None):
         iz, ie = dofs.index((b.node, "zeta")), dofs.index((b.node, "eta"))
         rows.append([iz, ie, 0.5 * b.diameter, b.length, b.clearance, b.viscosity])
         cols.append(minv[:, [iz, ie]].T)
-    return np.ascontiguousarray(np.array(rows, dtype=float)), np.ascontiguousarray(np.array(cols)), journals
+    return (np.ascontiguousarray(np.array(rows, dtype=float)), np.ascontiguousarray(np.array(cols)), film_quadrature(),
+            journals)
 
 
 def _pack_contacts(contacts, dofs, minv):
