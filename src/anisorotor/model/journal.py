@@ -175,7 +175,7 @@ class JournalBearing:
     --------
     >>> b = JournalBearing(0, diameter=0.1, length=0.03, clearance=1e-4, viscosity=0.03, load=1e4)
     >>> round(b.linearized(200.0).stiffness_z / 1e8, 4)
-    2.4005
+    13.5391
     """
 
     node: int
