@@ -43,6 +43,7 @@ are reported.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -55,7 +56,7 @@ from anisorotor.timedomain.implicit import FullModel, Motion, newmark_controlled
 from anisorotor.timedomain.pieces import keywords
 from anisorotor.reduction.ladder import climb
 from anisorotor.reduction.time_histories import REDUCE_ABOVE, REDUCE_ACCURACY, Reduction, reduce_choice
-from anisorotor.equations.assembly import free_dofs
+from anisorotor.equations.assembly import crack_strain_rows, free_dofs
 from anisorotor.equations.frames import fixed_frame_harmonics, pair_skew
 from anisorotor.model.elements import SKEW
 from anisorotor.model.journal import JournalBearing, film_quadrature
@@ -96,7 +97,7 @@ class Compiled:
     system: LinearSystem
     n: int
     H: int  # the number of phase parts (0: time-invariant)
-    harm: np.ndarray  # (H + 1, 3): each part's weight, the kernel's ``harm``
+    harm: np.ndarray  # (H + 1, 4): each part's weight, the kernel's ``harm``
     mats: np.ndarray
     vecs: np.ndarray
     smat: np.ndarray
@@ -109,19 +110,89 @@ class Compiled:
     cont: np.ndarray = field(default_factory=lambda: np.zeros((0, 9)))  # the stator contacts, the kernels' cont
     cmin: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 1)))  # M^-1 at their coordinates
     contact_nodes: list = field(default_factory=list)
+    #: the strain at the mouth of each crack opened by the response, a row on the coordinates (the kernels'
+    #: ``gates``; one row of zeros without such a crack) and the crack each row is of
+    gates: np.ndarray = field(default_factory=lambda: np.zeros((1, 1)))
+    gate_cracks: list = field(default_factory=list)
     jour: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # the journal films, the kernels' jour
     jmin: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 1)))  # M^-1 at their coordinates
     jq: np.ndarray = field(default_factory=lambda: film_quadrature())  # the films' quadrature
     journals: list = field(default_factory=list)  # the JournalBearings (each with its static load)
 
 
-def _weight_rows(suffixes: list[str]) -> np.ndarray:
-    """The kernel's ``harm`` rows ``(order, 0 cos / 1 sin, gate or NaN)`` of phase-part suffixes ("" the mean)."""
+def _weight_rows(suffixes: list[str], gate_cracks: list | None = None) -> np.ndarray:
+    """The kernel's ``harm`` rows ``(order, 0 cos / 1 sin, gate or NaN, strain row or -1)`` of phase-part
+    suffixes ("" the mean); ``gate_cracks``: the crack of each strain row (:func:`_strain_gates`).
+    """
     rows = []
     for sfx in suffixes:
         _, order, kind, gate = phase.parse("K0" + sfx)
-        rows.append((float(order), 1.0 if kind == "s" else 0.0, np.nan if gate is None else gate))
-    return np.array(rows, dtype=float).reshape(len(suffixes), 3)
+        crack = phase.crack_of("K0" + sfx)
+        r = -1.0 if crack is None else float((gate_cracks or []).index(crack))
+        rows.append((float(order), 1.0 if kind == "s" else 0.0, np.nan if gate is None else gate, r))
+    return np.array(rows, dtype=float).reshape(len(suffixes), 4)
+
+
+def _with_gates(rotor, suffixes: list[str], comp: Compiled) -> Compiled:
+    """``comp`` with its ``harm`` rows (:func:`_weight_rows`), and the strain rows of its cracks opened by the
+    response (:func:`_strain_gates`) that they name.
+    """
+    comp.gates, comp.gate_cracks = _strain_gates(rotor, suffixes, comp.system.dofs)
+    comp.harm = _weight_rows(suffixes, comp.gate_cracks)
+    _check_tension(comp)
+    return comp
+
+
+def _check_tension(comp: Compiled) -> None:
+    """Warn, naming the key, where a response-driven crack's ``tension`` (the side its weight-dominated limit,
+    which the linear analyses take, opens it on) is not the tension side of the rotor's own sag at the crack:
+    the phase at which the strain of the sag at rest (the crack closed) is largest against ``angle - tension``.
+    """
+    sys = comp.system
+    forces = sys.forces
+    if not comp.gate_cracks or not comp.gravity:
+        return
+    k0 = sys.mats["K0"]
+    for h in range(comp.harm.shape[0]):
+        r = int(comp.harm[h, 3])
+        if r < 0:
+            continue
+        a = comp.gates[r] @ np.linalg.solve(k0, forces["g_c"])  # the strain a cos(phi) + b sin(phi)
+        b = comp.gates[r] @ np.linalg.solve(k0, forces["g_s"])
+        if math.hypot(a, b) == 0.0:
+            continue
+        # A cos(phi + theta'), theta' = angle - (the sag's tension side); harm's theta = angle - tension
+        off = math.remainder(comp.harm[h, 2] - math.atan2(-b, a), 2 * math.pi)
+        if abs(off) > math.radians(1.0):
+            k = comp.gate_cracks[r]
+            warnings.warn(f"cracks.{k}.tension: the rotor's sag has its tension side at the crack "
+                          f"{math.degrees(off):+.1f} deg from the one given; the time integration follows the "
+                          "strain, the other analyses take tension", RuntimeWarning, stacklevel=4)
+
+
+def _strain_gates(rotor, suffixes: list[str], dofs: list) -> tuple[np.ndarray, list]:
+    """The kernels' ``gates``: the strain row on ``dofs`` of each crack opened by the response whose gate is
+    among ``suffixes`` (:func:`anisorotor.equations.assembly.crack_strain_rows`), and their cracks.
+    """
+    cracks = sorted({c for c in (phase.crack_of("K0" + sfx) for sfx in suffixes) if c is not None})
+    gates = np.zeros((max(len(cracks), 1), len(dofs)))
+    if not cracks:
+        return gates, []
+    if rotor is None:
+        raise ValueError("cracks: a crack opened by the response needs the rotor, not its equations (its gate is "
+                         "the strain at the crack, from the cracked element)")
+    rows = crack_strain_rows(rotor)
+    index = {d: i for i, d in enumerate(dofs)}
+    free = set(free_dofs(rotor))  # the others a rigid support holds at 0
+    for r, k in enumerate(cracks):
+        for d, v in zip(*rows[k]):
+            if d in index:
+                gates[r, index[d]] = v
+            elif d in free:
+                raise ValueError(f"cracks.{k}.breathing: the strain at a response-driven crack needs its element's "
+                                 f"coordinates, and these equations do not keep {d}; integrate the rotor's own "
+                                 "equations (reduce=False)")
+    return np.ascontiguousarray(gates), cracks
 
 
 def _harmonics_from_system(sys: LinearSystem):
@@ -188,8 +259,8 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     disks = list(rotor.disks) if rotor is not None else []
     if isinstance(eq, PeriodicSystem):  # massless anisotropic bearings: condensed per phase, Fourier series
         if any(phase.parse(k)[3] is not None for k in eq.full.mats):
-            raise ValueError("cracks: a switching (gasch) crack on a massless shaft is condensed phase by phase, "
-                             "and its Fourier series would smooth the switch; use a distributed shaft "
+            raise ValueError("cracks: a switching (gasch or response) crack on a massless shaft is condensed phase by "
+                             "phase, and its Fourier series would smooth the switch; use a distributed shaft "
                              "([model] shaft = \"distributed\"), where the integrator takes the switch itself")
         harm, suffixes, sys = _harmonics_from_phase_function(eq, harmonics)
     else:  # time-invariant, or with phase parts (bearings with mass, a crack on a distributed shaft): exact
@@ -213,28 +284,7 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
                 f["g_s"] if gravity else 0 * f["g_s"]]
     vecs = np.ascontiguousarray(np.array(vec_list) @ minv.T)
     contacts = list(rotor.contacts) if rotor is not None else []
-    touching = {c.node for c in contacts}  # a disk in a stator contact runs through it: no stop at its clearance
-    # shaft force on each disk (rows zeta, eta of each disk), less the disk's own terms
-    idx = []
-    drow = []
-    for d in disks:
-        iz, ie = sys.dofs.index((d.node, "zeta")), sys.dofs.index((d.node, "eta"))
-        idx += [iz, ie]
-        c, s = math.cos(d.eccentricity_angle), math.sin(d.eccentricity_angle)
-        e = d.eccentricity if unbalance else 0.0
-        stop = d.clearance if d.clearance is not None and d.node not in touching else np.inf
-        drow.append([iz, ie, e * c, e * s, stop])
-    nd = len(disks)
-    smat = np.zeros((3 * nh + 3, max(2 * nd, 1), n))
-    if nd:
-        smat[:, : 2 * nd, :] = full[:, idx, :]
-        smat[3 * nh:, :, :] = 0.0  # D1, K2, K3 rows at a disk are its own inertia (Eqs. 2.71, 2.75)
-
-        for k in range(nd):
-            r = slice(2 * k, 2 * k + 2)
-            cols = np.array([drow[k][0], drow[k][1]], dtype=np.intp)  # the disk's two node coordinates
-            smat[0, r][:, cols] -= da * np.eye(2)  # external damping D_a acts on S, not via the shaft
-            smat[2 * nh, r][:, cols] -= da * SKEW  # and its C_a = Omega d_a SKEW (Eq. 2.66)
+    disk_table, smat = _disk_tables(sys, disks, full, nh, da, unbalance, {c.node for c in contacts})
     theta = float(sum(d.polar_inertia for d in disks)) if disks else 1.0
     mean_mats = dict(sys.mats)
     for key in ("D0", "K0", "K1"):
@@ -243,19 +293,62 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
             del mean_mats[part]
     mean = LinearSystem(mean_mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
     cont, cmin = _pack_contacts(contacts, sys.dofs, minv)
-    return Compiled(sys, n, nh - 1, _weight_rows(suffixes), mats, vecs, np.ascontiguousarray(smat),
-                    np.array(drow, dtype=float).reshape(nd, 5), theta, [d.node for d in disks], mean,
-                    bool(gravity), bool(unbalance), cont, cmin, [c.node for c in contacts],
-                    *_pack_journals(rotor, sys.dofs, minv, equations))
+    return _with_gates(rotor, suffixes, Compiled(sys, n, nh - 1, np.empty((0, 4)), mats, vecs, smat, disk_table,
+                                                 theta, [d.node for d in disks], mean, bool(gravity), bool(unbalance),
+                                                 cont, cmin, [c.node for c in contacts],
+                                                 **_pack_journals(rotor, sys.dofs, minv, equations)))
+
+
+def _disk_tables(sys, disks, full, nh, da, unbalance, touching):
+    """The kernels' ``disk`` table (each disk's coordinates, eccentricity and stop; a disk in a stator contact,
+    one of ``touching``, runs through it: no stop at its clearance) and ``smat``, the shaft's force on each disk
+    (rows zeta, eta of each disk of the matrices ``full``), less the disk's own terms.
+    """
+    idx, drow = [], []
+    for d in disks:
+        iz, ie = sys.dofs.index((d.node, "zeta")), sys.dofs.index((d.node, "eta"))
+        idx += [iz, ie]
+        c, s = math.cos(d.eccentricity_angle), math.sin(d.eccentricity_angle)
+        e = d.eccentricity if unbalance else 0.0
+        stop = d.clearance if d.clearance is not None and d.node not in touching else np.inf
+        drow.append([iz, ie, e * c, e * s, stop])
+    nd = len(disks)
+    smat = np.zeros((3 * nh + 3, max(2 * nd, 1), sys.n))
+    if nd:
+        smat[:, : 2 * nd, :] = full[:, idx, :]
+        smat[3 * nh:, :, :] = 0.0  # D1, K2, K3 rows at a disk are its own inertia (Eqs. 2.71, 2.75)
+        for k in range(nd):
+            r = slice(2 * k, 2 * k + 2)
+            cols = np.array([drow[k][0], drow[k][1]], dtype=np.intp)  # the disk's two node coordinates
+            smat[0, r][:, cols] -= da * np.eye(2)  # external damping D_a acts on S, not via the shaft
+            smat[2 * nh, r][:, cols] -= da * SKEW  # and its C_a = Omega d_a SKEW (Eq. 2.66)
+    return np.array(drow, dtype=float).reshape(nd, 5), np.ascontiguousarray(smat)
+
+
+def _pack_contacts(contacts, dofs, minv):
+    """The kernels' ``cont`` and ``cmin`` (:mod:`anisorotor.numerics.time_kernels`) of the stator contacts."""
+    n = minv.shape[0]
+    cont, cmin = np.zeros((len(contacts), 9)), np.zeros((len(contacts), 2, n))
+    for k, c in enumerate(contacts):
+        if (c.node, "zeta") not in dofs:
+            raise ValueError(f"contacts.{k}.node: node {c.node} has no mass of its own in these equations (a "
+                             "massless shaft keeps only the coordinates of its disks, point masses and bearings "
+                             "with mass); put the contact at one of those, or use [model] shaft = \"distributed\"")
+        iz, ie = dofs.index((c.node, "zeta")), dofs.index((c.node, "eta"))
+        cont[k] = [iz, ie, c.clearance, c.stiffness, c.damping, c.friction, c.radius, c.slip_velocity,
+                   CONTACT_GAP]
+        cmin[k] = minv[:, [iz, ie]].T
+    return np.ascontiguousarray(cont), np.ascontiguousarray(cmin)
 
 
 def _pack_journals(rotor, dofs, minv, equations=None):
-    """The kernels' ``jour``, ``jmin`` and ``jq`` (:mod:`anisorotor.numerics.time_kernels`) of the journal
-    bearings, and the bearings (``equations``: other equations packed instead of the rotor's, refused with them).
+    """The kernels' ``jour`` and ``jmin`` (:mod:`anisorotor.numerics.time_kernels`) of the journal bearings, and
+    the bearings, as :class:`Compiled`'s fields (``equations``: other equations packed instead of the rotor's,
+    refused with journal bearings).
     """
     journals = [b for b in (rotor.bearings if rotor is not None else []) if isinstance(b, JournalBearing)]
     if not journals:
-        return np.zeros((0, 6)), np.zeros((0, 2, minv.shape[0])), film_quadrature(), []
+        return {"jour": np.zeros((0, 6)), "jmin": np.zeros((0, 2, minv.shape[0])), "journals": []}
     if equations is not None:
         raise ValueError("reduce: a rotor on journal bearings is integrated on its equations as they are (the "
                          "film's force needs the journals' own coordinates)")
@@ -270,8 +363,8 @@ def _pack_journals(rotor, dofs, minv, equations=None):
         iz, ie = dofs.index((b.node, "zeta")), dofs.index((b.node, "eta"))
         rows.append([iz, ie, 0.5 * b.diameter, b.length, b.clearance, b.viscosity])
         cols.append(minv[:, [iz, ie]].T)
-    return (np.ascontiguousarray(np.array(rows, dtype=float)), np.ascontiguousarray(np.array(cols)), film_quadrature(),
-            journals)
+    return {"jour": np.ascontiguousarray(np.array(rows, dtype=float)), "jmin": np.ascontiguousarray(np.array(cols)),
+            "journals": journals}
 
 
 def _pack_contacts(contacts, dofs, minv):
@@ -765,8 +858,7 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
         acceleration on the full sparse equations with its steps doubled until the disk histories change by at
         most ``accuracy`` (:mod:`~anisorotor.timedomain.implicit`: constant speed or acceleration, every coordinate with
         mass).  Default: newmark above :data:`~anisorotor.reduction.time_histories.REDUCE_ABOVE` states where it applies
-        (a rotor with disks, no torque, ``reduce``, ``compiled``, ``dt``, ``rtol`` or ``atol`` not given; measured
-        faster than the reduced RK4 on large rotors, ``benchmarks/large_response.py``), else rk4.
+        (a rotor with disks, no torque, ``reduce``, ``compiled``, ``dt``, ``rtol`` or ``atol`` not given), else rk4.
     dt : float
         RK4 step (default :func:`default_step`); the initial step for dopri5.
     output_dt : float
@@ -794,9 +886,8 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
         The relative change of the disk histories at which a reduced run's basis, or a newmark run's steps,
         stop growing (default 1e-3).
     contact_gap : float
-        Seconds apart after which a stator contact's next touch opens a new contact interval of the result
-        (default :data:`CONTACT_GAP`).  A rotor with contacts (:mod:`anisorotor.model.contacts`) runs through
-        them, on its equations as they are, by rk4 or dopri5.
+        Seconds after which a stator contact's next touch opens a new contact interval (default
+        :data:`CONTACT_GAP`).  Contacts (:mod:`anisorotor.model.contacts`): by rk4 or dopri5, not reduced.
 
     Examples
     --------
@@ -805,13 +896,9 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
     >>> r.status, round(float(r.end_speed[0]))
     (['reached stop speed'], 60)
     """
+    opts = {k: v for k, v in locals().items() if k not in ("model", "compiled", "reduce", "accuracy")}
     model = _at_constant_speed(model, speed, accel, torque)
-    reduce = _journal_refusals(model, method, _contact_refusals(model, method, reduce, contact_gap))
-    opts = dict(speed=speed, accel=accel, torque=torque, start_speed=start_speed, stop_speed=stop_speed,
-                duration=duration, method=method, dt=dt, points_per_period=points_per_period, output_dt=output_dt,
-                max_records=max_records, limit=limit, initial=initial, start_angle=start_angle, gravity=gravity,
-                unbalance=unbalance, rtol=rtol, atol=atol, record=record, progress=progress,
-                contact_gap=contact_gap)
+    reduce = _nonlinear_refusals(model, method, reduce, contact_gap)
     fm = _newmark_by_default(model, opts, reduce, compiled) if method is None else None
     if method == "newmark" or fm is not None:
         return _newmark(model, opts, dict(reduce=reduce, compiled=compiled),
@@ -827,33 +914,26 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
     return _run(_compiled(model, compiled, gravity, unbalance, eq), opts)
 
 
-def _contact_refusals(model, method, reduce, gap):
-    """What a rotor with stator contacts does not take, as one line naming the key; returns ``reduce``
-    (False for such a rotor: its equations are integrated as they are).
+def _nonlinear_refusals(model, method, reduce, gap):
+    """What a rotor with nonlinear parts does not take, as one line naming the key; returns ``reduce`` (False for
+    such a rotor: its equations are integrated as they are).  Stator contacts: a modal basis of the linear rotor
+    does not bound the contact's error; a crack opened by the response (``breathing = "response"``): the strain at
+    the crack is read from its element's coordinates, which a modal basis does not keep; a journal bearing's film
+    force needs the journal's own coordinates.  Newmark's route takes linear equations only.
     """
     if not (isinstance(gap, (int, float)) and math.isfinite(gap) and gap > 0):
         raise ValueError(f"contact_gap: must be a positive number of seconds, got {gap!r}")
-    if not getattr(model, "contacts", None):
+    cracks = [k for k, c in enumerate(getattr(model, "cracks", None) or []) if c.breathing == "response"]
+    journals = [k for k, b in enumerate(getattr(model, "bearings", None) or []) if isinstance(b, JournalBearing)]
+    part = ("this rotor has stator contacts" if getattr(model, "contacts", None) else
+            f"crack {cracks[0]} opens on the strain of the response (breathing = \"response\")" if cracks else
+            f"bearing {journals[0]} is a journal bearing, its film a nonlinear force" if journals else None)
+    if part is None:
         return reduce
     if method == "newmark":
-        raise ValueError("method: newmark integrates the linear equations, and this rotor has stator contacts; "
-                         "method='rk4' or 'dopri5'")
+        raise ValueError(f"method: newmark integrates linear equations, and {part}; method='rk4' or 'dopri5'")
     if reduce:
-        raise ValueError("reduce: a rotor with stator contacts is integrated on its equations as they are (a modal "
-                         "basis of the linear rotor does not bound the contact's error); reduce=False")
-    return False
-
-
-def _journal_refusals(model, method, reduce):
-    """As :func:`_contact_refusals`, for a rotor on journal bearings (their film is a nonlinear force)."""
-    if not any(isinstance(b, JournalBearing) for b in getattr(model, "bearings", ())):
-        return reduce
-    if method == "newmark":
-        raise ValueError("method: newmark integrates the linear equations, and this rotor's journal bearings are "
-                         "nonlinear; method='rk4' or 'dopri5'")
-    if reduce:
-        raise ValueError("reduce: a rotor on journal bearings is integrated on its equations as they are (a modal "
-                         "basis of the linear rotor does not bound the film's error); reduce=False")
+        raise ValueError(f"reduce: {part}, integrated on the rotor's own coordinates; reduce=False")
     return False
 
 
@@ -1237,10 +1317,32 @@ def initial_state(comp, op, initial, start_angle: float):
         f = comp.vecs @ comp.mean.mats["M"].T
         for k, (w, a) in enumerate(zip(op.w0, op.par[:, 2])):
             p = w**2 * f[0] + a * f[1] + w * f[2] + math.cos(start_angle) * f[3] + math.sin(start_angle) * f[4]
-            y[k, :n] = np.linalg.solve(comp.mean.stiffness(w, a), p)
+            y[k, :n] = _static(comp, w, a, p)
     elif init != "rest":
         raise ValueError(f"initial: unknown {initial!r} (auto, rest, static, harmonic or an array)")
     return y, init
+
+
+def _static(comp, w: float, a: float, p: np.ndarray) -> np.ndarray:
+    """The quasi-static deflection ``C q = p`` of the phase-mean system; with cracks opened by the response, each
+    open in ``C`` where the strain at its mouth in ``q`` is tensile (the gates iterated to agree with the
+    deflection they give: a consistent start).
+    """
+    c0 = comp.mean.stiffness(w, a)
+    q = np.linalg.solve(c0, p)
+    rows = [h for h in range(comp.harm.shape[0]) if comp.harm[h, 3] >= 0]
+    if not rows:
+        return q
+    m = comp.mean.mats["M"]
+    nh = comp.harm.shape[0]
+    tried = set()
+    while True:
+        open_ = tuple(h for h in rows if comp.gates[int(comp.harm[h, 3])] @ q > 0.0)
+        if open_ in tried:  # the gates agree with the deflection (or cycle: the last one kept)
+            return q
+        tried.add(open_)
+        c = c0 + sum(m @ (comp.mats[nh + h] + w * comp.mats[2 * nh + h]) for h in open_)  # mats hold M^-1 X
+        q = np.linalg.solve(c, p)
 
 
 def journal_equilibrium(comp: Compiled, speed: float, accel: float = 0.0, angle: float = 0.0) -> np.ndarray:
@@ -1265,7 +1367,7 @@ def journal_equilibrium(comp: Compiled, speed: float, accel: float = 0.0, angle:
         y = np.r_[q, -speed * (skew @ q), angle, speed]
         dy = np.zeros_like(y)
         rhs(y, dy, n, comp.harm, comp.mats, comp.vecs, comp.smat, comp.disk, comp.theta, 0, 0.0, accel, wv,
-            buf, fel, comp.cont, comp.cmin, cbuf, jour, comp.jmin, comp.jq, jbuf)
+            buf, fel, comp.cont, comp.cmin, cbuf, comp.gates, jour, comp.jmin, comp.jq, jbuf)
         return dy[n: 2 * n] + speed**2 * q + accel * (skew @ q)
 
     base = residual(np.zeros(n), none)
@@ -1423,8 +1525,8 @@ def integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, 
     chunk = max(2000, total // 100)
     with _threads(Y.shape[0]):
         _rk4_loop(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
-                  progress, disk, done, total, chunk, _contact_args(comp, events, Y.shape[0]) + (comp.jour, comp.jmin,
-                                                                                                 comp.jq))
+                  progress, disk, done, total, chunk, _contact_args(comp, events, Y.shape[0]) + (comp.gates, comp.jour,
+                                                                                                 comp.jmin, comp.jq))
     return done
 
 
@@ -1474,6 +1576,7 @@ def _dopri_loop(comp, Y, T, status, hb, t_end, dto, n, disk, par, limit, rtol, a
     while np.any(status == K.RUNNING):
         K.dopri_chunk(Y, T, status, hb, t_end, dto, n, comp.harm, comp.mats, comp.vecs, comp.smat, disk, comp.theta,
                       par, limit, float(rtol), atol_v, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, K._A, K._B5,
-                      K._E, hmin, *_contact_args(comp, events, Y.shape[0]), comp.jour, comp.jmin, comp.jq)
+                      K._E, hmin, *_contact_args(comp, events, Y.shape[0]), comp.gates, comp.jour, comp.jmin,
+                      comp.jq)
         if progress is not None:
             progress(int(1000 * T.min() / duration), 1000)
