@@ -102,7 +102,7 @@ def _jacobian(bearing, speed, load):
 
 @pytest.mark.parametrize("speed", [20.0, 60.0, 200.0, 1000.0, 5000.0, 30000.0])
 def test_the_jacobian_of_the_film_at_equilibrium_is_the_linear_coefficients(speed):
-    """All eight coefficients, eccentricity ratios from 0.95 (20 rad/s) down to 0.08 (30000 rad/s)."""
+    """All eight coefficients, eccentricity ratios from 0.90 (20 rad/s) down to 0.02 (30000 rad/s)."""
     load = 200.0
     b = JournalBearing(0, **FILM, load=load)
     k, c = _jacobian(b, speed, load)
