@@ -265,7 +265,7 @@ class JournalBearing:
         """
         w = self._speed(speed)
         coeffs = short_bearing_coefficients(load=self._load(load), speed=w, **self.geometry)
-        return FlexibleBearing(self.node, mass=self.mass, **coeffs)
+        return FlexibleBearing(self.node, mass=self.mass, **coeffs)  # type: ignore[arg-type]
 
     def terms(self, gravity: float = 0.0) -> Terms:
         """The mass moving with the node and its weight (fixed frame): the film is not a linear term (it is the

@@ -68,6 +68,8 @@ class Rotor:
     cracks: list = field(default_factory=list)
     layers: list = field(default_factory=list)
     contacts: list = field(default_factory=list)  # stator contacts (safety bearings), time simulation only
+    #: the journal bearings' static loads by bearing index (:meth:`journal_loads`), found when the rotor is made
+    _journal_loads: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "elements", list(self.elements))

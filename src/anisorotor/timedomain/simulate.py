@@ -367,22 +367,6 @@ def _pack_journals(rotor, dofs, minv, equations=None):
             "journals": journals}
 
 
-def _pack_contacts(contacts, dofs, minv):
-    """The kernels' ``cont`` and ``cmin`` (:mod:`anisorotor.numerics.time_kernels`) of the stator contacts."""
-    n = minv.shape[0]
-    cont, cmin = np.zeros((len(contacts), 9)), np.zeros((len(contacts), 2, n))
-    for k, c in enumerate(contacts):
-        if (c.node, "zeta") not in dofs:
-            raise ValueError(f"contacts.{k}.node: node {c.node} has no mass of its own in these equations (a "
-                             "massless shaft keeps only the coordinates of its disks, point masses and bearings "
-                             "with mass); put the contact at one of those, or use [model] shaft = \"distributed\"")
-        iz, ie = dofs.index((c.node, "zeta")), dofs.index((c.node, "eta"))
-        cont[k] = [iz, ie, c.clearance, c.stiffness, c.damping, c.friction, c.radius, c.slip_velocity,
-                   CONTACT_GAP]
-        cmin[k] = minv[:, [iz, ie]].T
-    return np.ascontiguousarray(cont), np.ascontiguousarray(cmin)
-
-
 def check_budget(steps: float, record_bytes: float, key: str) -> None:
     """Refuse, naming ``key``, a run that would take more than MAX_STEPS steps (runs x steps)
     or more than MAX_RECORD_BYTES for its records: a typo must not hang or fill the memory.
