@@ -208,6 +208,12 @@ def _sketch(ax, rotor):
             ax.plot(xx, zz, color="C3", lw=1)
             ax.text(x, -4.6 * h, f"c_z {b.stiffness_z:.3g}\nc_y {b.stiffness_y:.3g}", ha="center", va="top",
                     fontsize=8, color="C3")
+        elif getattr(b, "kind", "") == "journal":  # a bush around the journal: its film, drawn as two shells
+            for y0 in (h / 2, -1.5 * h):
+                ax.add_patch(Rectangle((x - 0.02 * length, y0), 0.04 * length, h, facecolor="C8", edgecolor="k",
+                                       lw=0.6))
+            ax.text(x, -2.0 * h, f"journal {b.diameter * 1e3:.3g} mm\nc {b.clearance * 1e6:.3g} um", ha="center",
+                    va="top", fontsize=8, color="C8")
         else:
             ax.add_patch(Polygon([[x, -h / 2], [x - 0.015 * length, -2.5 * h], [x + 0.015 * length, -2.5 * h]],
                                  closed=True, facecolor="w", edgecolor="k"))
