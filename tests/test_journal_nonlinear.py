@@ -169,6 +169,8 @@ def test_linear_analyses_take_the_bearing_linearized_at_each_speed(jeffcott):
 def test_the_simulation_starts_and_stays_at_the_static_equilibrium(jeffcott, packed):
     """No linear film terms are packed (the nonlinear force replaces them); the solved equilibrium holds."""
     assert packed.jour.shape == (2, 6) and not packed.system.is_periodic
+    k0 = packed.system.mats["K0"]  # without the films the shaft is free: its stiffness has the rigid motions
+    assert np.linalg.matrix_rank(k0) == k0.shape[0] - 4
     y0 = journal_equilibrium(packed, 700.0)
     n = packed.n
     for b, row in zip(packed.journals, packed.jour):
