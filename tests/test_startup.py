@@ -195,22 +195,23 @@ def test_rk4_mixed_batch_runs_each_as_alone(monkeypatch):
 
     monkeypatch.setattr(K, "rk4_chunk", spy)
     simulate_keywords(load_case("model3"), speed=np.array([80.0, 100.0]), duration=2e-3)
-    args = list(seen[0])
-    args[14] = args[14].copy()
-    args[14][1, 2] = 50.0  # run 1 accelerates: the kernel of the other runs
-    mixed = copy.deepcopy(args)
-    real(*mixed)
+    runs, clock, kept, system, how = seen[0]
+    runs[4][1, 2] = 50.0  # run 1 accelerates (par): the kernel of the other runs
+    mixed = copy.deepcopy((runs, clock, kept))
+    real(*mixed, system, how)
     for b in (0, 1):
-        alone = [a[b:b + 1].copy() if i in K._RK4_PER_RUN else a for i, a in enumerate(copy.deepcopy(args))]
-        real(*alone)
-        for i in K._RK4_PER_RUN:
-            assert np.array_equal(mixed[i][b:b + 1], alone[i], equal_nan=True), (b, i)
-    assert not np.array_equal(mixed[0][0], mixed[0][1])  # the two runs differ
+        alone = K._block(copy.deepcopy((runs, clock, kept)), b, b + 1)
+        real(*alone, system, how)
+        for whole, part in zip(mixed, alone):  # every array indexed by run
+            for i, (a, one) in enumerate(zip(whole, part)):
+                assert np.array_equal(a[b:b + 1], one, equal_nan=True), (b, i)
+    assert not np.array_equal(mixed[0][0][0], mixed[0][0][1])  # the two runs' states differ
 
 
 def _uncompiled(monkeypatch):
     """Every kernel counts as neither compiled nor cached, with its whole interpreted budget left."""
     monkeypatch.setattr(warmup, "is_cached", lambda d: False)
+    monkeypatch.setattr(warmup, "is_compiled", lambda d: False)
     monkeypatch.setattr(warmup, "_spent", {})
     monkeypatch.setattr(warmup, "_interpret", True)
     monkeypatch.setattr(warmup, "_background", False)
@@ -231,8 +232,9 @@ def test_a_small_run_before_the_kernel_is_compiled_is_the_compiled_run(monkeypat
     family = kw.get("method", "rk4")
     ran = simulate_keywords(rotor, **kw)
     assert 0.0 < warmup._spent[family] <= warmup.KERNELS[family][1]
-    np.testing.assert_allclose(ran.zeta, compiled.zeta, rtol=1e-10, atol=1e-14)
-    np.testing.assert_allclose(ran.peak_amplitude, compiled.peak_amplitude, rtol=1e-10)
+    # the same source: bit for bit (numba compiles it without fastmath)
+    np.testing.assert_array_equal(ran.zeta, compiled.zeta)
+    np.testing.assert_array_equal(ran.peak_amplitude, compiled.peak_amplitude)
     assert ran.status == compiled.status
 
 
@@ -258,7 +260,7 @@ def test_a_large_run_compiles_once_its_pace_says_it_would_take_longer(monkeypatc
             return fn
 
         def run(*args):
-            pieces.append(args[K._RK4_CHUNK])
+            pieces.append(args[4][2])  # how: rec_idx, limit, chunk
             return fn(*args)
         return run
 
@@ -266,7 +268,7 @@ def test_a_large_run_compiles_once_its_pace_says_it_would_take_longer(monkeypatc
     ran = simulate_keywords(rotor, **kw)
     assert 1 <= len(pieces) and sum(pieces) < 0.5 * ran.time.shape[1]  # a few pieces, then compiled
     assert warmup._spent["rk4"] <= 0.2 + 2 * max(warmup._spent["rk4"] / len(pieces), 0.0)
-    np.testing.assert_allclose(ran.zeta, compiled.zeta, rtol=1e-9, atol=1e-14)
+    np.testing.assert_array_equal(ran.zeta, compiled.zeta)
 
 
 def test_a_small_floquet_before_the_kernel_is_compiled_goes_through_blas(monkeypatch):
@@ -283,13 +285,35 @@ def test_a_small_floquet_before_the_kernel_is_compiled_goes_through_blas(monkeyp
 
 def test_warm_up_compiles_whatever_the_size_of_the_work(monkeypatch):
     _uncompiled(monkeypatch)
-    monkeypatch.setattr(cli_warmup_module(), "RUNS", {"rk4": lambda: None, "floquet": lambda: None,
-                                                       "dopri5": lambda: None})
+    seen = []
+    monkeypatch.setattr(cli_warmup_module(), "RUNS", {"rk4": lambda: seen.append(warmup.policy())})
     assert cli.main(["warm-up", "--only", "rk4"]) == 0
-    assert warmup._interpret is False and warmup.may_interpret("rk4", (floquet_kernels._monodromy_nb,)) is False
+    assert seen == [(False, False)]  # it compiles, whatever the size of the work
+    assert warmup.policy() == (True, False)  # and leaves its caller's policy as it was
 
 
 def cli_warmup_module():
     from anisorotor.cli import cmd_warmup
 
     return cmd_warmup
+
+
+def test_a_cached_kernel_is_loaded_only_for_work_longer_than_loading_it(monkeypatch):
+    """Cached but not yet loaded in this process: work predicted to take less than LOAD_SECONDS runs
+    interpreted, more is loaded; a detached compile is started only for a kernel the cache lacks, once.
+    """
+    launched = []
+    monkeypatch.setattr(warmup, "is_compiled", lambda d: False)
+    monkeypatch.setattr(warmup, "_spent", {})
+    monkeypatch.setattr(warmup, "_launched", set())
+    monkeypatch.setattr(warmup, "_background", True)
+    monkeypatch.setattr(warmup, "_compile_later", launched.append)
+    kernel = (floquet_kernels._monodromy_nb,)
+    monkeypatch.setattr(warmup, "is_cached", lambda d: True)
+    assert warmup.may_interpret("floquet", kernel, 0.1) and not warmup.may_interpret("floquet", kernel, 0.6)
+    assert not warmup.may_interpret("floquet", kernel, 0.1, same=False)  # another arithmetic: only uncached
+    assert launched == []
+    monkeypatch.setattr(warmup, "is_cached", lambda d: False)
+    assert warmup.may_interpret("floquet", kernel, 0.6) and warmup.may_interpret("floquet", kernel, 1.0)
+    assert not warmup.may_interpret("floquet", kernel, warmup.KERNELS["floquet"][1] + 1.0)
+    assert launched == ["floquet"]

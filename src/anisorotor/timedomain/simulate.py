@@ -640,7 +640,7 @@ class SimulationResult:
         relative to their largest amplitude (about 3 times the run's own error, :mod:`~anisorotor.timedomain.implicit`)
     contacts : list of list of ContactInterval
         Each run's touches of its stator contacts (:mod:`anisorotor.model.contacts`), touches less than
-        ``contact_gap`` s apart in one interval (empty without contacts).
+        ``contact_gap`` s apart in one interval (an empty list for a rotor without contacts).
     """
 
     time: np.ndarray
@@ -1265,7 +1265,7 @@ class Solver:
             disk = events.disk
             with _threads(b):
                 _dopri_loop(comp, y, events.t_end, events.status, hb, np.full(b, float(op.duration)),
-                            np.full(b, out.dt), comp.n, disk, op.par, events.limit, self.rtol, self.atol, out.index,
+                            np.full(b, out.dt), disk, op.par, events.limit, self.rtol, self.atol, out.index,
                             out.rec, out.nrec, events.peak, events.peak_w, events.peak_t, 2000,
                             np.full(b, 1e-14 * op.duration), progress, op.duration, events)
         if progress is not None:
@@ -1343,15 +1343,15 @@ def journal_equilibrium(comp: Compiled, speed: float, accel: float = 0.0, angle:
                          "journal lies on the bearing); start above 0 rad/s, or give initial ('rest' or an array)")
     n = comp.n
     skew = pair_skew(comp.system.dofs)
-    wv, buf, fel = np.empty(comp.harm.shape[0]), np.empty(n), np.empty(max(2 * comp.disk.shape[0], 1))
-    cbuf, jbuf, none = np.empty(n), np.empty(n), np.zeros((0, 6))
+    work = (np.empty(comp.harm.shape[0]), np.empty(n), np.empty(max(2 * comp.disk.shape[0], 1)), np.empty(n))
+    system, _ = _tables(comp, comp.disk, None, (), 1)
+    none = system[:10] + (np.zeros((0, 6)),) + system[11:]  # the same equations without the films
     rhs = interpreted(K._rhs)  # the kernel's own right-hand side, without compiling an entry of its own
 
-    def residual(q, jour):
+    def residual(q, tables):
         y = np.r_[q, -speed * (skew @ q), angle, speed]
         dy = np.zeros_like(y)
-        rhs(y, dy, n, comp.harm, comp.mats, comp.vecs, comp.smat, comp.disk, comp.theta, 0, 0.0, accel, wv,
-            buf, fel, comp.cont, comp.cmin, cbuf, comp.gates, jour, comp.jmin, comp.jq, jbuf)
+        rhs(y, dy, tables, 0, 0.0, accel, work)
         return dy[n: 2 * n] + speed**2 * q + accel * (skew @ q)
 
     base = residual(np.zeros(n), none)
@@ -1366,13 +1366,13 @@ def journal_equilibrium(comp: Compiled, speed: float, accel: float = 0.0, angle:
     q[free] = np.linalg.solve(lin[np.ix_(free, free)], -base[free] - lin[np.ix_(free, held)] @ q[held])
     scale = float(np.min(comp.jour[:, 4]))
     for _ in range(50):
-        r = residual(q, comp.jour)
+        r = residual(q, system)
         jac = lin.copy()
         for i, cl in zip(held, np.repeat(comp.jour[:, 4], 2)):
             d = 1e-7 * cl
             e = np.zeros(n)
             e[i] = d
-            jac[:, i] = (residual(q + e, comp.jour) - residual(q - e, comp.jour)) / (2.0 * d)
+            jac[:, i] = (residual(q + e, system) - residual(q - e, system)) / (2.0 * d)
         step = np.linalg.solve(jac, r)
         q -= step
         if np.max(np.abs(step[held])) <= 1e-13 * scale:
@@ -1482,7 +1482,7 @@ def _result(comp, op, solver, out, ev, y, given) -> SimulationResult:
                             rec[:, :, -2], [STATUS.get(int(s), str(s)) for s in ev.status], ev.peak[:, :nd],
                             ev.peak_w[:, :nd], ev.peak_t[:, :nd], ev.t_end.copy(), y[:, -1].copy(),
                             list(comp.disk_nodes), float(np.min(ev.limits, initial=ev.limit)), op.mode, params,
-                            state, ecc, ev.limits.copy(), contacts=_intervals(comp, ev))
+                            state, ecc, ev.limits.copy(), contacts=_intervals(comp, ev) if comp.contact_nodes else [])
 
 
 def _intervals(comp, ev) -> list:
@@ -1502,15 +1502,20 @@ def _intervals(comp, ev) -> list:
 def integrate_rk4(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
                    progress, disk, events=None):
     """Run the compiled RK4 kernel in chunks (a progress report between chunks); ``disk`` the disk table
-    with each disk's bound, ``events`` the contacts' record (:class:`Events`; None: the runs have no contacts).
+    with each disk's bound, ``events`` the contacts' record (:class:`Events`; None: the packed contacts, their
+    intervals not kept).
     """
     done = np.zeros(Y.shape[0], dtype=np.int64)
     total = int(nsteps.max())
     chunk = max(2000, total // 100)
     with _threads(Y.shape[0]):
-        _rk4_loop(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
-                  progress, disk, done, total, chunk, _contact_args(comp, events, Y.shape[0]) + (comp.gates, comp.jour,
-                                                                                                 comp.jmin, comp.jq))
+        system, kept = _tables(comp, disk, events, (rec, nrec, peak, peak_w, peak_t), Y.shape[0])
+        runs = (Y, T, status, hb, np.ascontiguousarray(par))
+        while np.any(status == K.RUNNING):
+            K.rk4_chunk(runs, (nsteps, strides, done), kept, system, (rec_idx, float(limit), chunk))
+            if progress is not None:
+                running = status == K.RUNNING
+                progress(int(done[running].min()) if np.any(running) else total, total)
     return done
 
 
@@ -1537,30 +1542,27 @@ class _threads:
             numba.set_num_threads(self.old)
 
 
-def _contact_args(comp, events, runs):
-    """The kernels' contact arguments ``cont, cmin, cint, cstate`` of :class:`Events` (empty without)."""
+def _tables(comp, disk, events, kept, runs):
+    """The kernels' ``system`` and ``kept`` tuples (:mod:`~anisorotor.numerics.time_kernels`): the packed
+    equations with the disk table ``disk`` and the contacts of ``events`` (:class:`Events`, their gap and
+    interval records; None: the packed contacts with the default gap, their intervals not kept), and the records
+    and peaks ``kept`` with those intervals.
+    """
     if events is not None:
-        return events.cont, comp.cmin, events.cint, events.cstate
-    return np.zeros((0, 9)), np.zeros((0, 2, comp.n)), np.zeros((runs, 1, 1, 7)), np.zeros((runs, 1, 3))
+        cont, cint, cstate = events.cont, events.cint, events.cstate
+    else:
+        nc = max(len(comp.cont), 1)
+        cont, cint, cstate = comp.cont, np.zeros((runs, nc, 1, 7)), np.zeros((runs, nc, 3))
+    system = (comp.n, comp.harm, comp.mats, comp.vecs, comp.smat, disk, float(comp.theta), cont, comp.cmin, comp.gates,
+              comp.jour, comp.jmin, comp.jq)
+    return system, tuple(kept) + (cint, cstate)
 
 
-def _rk4_loop(comp, Y, T, status, par, hb, nsteps, strides, limit, rec_idx, rec, nrec, peak, peak_w, peak_t,
-              progress, disk, done, total, chunk, contacts):
-    while np.any(status == K.RUNNING):
-        K.rk4_chunk(Y, T, status, hb, nsteps, strides, done, comp.n, comp.harm, comp.mats, comp.vecs, comp.smat,
-                    disk, comp.theta, np.ascontiguousarray(par), float(limit), rec_idx, rec, nrec, peak, peak_w,
-                    peak_t, chunk, *contacts)
-        if progress is not None:
-            running = status == K.RUNNING
-            progress(int(done[running].min()) if np.any(running) else total, total)
-
-
-def _dopri_loop(comp, Y, T, status, hb, t_end, dto, n, disk, par, limit, rtol, atol_v, rec_idx, rec, nrec, peak,
+def _dopri_loop(comp, Y, T, status, hb, t_end, dto, disk, par, limit, rtol, atol_v, rec_idx, rec, nrec, peak,
                 peak_w, peak_t, chunk, hmin, progress, duration, events):
+    system, kept = _tables(comp, disk, events, (rec, nrec, peak, peak_w, peak_t), Y.shape[0])
+    how = (rec_idx, float(limit), chunk, float(rtol), atol_v, K._A, K._B5, K._E)
     while np.any(status == K.RUNNING):
-        K.dopri_chunk(Y, T, status, hb, t_end, dto, n, comp.harm, comp.mats, comp.vecs, comp.smat, disk, comp.theta,
-                      par, limit, float(rtol), atol_v, rec_idx, rec, nrec, peak, peak_w, peak_t, chunk, K._A, K._B5,
-                      K._E, hmin, *_contact_args(comp, events, Y.shape[0]), comp.gates, comp.jour, comp.jmin,
-                      comp.jq)
+        K.dopri_chunk((Y, T, status, hb, par), (t_end, dto, hmin), kept, system, how)
         if progress is not None:
             progress(int(1000 * T.min() / duration), 1000)
