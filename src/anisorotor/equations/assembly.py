@@ -24,6 +24,7 @@ import numpy as np
 import scipy.sparse
 
 from anisorotor.model.elements import DOF_NAMES, PEDESTAL_NAMES, FlexibleBearing, RigidSupport, Terms, node_dofs
+from anisorotor.model.journal import JournalBearing
 from anisorotor.equations.frames import check_frame, clean_phase_parts, to_frame
 from anisorotor.equations.system import COEFFICIENTS, FORCES, LinearSystem
 
@@ -60,7 +61,7 @@ def is_time_invariant(rotor, frame: str) -> bool:
     if any(c.breathing != "open" for c in cracks):
         return False
     if frame == "rotating":
-        return not any(isinstance(b, FlexibleBearing) and not b.is_isotropic for b in rotor.bearings)
+        return not any(isinstance(b, (FlexibleBearing, JournalBearing)) and not b.is_isotropic for b in rotor.bearings)
     return _shaft_is_round(rotor) and all(d.is_round for d in rotor.disks) and not cracks
 
 
@@ -73,7 +74,8 @@ def part_terms(rotor, without: frozenset = frozenset()) -> list[Terms]:
     out += [crack_terms(c, e, a, b, x, opts, k) for k, (c, e, a, b, x) in enumerate(rotor.cracked_mesh())]
     out += [d.terms(g) for d in rotor.disks]
     out += [p.terms(g) for p in rotor.point_masses]
-    out += [b.terms(g) for k, b in enumerate(rotor.bearings) if isinstance(b, FlexibleBearing) and k not in without]
+    out += [b.terms(g) for k, b in enumerate(rotor.bearings)
+            if isinstance(b, (FlexibleBearing, JournalBearing)) and k not in without]
     return out
 
 

@@ -27,10 +27,16 @@ coefficient arrays are packed by :mod:`anisorotor.timedomain.simulate`:
 ``cint`` (B, nc, cap, 7): each run's contact intervals ``start time, end time, start speed, end speed, max
     penetration, max normal force, touches``; ``cstate`` (B, nc, 3): ``intervals, last time in contact, in
     contact now``.
+``jour`` (nj, 6): each journal bearing's film (:mod:`anisorotor.model.journal`): ``i_zeta, i_eta, radius,
+    length, clearance, viscosity``; ``jmin`` (nj, 2, n) the columns of ``M^-1`` at its coordinates; ``jq``
+    (points, 3) the film's quadrature ``cos s_k, sin s_k, w_k``
+    (:func:`anisorotor.model.journal.film_quadrature`).
+    The film force is computed in the fixed frame from the journal's fixed-frame position and velocity and
+    turned into the rotating frame; the equations packed carry no film terms (their mass only).
 
 The kernels take them in five tuples: the rotor ``system = (n, harm, mats, vecs, smat, disk, theta, cont, cmin,
-gates)``, shared by every run; and, each array indexed by run first, ``runs = (Y, T, status, h, par)`` (the
-states, times, status codes, steps and the operation of each), the integrator's ``clock`` (RK4: ``nsteps,
+gates, jour, jmin, jq)``, shared by every run; and, each array indexed by run first, ``runs = (Y, T, status, h,
+par)`` (the states, times, status codes, steps and the operation of each), the integrator's ``clock`` (RK4: ``nsteps,
 stride, steps_done``; Dopri5: ``t_end, dt_out, hmin``) and what is ``kept`` (``rec, nrec, peak, peak_w,
 peak_t, cint, cstate``: the records, the peaks of each disk, the contact intervals); last the settings ``how``
 (RK4: ``rec_idx, limit, chunk``; Dopri5: those and ``rtol, atol, A, B5, E``, the tableau).
@@ -165,9 +171,57 @@ def _track(y, n, cont, cint, cstate, t, b):
 
 
 @njit(cache=True)
+def _film(z, e, zd, ed, W, radius, length, clearance, viscosity, jq):
+    """The short-bearing film force ``(F_z, F_y)`` on a journal at ``(z, e)`` moving at ``(zd, ed)``, fixed
+    frame (:func:`anisorotor.model.journal.short_bearing_force`, the same sums).
+    """
+    a = 0.5 * W * z - ed
+    b = -0.5 * W * e - zd
+    rho = math.sqrt(a * a + b * b)
+    if rho == 0.0:
+        return 0.0, 0.0
+    c1 = -a / rho
+    s1 = b / rho
+    fz = 0.0
+    fe = 0.0
+    for k in range(jq.shape[0]):
+        ct = c1 * jq[k, 0] - s1 * jq[k, 1]
+        st = s1 * jq[k, 0] + c1 * jq[k, 1]
+        h = clearance - z * ct - e * st
+        g = jq[k, 2] * jq[k, 1] / (h * h * h)
+        fz += g * ct
+        fe += g * st
+    scale = -radius * viscosity * length * length * length * rho
+    return scale * fz, scale * fe
+
+
+@njit(cache=True)
+def _journals(y, n, jour, jmin, jq, W, acc):
+    """``acc = M^-1 f_j``, the journal bearings' film forces' part of q'' (rotating frame)."""
+    for i in range(n):
+        acc[i] = 0.0
+    phi = y[2 * n]
+    c = math.cos(phi)
+    s = math.sin(phi)
+    for j in range(jour.shape[0]):
+        iz = int(jour[j, 0])
+        ie = int(jour[j, 1])
+        ze = y[iz]
+        et = y[ie]
+        vz = y[n + iz] - W * et  # the fixed-frame velocity, in rotating components
+        ve = y[n + ie] + W * ze
+        fz, fy = _film(ze * c - et * s, ze * s + et * c, vz * c - ve * s, vz * s + ve * c, W, jour[j, 2],
+                       jour[j, 3], jour[j, 4], jour[j, 5], jq)
+        fze = fz * c + fy * s
+        fet = -fz * s + fy * c
+        for i in range(n):
+            acc[i] += jmin[j, 0, i] * fze + jmin[j, 1, i] * fet
+
+
+@njit(cache=True)
 def _rhs(y, dy, system, mode, Ta, alpha0, work):
     """``dy = y'`` of one run (Eq. 2.77 and the torque equation): ``work = (wv, buf, fel, cbuf)`` its buffers."""
-    n, harm, mats, vecs, smat, disk, theta, cont, cmin, gates = system
+    n, harm, mats, vecs, smat, disk, theta, cont, cmin, gates, jour, jmin, jq = system
     wv, buf, fel, cbuf = work
     phi = y[2 * n]
     W = y[2 * n + 1]
@@ -212,6 +266,10 @@ def _rhs(y, dy, system, mode, Ta, alpha0, work):
         dy[n + i] = (W * W * vecs[0, i] + alpha * vecs[1, i] + W * vecs[2, i] + c * vecs[3, i]
                      + s * vecs[4, i] - buf[i])
     if cont.shape[0]:
+        for i in range(n):
+            dy[n + i] += cbuf[i]
+    if jour.shape[0]:  # the contacts' part is in dy: cbuf takes the films'
+        _journals(y, n, jour, jmin, jq, W, cbuf)
         for i in range(n):
             dy[n + i] += cbuf[i]
     dy[2 * n] = W
@@ -313,7 +371,7 @@ def _rk4_runs(runs, clock, kept, system, how):
     Y, T, status, h, par = runs
     nsteps, stride, steps_done = clock
     rec, nrec, peak, peak_w, peak_t, cint, cstate = kept
-    n, harm, mats, vecs, smat, disk, theta, cont, cmin, gates = system
+    n, harm, mats, vecs, smat, disk, theta, cont, cmin, gates, jour, jmin, jq = system
     rec_idx, limit, chunk = how
     B = Y.shape[0]
     N = Y.shape[1]
@@ -376,7 +434,7 @@ def _rk4_const_runs(runs, clock, kept, system, how):
     Y, T, status, h, par = runs
     nsteps, stride, steps_done = clock
     rec, nrec, peak, peak_w, peak_t, _, _ = kept
-    n, _, mats, vecs, _, disk, _, _, _, _ = system
+    n, _, mats, vecs, _, disk, _, _, _, _, _, _, _ = system
     rec_idx, limit, chunk = how
     B = Y.shape[0]
     N = Y.shape[1]
@@ -446,7 +504,7 @@ def _dopri_runs(runs, clock, kept, system, how):
     Y, T, status, h, par = runs
     t_end, dt_out, hmin = clock
     rec, nrec, peak, peak_w, peak_t, cint, cstate = kept
-    n, harm, mats, vecs, smat, disk, theta, cont, cmin, gates = system
+    n, harm, mats, vecs, smat, disk, theta, cont, cmin, gates, jour, jmin, jq = system
     rec_idx, limit, chunk, rtol, atol, A, B5, E = how
     Bn = Y.shape[0]
     N = Y.shape[1]
@@ -580,10 +638,11 @@ def rk4_chunk(runs, clock, kept, system, how):
     (:mod:`~anisorotor.numerics.threads`), through the compiled :func:`_rk4_const_runs` (constant speed,
     time-invariant) or :func:`_rk4_runs` (the others); the arrays indexed by run are updated in place.
     """
-    par, harm, cont = runs[4], system[1], system[7]
+    par, harm, cont, jour = runs[4], system[1], system[7], system[10]
     # a run at constant speed (mode 0, no acceleration) of a time-invariant system (one phase weight), no contacts
+    # and no journal films
     const = ((par[:, 0].astype(np.int64) == 0) & (par[:, 2] == 0.0) & (harm.shape[0] == 1)
-             & (cont.shape[0] == 0))
+             & (cont.shape[0] == 0) & (jour.shape[0] == 0))
     if const.all() or not const.any():
         _advance("rk4", _rk4_const_runs if const.all() else _rk4_runs, runs, clock, kept, system, how, _rk4_left)
         return

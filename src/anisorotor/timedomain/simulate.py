@@ -49,6 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from anisorotor.numerics import time_kernels as K
+from anisorotor.numerics.warmup import interpreted
 from anisorotor.equations import phase
 from anisorotor.equations import LinearSystem, PeriodicSystem, as_equations, external_damping_coefficient, is_equations
 from anisorotor.timedomain.implicit import FullModel, Motion, newmark_controlled
@@ -56,15 +57,16 @@ from anisorotor.timedomain.pieces import keywords
 from anisorotor.reduction.ladder import climb
 from anisorotor.reduction.time_histories import REDUCE_ABOVE, REDUCE_ACCURACY, Reduction, reduce_choice
 from anisorotor.equations.assembly import crack_strain_rows, free_dofs
-from anisorotor.equations.frames import fixed_frame_harmonics
+from anisorotor.equations.frames import fixed_frame_harmonics, pair_skew
 from anisorotor.model.elements import SKEW
+from anisorotor.model.journal import JournalBearing, film_quadrature
 from anisorotor.plotting.time_domain import plot_time_history
 
 __all__ = ["simulate", "simulate_keywords", "SimulationResult", "ContactInterval", "harmonic_response",
            "HarmonicResponse",
            "harmonic_table", "one_sided",
            "compile_model",
-           "default_step", "DIVERGENCE_BOUND"]
+           "default_step", "journal_equilibrium", "DIVERGENCE_BOUND"]
 
 #: radial amplitude (m) past which a disk without a safety bearing stops a run as diverged: numerical
 #: growth of an unstable rotor, far beyond any linear model's validity (module notes)
@@ -112,6 +114,10 @@ class Compiled:
     #: ``gates``; one row of zeros without such a crack) and the crack each row is of
     gates: np.ndarray = field(default_factory=lambda: np.zeros((1, 1)))
     gate_cracks: list = field(default_factory=list)
+    jour: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # the journal films, the kernels' jour
+    jmin: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 1)))  # M^-1 at their coordinates
+    jq: np.ndarray = field(default_factory=lambda: film_quadrature())  # the films' quadrature
+    journals: list = field(default_factory=list)  # the JournalBearings (each with its static load)
 
 
 def _weight_rows(suffixes: list[str], gate_cracks: list | None = None) -> np.ndarray:
@@ -247,9 +253,9 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     >>> c.n, c.H, c.disk_nodes
     (4, 0, [1])
     """
-    # the time integration is written in the rotating frame
-    eq = as_equations(model, "rotating") if equations is None else equations
-    rotor = None if is_equations(model) else model
+    # the time integration is written in the rotating frame; a journal bearing's film is its nonlinear force
+    rotor = None if is_equations(model) else model.with_nonlinear_journals()
+    eq = as_equations(rotor if rotor is not None else model, "rotating") if equations is None else equations
     disks = list(rotor.disks) if rotor is not None else []
     if isinstance(eq, PeriodicSystem):  # massless anisotropic bearings: condensed per phase, Fourier series
         if any(phase.parse(k)[3] is not None for k in eq.full.mats):
@@ -289,7 +295,8 @@ def compile_model(model, gravity: bool = True, unbalance: bool = True, harmonics
     cont, cmin = _pack_contacts(contacts, sys.dofs, minv)
     return _with_gates(rotor, suffixes, Compiled(sys, n, nh - 1, np.empty((0, 4)), mats, vecs, smat, disk_table,
                                                  theta, [d.node for d in disks], mean, bool(gravity), bool(unbalance),
-                                                 cont, cmin, [c.node for c in contacts]))
+                                                 cont, cmin, [c.node for c in contacts],
+                                                 **_pack_journals(rotor, sys.dofs, minv, equations)))
 
 
 def _disk_tables(sys, disks, full, nh, da, unbalance, touching):
@@ -334,6 +341,32 @@ def _pack_contacts(contacts, dofs, minv):
     return np.ascontiguousarray(cont), np.ascontiguousarray(cmin)
 
 
+def _pack_journals(rotor, dofs, minv, equations=None):
+    """The kernels' ``jour`` and ``jmin`` (:mod:`anisorotor.numerics.time_kernels`) of the journal bearings, and
+    the bearings, as :class:`Compiled`'s fields (``equations``: other equations packed instead of the rotor's,
+    refused with journal bearings).
+    """
+    journals = [b for b in (rotor.bearings if rotor is not None else []) if isinstance(b, JournalBearing)]
+    if not journals:
+        return {"jour": np.zeros((0, 6)), "jmin": np.zeros((0, 2, minv.shape[0])), "journals": []}
+    if equations is not None:
+        raise ValueError("reduce: a rotor on journal bearings is integrated on its equations as they are (the "
+                         "film's force needs the journals' own coordinates)")
+    rows, cols = [], []
+    for k, b in enumerate(rotor.bearings):
+        if not isinstance(b, JournalBearing):
+            continue
+        if (b.node, "zeta") not in dofs:
+            raise ValueError(f"bearings.{k}.mass: the journal at node {b.node} has no mass of its own (a massless "
+                             "shaft's node is condensed out), and its film's force needs its coordinates; give the "
+                             "bearing a mass (the journal's) or use [model] shaft = \"distributed\"")
+        iz, ie = dofs.index((b.node, "zeta")), dofs.index((b.node, "eta"))
+        rows.append([iz, ie, 0.5 * b.diameter, b.length, b.clearance, b.viscosity])
+        cols.append(minv[:, [iz, ie]].T)
+    return {"jour": np.ascontiguousarray(np.array(rows, dtype=float)), "jmin": np.ascontiguousarray(np.array(cols)),
+            "journals": journals}
+
+
 def check_budget(steps: float, record_bytes: float, key: str) -> None:
     """Refuse, naming ``key``, a run that would take more than MAX_STEPS steps (runs x steps)
     or more than MAX_RECORD_BYTES for its records: a typo must not hang or fill the memory.
@@ -358,7 +391,11 @@ def default_step(comp: Compiled, speeds, points_per_period: float = 40.0) -> flo
     0.0001409
     """
     speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
-    a = _touching(comp.mean, comp.cont).state_matrix(speeds)
+    sys = _touching(comp.mean, comp.cont)
+    if comp.journals:  # each film linearized at each speed (at rest: none)
+        a = np.stack([_with_films(sys, comp, w).state_matrix(w) for w in speeds if w > 0] or [sys.state_matrix(0.0)])
+    else:
+        a = sys.state_matrix(speeds)
     wmax = float(np.max(np.abs(np.linalg.eigvals(a))))
     wmax = max(wmax, 2.0 * float(np.max(np.abs(speeds))), 1e-9)
     return 2.0 * np.pi / (points_per_period * wmax)
@@ -514,6 +551,20 @@ def _touching(sys: LinearSystem, cont: np.ndarray) -> LinearSystem:
         for i in (int(c[0]), int(c[1])):
             mats["K0"][i, i] += c[3]
             mats["D0"][i, i] += c[4]
+    return LinearSystem(mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
+
+
+def _with_films(sys: LinearSystem, comp: Compiled, speed: float) -> LinearSystem:
+    """``sys`` with each journal film's largest linearized stiffness and damping at ``speed`` added at its
+    coordinates in both directions (for the step size, as :func:`_touching`).
+    """
+    mats = dict(sys.mats, K0=sys.mats["K0"].copy(), D0=sys.mats["D0"].copy())
+    for b, row in zip(comp.journals, comp.jour):
+        lin = b.linearized(speed)
+        k, c = np.abs(lin.stiffness_matrix()).max(), np.abs(lin.damping_matrix()).max()
+        for i in (int(row[0]), int(row[1])):
+            mats["K0"][i, i] += k
+            mats["D0"][i, i] += c
     return LinearSystem(mats, dict(sys.forces), sys.dofs, sys.expand, sys.frame, sys.all_dofs)
 
 
@@ -851,14 +902,16 @@ def _nonlinear_refusals(model, method, reduce, gap):
     """What a rotor with nonlinear parts does not take, as one line naming the key; returns ``reduce`` (False for
     such a rotor: its equations are integrated as they are).  Stator contacts: a modal basis of the linear rotor
     does not bound the contact's error; a crack opened by the response (``breathing = "response"``): the strain at
-    the crack is read from its element's coordinates, which a modal basis does not keep.  Newmark's route takes
-    linear equations only.
+    the crack is read from its element's coordinates, which a modal basis does not keep; a journal bearing's film
+    force needs the journal's own coordinates.  Newmark's route takes linear equations only.
     """
     if not (isinstance(gap, (int, float)) and math.isfinite(gap) and gap > 0):
         raise ValueError(f"contact_gap: must be a positive number of seconds, got {gap!r}")
     cracks = [k for k, c in enumerate(getattr(model, "cracks", None) or []) if c.breathing == "response"]
+    journals = [k for k, b in enumerate(getattr(model, "bearings", None) or []) if isinstance(b, JournalBearing)]
     part = ("this rotor has stator contacts" if getattr(model, "contacts", None) else
-            f"crack {cracks[0]} opens on the strain of the response (breathing = \"response\")" if cracks else None)
+            f"crack {cracks[0]} opens on the strain of the response (breathing = \"response\")" if cracks else
+            f"bearing {journals[0]} is a journal bearing, its film a nonlinear force" if journals else None)
     if part is None:
         return reduce
     if method == "newmark":
@@ -1063,6 +1116,8 @@ def _at_constant_speed(model, speed, accel, torque):
     """A rotor with speed-tabulated coefficients, taken at its one constant speed; a run-up is refused
     (the integrator's matrices are polynomials in Omega, a table is not).
     """
+    if hasattr(model, "with_nonlinear_journals"):  # the films are the integration's force, at every speed
+        model = model.with_nonlinear_journals()
     if not getattr(model, "is_speed_dependent", False):
         return model
     speeds = np.unique(np.atleast_1d(np.asarray(speed, dtype=float))) if speed is not None else np.zeros(0)
@@ -1230,8 +1285,14 @@ def initial_state(comp, op, initial, start_angle: float):
     if not isinstance(initial, str):
         y[:, : 2 * n] = np.broadcast_to(np.asarray(initial, dtype=float), (b, 2 * n))
         return y, "given"
-    init = ("harmonic" if comp.H == 0 else "static") if initial == "auto" else initial
-    if init == "harmonic":
+    init = ("harmonic" if comp.H == 0 and not comp.journals else "static") if initial == "auto" else initial
+    if comp.journals and init == "harmonic":
+        raise ValueError("initial: the harmonic start solves linear equations, and the journal bearings' film is "
+                         "nonlinear; 'static' (their equilibrium, the default), 'rest' or an array")
+    if comp.journals and init == "static":
+        for k, (w, a) in enumerate(zip(op.w0, op.par[:, 2])):
+            y[k, : 2 * n] = journal_equilibrium(comp, float(w), float(a), float(start_angle))
+    elif init == "harmonic":
         if comp.H:
             raise ValueError("initial: the harmonic start needs a time-invariant system")
         for k in range(b):
@@ -1266,6 +1327,58 @@ def _static(comp, w: float, a: float, p: np.ndarray) -> np.ndarray:
         tried.add(open_)
         c = c0 + sum(m @ (comp.mats[nh + h] + w * comp.mats[2 * nh + h]) for h in open_)  # mats hold M^-1 X
         q = np.linalg.solve(c, p)
+
+
+def journal_equilibrium(comp: Compiled, speed: float, accel: float = 0.0, angle: float = 0.0) -> np.ndarray:
+    """The quasi-static state ``(q, q')`` of packed equations with journal films at ``speed`` (rad/s) and
+    rotation angle ``angle``: the state at rest in the fixed frame (``q' = -Omega S q``, no fixed-frame
+    acceleration: ``q'' = -Omega^2 q - alpha S q``, ``S`` the pairwise skew) where the kernel's own forces
+    balance, solved by Newton's method.  The journals start at their closed-form equilibrium under their static
+    loads (:meth:`~anisorotor.model.journal.JournalBearing.equilibrium`), the rest of the rotor from the linear
+    equations with the journals held there; the film's Jacobian is a central difference.  With two bearings
+    (statically determinate loads) that start is the answer up to the shaft's own coupling.
+    """
+    if not speed > 0:
+        raise ValueError(f"start_speed: {speed:g} rad/s: a journal bearing's film carries no load at rest (the "
+                         "journal lies on the bearing); start above 0 rad/s, or give initial ('rest' or an array)")
+    n = comp.n
+    skew = pair_skew(comp.system.dofs)
+    work = (np.empty(comp.harm.shape[0]), np.empty(n), np.empty(max(2 * comp.disk.shape[0], 1)), np.empty(n))
+    system, _ = _tables(comp, comp.disk, None, (), 1)
+    none = system[:10] + (np.zeros((0, 6)),) + system[11:]  # the same equations without the films
+    rhs = interpreted(K._rhs)  # the kernel's own right-hand side, without compiling an entry of its own
+
+    def residual(q, tables):
+        y = np.r_[q, -speed * (skew @ q), angle, speed]
+        dy = np.zeros_like(y)
+        rhs(y, dy, tables, 0, 0.0, accel, work)
+        return dy[n: 2 * n] + speed**2 * q + accel * (skew @ q)
+
+    base = residual(np.zeros(n), none)
+    lin = np.column_stack([residual(e, none) - base for e in np.eye(n)])  # the linear part is exact
+    held = np.array([int(i) for row in comp.jour for i in row[:2]])
+    q = np.zeros(n)
+    c, s = math.cos(angle), math.sin(angle)
+    for b, row in zip(comp.journals, comp.jour):
+        z, yy = b.equilibrium(speed)
+        q[int(row[0])], q[int(row[1])] = z * c + yy * s, -z * s + yy * c
+    free = np.setdiff1d(np.arange(n), held)
+    q[free] = np.linalg.solve(lin[np.ix_(free, free)], -base[free] - lin[np.ix_(free, held)] @ q[held])
+    scale = float(np.min(comp.jour[:, 4]))
+    for _ in range(50):
+        r = residual(q, system)
+        jac = lin.copy()
+        for i, cl in zip(held, np.repeat(comp.jour[:, 4], 2)):
+            d = 1e-7 * cl
+            e = np.zeros(n)
+            e[i] = d
+            jac[:, i] = (residual(q + e, system) - residual(q - e, system)) / (2.0 * d)
+        step = np.linalg.solve(jac, r)
+        q -= step
+        if np.max(np.abs(step[held])) <= 1e-13 * scale:
+            return np.r_[q, -speed * (skew @ q)]
+    raise ValueError(f"initial: no static equilibrium on the journal bearings found at {speed:g} rad/s (Newton's "
+                     "method did not converge); give initial ('rest' or an array)")
 
 
 @dataclass
@@ -1440,7 +1553,8 @@ def _tables(comp, disk, events, kept, runs):
     else:
         nc = max(len(comp.cont), 1)
         cont, cint, cstate = comp.cont, np.zeros((runs, nc, 1, 7)), np.zeros((runs, nc, 3))
-    system = (comp.n, comp.harm, comp.mats, comp.vecs, comp.smat, disk, float(comp.theta), cont, comp.cmin, comp.gates)
+    system = (comp.n, comp.harm, comp.mats, comp.vecs, comp.smat, disk, float(comp.theta), cont, comp.cmin, comp.gates,
+              comp.jour, comp.jmin, comp.jq)
     return system, tuple(kept) + (cint, cstate)
 
 
