@@ -475,3 +475,26 @@ def test_the_library_refuses_a_speed_outside_a_coefficient_table():
     assert all("speeds" not in b for b in inside["bearings"])
     with pytest.raises(SpeedTableError, match=r"^speed: 1e\+06 rad/s is outside the coefficient table of \["):
         import_ross(DATA / "ross23_rotor.toml", speed=1e6)
+
+
+@pytest.mark.parametrize("speed", [100.0, 300.0, 1200.0])
+def test_short_bearing_coefficients_are_rosss_cylindrical_bearing(speed):
+    """anisorotor's short-bearing coefficients (model.journal, load along +z) are ROSS's CylindricalBearing's
+    (the same theory, load along -y_R) on the importer's axes, z = -y_R and y = x_R, every one of the eight."""
+    rs = pytest.importorskip("ross")
+    from anisorotor.model.journal import short_bearing_coefficients
+
+    film = dict(bearing_length=0.1, journal_diameter=0.05, radial_clearance=1e-4, oil_viscosity=0.02)
+    b = rs.CylindricalBearing(n=0, speed=[speed], weight=525.0, **film)
+    def coefficient(name):  # an interpolant over the speeds given, or (one speed) their values
+        v = getattr(b, name)
+        return float(np.atleast_1d(v.interpolated(speed) if hasattr(v, "interpolated") else v)[0])
+
+    ross = {k: coefficient(k) for k in ("kxx", "kyy", "kxy", "kyx", "cxx", "cyy", "cxy", "cyx")}
+    ours = short_bearing_coefficients(load=525.0, speed=speed, diameter=0.05, length=0.1, clearance=1e-4,
+                                      viscosity=0.02)
+    expected = {"stiffness_z": ross["kyy"], "stiffness_y": ross["kxx"], "stiffness_zy": -ross["kyx"],
+                "stiffness_yz": -ross["kxy"], "damping_z": ross["cyy"], "damping_y": ross["cxx"],
+                "damping_zy": -ross["cyx"], "damping_yz": -ross["cxy"]}
+    for key, value in expected.items():
+        assert ours[key] == pytest.approx(value, rel=1e-9), key
