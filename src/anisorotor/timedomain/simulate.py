@@ -44,7 +44,8 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -880,14 +881,14 @@ def simulate_keywords(model, *, speed=None, accel=None, torque=None, start_speed
     >>> r.status, round(float(r.end_speed[0]))
     (['reached stop speed'], 60)
     """
-    opts = {k: v for k, v in locals().items() if k not in ("model", "compiled", "reduce", "accuracy")}
+    opts = RunOptions(**{k: v for k, v in locals().items() if k not in ("model", "compiled", "reduce", "accuracy")})
     model = _at_constant_speed(model, speed, accel, torque)
     reduce = _nonlinear_refusals(model, method, reduce, contact_gap)
     fm = _newmark_by_default(model, opts, reduce, compiled) if method is None else None
     if method == "newmark" or fm is not None:
         return _newmark(model, opts, dict(reduce=reduce, compiled=compiled),
                         NEWMARK_ACCURACY if accuracy is None else accuracy, fm)
-    opts["method"] = method or "rk4"
+    opts = replace(opts, method=method or "rk4")
     reduced, eq = reduce_choice(model, reduce, compiled, torque)
     if reduced:
         return _reduced(model, eq, opts, REDUCE_ACCURACY if accuracy is None else accuracy)
@@ -921,23 +922,23 @@ def _nonlinear_refusals(model, method, reduce, gap):
     return False
 
 
-def _run(comp, o, initial=None, progress=None) -> SimulationResult:
+def _run(comp, o: RunOptions, initial=None, progress=None) -> SimulationResult:
     """One integration of packed equations with the options ``o`` of :func:`simulate` (``initial`` and
     ``progress`` replace theirs where given).
     """
-    op = operation(comp, speed=o["speed"], accel=o["accel"], torque=o["torque"], start_speed=o["start_speed"],
-                   stop_speed=o["stop_speed"], duration=o["duration"])
-    solver = Solver.make(comp, op, o["method"], o["dt"], o["points_per_period"], o["rtol"], o["atol"])
-    y0, init = initial_state(comp, op, o["initial"] if initial is None else initial, o["start_angle"])
-    out = Recorder.make(comp, op, solver, o["output_dt"], o["max_records"], o["record"], y0)
-    events = Events.make(comp, op, o["limit"], y0, o["contact_gap"])
-    solver.run(comp, op, y0, out, events, o["progress"] if progress is None else progress)
-    return _result(comp, op, solver, out, events, y0, dict(gravity=o["gravity"], unbalance=o["unbalance"],
-                                                           accel=o["accel"], torque=o["torque"], speed=o["speed"],
+    op = operation(comp, speed=o.speed, accel=o.accel, torque=o.torque, start_speed=o.start_speed,
+                   stop_speed=o.stop_speed, duration=o.duration)
+    solver = Solver.make(comp, op, o.method, o.dt, o.points_per_period, o.rtol, o.atol)
+    y0, init = initial_state(comp, op, o.initial if initial is None else initial, o.start_angle)
+    out = Recorder.make(comp, op, solver, o.output_dt, o.max_records, o.record, y0)
+    events = Events.make(comp, op, o.limit, y0, o.contact_gap)
+    solver.run(comp, op, y0, out, events, o.progress if progress is None else progress)
+    return _result(comp, op, solver, out, events, y0, dict(gravity=o.gravity, unbalance=o.unbalance,
+                                                           accel=o.accel, torque=o.torque, speed=o.speed,
                                                            init=init))
 
 
-def _reduced(model, eq, o, accuracy) -> SimulationResult:
+def _reduced(model, eq, o: RunOptions, accuracy) -> SimulationResult:
     """A run on the smallest basis of a :class:`~anisorotor.reduction.time_histories.Reduction` whose disk histories
     change
     by at most ``accuracy`` (relative to their largest amplitude) from those of the next smaller basis, on the
@@ -946,31 +947,31 @@ def _reduced(model, eq, o, accuracy) -> SimulationResult:
     if not (np.isfinite(accuracy) and accuracy > 0):
         raise ValueError(f"accuracy: must be a positive relative change, got {accuracy}")
     red = Reduction(model, eq)
-    op = operation(None, speed=o["speed"], accel=o["accel"], torque=None, start_speed=o["start_speed"],
-                   stop_speed=o["stop_speed"], duration=o["duration"])
+    op = operation(None, speed=o.speed, accel=o.accel, torque=None, start_speed=o.start_speed,
+                   stop_speed=o.stop_speed, duration=o.duration)
     speeds = np.unique(op.bounds)
     comps, steps, runs = {}, {}, {}
 
     def comp(lv):
         if lv not in comps:
-            comps[lv] = compile_model(model, o["gravity"], o["unbalance"],
+            comps[lv] = compile_model(model, o.gravity, o.unbalance,
                                       equations=red.equations(red.sizes[lv]))
-            steps[lv] = default_step(comps[lv], speeds, o["points_per_period"])
+            steps[lv] = default_step(comps[lv], speeds, o.points_per_period)
         return comps[lv]
 
     def run(lv, h, quiet):
         if (lv, h) not in runs:
             c = comp(lv)
-            start = o["initial"] if isinstance(o["initial"], str) else red.project_state(red.sizes[lv],
-                                                                                      o["initial"])
-            runs[lv, h] = _run(c, dict(o, dt=h), start, (lambda *a: None) if quiet else None)
+            start = o.initial if isinstance(o.initial, str) else red.project_state(red.sizes[lv],
+                                                                                      o.initial)
+            runs[lv, h] = _run(c, replace(o, dt=h), start, (lambda *a: None) if quiet else None)
         return runs[lv, h]
 
     found: dict = {}
 
     def settle(lv: int, idx: np.ndarray) -> np.ndarray:
         comp(lv), comp(lv - 1)
-        h = o["dt"] if o["dt"] is not None else min(steps[lv], steps[lv - 1])
+        h = o.dt if o.dt is not None else min(steps[lv], steps[lv - 1])
         cur, prev = run(lv, h, False), run(lv - 1, h, True)
         est = _history_change(cur, prev) if red.sizes[lv] < red.space.n else np.zeros(cur.n_runs)
         found.update(level=lv, result=cur, estimate=est)
@@ -986,17 +987,17 @@ def _reduced(model, eq, o, accuracy) -> SimulationResult:
     return cur
 
 
-def _newmark_refusals(model, o, other, accuracy) -> None:
+def _newmark_refusals(model, o: RunOptions, other, accuracy) -> None:
     """One line naming the key of what ``method="newmark"`` does not take."""
     why = {"torque": "a driving torque makes the speed a state, which the implicit route does not integrate; "
-                     "method='rk4'" if o["torque"] is not None else None,
+                     "method='rk4'" if o.torque is not None else None,
            "reduce": "newmark integrates the full sparse equations; reduce=True takes method='rk4' or 'dopri5'"
            if other["reduce"] else None,
            "compiled": "a packed model is for the explicit integrators" if other["compiled"] is not None else None,
-           "dt": "newmark's step is its error control's (accuracy=...)" if o["dt"] is not None else None,
-           "rtol": "only for method='dopri5'" if o["rtol"] is not None else None,
-           "atol": "only for method='dopri5'" if o["atol"] is not None else None,
-           "record": f"'disks' or 'state', got {o['record']!r}" if o["record"] not in ("disks", "state") else None,
+           "dt": "newmark's step is its error control's (accuracy=...)" if o.dt is not None else None,
+           "rtol": "only for method='dopri5'" if o.rtol is not None else None,
+           "atol": "only for method='dopri5'" if o.atol is not None else None,
+           "record": f"'disks' or 'state', got {o.record!r}" if o.record not in ("disks", "state") else None,
            "accuracy": f"must be a positive relative change, got {accuracy}"
            if not (np.isfinite(accuracy) and accuracy > 0) else None}
     for key, reason in why.items():
@@ -1007,66 +1008,66 @@ def _newmark_refusals(model, o, other, accuracy) -> None:
                          "not equations; method='rk4'")
 
 
-def _newmark_by_default(model, o, reduce, compiled):
+def _newmark_by_default(model, o: RunOptions, reduce, compiled):
     """The full model where ``method`` is not given and newmark is the default: above
     :data:`~anisorotor.reduction.time_histories.REDUCE_ABOVE` states, a rotor with disks, none of ``torque``,
     ``reduce``,
     ``compiled``, ``dt``, ``rtol``, ``atol``, and a rotor the full-model route takes (else None: rk4).
     """
     if (reduce is not None or compiled is not None or is_equations(model) or not getattr(model, "disks", None)
-            or any(o[k] is not None for k in ("torque", "dt", "rtol", "atol"))
+            or any(getattr(o, k) is not None for k in ("torque", "dt", "rtol", "atol"))
             or 2 * len(free_dofs(model)) <= REDUCE_ABOVE):
         return None
     try:
-        fm = FullModel(model, o["gravity"], o["unbalance"])
+        fm = FullModel(model, o.gravity, o.unbalance)
     except ValueError:  # massless coordinates, a modal reduction asked for, modal damping: the reduced rk4
         return None
     return fm if 2 * fm.n > REDUCE_ABOVE else None
 
 
-def _newmark(model, o, other, accuracy, fm=None) -> SimulationResult:
+def _newmark(model, o: RunOptions, other, accuracy, fm=None) -> SimulationResult:
     """Runs of the full sparse equations by Newmark's average acceleration, each with its own error control
     (:func:`~anisorotor.timedomain.implicit.newmark_controlled`), as a :class:`SimulationResult`.
     """
     import warnings
 
     _newmark_refusals(model, o, other, accuracy)
-    fm = FullModel(model, o["gravity"], o["unbalance"]) if fm is None else fm
-    op = operation(None, speed=o["speed"], accel=o["accel"], torque=None, start_speed=o["start_speed"],
-                   stop_speed=o["stop_speed"], duration=o["duration"])
+    fm = FullModel(model, o.gravity, o.unbalance) if fm is None else fm
+    op = operation(None, speed=o.speed, accel=o.accel, torque=None, start_speed=o.start_speed,
+                   stop_speed=o.stop_speed, duration=o.duration)
     clear = np.array([d.clearance if d.clearance is not None else np.inf for d in model.disks], dtype=float)
-    if o["limit"] is not None and not (np.isfinite(o["limit"]) and o["limit"] > 0):
-        raise ValueError(f"limit: must be a positive length in m, got {o['limit']}")
-    limit = DIVERGENCE_BOUND if o["limit"] is None else float(o["limit"])
-    bounds = np.minimum(clear, DIVERGENCE_BOUND) if o["limit"] is None else np.full(clear.size, limit)
-    init = o["initial"]
+    if o.limit is not None and not (np.isfinite(o.limit) and o.limit > 0):
+        raise ValueError(f"limit: must be a positive length in m, got {o.limit}")
+    limit = DIVERGENCE_BOUND if o.limit is None else float(o.limit)
+    bounds = np.minimum(clear, DIVERGENCE_BOUND) if o.limit is None else np.full(clear.size, limit)
+    init = o.initial
     if isinstance(init, str):
         init = ("harmonic" if fm.time_invariant else "static") if init == "auto" else init
         starts: list = [init] * op.runs
     else:
         x = np.broadcast_to(np.asarray(init, dtype=float), (op.runs, 2 * fm.n))
         starts = [(r[: fm.n], r[fm.n:]) for r in x]
-    rec = {"state": o["record"] == "state", **({"output_dt": float(o["output_dt"])} if o["output_dt"] is not None
-                                               else {"max_records": int(o["max_records"])})}
-    if o["output_dt"] is not None:
-        if not (np.isfinite(o["output_dt"]) and o["output_dt"] > 0):
-            raise ValueError(f"output_dt: must be positive, got {o['output_dt']}")
+    rec = {"state": o.record == "state", **({"output_dt": float(o.output_dt)} if o.output_dt is not None
+                                               else {"max_records": int(o.max_records)})}
+    if o.output_dt is not None:
+        if not (np.isfinite(o.output_dt) and o.output_dt > 0):
+            raise ValueError(f"output_dt: must be positive, got {o.output_dt}")
         cols = 2 * len(clear) + 2 * fm.n * rec["state"]
-        check_budget(0, 8.0 * op.runs * (op.duration / o["output_dt"] + 3) * cols, "output_dt")
+        check_budget(0, 8.0 * op.runs * (op.duration / o.output_dt + 3) * cols, "output_dt")
     runs = []
     for k in range(op.runs):
-        motion = Motion(float(op.w0[k]), float(op.par[k, 2]), float(o["start_angle"]), float(op.duration),
+        motion = Motion(float(op.w0[k]), float(op.par[k, 2]), float(o.start_angle), float(op.duration),
                         float(op.par[k, 3]))
-        runs.append(newmark_controlled(fm, motion, starts[k], accuracy, bounds, rec, o["progress"]))
+        runs.append(newmark_controlled(fm, motion, starts[k], accuracy, bounds, rec, o.progress))
         if runs[-1][1] > accuracy:
             warnings.warn(f"accuracy: newmark stopped at {runs[-1][0].steps} steps, its disk histories still "
                           f"changing by {runs[-1][1]:.2e} > {accuracy:g}", RuntimeWarning, stacklevel=3)
-    if o["progress"] is not None:
-        o["progress"](1, 1)
-    return _newmark_result(model, fm, op, runs, bounds, limit, dict(o, initial=init, accuracy=accuracy))
+    if o.progress is not None:
+        o.progress(1, 1)
+    return _newmark_result(model, fm, op, runs, bounds, limit, replace(o, initial=init), accuracy)
 
 
-def _newmark_result(model, fm, op, runs, bounds, limit, o) -> SimulationResult:
+def _newmark_result(model, fm, op, runs, bounds, limit, o, accuracy) -> SimulationResult:
     """The :class:`SimulationResult` of newmark runs (records padded with NaN to the longest)."""
     nd, b = len(model.disks), op.runs
     s = max(r.rec_t.size for r, _ in runs)
@@ -1077,21 +1078,21 @@ def _newmark_result(model, fm, op, runs, bounds, limit, o) -> SimulationResult:
         m = r.rec_t.size
         t[k, :m], d[k, :m] = r.rec_t, r.rec_disks
         w0, al = op.w0[k], op.par[k, 2]
-        spd[k, :m], ang[k, :m] = w0 + al * r.rec_t, o["start_angle"] + w0 * r.rec_t + 0.5 * al * r.rec_t**2
+        spd[k, :m], ang[k, :m] = w0 + al * r.rec_t, o.start_angle + w0 * r.rec_t + 0.5 * al * r.rec_t**2
         if state is not None:
             state[k, :m] = r.rec_state
     one = b == 1
     r0 = runs[0][0]
     revs = Motion(float(op.w0[0]), float(op.par[0, 2]), 0.0, op.duration).revolutions
-    odt = o["output_dt"] if o["output_dt"] is not None else (r0.rec_t[1] if r0.rec_t.size > 1 else None)
+    odt = o.output_dt if o.output_dt is not None else (r0.rec_t[1] if r0.rec_t.size > 1 else None)
     params = {"method": "newmark", "step": r0.h if one else None, "output_dt": odt, "duration": op.duration,
-              "start_speed": float(op.w0[0]) if one else None, "accel": o["accel"], "gravity": o["gravity"],
-              "unbalance": o["unbalance"], "initial": o["initial"] if isinstance(o["initial"], str) else "given",
-              "accuracy": float(o["accuracy"]), "steps_per_revolution": r0.steps / revs if one and revs > 0 else None}
-    if o["speed"] is not None:
+              "start_speed": float(op.w0[0]) if one else None, "accel": o.accel, "gravity": o.gravity,
+              "unbalance": o.unbalance, "initial": o.initial if isinstance(o.initial, str) else "given",
+              "accuracy": float(accuracy), "steps_per_revolution": r0.steps / revs if one and revs > 0 else None}
+    if o.speed is not None:
         params["speed"] = float(op.w0[0]) if one else None
         params["speeds"] = op.w0
-    ecc = np.array([d.eccentricity if o["unbalance"] else 0.0 for d in model.disks], dtype=float)
+    ecc = np.array([d.eccentricity if o.unbalance else 0.0 for d in model.disks], dtype=float)
     peak, peak_w, peak_t = (np.array([getattr(r, x) for r, _ in runs]) for x in ("peak", "peak_w", "peak_t"))
     return SimulationResult(t, d[:, :, 0::2], d[:, :, 1::2], ang, spd, [r.status for r, _ in runs], peak, peak_w,
                             peak_t, np.array([r.t_end for r, _ in runs]), np.array([r.w_end for r, _ in runs]),
@@ -1112,6 +1113,36 @@ def _history_change(cur: SimulationResult, prev: SimulationResult) -> np.ndarray
 
 
 # ------------------------------------------------------------------ the pieces of a simulation
+@dataclass(frozen=True)
+class RunOptions:
+    """What a run is asked for: :func:`simulate_keywords`' keywords but the model, a packed model, ``reduce``
+    and ``accuracy`` (which choose the route: :func:`_run`, :func:`_reduced` or :func:`_newmark`).
+    """
+
+    speed: object
+    accel: object
+    torque: object
+    start_speed: float
+    stop_speed: float | None
+    duration: float | None
+    method: str | None
+    dt: float | None
+    points_per_period: float
+    output_dt: float | None
+    max_records: int
+    limit: float | None
+    initial: object
+    start_angle: float
+    gravity: bool
+    unbalance: bool
+    rtol: float | None
+    atol: object
+    record: str
+    progress: Callable[[int, int], None] | None
+    contact_gap: float
+
+
+
 def _at_constant_speed(model, speed, accel, torque):
     """A rotor with speed-tabulated coefficients, taken at its one constant speed; a run-up is refused
     (the integrator's matrices are polynomials in Omega, a table is not).
