@@ -262,10 +262,18 @@ LONG = [
 @pytest.mark.parametrize("argv", LONG, ids=lambda a: a[0])
 def test_every_long_command_takes_force(argv, tmp_path, monkeypatch, capsys):
     """With the bound at nothing, each command stops at its first part-way report with one line naming
-    --force (exit 2), and runs to the end with --force (the bound holds with --quiet too)."""
+    --force (exit 2), and runs to the end with --force (the bound holds with --quiet too).  The command runs
+    once first, so that its kernels are compiled: a first part-way report that comes after a compile, with
+    nothing finished yet to estimate from, says so on a line of its own (tests/test_startup.py for first use).
+    """
+    from anisorotor.numerics import warmup
+
+    monkeypatch.setattr(warmup, "_interpret", False)  # the first run compiles, whatever the size of its work
+    argv = [a.format(tmp=tmp_path) for a in argv]
+    assert main([a.replace("a.zarr", "warm.zarr") for a in argv]) == 0, capsys.readouterr().err
+    capsys.readouterr()
     monkeypatch.setattr(progress_module, "MAX_ESTIMATE_S", 0.0)
     monkeypatch.setattr(progress_module, "JUDGE_AFTER_S", 0.0)
-    argv = [a.format(tmp=tmp_path) for a in argv]
     _refused(capsys, argv, "--force: ")
     if argv[0] == "sweep":
         argv = [a.replace("a.zarr", "b.zarr") for a in argv]
