@@ -25,11 +25,12 @@ import types
 from collections.abc import Callable
 
 #: each family of kernels: what it is called in the notice, and about how long it compiles on a 2-core
-#: machine that others share (s; measured with numba's start, at load 2-3: 4.6-5.5; RK4 at constant speed
-#: or the other one, each about 0.43 of the 6.2-8 s of both together; 4-6)
+#: machine that others share (s, ``anisorotor warm-up --only FAMILY`` from an empty cache, less the ~1 s of
+#: the process's start, at load 1-2: Floquet 2.3-2.6, 5 under load; RK4, its two kernels, 5.7-6.4; Dopri5 4.9-5.1; the
+#: integrators' grew by 2.5 s with the contacts', cracks' and journals' nonlinear forces)
 KERNELS: dict[str, tuple[str, float]] = {
     "floquet": ("the Floquet kernel", 5.0),
-    "rk4": ("the RK4 integrator", 4.0),
+    "rk4": ("the RK4 integrator", 6.0),
     "dopri5": ("the Dopri5 integrator", 5.0),
 }
 
