@@ -124,7 +124,9 @@ def test_the_film_carries_its_load_at_the_closed_form_equilibrium(speed):
 
 
 def test_the_kernel_film_is_the_model_film():
-    """The integrator's compiled film force is the model's, at states away from equilibrium too."""
+    """The integrator's compiled film force (the model's law, compiled) gives the model's numbers, at states away
+    from equilibrium too: numba compiles the same arithmetic.  The law itself is checked against the closed-form
+    coefficients (the Jacobian test) and the load (the equilibrium test)."""
     rng = np.random.default_rng(3)
     q = JournalBearing(0, **FILM).geometry
     for _ in range(20):

@@ -57,7 +57,7 @@ from anisorotor.model.elements import DOF_NAMES, FlexibleBearing, Terms, node_do
 from anisorotor.model.speed_table import SpeedTable, SpeedTableError
 
 __all__ = ["short_bearing_coefficients", "short_bearing_table", "eccentricity_ratio", "short_bearing_force",
-           "film_quadrature", "JournalBearing", "FILM_POINTS", "JOURNAL_KEYS"]
+           "film_force", "film_quadrature", "JournalBearing", "FILM_POINTS", "JOURNAL_KEYS"]
 
 #: Gauss-Legendre points over the film's positive half (module notes): the force to rounding for e <= 0.9
 FILM_POINTS = 64
@@ -145,17 +145,34 @@ def short_bearing_force(z, y, z_dot, y_dot, speed, diameter, length, clearance, 
     (-1.0, 0.0)
     """
     q = _QUADRATURE if quadrature is None else quadrature
-    a = 0.5 * speed * z - y_dot
-    b = -0.5 * speed * y - z_dot
-    rho = math.hypot(a, b)
+    fz, fy = film_force(z, y, z_dot, y_dot, speed, 0.5 * diameter, length, clearance, viscosity, q)
+    return float(fz), float(fy)
+
+
+def film_force(z, e, zd, ed, W, radius, length, clearance, viscosity, jq):
+    """:func:`short_bearing_force` in the time integration's terms: journal at ``(z, e)`` moving at
+    ``(zd, ed)`` (fixed frame), speed ``W``, bearing ``radius``, quadrature ``jq`` (:func:`film_quadrature`).
+    Scalar loops only: the compiled kernels take this function itself
+    (:func:`anisorotor.numerics.time_kernels._film`), so the law is written once.
+    """
+    a = 0.5 * W * z - ed
+    b = -0.5 * W * e - zd
+    rho = math.sqrt(a * a + b * b)
     if rho == 0.0:
         return 0.0, 0.0
-    c1, s1 = -a / rho, b / rho  # theta_1 = pi - beta, the film's positive half starts there
-    ct = c1 * q[:, 0] - s1 * q[:, 1]
-    st = s1 * q[:, 0] + c1 * q[:, 1]
-    g = q[:, 2] * q[:, 1] / (clearance - z * ct - y * st) ** 3
-    scale = -0.5 * diameter * viscosity * length**3 * rho
-    return float(scale * np.dot(g, ct)), float(scale * np.dot(g, st))
+    c1 = -a / rho  # theta_1 = pi - beta, the film's positive half starts there
+    s1 = b / rho
+    fz = 0.0
+    fe = 0.0
+    for k in range(jq.shape[0]):
+        ct = c1 * jq[k, 0] - s1 * jq[k, 1]
+        st = s1 * jq[k, 0] + c1 * jq[k, 1]
+        h = clearance - z * ct - e * st
+        g = jq[k, 2] * jq[k, 1] / (h * h * h)
+        fz += g * ct
+        fe += g * st
+    scale = -radius * viscosity * length * length * length * rho
+    return scale * fz, scale * fe
 
 
 @dataclass(frozen=True)

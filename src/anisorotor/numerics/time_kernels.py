@@ -49,6 +49,7 @@ import time
 
 import numpy as np
 
+from anisorotor.model.journal import film_force
 from anisorotor.numerics.threads import in_blocks
 from anisorotor.numerics.warmup import first_use, interpreted, may_interpret, spend
 
@@ -170,29 +171,8 @@ def _track(y, n, cont, cint, cstate, t, b):
         cstate[b, c, 2] = 1.0
 
 
-@njit(cache=True)
-def _film(z, e, zd, ed, W, radius, length, clearance, viscosity, jq):
-    """The short-bearing film force ``(F_z, F_y)`` on a journal at ``(z, e)`` moving at ``(zd, ed)``, fixed
-    frame (:func:`anisorotor.model.journal.short_bearing_force`, the same sums).
-    """
-    a = 0.5 * W * z - ed
-    b = -0.5 * W * e - zd
-    rho = math.sqrt(a * a + b * b)
-    if rho == 0.0:
-        return 0.0, 0.0
-    c1 = -a / rho
-    s1 = b / rho
-    fz = 0.0
-    fe = 0.0
-    for k in range(jq.shape[0]):
-        ct = c1 * jq[k, 0] - s1 * jq[k, 1]
-        st = s1 * jq[k, 0] + c1 * jq[k, 1]
-        h = clearance - z * ct - e * st
-        g = jq[k, 2] * jq[k, 1] / (h * h * h)
-        fz += g * ct
-        fe += g * st
-    scale = -radius * viscosity * length * length * length * rho
-    return scale * fz, scale * fe
+#: the short-bearing film force (:func:`anisorotor.model.journal.film_force`, the model's law, compiled)
+_film = njit(cache=True)(film_force)
 
 
 @njit(cache=True)
