@@ -110,3 +110,19 @@ def test_time_integrations_stay_on_the_stable_orbits_and_leave_the_unstable_one(
             assert settles(_start(orbit, scale=scale)) == pytest.approx(a, rel=1e-4)
     assert settles(_start(middle, scale=1.01)) == pytest.approx(amp[0], rel=1e-4)  # outwards: the rub
     assert settles(_start(middle, scale=0.99)) == pytest.approx(amp[2], rel=1e-4)  # inwards: free again
+
+
+def test_a_rotor_on_journal_bearings_is_refused_not_balanced_without_its_films():
+    """The packed equations of a rotor on journal bearings hold no film (the time integration adds it): the
+    balance refuses such a rotor, naming the bearings, instead of finding orbits of the shaft without them."""
+    from dataclasses import replace
+
+    from anisorotor import Contact
+    from anisorotor.model.journal import JournalBearing
+
+    rotor = load_case("journal-generator")
+    films = [JournalBearing(b.node, diameter=0.25, length=0.15, clearance=2e-4, viscosity=0.03, load=16000.0)
+             for b in rotor.bearings]
+    rotor = replace(rotor, bearings=films, contacts=[Contact(node=3, clearance=1e-3, stiffness=1e8)])
+    with pytest.raises(ValueError, match="^bearings: the harmonic balance"):
+        periodic_orbit(rotor, 300.0, harmonics=2)

@@ -318,6 +318,9 @@ def _packed(model):
     if not len(comp.cont):
         raise ValueError("periodic_orbit: the rotor has no stator contacts ([[contacts]]): its steady state is "
                          "linear, anisorotor.analysis.response.steady_state")
+    if len(comp.jour):  # packed without their films: the balance would leave the bearings out
+        raise ValueError("bearings: the harmonic balance of orbits does not take journal bearings' film forces; "
+                         "simulate such a rotor in time")
     return comp
 
 
