@@ -5,6 +5,7 @@ does nothing, the right thing named in one line, and long work that says so (and
 from __future__ import annotations
 
 import io
+import json
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -339,3 +340,15 @@ def test_an_imported_case_file_has_the_mode_of_a_file_written_here(tmp_path, cap
         os.umask(umask)
     assert new.stat().st_mode & 0o777 == 0o644
     assert old.stat().st_mode & 0o777 == 0o640
+
+
+def test_a_large_rotor_summary_lists_the_lowest_frequencies_and_counts_the_rest(capsys):
+    """``check`` on a distributed 20-division rotor (88 frequencies) lists the lowest 8 and says how many more;
+    ``--json`` has them all (a 200-element rotor printed its 800 on one line)."""
+    argv = ["check", "flexible3-mu03", "--set", "model.shaft=distributed", "--set", "material.density=7800",
+            "--set", "elements.0.divisions=20"]
+    assert main(argv) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("natural frequencies at rest"))
+    assert line.count(",") == 7 and line.endswith("rad/s and 80 more (--json lists all 88)"), line
+    assert main(argv + ["--json"]) == 0
+    assert len(json.loads(capsys.readouterr().out)["natural_frequencies"]) == 88

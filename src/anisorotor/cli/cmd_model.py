@@ -9,8 +9,8 @@ from anisorotor.cases.requests import check_chart_size, parse_vary
 from anisorotor.numerics.progress import Progress
 from anisorotor.cases.files import list_cases, load_raw
 from anisorotor.cli import QUIET, UsageError
-from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, print_json, rotor_from_args,
-                                   save_figure, speed_range, write_dataset, write_outputs)
+from anisorotor.cli.common import (check_out_path, check_plot_path, count, finite_speed, frequency_list, print_json,
+                                   rotor_from_args, save_figure, speed_range, write_dataset, write_outputs)
 from anisorotor.analysis.modal import campbell, modal
 from anisorotor.cases.files import case_builder, resolve_case
 from anisorotor.model.elements import FlexibleBearing
@@ -157,8 +157,8 @@ def cmd_check(args):
     if note:
         print("\n" + note)
     else:
-        print("\nnatural frequencies at rest: " + ", ".join(f"{w:.2f}" for w in wn) + " rad/s")
-        print("                             " + ", ".join(f"{w / 2 / np.pi:.2f}" for w in wn) + " Hz")
+        print(f"\nnatural frequencies at rest: {frequency_list(wn)}")
+        print(f"                             {frequency_list(wn, 'Hz', 0.5 / np.pi)}")
 
 
 def _few_modes_options(p, below: bool):
@@ -257,7 +257,7 @@ def cmd_stability(args):
         print_json(res.to_dict())
         return 0
     if len(res.natural_frequencies):
-        print("natural frequencies at rest [rad/s]: " + ", ".join(f"{w:.2f}" for w in res.natural_frequencies))
+        print(f"natural frequencies at rest: {frequency_list(res.natural_frequencies)}")
     else:
         print("natural frequencies at rest: none (a bearing table does not reach speed 0)")
     if not res.unstable:

@@ -129,6 +129,27 @@ def check_out_path(path) -> None:
     check_writable(path, "--out")
 
 
+#: natural frequencies a summary line lists (the lowest; ``--json`` has every one)
+SHOWN_FREQUENCIES = 8
+
+
+def frequency_list(values, unit: str = "rad/s", scale: float = 1.0) -> str:
+    """``values`` times ``scale`` as a comma list to two decimals with their ``unit``: the lowest
+    :data:`SHOWN_FREQUENCIES`, and a count of the rest where there are more (a 200-element rotor has 800).
+
+    Examples
+    --------
+    >>> frequency_list([1.0, 2.5])
+    '1.00, 2.50 rad/s'
+    >>> frequency_list(range(10), "Hz")
+    '0.00, 1.00, 2.00, 3.00, 4.00, 5.00, 6.00, 7.00 Hz and 2 more (--json lists all 10)'
+    """
+    values = [float(w) * scale for w in values]
+    head = ", ".join(f"{w:.2f}" for w in values[:SHOWN_FREQUENCIES]) + f" {unit}"
+    rest = len(values) - SHOWN_FREQUENCIES
+    return head + (f" and {rest} more (--json lists all {len(values)})" if rest > 0 else "")
+
+
 def print_json(obj) -> None:
     json.dump(plain(obj), sys.stdout, indent=2)
     sys.stdout.write("\n")
