@@ -48,6 +48,7 @@ from scipy.optimize import linear_sum_assignment
 
 from anisorotor.analysis.modal import rest_frequencies
 from anisorotor.equations import as_equations
+from anisorotor.equations.phase import weight
 from anisorotor.numerics.floquet_kernels import monodromy as _monodromy_kernel
 from anisorotor.numerics.scanning import RHO_TOL
 
@@ -216,6 +217,7 @@ class Floquet:
         a_ref = pm0.state_matrix(max(self.w_max, 1.0) * 0.1)[0]
         _, (scale, _) = scipy.linalg.matrix_balance(a_ref, permute=False, separate=True)
         self._scale = scale  # x = S x~: the kernel works on S^-1 A S (same multipliers)
+        self._parts = self._scaled_parts()
 
     def at_speed(self, speed: float) -> "Floquet":
         """The Floquet analysis valid at ``speed``: this one, whose equations hold at every speed (the equations'
@@ -228,17 +230,40 @@ class Floquet:
         """Bytes of the phase grids kept (:meth:`grid`)."""
         return sum(a.nbytes for g, _, tr in self._grids.values() for a in (*g, tr))
 
+    def release(self) -> None:
+        """Drop the phase grids kept (the traces stay): no later call will use them."""
+        self._grids.clear()
+
     def phase_matrices(self, phases):
         return self.equations.at_phase(np.atleast_1d(np.asarray(phases, dtype=float)))
+
+    def _scaled_parts(self):
+        """``(suffixes, (A0, A1, A2) stacks (parts, N, N))`` of S^-1 A S where the state coefficients are affine
+        in the phase parts (:meth:`~anisorotor.equations.LinearSystem.state_parts`), else None: a grid is then
+        a sum of weighted parts, not the equations evaluated at each of its phases.
+        """
+        parts = getattr(self.equations, "state_parts", lambda: None)()
+        if parts is None:
+            return None
+        ratio = self._scale[None, :] / self._scale[:, None]
+        suffixes = list(parts)
+        return suffixes, tuple(np.stack([parts[s][i] * ratio for s in suffixes]) for i in range(3))
 
     def _coefficients(self, n: int, k0: int, k1: int):
         """(g0, g1, g2) of steps ``k0 .. k1`` of ``n`` (scaled), and their traces (3,)."""
         h = self.phase_period / n
-        tau = (np.arange(k0, k1)[:, None] + _GAUSS[None, :]) * h
-        a0, a1, a2 = self.phase_matrices(tau.ravel()).state_coefficients()
-        ratio = self._scale[None, :] / self._scale[:, None]  # S^-1 A S
+        tau = ((np.arange(k0, k1)[:, None] + _GAUSS[None, :]) * h).ravel()
         shape = (k1 - k0, 2, self.n_state, self.n_state)
-        g = tuple(np.multiply(x, ratio, out=x).reshape(shape) for x in (a0, a1, a2))
+        if self._parts is not None:
+            suffixes, stacks = self._parts
+            w = np.stack([weight("K0" + s, tau) for s in suffixes], axis=1)  # (P, parts)
+            a0, a1, a2 = (np.tensordot(w, x, axes=1) for x in stacks)
+        else:
+            a0, a1, a2 = self.phase_matrices(tau).state_coefficients()
+            ratio = self._scale[None, :] / self._scale[:, None]  # S^-1 A S
+            for x in (a0, a1, a2):
+                np.multiply(x, ratio, out=x)
+        g = tuple(x.reshape(shape) for x in (a0, a1, a2))
         return g, np.array([np.trace(x, axis1=-2, axis2=-1).sum() for x in (a0, a1, a2)])
 
     def grid(self, n: int):

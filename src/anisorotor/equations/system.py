@@ -253,6 +253,44 @@ class LinearSystem:
                              np.broadcast_to(expand, (phases.size,) + expand.shape), self.frame,
                              self.all_dofs or list(self.dofs))
 
+    def state_parts(self):
+        """The state coefficients ``A0, A1, A2`` (:meth:`PhaseMatrices.state_coefficients`) as phase parts, where
+        they are affine in the coefficients' parts: ``A_i(phi) = A_i + sum_s w_s(phi) A_i[s]``.
+
+        They are wherever the mass matrix does not vary and no part is gated (then ``-M^-1 X`` is linear in
+        each part of ``X``); else None.  Returns ``{suffix: (A0, A1, A2)}`` (each (2n, 2n)), the constant
+        part under ``""``, and a suffix's weight is :func:`~anisorotor.equations.phase.weight`.
+
+        Examples
+        --------
+        >>> eq = LinearSystem({"M": np.eye(1), "D0": np.zeros((1, 1)), "D1": np.zeros((1, 1)), "K0": np.eye(1),
+        ...                    "K0c2": 0.5 * np.eye(1), "K1": np.zeros((1, 1)), "K2": np.zeros((1, 1)),
+        ...                    "K3": np.zeros((1, 1))}, {}, [(0, "z")])
+        >>> parts = eq.state_parts()
+        >>> sorted(parts), parts["c2"][0].tolist()
+        (['', 'c2'], [[0.0, 0.0], [-0.5, 0.0]])
+        """
+        n = self.n
+        minv = None
+        out: dict[str, tuple] = {}
+        for name, x in self.mats.items():
+            try:
+                base, _, _, gate = _phase.parse(name)
+            except KeyError:  # not a coefficient
+                continue
+            if gate is not None or (base == "M" and name != "M") or scipy.sparse.issparse(x):
+                return None
+            if base in ("M", "K3"):  # K3 multiplies the acceleration: not in A at constant speed
+                continue
+            if minv is None:
+                minv = np.linalg.inv(self.mats["M"])
+            parts = out.setdefault(name[len(base):], tuple(np.zeros((2 * n, 2 * n)) for _ in range(3)))
+            which, block = {"K0": (0, 0), "K1": (1, 0), "K2": (2, 0), "D0": (0, 1), "D1": (1, 1)}[base]
+            # Eq. 2.123: the lower blocks -M^-1 C and -M^-1 D, C = K0 + Omega K1 + Omega^2 K2, D = D0 + Omega D1
+            parts[which][n:, block * n:(block + 1) * n] = -(minv @ np.asarray(x))
+        out.setdefault("", tuple(np.zeros((2 * n, 2 * n)) for _ in range(3)))[0][:n, n:] = np.eye(n)
+        return out
+
     def _part(self, key, phase):
         x = self.mats[key]
         for name in _phase.parts(self.mats, key):
