@@ -14,8 +14,9 @@ below 2e-14).  Every speed uses the same coefficient arrays ``g0, g1, g2``
 (shape (N, 2, n, n), the two Gauss points of every step): the phase grid is shared.
 The compiled kernel runs blocks of speeds in threads (:mod:`~anisorotor.numerics.threads`) and
 multiplies through BLAS (``np.dot``, dgemm) from :data:`_DOT_FROM` states up: 2-3x its own loops from 24
-states, measured.  A grid may come in pieces (``psi``: the product so far), so that a large model's grid need
-not be held at once.
+states; at 8 states its own loops are faster (1.1-3.6x, the machine idle or loaded), and between 10 and 16
+which wins depends on the load (measured).  A grid may come in pieces (``psi``: the product so far), so that
+a large model's grid need not be held at once.
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ BACKENDS = ("auto", "numba", "loops", "blas", "numpy")
 _TINY = 1e-290
 #: state size from which the compiled kernel multiplies through BLAS (``np.dot``: dgemm); below, its own
 #: loops are as fast
-_DOT_FROM = 6
+_DOT_FROM = 10
 _THETA = 0.5
 
 
@@ -295,7 +296,7 @@ def monodromy(g0, g1, g2, speeds, h, backend: str = "auto", psi=None) -> np.ndar
     def block(lo, hi):
         _monodromy_nb(g0, g1, g2, speeds[lo:hi], float(h), _C, _THETA, out[lo:hi], dot)
 
-    with _one_blas_thread(dot):
+    with one_blas_thread(dot):
         in_blocks(speeds.size, block)
     return out
 
@@ -320,7 +321,7 @@ def _while_uncompiled(g0, g1, g2, speeds, h, psi):
     return psi, g0[k:], g1[k:], g2[k:]
 
 
-def _one_blas_thread(active: bool):
+def one_blas_thread(active: bool = True):
     """One BLAS thread while the compiled kernel runs its speeds in parallel threads of its own: threads of
     both kinds on a busy machine made the products 40 times slower (threadpoolctl, where installed).
     """
