@@ -15,21 +15,23 @@ from anisorotor.analysis.floquet import prepare
 
 
 def _peak(speeds) -> tuple[int, int]:
+    """The peak of traced memory while the multipliers at ``speeds`` are found, and the grid bytes kept after."""
     fq = prepare(load_case("journal-generator"))
     tracemalloc.start()
     try:
         fq.multipliers(speeds, accuracy=1e-4)
-        return tracemalloc.get_traced_memory()[1], max(e.cached_bytes for e in fq._at.values())
+        return tracemalloc.get_traced_memory()[1], sum(e.cached_bytes for e in fq._at.values())
     finally:
         tracemalloc.stop()
 
 
-def test_tabulated_scan_peak_memory_does_not_grow_with_its_speeds(monkeypatch):
-    """Kept grids are bounded by CACHE_BYTES (here lowered to about two speeds' worth): four times the speeds,
-    the same peak within a quarter (each kept grid would add one speed's worth: 16 speeds, eight times as many)."""
-    one = _peak(np.array([310.0]))[1]  # one speed's grids
-    monkeypatch.setattr(floquet, "CACHE_BYTES", 2 * one)
+def test_tabulated_scan_peak_memory_does_not_grow_with_its_speeds():
+    """Four times the speeds, the same peak within a quarter, and less than half a speed's peak more (each kept
+    grid would add one speed's worth: 16 speeds, eight times as many as two threads hold at once); the grids
+    kept after the scan within CACHE_BYTES."""
+    one = _peak(np.array([310.0]))[0]  # one speed's peak
     few, _ = _peak(np.linspace(300.0, 320.0, 4))
-    many, _ = _peak(np.linspace(300.0, 320.0, 16))
+    many, kept = _peak(np.linspace(300.0, 320.0, 16))
     assert many <= 1.25 * few, (few / 2**20, many / 2**20, one / 2**20)
-    assert many < few + 4 * one
+    assert many < few + one / 2, (few / 2**20, many / 2**20, one / 2**20)
+    assert kept <= floquet.CACHE_BYTES

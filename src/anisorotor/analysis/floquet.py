@@ -27,6 +27,7 @@ in the other (``q_f = T(phi) q_r`` and ``T(pi) = -I``: the exponents shift by ``
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -42,7 +43,9 @@ from anisorotor.analysis.tongues import RESOLUTION, refine_scan
 from anisorotor.equations import as_equations, time_invariant_frame
 from anisorotor.equations.reduction import REDUCE_ABOVE
 from anisorotor.model.speed_table import SpeedTableError
+from anisorotor.numerics.floquet_kernels import one_blas_thread
 from anisorotor.numerics.scanning import boundary, growing, intervals_from_mask, outside_unit_circle
+from anisorotor.numerics.threads import in_blocks, thread_count
 from anisorotor.plotting.floquet import plot_floquet_chart, plot_multipliers
 
 __all__ = ["prepare", "floquet", "FloquetResult", "floquet_unstable_intervals", "floquet_chart", "FloquetChartResult",
@@ -283,16 +286,19 @@ def _chart_frequencies(rotor, fq, normalized: bool) -> np.ndarray:
         return natural_frequencies(rotor.at_speed(fq.first_speed))
 
 
+#: analyses of a speed-tabulated rotor's speeds kept for a later call at the same speed (a root search's)
+KEPT_SPEEDS = 64
+
+
 class FloquetAtSpeeds:
     """Floquet analyses of equations that differ from speed to speed (parts tabulated over speed): at each speed
     asked, the analysis :func:`prepare` makes of the equations there (``equations.at_speed``).
 
     It answers ``at_speed``, what describes the analyses (state size, frame, period) and the multipliers of a
-    batch of speeds, each run of speeds that share an analysis batched; nothing else of the analyses is
-    repeated here.
-    The analyses of the speeds asked for last are kept while their phase grids together take at most
-    :data:`~anisorotor.analysis.monodromy.CACHE_BYTES` (the oldest go first): a scan asks each speed once and a
-    root search a few times in a row, so memory stays bounded however many speeds a scan has.
+    batch of speeds, several speeds at once in threads; nothing else of the analyses is repeated here.
+    The analyses of the last :data:`KEPT_SPEEDS` speeds asked for are kept while their phase grids together take
+    at most :data:`~anisorotor.analysis.monodromy.CACHE_BYTES` (the oldest go first), and a speed's grids go once
+    its multipliers are found: a scan asks each speed once, so memory stays bounded however many speeds it has.
     """
 
     def __init__(self, eq, reduce: bool | None = None):
@@ -313,7 +319,8 @@ class FloquetAtSpeeds:
         if eng is None:
             eng = prepare(self.equations.at_speed(w), reduce=self.reduce)
         self._at[w] = eng  # the newest last
-        while len(self._at) > 1 and sum(e.cached_bytes for e in self._at.values()) > CACHE_BYTES:
+        while len(self._at) > 1 and (len(self._at) > KEPT_SPEEDS
+                                     or sum(e.cached_bytes for e in self._at.values()) > CACHE_BYTES):
             self._at.pop(next(iter(self._at)))
         return eng
 
@@ -325,21 +332,34 @@ class FloquetAtSpeeds:
     def multipliers(self, speeds, steps=None, accuracy: float = ACCURACY, check: bool = False,
                     backend: str = "auto") -> Multipliers:
         """The multipliers at each of ``speeds``, as :meth:`~anisorotor.analysis.monodromy.Floquet.multipliers`
-        gives them: the speeds in runs that share the analysis :meth:`at_speed` gives, each run batched.
+        gives them: each distinct speed by the analysis :meth:`at_speed` gives, several speeds at once in
+        threads (:func:`~anisorotor.numerics.threads.in_blocks`, one BLAS thread each), the first alone (it
+        compiles the kernel where that is still to come).  An analysis drops its phase grids once its speed
+        is done: no other speed can use them.
         """
         speeds = check_speeds(speeds)
         if not speeds.size:
             return self.at_speed(self.first_speed).multipliers(speeds, steps, accuracy, check, backend)
+        distinct, where = np.unique(speeds, return_inverse=True)
+        found: list[Multipliers | None] = [None] * distinct.size
+
+        def run(engines, lo, hi):
+            for j in range(lo, hi):
+                eng, k = engines[j]
+                found[k] = eng.multipliers(distinct[k:k + 1], steps, accuracy, check, backend)
+                eng.release()
+
+        run([(self.at_speed(float(distinct[0])), 0)], 0, 1)
+        wave = thread_count(distinct.size)
+        with one_blas_thread():
+            for k0 in range(1, distinct.size, wave):
+                engines = [(self.at_speed(float(distinct[k])), k) for k in range(k0, min(distinct.size, k0 + wave))]
+                in_blocks(len(engines), functools.partial(run, engines), outer=True)
         out = Multipliers.empty(speeds.size, self.n_state)
-        run: list[int] = []
-        eng: Floquet | ReducedFloquet | None = None
-        for i in range(speeds.size + 1):  # a run is done as soon as the next speed's analysis differs: only the
-            nxt = self.at_speed(float(speeds[i])) if i < speeds.size else None  # kept analyses hold grids
-            if eng is not None and nxt is not eng:
-                out.assign(np.array(run), eng.multipliers(speeds[run], steps, accuracy, check, backend))
-                run = []
-            eng = nxt
-            run.append(i)
+        for i, k in enumerate(where):
+            res = found[k]
+            assert res is not None
+            out.assign([i], res)
         return out
 
     def rest_growth(self) -> float:

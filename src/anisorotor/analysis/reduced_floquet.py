@@ -93,6 +93,11 @@ class ReducedFloquet:
         """Bytes of the phase grids its bases' analyses keep."""
         return sum(e.cached_bytes for e in self._engines.values())
 
+    def release(self) -> None:
+        """Drop the phase grids its bases' analyses keep."""
+        for e in self._engines.values():
+            e.release()
+
     @property
     def basis_size(self) -> int:
         """Coordinates of the largest basis used so far."""

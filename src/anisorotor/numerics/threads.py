@@ -13,6 +13,8 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 
 _POOL: ThreadPoolExecutor | None = None
+#: a second pool, for blocks whose work calls :func:`in_blocks` itself (:func:`in_blocks` with ``outer``)
+_OUTER: ThreadPoolExecutor | None = None
 _POOL_LOCK = threading.Lock()
 
 
@@ -27,31 +29,39 @@ def thread_count(items: int) -> int:
     return max(1, min(items, numba.get_num_threads()))
 
 
-def _pool(workers: int) -> ThreadPoolExecutor:
+def _pool(workers: int, outer: bool = False) -> ThreadPoolExecutor:
     """The process's pool of block threads, with at least ``workers`` of them: made once (a thread's start
-    is milliseconds, as long as a small batch's work), grown when more are asked for.
+    is milliseconds, as long as a small batch's work), grown when more are asked for; ``outer``: the pool of
+    blocks that may call :func:`in_blocks` themselves (one pool for both could wait on itself).
     """
-    global _POOL
+    global _POOL, _OUTER
     with _POOL_LOCK:
-        if _POOL is None or _POOL._max_workers < workers:
-            _POOL = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="anisorotor-block")
-        return _POOL
+        pool = _OUTER if outer else _POOL
+        if pool is None or pool._max_workers < workers:
+            pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="anisorotor-" + ("outer" if outer
+                                                                                               else "block"))
+            if outer:
+                _OUTER = pool
+            else:
+                _POOL = pool
+        return pool
 
 
-def in_blocks(items: int, work) -> None:
+def in_blocks(items: int, work, outer: bool = False) -> None:
     """Call ``work(lo, hi)`` on contiguous blocks covering ``range(items)``, one thread per block: the first
     block in the calling thread, the others in the process's pool of block threads.
 
     The blocks are as even as the count allows (``lo`` the block's first item, ``hi`` past its last), as
     numba's static schedule of a ``prange`` made them.  Every block has finished when this returns; an
-    exception in a block is raised here.
+    exception in a block is raised here.  ``outer``: the blocks run in a pool of their own, so that ``work``
+    may call :func:`in_blocks` (a kernel over the item's speeds).
     """
     k = thread_count(items)
     if k == 1:
         work(0, items)
         return
     bounds = [items * j // k for j in range(k + 1)]
-    pool = _pool(k - 1)
+    pool = _pool(k - 1, outer)
     others = [pool.submit(work, bounds[j], bounds[j + 1]) for j in range(1, k)]
     try:
         work(bounds[0], bounds[1])
