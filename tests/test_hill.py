@@ -132,3 +132,16 @@ def test_real_harmonic_coordinates_keep_the_complex_pencils_eigenvalues(case):
     assert np.abs(lam[i] - ref[j]).max() <= 1e-10 * scale
     simple = np.min(np.abs(ref[:, None] - ref[None, :]) + np.eye(ref.size) * scale, axis=1)[j] > 1e-6 * scale
     np.testing.assert_allclose(wts[:, i][:, simple], ref_w[:, j][:, simple], atol=1e-8)
+
+
+def test_exponent_change_takes_a_stiff_far_copy_as_infinitely_far():
+    """A stiff exponent (Re -1e5, the journal generator's bearing mode) against copies it cannot reach: its
+    multiplier ratios overflow to inf in a whole row, which the matching refused ("cost matrix is infeasible",
+    scipy's words, from ``hill`` on journal-generator at 100 rad/s); the change is infinite instead."""
+    from anisorotor.analysis.hill import _exponent_change
+
+    period = np.pi / 100.0
+    near = np.array([-1.0 + 50j, -1.0 - 50j])
+    assert _exponent_change(near, near + 1e-9, period) < 1e-8
+    far = np.array([-1.0 + 50j, 1e5 + 0j])
+    assert _exponent_change(far, np.array([-1.0 + 50j, -1e5 + 0j]), period) == np.inf

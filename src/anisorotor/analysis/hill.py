@@ -434,7 +434,7 @@ def _multiplier_ratio(difference, period):
     ratio beyond the floating-point range (the far copies of a truncated Hill spectrum, ``Re`` of 1e3 / T and
     more) is infinite: as far apart as can be, which is what the comparisons need, so no overflow is reported.
     """
-    with np.errstate(over="ignore"):
+    with np.errstate(over="ignore", invalid="ignore"):  # inf + nan j past the range: its modulus is inf
         return np.abs(np.expm1(difference * period))
 
 
@@ -446,8 +446,15 @@ def _exponent_change(l1, l2, period):
     # scipy.optimize (a quarter of a second to import) where it is used, not at every import of the analyses
     from scipy.optimize import linear_sum_assignment
 
-    i, j = linear_sum_assignment(cost)
-    return float(cost[i, j].max())
+    # an infinite ratio (a stiff exponent's far copy) stands in as a huge finite one: the matching refuses a
+    # matrix whose every assignment takes an infinite cost ("cost matrix is infeasible"); such a change is inf
+    i, j = linear_sum_assignment(np.minimum(cost, _FAR))
+    change = float(cost[i, j].max())
+    return change if change < _FAR else float("inf")
+
+
+#: a cost the exponents' matching takes for an infinite one (finite summed over any matrix a Hill system has)
+_FAR = 1e250
 
 
 @dataclass
