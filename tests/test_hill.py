@@ -132,3 +132,54 @@ def test_real_harmonic_coordinates_keep_the_complex_pencils_eigenvalues(case):
     assert np.abs(lam[i] - ref[j]).max() <= 1e-10 * scale
     simple = np.min(np.abs(ref[:, None] - ref[None, :]) + np.eye(ref.size) * scale, axis=1)[j] > 1e-6 * scale
     np.testing.assert_allclose(wts[:, i][:, simple], ref_w[:, j][:, simple], atol=1e-8)
+
+
+# ---------------------------------------------------------------- the dominant multiplier's shape
+def _parallel(a, b):
+    """The modal assurance criterion of two complex vectors, the larger of b's and conj(b)'s: a conjugate pair's
+    multipliers have one modulus, and either may come first."""
+    def mac(u, v):
+        return abs(np.vdot(u, v)) ** 2 / (np.vdot(u, u).real * np.vdot(v, v).real)
+
+    return max(mac(a, b), mac(a, np.conj(b)))
+
+
+@pytest.mark.parametrize("speed", [60.0, 140.0])
+def test_dominant_shape_is_the_monodromys_eigenvector_and_hills_solution(speed):
+    """A damped flexible-bearing rotor at stable speeds: the Floquet result's dominant shape is an eigenvector of its
+    monodromy matrix for its first multiplier; Hill's, built from its eigenvector's harmonics at t = 0, is the same
+    state (parallel to it) with the same multiplier and whirl; both are in the results' JSON."""
+    import json
+
+    rotor = load_case("flexible3-mu03", ["damping.external_ratio=0.05"])
+    f, h = floquet(rotor, speed), hill(rotor, speed)
+    assert f.classification == h.classification == "stable"
+    a, b = f.dominant, h.dominant
+    assert a.multiplier == f.multipliers[0] and abs(b.multiplier) == h.spectral_radius
+    assert np.linalg.norm(f.monodromy @ a.vector - a.multiplier * a.vector) < 1e-10 * np.linalg.norm(a.vector)
+    assert abs(abs(a.multiplier) - abs(b.multiplier)) < 1e-8
+    assert _parallel(a.vector, b.vector) > 1 - 1e-8
+    assert a.whirl == b.whirl and a.whirl in ("forward", "backward")
+    assert a.nodes.tolist() == b.nodes.tolist() == [0, 1, 2]
+    np.testing.assert_allclose(a.positions, rotor.node_positions)
+    assert np.abs(np.concatenate([a.zeta, a.eta])).max() > 0
+    for res in (f, h):
+        d = json.loads(json.dumps(res.to_dict()))["dominant"]
+        assert d["whirl"] == res.dominant.whirl and len(d["zeta"]) == 3
+        assert d["multiplier"] == [res.dominant.multiplier.real, res.dominant.multiplier.imag]
+
+
+def test_dominant_whirl_of_a_time_invariant_rotor_is_the_modal_whirl():
+    """Model 3 (anisotropic shaft, time-invariant in the rotating frame), damped: the monodromy matrix is exp(A T),
+    its dominant multiplier exp(lambda T) of the least damped mode, and the whirl read from the solution's velocity
+    is the one the modal analysis reads from that mode's eigenvector."""
+    from anisorotor import modal
+
+    rotor = load_case("model3", ["damping.external_ratio=0.02"])
+    for speed in (50.0, 150.0, 250.0):
+        m = modal(rotor, speed, frame="rotating")
+        i = m.pairs[int(np.argmax(m.eigenvalues.real[m.pairs]))]
+        f = floquet(rotor, speed, frame="rotating")
+        assert abs(abs(f.dominant.multiplier) - np.exp(m.eigenvalues[i].real * f.period)) < 1e-8
+        assert f.dominant.whirl == ("forward" if m.whirl[i] > 0 else "backward")
+        assert hill(rotor, speed, frame="rotating").dominant.whirl == f.dominant.whirl

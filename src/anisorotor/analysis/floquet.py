@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from anisorotor.analysis.dominant import DominantShape, from_monodromy
 from anisorotor.analysis.hill import HillSystem, hill
 from anisorotor.analysis.modal import natural_frequencies, rest_frequencies
 from anisorotor.analysis.monodromy import (ACCURACY, CACHE_BYTES, CHART_ACCURACY, INTERVAL_ACCURACY, PRIOR_LIMIT, TOL,
@@ -102,6 +103,10 @@ class FloquetResult:
         nearest the reduced dominant one (shift-invert), for periodic ones ``|mu|`` of the multiplier found
         by the sparse Hill solver near its central exponent (plus the change of that multiplier with the
         last doubling of the harmonics; module notes).
+    dominant : DominantShape or None
+        The solution of the first multiplier (largest modulus): the eigenvector of ``monodromy`` with its
+        displacements at every node and its whirl (:mod:`anisorotor.analysis.dominant`); None where that
+        multiplier is a reduction's left-out mode (an estimate, no eigenvalue of ``monodromy``).
     """
 
     speed: float
@@ -120,6 +125,7 @@ class FloquetResult:
     dofs: list = field(default_factory=list)
     basis_size: int | None = None
     reduction_estimate: float | None = None
+    dominant: DominantShape | None = None
 
     @property
     def stable(self) -> bool:
@@ -134,7 +140,8 @@ class FloquetResult:
                 "classification": self.classification, "tolerance": self.tolerance, "steps": self.steps,
                 "halving_change": self.halving_change, "error_estimate": self.error_estimate,
                 "liouville_error": self.liouville_error, "basis_size": self.basis_size,
-                "reduction_estimate": self.reduction_estimate}
+                "reduction_estimate": self.reduction_estimate,
+                "dominant": None if self.dominant is None else self.dominant.to_dict()}
 
     def to_xarray(self):
         import xarray as xr
@@ -228,12 +235,24 @@ def floquet(model, speed: float, frame: str | None = None, steps: int | None = N
         red_est = float(res.reduction_estimate[0])
         checked = fq.unreduced_distance(int(res.basis[0]), float(speed), mu, accuracy)
         red_est = red_est if checked is None else max(red_est, checked)
+    dominant = _dominant(fq, float(speed), psi, mu[0], getattr(model, "node_positions", None))
     return FloquetResult(float(speed), period, fq.frame, psi, mu, expo, rho, str(_classify(rho, tol)), tol, n,
-                         change, est, liou, _result_dofs(fq, psi), int(res.basis[0]) if reduced else None, red_est)
+                         change, est, liou, _result_dofs(fq, psi), int(res.basis[0]) if reduced else None, red_est,
+                         dominant)
 
 
 def _result_dofs(fq, psi):
     return fq.dofs if psi.shape[0] == fq.n_state else [(k, "mode") for k in range(psi.shape[0] // 2)]
+
+
+def _dominant(fq, speed: float, psi, mu, positions) -> DominantShape | None:
+    """The shape of the multiplier ``mu`` of the monodromy matrix ``psi`` that ``fq`` integrated at ``speed``
+    (on the reduced basis it settled on, where reduced).
+    """
+    eng = fq.at_speed(speed)
+    if isinstance(eng, ReducedFloquet):
+        eng = eng.integrated(psi.shape[0])
+    return None if eng is None else from_monodromy(eng.equations, speed, psi, mu, positions)
 
 
 # --------------------------------------------------------------- intervals

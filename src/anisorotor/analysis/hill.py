@@ -49,6 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
+from anisorotor.analysis.dominant import DominantShape, from_harmonics
 from anisorotor.equations import as_equations
 from anisorotor.numerics.scanning import RHO_TOL, outside_unit_circle
 from anisorotor.equations import LinearSystem, phase
@@ -297,8 +298,11 @@ class HillSystem:
         bm = sp.bmat([[eye, zero], [zero, mh]], format="csc")
         return (a, bm) if sparse else (a.toarray(), bm.toarray())
 
-    def eigen(self, speed: float, truncation: int, solver: str = "dense", shifts=None, k: int = 6):
-        """All (dense) or the shift-nearest (sparse) Hill eigenvalues and their central-harmonic weights."""
+    def eigen(self, speed: float, truncation: int, solver: str = "dense", shifts=None, k: int = 6,
+              vectors: bool = False):
+        """All (dense) or the shift-nearest (sparse) Hill eigenvalues and their central-harmonic weights; with
+        ``vectors`` also the eigenvectors' harmonics ``q`` (2N + 1, n, count), ``j = -N..N``.
+        """
         a, b = self.matrices(speed, truncation, sparse=(solver == "sparse"))
         real = None
         if solver == "dense":
@@ -318,7 +322,7 @@ class HillSystem:
         q = (q if real is None else real.back(q)).reshape(2 * truncation + 1, self.n, -1)
         energy = np.sum(np.abs(q) ** 2, axis=1)
         weights = energy / np.maximum(energy.sum(axis=0), 1e-300)
-        return lam, weights
+        return (lam, weights, q) if vectors else (lam, weights)
 
     def _deflated(self, a, b, truncation: int):
         """The dense pencil as a standard eigenproblem ``(B^-1 A, None)`` where that is exact, else ``(A, B)``.
@@ -481,6 +485,9 @@ class HillResult:
         ``"dense"`` (all exponents) or ``"sparse"`` (those nearest to the shifts).
     all_eigenvalues, all_weights : ndarray
         Every Hill eigenvalue and its central weight (for the plot).
+    dominant : DominantShape or None
+        The solution of the multiplier of largest modulus at ``t = 0`` from its eigenvector's harmonics, with its
+        displacements at every node and its whirl (:mod:`anisorotor.analysis.dominant`); None without exponents.
     """
 
     speed: float
@@ -498,6 +505,7 @@ class HillResult:
     solver: str = "dense"
     all_eigenvalues: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
     all_weights: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    dominant: DominantShape | None = None
 
     @property
     def stable(self) -> bool:
@@ -511,7 +519,8 @@ class HillResult:
                 "spectral_radius": self.spectral_radius, "stable": self.stable,
                 "classification": self.classification, "tolerance": self.tolerance,
                 "truncation": self.truncation, "truncation_change": self.truncation_change,
-                "bandwidth": self.bandwidth, "solver": self.solver}
+                "bandwidth": self.bandwidth, "solver": self.solver,
+                "dominant": None if self.dominant is None else self.dominant.to_dict()}
 
     def to_xarray(self):
         import xarray as xr
@@ -591,42 +600,54 @@ def hill(model, speed: float, frame: str | None = None, truncation: int | None =
         raise ValueError(f"solver: 'dense' or 'sparse', got {solver!r}")
     if truncation is not None and int(truncation) < 1:
         raise ValueError(f"truncation: need at least one harmonic, got {truncation}")
+    positions = getattr(model, "node_positions", None)
     model = model.at_speed(speed)  # a rotor, equations or Hill system: any tabulated coefficient at this speed
     hs = model if isinstance(model, HillSystem) else HillSystem(model, frame)
     period = hs.phase_period / speed
     count = hs.n_state
 
     def solve(n):
-        lam, wts = hs.eigen(speed, n, solver, shifts, k)
+        lam, wts, q = hs.eigen(speed, n, solver, shifts, k, vectors=True)
         if solver == "sparse":  # keep the copies whose central harmonic dominates
             centre = wts.shape[0] // 2
             own = wts[centre] >= wts.max(axis=0) - 1e-12
             sel_l, sel_w = _unique(lam[own], wts[centre][own], period)
         else:
             sel_l, sel_w = _select(lam, wts, count, period)
-        return sel_l, sel_w, lam, wts[wts.shape[0] // 2]
+        return sel_l, sel_w, lam, wts[wts.shape[0] // 2], q
 
-    if truncation is not None:
-        n = int(truncation)
-        sel, w0, lam, wall = solve(n)
-        prev = solve(max(1, n // 2))[0] if (n >= 2 and check) else None
-        change = _exponent_change(sel, prev, period) if prev is not None else None
-    else:
-        n = N_START
-        prev = solve(max(1, n // 2))[0]
-        while True:
-            sel, w0, lam, wall = solve(n)
-            change = _exponent_change(sel, prev, period)
-            if change < tol_truncation or 2 * n > N_MAX:
-                break
-            prev, n = sel, 2 * n
+    n, (sel, w0, lam, wall, q), change = _truncated(solve, truncation, check, tol_truncation, period)
     order = np.argsort(-sel.real, kind="stable")
     sel, w0 = sel[order], w0[order]
     mu = np.exp(sel * period)
     rho = float(np.abs(mu).max()) if mu.size else 0.0
     cls = "unstable" if outside_unit_circle(rho, tol) else ("stable" if rho < 1.0 - tol else "metastable")
+    dominant = None
+    if mu.size:  # the eigenvector of the multiplier of largest modulus: a column of lam holding that exponent
+        i = int(np.argmax(np.abs(mu)))
+        at = int(np.flatnonzero(lam == sel[i])[0])
+        dominant = from_harmonics(hs.equations, speed, sel[i], mu[i], q[:, :, at], hs.order * speed, positions)
     return HillResult(float(speed), period, hs.frame, sel, mu, w0, rho, cls, tol, n, change, hs.bandwidth,
-                      solver, lam, wall)
+                      solver, lam, wall, dominant)
+
+
+def _truncated(solve, truncation, check: bool, tol_truncation: float, period: float):
+    """``(N, solve(N), change)``: the truncation given (the change from half of it where ``check``), or doubled
+    from :data:`N_START` until the selected exponents change by less than ``tol_truncation`` (module notes).
+    """
+    if truncation is not None:
+        n = int(truncation)
+        out = solve(n)
+        prev = solve(max(1, n // 2))[0] if (n >= 2 and check) else None
+        return n, out, (_exponent_change(out[0], prev, period) if prev is not None else None)
+    n = N_START
+    prev = solve(max(1, n // 2))[0]
+    while True:
+        out = solve(n)
+        change = _exponent_change(out[0], prev, period)
+        if change < tol_truncation or 2 * n > N_MAX:
+            return n, out, change
+        prev, n = out[0], 2 * n
 
 
 def _unique(lam, w0, period):

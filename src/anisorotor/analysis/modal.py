@@ -88,6 +88,17 @@ def _whirl_on(dofs: list, vecs: np.ndarray) -> np.ndarray:
     return np.where(fwd >= bwd, 1, -1)
 
 
+def node_planes(q: np.ndarray, labels: list):
+    """The (zeta, eta) components at every node of coordinates ``q`` labelled ``labels`` (``(node, name)``
+    each): ``(nodes, zeta, eta)``, nodes ascending, 0 for a plane a node does not have.
+    """
+    nodes = sorted({node for node, _ in labels})
+    amp = {lab: q[k] for k, lab in enumerate(labels)}
+    zeta = np.array([amp.get((n, "zeta"), 0.0) for n in nodes])
+    eta = np.array([amp.get((n, "eta"), 0.0) for n in nodes])
+    return np.array(nodes), zeta, eta
+
+
 @dataclass
 class ModalResult:
     """Eigenvalues and eigenvectors of the rotor at one speed.
@@ -128,11 +139,7 @@ class ModalResult:
         labels = list(self.dofs)
         if self.expand is not None:
             q, labels = self.expand @ q, list(self.all_dofs or [])
-        nodes = sorted({node for node, _ in labels})
-        amp = {lab: q[k] for k, lab in enumerate(labels)}
-        zeta = np.array([amp.get((n, "zeta"), 0.0) for n in nodes])
-        eta = np.array([amp.get((n, "eta"), 0.0) for n in nodes])
-        return np.array(nodes), zeta, eta
+        return node_planes(q, labels)
 
     def plot(self, ax=None, modes: int = 4, **kw):
         """Mode shapes: |zeta| and |eta| along the shaft for the first ``modes`` eigenvalue pairs.

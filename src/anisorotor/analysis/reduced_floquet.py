@@ -128,6 +128,12 @@ class ReducedFloquet:
             self._engines[k] = Floquet(project(self.equations, basis))
         return self._engines[k]
 
+    def integrated(self, size: int) -> Floquet | None:
+        """The analysis of the basis whose reduced equations have ``size`` states (that of a monodromy matrix
+        :meth:`multipliers` gave), None where no basis used so far has as many.
+        """
+        return next((e for e in self._engines.values() if e.n_state == size), None)
+
     def _at(self, level, speeds, steps, accuracy, check, backend, start=None) -> Multipliers:
         k = self.sizes[level]
         res = self.engine(k).multipliers(speeds, steps, accuracy, check, backend, start=start)
