@@ -359,3 +359,63 @@ def test_a_job_waiting_for_a_first_compilation_says_so():
     finally:
         jobs.shutdown()
         warmup.set_notice(None)
+
+
+def test_campbell_mode_shape_is_the_modal_analysis_at_that_speed(server):
+    """A Campbell result's chosen mode at a chosen speed (/api/shape): the modal analysis there in the diagram's
+    frame, the mode numbered as `anisorotor modal --speed` numbers it, with that command's whirl; its shape the
+    modal result's (both planes, scaled to the largest amplitude); a mode the rotor does not have is refused by
+    name."""
+    import numpy as np
+
+    from anisorotor import modal
+
+    raw = server.request("/api/cases/model3")[1]["case"]
+    job = run_job(server, "campbell", raw, {"from": "0", "to": "300", "steps": "31"})
+    assert job["state"] == "done", job
+    shape = job["view"]["shape"]
+    speed = shape["speeds"][20]
+    want = cli_json("modal", "model3", "--speed", str(speed))
+    assert shape["modes"] == len(want["whirl"])
+    res = modal(load_case("model3"), speed, frame=shape["frame"])
+    for mode in range(1, shape["modes"] + 1):
+        status, out = server.request("/api/shape", {"session": "testsession0001", "case": raw,
+                                                    "params": {"speed": speed, "mode": mode, "frame": shape["frame"]}})
+        assert status == 200, out
+        assert out["speed"] == speed and out["mode"] == mode and out["whirl"] == want["whirl"][mode - 1]
+        assert out["im"] == want["eigenvalues"][2 * (mode - 1)][1]
+        bold = next(t for t in out["figure"]["data"] if t["line"]["width"] == 6)
+        nodes, z, e = res.shape(res.pairs[mode - 1])
+        scale = max(np.abs(z).max(), np.abs(e).max())
+        np.testing.assert_allclose(bold["y"], z.real / scale, atol=1e-12)
+        np.testing.assert_allclose(bold["z"], e.real / scale, atol=1e-12)
+        assert f"{want['whirl'][mode - 1]} whirl" in out["figure"]["layout"]["title"]["text"]
+    status, out = server.request("/api/shape", {"session": "testsession0001", "case": raw,
+                                                "params": {"speed": speed, "mode": 99}})
+    assert status == 400 and out["error"]["key"] == "mode", out
+
+
+def test_floquet_and_hill_views_draw_the_dominant_multipliers_shape(server):
+    """A stable Floquet and Hill result (the damped flexible-bearing rotor at 60 rad/s) each draw the shape of the
+    dominant multiplier as a mode shape: its bold line is the result's dominant displacements (JSON) scaled, and the
+    summary names its multiplier and whirl."""
+    import numpy as np
+
+    raw = load_raw("flexible3-mu03")[1]
+    raw.setdefault("damping", {})["external_ratio"] = 0.05
+    for analysis in ("floquet", "hill"):
+        job = run_job(server, analysis, raw, {"speed": "60"})
+        assert job["state"] == "done", job
+        view = job["view"]
+        d = view["json"]["dominant"]
+        assert view["json"]["classification"] == "stable" and d["whirl"] in ("forward", "backward")
+        assert view["summary"]["dominant"]["whirl"] == d["whirl"]
+        assert view["summary"]["dominant"]["abs"] == view["json"]["spectral_radius"]
+        fig = view["figures"]["shape3d"]
+        z, e = (np.array([complex(*c) for c in d[k]]) for k in ("zeta", "eta"))
+        scale = max(np.abs(z).max(), np.abs(e).max())
+        bold = next(t for t in fig["data"] if t["line"]["width"] == 6)
+        np.testing.assert_allclose(bold["x"], d["positions"])
+        np.testing.assert_allclose(bold["y"], z.real / scale, atol=1e-12)
+        np.testing.assert_allclose(bold["z"], e.real / scale, atol=1e-12)
+        assert f"{d['whirl']} whirl" in fig["layout"]["title"]["text"]

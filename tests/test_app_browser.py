@@ -339,3 +339,68 @@ def test_tabulated_coefficients_in_a_table_editor_with_their_plot(page):
     page.fill('[data-path="bearings.0.speeds.3"]', "120")  # no longer increasing: the schema names the key
     err = page.wait_for_selector('.field-error[data-for="bearings.0.speeds"]')
     assert "strictly ascending" in err.text_content() and table.is_visible()
+
+
+SHAPES = Path(os.environ.get("ANISOROTOR_SHAPE_SHOTS", str(IMG)))
+
+
+def test_campbell_result_draws_a_chosen_modes_shape_with_the_clis_whirl(page):
+    """A Campbell result offers the shape of any mode at any of its speeds (a slider over the speeds, a menu of the
+    modes, or a click on a curve): drawn as the modal tab draws it, and its whirl is that of `anisorotor modal
+    --speed S --json` for the mode."""
+    open_case(page, "model3")
+    run(page, "campbell", **{"from": 0, "to": 300, "steps": 31})
+    plot = page.wait_for_selector('#result-campbell [data-testid="mode-shape"][data-drawn]')
+    speeds = page.evaluate("document.getElementById('plot-campbell-campbell').data[0].x")
+    page.fill('[data-testid="shape-speed"]', "20")
+    want = cli_json("modal", "model3", "--speed", str(speeds[20]))
+    for mode in range(1, len(want["whirl"]) + 1):
+        page.select_option('[data-testid="shape-mode"]', str(mode))
+        page.wait_for_selector(f'#result-campbell [data-testid="mode-shape"][data-drawn="{speeds[20]:g}:{mode}"]')
+        assert plot.get_attribute("data-whirl") == want["whirl"][mode - 1]
+        assert f"{want['whirl'][mode - 1]} whirl" in page.text_content("#result-campbell .shape-status")
+    page.wait_for_selector("#plot-campbell-shape3d .main-svg")
+    title = page.evaluate("document.getElementById('plot-campbell-shape3d').layout.title.text")
+    assert title.startswith(f"mode {len(want['whirl'])}:") and f"Omega = {speeds[20]:g} rad/s" in title
+    assert page.evaluate("document.getElementById('plot-campbell-campbell').layout.shapes[0].x0") == speeds[20]
+    # a click on a curve's point asks that speed and the mode numbered there (Plotly's click event, as it sends it)
+    picked = page.evaluate("""(() => { const d = document.getElementById('plot-campbell-campbell');
+        const t = d.data[0]; d.emit('plotly_click', {points: [{pointIndex: 7, customdata: t.customdata[7], data: t}]});
+        return t.customdata[7]; })()""")
+    page.wait_for_selector(f'#result-campbell [data-testid="mode-shape"][data-drawn="{speeds[7]:g}:{picked}"]')
+    want = cli_json("modal", "model3", "--speed", str(speeds[7]))
+    assert plot.get_attribute("data-whirl") == want["whirl"][picked - 1]
+    SHAPES.mkdir(parents=True, exist_ok=True)
+    page.locator("#plot-campbell-campbell").screenshot(path=str(SHAPES / "campbell-diagram.png"))
+    page.locator("#campbell-shape").screenshot(path=str(SHAPES / "campbell-shape.png"))
+
+
+def test_stable_floquet_result_draws_its_dominant_multipliers_shape(page):
+    """The damped flexible-bearing rotor at a stable speed: the Floquet result draws the shape of its dominant
+    multiplier (data-testid mode-shape), with the whirl of the result's JSON, which is the command line's; Hill's
+    result at that speed draws the same solution with the same whirl."""
+    open_case(page, "flexible3-mu03")
+    edit(page, "damping.external_ratio", "0.05")
+    page.wait_for_selector("#case-status[data-valid=true]")
+    run(page, "floquet", speed=60)
+    plot = page.wait_for_selector('#result-floquet [data-testid="mode-shape"][data-shape="dominant-multiplier"]')
+    page.wait_for_selector("#plot-floquet-shape3d .main-svg")
+    shown = json.loads(page.text_content("#json-floquet"))
+    want = cli_json("floquet", "flexible3-mu03", "--speed", "60", "--set", "damping.external_ratio=0.05")
+    assert shown["classification"] == want["classification"] == "stable"
+    assert shown["dominant"] == want["dominant"] and plot.get_attribute("data-whirl") == want["dominant"]["whirl"]
+    assert f"{want['dominant']['whirl']} whirl" in page.text_content("#result-floquet p.dominant")
+    bold = page.evaluate("document.getElementById('plot-floquet-shape3d').data.find(t => t.line.width === 6)")
+    zeta = [complex(*c) for c in want["dominant"]["zeta"]]
+    eta = [complex(*c) for c in want["dominant"]["eta"]]
+    scale = max(abs(c) for c in zeta + eta)
+    assert bold["x"] == want["dominant"]["positions"]
+    assert bold["y"] == pytest.approx([c.real / scale for c in zeta], abs=1e-12)
+    SHAPES.mkdir(parents=True, exist_ok=True)
+    page.locator("#plot-floquet-shape3d").screenshot(path=str(SHAPES / "floquet-dominant-shape.png"))
+    page.locator("#result-floquet table.values").screenshot(path=str(SHAPES / "floquet-multipliers.png"))
+    run(page, "hill", speed=60)
+    hill_plot = page.wait_for_selector('#result-hill [data-testid="mode-shape"][data-shape="dominant-multiplier"]')
+    assert hill_plot.get_attribute("data-whirl") == want["dominant"]["whirl"]
+    page.wait_for_selector("#plot-hill-shape3d .main-svg")
+    page.locator("#plot-hill-shape3d").screenshot(path=str(SHAPES / "hill-dominant-shape.png"))

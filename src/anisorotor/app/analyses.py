@@ -121,6 +121,23 @@ def campbell_job(raw: dict, params: dict):
     return work
 
 
+def mode_shape(raw, params) -> dict:
+    """The shape of one mode at one speed, what a Campbell result shows of the mode and speed chosen on it: the
+    modal analysis at ``speed`` (:func:`~anisorotor.analysis.modal.modal`, as the modal tab and ``anisorotor modal
+    --speed``) in ``frame`` (the diagram's), mode ``mode`` numbered as its table numbers them (from 1); its row
+    of the table and its shape (:func:`anisorotor.app.views.mode_at_speed_view`).
+    """
+    if not isinstance(params, dict):
+        raise RequestError("params: expected a table of parameters")
+    speed = finite_speed(number(params, "speed"), "speed")
+    mode = integer(params, "mode", 1)
+    fr = frame(params)
+    res = modal(rotor_of(raw), speed, frame=fr)
+    if not 1 <= mode <= len(res.pairs):
+        raise RequestError(f"mode: the rotor has modes 1 to {len(res.pairs)} at {speed:g} rad/s, got {mode}")
+    return views.mode_at_speed_view(res, mode)
+
+
 def stability_method(method: str, rotors, **options):
     """The stability method of a request (``auto`` resolved for ``rotors``), a refusal as a field error."""
     try:

@@ -26,7 +26,7 @@ from anisorotor.cases.requests import plain
 from anisorotor.cases.files import CaseError
 from anisorotor.model.rotor import RotorError
 from anisorotor.app import cases
-from anisorotor.app.analyses import ANALYSES, prepare
+from anisorotor.app.analyses import ANALYSES, mode_shape, prepare
 from anisorotor.app.jobs import JobError, JobManager
 from anisorotor.app.render import MEDIA, result_bytes
 from anisorotor.app.schema import schema
@@ -166,6 +166,14 @@ class App:
         work = await run_in_threadpool(prepare, str(data.get("analysis")), data.get("case"), data.get("params"))
         return self.jobs.submit(session, str(data.get("analysis")), work).status()
 
+    async def shape(self, request: Request):
+        """One mode's shape at one speed of a Campbell result (:func:`~anisorotor.app.analyses.mode_shape`): a modal
+        analysis at one speed, quick, answered at once rather than queued as a job.
+        """
+        data = await self.body(request)
+        self.session(request, data)
+        return await run_in_threadpool(mode_shape, data.get("case"), data.get("params"))
+
     async def job(self, request: Request):
         return self.jobs.get(request.path_params["id"], self.session(request)).status()
 
@@ -215,6 +223,7 @@ def create_app(token: str | None = None, local: bool = True) -> Starlette:
         Route("/api/check", _endpoint(app, app.check), methods=["POST"]),
         Route("/api/toml", _endpoint(app, app.toml), methods=["POST"]),
         Route("/api/jobs", _endpoint(app, app.submit), methods=["POST"]),
+        Route("/api/shape", _endpoint(app, app.shape), methods=["POST"]),
         Route("/api/jobs/{id}", _endpoint(app, app.job)),
         Route("/api/jobs/{id}/cancel", _endpoint(app, app.cancel), methods=["POST"]),
         Route("/api/jobs/{id}/{part}.{fmt}", _endpoint(app, app.download)),

@@ -39,15 +39,28 @@ def _shade(intervals, ymax: float = 1.0) -> list:
              "fillcolor": "rgba(214,39,40,0.18)", "line": {"width": 0}} for a, b in intervals]
 
 
+def _mode_row(res, mode: int, i: int) -> dict:
+    """The modal table's row of eigenvalue ``i`` of the modal result ``res``, mode number ``mode``."""
+    lam = res.eigenvalues[i]
+    tiny = 1e-9 * max(1.0, float(np.max(np.abs(res.eigenvalues))))  # round-off shown as 0, as `anisorotor modal`
+    return {"mode": mode, "re": 0.0 if abs(lam.real) < tiny else lam.real, "im": lam.imag,
+            "whirl": "forward" if res.whirl[i] > 0 else "backward",
+            "fixed": abs(abs(lam.imag) + res.whirl[i] * res.speed)}
+
+
+def mode_at_speed_view(res, mode: int) -> dict:
+    """Mode ``mode`` (numbered as the modal table at that speed numbers them, from 1) of the modal result ``res``:
+    its row of the table and its shape (:func:`mode_shape_3d`), what a Campbell result shows of a chosen mode at a
+    chosen speed.
+    """
+    i = res.pairs[mode - 1]
+    return plain({"speed": res.speed, "frame": res.frame, "modes": len(res.pairs), **_mode_row(res, mode, i),
+                  "figure": mode_shape_3d(res, [i], [mode], menu=False)})
+
+
 def modal_view(res, modes: int = 6) -> dict:
     p = res.pairs
-    rows = []
-    tiny = 1e-9 * max(1.0, float(np.max(np.abs(res.eigenvalues))))  # round-off shown as 0, as `anisorotor modal`
-    for k, i in enumerate(p):
-        lam = res.eigenvalues[i]
-        rows.append({"mode": k + 1, "re": 0.0 if abs(lam.real) < tiny else lam.real, "im": lam.imag,
-                     "whirl": "forward" if res.whirl[i] > 0 else "backward",
-                     "fixed": abs(abs(lam.imag) + res.whirl[i] * res.speed)})
+    rows = [_mode_row(res, k + 1, i) for k, i in enumerate(p)]
     n = min(modes, len(p))
     data: list = []
     layout: dict = {}
@@ -75,20 +88,48 @@ def modal_view(res, modes: int = 6) -> dict:
 SNAPSHOTS = 12
 
 
-def mode_shape_3d(res, pairs) -> dict:
-    """The shapes of the modes ``pairs`` (eigenvalue indices) as 3D lines along the shaft: the deflected line
-    ``(x, Re(zeta e^{i phi}), Re(eta e^{i phi}))`` at :data:`SNAPSHOTS` phases of its motion (the first bold) and
-    each node's orbit, both planes at once, with the whirl direction; one mode shown at a time, chosen from a
-    menu (Plotly's updatemenus).
+def mode_shape_3d(res, pairs, numbers=None, menu: bool = True) -> dict:
+    """The shapes of the modes ``pairs`` (eigenvalue indices of the modal result ``res``; numbered ``numbers``, by
+    default 1, 2, ...) as 3D lines along the shaft (:func:`shapes_3d`), each titled with its frequency and whirl
+    direction.
+    """
+    shapes = []
+    for k, i in zip(numbers or range(1, len(pairs) + 1), pairs):
+        nodes, z, e = res.shape(i)
+        x = res.positions[nodes] if res.positions is not None else nodes.astype(float)
+        whirl = "forward" if res.whirl[i] > 0 else "backward"
+        shapes.append((f"mode {k}", x, z, e, f"mode {k}: Im(lambda) = {res.eigenvalues[i].imag:.4g} rad/s, "
+                                             f"{whirl} whirl at Omega = {res.speed:g} rad/s ({res.frame} frame)"))
+    return shapes_3d(shapes, menu)
+
+
+def dominant_shape_3d(res) -> dict:
+    """The shape of a Floquet or Hill result's dominant multiplier (``res.dominant``, its solution at phase 0)
+    drawn as a mode shape (:func:`shapes_3d`), titled with the multiplier and its whirl direction.
+    """
+    d = res.dominant
+    x = d.positions if d.positions is not None else d.nodes.astype(float)
+    whirl = f"{d.whirl} whirl" if d.whirl else "no whirl (the solution does not turn)"
+    note = ("; every multiplier on the unit circle: round-off picks this one" if res.classification == "metastable"
+            else "")
+    title = (f"dominant multiplier mu = {d.multiplier.real:.6f} {d.multiplier.imag:+.6f}i, |mu| = "
+             f"{abs(d.multiplier):.9f}<br>{whirl} ({res.frame} frame); its solution at phase 0{note}")
+    fig = shapes_3d([("dominant", x, d.zeta, d.eta, title)], menu=False)
+    fig["layout"]["margin"]["t"] = 60  # the title's two lines
+    return fig
+
+
+def shapes_3d(shapes, menu: bool = True) -> dict:
+    """Shapes ``(label, x, zeta, eta, title)`` (complex displacements of each node in both planes) as 3D lines along
+    the shaft: the deflected line ``(x, Re(zeta e^{i phi}), Re(eta e^{i phi}))`` at :data:`SNAPSHOTS` phases of its
+    motion (the first bold) and each node's orbit, both planes at once, scaled to the largest amplitude; one shape
+    shown at a time, chosen from a menu (Plotly's updatemenus; none without ``menu``).
     """
     data: list = []
     owner: list[int] = []
-    titles = []
     phases = np.linspace(0.0, 2.0 * np.pi, SNAPSHOTS, endpoint=False)
     around = np.linspace(0.0, 2.0 * np.pi, 61)
-    for k, i in enumerate(pairs):
-        nodes, z, e = res.shape(i)
-        x = res.positions[nodes] if res.positions is not None else nodes.astype(float)
+    for k, (_, x, z, e, _) in enumerate(shapes):
         scale = max(float(np.max(np.abs(z))), float(np.max(np.abs(e))), 1e-300)
         z, e = z / scale, e / scale
         for j, ph in enumerate(phases):
@@ -104,19 +145,17 @@ def mode_shape_3d(res, pairs) -> dict:
                          "y": (zz * orbit).real, "z": (ee * orbit).real, "line": {"width": 1, "color": "#d62728"},
                          "name": "node orbits", "showlegend": False, "visible": k == 0})
             owner.append(k)
-        lam = res.eigenvalues[i]
-        whirl = "forward" if res.whirl[i] > 0 else "backward"
-        titles.append(f"mode {k + 1}: Im(lambda) = {lam.imag:.4g} rad/s, {whirl} whirl ({res.frame} frame)")
-    buttons = [{"label": f"mode {k + 1}", "method": "update",
-                "args": [{"visible": [o == k for o in owner]}, {"title": {"text": titles[k]}}]}
-               for k in range(len(pairs))]
-    fig = figure(data, titles[0] if titles else "no mode", "x [m]", "")
+    buttons = [{"label": label, "method": "update",
+                "args": [{"visible": [o == k for o in owner]}, {"title": {"text": title}}]}
+               for k, (label, _, _, _, title) in enumerate(shapes)]
+    fig = figure(data, shapes[0][4] if shapes else "no mode", "x [m]", "")
     fig["layout"].update(scene={"xaxis": {"title": {"text": "x [m]"}}, "yaxis": {"title": {"text": "zeta"}},
                                 "zaxis": {"title": {"text": "eta"}}, "aspectmode": "manual",
                                 "aspectratio": {"x": 2.0, "y": 0.8, "z": 0.8},
                                 "camera": {"eye": {"x": 0.5, "y": -2.3, "z": 1.1}}},
                          updatemenus=[{"buttons": buttons, "direction": "down", "x": 1.0, "y": 1.0,
-                                       "xanchor": "right", "showactive": True}], height=460)
+                                       "xanchor": "right", "showactive": True}] if menu else [],
+                         height=460)
     return plain(fig)
 
 
@@ -132,22 +171,35 @@ def _mode_numbers(lam) -> dict:
     return number
 
 
+#: the most eigenvalues of a Campbell diagram (speeds times columns) whose points are numbered as the modal table
+#: numbers the modes at their speed (what a click on the diagram asks the shape of)
+MAX_NUMBERED = 200_000
+
+
 def campbell_view(res) -> dict:
     w = res.whirl_speeds
     fwd = res.whirl > 0
     data = []
     cols = [j for j in range(w.shape[1]) if not np.all(res.eigenvalues[:, j].imag < 0)]  # one of each pair
     number = _mode_numbers(res.eigenvalues[0])
+    # each point's mode number at its speed, which a click on it asks the shape of (a long diagram: none)
+    at = [_mode_numbers(row) for row in res.eigenvalues] if res.eigenvalues.size <= MAX_NUMBERED else None
     for j in cols:
         color = "#1f77b4" if fwd[len(fwd) // 2, j] else "#d62728"
         data.append({"x": res.speeds, "y": np.abs(w[:, j]), "mode": "lines", "line": {"color": color, "width": 1.5},
-                     "name": f"mode {number[j]} ({'forward' if color == '#1f77b4' else 'backward'})"})
+                     "name": f"mode {number[j]} ({'forward' if color == '#1f77b4' else 'backward'})",
+                     **({} if at is None else {
+                         "customdata": [a[j] for a in at],
+                         "hovertemplate": "Omega %{x:.4g} rad/s<br>%{y:.4g} rad/s<br>mode %{customdata} at this "
+                                          "speed<extra>%{fullData.name}</extra>"})})
     data.append({"x": res.speeds, "y": res.speeds, "mode": "lines", "name": "Omega", "line": {"color": "gray",
                  "dash": "dot"}})
     decay = [{"x": res.speeds, "y": res.eigenvalues[:, j].real, "mode": "lines", "name": f"mode {number[j]}",
               "line": {"width": 1}} for j in cols]
     return {"summary": {"speeds": len(res.speeds), "omega1": res.omega1, "frame": res.frame},
             "plot": {"campbell": {"units": "rad/s"}},  # the download on the page's axes
+            # what the page asks a mode shape at (/api/shape): one of the speeds, in the diagram's frame
+            "shape": {"speeds": res.speeds, "frame": res.frame, "modes": res.eigenvalues.shape[1] // 2},
             "figures": {"campbell": figure(data, "Campbell diagram (fixed-frame whirl speeds; blue forward, red "
                                                  "backward)", "Omega [rad/s]", "whirl speed [rad/s]"),
                         "decay": figure(decay, "decay rates", "Omega [rad/s]", "Re(lambda) [1/s]")},
@@ -195,9 +247,15 @@ def _multipliers_view(res, title: str) -> dict:
                  yaxis={"scaleanchor": "x"})
     rows = [{"k": k + 1, "re": m.real, "im": m.imag, "abs": abs(m), "lre": lam.real, "lim": lam.imag}
             for k, (m, lam) in enumerate(zip(mu, res.exponents))]
+    figures = {"multipliers": fig}
+    dominant = None
+    if res.dominant is not None:  # the dominant multiplier's solution, drawn as a mode shape
+        figures["shape3d"] = dominant_shape_3d(res)
+        m = res.dominant.multiplier
+        dominant = {"whirl": res.dominant.whirl, "re": m.real, "im": m.imag, "abs": float(np.abs(m))}
     return {"summary": {"rows": rows, "spectral_radius": res.spectral_radius, "classification": res.classification,
-                        "period": res.period, "frame": res.frame},
-            "figures": {"multipliers": fig}, "json": plain(res.to_dict())}
+                        "period": res.period, "frame": res.frame, "dominant": dominant},
+            "figures": figures, "json": plain(res.to_dict())}
 
 
 def floquet_view(res) -> dict:

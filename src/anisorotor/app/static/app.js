@@ -442,7 +442,8 @@ async function run(form) {
     const job = await api("/api/jobs", { session: S.session, analysis, case: S.case, params });
     // what the result will be labelled with: its case, the analysis's settings, when it was asked for
     S.labels = S.labels || {};
-    S.labels[job.id] = { caseName: S.case.name || "(unnamed case)", params, at: new Date() };
+    S.labels[job.id] = { caseName: S.case.name || "(unnamed case)", params, at: new Date(),
+      case: structuredClone(S.case) };  // the case as run: what a Campbell result's mode shapes are asked of
     S.job = job; setJobUi(true); showJob(job);
     clearInterval(S.poll);
     S.poll = setInterval(pollJob, 150);
@@ -544,7 +545,8 @@ const SUMMARY = {
   chart: (s) => el("p", { text: `${s.values} x ${s.speeds} chart (${s.method}): ${s.unstable_points} unstable points` }),
   floquet: (s) => el("div", {}, el("p", { text: `spectral radius ${s.spectral_radius.toFixed(9)}: ${s.classification}; T = ${s.period.toPrecision(6)} s, ${s.steps} steps per period, ${s.frame} frame` }),
     valuesTable(["k", "Re(mu)", "Im(mu)", "|mu|", "Re(lambda) [1/s]", "Im(lambda) [rad/s]"],
-      s.rows.map((r) => [r.k, r.re.toFixed(9), r.im.toFixed(9), r.abs.toFixed(9), r.lre.toPrecision(6), r.lim.toPrecision(6)]))),
+      s.rows.map((r) => [r.k, r.re.toFixed(9), r.im.toFixed(9), r.abs.toFixed(9), r.lre.toPrecision(6), r.lim.toPrecision(6)])),
+    dominantLine(s)),
   simulation: (s) => el("p", { text: `${s.mode}: ${s.status} at t = ${s.end_time.toPrecision(4)} s, speed ${s.end_speed.toPrecision(5)} rad/s; peak radial amplitude ${s.peak_amplitude.map((a) => a.toPrecision(4)).join(", ")} m` }),
   response: (s) => (s.kind === "speed" ? responseAtSpeed(s) : responseSweep(s)),
 };
@@ -553,7 +555,17 @@ SUMMARY.hill = (s) => el("div", {}, el("p", { class: "truncation", "data-truncat
   text: `spectral radius ${s.spectral_radius.toFixed(9)}: ${s.classification}; T = ${s.period.toPrecision(6)} s; harmonics -${s.truncation}..${s.truncation}` +
     (s.truncation_change === null ? "" : ` (change of the exponents from the truncation before: ${s.truncation_change.toExponential(1)} 1/s)`) + `, ${s.frame} frame` }),
   valuesTable(["k", "Re(mu)", "Im(mu)", "|mu|", "Re(lambda) [1/s]", "Im(lambda) [rad/s]"],
-    s.rows.map((r) => [r.k, r.re.toFixed(9), r.im.toFixed(9), r.abs.toFixed(9), r.lre.toPrecision(6), r.lim.toPrecision(6)])));
+    s.rows.map((r) => [r.k, r.re.toFixed(9), r.im.toFixed(9), r.abs.toFixed(9), r.lre.toPrecision(6), r.lim.toPrecision(6)])),
+  dominantLine(s));
+
+// a Floquet or Hill result's dominant multiplier: its solution is drawn below as a mode shape, with its whirl
+function dominantLine(s) {
+  const d = s.dominant;
+  if (!d) return el("p", { class: "dominant", text: "no shape of the dominant multiplier (a reduction's left-out mode, an estimate)" });
+  return el("p", { class: "dominant", "data-whirl": d.whirl || "none", text: `dominant multiplier ${d.re.toFixed(6)} ${d.im < 0 ? "-" : "+"} ${Math.abs(d.im).toFixed(6)}i (|mu| = ${d.abs.toFixed(9)}): ` +
+    (d.whirl ? `${d.whirl} whirl` : "no whirl (the solution does not turn)") + ` (${s.frame} frame); its shape at phase 0 is drawn below` +
+    (s.classification === "metastable" ? " (every multiplier is on the unit circle: round-off picks this one)" : "") });
+}
 
 // the steady state at one speed: the harmonics of every disk (as `anisorotor response --speed`), or none
 function responseAtSpeed(s) {
@@ -624,9 +636,64 @@ function showResult(job) {
   results.replaceChildren(box);
   for (const [name, fig] of Object.entries(job.view.figures)) {
     const div = el("div", { class: "plot", id: `plot-${job.analysis}-${name}` });
+    if (name === "shape3d") {  // a mode shape: the modal tab's modes, or a Floquet or Hill dominant multiplier's
+      const dominant = job.view.summary.dominant;
+      Object.assign(div.dataset, { testid: "mode-shape", shape: dominant ? "dominant-multiplier" : "modes" });
+      if (dominant) div.dataset.whirl = dominant.whirl || "none";
+    }
     box.append(div);
     Plotly.newPlot(div, fig.data, fig.layout, { responsive: true, displaylogo: false });
   }
+  if (job.view.shape) campbellShapes(job, box);
+}
+
+// a Campbell result: the shape of a chosen mode at a chosen speed of the diagram, both planes, with its whirl: the
+// modal analysis there (the modal tab's, /api/shape), of the case as it was run, in the diagram's frame; chosen
+// with the slider and the menu, or by a click on a curve (its speed, and its mode's number there)
+function campbellShapes(job, box) {
+  const sh = job.view.shape;
+  const lab = (S.labels || {})[job.id];
+  const slider = el("input", { type: "range", name: "shape-speed", "data-testid": "shape-speed", min: 0,
+    max: sh.speeds.length - 1, step: 1, value: Math.floor((sh.speeds.length - 1) / 2) });
+  const speedText = el("span", { class: "shape-speed-value" });
+  const mode = el("select", { name: "shape-mode", "data-testid": "shape-mode" },
+    ...Array.from({ length: sh.modes }, (_, k) => el("option", { value: String(k + 1), text: `mode ${k + 1}` })));
+  const status = el("p", { class: "shape-status" });
+  const plot = el("div", { class: "plot", id: "plot-campbell-shape3d", "data-testid": "mode-shape", "data-shape": "campbell" });
+  box.append(el("fieldset", { class: "shape-chooser", id: "campbell-shape" },
+    el("legend", { text: "Mode shape at a speed of the diagram (click a curve, or choose)" }),
+    el("label", {}, "speed ", slider, speedText), el("label", {}, " mode ", mode, " (numbered as the modal table at that speed)"),
+    status, plot));
+  const diagram = document.getElementById("plot-campbell-campbell");
+  let asked = 0, timer = null;
+  const draw = async () => {
+    const speed = sh.speeds[Number(slider.value)], n = ++asked;
+    status.textContent = `computing the modes at ${speed} rad/s...`;
+    try {
+      const out = await api("/api/shape", { session: S.session, case: lab ? lab.case : S.case,
+        params: { speed, mode: mode.value, frame: sh.frame } });
+      if (n !== asked) return;  // a later choice is on its way
+      status.textContent = `mode ${out.mode} of ${out.modes} at ${out.speed} rad/s: Im(lambda) = ${out.im.toPrecision(6)} rad/s, ` +
+        `Re(lambda) = ${out.re.toPrecision(4)} 1/s, ${out.whirl} whirl, fixed-frame ${out.fixed.toPrecision(6)} rad/s (${out.frame} frame)`;
+      Plotly.react(plot, out.figure.data, out.figure.layout, { responsive: true, displaylogo: false });
+      Object.assign(plot.dataset, { speed: out.speed, mode: out.mode, whirl: out.whirl, drawn: `${out.speed}:${out.mode}` });
+      Plotly.relayout(diagram, { shapes: [{ type: "line", xref: "x", yref: "paper", x0: out.speed, x1: out.speed, y0: 0, y1: 1,
+        line: { color: "#444", dash: "dash", width: 1 } }] });
+    } catch (err) {
+      if (n === asked) status.textContent = `refused: ${err.key ? err.key + ": " : ""}${err.message}`;
+    }
+  };
+  const soon = () => { speedText.textContent = ` ${sh.speeds[Number(slider.value)]} rad/s`; clearTimeout(timer); timer = setTimeout(draw, 120); };
+  slider.addEventListener("input", soon);
+  mode.addEventListener("change", soon);
+  diagram.on("plotly_click", (ev) => {
+    const p = ev.points && ev.points[0];
+    if (!p || (p.data.meta && p.data.meta.overlay) || p.data.name === "Omega") return;  // an overlaid run's, or the line
+    slider.value = String(p.pointIndex);
+    if (p.customdata !== undefined) mode.value = String(p.customdata);
+    soon();
+  });
+  soon();
 }
 
 async function cancel() {
