@@ -85,6 +85,7 @@ nav:
           - timedomain.simulate: api/timedomain.simulate.md
           - timedomain.spectral: api/timedomain.spectral.md
       - Analysis:
+          - analysis.dominant: api/analysis.dominant.md
           - analysis.eigen_stability: api/analysis.eigen_stability.md
           - analysis.floquet: api/analysis.floquet.md
           - analysis.hill: api/analysis.hill.md
