@@ -243,3 +243,16 @@ def test_check_of_a_parametric_resonance_finds_the_unreduced_multiplier():
     assert abs(red.spectral_radius - 1.0495439) < 1e-6
     assert abs(red.spectral_radius - full.spectral_radius) <= red.reduction_estimate + 1e-8
     assert red.reduction_estimate < 1e-7
+
+
+def test_dominant_shape_on_the_reduced_equations_is_the_unreduced_one():
+    """The dominant multiplier's shape of a reduced Floquet result, taken to every node from the modal basis (with
+    the phase-wise condensed bearings' motion), is the unreduced result's: the same node displacements and whirl."""
+    rotor = load_case("flexible3-mu03", ["damping.external_ratio=0.05"])
+    for speed in (60.0, 140.0):
+        red, full = floquet(rotor, speed, reduce=True), floquet(rotor, speed, reduce=False)
+        assert red.basis_size is not None and full.basis_size is None
+        a, b = red.dominant, full.dominant
+        assert a.whirl == b.whirl and a.whirl is not None and a.nodes.tolist() == b.nodes.tolist()
+        np.testing.assert_allclose(np.abs(a.zeta), np.abs(b.zeta), atol=1e-7)
+        np.testing.assert_allclose(np.abs(a.eta), np.abs(b.eta), atol=1e-7)

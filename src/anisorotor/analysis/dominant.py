@@ -5,9 +5,9 @@ themselves times a multiplier over a period start from an eigenvector of the mon
 ``Psi(T) x(0) = mu x(0)`` (Eq. 2.141); Hill's method gives the same solution as harmonics,
 ``q(t) = e^(lambda t) sum_j q_j e^(i j w t)``, whose state at ``t = 0`` is ``q(0) = sum_j q_j`` and
 ``q'(0) = sum_j (lambda + i j w) q_j``.  :class:`DominantShape` is that state for the multiplier of largest
-modulus (:func:`from_monodromy`, :func:`from_harmonics`), scaled so that its largest displacement coordinate
-is 1, with its displacements at every node in both planes (the coordinates expanded to every node at phase 0,
-as :meth:`~anisorotor.analysis.modal.ModalResult.shape` expands a mode).
+modulus (:func:`from_monodromy`, :func:`from_harmonics`), with its displacements at every node in both planes
+(the coordinates expanded to every node at phase 0, as :meth:`~anisorotor.analysis.modal.ModalResult.shape`
+expands a mode), scaled so that the largest of them is 1.
 
 Whirl.  A Floquet exponent's frequency is defined only modulo ``2 pi / T``, so the sense of ``e^(i Im(lambda) t)``
 cannot say which way the solution turns.  Its velocity can: at ``t = 0`` a node's real motion
@@ -15,10 +15,11 @@ cannot say which way the solution turns.  Its velocity can: at ``t = 0`` a node'
 ``Re(zeta conj(eta') - eta conj(zeta')) / 2``, the same for ``x`` and ``conj(x)``.  Summed over the nodes' translational
 pairs it is positive for a forward whirl (with the shaft's rotation, in the frame of the equations), negative for
 a backward one, and zero (within :data:`WHIRL_TOL` of its scale) for a solution that does not turn (a standing,
-planar one): the whirl is then undefined (None).  The velocity is ``x'(0) = A(0) x(0)``.  For a time-invariant
-mode (``x' = lambda x``) the sign is that of ``Im(lambda) Im(zeta conj(eta))``, the whirl
-:class:`~anisorotor.analysis.modal.ModalResult` reads from its eigenvectors.  It is read on the coordinates of
-the equations where they hold translational pairs, else (a modal basis) on the coordinates expanded at phase 0.
+planar one): the whirl is then undefined (None).  The velocity is ``x'(0) = A(0) x(0)``, taken to every node with
+the map ``E(phi)`` from the coordinates (a modal basis, massless parts condensed): ``q_all' = E q' + Omega
+dE/dphi q``, the second term where massless bearings are condensed phase by phase.  For a time-invariant mode
+(``x' = lambda x``) the sign is that of ``Im(lambda) Im(zeta conj(eta))``, the whirl
+:class:`~anisorotor.analysis.modal.ModalResult` reads from its eigenvectors.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import numpy as np
 
 from anisorotor.analysis.modal import node_planes
 
-__all__ = ["DominantShape", "from_monodromy", "from_harmonics", "WHIRL_TOL", "SAME_MULTIPLIER"]
+__all__ = ["DominantShape", "from_monodromy", "from_harmonics", "WHIRL_TOL", "SAME_MULTIPLIER", "PHASE_STEP"]
 
 #: the whirl is undefined where the mean turning rate is below this fraction of its scale (module notes)
 WHIRL_TOL = 1e-8
@@ -47,7 +48,7 @@ class DominantShape:
         The multiplier mu of largest modulus (the first of the result's ``multipliers``).
     vector : ndarray (N,)
         Its state ``x(0) = (q_m, q_m', q_d)`` in the coordinates integrated (those of the result's monodromy
-        matrix; Hill: of its equations), scaled so that the largest displacement coordinate is 1.
+        matrix; Hill: of its equations), scaled so that the largest of ``zeta`` and ``eta`` is 1.
     nodes : ndarray (K,)
         Every node, ascending.
     zeta, eta : ndarray (K,)
@@ -90,22 +91,36 @@ def _turning(dofs, q, qdot):
     return rate, scale
 
 
+#: the phase step (rad) of the central difference that gives the rate of change of the map to every node
+PHASE_STEP = 1e-6
+
+
+def _expand_rate(eq) -> np.ndarray:
+    """d(expand)/d(phi) at phase 0: the map from the coordinates to every node turns with the phase where massless
+    parts are condensed phase by phase (zero where it does not vary); a central difference of :data:`PHASE_STEP`.
+    """
+    e = eq.at_phase(np.array([PHASE_STEP, -PHASE_STEP])).expand
+    return (e[0] - e[1]) / (2.0 * PHASE_STEP)
+
+
 def _shape(eq, speed: float, mu: complex, x: np.ndarray, positions) -> DominantShape:
-    """The :class:`DominantShape` of the state ``x`` (at phase 0) of the equations ``eq`` at ``speed``."""
+    """The :class:`DominantShape` of the state ``x`` (at phase 0) of the equations ``eq`` at ``speed``: every node's
+    displacements and velocities, ``q_all = E q`` and ``q_all' = E q' + Omega E_phi q`` (``E`` the map to every node).
+    """
     pm = eq.at_phase(np.array([0.0]))
-    q = pm.displacements(x)
-    big = q[int(np.argmax(np.abs(q)))]
+    expand, labels = pm.expand[0], list(pm.all_dofs or pm.dofs)
+    _, zeta, eta = node_planes(expand @ pm.displacements(x), labels)
+    amp = np.concatenate([zeta, eta])
+    big = amp[int(np.argmax(np.abs(amp)))] if amp.size else 0.0
     x = x / (big if big != 0 else 1.0)
     q = pm.displacements(x)
-    qdot = pm.displacements(pm.state_matrix(float(speed))[0] @ x)
-    expand, labels = pm.expand[0], list(pm.all_dofs or pm.dofs)
-    turn = _turning(pm.dofs, q, qdot)
-    if turn is None:
-        turn = _turning(labels, expand @ q, expand @ qdot)
+    q_all = expand @ q
+    qdot_all = expand @ pm.displacements(pm.state_matrix(float(speed))[0] @ x) + float(speed) * _expand_rate(eq) @ q
+    turn = _turning(labels, q_all, qdot_all)
     whirl = None
     if turn is not None and abs(turn[0]) > WHIRL_TOL * turn[1]:
         whirl = "forward" if turn[0] > 0 else "backward"
-    nodes, zeta, eta = node_planes(expand @ q, labels)
+    nodes, zeta, eta = node_planes(q_all, labels)
     if positions is not None:  # the rotor's node positions, by node number (as ModalResult.positions)
         positions = np.asarray(positions, dtype=float)
         positions = positions[nodes] if nodes.size and nodes.max() < positions.size else None
