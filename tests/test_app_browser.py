@@ -288,15 +288,15 @@ def test_workbench_case_beside_results_and_runs_remembered(page):
     page.set_viewport_size({"width": 1400, "height": 900})
     open_case(page, "test-rig")
     assert page.evaluate("document.documentElement.scrollWidth") <= 1400
-    case_box = page.locator("#case-column").bounding_box()
-    results_box = page.locator("#results-column").bounding_box()
+    case_box = page.locator("[data-testid=case-editor]").bounding_box()  # the stable hooks, not the markup
+    results_box = page.locator("[data-testid=results]").bounding_box()
     assert case_box["x"] + case_box["width"] <= results_box["x"] + 1 and results_box["y"] < 200  # side by side
     # the sketch's smallest labels (8 pt at the 120 dpi it is drawn at) as shown: at least 11 px
     shown = page.evaluate("(() => { const i = document.getElementById('sketch'); "
                           "return i.clientWidth / i.naturalWidth; })()")
     assert 8 * 120 / 72 * shown >= 11, shown
     run(page, "campbell", **{"from": 0, "to": 300, "steps": 31})
-    page.wait_for_selector("#history-list li:nth-child(1)")
+    page.wait_for_selector("[data-testid=run-history] li:nth-child(1)")
     open_case(page, "model3")
     run(page, "campbell", **{"from": 0, "to": 300, "steps": 31})
     page.wait_for_selector("#history-list li:nth-child(2)")
