@@ -276,6 +276,11 @@ def test_downloaded_figures_use_the_pages_axes_and_mode_numbers_match_the_modal_
     assert {d["name"].split(" (")[0] for d in curves} == set(table)  # a mode crossing Im = 0 may show twice
     for d in curves:  # the curve a number names starts at that row's frequency
         assert abs(float(d["y"][0]) - table[d["name"].split(" (")[0]]) <= 1e-9 * max(table.values()), d["name"]
+    at = 20  # 200 rad/s: each curve there is the modal table's fixed-frame whirl speed of its mode, backward too
+    rows = {f"mode {r['mode']}": r for r in views.modal_view(modal(rotor, speeds[at]))["summary"]["rows"]}
+    for d in curves:
+        row = rows[d["name"].split(" (")[0]]
+        assert abs(float(d["y"][at]) - row["fixed"]) <= 1e-9 * row["fixed"], (d["name"], d["y"][at], row)
     st = stability(rotor, 0.0, 400.0)
     sv = views.stability_view(st)
     assert "rad/s" in st.plot(**sv["plot"]["stability"]).axes[0].get_xlabel()

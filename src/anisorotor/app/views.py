@@ -184,9 +184,14 @@ def campbell_view(res) -> dict:
     number = _mode_numbers(res.eigenvalues[0])
     # each point's mode number at its speed, which a click on it asks the shape of (a long diagram: none)
     at = [_mode_numbers(row) for row in res.eigenvalues] if res.eigenvalues.size <= MAX_NUMBERED else None
+    # a pair's fixed-frame whirl speed as the modal table gives it: Im + Omega where it whirls forward, |Im - Omega|
+    # (its conjugate's) where backward; the column of Im >= 0 is drawn, and Im + Omega there was a backward mode's
+    # other component (1165 rad/s for model3's mode 4 at 70 rad/s, where the table says 1025)
+    shift = w - res.eigenvalues.imag
     for j in cols:
         color = "#1f77b4" if fwd[len(fwd) // 2, j] else "#d62728"
-        data.append({"x": res.speeds, "y": np.abs(w[:, j]), "mode": "lines", "line": {"color": color, "width": 1.5},
+        y = np.abs(res.eigenvalues[:, j].imag + np.where(fwd[:, j], 1.0, -1.0) * shift[:, j])
+        data.append({"x": res.speeds, "y": y, "mode": "lines", "line": {"color": color, "width": 1.5},
                      "name": f"mode {number[j]} ({'forward' if color == '#1f77b4' else 'backward'})",
                      **({} if at is None else {
                          "customdata": [a[j] for a in at],
