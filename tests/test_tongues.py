@@ -147,3 +147,22 @@ def test_collision_test_over_cells_is_the_cell_by_cell_rule():
     got = _collision_possible(a, b, 1e-6)
     assert got.tolist() == [one(x, y, 1e-6) for x, y in zip(a, b)]
     assert 0 < got.sum() < got.size  # both answers occur
+
+
+def test_a_scan_reports_its_refinement_and_root_finding_not_only_its_grid():
+    """Progress counts the speeds evaluated, the refinement's too: the journal generator's scan was silent for
+    more than 12 minutes after its grid's last report.  Here the refinement of flexible3-mu03 near omega_1 adds
+    points after the grid, and the reports go on past the grid's count before the last one closes the work."""
+    from anisorotor import load_case
+    from anisorotor.analysis.floquet import floquet_unstable_intervals
+    from anisorotor.analysis.modal import natural_frequencies
+
+    rotor = load_case("flexible3-mu03")
+    w1 = natural_frequencies(rotor)[0]
+    calls = []
+    res = floquet_unstable_intervals(rotor, 0.9 * w1, 1.1 * w1, n_grid=21, progress=lambda d, t: calls.append((d, t)))
+    assert res.scan.points > 21
+    done = [d for d, t in calls]
+    assert done == sorted(done) and all(d <= t for d, t in calls)
+    assert any(21 < d < t for d, t in calls), calls  # a report while refining
+    assert calls[-1][0] == calls[-1][1] and all(d < t for d, t in calls[:-1]), calls  # only the last closes it

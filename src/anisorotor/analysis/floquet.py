@@ -511,11 +511,14 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     mult = multipliers_of(fq, steps, accuracy, method, grid, log)
     chunks = np.array_split(grid[1:] if rest else grid, max(1, min(20, n_grid)))
     mu = []
-    for k, c in enumerate(chunks):
+    # progress in speeds evaluated: the grid's, then the refinement's as it finds them (one more for the
+    # boundaries' root finding), so that no stage runs without a word
+    tell = (lambda done, total: progress(done, total + 1)) if progress is not None else None
+    for c in chunks:
         mu.append(mult(c))
-        if progress is not None:
-            progress(k + 1, len(chunks))
-    scan = refine_scan(mult, np.concatenate(chunks), resolution * w1, tol, mu=np.concatenate(mu))
+        if tell is not None:
+            tell(sum(len(x) for x in mu), grid.size)
+    scan = refine_scan(mult, np.concatenate(chunks), resolution * w1, tol, mu=np.concatenate(mu), progress=tell)
     rho = scan.spectral_radius
     speeds, growth, bad = scan.speeds, np.log(rho) * scan.speeds / fq.phase_period, outside_unit_circle(rho, tol)
     if rest:
@@ -524,6 +527,8 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
         bad = np.concatenate([[bool(growing(g0, fq.w_max))], bad])
 
     f = rho_indicator(mult, tol)
+    if progress is not None:
+        progress(scan.speeds.size, scan.speeds.size + 1)  # the refinement done: the boundaries' root finding left
     intervals = intervals_from_mask(speeds, bad, lambda a, b: boundary(f, a, b, rtol))
     summary = scan.summary()
     report = ScanReport(**summary, resolution_omega1=summary["resolution"] / w1, target_omega1=float(resolution))
@@ -532,6 +537,8 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
         if method == "monodromy":
             log.update(checked(fq, speeds, intervals, steps, accuracy))
         reduced = ReductionReport(**log)
+    if progress is not None:
+        progress(scan.speeds.size + 1, scan.speeds.size + 1)
     return StabilityResult(intervals, wn, speeds, growth, float(lo), float(hi),
                            "floquet" if method == "monodromy" else "hill", frame=fq.frame, tolerance=tol,
                            scan=report, reduction=reduced)

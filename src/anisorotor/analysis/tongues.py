@@ -201,9 +201,13 @@ class RefinedScan:
 
 
 def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_points: int | None = None,
-                mu=None) -> RefinedScan:
+                mu=None, progress=None) -> RefinedScan:
     """Evaluate ``multipliers(speeds) -> (S, N)`` on ``grid`` and bisect every flagged cell wider than
     ``target`` (all of them in one batch per round), until none is left or ``max_points`` are added.
+
+    ``progress(evaluated, expected)`` is told before each round: the speeds evaluated so far and the count
+    expected in all, each flagged cell adding one point a halving down to the target (a boundary's path; the
+    count grows where both halves stay flagged), at most the grid and ``max_points``.
 
     Examples
     --------
@@ -232,6 +236,9 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
         if todo.size == 0 or added >= budget:
             break
         todo = todo[: budget - added]
+        if progress is not None:
+            halvings = np.ceil(np.log2(width[todo] / target)).astype(int).sum()
+            progress(speeds.size, min(speeds.size + int(halvings), grid.size + budget))
         mid = 0.5 * (speeds[todo] + speeds[todo + 1])
         mu_mid = np.asarray(multipliers(mid), dtype=complex)
         speeds = np.insert(speeds, todo + 1, mid)
