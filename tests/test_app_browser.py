@@ -320,10 +320,11 @@ def test_hill_tab_shows_its_truncation(page):
     page.wait_for_selector("#plot-hill-multipliers .main-svg")
 
 
-def test_tabulated_coefficients_in_a_table_editor_with_their_plot(page):
+def test_tabulated_coefficients_in_a_table_editor_with_their_plot(page, tmp_path):
     """A bearing tabulated over speed gets a table (a row per speed, a column per coefficient) and a plot of each
     coefficient against speed; a cell edits that value of the case's list (the "a, b, c" box follows), the plot
-    follows, and the edited case is what the schema checks."""
+    follows, the edited case is what the schema checks, and an analysis of it on the page gives the command
+    line's numbers on the case file the page saves."""
     open_case(page, "journal-generator")
     table = page.wait_for_selector("#table-bearings-0")
     assert page.locator("#table-bearings-0 tr[data-row]").count() == 9
@@ -336,6 +337,17 @@ def test_tabulated_coefficients_in_a_table_editor_with_their_plot(page):
     y = page.evaluate("document.getElementById('plot-bearings-0').data.find(t => t.name === 'stiffness_z').y[2]")
     assert y == 2.5e8
     page.wait_for_selector("#case-status[data-valid=true]")
+    with page.expect_download() as dl:
+        page.click("#download")
+    saved = tmp_path / "edited.toml"
+    dl.value.save_as(saved)
+    # between the table's 150 and 200 rad/s rows, the second (its row 2, 200 rad/s) edited: the page's Floquet run
+    # gives the command line's numbers on the saved file, and not the unedited case's
+    run(page, "floquet", speed=180)
+    page.wait_for_selector("#job-status[data-state=done]")
+    edited = json.loads(page.text_content("#json-floquet"))
+    assert edited == cli_json("floquet", str(saved), "--speed", "180")
+    assert edited["spectral_radius"] != cli_json("floquet", "journal-generator", "--speed", "180")["spectral_radius"]
     page.fill('[data-path="bearings.0.speeds.3"]', "120")  # no longer increasing: the schema names the key
     err = page.wait_for_selector('.field-error[data-for="bearings.0.speeds"]')
     assert "strictly ascending" in err.text_content() and table.is_visible()
