@@ -60,9 +60,10 @@ def test_version_and_help_load_nothing_heavy(argv):
     assert loaded == [], loaded
 
 
-def test_modal_loads_no_compiled_kernels():
+def test_modal_loads_no_compiled_kernels_and_no_scipy():
+    """A small dense rotor's modal analysis is numpy's: scipy (0.6 s to import) waits for sparse or large work."""
     loaded = _loaded_after("from anisorotor.cli import main\nmain(['modal', 'model3', '--speed', '100'])")
-    assert "numba" not in loaded and "numpy" in loaded
+    assert "numba" not in loaded and "scipy" not in loaded and "numpy" in loaded
 
 
 def _subcommands(parser):

@@ -20,7 +20,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-import scipy.linalg
 
 from anisorotor.equations import (LinearSystem, as_equations, equations, is_equations,
                                   require_time_invariant, rest_matrices, sparse_equations)
@@ -278,8 +277,7 @@ def modal(model, speed: float = 0.0, accel: float = 0.0, frame: str | None = Non
         return _few_modes(model, speed, accel, frame, _pairs_asked(modes), float(near), solver)
     sys = time_invariant_equations(model, speed, "modal", frame)
     sys = sys.at_speed(speed)  # one speed: the equations with any tabulated coefficient there
-    a = sys.state_matrix(speed, accel)
-    lam, vl, vr = scipy.linalg.eig(a, left=True, right=True)
+    lam, vl, vr = _eig(sys.state_matrix(speed, accel))
     order = _modal_order(lam)
     lam, vl, vr = lam[order], vl[:, order], vr[:, order]
     q = sys.displacements(vr)  # first-order bearing states included where there are any
@@ -287,6 +285,35 @@ def modal(model, speed: float = 0.0, accel: float = 0.0, frame: str | None = Non
     positions = getattr(model, "node_positions", None)
     return ModalResult(float(speed), lam, vr, vl, whirl, sys.dofs, sys.frame, sys.expand, sys.all_dofs, positions,
                        q)
+
+
+def _eig(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eigenvalues and right and left eigenvectors (columns, unit 2-norm) of a real square matrix.
+
+    numpy's ``eig`` (LAPACK's geev, as ``scipy.linalg.eig``) gives the eigenvalues and the right
+    vectors ``V``; the left ones are the rows of ``V^-1`` (``V^-1 A = Lambda V^-1``), conjugated, so that
+    ``left[:, i]^H A = lambda_i left[:, i]^H`` and ``left^H right`` is diagonal.
+
+    Examples
+    --------
+    >>> a = np.array([[0.0, 1.0], [-4.0, -0.2]])
+    >>> lam, left, right = _eig(a)
+    >>> bool(np.allclose(left.conj().T @ a, lam[:, None] * left.conj().T))
+    True
+    """
+    lam, right = np.linalg.eig(a)
+    lam, right = lam.astype(complex), right.astype(complex)  # complex even where every eigenvalue is real
+    try:
+        inverse = np.linalg.inv(right)
+    except np.linalg.LinAlgError:
+        inverse = None
+    if inverse is None or not np.all(np.isfinite(inverse)):
+        import scipy.linalg  # a defective eigenvalue (V singular): geev's left vectors; 0.35 s to import, so only here
+
+        return scipy.linalg.eig(a, left=True, right=True)
+    left = inverse.conj().T
+    left = left / np.max(np.abs(left), axis=0)  # then unit norm, without overflow for the rows of a near-singular V
+    return lam, left / np.linalg.norm(left, axis=0), right
 
 
 def _modal_order(lam) -> np.ndarray:

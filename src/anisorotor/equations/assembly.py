@@ -21,7 +21,6 @@ DOFs of rigid supports are removed.  Where each matrix comes from, in one look:
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse
 
 from anisorotor.model.elements import DOF_NAMES, PEDESTAL_NAMES, FlexibleBearing, RigidSupport, Terms, node_dofs
 from anisorotor.model.journal import JournalBearing
@@ -195,6 +194,8 @@ def _summed(blocks: dict, n: int, sparse: bool) -> dict:
     parts = {k: (np.concatenate([f for f, _ in b]), np.concatenate([v for _, v in b])) if b
              else (np.zeros(0, int), np.zeros(0)) for k, b in blocks.items()}
     if sparse:
+        import scipy.sparse  # 0.4 s to import: where a large model's sparse assembly starts, not for a dense one
+
         return {k: scipy.sparse.coo_matrix((v, (f // n, f % n)), shape=(n, n)).tocsr() for k, (f, v) in parts.items()}
     keys = list(parts)
     flat = np.concatenate([f + i * n * n for i, (f, _) in enumerate(parts.values())])

@@ -28,7 +28,6 @@ read the equations of whichever frame they are given at phase 0.
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
 
 from anisorotor.equations.assembly import scatter
 from anisorotor.equations.frames import to_frame
@@ -37,9 +36,21 @@ __all__ = ["rest_modes", "caughey", "rayleigh", "external_coefficient_from_ratio
 
 
 def rest_modes(mass: np.ndarray, stiffness: np.ndarray):
-    """Natural circular frequencies and mass-normalised modes of (K - w^2 M) phi = 0."""
-    w2, phi = scipy.linalg.eigh(stiffness, mass)
-    return np.sqrt(np.clip(w2, 0.0, None)), phi
+    """Natural circular frequencies and mass-normalised modes of (K - w^2 M) phi = 0, ascending.
+
+    With ``M = L L^T`` (Cholesky) the modes are ``phi = L^-T y`` of the symmetric
+    ``L^-1 K L^-T y = w^2 y``: LAPACK's sygv, in numpy (no scipy.linalg to import for a small model).
+
+    Examples
+    --------
+    >>> w, phi = rest_modes(np.diag([2.0, 1.0]), np.array([[8.0, -1.0], [-1.0, 4.0]]))
+    >>> np.round(w ** 2, 6).tolist(), np.allclose(phi.T @ np.diag([2.0, 1.0]) @ phi, np.eye(2))
+    ([3.292893, 4.707107], True)
+    """
+    lower = np.linalg.cholesky(mass)
+    reduced = np.linalg.solve(lower, np.linalg.solve(lower, stiffness).T)  # L^-1 K L^-T (K symmetric)
+    w2, y = np.linalg.eigh(0.5 * (reduced + reduced.T))
+    return np.sqrt(np.clip(w2, 0.0, None)), np.linalg.solve(lower.T, y)
 
 
 def caughey(mass: np.ndarray, stiffness: np.ndarray, ratio: float) -> np.ndarray:

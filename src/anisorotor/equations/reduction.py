@@ -21,8 +21,6 @@ error-controlled reductions of :mod:`anisorotor.reduction` use.
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg
-import scipy.sparse
 
 from anisorotor.equations import phase
 from anisorotor.equations.frames import pair_skew
@@ -163,6 +161,8 @@ def modal_basis(mass: np.ndarray, stiffness: np.ndarray, dofs: list, n_modes: in
         raise ValueError(f"model.modes: must be even (modes come in pairs that turn together), got {n_modes}")
     if any(name == "mode" for _, name in dofs):
         raise ValueError("model.modes: these equations are reduced already")
+    import scipy.linalg  # 0.35 s to import: for a reduced (large) model's basis, not with every analysis
+
     _, phi = scipy.linalg.eigh(isotropic_part(stiffness, dofs), isotropic_part(mass, dofs),
                                subset_by_index=[0, n_modes - 1])
     return phi

@@ -18,10 +18,10 @@ answer the same protocol: ``frame``, ``is_periodic``, ``dofs``, ``at_phase`` and
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import scipy.sparse
 
 from anisorotor.equations import phase as _phase
 
@@ -33,7 +33,8 @@ FORCES = ("f2", "f3", "f1", "g_c", "g_s")
 
 def absmax(x) -> float:
     """Max |x| of a dense or a scipy.sparse matrix (0 for an empty one)."""
-    if scipy.sparse.issparse(x):
+    sparse = sys.modules.get("scipy.sparse")  # a sparse matrix exists only once it is loaded: never imported here
+    if sparse is not None and sparse.issparse(x):
         return float(abs(x).max()) if x.nnz else 0.0
     return float(np.max(np.abs(x), initial=0.0))
 

@@ -28,8 +28,6 @@ are to ask for.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.linalg
 
 __all__ = ["quadratic_modes", "finite_count", "static_coordinates", "DENSE_LIMIT"]
 
@@ -41,10 +39,14 @@ def static_coordinates(m, d) -> np.ndarray:
     """Which coordinates carry neither inertia nor damping (boolean, one per coordinate): the
     static constraints that condensation removes (the dense equations keep the others).
     """
-    m, d = scipy.sparse.csr_matrix(m), scipy.sparse.csr_matrix(d)
-    massless = abs(m).sum(axis=1).A1 == 0.0
-    damped = (abs(d).sum(axis=1).A1 + abs(d).sum(axis=0).A1) > 0.0
+    massless = _sums(m, 1) == 0.0
+    damped = (_sums(d, 1) + _sums(d, 0)) > 0.0
     return massless & ~damped
+
+
+def _sums(x, axis: int) -> np.ndarray:
+    """The sums of ``|x|`` along ``axis`` of a dense or a scipy.sparse matrix, as a flat array."""
+    return np.asarray(abs(x).sum(axis=axis)).ravel()
 
 
 def finite_count(m, d) -> int:
@@ -57,12 +59,13 @@ def finite_count(m, d) -> int:
     >>> finite_count(np.diag([1.0, 0.0, 0.0]), np.diag([0.1, 2.0, 0.0]))
     3
     """
-    m = scipy.sparse.csr_matrix(m)
-    massless = abs(m).sum(axis=1).A1 == 0.0
+    massless = _sums(m, 1) == 0.0
     return int(2 * np.sum(~massless) + np.sum(massless & ~static_coordinates(m, d)))
 
 
 def _shift_invert(m, d, c, sigma: complex):
+    import scipy.sparse.linalg  # the sparse solvers (0.4 s to import with scipy.sparse) where the sparse work starts
+
     n = m.shape[0]
     q = scipy.sparse.csc_matrix(c + sigma * d + sigma * sigma * m)
     try:
@@ -113,6 +116,8 @@ def quadratic_modes(m, d, c, k: int, sigma: complex = 0.0, v0=None, tol: float =
     >>> np.round(lam, 6).tolist()
     [(-0.1+1.997498j), (-0.1-1.997498j)]
     """
+    import scipy.sparse.linalg  # the sparse solvers (0.4 s to import with scipy.sparse) where the sparse work starts
+
     n = m.shape[0]
     m, d, c = scipy.sparse.csr_matrix(m), scipy.sparse.csr_matrix(d), scipy.sparse.csr_matrix(c)
     finite = finite_count(m, d)
