@@ -98,7 +98,8 @@ class ModalResult:
     eigenvalues : ndarray (2n,)
         lambda in 1/s, sorted by imaginary part's magnitude, positive first in each pair.
     right, left : ndarray (2n, 2n)
-        Right and left eigenvectors of the state matrix (columns), state (q, q').
+        Right and left eigenvectors of the state matrix (columns, unit norm), state (q, q'); the left ones
+        biorthogonal to the right ones (``left^H right`` diagonal) unless an eigenvalue is defective.
     whirl : ndarray (2n,)
         +1 forward / -1 backward whirl in the rotating frame (from the eigenvectors).
     dofs : list
