@@ -50,3 +50,9 @@ def test_eigenvectors_that_cannot_be_inverted_take_lapacks_left_vectors(monkeypa
     got, want = modal_module._eig(a), scipy.linalg.eig(a, left=True, right=True)
     for x, y in zip(got, want):
         np.testing.assert_array_equal(x, y)
+
+
+def test_no_states_no_vectors():
+    """Equations with no coordinate left: empty eigenvalues and vectors, as scipy.linalg.eig gives them."""
+    lam, left, right = modal_module._eig(np.zeros((0, 0)))
+    assert lam.shape == (0,) and left.shape == right.shape == (0, 0)

@@ -313,7 +313,7 @@ def _eig(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
         return scipy.linalg.eig(a, left=True, right=True)
     left = inverse.conj().T
-    left = left / np.max(np.abs(left), axis=0)  # then unit norm, without overflow for the rows of a near-singular V
+    left = left / np.max(np.abs(left), axis=0, initial=0.0)  # then unit norm: no overflow from a near-singular V
     return lam, left / np.linalg.norm(left, axis=0), right
 
 
