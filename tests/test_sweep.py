@@ -289,3 +289,22 @@ def test_chunks_tile_the_points_once(shape, samples, chunk):
         assert 1 <= int(np.prod([s.stop - s.start for s in block])) <= chunk
         seen[block] += 1
     assert (seen == 1).all()
+
+
+def test_a_floquet_sweep_row_is_its_refined_charts_grid_values_unrefined():
+    """A sweep keeps a point's values on its speeds only; its Floquet row is not refined (the refinement was
+    95 % of a sweep's time and none of what a point stores): every stored value equals, bit for bit, the
+    refined chart's on the same speeds, and the unrefined row still says what its grid guarantees."""
+    from anisorotor.analysis.floquet import FloquetChartResult
+    from anisorotor.analysis.stability import FloquetMethod, chart as stability_api_chart
+
+    rotor = load_case("flexible3-mu03")
+    speeds = np.linspace(0.3, 3.0, 24)
+    refined = floquet_chart(lambda _: rotor, "point", [0.0], speeds, normalized=True)
+    grid = stability_api_chart(lambda _: rotor, "point", [0.0], speeds, FloquetMethod(resolution=None),
+                               normalized=True)
+    assert isinstance(grid, FloquetChartResult)
+    for name in ("spectral_radius", "steps", "unstable", "growth", "omega1"):
+        assert np.array_equal(getattr(grid, name), getattr(refined, name), equal_nan=True), name
+    assert grid.points[0] == speeds.size < refined.points[0]
+    assert grid.resolution[0] >= refined.resolution[0] and grid.target_resolution is None

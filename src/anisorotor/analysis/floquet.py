@@ -500,7 +500,7 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
         raise ValueError(f"speed range: need 0 <= from < to, got [{lo}, {hi}]")
     if n_grid < 3:
         raise ValueError(f"n_grid: need at least 3 points, got {n_grid}")
-    if not (np.isfinite(resolution) and resolution > 0):
+    if resolution is None or not (np.isfinite(resolution) and resolution > 0):
         raise ValueError(f"resolution: must be a positive number (in omega_1), got {resolution}")
     fq = prepare(rotor, frame, reduce)
     wn = fq.rest_frequencies(hi)
@@ -570,7 +570,7 @@ class FloquetChartResult(ChartResult):
     intervals: list = field(default_factory=list)
     resolution: np.ndarray | None = None
     points: np.ndarray | None = None
-    target_resolution: float = RESOLUTION
+    target_resolution: float | None = RESOLUTION
     checked: float | None = None
     checked_speeds: int = 0
 
@@ -616,7 +616,7 @@ class FloquetChartResult(ChartResult):
 def floquet_chart(build, key: str, values, speeds, normalized: bool = False, progress=None,
                   frame: str | None = None, steps: int | None = None, accuracy: float = CHART_ACCURACY,
                   tol: float = TOL, refine: bool = False, rtol: float = 1e-6,
-                  resolution: float = RESOLUTION, method: str = "monodromy",
+                  resolution: float | None = RESOLUTION, method: str = "monodromy",
                   reduce: bool | None = None) -> FloquetChartResult:
     """Floquet stability chart of a case parameter against speed (Figs. 2.18a-b, 3.12a-b, 3.13a-b).
 
@@ -632,7 +632,9 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     ``resolution`` omega_1 of its value: ``intervals[i]`` are the unstable intervals
     of row ``i`` that scan finds (boundaries to the final cell, or by root finding
     with ``refine``) and ``resolution[i]`` the width (speed units) below which a gap
-    or region inside a grid cell may be missed.  ``method="hill"``: multipliers by
+    or region inside a grid cell may be missed.  ``resolution=None``: the rows are not refined, and
+    ``resolution[i]`` is then the widest cell of the grid whose multipliers change structure (what the grid alone
+    guarantees; a sweep's rows, which keep the grid's values only).  ``method="hill"``: multipliers by
     Hill's method (:mod:`anisorotor.analysis.hill`) instead of the monodromy matrix.  ``reduce``: each row's
     modal reduction with error control (:func:`prepare`; default: above :data:`REDUCE_ABOVE` states).
 
@@ -649,8 +651,8 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     """
     values = np.asarray(values, dtype=float)
     speeds = np.asarray(speeds, dtype=float)
-    if not (np.isfinite(resolution) and resolution > 0):
-        raise ValueError(f"resolution: must be a positive number (in omega_1), got {resolution}")
+    if resolution is not None and not (np.isfinite(resolution) and resolution > 0):
+        raise ValueError(f"resolution: must be a positive number (in omega_1) or None, got {resolution}")
     per_row: list[list] = [[] for _ in range(7)]  # per value: what _chart_row gives
     rows, rho_rows, n_rows, bounds, ivals, reso, npts = per_row
     w1, wn, periods, basis, checks = [], [], [], [], []
@@ -684,7 +686,7 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
                               "floquet" if method == "monodromy" else "hill", spectral_radius=rho_arr,
                               steps=np.array(n_rows), boundaries=bounds, tolerance=tol, frame="/".join(sorted(frames)),
                               intervals=ivals, resolution=np.array(reso), points=np.array(npts),
-                              target_resolution=float(resolution), basis=np.array(basis) if any(basis) else None,
+                              target_resolution=None if resolution is None else float(resolution), basis=np.array(basis) if any(basis) else None,
                               checked=max(c["checked"] for c in checks) if checks else None,
                               checked_speeds=sum(c["checked_speeds"] for c in checks))
 
@@ -706,7 +708,7 @@ def _chart_row(fq, speeds, scale, w1, steps, accuracy, tol, refine, rtol, resolu
         else:
             mu = mult(sp[pos])
         rho[pos] = np.abs(mu).max(axis=1)
-        scan = refine_scan(mult, sp[pos], resolution * w1, tol, mu=mu)
+        scan = refine_scan(mult, sp[pos], np.inf if resolution is None else resolution * w1, tol, mu=mu)
     if (~pos).any():
         rho[~pos] = 1.0 + growing(fq.rest_growth(), fq.w_max)
     bad = outside_unit_circle(rho, tol)

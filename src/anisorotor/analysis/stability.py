@@ -106,9 +106,10 @@ class FloquetMethod:
     ----------
     grid : int
         Speeds of the scan before it is refined where the multiplier structure changes.
-    resolution : float
+    resolution : float or None
         Width (omega_1, the first natural frequency at rest) down to which the scan is refined: no stable gap
-        or unstable region wider than it is missed.
+        or unstable region wider than it is missed.  None, for a chart only: its rows are not refined (each
+        reports the widest cell of its grid that may hide a change, what the grid alone guarantees).
     accuracy : float or None
         Accuracy of the multipliers (the steps per period are calibrated to it); None: the default of the
         quantity asked for, :data:`~anisorotor.analysis.floquet.INTERVAL_ACCURACY` for intervals,
