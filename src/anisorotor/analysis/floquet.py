@@ -466,7 +466,7 @@ def checked(fq, speeds, intervals, steps, accuracy) -> dict:
 def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_grid: int = 401,
                                frame: str | None = None, steps: int | None = None, accuracy: float = INTERVAL_ACCURACY,
                                tol: float = TOL, rtol: float = 1e-6,
-                               resolution: float = RESOLUTION, method: str = "monodromy",
+                               resolution: float | None = RESOLUTION, method: str = "monodromy",
                                reduce: bool | None = None) -> StabilityResult:
     """Speed intervals in [lo, hi] (rad/s) where a periodic rotor is unstable (Floquet).
 
@@ -500,8 +500,8 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
         raise ValueError(f"speed range: need 0 <= from < to, got [{lo}, {hi}]")
     if n_grid < 3:
         raise ValueError(f"n_grid: need at least 3 points, got {n_grid}")
-    if resolution is None or not (np.isfinite(resolution) and resolution > 0):
-        raise ValueError(f"resolution: must be a positive number (in omega_1), got {resolution}")
+    if resolution is None or not (np.isfinite(resolution) and resolution > 0):  # None: for a chart's rows only
+        raise ValueError(f"resolution: a scan is refined to a positive number (in omega_1), got {resolution}")
     fq = prepare(rotor, frame, reduce)
     wn = fq.rest_frequencies(hi)
     w1 = float(wn[0]) if wn.size else 1.0
@@ -686,7 +686,8 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
                               "floquet" if method == "monodromy" else "hill", spectral_radius=rho_arr,
                               steps=np.array(n_rows), boundaries=bounds, tolerance=tol, frame="/".join(sorted(frames)),
                               intervals=ivals, resolution=np.array(reso), points=np.array(npts),
-                              target_resolution=None if resolution is None else float(resolution), basis=np.array(basis) if any(basis) else None,
+                              target_resolution=None if resolution is None else float(resolution),
+                              basis=np.array(basis) if any(basis) else None,
                               checked=max(c["checked"] for c in checks) if checks else None,
                               checked_speeds=sum(c["checked_speeds"] for c in checks))
 

@@ -126,7 +126,7 @@ class FloquetMethod:
     """
 
     grid: int = 401
-    resolution: float = RESOLUTION
+    resolution: float | None = RESOLUTION
     accuracy: float | None = None
     tolerance: float = TOL
     rtol: float = 1e-6

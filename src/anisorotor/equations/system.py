@@ -279,8 +279,8 @@ class LinearSystem:
                 base, _, _, gate = _phase.parse(name)
             except KeyError:  # not a coefficient
                 continue
-            if gate is not None or (base == "M" and name != "M") or scipy.sparse.issparse(x):
-                return None
+            if gate is not None or (base == "M" and name != "M") or not isinstance(x, np.ndarray):
+                return None  # a varying mass, a gate, or a sparse matrix (a large model's: no dense grid)
             if base in ("M", "K3"):  # K3 multiplies the acceleration: not in A at constant speed
                 continue
             if minv is None:
