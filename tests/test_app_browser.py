@@ -311,6 +311,27 @@ def test_workbench_case_beside_results_and_runs_remembered(page):
         page.locator("#results .result").get_attribute("data-job")
 
 
+def test_two_cases_stability_runs_listed_and_the_first_shown_again_with_its_own_numbers(page):
+    """Model3's stability, then flexible3-mu03's: the run history lists both with their case names, and the
+    first shown again gives its own numbers, the command line's (issue 27's "runs remembered")."""
+    open_case(page, "model3")
+    run(page, "stability", **{"from": 0, "to": 400})
+    page.wait_for_selector("[data-testid=run-history] li:nth-child(1)")
+    open_case(page, "flexible3-mu03")
+    run(page, "stability", **{"from": 26.13, "to": 261.28})
+    page.wait_for_selector("[data-testid=run-history] li:nth-child(2)")
+    page.wait_for_selector("#results .result-label[data-case='flexible3-mu03']")
+    items = page.locator("[data-testid=run-history] li")
+    assert "model 3" in items.nth(0).text_content() and "stability" in items.nth(0).text_content()
+    assert "flexible3-mu03" in items.nth(1).text_content()
+    second = json.loads(page.text_content("#json-stability"))
+    assert second == cli_json("stability", "flexible3-mu03", "--from", "26.13", "--to", "261.28")
+    items.nth(0).locator("button.show").click()
+    page.wait_for_selector("#results .result-label[data-case='model 3']")
+    assert json.loads(page.text_content("#json-stability")) == cli_json("stability", "model3", "--from", "0",
+                                                                        "--to", "400")
+
+
 def test_hill_tab_shows_its_truncation(page):
     open_case(page, "flexible3-mu03")
     run(page, "hill", speed=140)
