@@ -168,7 +168,8 @@ def test_dominant_shape_is_the_monodromys_eigenvector_and_hills_solution(speed):
     f, h = floquet(rotor, speed), hill(rotor, speed)
     assert f.classification == h.classification == "stable"
     a, b = f.dominant, h.dominant
-    assert a.multiplier == f.multipliers[0] and abs(b.multiplier) == h.spectral_radius
+    # the multiplier of largest modulus itself (Python's abs and numpy's may part by an ulp: compare the element)
+    assert a.multiplier == f.multipliers[0] and b.multiplier == h.multipliers[int(np.argmax(np.abs(h.multipliers)))]
     assert np.linalg.norm(f.monodromy @ a.vector - a.multiplier * a.vector) < 1e-10 * np.linalg.norm(a.vector)
     assert abs(abs(a.multiplier) - abs(b.multiplier)) < 1e-8
     assert _parallel(a.vector, b.vector) > 1 - 1e-8
