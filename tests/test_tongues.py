@@ -166,3 +166,19 @@ def test_a_scan_reports_its_refinement_and_root_finding_not_only_its_grid():
     assert done == sorted(done) and all(d <= t for d, t in calls)
     assert any(21 < d < t for d, t in calls), calls  # a report while refining
     assert calls[-1][0] == calls[-1][1] and all(d < t for d, t in calls[:-1]), calls  # only the last closes it
+
+
+def test_a_long_refinement_round_reports_as_it_goes_and_its_pieces_change_nothing():
+    """A round of 98 midpoints (a multiplier pair turning 1 rad a cell: every cell too coarse to track) is
+    evaluated in pieces of 32 with a report before each, and gives the speeds and multipliers of one batch."""
+    def mult(w):
+        m = 0.9 * np.exp(1j * 100.0 * np.asarray(w))
+        return np.stack([m, np.conj(m)], axis=1)
+
+    grid = np.linspace(0.0, 1.0, 101)
+    calls = []
+    told = refine_scan(mult, grid, 4e-3, progress=lambda d, t: calls.append((d, t)))
+    quiet = refine_scan(mult, grid, 4e-3)
+    assert np.array_equal(told.speeds, quiet.speeds) and np.array_equal(told.multipliers, quiet.multipliers)
+    first_round = [d for d, t in calls if t == calls[0][1]]  # the reports under the first round's estimate
+    assert first_round == [101, 133, 165, 197] and calls[len(first_round)][0] > 197, calls[:6]

@@ -163,6 +163,24 @@ def cell_flags(mu, tol: float = RHO_TOL) -> np.ndarray:
     return flags
 
 
+#: a round of the refinement that reports its progress is evaluated in pieces of at least this many speeds
+PIECE = 32
+
+
+def _told(multipliers, speeds, tell):
+    """``multipliers(speeds)`` in pieces of at least :data:`PIECE` (at most 20), ``tell(k)`` before each piece with
+    the ``k`` speeds done: a long round says how far it is (a scan's grid comes in pieces too).  A monodromy's or
+    Hill's multipliers at a speed are that speed's alone; a reduced analysis starts each piece's basis at the
+    level the speeds before needed, as it does for the grid's pieces.
+    """
+    size = max(PIECE, -(-speeds.size // 20))
+    out = []
+    for k in range(0, speeds.size, size):
+        tell(k)
+        out.append(np.asarray(multipliers(speeds[k:k + size]), dtype=complex))
+    return np.concatenate(out) if out else np.asarray(multipliers(speeds), dtype=complex)
+
+
 @dataclass
 class RefinedScan:
     """A scan refined where the multiplier structure changes.
@@ -236,11 +254,13 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
         if todo.size == 0 or added >= budget:
             break
         todo = todo[: budget - added]
-        if progress is not None:
-            halvings = np.ceil(np.log2(width[todo] / target)).astype(int).sum()
-            progress(speeds.size, min(speeds.size + int(halvings), grid.size + budget))
         mid = 0.5 * (speeds[todo] + speeds[todo + 1])
-        mu_mid = np.asarray(multipliers(mid), dtype=complex)
+        if progress is None:
+            mu_mid = np.asarray(multipliers(mid), dtype=complex)
+        else:
+            halvings = np.ceil(np.log2(width[todo] / target)).astype(int).sum()
+            done, expected = speeds.size, min(speeds.size + int(halvings), grid.size + budget)
+            mu_mid = _told(multipliers, mid, lambda k, done=done, expected=expected: progress(done + k, expected))
         speeds = np.insert(speeds, todo + 1, mid)
         mu = np.insert(mu, todo + 1, mu_mid, axis=0)
         added += mid.size
