@@ -174,6 +174,11 @@ def test_dominant_shape_is_the_monodromys_eigenvector_and_hills_solution(speed):
     assert abs(abs(a.multiplier) - abs(b.multiplier)) < 1e-8
     assert _parallel(a.vector, b.vector) > 1 - 1e-8
     assert a.whirl == b.whirl and a.whirl in ("forward", "backward")
+    for res, shape in ((f, a), (h, b)):  # the Dataset (NetCDF, the app's downloads) carries the shape too
+        ds = res.to_xarray()
+        np.testing.assert_array_equal(ds["dominant_zeta_real"] + 1j * ds["dominant_zeta_imag"], shape.zeta)
+        np.testing.assert_array_equal(ds["dominant_eta_real"] + 1j * ds["dominant_eta_imag"], shape.eta)
+        assert ds["node"].values.tolist() == list(shape.nodes) and ds.attrs["dominant_whirl"] == shape.whirl
     assert a.nodes.tolist() == b.nodes.tolist() == [0, 1, 2]
     np.testing.assert_allclose(a.positions, rotor.node_positions)
     assert np.abs(np.concatenate([a.zeta, a.eta])).max() > 0

@@ -30,7 +30,8 @@ import numpy as np
 
 from anisorotor.analysis.modal import node_planes
 
-__all__ = ["DominantShape", "from_monodromy", "from_harmonics", "WHIRL_TOL", "SAME_MULTIPLIER", "PHASE_STEP"]
+__all__ = ["DominantShape", "from_monodromy", "from_harmonics", "with_dominant", "WHIRL_TOL", "SAME_MULTIPLIER",
+           "PHASE_STEP"]
 
 #: the whirl is undefined where the mean turning rate is below this fraction of its scale (module notes)
 WHIRL_TOL = 1e-8
@@ -66,6 +67,21 @@ class DominantShape:
     eta: np.ndarray
     whirl: str | None
     positions: np.ndarray | None = None
+
+    def xarray_parts(self) -> tuple[dict, dict, dict]:
+        """``(variables, coordinates, attributes)`` for a result's Dataset (``to_xarray``): the displacements of
+        both planes, real and imaginary parts, on a ``node`` dimension, the positions where known, and the
+        multiplier and whirl as attributes (``"undefined"`` where the solution does not turn).
+        """
+        variables: dict[str, tuple] = {
+            f"dominant_{plane}_{part}": ("node", getattr(np.asarray(getattr(self, plane)), part))
+            for plane in ("zeta", "eta") for part in ("real", "imag")}
+        if self.positions is not None:
+            variables["dominant_position"] = ("node", np.asarray(self.positions, dtype=float), {"units": "m"})
+        attrs = {"dominant_multiplier_real": float(self.multiplier.real),
+                 "dominant_multiplier_imag": float(self.multiplier.imag),
+                 "dominant_whirl": self.whirl or "undefined"}
+        return variables, {"node": np.asarray(self.nodes)}, attrs
 
     def to_dict(self) -> dict:
         """Plain data: complex numbers as ``[re, im]``."""
@@ -125,6 +141,16 @@ def _shape(eq, speed: float, mu: complex, x: np.ndarray, positions) -> DominantS
         positions = np.asarray(positions, dtype=float)
         positions = positions[nodes] if nodes.size and nodes.max() < positions.size else None
     return DominantShape(complex(mu), x, nodes, zeta, eta, whirl, positions)
+
+
+def with_dominant(ds, shape: DominantShape | None):
+    """The Dataset ``ds`` of a Floquet or Hill result with its dominant shape's variables and attributes
+    (:meth:`DominantShape.xarray_parts`); as it is where there is none.
+    """
+    if shape is None:
+        return ds
+    variables, coords, attrs = shape.xarray_parts()
+    return ds.assign_coords(coords).assign(variables).assign_attrs(attrs)
 
 
 def from_monodromy(eq, speed: float, psi: np.ndarray, mu: complex, positions=None) -> DominantShape | None:

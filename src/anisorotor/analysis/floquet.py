@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from anisorotor.analysis.dominant import DominantShape, from_monodromy
+from anisorotor.analysis.dominant import DominantShape, from_monodromy, with_dominant
 from anisorotor.analysis.hill import HillSystem, hill
 from anisorotor.analysis.modal import natural_frequencies, rest_frequencies
 from anisorotor.analysis.monodromy import (ACCURACY, CACHE_BYTES, CHART_ACCURACY, INTERVAL_ACCURACY, PRIOR_LIMIT, TOL,
@@ -150,7 +150,7 @@ class FloquetResult:
         import xarray as xr
 
         k = np.arange(self.multipliers.size)
-        return xr.Dataset(
+        ds = xr.Dataset(
             {"multiplier_real": ("multiplier", self.multipliers.real),
              "multiplier_imag": ("multiplier", self.multipliers.imag),
              "exponent_real": ("multiplier", self.exponents.real, {"units": "1/s"}),
@@ -164,6 +164,7 @@ class FloquetResult:
                    "liouville_error": self.liouville_error,
                    "basis_size": -1 if self.basis_size is None else self.basis_size,
                    "reduction_estimate": -1.0 if self.reduction_estimate is None else self.reduction_estimate})
+        return with_dominant(ds, self.dominant)
 
     def plot(self, ax=None, **kw):
         """The multipliers and the unit circle into ``ax`` or a new figure; returns the Figure, saves nothing.

@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from anisorotor.analysis.dominant import DominantShape, from_harmonics
+from anisorotor.analysis.dominant import DominantShape, from_harmonics, with_dominant
 from anisorotor.equations import as_equations
 from anisorotor.numerics.scanning import RHO_TOL, outside_unit_circle
 from anisorotor.equations import LinearSystem, phase
@@ -533,7 +533,7 @@ class HillResult:
         import xarray as xr
 
         k = np.arange(self.exponents.size)
-        return xr.Dataset(
+        ds = xr.Dataset(
             {"exponent_real": ("exponent", self.exponents.real, {"units": "1/s"}),
              "exponent_imag": ("exponent", self.exponents.imag, {"units": "rad/s"}),
              "multiplier_real": ("exponent", self.multipliers.real),
@@ -545,6 +545,7 @@ class HillResult:
                    "classification": self.classification, "tolerance": self.tolerance,
                    "truncation": self.truncation, "bandwidth": self.bandwidth, "solver": self.solver,
                    "truncation_change": -1.0 if self.truncation_change is None else self.truncation_change})
+        return with_dominant(ds, self.dominant)
 
     def plot(self, ax=None, **kw):
         """Every Hill eigenvalue in the complex plane, shaded by its central weight, the selected ones
