@@ -8,7 +8,9 @@ per point = chart time / points.
 References, per point, on a sample of chart points drawn by stratified random
 sampling (seeded, a Latin hypercube: one point in each of ``--ref-points`` equal
 strata of the speed index, the mu_W strata permuted at random), so the mean time
-per point estimates the chart's mean, not its slowest corner.  Each builds the
+per point estimates the chart's mean, not its slowest corner; and, for the accuracy match, a quarter as
+many unstable cells and as many stable cells beside a boundary, drawn from the chart (where an error
+would change a cell).  Each builds the
 rotating-frame equations itself (:func:`anisorotor.equations.assemble`, the
 massless bearings condensed in the right-hand side at every call, plain numpy)
 and integrates over one period T = pi / Omega with scipy ``solve_ivp``:
@@ -109,6 +111,26 @@ def stratified(n_values, n_speeds, k, rng):
              int(rng.integers(edges_s[s], max(edges_s[s + 1], edges_s[s] + 1)))) for s, p in enumerate(perm)]
 
 
+def decisive(unstable, k, rng):
+    """Up to ``k`` unstable cells and ``k`` stable cells next to an unstable one (a boundary), drawn at random from
+    the chart's classification: where an error in the spectral radius would change a cell, which a random
+    sample of a mostly stable chart can miss (all four points of a quick run were stable, rho = 1 to
+    round-off, and a reference at rtol 0.1 'matched').
+    """
+    bad = np.asarray(unstable, bool)
+    near = np.zeros_like(bad)
+    near[:, 1:] |= bad[:, :-1]
+    near[:, :-1] |= bad[:, 1:]
+    near &= ~bad
+    out = []
+    for mask in (bad, near):
+        cells = np.argwhere(mask)
+        if cells.size:
+            pick = rng.choice(len(cells), size=min(k, len(cells)), replace=False)
+            out += [(int(i), int(j)) for i, j in cells[pick]]
+    return out
+
+
 def sample(fn, method, rtol, points):
     """(spectral radii, seconds per point) of a reference at one tolerance."""
     t0 = time.perf_counter()
@@ -144,7 +166,8 @@ def main():
           f"{1e3 * pkg_pp:.3f} ms per point ({int(ch.unstable.sum())} unstable; steps per period "
           f"{ch.steps.min()}..{ch.steps.max()})")
 
-    picks = stratified(values.size, speeds.size, n_ref, np.random.default_rng(args.seed))
+    rng = np.random.default_rng(args.seed)
+    picks = stratified(values.size, speeds.size, n_ref, rng) + decisive(ch.unstable, max(1, n_ref // 4), rng)
     points = [(build(values[i]), speeds[j] * ch.omega1[i]) for i, j in picks]
     tight = np.array([rho_matrix(rotor, speed, "DOP853", 1e-12, 1e-14) for rotor, speed in points])
     pkg = np.array([ch.spectral_radius[i, j] for i, j in picks])
@@ -179,11 +202,11 @@ def main():
             what = (f"the package's accuracy setting {ACCURACY:g}" if label == "setting"
                     else f"the package's measured error {target_fine:.0e}")
             print(f"reference {name} at {what} (rtol {rtol:.2g}, atol {1e-2 * rtol:.2g}): {1e3 * ref_pp:.1f} ms "
-                  f"per point, error {err:.1e}; ratio {name} / package {ref_pp / pkg_pp:.0f}")
+                  f"per point, error {err:.1e}; ratio {name} / package {ref_pp / pkg_pp:.3g}")
             if label == "setting":
                 ratios[name] = ref_pp / pkg_pp
     strongest = min(ratios, key=ratios.get)
-    print(f"speedup: {ratios[strongest]:.0f} (against {strongest}, the strongest reference, "
+    print(f"speedup: {ratios[strongest]:.3g} (against {strongest}, the strongest reference, "
           f"at the package's accuracy setting {ACCURACY:g})")
 
 
