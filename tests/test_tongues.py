@@ -123,30 +123,82 @@ def test_cli_hill_method_agrees_with_floquet(capsys):
 
 def test_collision_test_over_cells_is_the_cell_by_cell_rule():
     """Test 3 of the module notes, evaluated for all cells at once, against its statement written out for one
-    cell (moves, a lone multiplier reaching the circle, two near it that could have met), on random cells of
-    multipliers on, near and off the unit circle."""
+    cell (an exponent moving too far to be tracked, a lone multiplier reaching the circle, two near it whose
+    log multipliers could have met), on a random scan of multipliers on, near and off the unit circle whose
+    period changes from point to point."""
     from anisorotor.analysis.tongues import _NEAR, KAPPA, MAX_MOVE, _collision_possible
 
-    def one(a, b, tol):
-        move = np.abs(a - b)
-        if move.max() > MAX_MOVE:
-            return True
+    def one(la, lb, ta, tb, tol):
+        a, b = np.exp(la * ta), np.exp(lb * tb)
+        move = np.abs(lb - la)
         ra, rb = np.abs(a), np.abs(b)
+        near = [j for j in range(a.size) if abs(ra[j] - 1) <= _NEAR or abs(rb[j] - 1) <= _NEAR]
+        if any(move[j] * max(ta, tb) > MAX_MOVE for j in near):
+            return True
         for j in range(a.size):
             on = abs(ra[j] - 1) <= tol and abs(rb[j] - 1) <= tol
-            if not on and KAPPA * move[j] >= (1 + tol - ra[j]) + (1 + tol - rb[j]):
+            reach = (np.log1p(tol) / ta - la[j].real) + (np.log1p(tol) / tb - lb[j].real)
+            if not on and KAPPA * move[j] >= reach:
                 return True
-        near = [j for j in range(a.size) if abs(ra[j] - 1) <= _NEAR or abs(rb[j] - 1) <= _NEAR]
-        return any(KAPPA * (move[j] + move[k]) >= abs(a[j] - a[k]) + abs(b[j] - b[k])
+        dx = lb * tb - la * ta  # each log multiplier's change
+        return any(KAPPA * abs(dx[j] - dx[k]) >= abs(a[j] - a[k]) + abs(b[j] - b[k])
                    for j in near for k in near if j != k)
 
     rng = np.random.default_rng(7)
-    radius = rng.choice([1.0, 1.0, 0.99, 0.97, 0.5], size=(400, 6))
-    a = radius * np.exp(1j * rng.uniform(-np.pi, np.pi, (400, 6)))
-    b = a * np.exp(1j * rng.normal(0.0, 0.05, (400, 6))) * (1 + rng.normal(0.0, 0.01, (400, 6)))
-    got = _collision_possible(a, b, 1e-6)
-    assert got.tolist() == [one(x, y, 1e-6) for x, y in zip(a, b)]
+    periods = 0.1 * np.cumprod(1 + rng.uniform(-0.05, 0.05, 400))
+    decay = rng.choice([0.0, 0.0, 0.01, 0.03, 0.7], size=6)
+    lam = (-decay[None, :] + 1j * rng.uniform(-np.pi, np.pi, 6)[None, :]
+           + np.cumsum(rng.normal(0.0, 0.06, (400, 6)) * (1j + 0.1 * rng.normal(size=(400, 6))), axis=0)) / 0.1
+    lam.real = np.minimum(lam.real, 0.0)
+    mu = np.exp(lam * periods[:, None])
+    got = _collision_possible(lam, periods, mu, 1e-6)
+    assert got.tolist() == [one(lam[i], lam[i + 1], periods[i], periods[i + 1], 1e-6) for i in range(399)]
     assert 0 < got.sum() < got.size  # both answers occur
+
+
+def test_exponents_are_followed_across_a_scan_whose_multipliers_turn_by_radians():
+    """A lightly damped fast mode (journal-generator's kind): its multiplier turns by about a radian between
+    neighbouring speeds because the period changes, while its exponent hardly moves.  Followed in exponent space
+    with an anchor near its frequency, the exponents are recovered along the scan (so test 3 does not see the
+    turning as a move), and a scan of such a rotor away from any pass is certified cell by cell."""
+    from anisorotor.analysis.tongues import exponents_along
+
+    speeds = np.linspace(300.0, 300.4, 5)
+    periods = np.pi / speeds
+    fast = np.array([-1.9 + 39150j, -1.9 - 39150j, -30 + 600j, -30 - 600j])  # the fast one at pi / 2 at 300 rad/s
+    lam = fast[None, :] + (0.001 + 0.02j) * (speeds[:, None] - 300.0)
+    mu = np.exp(lam * periods[:, None])
+    turns = np.abs(np.angle(mu[1:, 0] / mu[:-1, 0]))
+    assert turns.min() > 0.1  # the fast multiplier turns far, cell to cell
+    anchor = lam[0] + np.array([150j, -150j, -40j, 40j])  # estimates within a quarter of the base 2 Omega
+    got, order = exponents_along(mu, periods, anchor)
+    assert np.allclose(got, lam, rtol=1e-12, atol=1e-8) and np.array_equal(order, mu)
+    flags = cell_flags(mu, 1e-6, periods, anchor)  # the pair turns 0.54 rad in all, far from +-1: certified
+    plain = cell_flags(mu, 1e-6)  # the period taken as constant: the turning is a move
+    assert plain.all() and not flags.any(), (flags, plain)
+
+
+def test_the_journal_generators_fast_multipliers_turn_while_their_exponents_stay():
+    """On the journal generator's own equations at 300, 300.5 and 301 rad/s: the multipliers near the circle
+    (|mu| 0.96 to 0.98, a lightly damped fast mode's) turn by more than 0.3 rad a cell, which the multipliers
+    alone read as a move (test 3 flagged every cell of its scans: more than 20 minutes over 100-500 rad/s).
+    Followed from the phase-mean equations' eigenvalues, their exponents move by less than 1e-3 of the base
+    frequency, and the exponents give back the multipliers."""
+    from anisorotor import load_case
+    from anisorotor.analysis.floquet import INTERVAL_ACCURACY, prepare
+    from anisorotor.analysis.tongues import exponents_along
+
+    fq = prepare(load_case("journal-generator"))
+    speeds = np.array([300.0, 300.5, 301.0])
+    mu = fq.multipliers(speeds, None, INTERVAL_ACCURACY).values
+    periods = fq.phase_period / speeds
+    lam, al = exponents_along(mu, periods, fq.mean_exponents(speeds[0]))
+    near = np.abs(np.abs(al[0]) - 1.0) < 0.05
+    assert near.sum() >= 2
+    turn = np.abs(np.angle(al[1:, near] / al[:-1, near]))
+    assert turn.min() > 0.3
+    assert np.all(np.abs(np.diff(lam[:, near], axis=0)) * periods[1:, None] < 1e-3 * 2 * np.pi)
+    assert np.allclose(np.exp(lam * periods[:, None]), al, rtol=1e-9, atol=1e-300)
 
 
 def test_a_scan_reports_its_refinement_and_root_finding_not_only_its_grid():

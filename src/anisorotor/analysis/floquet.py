@@ -382,6 +382,12 @@ class FloquetAtSpeeds:
             out.assign([i], res)
         return out
 
+    def mean_exponents(self, speed: float) -> np.ndarray | None:
+        """The estimates of the exponents at ``speed`` by the analysis there
+        (:meth:`~anisorotor.analysis.monodromy.Floquet.mean_exponents`).
+        """
+        return self.at_speed(float(speed)).mean_exponents(speed)
+
     def rest_growth(self) -> float:
         """Largest real part of the eigenvalues at rest (the tables at speed 0)."""
         return self.at_speed(0.0).rest_growth()
@@ -519,7 +525,8 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
         mu.append(mult(c))
         if tell is not None:
             tell(sum(len(x) for x in mu), grid.size)
-    scan = refine_scan(mult, np.concatenate(chunks), resolution * w1, tol, mu=np.concatenate(mu), progress=tell)
+    scan = refine_scan(mult, np.concatenate(chunks), resolution * w1, tol, mu=np.concatenate(mu), progress=tell,
+                       phase_period=fq.phase_period, anchor=fq.mean_exponents(chunks[0][0]))
     rho = scan.spectral_radius
     speeds, growth, bad = scan.speeds, np.log(rho) * scan.speeds / fq.phase_period, outside_unit_circle(rho, tol)
     if rest:
@@ -710,7 +717,8 @@ def _chart_row(fq, speeds, scale, w1, steps, accuracy, tol, refine, rtol, resolu
         else:
             mu = mult(sp[pos])
         rho[pos] = np.abs(mu).max(axis=1)
-        scan = refine_scan(mult, sp[pos], np.inf if resolution is None else resolution * w1, tol, mu=mu)
+        scan = refine_scan(mult, sp[pos], np.inf if resolution is None else resolution * w1, tol, mu=mu,
+                           phase_period=fq.phase_period, anchor=fq.mean_exponents(sp[pos][0]))
     if (~pos).any():
         rho[~pos] = 1.0 + growing(fq.rest_growth(), fq.w_max)
     bad = outside_unit_circle(rho, tol)

@@ -437,6 +437,15 @@ class Floquet:
         """
         return rest_frequencies(self.equations)
 
+    def mean_exponents(self, speed: float) -> np.ndarray:
+        """The eigenvalues (N,) at ``speed`` of the phase-mean equations (``A`` averaged over 16 phases of a
+        period): estimates of the Floquet exponents where the periodic part is small, which tell the copy of
+        ``log(mu) / T`` a multiplier's exponent is in (:func:`~anisorotor.analysis.tongues.exponents_along`).
+        """
+        phases = np.arange(16) * (self.phase_period / 16)
+        a = self.phase_matrices(phases).state_matrix(float(speed))
+        return np.linalg.eigvals(a.reshape(-1, self.n_state, self.n_state).mean(axis=0))
+
     def rest_growth(self) -> float:
         """Largest real part of the eigenvalues at rest (phase 0)."""
         a = self.phase_matrices(np.array([0.0])).state_matrix(0.0)[0]

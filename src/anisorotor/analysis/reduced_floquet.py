@@ -205,6 +205,14 @@ class ReducedFloquet:
         reach = None if hi is None else max(1, int(np.sum(self.space.frequencies <= REDUCED_FREQUENCY * hi)))
         return rest_frequencies(self.equations, reach)
 
+    def mean_exponents(self, speed: float) -> np.ndarray | None:
+        """The modal space's estimates of every mode's exponents at ``speed`` (N,), as the multipliers of
+        :meth:`multipliers` hold them (:meth:`~anisorotor.analysis.monodromy.Floquet.mean_exponents`); None where
+        the space does not hold every state.
+        """
+        lam = self.space.exponents(np.array([float(speed)]), np.arange(self.space.n))[0]
+        return lam if lam.size == self.n_state else None
+
     def rest_growth(self) -> float:
         """Largest real part of the eigenvalues at rest (phase 0): the basis's, and the modes left out's."""
         k = self.sizes[max(self.level, 1)]

@@ -14,17 +14,19 @@ if the multipliers at its ends show one of these (:func:`cell_flags`):
    real negative, complex) or its argument jumps by more than :data:`ARG_JUMP`;
    or the spectral radius has a local minimum inside an unstable run (two tongues
    of one type meeting at a gap);
-3. both ends not unstable, and two multipliers near the circle could have met
-   inside the cell: matched optimally, with moves ``d_j, d_k`` and distances
-   ``g_a, g_b`` at the two ends, ``KAPPA (d_j + d_k) >= g_a + g_b`` (each path at
-   most ``KAPPA`` times its chord: a multiplier's path at the scale of a cell is
-   nearly straight); or one that is not on the circle at both ends could reach it
-   alone (``KAPPA d >= (1 + tol - |mu_a|) + (1 + tol - |mu_b|)``); or a multiplier
-   moved more than :data:`MAX_MOVE` (too far to be tracked: the cell is too coarse);
-4. a multiplier's distance to its nearest neighbour on the circle has a local
-   minimum at a point, smaller than ``KAPPA`` times its moves in the two cells
-   beside it: the pair may have passed each other there (two endpoints cannot
-   tell passing from bouncing back; the optimal matching always picks the latter).
+3. both ends not unstable, and, with the multipliers followed along the scan by their Floquet exponents
+   ``lambda`` (:func:`exponents_along`: ``mu = exp(lambda T)`` turns by ``Im(lambda) dT`` as the period ``T``
+   changes with the speed, while ``lambda`` itself hardly moves; a fast mode's multiplier turns by radians
+   between neighbouring speeds): two multipliers near the circle could have met inside the cell, their log
+   multipliers' difference moving by ``r`` and the multipliers ``g_a, g_b`` apart at the two ends,
+   ``KAPPA r >= g_a + g_b`` (each path at most ``KAPPA`` times its chord: at the scale of a cell a path is
+   nearly straight); or an exponent not on the circle at both ends could reach it alone, moving by ``d``:
+   ``KAPPA d >= (e_a - Re lambda_a) + (e_b - Re lambda_b)`` with ``e = log(1 + tol) / T``; or a near
+   multiplier's exponent moved more than :data:`MAX_MOVE` ``/ T`` (too far to be followed: the cell is too
+   coarse).  Without the periods (a bare :func:`cell_flags`) ``T`` is taken as 1 and ``lambda = log mu``;
+4. a pair's distance, both near the circle, has a local minimum at a point, smaller than ``KAPPA`` times
+   its difference's moves in the two cells beside it: the pair may have passed each other there (two
+   endpoints cannot tell passing from bouncing back; the optimal matching always picks the latter).
 
 Flagged cells are bisected (all of them in one batch per round) until they are
 certified or no wider than the target ``resolution``.  The guarantee reported with
@@ -42,7 +44,7 @@ import numpy as np
 
 from anisorotor.numerics.scanning import RHO_TOL, outside_unit_circle
 
-__all__ = ["RESOLUTION", "KAPPA", "ARG_JUMP", "MAX_MOVE", "RefinedScan", "refine_scan", "cell_flags"]
+__all__ = ["RESOLUTION", "KAPPA", "ARG_JUMP", "MAX_MOVE", "RefinedScan", "refine_scan", "cell_flags", "exponents_along"]
 
 #: default target resolution of a Floquet scan, in units of omega_1 (first natural frequency at rest)
 RESOLUTION = 1e-3
@@ -69,47 +71,95 @@ def _dominant(mu):
     return np.take_along_axis(mu, idx[..., None], axis=-1)[..., 0]
 
 
-def _aligned(mu):
-    """The multipliers relabelled along the scan: each point's matched optimally to the previous one's."""
+def _log(mu):
+    """Principal logarithms of the multipliers (a zero multiplier at a finite, very negative real part)."""
+    return np.log(np.maximum(np.abs(mu), 1e-300)) + 1j * np.angle(mu)
+
+
+def exponents_along(mu, periods, anchor=None):
+    """The Floquet exponents along a scan, unwrapped, and the multipliers relabelled with them.
+
+    ``mu`` (S, N) at ascending speeds whose periods (in time) are ``periods`` (S,).  A multiplier gives its
+    exponent ``log(mu) / T`` only modulo the base frequency ``2 pi i / T``; each point's exponents are taken in
+    the copies nearest the previous point's and matched to them optimally (the exponents move smoothly with the
+    speed, while ``mu = exp(lambda T)`` turns by ``Im(lambda) dT`` as the period changes: a fast mode's
+    multiplier turns by radians between neighbouring speeds).  The first point's are matched the same way to
+    ``anchor`` (N,), estimates of the exponents there (the phase-mean equations' eigenvalues; they need to be
+    right to within half the base frequency), and without an anchor are its principal logarithms.  The
+    columns come in the anchor's order (the first point's without one).
+
+    Returns
+    -------
+    lam : ndarray (S, N) complex
+        The exponents (1/time), each column one multiplier followed along the scan.
+    mu : ndarray (S, N) complex
+        The multipliers in the same order (``exp(lam T)``).
+
+    Examples
+    --------
+    A mode of 100 rad/s damped at 0.1/s, seen at periods 0.30 and 0.31 s: its multiplier turns by a radian,
+    its exponent stays.
+
+    >>> lam0 = -0.1 + 100j
+    >>> T = np.array([0.30, 0.31])
+    >>> mu = np.exp(np.array([lam0, np.conj(lam0)])[None, :] * T[:, None])
+    >>> lam, _ = exponents_along(mu, T, anchor=np.array([-0.1 + 99j, -0.1 - 99j]))
+    >>> np.allclose(lam, [lam0, np.conj(lam0)])
+    True
+    """
     # scipy.optimize (a quarter of a second to import) where it is used, not at every import of the analyses
     from scipy.optimize import linear_sum_assignment
 
-    out = mu.copy()
-    for i in range(1, mu.shape[0]):
-        _, j = linear_sum_assignment(np.abs(out[i - 1][:, None] - mu[i][None, :]))
-        out[i] = mu[i][j]
-    return out
+    periods = np.asarray(periods, dtype=float)
+    base = 2.0 * np.pi / periods
+    logs = _log(mu) / periods[:, None]
+    lam, out = np.empty_like(logs), np.asarray(mu).copy()
+    prev = logs[0] if anchor is None else np.asarray(anchor, dtype=complex)
+    for i in range(mu.shape[0]):
+        copies = logs[i][None, :] + 1j * base[i] * np.round((prev.imag[:, None] - logs[i].imag[None, :]) / base[i])
+        _, j = linear_sum_assignment(np.abs(prev[:, None] - copies))
+        lam[i], out[i] = copies[np.arange(j.size), j], mu[i][j]
+        prev = lam[i]
+    return lam, out
 
 
-def _nearest(a, tol):
-    """Distance of each multiplier to its nearest neighbour among those near the circle (inf: not near)."""
-    near = np.abs(np.abs(a) - 1.0) <= _NEAR
-    d = np.abs(a[:, :, None] - a[:, None, :])
+def _pair_gaps(mu):
+    """Distances (S, N, N) between the multipliers of each point that are near the unit circle (inf otherwise)."""
+    near = np.abs(np.abs(mu) - 1.0) <= _NEAR
+    d = np.abs(mu[:, :, None] - mu[:, None, :])
     d[~(near[:, :, None] & near[:, None, :])] = np.inf
-    idx = np.arange(a.shape[1])
+    idx = np.arange(mu.shape[1])
     d[:, idx, idx] = np.inf
-    return d.min(axis=2)
+    return d
 
 
-def _collision_possible(a, b, tol):
-    """Test 3 of the module notes for cells with multipliers ``a``, ``b`` (C, N) at their ends, matched: (C,)."""
-    move = np.abs(a - b)
-    if move.shape[-1] == 0:
-        return np.zeros(move.shape[0], bool)
-    ra, rb = np.abs(a), np.abs(b)
+def _collision_possible(lam, periods, mu, tol):
+    """Test 3 of the module notes for the cells between consecutive points of ``lam, mu`` (S, N), followed
+    along the scan (:func:`exponents_along`), at ``periods`` (S,): (S - 1,).
+    """
+    if mu.shape[-1] == 0:
+        return np.zeros(mu.shape[0] - 1, bool)
+    move = np.abs(np.diff(lam, axis=0))  # of each exponent (1/time)
+    edge = np.log1p(tol) / periods  # Re(lambda) of a multiplier of modulus 1 + tol
+    ra, rb = np.abs(mu[:-1]), np.abs(mu[1:])
     on_circle = (np.abs(ra - 1.0) <= tol) & (np.abs(rb - 1.0) <= tol)
-    lone = ~on_circle & (KAPPA * move >= (1.0 + tol - ra) + (1.0 + tol - rb))
+    lone = ~on_circle & (KAPPA * move >= (edge[:-1, None] - lam[:-1].real) + (edge[1:, None] - lam[1:].real))
     near = (np.abs(ra - 1.0) <= _NEAR) | (np.abs(rb - 1.0) <= _NEAR)
-    ga = np.abs(a[:, :, None] - a[:, None, :])
-    gb = np.abs(b[:, :, None] - b[:, None, :])
-    hit = KAPPA * (move[:, :, None] + move[:, None, :]) >= ga + gb  # two near the circle could have met
+    # tracked in exponent space: a move of a near multiplier's exponent of more than MAX_MOVE / T is too far
+    far = (near & (move * np.maximum(periods[:-1], periods[1:])[:, None] > MAX_MOVE)).any(axis=1)
+    # two near the circle meet where their log multipliers differ by 2 pi i k: the difference moves with the
+    # exponents and with the period (a combination resonance is crossed as the speed changes)
+    x = np.diff(lam * periods[:, None], axis=0)
+    rel = np.abs(x[:, :, None] - x[:, None, :])
+    gaps = np.abs(mu[:, :, None] - mu[:, None, :])
+    hit = KAPPA * rel >= gaps[:-1] + gaps[1:]
     hit &= near[:, :, None] & near[:, None, :]
-    idx = np.arange(move.shape[1])
+    idx = np.arange(mu.shape[1])
     hit[:, idx, idx] = False
-    return (move.max(axis=1) > MAX_MOVE) | lone.any(axis=1) | hit.any(axis=(1, 2))
+    return far | lone.any(axis=1) | hit.any(axis=(1, 2))
 
 
-def cell_flags(mu, tol: float = RHO_TOL) -> np.ndarray:
+def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None) -> np.ndarray:
     """Which cells between consecutive points may hide a change of stability (module notes).
 
     Parameters
@@ -118,6 +168,12 @@ def cell_flags(mu, tol: float = RHO_TOL) -> np.ndarray:
         The multipliers at ``S`` ascending speeds.
     tol : float
         Tolerance on the spectral radius (unstable: ``rho > 1 + tol``).
+    periods : ndarray (S,), optional
+        The periods (in time) at the speeds: tests 3 and 4 then follow the Floquet exponents
+        (:func:`exponents_along`), in which a multiplier that only turns as the period changes does not move.
+        Without them the period is taken as constant (the exponents are the logarithms of the multipliers).
+    anchor : ndarray (N,) complex, optional
+        Estimates of the exponents at the first speed (:func:`exponents_along`).
 
     Returns
     -------
@@ -133,6 +189,7 @@ def cell_flags(mu, tol: float = RHO_TOL) -> np.ndarray:
     [False, True]
     """
     mu = np.asarray(mu, dtype=complex)
+    periods = np.ones(mu.shape[0]) if periods is None else np.asarray(periods, dtype=float)
     rho = np.abs(mu).max(axis=1)
     bad = outside_unit_circle(rho, tol)
     n_out = outside_unit_circle(np.abs(mu), tol).sum(axis=1)
@@ -148,16 +205,18 @@ def cell_flags(mu, tol: float = RHO_TOL) -> np.ndarray:
         k = np.flatnonzero(dip) + 1
         flags[k - 1] = True
         flags[k] = True
-    al = _aligned(mu)
     calm = ~bad[1:] & ~bad[:-1]
-    c = np.flatnonzero(~flags & calm)
-    flags[c] = _collision_possible(al[c], al[c + 1], tol)
+    if mu.shape[0] < 2 or not calm.any():
+        return flags
+    lam, al = exponents_along(mu, periods, anchor)
+    flags |= calm & _collision_possible(lam, periods, al, tol)
     if mu.shape[0] >= 3:  # the endpoints of two cells cannot tell passing from bouncing: a pair's closest approach
-        nn = _nearest(al, tol)
-        move = np.abs(np.diff(al, axis=0))
-        mid = nn[1:-1]
-        closest = (mid < nn[:-2]) & (mid < nn[2:]) & (mid <= KAPPA * (move[:-1] + move[1:]))
-        k = np.flatnonzero(closest.any(axis=1) & calm[:-1] & calm[1:]) + 1
+        gaps = _pair_gaps(al)
+        x = np.diff(lam * periods[:, None], axis=0)
+        rel = np.abs(x[:, :, None] - x[:, None, :])  # (S - 1, N, N): how far each pair's difference moved
+        mid = gaps[1:-1]
+        closest = (mid < gaps[:-2]) & (mid < gaps[2:]) & (mid <= KAPPA * (rel[:-1] + rel[1:]))
+        k = np.flatnonzero(closest.any(axis=(1, 2)) & calm[:-1] & calm[1:]) + 1
         flags[k - 1] = True
         flags[k] = True
     return flags
@@ -219,9 +278,13 @@ class RefinedScan:
 
 
 def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_points: int | None = None,
-                mu=None, progress=None) -> RefinedScan:
+                mu=None, progress=None, phase_period: float | None = None, anchor=None) -> RefinedScan:
     """Evaluate ``multipliers(speeds) -> (S, N)`` on ``grid`` and bisect every flagged cell wider than
     ``target`` (all of them in one batch per round), until none is left or ``max_points`` are added.
+
+    ``phase_period`` (the equations' period in the phase ``phi = Omega t``: the period in time is
+    ``phase_period / speed``) and ``anchor``, estimates of the exponents at the grid's first speed: the cells
+    are tested on the Floquet exponents (:func:`cell_flags`); without them on the multipliers' logarithms.
 
     ``progress(evaluated, expected)`` is told before each round: the speeds evaluated so far and the count
     expected in all, each flagged cell adding one point a halving down to the target (a boundary's path; the
@@ -248,7 +311,8 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
     budget = MAX_FACTOR * grid.size if max_points is None else int(max_points)
     added = 0
     while True:
-        flags = cell_flags(mu, tol)
+        periods = None if phase_period is None else phase_period / speeds
+        flags = cell_flags(mu, tol, periods, anchor)
         width = np.diff(speeds)
         todo = np.flatnonzero(flags & (width > target))
         if todo.size == 0 or added >= budget:
