@@ -149,14 +149,21 @@ def _collision_possible(lam, periods, mu, tol):
     far = (near & (move * np.maximum(periods[:-1], periods[1:])[:, None] > MAX_MOVE)).any(axis=1)
     # two near the circle meet where their log multipliers differ by 2 pi i k: the difference moves with the
     # exponents and with the period (a combination resonance is crossed as the speed changes)
-    x = np.diff(lam * periods[:, None], axis=0)
-    rel = np.abs(x[:, :, None] - x[:, None, :])
-    gaps = np.abs(mu[:, :, None] - mu[:, None, :])
+    # (pairs of the multipliers near the circle somewhere only: (S, N, N) of all would be a GB at N = 64)
+    c = np.flatnonzero(near.any(axis=0))
+    rel = _pair_moves(lam[:, c], periods)
+    gaps = np.abs(mu[:, c, None] - mu[:, None, c])
     hit = KAPPA * rel >= gaps[:-1] + gaps[1:]
-    hit &= near[:, :, None] & near[:, None, :]
-    idx = np.arange(mu.shape[1])
+    hit &= near[:, c, None] & near[:, None, c]
+    idx = np.arange(c.size)
     hit[:, idx, idx] = False
     return far | lone.any(axis=1) | hit.any(axis=(1, 2))
+
+
+def _pair_moves(lam, periods):
+    """How far each pair's difference of log multipliers ``lam T`` moves across each cell: (S - 1, N, N)."""
+    x = np.diff(lam * periods[:, None], axis=0)
+    return np.abs(x[:, :, None] - x[:, None, :])
 
 
 def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None) -> np.ndarray:
@@ -211,9 +218,9 @@ def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None) -> np.ndarra
     lam, al = exponents_along(mu, periods, anchor)
     flags |= calm & _collision_possible(lam, periods, al, tol)
     if mu.shape[0] >= 3:  # the endpoints of two cells cannot tell passing from bouncing: a pair's closest approach
-        gaps = _pair_gaps(al)
-        x = np.diff(lam * periods[:, None], axis=0)
-        rel = np.abs(x[:, :, None] - x[:, None, :])  # (S - 1, N, N): how far each pair's difference moved
+        c = np.flatnonzero((np.abs(np.abs(al) - 1.0) <= _NEAR).any(axis=0))  # only these have a pair near
+        gaps = _pair_gaps(al[:, c])
+        rel = _pair_moves(lam[:, c], periods)
         mid = gaps[1:-1]
         closest = (mid < gaps[:-2]) & (mid < gaps[2:]) & (mid <= KAPPA * (rel[:-1] + rel[1:]))
         k = np.flatnonzero(closest.any(axis=(1, 2)) & calm[:-1] & calm[1:]) + 1
