@@ -172,7 +172,7 @@ def test_exponents_are_followed_across_a_scan_whose_multipliers_turn_by_radians(
     assert turns.min() > 0.1  # the fast multiplier turns far, cell to cell
     anchor = lam[0] + np.array([150j, -150j, -40j, 40j])  # estimates within a quarter of the base 2 Omega
     got, order = exponents_along(mu, periods, anchor)
-    assert np.allclose(got, lam, rtol=1e-12, atol=1e-8) and np.array_equal(order, mu)
+    assert np.allclose(got, lam, rtol=1e-12, atol=1e-8) and np.array_equal(order, np.tile(np.arange(4), (5, 1)))
     flags = cell_flags(mu, 1e-6, periods, anchor)  # the pair turns 0.54 rad in all, far from +-1: certified
     plain = cell_flags(mu, 1e-6)  # the period taken as constant: the turning is a move
     assert plain.all() and not flags.any(), (flags, plain)
@@ -192,7 +192,8 @@ def test_the_journal_generators_fast_multipliers_turn_while_their_exponents_stay
     speeds = np.array([300.0, 300.5, 301.0])
     mu = fq.multipliers(speeds, None, INTERVAL_ACCURACY).values
     periods = fq.phase_period / speeds
-    lam, al = exponents_along(mu, periods, fq.mean_exponents(speeds[0]))
+    lam, order = exponents_along(mu, periods, fq.mean_exponents(speeds[0]))
+    al = np.take_along_axis(mu, order, axis=1)
     near = np.abs(np.abs(al[0]) - 1.0) < 0.05
     assert near.sum() >= 2
     turn = np.abs(np.angle(al[1:, near] / al[:-1, near]))

@@ -40,7 +40,7 @@ from anisorotor.analysis.monodromy import (ACCURACY, CACHE_BYTES, CHART_ACCURACY
                                            Floquet, Multipliers, check_speeds, sorted_multipliers, steps_per_period)
 from anisorotor.analysis.reduced_floquet import ReducedFloquet
 from anisorotor.analysis.stability_results import ChartResult, ReductionReport, ScanReport, StabilityResult, padded
-from anisorotor.analysis.tongues import RESOLUTION, refine_scan
+from anisorotor.analysis.tongues import RESOLUTION, joined, refine_scan, spectra
 from anisorotor.equations import as_equations, time_invariant_frame
 from anisorotor.equations.reduction import REDUCE_ABOVE
 from anisorotor.model.speed_table import SpeedTableError
@@ -269,7 +269,7 @@ def rho_indicator(mult, tol: float = TOL):
     def f(w):
         if w <= 0:
             return -1.0
-        return float(np.abs(mult([w])).max()) - 1.0 - tol
+        return float(np.abs(spectra(mult([w]))[0]).max()) - 1.0 - tol
 
     return f
 
@@ -420,8 +420,10 @@ METHODS = ("monodromy", "hill")
 
 
 def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds=None, log=None):
-    """``speeds -> (S, N)`` multipliers of the analysis ``fq`` (:func:`prepare`): batched monodromy matrices, or
-    Hill's method (:mod:`anisorotor.analysis.hill`) with the truncation chosen at the lowest of ``speeds`` and kept.
+    """``speeds ->`` the multipliers of the analysis ``fq`` (:func:`prepare`): batched monodromy matrices (a
+    :class:`~anisorotor.analysis.monodromy.Multipliers`, with their Krein signatures where the rotor has them), or
+    Hill's method (:mod:`anisorotor.analysis.hill`; an (S, N) array) with the truncation chosen at the lowest of
+    ``speeds`` and kept; :func:`~anisorotor.analysis.tongues.spectra` reads either.
     ``log`` (a dict) collects a reduction's largest basis and estimate.
     """
     if method not in METHODS:
@@ -449,7 +451,7 @@ def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds
         if log is not None and len(speeds) and res.basis.max() > 0:
             log["basis"] = max(log.get("basis", 0), int(res.basis.max()))
             log["estimate"] = max(log.get("estimate", 0.0), float(res.reduction_estimate.max()))
-        return res.values if len(speeds) else np.zeros((0, fq.n_state), complex)
+        return res if len(speeds) else np.zeros((0, fq.n_state), complex)
 
     return mult
 
@@ -522,10 +524,10 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     # boundaries' root finding), so that no stage runs without a word
     tell = (lambda done, total: progress(done, total + 1)) if progress is not None else None
     for c in chunks:
-        mu.append(mult(c))
+        mu.append(spectra(mult(c)))
         if tell is not None:
-            tell(sum(len(x) for x in mu), grid.size)
-    scan = refine_scan(mult, np.concatenate(chunks), resolution * w1, tol, mu=np.concatenate(mu), progress=tell,
+            tell(sum(len(v) for v, _ in mu), grid.size)
+    scan = refine_scan(mult, np.concatenate(chunks), resolution * w1, tol, mu=joined(mu), progress=tell,
                        phase_period=fq.phase_period, anchor=fq.mean_exponents(chunks[0][0]))
     rho = scan.spectral_radius
     speeds, growth, bad = scan.speeds, np.log(rho) * scan.speeds / fq.phase_period, outside_unit_circle(rho, tol)
@@ -712,11 +714,11 @@ def _chart_row(fq, speeds, scale, w1, steps, accuracy, tol, refine, rtol, resolu
     scan = None
     if pos.any():
         if method == "monodromy":  # the multipliers, not the monodromy's eigenvalues: a reduced row's hold the
-            res = fq.multipliers(sp[pos], steps, accuracy)  # modes left out too, as mult's do
-            mu, nst[pos] = res.values, res.steps
+            mu = fq.multipliers(sp[pos], steps, accuracy)  # modes left out too, as mult's do
+            nst[pos] = mu.steps
         else:
             mu = mult(sp[pos])
-        rho[pos] = np.abs(mu).max(axis=1)
+        rho[pos] = np.abs(spectra(mu)[0]).max(axis=1)
         scan = refine_scan(mult, sp[pos], np.inf if resolution is None else resolution * w1, tol, mu=mu,
                            phase_period=fq.phase_period, anchor=fq.mean_exponents(sp[pos][0]))
     if (~pos).any():

@@ -39,6 +39,7 @@ half the steps, over 15; the steps double until ``acc`` is met) and Liouville's 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -46,6 +47,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
+from anisorotor.analysis.krein import hamiltonian_parts, krein_form, signatures
 from anisorotor.analysis.modal import rest_frequencies
 from anisorotor.equations import as_equations
 from anisorotor.equations.phase import weight
@@ -120,6 +122,9 @@ class Multipliers:
         Basis size (0: not reduced) and the change of the spectral radius from the next smaller basis.
     monodromy : list
         Psi(T) at each speed (of the reduced equations where reduced), and ``trace`` the integral of tr A.
+    krein : ndarray (S, N) or None
+        The multipliers' normalised Krein signatures where the equations are Hamiltonian
+        (:mod:`anisorotor.analysis.krein`; NaN where a speed has none), else None.
     """
 
     values: np.ndarray
@@ -130,6 +135,7 @@ class Multipliers:
     reduction_estimate: np.ndarray
     monodromy: list
     trace: np.ndarray
+    krein: np.ndarray | None = None
 
     @property
     def spectral_radius(self) -> np.ndarray:
@@ -141,6 +147,10 @@ class Multipliers:
             getattr(self, name)[sel] = getattr(new, name)
         for j, i in enumerate(sel):
             self.monodromy[i] = new.monodromy[j]
+        if new.krein is not None:
+            if self.krein is None:
+                self.krein = np.full(self.values.shape, np.nan)
+            self.krein[sel] = new.krein
 
     @classmethod
     def empty(cls, speeds: int, n_state: int) -> Multipliers:
@@ -360,7 +370,23 @@ class Floquet:
             self._ladder(out, todo, speeds, accuracy, backend, stream,
                          None if start is None else np.asarray(start)[todo])
         out.trace = self.trace_integral(speeds, out.steps)
+        out.krein = self._signatures(speeds, out)
         return out
+
+    @functools.cached_property
+    def _hamiltonian(self):
+        """The parts of the Krein form where the equations are Hamiltonian
+        (:func:`~anisorotor.analysis.krein.hamiltonian_parts`), else None.
+        """
+        return hamiltonian_parts(self.phase_matrices(np.arange(16) * (self.phase_period / 16)))
+
+    def _signatures(self, speeds, out):
+        """The Krein signatures of ``out``'s multipliers (:class:`Multipliers`), None for a non-Hamiltonian rotor."""
+        parts = self._hamiltonian
+        if parts is None or not speeds.size:
+            return None
+        forms = np.stack([krein_form(parts, float(w)) for w in speeds])
+        return signatures(np.stack(out.monodromy), out.values, forms, parts[0])
 
     def _store(self, out, sel, psi, n):
         mu = sorted_multipliers(np.linalg.eigvals(psi))

@@ -38,13 +38,16 @@ gap at 94.33-94.76 rad/s, missed by the plain 401-point grid, is found this way.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 
+from anisorotor.analysis.krein import KREIN_MIN
 from anisorotor.numerics.scanning import RHO_TOL, outside_unit_circle
 
-__all__ = ["RESOLUTION", "KAPPA", "ARG_JUMP", "MAX_MOVE", "RefinedScan", "refine_scan", "cell_flags", "exponents_along"]
+__all__ = ["RESOLUTION", "KAPPA", "ARG_JUMP", "MAX_MOVE", "RefinedScan", "refine_scan", "cell_flags", "exponents_along",
+           "spectra", "joined"]
 
 #: default target resolution of a Floquet scan, in units of omega_1 (first natural frequency at rest)
 RESOLUTION = 1e-3
@@ -92,8 +95,9 @@ def exponents_along(mu, periods, anchor=None):
     -------
     lam : ndarray (S, N) complex
         The exponents (1/time), each column one multiplier followed along the scan.
-    mu : ndarray (S, N) complex
-        The multipliers in the same order (``exp(lam T)``).
+    order : ndarray (S, N) int
+        Where each column's multiplier is in each point's ``mu``: ``take_along_axis(mu, order, 1)`` is
+        ``exp(lam T)``.
 
     Examples
     --------
@@ -103,7 +107,7 @@ def exponents_along(mu, periods, anchor=None):
     >>> lam0 = -0.1 + 100j
     >>> T = np.array([0.30, 0.31])
     >>> mu = np.exp(np.array([lam0, np.conj(lam0)])[None, :] * T[:, None])
-    >>> lam, _ = exponents_along(mu, T, anchor=np.array([-0.1 + 99j, -0.1 - 99j]))
+    >>> lam, order = exponents_along(mu, T, anchor=np.array([-0.1 + 99j, -0.1 - 99j]))
     >>> np.allclose(lam, [lam0, np.conj(lam0)])
     True
     """
@@ -113,14 +117,14 @@ def exponents_along(mu, periods, anchor=None):
     periods = np.asarray(periods, dtype=float)
     base = 2.0 * np.pi / periods
     logs = _log(mu) / periods[:, None]
-    lam, out = np.empty_like(logs), np.asarray(mu).copy()
+    lam, order = np.empty_like(logs), np.empty(logs.shape, dtype=int)
     prev = logs[0] if anchor is None else np.asarray(anchor, dtype=complex)
     for i in range(mu.shape[0]):
         copies = logs[i][None, :] + 1j * base[i] * np.round((prev.imag[:, None] - logs[i].imag[None, :]) / base[i])
         _, j = linear_sum_assignment(np.abs(prev[:, None] - copies))
-        lam[i], out[i] = copies[np.arange(j.size), j], mu[i][j]
+        lam[i], order[i] = copies[np.arange(j.size), j], j
         prev = lam[i]
-    return lam, out
+    return lam, order
 
 
 def _pair_gaps(mu):
@@ -133,9 +137,21 @@ def _pair_gaps(mu):
     return d
 
 
-def _collision_possible(lam, periods, mu, tol):
+def _definite(kappa, mu, tol):
+    """The Krein signature (S, N) as +-1 where it is definite on the unit circle, 0 where not."""
+    on = np.abs(np.abs(mu) - 1.0) <= tol
+    return np.where(on & (np.abs(np.nan_to_num(kappa)) >= KREIN_MIN), np.sign(np.nan_to_num(kappa)), 0.0)
+
+
+def _same_sign(sign):
+    """(S, N, N): pairs of the same definite signature at each point."""
+    return (sign[:, :, None] == sign[:, None, :]) & (sign[:, :, None] != 0)
+
+
+def _collision_possible(lam, periods, mu, tol, sign=None):
     """Test 3 of the module notes for the cells between consecutive points of ``lam, mu`` (S, N), followed
-    along the scan (:func:`exponents_along`), at ``periods`` (S,): (S - 1,).
+    along the scan (:func:`exponents_along`), at ``periods`` (S,): (S - 1,).  ``sign`` (S, N): definite Krein
+    signatures (:func:`_definite`), whose equal pairs at both ends are left out.
     """
     if mu.shape[-1] == 0:
         return np.zeros(mu.shape[0] - 1, bool)
@@ -155,6 +171,9 @@ def _collision_possible(lam, periods, mu, tol):
     gaps = np.abs(mu[:, c, None] - mu[:, None, c])
     hit = KAPPA * rel >= gaps[:-1] + gaps[1:]
     hit &= near[:, c, None] & near[:, None, c]
+    if sign is not None:
+        same = _same_sign(sign[:, c])
+        hit &= ~(same[:-1] & same[1:])
     idx = np.arange(c.size)
     hit[:, idx, idx] = False
     return far | lone.any(axis=1) | hit.any(axis=(1, 2))
@@ -166,7 +185,7 @@ def _pair_moves(lam, periods):
     return np.abs(x[:, :, None] - x[:, None, :])
 
 
-def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None) -> np.ndarray:
+def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None, krein=None) -> np.ndarray:
     """Which cells between consecutive points may hide a change of stability (module notes).
 
     Parameters
@@ -181,6 +200,10 @@ def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None) -> np.ndarra
         Without them the period is taken as constant (the exponents are the logarithms of the multipliers).
     anchor : ndarray (N,) complex, optional
         Estimates of the exponents at the first speed (:func:`exponents_along`).
+    krein : ndarray (S, N), optional
+        The multipliers' normalised Krein signatures (:mod:`anisorotor.analysis.krein`; NaN: none): two of the
+        same definite signature at both ends of a cell cannot collide into instability, and tests 3 and 4
+        leave such pairs out.
 
     Returns
     -------
@@ -215,12 +238,19 @@ def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None) -> np.ndarra
     calm = ~bad[1:] & ~bad[:-1]
     if mu.shape[0] < 2 or not calm.any():
         return flags
-    lam, al = exponents_along(mu, periods, anchor)
-    flags |= calm & _collision_possible(lam, periods, al, tol)
+    lam, order = exponents_along(mu, periods, anchor)
+    al = np.take_along_axis(mu, order, axis=1)
+    sign = None
+    if krein is not None:
+        sign = _definite(np.take_along_axis(np.asarray(krein, dtype=float), order, axis=1), al, tol)
+    flags |= calm & _collision_possible(lam, periods, al, tol, sign)
     if mu.shape[0] >= 3:  # the endpoints of two cells cannot tell passing from bouncing: a pair's closest approach
         c = np.flatnonzero((np.abs(np.abs(al) - 1.0) <= _NEAR).any(axis=0))  # only these have a pair near
         gaps = _pair_gaps(al[:, c])
         rel = _pair_moves(lam[:, c], periods)
+        if sign is not None:  # a pair of one definite signature at the three points cannot have collided
+            same = _same_sign(sign[:, c])
+            rel = np.where(same[:-1] & same[1:], 0.0, rel)
         mid = gaps[1:-1]
         closest = (mid < gaps[:-2]) & (mid < gaps[2:]) & (mid <= KAPPA * (rel[:-1] + rel[1:]))
         k = np.flatnonzero(closest.any(axis=(1, 2)) & calm[:-1] & calm[1:]) + 1
@@ -233,18 +263,43 @@ def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None) -> np.ndarra
 PIECE = 32
 
 
+def spectra(found):
+    """``(values (S, N), krein (S, N) or None)`` of what a scan's ``multipliers`` gives: an array of
+    multipliers, an object with ``values`` and ``krein`` (a :class:`~anisorotor.analysis.monodromy.Multipliers`),
+    or such a pair itself.
+    """
+    if hasattr(found, "values"):
+        return np.asarray(found.values, dtype=complex), getattr(found, "krein", None)
+    if isinstance(found, tuple):  # already read (:func:`joined`)
+        return found
+    return np.asarray(found, dtype=complex), None
+
+
+def _told_at(progress, done, expected, k):
+    """``progress`` told ``k`` speeds into a round that started at ``done`` of ``expected``."""
+    progress(done + k, expected)
+
+
+def joined(parts):
+    """The spectra of consecutive batches of speeds, as one (:func:`spectra`)."""
+    values = np.concatenate([v for v, _ in parts])
+    if any(k is None for _, k in parts):
+        return values, None
+    return values, np.concatenate([k for _, k in parts])
+
+
 def _told(multipliers, speeds, tell):
     """``multipliers(speeds)`` in pieces of at least :data:`PIECE` (at most 20), ``tell(k)`` before each piece with
     the ``k`` speeds done: a long round says how far it is (a scan's grid comes in pieces too).  A monodromy's or
     Hill's multipliers at a speed are that speed's alone; a reduced analysis starts each piece's basis at the
-    level the speeds before needed, as it does for the grid's pieces.
+    level the speeds before needed, as it does for the grid's pieces.  Returns :func:`spectra`.
     """
     size = max(PIECE, -(-speeds.size // 20))
     out = []
     for k in range(0, speeds.size, size):
         tell(k)
-        out.append(np.asarray(multipliers(speeds[k:k + size]), dtype=complex))
-    return np.concatenate(out) if out else np.asarray(multipliers(speeds), dtype=complex)
+        out.append(spectra(multipliers(speeds[k:k + size])))
+    return joined(out) if out else spectra(multipliers(speeds))
 
 
 @dataclass
@@ -288,6 +343,8 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
                 mu=None, progress=None, phase_period: float | None = None, anchor=None) -> RefinedScan:
     """Evaluate ``multipliers(speeds) -> (S, N)`` on ``grid`` and bisect every flagged cell wider than
     ``target`` (all of them in one batch per round), until none is left or ``max_points`` are added.
+    ``multipliers`` (and ``mu``, the grid's where known) may give objects with ``values`` and ``krein``
+    instead (:func:`spectra`): the Krein signatures then take part in the tests (:func:`cell_flags`).
 
     ``phase_period`` (the equations' period in the phase ``phi = Omega t``: the period in time is
     ``phase_period / speed``) and ``anchor``, estimates of the exponents at the grid's first speed: the cells
@@ -314,12 +371,12 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
     """
     grid = np.asarray(grid, dtype=float)
     speeds = grid.copy()
-    mu = np.asarray(multipliers(speeds) if mu is None else mu, dtype=complex)
+    mu, krein = spectra(multipliers(speeds) if mu is None else mu)
     budget = MAX_FACTOR * grid.size if max_points is None else int(max_points)
     added = 0
     while True:
         periods = None if phase_period is None else phase_period / speeds
-        flags = cell_flags(mu, tol, periods, anchor)
+        flags = cell_flags(mu, tol, periods, anchor, krein)
         width = np.diff(speeds)
         todo = np.flatnonzero(flags & (width > target))
         if todo.size == 0 or added >= budget:
@@ -327,13 +384,15 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
         todo = todo[: budget - added]
         mid = 0.5 * (speeds[todo] + speeds[todo + 1])
         if progress is None:
-            mu_mid = np.asarray(multipliers(mid), dtype=complex)
+            mu_mid, k_mid = spectra(multipliers(mid))
         else:
             halvings = np.ceil(np.log2(width[todo] / target)).astype(int).sum()
             done, expected = speeds.size, min(speeds.size + int(halvings), grid.size + budget)
-            mu_mid = _told(multipliers, mid, lambda k, done=done, expected=expected: progress(done + k, expected))
+            told = functools.partial(_told_at, progress, done, expected)
+            mu_mid, k_mid = _told(multipliers, mid, told)
         speeds = np.insert(speeds, todo + 1, mid)
         mu = np.insert(mu, todo + 1, mu_mid, axis=0)
+        krein = None if krein is None or k_mid is None else np.insert(krein, todo + 1, k_mid, axis=0)
         added += mid.size
     left = np.flatnonzero(flags)
     cells = np.stack([speeds[left], speeds[left + 1]], axis=1) if left.size else np.zeros((0, 2))
