@@ -27,6 +27,9 @@ printed beside the times (the target: 0.1 %).  How the cost grows with N is fitt
 over 200 .. 1000 elements for each tool.  The last line, ``speedup:``, is the Campbell at 500 elements
 against ROSS's, the issue's target of 10x.
 
+``--jobs [--quick] [JOB ...]`` runs issue 29's table instead, one row a job with its time, reference, agreement
+and peak memory (:mod:`_support.jobs`).
+
 Run: ``python benchmarks/large_models.py [--quick]`` (``--quick``: 50 and 200 elements, two minutes;
 the full run took 47 minutes on a loaded 2-core machine, 45 of them ROSS: about 140 s a speed at 500
 elements and 810 s at 1000, two calls each at 1000).
@@ -170,4 +173,9 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    if "--jobs" in sys.argv:  # issue 29's table: one row a job (benchmarks/_support/jobs.py)
+        from _support import jobs
+
+        jobs.main([a for a in sys.argv[1:] if not a.startswith("--")])
+    else:
+        main()
