@@ -54,13 +54,18 @@ def hamiltonian_parts(pm):
     return m, d0.reshape(-1, *m.shape)[0], d1.reshape(-1, *m.shape)[0]
 
 
-def krein_form(parts, speed: float) -> np.ndarray:
-    """``S`` (2n, 2n) at ``speed`` from :func:`hamiltonian_parts` (the damping at phase 0: ``S`` of the
-    monodromy from phase 0).
+def krein_form(parts, speeds) -> np.ndarray:
+    """``S`` (S, 2n, 2n) at each of ``speeds`` from :func:`hamiltonian_parts` (the damping at phase 0: ``S`` of
+    the monodromy from phase 0).
     """
     m, d0, d1 = parts
+    w = np.atleast_1d(np.asarray(speeds, dtype=float))
     n = m.shape[0]
-    return np.block([[d0 + speed * d1, m], [-m, np.zeros((n, n))]])
+    out = np.zeros((w.size, 2 * n, 2 * n))
+    out[:, :n, :n] = d0 + w[:, None, None] * d1
+    out[:, :n, n:] = m
+    out[:, n:, :n] = -m
+    return out
 
 
 def signatures(psi, values, forms, mass, tol: float = 1e-8) -> np.ndarray:
@@ -78,7 +83,7 @@ def signatures(psi, values, forms, mass, tol: float = 1e-8) -> np.ndarray:
     >>> m = np.eye(1)
     >>> psi = scipy.linalg.expm(np.array([[0.0, 1.0], [-4.0, 0.0]]))[None]
     >>> mu = np.linalg.eigvals(psi)
-    >>> (signatures(psi, mu, krein_form((m, 0 * m, 0 * m), 0.0)[None], m) * np.sign(mu.imag)).round(6)
+    >>> (signatures(psi, mu, krein_form((m, 0 * m, 0 * m), 0.0), m) * np.sign(mu.imag)).round(6)
     array([[1., 1.]])
     """
     psi = np.asarray(psi, dtype=float)

@@ -385,8 +385,7 @@ class Floquet:
         parts = self._hamiltonian
         if parts is None or not speeds.size:
             return None
-        forms = np.stack([krein_form(parts, float(w)) for w in speeds])
-        return signatures(np.stack(out.monodromy), out.values, forms, parts[0])
+        return signatures(np.stack(out.monodromy), out.values, krein_form(parts, speeds), parts[0])
 
     def _store(self, out, sel, psi, n):
         mu = sorted_multipliers(np.linalg.eigvals(psi))

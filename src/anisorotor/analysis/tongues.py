@@ -119,11 +119,12 @@ def exponents_along(mu, periods, anchor=None):
     logs = _log(mu) / periods[:, None]
     lam, order = np.empty_like(logs), np.empty(logs.shape, dtype=int)
     prev = logs[0] if anchor is None else np.asarray(anchor, dtype=complex)
+    rows = np.arange(logs.shape[1])
     for i in range(mu.shape[0]):
-        copies = logs[i][None, :] + 1j * base[i] * np.round((prev.imag[:, None] - logs[i].imag[None, :]) / base[i])
-        _, j = linear_sum_assignment(np.abs(prev[:, None] - copies))
-        lam[i], order[i] = copies[np.arange(j.size), j], j
-        prev = lam[i]
+        copies = logs[i] + (1j * base[i]) * np.rint((prev.imag[:, None] - logs[i].imag) / base[i])
+        j = linear_sum_assignment(np.abs(prev[:, None] - copies))[1]
+        prev = copies[rows, j]
+        lam[i], order[i] = prev, j
     return lam, order
 
 
