@@ -256,3 +256,16 @@ def test_dominant_shape_on_the_reduced_equations_is_the_unreduced_one():
         assert a.whirl == b.whirl and a.whirl is not None and a.nodes.tolist() == b.nodes.tolist()
         np.testing.assert_allclose(np.abs(a.zeta), np.abs(b.zeta), atol=1e-7)
         np.testing.assert_allclose(np.abs(a.eta), np.abs(b.eta), atol=1e-7)
+
+
+def test_reduce_on_condensed_periodic_equations_gives_the_unreduced_intervals():
+    """flexible7-mu03's massless anisotropic bearings are condensed phase by phase (a PeriodicSystem); asked to
+    reduce, the scan's rest frequencies came from a LinearSystem-only path (AttributeError: no 'mass').  Its
+    modal space holds every mode: the same intervals and frequencies as without reduction."""
+    rotor = load_case("flexible7-mu03")
+    red = floquet_unstable_intervals(rotor, 60.0, 110.0, n_grid=21, reduce=True)
+    full = floquet_unstable_intervals(rotor, 60.0, 110.0, n_grid=21, reduce=False)
+    assert red.reduction is not None and len(red.unstable) == len(full.unstable) > 0
+    assert np.allclose(red.unstable, full.unstable, rtol=1e-9)
+    low = red.natural_frequencies  # those up to the basis's reach of the scan
+    assert low.size >= 2 and np.allclose(low, full.natural_frequencies[:low.size], rtol=1e-9)

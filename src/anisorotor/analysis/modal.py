@@ -661,6 +661,7 @@ def rest_frequencies(sys: LinearSystem, count: int | None = None) -> np.ndarray:
     formed).
     """
     if count is not None:
+        sys = getattr(sys, "full", sys)  # condensed periodic equations: at rest, the uncondensed have the same modes
         k = min(2 * count, finite_count(sys.mass(), sys.damping(0.0)) - 1)
         lam, _ = quadratic_modes(sys.mass(), sys.damping(0.0), sys.stiffness(0.0), k)
         return np.sort(lam.imag[lam.imag > 0])[:count]

@@ -145,6 +145,7 @@ class ReducedFloquet:
         if k < self.space.n:
             res.values = sorted_multipliers(np.concatenate([res.values, self.space.omitted_multipliers(k, speeds)],
                                                            axis=1))
+            res.krein = None  # the left-out modes' estimates have no eigenvectors to sign
         res.basis[:] = self.engine(k).n_state // 2
         return res
 
