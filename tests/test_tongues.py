@@ -235,3 +235,20 @@ def test_a_long_refinement_round_reports_as_it_goes_and_its_pieces_change_nothin
     assert np.array_equal(told.speeds, quiet.speeds) and np.array_equal(told.multipliers, quiet.multipliers)
     first_round = [d for d, t in calls if t == calls[0][1]]  # the reports under the first round's estimate
     assert first_round == [101, 133, 165, 197] and calls[len(first_round)][0] > 197, calls[:6]
+
+
+def test_pair_tests_in_blocks_of_cells_give_the_flags_of_one_block(monkeypatch):
+    """The pair tests run a block of cells at a time (a reduced 200-element rotor has 848 multipliers near the
+    circle): blocks of one or two cells give the flags of one block holding every cell."""
+    import anisorotor.analysis.tongues as tongues
+
+    rng = np.random.default_rng(3)
+    periods = 0.1 * np.cumprod(1 + rng.uniform(-0.02, 0.02, 60))
+    lam = (-rng.choice([0.0, 0.01, 0.3], size=6)[None, :] + 1j * rng.uniform(-np.pi, np.pi, 6)[None, :]
+           + np.cumsum(rng.normal(0.0, 0.08, (60, 6)) * 1j, axis=0)) / 0.1
+    mu = np.exp(lam * periods[:, None])
+    whole = cell_flags(mu, 1e-6, periods)
+    assert 0 < whole.sum() < whole.size
+    for block in (36, 40, 80):  # 1, 1 and 2 cells of 6 x 6 pairs
+        monkeypatch.setattr(tongues, "_PAIR_BLOCK", block)
+        assert np.array_equal(cell_flags(mu, 1e-6, periods), whole)

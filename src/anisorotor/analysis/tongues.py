@@ -166,18 +166,50 @@ def _collision_possible(lam, periods, mu, tol, sign=None):
     far = (near & (move * np.maximum(periods[:-1], periods[1:])[:, None] > MAX_MOVE)).any(axis=1)
     # two near the circle meet where their log multipliers differ by 2 pi i k: the difference moves with the
     # exponents and with the period (a combination resonance is crossed as the speed changes)
-    # (pairs of the multipliers near the circle somewhere only: (S, N, N) of all would be a GB at N = 64)
+    # pairs of the multipliers near the circle somewhere only, a block of cells at a time (a reduced 200-element
+    # rotor has 848 near the circle: its (S, N, N) pairs would be gigabytes)
     c = np.flatnonzero(near.any(axis=0))
-    rel = _pair_moves(lam[:, c], periods)
-    gaps = np.abs(mu[:, c, None] - mu[:, None, c])
-    hit = KAPPA * rel >= gaps[:-1] + gaps[1:]
-    hit &= near[:, c, None] & near[:, None, c]
-    if sign is not None:
-        same = _same_sign(sign[:, c])
-        hit &= ~(same[:-1] & same[1:])
+    hit = np.zeros(mu.shape[0] - 1, bool)
     idx = np.arange(c.size)
-    hit[:, idx, idx] = False
-    return far | lone.any(axis=1) | hit.any(axis=(1, 2))
+    for s0, s1 in _blocks(mu.shape[0] - 1, c.size):
+        rel = _pair_moves(lam[s0:s1 + 1, c], periods[s0:s1 + 1])
+        gaps = np.abs(mu[s0:s1 + 1, c, None] - mu[s0:s1 + 1, None, c])
+        met = KAPPA * rel >= gaps[:-1] + gaps[1:]
+        met &= near[s0:s1, c, None] & near[s0:s1, None, c]
+        if sign is not None:
+            same = _same_sign(sign[s0:s1 + 1, c])
+            met &= ~(same[:-1] & same[1:])
+        met[:, idx, idx] = False
+        hit[s0:s1] = met.any(axis=(1, 2))
+    return far | lone.any(axis=1) | hit
+
+
+def _closest_approach(lam, periods, mu, sign=None):
+    """Test 4 of the module notes at the inner points of ``lam, mu`` (S, N), followed along the scan: (S - 2,).
+    ``sign`` as for :func:`_collision_possible` (a pair of one definite signature at the three points cannot
+    have collided).
+    """
+    c = np.flatnonzero((np.abs(np.abs(mu) - 1.0) <= _NEAR).any(axis=0))  # only these have a pair near
+    out = np.zeros(mu.shape[0] - 2, bool)
+    for s0, s1 in _blocks(mu.shape[0] - 2, c.size):  # inner points s0 + 1 .. s1, with a neighbour each side
+        gaps = _pair_gaps(mu[s0:s1 + 2, c])
+        rel = _pair_moves(lam[s0:s1 + 2, c], periods[s0:s1 + 2])
+        if sign is not None:
+            same = _same_sign(sign[s0:s1 + 2, c])
+            rel = np.where(same[:-1] & same[1:], 0.0, rel)
+        mid = gaps[1:-1]
+        out[s0:s1] = ((mid < gaps[:-2]) & (mid < gaps[2:]) & (mid <= KAPPA * (rel[:-1] + rel[1:]))).any(axis=(1, 2))
+    return out
+
+
+#: pairs (cells x multipliers^2) the pair tests hold at once
+_PAIR_BLOCK = 1 << 22
+
+
+def _blocks(cells: int, n: int):
+    """``(s0, s1)`` ranges of cells whose pair arrays hold about :data:`_PAIR_BLOCK` elements."""
+    step = max(1, _PAIR_BLOCK // max(n * n, 1))
+    return [(s0, min(cells, s0 + step)) for s0 in range(0, cells, step)]
 
 
 def _pair_moves(lam, periods):
@@ -246,15 +278,7 @@ def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None, krein=None) 
         sign = _definite(np.take_along_axis(np.asarray(krein, dtype=float), order, axis=1), al, tol)
     flags |= calm & _collision_possible(lam, periods, al, tol, sign)
     if mu.shape[0] >= 3:  # the endpoints of two cells cannot tell passing from bouncing: a pair's closest approach
-        c = np.flatnonzero((np.abs(np.abs(al) - 1.0) <= _NEAR).any(axis=0))  # only these have a pair near
-        gaps = _pair_gaps(al[:, c])
-        rel = _pair_moves(lam[:, c], periods)
-        if sign is not None:  # a pair of one definite signature at the three points cannot have collided
-            same = _same_sign(sign[:, c])
-            rel = np.where(same[:-1] & same[1:], 0.0, rel)
-        mid = gaps[1:-1]
-        closest = (mid < gaps[:-2]) & (mid < gaps[2:]) & (mid <= KAPPA * (rel[:-1] + rel[1:]))
-        k = np.flatnonzero(closest.any(axis=(1, 2)) & calm[:-1] & calm[1:]) + 1
+        k = np.flatnonzero(_closest_approach(lam, periods, al, sign) & calm[:-1] & calm[1:]) + 1
         flags[k - 1] = True
         flags[k] = True
     return flags
