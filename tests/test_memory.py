@@ -35,3 +35,20 @@ def test_tabulated_scan_peak_memory_does_not_grow_with_its_speeds():
     assert many <= 1.25 * few, (few / 2**20, many / 2**20, one / 2**20)
     assert many < few + one / 2, (few / 2**20, many / 2**20, one / 2**20)
     assert kept <= floquet.CACHE_BYTES
+
+
+def test_kept_analyses_and_tabulated_equations_are_bounded_by_what_they_hold(monkeypatch):
+    """A 203-element generator's analysis of one speed holds about 200 MB (modal space, equations): keeping the
+    last 64 speeds' grew a 300-320 rad/s scan to 6.4 GB before it stopped.  The analyses kept, and the
+    tabulated equations kept, are bounded by the bytes they hold, not only by their count: with room for
+    three analyses (and two equations) of the journal generator, ten speeds keep three (and two)."""
+    from anisorotor.equations import tabulated
+
+    fq = prepare(load_case("journal-generator"))
+    one = fq.at_speed(300.0)
+    monkeypatch.setattr(floquet, "CACHE_BYTES", 3 * one.held_bytes + 1)
+    monkeypatch.setattr(tabulated, "_CACHE_BYTES", 2 * one.equations.nbytes + 1)
+    for w in np.linspace(301.0, 310.0, 10):
+        fq.at_speed(float(w))
+    assert len(fq._at) == 3 and len(fq.equations._cache) == 2
+    assert one.held_bytes >= one.equations.nbytes > 0

@@ -316,9 +316,10 @@ class FloquetAtSpeeds:
 
     It answers ``at_speed``, what describes the analyses (state size, frame, period) and the multipliers of a
     batch of speeds, several speeds at once in threads; nothing else of the analyses is repeated here.
-    The analyses of the last :data:`KEPT_SPEEDS` speeds asked for are kept while their phase grids together take
-    at most :data:`~anisorotor.analysis.monodromy.CACHE_BYTES` (the oldest go first), and a speed's grids go once
-    its multipliers are found: a scan asks each speed once, so memory stays bounded however many speeds it has.
+    The analyses of the last :data:`KEPT_SPEEDS` speeds asked for are kept while together they hold (phase grids,
+    equations, modal spaces) at most :data:`~anisorotor.analysis.monodromy.CACHE_BYTES` (the oldest go first),
+    and a speed's grids go once its multipliers are found: a scan asks each speed once, so memory stays bounded
+    however many speeds it has.
     """
 
     def __init__(self, eq, reduce: bool | None = None):
@@ -340,7 +341,7 @@ class FloquetAtSpeeds:
             eng = prepare(self.equations.at_speed(w), reduce=self.reduce)
         self._at[w] = eng  # the newest last
         while len(self._at) > 1 and (len(self._at) > KEPT_SPEEDS
-                                     or sum(e.cached_bytes for e in self._at.values()) > CACHE_BYTES):
+                                     or sum(e.held_bytes for e in self._at.values()) > CACHE_BYTES):
             self._at.pop(next(iter(self._at)))
         return eng
 

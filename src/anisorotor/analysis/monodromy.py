@@ -240,6 +240,11 @@ class Floquet:
         """Bytes of the phase grids kept (:meth:`grid`)."""
         return sum(a.nbytes for g, _, tr in self._grids.values() for a in (*g, tr))
 
+    @property
+    def held_bytes(self) -> int:
+        """Bytes it holds: its phase grids and its equations."""
+        return self.cached_bytes + int(getattr(self.equations, "nbytes", 0))
+
     def release(self) -> None:
         """Drop the phase grids kept (the traces stay): no later call will use them."""
         self._grids.clear()

@@ -93,6 +93,12 @@ class ReducedFloquet:
         """Bytes of the phase grids its bases' analyses keep."""
         return sum(e.cached_bytes for e in self._engines.values())
 
+    @property
+    def held_bytes(self) -> int:
+        """Bytes it holds: its bases' analyses, its modal space and its unreduced equations."""
+        return (sum(e.held_bytes for e in self._engines.values()) + self.space.nbytes
+                + int(getattr(self.equations, "nbytes", 0)))
+
     def release(self) -> None:
         """Drop the phase grids its bases' analyses keep."""
         for e in self._engines.values():

@@ -20,7 +20,7 @@ import numpy as np
 
 from anisorotor.equations.reduction import condense, modal_basis, projected
 from anisorotor.equations import phase
-from anisorotor.equations.system import COEFFICIENTS, LinearSystem, PhaseMatrices, absmax, phase_value
+from anisorotor.equations.system import COEFFICIENTS, LinearSystem, PhaseMatrices, absmax, array_bytes, phase_value
 
 __all__ = ["PeriodicSystem"]
 
@@ -56,6 +56,11 @@ class PeriodicSystem:
     extra: dict = field(default_factory=dict)
     extra_loads: dict = field(default_factory=dict)
     basis: np.ndarray | None = None
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of its uncondensed equations and the matrices added after condensation."""
+        return self.full.nbytes + array_bytes(self.extra) + array_bytes(self.extra_loads)
 
     @property
     def is_periodic(self) -> bool:

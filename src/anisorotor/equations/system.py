@@ -31,6 +31,15 @@ COEFFICIENTS = ("M", "D0", "D1", "K0", "K1", "K2", "K3")
 FORCES = ("f2", "f3", "f1", "g_c", "g_s")
 
 
+def array_bytes(items) -> int:
+    """Bytes of the arrays (dense, or a sparse matrix's stored entries) among the values of dict ``items``."""
+    total = 0
+    for x in items.values():
+        data = getattr(x, "data", None) if not isinstance(x, np.ndarray) else x
+        total += int(getattr(data, "nbytes", 0))
+    return total
+
+
 def absmax(x) -> float:
     """Max |x| of a dense or a scipy.sparse matrix (0 for an empty one)."""
     sparse = sys.modules.get("scipy.sparse")  # a sparse matrix exists only once it is loaded: never imported here
@@ -226,6 +235,11 @@ class LinearSystem:
     @property
     def n(self) -> int:
         return self.mats["M"].shape[0]
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of its coefficient matrices and loads (what keeping it costs)."""
+        return array_bytes(self.mats) + array_bytes(self.forces)
 
     @property
     def is_periodic(self) -> bool:

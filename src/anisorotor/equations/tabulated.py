@@ -18,6 +18,8 @@ import numpy as np
 __all__ = ["TabulatedSystem"]
 
 _CACHE = 512  # speeds whose equations are kept (a Campbell sweep reuses none; a root search revisits)
+#: and at most about this many bytes of them (a 203-element rotor's equations are 66 MB a speed)
+_CACHE_BYTES = 256 * 2**20
 
 
 class TabulatedSystem:
@@ -48,9 +50,11 @@ class TabulatedSystem:
         """The equations with every tabulated coefficient at ``speed`` (rad/s)."""
         w = float(speed)
         if w not in self._cache:
-            if len(self._cache) >= _CACHE:
-                self._cache.clear()
-            self._cache[w] = self._build(self.rotor.at_speed(w))
+            eq = self._build(self.rotor.at_speed(w))
+            room = max(2, min(_CACHE, _CACHE_BYTES // max(int(getattr(eq, "nbytes", 0)), 1)))
+            while len(self._cache) >= room:
+                self._cache.pop(next(iter(self._cache)))  # the oldest first
+            self._cache[w] = eq
         return self._cache[w]
 
     @property

@@ -13,7 +13,7 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse
 
-from anisorotor.equations.system import COEFFICIENTS
+from anisorotor.equations.system import COEFFICIENTS, array_bytes
 
 __all__ = ["ModalSpace", "phase_mean"]
 
@@ -126,6 +126,11 @@ class ModalSpace:
         ok = best >= 0
         mutual = ok & (best[np.where(ok, best, 0)] == np.arange(n))
         return np.where(mutual, best, -1)
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of its mean matrices, modes and modal products."""
+        return array_bytes(self.mean) + array_bytes(self._xphi) + self.modes.nbytes + self._loads.nbytes
 
     @property
     def static_size(self) -> int:
