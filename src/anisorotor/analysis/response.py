@@ -27,6 +27,28 @@ Each speed is checked first (the eigenvalues where a frame is time-invariant, el
 Floquet multipliers, :mod:`anisorotor.analysis.floquet`, or Hill's method where the
 monodromy's phase grid would be too large): at an unstable speed no steady state
 exists and none is given (NaN, ``stable`` false).
+
+Large models (above :data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states, equations with exact phase parts)
+solve the same balance on a modal basis (:class:`ReducedBalance`; ``reduce=False`` or ``--no-reduce``: the full
+equations).  The sparse balance of the full equations is one LU of ``n (2H + 1)`` unknowns per truncation: 0.1 to
+0.5 s a speed at 200 elements (804 coordinates, ``H`` up to 64), and with the truncation doubled, 20 s for 50
+speeds.  On a basis of ``r`` coordinates (the lowest modes of the phase-mean equations at rest, the least damped
+others, and static vectors at the bearings and of the loads, :class:`~anisorotor.reduction.modal_space.ModalSpace`)
+the blocks are dense and small, and each chain of harmonics is one banded LU (:func:`banded_balance`).  The loads
+need static vectors of their own: the unbalance is harmonic 0 and gravity harmonics +-1 in the rotating frame, far
+below the modes a basis leaves out, whose quasi-static share of the response the modes miss.  On the 48-element
+flatted rotor of ``benchmarks/large_periodic.py`` at 60 rad/s, with the modes and the bearings' static vectors only,
+bases of 41, 56 and 87 coordinates left the disks 1e-8, 7e-10 and 7e-11 from the full balance (relative to the
+largest coefficient, the sag); with the loads' ``K^-1 f`` on the modes left out, 23 coordinates gave 3e-7; with the
+next term of its series in ``(w / omega_j)^2`` too, ``K^-1 M K^-1 f`` (:data:`LOAD_MOMENTS`), 19 coordinates gave
+1e-7 to 1e-6 over 50..350 rad/s.  The basis grows at each speed (:func:`~anisorotor.reduction.ladder.climb`, the one
+ladder) until the disk coefficients change by at most ``accuracy`` (default :data:`REDUCE_ACCURACY`, relative to
+the largest) from both of the next two smaller bases at the same truncation; that change is the estimate.  One
+smaller basis is not enough: adding modes that the loads hardly move changes little while the error stays (there
+a 25-coordinate basis lay 2.2e-7 from the full balance and 1.2e-7 from the next smaller one).  The result is
+checked on the full equations at :data:`CHECK_SPEEDS` speeds, and the speeds climb on where it is farther than the
+accuracy (:meth:`ReducedBalance.solve`).  The truncation on a basis doubles until its change is at most ``rtol`` or
+:data:`TRUNCATION_SHARE` of the accuracy, whichever is larger.
 """
 
 from __future__ import annotations
@@ -44,12 +66,27 @@ from anisorotor.analysis.eigen_stability import growth_rate
 from anisorotor.analysis.floquet import prepare
 from anisorotor.equations import equations, time_invariant_frame
 from anisorotor.plotting.time_domain import plot_steady_state
+from anisorotor.equations.reduction import REDUCE_ABOVE, project
 from anisorotor.reduction.growth import growth_basis, reduces
+from anisorotor.reduction.ladder import basis_ladder, climb, first_level
+from anisorotor.reduction.modal_space import ModalSpace
 
-__all__ = ["steady_state", "SteadyStateResult", "H_START", "harmonic_balance"]
+__all__ = ["steady_state", "SteadyStateResult", "H_START", "harmonic_balance", "banded_balance", "ReducedBalance",
+           "REDUCE_ACCURACY", "CHECK_SPEEDS"]
 
 #: first truncation (harmonics of phi, -H..H)
 H_START = 4
+#: default accuracy of a reduced harmonic balance: the change of the disk coefficients from the next smaller basis,
+#: relative to the largest
+REDUCE_ACCURACY = 1e-6
+#: speeds at which a reduced harmonic balance is checked on the unreduced equations (:meth:`ReducedBalance.solve`)
+CHECK_SPEEDS = 3
+#: orders of the loads' static vectors in a reduced balance's basis (``moments`` of
+#: :class:`~anisorotor.reduction.modal_space.ModalSpace`: ``K^-1 f`` and ``K^-1 M K^-1 f``, of the modes left out)
+LOAD_MOMENTS = 2
+#: on a reduced basis the truncation doubles until its change is at most ``rtol`` or this share of the accuracy,
+#: whichever is larger (a tighter truncation than the basis's own error buys nothing)
+TRUNCATION_SHARE = 0.1
 _H_MAX = 256
 _PEAK_POINTS = 2048
 
@@ -65,35 +102,68 @@ def _loads(forces, speed, n, h, gravity, unbalance):
 
 
 def harmonic_balance(hs, forces: dict, speed: float, harmonics: int, gravity: bool = True,
-                     unbalance: bool = True) -> np.ndarray:
-    """Rotating-frame coefficients ``Q`` (2H + 1, n) of ``e^(i m phi)``, ``m = -H..H`` (module notes); ``hs`` a
-    :class:`~anisorotor.analysis.hill.HillSystem`: sparse blocks where its harmonics are exact (``hs.sparse``), else
-    dense.
+                     unbalance: bool = True, dense: bool = False) -> np.ndarray:
+    """Rotating-frame coefficients ``Q`` (2H + 1, n) of ``e^(i m phi)``, ``m = -H..H`` (module notes).
+
+    Parameters
+    ----------
+    hs : HillSystem
+        The equations' harmonics (:class:`~anisorotor.analysis.hill.HillSystem`).
+    forces : dict
+        Their loads ``f2, f1, g_c, g_s``.
+    speed : float
+        rad/s.
+    harmonics : int
+        The truncation ``H``.
+    gravity, unbalance : bool
+        The loads taken.
+    dense : bool
+        Solve on the dense harmonic blocks (:func:`banded_balance`) even where the harmonics are exact and sparse
+        (``hs.sparse``: one sparse LU of the whole balance, the route for the full equations): the route for
+        small dense blocks, the equations on a modal basis.  Sampled harmonics always take it.
     """
-    import scipy.sparse as sp
     import scipy.sparse.linalg as sla
 
     n, h = hs.n, int(harmonics)
-    rhs = _loads(forces, speed, n, h, gravity, unbalance).ravel()
-    if hs.sparse is not None:
-        return np.asarray(sla.spsolve(hs.sparse.balance(speed, h), rhs)).reshape(2 * h + 1, n)
+    rhs = _loads(forces, speed, n, h, gravity, unbalance)
+    if hs.sparse is not None and not dense:
+        return np.asarray(sla.spsolve(hs.sparse.balance(speed, h), rhs.ravel())).reshape(2 * h + 1, n)
+    return banded_balance(hs, speed, h, rhs)
+
+
+def banded_balance(hs, speed: float, harmonics: int, rhs: np.ndarray) -> np.ndarray:
+    """The harmonic balance ``sum_k A_(m, m - rk) Q_(m - rk) = F_m`` (module notes) solved on dense blocks.
+
+    Harmonic ``m`` couples only to ``m - r k``, ``|k| <= B`` (``r = hs.order``, ``B = hs.bandwidth``): the
+    coefficients fall into ``r`` chains ``m = m0, m0 + r, ...`` (the unbalance's even and gravity's odd harmonics),
+    each block-banded with ``B`` blocks on either side of the diagonal, one banded LU each (LAPACK ``gbsv``:
+    ``(B + 1) n - 1`` diagonals either side).  ``rhs`` (2H + 1, n); returns ``Q`` (2H + 1, n).
+    """
+    import scipy.linalg
+
     m_k, d_k, c_k = hs.blocks(speed)
-    b, size = hs.bandwidth, 2 * h + 1
-    rows, cols, vals = [], [], []
-    for m in range(-h, h + 1):
-        for k in range(-b, b + 1):
-            mp = m - hs.order * k
-            if -h <= mp <= h:
-                w = mp * speed
-                rows.append(m + h)
-                cols.append(mp + h)
-                vals.append(-(w * w) * m_k[k + b] + 1j * w * d_k[k + b] + c_k[k + b])
-    order = np.lexsort((cols, rows))
-    a = sp.bsr_matrix((np.array(vals)[order], np.array(cols)[order],
-                       np.r_[0, np.cumsum(np.bincount(np.array(rows), minlength=size))]),
-                      shape=(n * size, n * size)).tocsc()
-    q = sla.spsolve(a, rhs) if n * size > 1500 else np.linalg.solve(a.toarray(), rhs)
-    return np.asarray(q).reshape(size, n)
+    n, b, r, h = hs.n, hs.bandwidth, hs.order, int(harmonics)
+    rhs = np.asarray(rhs, dtype=complex).reshape(2 * h + 1, n)
+    q = np.zeros((2 * h + 1, n), complex)
+    ii, jj = np.indices((n, n))
+    for first in range(-h, min(h, -h + r - 1) + 1):
+        ms = np.arange(first, h + 1, r)
+        c = ms.size
+        band = min((b + 1) * n - 1, c * n - 1)
+        ab = np.zeros((2 * band + 1, c * n), complex)
+        w = (ms * speed)[:, None, None]
+        for k in range(max(-b, 1 - c), min(b, c - 1) + 1):
+            cols = np.arange(max(0, -k), min(c, c - k))  # column blocks j' of block row j' + k (harmonic ms[j'])
+            blocks = -(w[cols] ** 2) * m_k[k + b] + 1j * w[cols] * d_k[k + b] + c_k[k + b]  # (blocks, n, n)
+            ab[band + k * n + ii - jj, cols[:, None, None] * n + jj] = blocks
+        q[ms + h] = scipy.linalg.solve_banded((band, band), ab, rhs[ms + h].ravel(), overwrite_ab=True,
+                                              check_finite=False).reshape(c, n)
+    return q
+
+
+def _forces(eq) -> dict:
+    """The loads ``f2, f1, g_c, g_s`` of equations (the same at every phase)."""
+    return eq.forces if isinstance(eq, LinearSystem) else eq.at_phase([0.0]).forces
 
 
 def _disk_rows(eq, nodes):
@@ -176,8 +246,13 @@ class SteadyStateResult:
     basis, reduction_estimate : ndarray (S,)
         The stability check's modal basis (coordinates; 0: not reduced) and the estimate of its spectral
         radius's error: the change from the next smaller basis, and for time-invariant equations also the
-        distance to the unreduced equations' nearest eigenvalue (NaN: not reduced).  The harmonic balance
-        itself is never reduced: it is one sparse solve of the full equations (module notes).
+        distance to the unreduced equations' nearest eigenvalue (NaN: not reduced).
+    balance_basis, balance_estimate, balance_check : ndarray (S,)
+        The harmonic balance's modal basis (coordinates; the full count where it took the unreduced equations,
+        0: not reduced), its estimate (the change of the disk coefficients from the next smaller basis, relative
+        to the largest; 0 on the unreduced equations, NaN: not reduced or unstable) and, at the few speeds where
+        the result was checked on the unreduced equations (:class:`ReducedBalance`), its distance from their
+        balance at the same truncation, relative to the largest coefficient (NaN elsewhere).
     """
 
     speeds: np.ndarray
@@ -195,6 +270,9 @@ class SteadyStateResult:
     unbalance: bool = True
     basis: np.ndarray | None = None
     reduction_estimate: np.ndarray | None = None
+    balance_basis: np.ndarray | None = None
+    balance_estimate: np.ndarray | None = None
+    balance_check: np.ndarray | None = None
 
     @property
     def orders(self) -> np.ndarray:
@@ -202,12 +280,19 @@ class SteadyStateResult:
 
     def at(self, s: int) -> dict:
         """Speed ``s`` as ``{"speed", "stable", "disks": [{"node", "peak", "harmonics": [...]}]}``; where the
-        stability check was reduced also ``"basis"`` and ``"reduction_estimate"`` (of the spectral radius).
+        stability check was reduced also ``"basis"`` and ``"reduction_estimate"`` (of the spectral radius), where
+        the harmonic balance was ``"balance_basis"`` and ``"balance_estimate"``, and ``"balance_check"`` where it
+        was checked on the unreduced equations.
         """
         out = {"speed": float(self.speeds[s]), "stable": bool(self.stable[s]), "disks": []}
         est = self.reduction_estimate
         if self.basis is not None and est is not None and self.basis[s] > 0:
             out.update(basis=int(self.basis[s]), reduction_estimate=float(est[s]))
+        bb, be, bc = self.balance_basis, self.balance_estimate, self.balance_check
+        if bb is not None and be is not None and bb[s] > 0:
+            out.update(balance_basis=int(bb[s]), balance_estimate=float(be[s]))
+            if bc is not None and np.isfinite(bc[s]):
+                out["balance_check"] = float(bc[s])
         if self.stable[s]:
             out["disks"] = [{"node": int(node), "peak": float(self.peak[s, d]),
                              "harmonics": harmonic_table(self.z[s, d], self.y[s, d])}
@@ -241,7 +326,16 @@ class SteadyStateResult:
              **({} if self.basis is None else {
                  "basis": ("speed", self.basis, {"long_name": "stability check's modal basis (0: not reduced)"}),
                  "reduction_estimate": ("speed", self.reduction_estimate,
-                                        {"long_name": "estimated error of the spectral radius from the reduction"})})},
+                                        {"long_name": "estimated error of the spectral radius from the reduction"})}),
+             **({} if self.balance_basis is None else {
+                 "balance_basis": ("speed", self.balance_basis,
+                                   {"long_name": "harmonic balance's modal basis (0: not reduced)"}),
+                 "balance_estimate": ("speed", self.balance_estimate,
+                                      {"long_name": "estimated relative error of the disk coefficients from the "
+                                                    "reduction (change from the next smaller basis)"}),
+                 "balance_check": ("speed", self.balance_check,
+                                   {"long_name": "relative distance from the unreduced equations' balance where "
+                                                 "checked"})})},
             coords={"speed": ("speed", self.speeds, {"units": "rad/s"}), "disk": ("disk", np.asarray(self.nodes)),
                     "order": ("order", self.orders)},
             attrs={"bandwidth": self.bandwidth, "gravity": int(self.gravity), "unbalance": int(self.unbalance)})
@@ -266,7 +360,7 @@ class SteadyStateResult:
 
 def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, gravity: bool = True,
                  unbalance: bool = True, rtol: float = 1e-10, tol: float = RHO_TOL,
-                 progress=None, reduce: bool | None = None) -> SteadyStateResult:
+                 progress=None, reduce: bool | None = None, accuracy: float | None = None) -> SteadyStateResult:
     """The periodic steady state at each of ``speeds`` by harmonic balance (module notes).
 
     Parameters
@@ -279,12 +373,31 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
         Fixed-frame orders reported, 0..``orders`` (at least 3 by default).
     harmonics : int, optional
         Truncation ``H`` in the rotating frame; default: doubled from :data:`H_START` to ``rtol``.
+    rtol : float
+        The truncation's tolerance: ``H`` doubles until the disk coefficients change by at most ``rtol`` of the
+        largest (on a reduced basis by at most the larger of ``rtol`` and :data:`TRUNCATION_SHARE` ``accuracy``).
+    tol : float
+        The stability classification's tolerance on the spectral radius.
+    progress : callable, optional
+        ``progress(done, total)`` as speeds are solved.
     reduce : bool, optional
-        The stability check's modal reduction with error control (:func:`anisorotor.analysis.floquet.prepare`, or
-        :func:`anisorotor.reduction.growth.growth_basis` where a frame is time-invariant; default: above
-        :data:`~anisorotor.analysis.floquet.REDUCE_ABOVE` states); False: the unreduced monodromy or every eigenvalue.
-         The
-        response is the full equations' in either case.
+        Modal reduction with error control, of the stability check (:func:`anisorotor.analysis.floquet.prepare`,
+        or :func:`anisorotor.reduction.growth.growth_basis` where a frame is time-invariant) and of the harmonic
+        balance (:class:`ReducedBalance`: equations with exact phase parts, a
+        :class:`~anisorotor.equations.LinearSystem`); default: above
+        :data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states (:func:`~anisorotor.reduction.growth.reduces`).
+        False: the unreduced monodromy or every eigenvalue, and the sparse balance of the full equations.
+    accuracy : float, optional
+        A reduced balance's accuracy: the basis grows until the disk coefficients change by at most this, relative
+        to the largest, from the next two smaller bases (default :data:`REDUCE_ACCURACY`).  Refused with
+        ``reduce=False`` and wherever the balance is not reduced.
+
+    Returns
+    -------
+    SteadyStateResult
+        With the harmonic balance's basis, estimate and check per speed (``balance_basis``,
+        ``balance_estimate``, ``balance_check``) beside the stability check's (``basis``,
+        ``reduction_estimate``).
 
     Examples
     --------
@@ -309,6 +422,11 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
         raise ValueError(f"harmonics: need at least 1, got {harmonics}")
     if reduce is not None and not isinstance(reduce, (bool, np.bool_)):
         raise ValueError(f"reduce: True, False or None (by size), got {reduce!r}")
+    given = accuracy is not None
+    accuracy = REDUCE_ACCURACY if accuracy is None else accuracy
+    if not (isinstance(accuracy, (int, float, np.floating)) and not isinstance(accuracy, bool)
+            and np.isfinite(accuracy) and 0 < accuracy < 1):
+        raise ValueError(f"accuracy: a relative change in (0, 1), got {accuracy!r}")
     if not hasattr(model, "disks"):
         raise TypeError("steady_state: needs a Rotor (its disks carry the unbalance)")
     eq = as_equations(model, "rotating")  # the loads are written in the rotating frame
@@ -321,38 +439,184 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
         reason = str(err).split(": ", 1)[-1].split("): ")[0]
         raise ValueError(f"response: {reason}); the harmonic balance needs a finite Fourier series: use "
                          "simulate (the time integration takes the switch itself)") from None
-    forces = eq.forces if isinstance(eq, LinearSystem) else eq.at_phase([0.0]).forces
+    forces = _forces(eq)
     rows = _disk_rows(eq, nodes)
+    full = _Balance(hs, forces, rows, gravity, unbalance)
+    reduced = reduces(eq, reduce)
+    if given and not reduced:
+        why = ("reduce=False" if reduce is False else
+               f"by default only above {REDUCE_ABOVE} states with exact phase parts; reduce=True")
+        raise ValueError(f"accuracy: sets a reduced harmonic balance's accuracy, and this one solves the full "
+                         f"equations ({why})")
     rho, basis, estimate = _stability(model, eq, speeds, tol, reduce)
     stable = ~outside_unit_circle(rho, tol)
-    sols = []
-    for s, w in enumerate(speeds):
-        sols.append(_solve(hs, forces, rows, float(w), harmonics, gravity, unbalance, rtol) if stable[s] else None)
-        if progress is not None:
-            progress(s + 1, speeds.size)
+    sols: list = [None] * speeds.size
+    on = np.flatnonzero(stable)
+    balance_basis, balance_estimate = np.zeros(speeds.size, dtype=int), np.full(speeds.size, np.nan)
+    balance_check = np.full(speeds.size, np.nan)
+    if reduced:
+        red = ReducedBalance(eq, full, nodes)
+        sol, b, e, c = red.solve(speeds[on], harmonics, rtol, accuracy,
+                                 None if progress is None else lambda done, _: progress(done, speeds.size))
+        for j, i in enumerate(on):
+            sols[i] = sol[j]
+        balance_basis[on], balance_estimate[on], balance_check[on] = b, e, c
+    else:
+        for i in on:
+            sols[i] = _truncated(lambda h, w=float(speeds[i]): full.disks(w, h), harmonics, rtol)
+            if progress is not None:
+                progress(int(i) + 1, speeds.size)
+    if progress is not None:
+        progress(speeds.size, speeds.size)
     res = _assemble(speeds, stable, rho, nodes, sols, orders, hs.bandwidth, gravity, unbalance)
     res.basis, res.reduction_estimate = basis, estimate
+    res.balance_basis, res.balance_estimate, res.balance_check = balance_basis, balance_estimate, balance_check
     return res
 
 
-def _solve(hs, forces, rows, speed, harmonics, gravity, unbalance, rtol):
-    """Disk coefficients (D, 2, 2H + 1) at one speed, with H and its convergence."""
-    def disks(h):
-        q = harmonic_balance(hs, forces, speed, h, gravity, unbalance)  # (2H+1, n)
-        return np.einsum("dcn,mn->dcm", rows, q)
-
+def _truncated(disks, harmonics, rtol, start=H_START):
+    """Disk coefficients (D, 2, 2H + 1) at one speed, with ``H`` and its convergence: ``disks(h)`` the balance
+    truncated at ``h``, ``H`` given (``harmonics``) or doubled from ``start`` until the change from ``H / 2`` is at most
+    ``rtol``.
+    """
     if harmonics is not None:
         h = int(harmonics)
         x = disks(h)
         prev = disks(max(1, h // 2)) if h >= 2 else None
     else:
-        h, prev = H_START, disks(max(1, H_START // 2))
+        h, prev = start, disks(max(1, start // 2))
         while True:
             x = disks(h)
             if _change(x, prev) <= rtol or 2 * h > _H_MAX:
                 break
             prev, h = x, 2 * h
     return x, h, (_change(x, prev) if prev is not None else float("nan"))
+
+
+class _Balance:
+    """The harmonic balance of one set of equations at the disks: ``disks(speed, h)`` (D, 2, 2h + 1), each kept."""
+
+    def __init__(self, hs, forces, rows, gravity, unbalance, dense=False):
+        self.hs, self.forces, self.rows, self.dense = hs, forces, rows, dense
+        self.gravity, self.unbalance = gravity, unbalance
+        self.n = hs.n
+        self._kept: dict = {}
+
+    def disks(self, speed: float, h: int) -> np.ndarray:
+        key = (float(speed), int(h))
+        if key not in self._kept:
+            q = harmonic_balance(self.hs, self.forces, speed, h, self.gravity, self.unbalance, self.dense)
+            self._kept[key] = np.einsum("dcn,mn->dcm", self.rows, q)
+        return self._kept[key]
+
+
+class ReducedBalance:
+    """The harmonic balance on a modal basis grown at each speed until the disks' harmonics settle.
+
+    The bases are those of a :class:`~anisorotor.reduction.modal_space.ModalSpace` of the equations, on the one
+    ladder (:func:`~anisorotor.reduction.ladder.basis_ladder`), with the residual static responses to the loads
+    (``f2, f1, g_c, g_s``: the part of ``K^-1 f`` on the modes a basis leaves out) among its static vectors beside
+    those at the bearings: the unbalance (harmonic 0 in the rotating frame) and gravity (harmonics +-1) load
+    the rotor nearly statically, and without them the basis's modes alone hold its sag to about 1e-4.  On each
+    basis the balance is the same (:func:`harmonic_balance` of the projected equations, on their dense blocks,
+    :func:`banded_balance`); :func:`~anisorotor.reduction.ladder.climb` grows each speed's basis until its disk
+    coefficients change by at most ``accuracy`` of the largest from those of each of the next two smaller bases at
+    the same truncation (the estimate, module notes); the last rung is the unreduced equations themselves (their
+    sparse balance, exact).
+    :meth:`solve` then checks the result on the unreduced equations at :data:`CHECK_SPEEDS` speeds.
+
+    Parameters
+    ----------
+    eq : LinearSystem or PeriodicSystem
+        The rotating-frame equations.
+    full : _Balance
+        Their own (unreduced) balance at the disks.
+    nodes : list of int
+        The disk nodes.
+    """
+
+    def __init__(self, eq, full: _Balance, nodes):
+        self.equations, self.full, self.nodes = eq, full, list(nodes)
+        forces = full.forces
+        loads = [np.asarray(forces[k], dtype=float) for k in ("f2", "f1", "g_c", "g_s") if k in forces]
+        loads = [f for f in loads if np.any(f)]
+        self.space = ModalSpace(eq, np.column_stack(loads) if loads else None, moments=LOAD_MOMENTS)
+        self.sizes = basis_ladder(self.space.size, self.space.n)  # the last: every mode, the equations themselves
+        self._balances: dict[int, _Balance] = {}
+
+    @property
+    def top(self) -> int:
+        return len(self.sizes) - 1
+
+    def balance(self, level: int) -> _Balance:
+        """The balance on the ladder's basis ``level`` (the unreduced one on the last)."""
+        if level == self.top:
+            return self.full
+        if level not in self._balances:
+            red = project(self.equations, self.space.basis(self.sizes[level]))
+            f = self.full
+            self._balances[level] = _Balance(HillSystem(red), _forces(red), _disk_rows(red, self.nodes), f.gravity,
+                                             f.unbalance, dense=True)
+        return self._balances[level]
+
+    def solve(self, speeds, harmonics, rtol: float, accuracy: float, progress=None):
+        """At each of ``speeds`` the disk coefficients, ``H``, its convergence, and the basis (coordinates), the
+        estimate (the larger change from the next two smaller bases, relative to the largest coefficient; 0 on the
+        unreduced equations) and the distance from the unreduced equations' balance at the same ``H`` where checked (NaN
+        elsewhere).
+
+        The check: at the :data:`CHECK_SPEEDS` speeds of largest estimate, highest speed and largest response
+        not checked yet, the unreduced balance at the same truncation.  Where it lies farther than ``accuracy``
+        from the reduced one, the bases miss something that every one of them misses alike (the nested estimate
+        cannot see it): every speed on that basis or a smaller one climbs on from the next, and the check is made
+        again.
+        """
+        speeds = np.asarray(speeds, dtype=float)
+        count = speeds.size
+        sols: list = [None] * count
+        est = np.full(count, np.nan)
+        hstart = np.full(count, H_START if harmonics is None else int(harmonics))
+
+        # the truncation's own tolerance on a basis: rtol, or a share of the accuracy the basis is held to
+        tol_h = max(rtol, TRUNCATION_SHARE * accuracy)
+
+        def settle(level: int, idx: np.ndarray) -> np.ndarray:
+            bal = self.balance(level)
+            for i in idx:
+                w = float(speeds[i])
+                x, h, conv = sols[i] = _truncated(lambda h, w=w: bal.disks(w, h), harmonics,
+                                                  rtol if level == self.top else tol_h, int(hstart[i]))
+                hstart[i] = h
+                est[i] = 0.0 if level == self.top else max(_change(x, self.balance(lower).disks(w, h))
+                                                           for lower in (level - 1, level - 2) if lower >= 0)
+            if progress is not None:
+                progress(int(np.sum(est[np.isfinite(est)] <= accuracy)), count)
+            return est[idx] <= accuracy
+
+        levels = np.zeros(count, dtype=int)
+        if count:
+            start = first_level(self.sizes, self.space.frequencies, float(speeds.max()))
+            levels = climb(self.top, min(self.top, max(2, start)), count, settle)  # two smaller bases to compare
+        check = np.full(count, np.nan)
+        while True:
+            todo = np.flatnonzero(np.isnan(check) & (levels < self.top))
+            picks = [] if not todo.size else list(dict.fromkeys(int(todo[j]) for j in (
+                np.argmax(est[todo]), np.argmax(speeds[todo]), np.argmax([np.abs(sols[i][0]).max() for i in todo]))))
+            bad = []
+            for i in picks:
+                x, h, _ = sols[i]
+                check[i] = _change(self.full.disks(float(speeds[i]), h), x)
+                if check[i] > accuracy:
+                    bad.append(i)
+            if not bad:
+                break
+            up = np.flatnonzero(levels <= levels[bad].max())
+            check[up] = np.nan
+            est[up] = np.nan
+            levels[up] = climb(self.top, int(levels[bad].max()) + 1, up.size,
+                               lambda level, idx, up=up: settle(level, up[idx]))
+        basis = np.array([self.balance(int(lv)).n for lv in levels], dtype=int)
+        return sols, basis, est, check
 
 
 def _change(x, prev):

@@ -32,8 +32,12 @@ def register(sub, common):
     p.add_argument("--no-gravity", action="store_true", help="unbalance only")
     p.add_argument("--no-unbalance", action="store_true", help="gravity only (a crack's or a shaft's own 2x, 3x)")
     p.add_argument("--no-reduce", dest="reduce", action="store_false", default=None,
-                   help="the stability check on the full equations (default: above 100 states on a modal basis "
-                        "with its error estimate; the response itself is always the full equations')")
+                   help="the stability check and the harmonic balance on the full equations (default: above 100 "
+                        "states on modal bases with their error estimates, the balance checked on the full "
+                        "equations at a few speeds)")
+    p.add_argument("--accuracy", type=float, default=None,
+                   help="a reduced harmonic balance's accuracy: the change of the disk coefficients from the next "
+                        "smaller bases, relative to the largest (default 1e-6)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", help="write the harmonics (.nc or .csv)")
     p.add_argument("--plot", help="figure (.png, .svg, .pdf): Bode over a sweep, the orbit at one speed")
@@ -88,10 +92,11 @@ def cmd_response(args):
     if args.node is not None and args.node not in [d.node for d in rotor.disks]:
         raise UsageError(f"--node: no disk at node {args.node} (disks at {[d.node for d in rotor.disks]})")
     with options_named({"orders": "--orders", "harmonics": "--harmonics", "reduce": "--no-reduce",
-                        "unbalance": "--no-unbalance", "gravity": "--no-gravity"}):
+                        "unbalance": "--no-unbalance", "gravity": "--no-gravity", "accuracy": "--accuracy"}):
         res = steady_state(rotor, speeds, orders=args.orders, harmonics=args.harmonics, gravity=not args.no_gravity,
                            unbalance=not args.no_unbalance,
-                           progress=Progress("response", args.quiet, force=args.force), reduce=args.reduce)
+                           progress=Progress("response", args.quiet, force=args.force), reduce=args.reduce,
+                           accuracy=args.accuracy)
     if args.plot:
         save_figure(res.plot(kind=args.kind, node=args.node), args.plot)
     if args.out:
@@ -137,6 +142,14 @@ def _print_basis(res):
     if res.basis is not None and np.any(res.basis > 0):
         print(f"stability check reduced: {int(res.basis.min())}..{int(res.basis.max())} coordinates, spectral radius "
               f"estimated error {np.nanmax(res.reduction_estimate):.1e} (--no-reduce: none)")
+    bb, est, chk = res.balance_basis, res.balance_estimate, res.balance_check
+    if bb is not None and est is not None and chk is not None and np.any(bb > 0):
+        on = bb > 0
+        checked = np.isfinite(chk)
+        print(f"harmonic balance reduced: {int(bb[on].min())}..{int(bb[on].max())} coordinates, disk coefficients "
+              f"estimated error {np.nanmax(est):.1e} of the largest"
+              + (f", checked on the full equations at {int(checked.sum())} speeds: within {np.max(chk[checked]):.1e}"
+                 if checked.any() else "") + " (--no-reduce: none)")
 
 
 def cmd_orbit_branch(args):

@@ -69,11 +69,25 @@ class ModalSpace:
     unstable) and, where the phase variation touches at most :data:`STATIC_MAX` coordinates
     (anisotropic bearings in the rotating frame), the residual static responses to unit loads
     there, ``sum_j phi_j phi_j^T e / omega_j^2`` over the modes not taken, orthonormalised (a
-    static correction at the interface coordinates).  Modes go in pairs where the speed terms
-    couple them (:meth:`partners`: the two planes of one shape, which the gyroscopic and
-    Coriolis terms mix), in the basis and out of it.  The modes left out are estimated alone or
-    with their partner (:meth:`omitted_multipliers`).  Everything is computed in modal
-    coordinates: the basis is ``modes @ coordinates(k)``.
+    static correction at the interface coordinates), and those to the ``loads`` given, whatever their
+    count.  Modes go in pairs where the speed terms couple them (:meth:`partners`: the two planes
+    of one shape, which the gyroscopic and Coriolis terms mix), in the basis and out of it.  The
+    modes left out are estimated alone or with their partner (:meth:`omitted_multipliers`).
+    Everything is computed in modal coordinates: the basis is ``modes @ coordinates(k)``.
+
+    Parameters
+    ----------
+    eq : LinearSystem or PeriodicSystem
+        The equations (no first-order coordinates).
+    loads : array_like (n,) or (n, L), optional
+        Load vectors whose residual static responses join the static vectors of every basis (the
+        unbalance and gravity of a periodic steady state, :mod:`anisorotor.analysis.response`: the part of
+        ``K^-1 f`` on the modes a basis leaves out, which the loads excite quasi-statically).
+    moments : int
+        Static vectors of the ``loads`` to each order ``p = 1..moments``: the parts of ``(K^-1 M)^(p-1) K^-1 f``
+        on the modes left out, ``sum_j phi_j phi_j^T f / omega_j^(2p)`` (a load at frequency ``w`` moves an omitted
+        mode by ``phi_j^T f / (omega_j^2 - w^2)``, the series in ``(w / omega_j)^2`` of which these are the first
+        terms).
 
     Examples
     --------
@@ -88,7 +102,7 @@ class ModalSpace:
     STATIC_MAX = 24
     _KEYS = ("D0", "D1", "K0", "K1", "K2")
 
-    def __init__(self, eq):
+    def __init__(self, eq, loads=None, moments: int = 1):
         self.equations = eq
         self.mean, self.varying = phase_mean(eq)
         m, k = self.mean["M"], self.mean["K0"]
@@ -97,6 +111,10 @@ class ModalSpace:
         self.n = m.shape[0]
         self._loads = (self.modes[self.varying].T if 0 < self.varying.size <= self.STATIC_MAX
                        else np.zeros((self.n, 0)))  # Phi^T e: unit loads in modal coordinates
+        if loads is not None:  # and Phi^T f of the loads given, (n, L), with Lambda^-(p-1) Phi^T f for their moments
+            f = self.modes.T @ np.asarray(loads, dtype=float).reshape(self.n, -1)
+            inv = np.where(w2 > 0, 1.0 / np.where(w2 > 0, w2, 1.0), 0.0)[:, None]
+            self._loads = np.hstack([self._loads] + [f * inv ** p for p in range(max(1, int(moments)))])
         self._xphi = {key: np.asarray(_sparse_if_banded(self.mean[key]) @ self.modes) for key in self._KEYS}
         #: the modal diagonals of the mean matrices (what a mode alone sees)
         self.diagonals = {key: np.einsum("ij,ij->j", self.modes, v) for key, v in self._xphi.items()}
