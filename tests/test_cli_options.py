@@ -247,6 +247,7 @@ ROWS = {
     ("response", "--no-gravity"): (RESP, RESP + ["--no-gravity"], "differs"),
     ("response", "--no-unbalance"): (RESP, RESP + ["--no-unbalance"], "differs"),
     ("response", "--no-reduce"): (RESP_L, RESP_L + ["--no-reduce"], "differs"),
+    ("response", "--accuracy"): (RESP_L, RESP_L + ["--accuracy", "1e-3"], "differs"),
     ("response", "--json"): (_with(RESP, drop=["--json"]), RESP, "differs"),
     ("response", "--out"): (RESP, RESP + ["--out", OUT], "file"),
     ("response", "--plot"): (RESP, RESP + ["--plot", PLOT], "file"),

@@ -157,8 +157,10 @@ def test_reduced_stability_check_reports_its_basis_and_matches_the_full_one():
     assert red.reduction_estimate[0] <= 1e-6 and np.isnan(full.reduction_estimate[0])
     assert abs(red.spectral_radius[0] - full.spectral_radius[0]) <= 1e-6
     d = red.to_dict()
-    assert d["basis"] == red.basis[0] and d["disks"] == full.to_dict()["disks"]
-    assert "basis" in red.to_xarray() and "basis" not in full.to_dict()
+    assert d["basis"] == red.basis[0] and "basis" in red.to_xarray() and "basis" not in full.to_dict()
+    # the balance is reduced too (tests/test_response_reduced.py), within its estimate of the full one's
+    assert d["balance_basis"] > 0 and "balance_basis" not in full.to_dict()
+    assert np.abs(red.peak - full.peak).max() <= red.balance_estimate[0] * np.abs(red.rotating).max()
 
 
 def test_reduce_must_be_a_flag():
