@@ -377,16 +377,13 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
         The truncation's tolerance: ``H`` doubles until the disk coefficients change by at most ``rtol`` of the
         largest (on a reduced basis by at most the larger of ``rtol`` and :data:`TRUNCATION_SHARE` ``accuracy``).
     tol : float
-        The stability classification's tolerance on the spectral radius.
-    progress : callable, optional
-        ``progress(done, total)`` as speeds are solved.
+        The stability classification's tolerance on the spectral radius.  ``progress(done, total)``: optional.
     reduce : bool, optional
         Modal reduction with error control, of the stability check (:func:`anisorotor.analysis.floquet.prepare`,
         or :func:`anisorotor.reduction.growth.growth_basis` where a frame is time-invariant) and of the harmonic
-        balance (:class:`ReducedBalance`: equations with exact phase parts, a
-        :class:`~anisorotor.equations.LinearSystem`); default: above
-        :data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states (:func:`~anisorotor.reduction.growth.reduces`).
-        False: the unreduced monodromy or every eigenvalue, and the sparse balance of the full equations.
+        balance (:class:`ReducedBalance`); default: above :data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states
+        (the balance where the phase parts are exact, :func:`~anisorotor.reduction.growth.reduces`).  False: the
+        unreduced monodromy or every eigenvalue, and the sparse balance of the full equations.
     accuracy : float, optional
         A reduced balance's accuracy: the basis grows until the disk coefficients change by at most this, relative
         to the largest, from the next two smaller bases (default :data:`REDUCE_ACCURACY`).  Refused with
@@ -395,9 +392,7 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
     Returns
     -------
     SteadyStateResult
-        With the harmonic balance's basis, estimate and check per speed (``balance_basis``,
-        ``balance_estimate``, ``balance_check``) beside the stability check's (``basis``,
-        ``reduction_estimate``).
+        With the balance's basis, estimate and check per speed beside the stability check's.
 
     Examples
     --------
@@ -413,20 +408,7 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
     >>> all(a > 0 for a in amp), res.bandwidth > 0
     (True, True)
     """
-    speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
-    if speeds.size == 0 or not (np.all(np.isfinite(speeds)) and np.all(speeds > 0)):
-        raise ValueError("speed: the steady state needs finite speeds > 0 rad/s")
-    if orders < 0:
-        raise ValueError(f"orders: must be >= 0, got {orders}")
-    if harmonics is not None and harmonics < 1:
-        raise ValueError(f"harmonics: need at least 1, got {harmonics}")
-    if reduce is not None and not isinstance(reduce, (bool, np.bool_)):
-        raise ValueError(f"reduce: True, False or None (by size), got {reduce!r}")
-    given = accuracy is not None
-    accuracy = REDUCE_ACCURACY if accuracy is None else accuracy
-    if not (isinstance(accuracy, (int, float, np.floating)) and not isinstance(accuracy, bool)
-            and np.isfinite(accuracy) and 0 < accuracy < 1):
-        raise ValueError(f"accuracy: a relative change in (0, 1), got {accuracy!r}")
+    speeds, accuracy = _checked(speeds, orders, harmonics, reduce, accuracy)
     if not hasattr(model, "disks"):
         raise TypeError("steady_state: needs a Rotor (its disks carry the unbalance)")
     eq = as_equations(model, "rotating")  # the loads are written in the rotating frame
@@ -443,24 +425,52 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
     rows = _disk_rows(eq, nodes)
     full = _Balance(hs, forces, rows, gravity, unbalance)
     reduced = reduces(eq, reduce)
-    if given and not reduced:
+    if accuracy is not None and not reduced:
         why = ("reduce=False" if reduce is False else
                f"by default only above {REDUCE_ABOVE} states with exact phase parts; reduce=True")
         raise ValueError(f"accuracy: sets a reduced harmonic balance's accuracy, and this one solves the full "
                          f"equations ({why})")
     rho, basis, estimate = _stability(model, eq, speeds, tol, reduce)
     stable = ~outside_unit_circle(rho, tol)
+    sols, balance = _balances(eq, full, nodes, speeds, stable, reduced, harmonics, rtol,
+                              REDUCE_ACCURACY if accuracy is None else accuracy, progress)
+    res = _assemble(speeds, stable, rho, nodes, sols, orders, hs.bandwidth, gravity, unbalance)
+    res.basis, res.reduction_estimate = basis, estimate
+    res.balance_basis, res.balance_estimate, res.balance_check = balance
+    return res
+
+
+def _checked(speeds, orders, harmonics, reduce, accuracy):
+    """The speeds as an array and the accuracy asked for (None: the default), each refused in one line."""
+    speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+    if speeds.size == 0 or not (np.all(np.isfinite(speeds)) and np.all(speeds > 0)):
+        raise ValueError("speed: the steady state needs finite speeds > 0 rad/s")
+    if orders < 0:
+        raise ValueError(f"orders: must be >= 0, got {orders}")
+    if harmonics is not None and harmonics < 1:
+        raise ValueError(f"harmonics: need at least 1, got {harmonics}")
+    if reduce is not None and not isinstance(reduce, (bool, np.bool_)):
+        raise ValueError(f"reduce: True, False or None (by size), got {reduce!r}")
+    if accuracy is not None and not (isinstance(accuracy, (int, float, np.floating))
+                                     and not isinstance(accuracy, bool) and np.isfinite(accuracy) and 0 < accuracy < 1):
+        raise ValueError(f"accuracy: a relative change in (0, 1), got {accuracy!r}")
+    return speeds, accuracy
+
+
+def _balances(eq, full, nodes, speeds, stable, reduced, harmonics, rtol, accuracy, progress):
+    """The disk coefficients, ``H`` and its convergence at each stable speed (None elsewhere), and the balance's
+    basis, estimate and check per speed: on the full equations, or reduced (:class:`ReducedBalance`).
+    """
     sols: list = [None] * speeds.size
     on = np.flatnonzero(stable)
-    balance_basis, balance_estimate = np.zeros(speeds.size, dtype=int), np.full(speeds.size, np.nan)
-    balance_check = np.full(speeds.size, np.nan)
+    basis, est, check = np.zeros(speeds.size, dtype=int), np.full(speeds.size, np.nan), np.full(speeds.size, np.nan)
     if reduced:
         red = ReducedBalance(eq, full, nodes)
-        sol, b, e, c = red.solve(speeds[on], harmonics, rtol, accuracy,
-                                 None if progress is None else lambda done, _: progress(done, speeds.size))
+        sol, basis[on], est[on], check[on] = red.solve(
+            speeds[on], harmonics, rtol, accuracy, None if progress is None else lambda done, _: progress(done,
+                                                                                                         speeds.size))
         for j, i in enumerate(on):
             sols[i] = sol[j]
-        balance_basis[on], balance_estimate[on], balance_check[on] = b, e, c
     else:
         for i in on:
             sols[i] = _truncated(lambda h, w=float(speeds[i]): full.disks(w, h), harmonics, rtol)
@@ -468,10 +478,7 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
                 progress(int(i) + 1, speeds.size)
     if progress is not None:
         progress(speeds.size, speeds.size)
-    res = _assemble(speeds, stable, rho, nodes, sols, orders, hs.bandwidth, gravity, unbalance)
-    res.basis, res.reduction_estimate = basis, estimate
-    res.balance_basis, res.balance_estimate, res.balance_check = balance_basis, balance_estimate, balance_check
-    return res
+    return sols, (basis, est, check)
 
 
 def _truncated(disks, harmonics, rtol, start=H_START):
@@ -613,8 +620,11 @@ class ReducedBalance:
             up = np.flatnonzero(levels <= levels[bad].max())
             check[up] = np.nan
             est[up] = np.nan
-            levels[up] = climb(self.top, int(levels[bad].max()) + 1, up.size,
-                               lambda level, idx, up=up: settle(level, up[idx]))
+
+            def settle_up(level: int, idx: np.ndarray, up: np.ndarray = up) -> np.ndarray:
+                return settle(level, up[idx])
+
+            levels[up] = climb(self.top, int(levels[bad].max()) + 1, up.size, settle_up)
         basis = np.array([self.balance(int(lv)).n for lv in levels], dtype=int)
         return sols, basis, est, check
 
