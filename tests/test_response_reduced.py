@@ -131,3 +131,18 @@ def test_cli_reports_the_reduced_balance_and_refuses_accuracy_with_no_reduce(cap
     assert main(case + ["--no-reduce", "--accuracy", "1e-7"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--accuracy: " in err[0], err
+
+
+def test_a_modal_space_with_loads_added_is_the_one_built_with_them():
+    """The balance takes the stability check's modal space with the loads' static vectors added (no second
+    eigensolution): the same bases as a space built with the loads, and the loads' static responses in their span."""
+    from anisorotor.reduction.modal_space import ModalSpace
+
+    eq = as_equations(flatted(12), "rotating")
+    loads = np.column_stack([eq.forces[k] for k in ("f2", "g_c")])
+    built, added = ModalSpace(eq, loads, moments=2), ModalSpace(eq).with_loads(loads, 2)
+    for k in (8, 12):
+        assert np.array_equal(built.basis(k), added.basis(k)) and built.size(k) > ModalSpace(eq).size(k)
+        v = built.basis(k)
+        static = np.linalg.solve(built.mean["K0"], loads)  # K^-1 f lies in every basis: the modes and the rest
+        assert np.abs(static - v @ np.linalg.lstsq(v, static, rcond=None)[0]).max() <= 1e-8 * np.abs(static).max()

@@ -188,7 +188,9 @@ def _disk_rows(eq, nodes):
 
 
 def _stability(model, eq, speeds, tol, reduce):
-    """Spectral radius of the multipliers at each speed, the basis size (0: not reduced) and its estimate:
+    """Spectral radius of the multipliers at each speed, the basis size (0: not reduced), its estimate, and the
+    reduced Floquet analysis's modal space of ``eq`` where it made one (else None: the balance's reduction makes its
+    own):
     from the eigenvalues where a frame is time-invariant (``rho = exp(max Re(lambda) T)``; above
     :data:`~anisorotor.analysis.floquet.REDUCE_ABOVE` states on the basis of
     :func:`~anisorotor.reduction.growth.growth_basis` unless ``reduce`` is False), else Floquet multipliers
@@ -202,17 +204,20 @@ def _stability(model, eq, speeds, tol, reduce):
         ti = equations(model, frame)
         if not reduces(ti, reduce):
             g, _ = growth_rate(ti, speeds)
-            return (np.exp(g * eq.phase_period / speeds), *none)
+            return (np.exp(g * eq.phase_period / speeds), *none, None)
         red = growth_basis(ti, speeds)
         g, est = red.checked(speeds, red.growth)  # the estimate of max Re(lambda) turned into one of rho
         rho = np.exp(g * eq.phase_period / speeds)
-        return rho, np.full(speeds.size, red.basis), rho * np.expm1(est * eq.phase_period / speeds)
+        return rho, np.full(speeds.size, red.basis), rho * np.expm1(est * eq.phase_period / speeds), None
     try:
-        res = prepare(eq, reduce=reduce).multipliers(speeds, accuracy=1e-6)
-        return res.spectral_radius, res.basis.astype(int), np.where(res.basis > 0, res.reduction_estimate, np.nan)
+        fq = prepare(eq, reduce=reduce)
+        res = fq.multipliers(speeds, accuracy=1e-6)
+        space = getattr(fq, "space", None)  # a ReducedFloquet's
+        return (res.spectral_radius, res.basis.astype(int), np.where(res.basis > 0, res.reduction_estimate, np.nan),
+                space if space is not None and space.equations is eq else None)
     except ValueError:
         hs = HillSystem(eq)
-        return (np.array([hill(hs, float(w), tol=tol).spectral_radius for w in speeds]), *none)
+        return (np.array([hill(hs, float(w), tol=tol).spectral_radius for w in speeds]), *none, None)
 
 
 @dataclass
@@ -430,9 +435,9 @@ def steady_state(model, speeds, orders: int = 3, harmonics: int | None = None, g
                f"by default only above {REDUCE_ABOVE} states with exact phase parts; reduce=True")
         raise ValueError(f"accuracy: sets a reduced harmonic balance's accuracy, and this one solves the full "
                          f"equations ({why})")
-    rho, basis, estimate = _stability(model, eq, speeds, tol, reduce)
+    rho, basis, estimate, space = _stability(model, eq, speeds, tol, reduce)
     stable = ~outside_unit_circle(rho, tol)
-    sols, balance = _balances(eq, full, nodes, speeds, stable, reduced, harmonics, rtol,
+    sols, balance = _balances(eq, full, nodes, speeds, stable, (reduced, space), harmonics, rtol,
                               REDUCE_ACCURACY if accuracy is None else accuracy, progress)
     res = _assemble(speeds, stable, rho, nodes, sols, orders, hs.bandwidth, gravity, unbalance)
     res.basis, res.reduction_estimate = basis, estimate
@@ -457,15 +462,17 @@ def _checked(speeds, orders, harmonics, reduce, accuracy):
     return speeds, accuracy
 
 
-def _balances(eq, full, nodes, speeds, stable, reduced, harmonics, rtol, accuracy, progress):
+def _balances(eq, full, nodes, speeds, stable, reduction, harmonics, rtol, accuracy, progress):
     """The disk coefficients, ``H`` and its convergence at each stable speed (None elsewhere), and the balance's
     basis, estimate and check per speed: on the full equations, or reduced (:class:`ReducedBalance`).
+    ``reduction``: whether, and the stability check's modal space of ``eq`` (or None).
     """
+    reduced, space = reduction
     sols: list = [None] * speeds.size
     on = np.flatnonzero(stable)
     basis, est, check = np.zeros(speeds.size, dtype=int), np.full(speeds.size, np.nan), np.full(speeds.size, np.nan)
     if reduced:
-        red = ReducedBalance(eq, full, nodes)
+        red = ReducedBalance(eq, full, nodes, space)
         sol, basis[on], est[on], check[on] = red.solve(
             speeds[on], harmonics, rtol, accuracy, None if progress is None else lambda done, _: progress(done,
                                                                                                          speeds.size))
@@ -540,14 +547,19 @@ class ReducedBalance:
         Their own (unreduced) balance at the disks.
     nodes : list of int
         The disk nodes.
+    space : ModalSpace, optional
+        A modal space of ``eq`` made already (the reduced Floquet stability check's): its modes are taken, with the
+        loads' static vectors added (:meth:`~anisorotor.reduction.modal_space.ModalSpace.with_loads`), and not
+        solved for again.
     """
 
-    def __init__(self, eq, full: _Balance, nodes):
+    def __init__(self, eq, full: _Balance, nodes, space: ModalSpace | None = None):
         self.equations, self.full, self.nodes = eq, full, list(nodes)
         forces = full.forces
-        loads = [np.asarray(forces[k], dtype=float) for k in ("f2", "f1", "g_c", "g_s") if k in forces]
-        loads = [f for f in loads if np.any(f)]
-        self.space = ModalSpace(eq, np.column_stack(loads) if loads else None, moments=LOAD_MOMENTS)
+        given = [np.asarray(forces[k], dtype=float) for k in ("f2", "f1", "g_c", "g_s") if k in forces]
+        loads = np.column_stack([f for f in given if np.any(f)] or [np.zeros(eq.n)])
+        self.space = (ModalSpace(eq, loads, moments=LOAD_MOMENTS) if space is None or space.equations is not eq
+                      else space.with_loads(loads, LOAD_MOMENTS))
         self.sizes = basis_ladder(self.space.size, self.space.n)  # the last: every mode, the equations themselves
         self._balances: dict[int, _Balance] = {}
 

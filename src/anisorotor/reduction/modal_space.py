@@ -9,6 +9,8 @@ integration's (:mod:`anisorotor.reduction.time_histories`) size their bases on i
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import scipy.linalg
 import scipy.sparse
@@ -111,15 +113,31 @@ class ModalSpace:
         self.n = m.shape[0]
         self._loads = (self.modes[self.varying].T if 0 < self.varying.size <= self.STATIC_MAX
                        else np.zeros((self.n, 0)))  # Phi^T e: unit loads in modal coordinates
-        if loads is not None:  # and Phi^T f of the loads given, (n, L), with Lambda^-(p-1) Phi^T f for their moments
-            f = self.modes.T @ np.asarray(loads, dtype=float).reshape(self.n, -1)
-            inv = np.where(w2 > 0, 1.0 / np.where(w2 > 0, w2, 1.0), 0.0)[:, None]
-            self._loads = np.hstack([self._loads] + [f * inv ** p for p in range(max(1, int(moments)))])
+        if loads is not None:
+            self._loads = self._with(loads, moments)
         self._xphi = {key: np.asarray(_sparse_if_banded(self.mean[key]) @ self.modes) for key in self._KEYS}
         #: the modal diagonals of the mean matrices (what a mode alone sees)
         self.diagonals = {key: np.einsum("ij,ij->j", self.modes, v) for key, v in self._xphi.items()}
         self.partner = self.partners()
         self._decay = self._alone(np.array([0.0]), np.arange(self.n))[0].real.max(axis=0)  # at rest
+
+    def _with(self, loads, moments: int) -> np.ndarray:
+        """The unit loads in modal coordinates with ``Phi^T f`` of ``loads`` (n, L) and ``Lambda^-(p-1) Phi^T f`` for
+        their moments ``p = 2..moments``.
+        """
+        f = self.modes.T @ np.asarray(loads, dtype=float).reshape(self.n, -1)
+        w2 = self.frequencies ** 2
+        inv = np.where(w2 > 0, 1.0 / np.where(w2 > 0, w2, 1.0), 0.0)[:, None]
+        return np.hstack([self._loads] + [f * inv ** p for p in range(max(1, int(moments)))])
+
+    def with_loads(self, loads, moments: int = 1) -> "ModalSpace":
+        """A copy of the space with the static vectors of ``loads`` (and their ``moments``, as the constructor's)
+        added: its modes as they are (no second eigensolution; the modes are the equations' alone, the loads only
+        add static vectors).
+        """
+        out = copy.copy(self)
+        out._loads = self._with(loads, moments)
+        return out
 
     def _entry(self, key, i, j):
         return np.einsum("ij,ij->j", self.modes[:, i], self._xphi[key][:, j])
