@@ -598,6 +598,7 @@ class ReducedBalance:
 
         # the truncation's own tolerance on a basis: rtol, or a share of the accuracy the basis is held to
         tol_h = max(rtol, TRUNCATION_SHARE * accuracy)
+        seen: set = set()
 
         def settle(level: int, idx: np.ndarray) -> np.ndarray:
             bal = self.balance(level)
@@ -608,8 +609,9 @@ class ReducedBalance:
                 hstart[i] = h
                 est[i] = 0.0 if level == self.top else max(_change(x, self.balance(lower).disks(w, h))
                                                            for lower in (level - 1, level - 2) if lower >= 0)
-            if progress is not None:
-                progress(int(np.sum(est[np.isfinite(est)] <= accuracy)), count)
+                if progress is not None and i not in seen:  # each speed once, on its first basis: monotonic
+                    seen.add(i)
+                    progress(len(seen), count)
             return est[idx] <= accuracy
 
         levels = np.zeros(count, dtype=int)
