@@ -26,7 +26,8 @@ relative) and the disk coefficients (relative to the largest) of the package aga
 package's estimate beside the actual distance.  The last line, ``speedup:``, is the whole call at 200 elements,
 the reference's over the package's.
 
-Run: ``python benchmarks/reduced_response.py [--quick]`` (``--quick``: 48 elements only, 20 speeds).
+Run: ``python benchmarks/reduced_response.py [--quick] [--elements 48 200] [--no-reduce-at W ...]`` (``--quick``:
+48 elements only, 20 speeds).
 """
 
 from __future__ import annotations
@@ -139,6 +140,7 @@ def report(n: int, speeds: np.ndarray) -> float:
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--elements", type=int, nargs="*", default=None, help="meshes (default 48 200; --quick: 48)")
     ap.add_argument("--no-reduce-at", type=float, nargs="*", default=[],
                     help="speeds at which steady_state(reduce=False) itself runs at 48 elements (slow)")
     args = ap.parse_args()
@@ -146,12 +148,12 @@ def main():
     speeds = np.linspace(lo, hi, 20 if args.quick else count)
     run("package", 4, speeds[:2])  # warm the caches (kernels compiled, files read) in a process of its own
     ratios = {}
-    for n in (48,) if args.quick else (48, 200):
+    for n in args.elements or ((48,) if args.quick else (48, 200)):
         ratios[n] = report(n, speeds)
     w = np.array(args.no_reduce_at)
     if w.size:
         no_reduce(w)
-    key = 200 if 200 in ratios else 48
+    key = 200 if 200 in ratios else max(ratios)
     print(f"speedup: {ratios[key]:.2f} (the whole steady_state at {key} elements: the full-equation harmonic balance "
           "after the reduced stability check, over the package's reduced balance after the same check)")
 
