@@ -32,20 +32,22 @@ Large models (above :data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states,
 solve the same balance on a modal basis (:class:`ReducedBalance`; ``reduce=False`` or ``--no-reduce``: the full
 equations).  The sparse balance of the full equations is one LU of ``n (2H + 1)`` unknowns per truncation: 0.1 to
 0.5 s a speed at 200 elements (804 coordinates, ``H`` up to 64), and with the truncation doubled, 20 s for 50
-speeds.  On a basis of ``r`` coordinates (the lowest modes of the phase-mean equations at rest, the least damped
-others, and static vectors at the bearings and of the loads, :class:`~anisorotor.reduction.modal_space.ModalSpace`)
-the blocks are dense and small, and each chain of harmonics is one banded LU (:func:`banded_balance`).  The loads
+speeds.  On a basis of ``r`` coordinates (the lowest modes of the phase-mean equations at rest with static vectors
+at the bearings and of the loads, :class:`~anisorotor.reduction.modal_space.ModalSpace`; not the least damped high
+modes a Floquet basis holds: at 48 elements they changed no result and cost 4 coordinates of 30) the blocks are
+dense and small, and each chain of harmonics is one banded LU (:func:`banded_balance`).  The loads
 need static vectors of their own: the unbalance is harmonic 0 and gravity harmonics +-1 in the rotating frame, far
 below the modes a basis leaves out, whose quasi-static share of the response the modes miss.  On the 48-element
-flatted rotor of ``benchmarks/large_periodic.py`` at 60 rad/s, with the modes and the bearings' static vectors only,
-bases of 41, 56 and 87 coordinates left the disks 1e-8, 7e-10 and 7e-11 from the full balance (relative to the
-largest coefficient, the sag); with the loads' ``K^-1 f`` on the modes left out, 23 coordinates gave 3e-7; with the
-next term of its series in ``(w / omega_j)^2`` too, ``K^-1 M K^-1 f`` (:data:`LOAD_MOMENTS`), 19 coordinates gave
-1e-7 to 1e-6 over 50..350 rad/s.  The basis grows at each speed (:func:`~anisorotor.reduction.ladder.climb`, the one
-ladder) until the disk coefficients change by at most ``accuracy`` (default :data:`REDUCE_ACCURACY`, relative to
+flatted rotor of ``benchmarks/reduced_response.py``, with the modes and the bearings' static vectors only (the
+Floquet ladder's bases, least damped modes included), bases of 41, 56 and 87 coordinates left the disks 1e-8, 7e-10
+and 7e-11 from the full balance at 60 rad/s (relative to the largest coefficient, the sag); with the loads'
+``K^-1 f`` on the modes left out, 15 coordinates gave 1.8e-6 at 50 rad/s and 1.4e-5 at 117; with the next term of
+its series in ``(w / omega_j)^2`` too, ``K^-1 M K^-1 f`` (:data:`LOAD_MOMENTS`), 17 coordinates gave 1.2e-7 to
+1.2e-6 at 50, 117, 250 and 350 rad/s.  The basis grows at each speed (:func:`~anisorotor.reduction.ladder.climb`,
+the one ladder) until the disk coefficients change by at most ``accuracy`` (default :data:`REDUCE_ACCURACY`, relative to
 the largest) from both of the next two smaller bases at the same truncation; that change is the estimate.  One
-smaller basis is not enough: adding modes that the loads hardly move changes little while the error stays (there
-a 25-coordinate basis lay 2.2e-7 from the full balance and 1.2e-7 from the next smaller one).  The result is
+smaller basis is not enough: adding modes that the loads hardly move changes little while the error stays (at
+50 rad/s a 21-coordinate basis lay 2.2e-7 from the full balance and 1.2e-7 from the next smaller one).  The result is
 checked on the full equations at :data:`CHECK_SPEEDS` speeds, and the speeds climb on where it is farther than the
 accuracy (:meth:`ReducedBalance.solve`).  The truncation on a basis doubles until its change is at most ``rtol`` or
 :data:`TRUNCATION_SHARE` of the accuracy, whichever is larger.
@@ -558,8 +560,8 @@ class ReducedBalance:
         forces = full.forces
         given = [np.asarray(forces[k], dtype=float) for k in ("f2", "f1", "g_c", "g_s") if k in forces]
         loads = np.column_stack([f for f in given if np.any(f)] or [np.zeros(eq.n)])
-        self.space = (ModalSpace(eq, loads, moments=LOAD_MOMENTS) if space is None or space.equations is not eq
-                      else space.with_loads(loads, LOAD_MOMENTS))
+        self.space = (ModalSpace(eq, loads, LOAD_MOMENTS, least_damped=False) if space is None
+                      or space.equations is not eq else space.with_loads(loads, LOAD_MOMENTS, least_damped=False))
         self.sizes = basis_ladder(self.space.size, self.space.n)  # the last: every mode, the equations themselves
         self._balances: dict[int, _Balance] = {}
 

@@ -85,6 +85,9 @@ class ModalSpace:
         Load vectors whose residual static responses join the static vectors of every basis (the
         unbalance and gravity of a periodic steady state, :mod:`anisorotor.analysis.response`: the part of
         ``K^-1 f`` on the modes a basis leaves out, which the loads excite quasi-statically).
+    least_damped : bool
+        Whether each basis holds the least damped of the other modes (above; False: the lowest modes and the static
+        vectors only, for a forced response, which the weakly damped high modes hardly enter).
     moments : int
         Static vectors of the ``loads`` to each order ``p = 1..moments``: the parts of ``(K^-1 M)^(p-1) K^-1 f``
         on the modes left out, ``sum_j phi_j phi_j^T f / omega_j^(2p)`` (a load at frequency ``w`` moves an omitted
@@ -102,10 +105,14 @@ class ModalSpace:
 
     #: the most varying coordinates that get static correction vectors
     STATIC_MAX = 24
+    #: whether a basis holds the least damped of the higher modes (what decides a spectral radius where nothing is
+    #: unstable; a forced response does not need them)
+    least_damped = True
     _KEYS = ("D0", "D1", "K0", "K1", "K2")
 
-    def __init__(self, eq, loads=None, moments: int = 1):
+    def __init__(self, eq, loads=None, moments: int = 1, least_damped: bool = True):
         self.equations = eq
+        self.least_damped = bool(least_damped)
         self.mean, self.varying = phase_mean(eq)
         m, k = self.mean["M"], self.mean["K0"]
         w2, self.modes = scipy.linalg.eigh(0.5 * (k + k.T), 0.5 * (m + m.T))
@@ -130,13 +137,13 @@ class ModalSpace:
         inv = np.where(w2 > 0, 1.0 / np.where(w2 > 0, w2, 1.0), 0.0)[:, None]
         return np.hstack([self._loads] + [f * inv ** p for p in range(max(1, int(moments)))])
 
-    def with_loads(self, loads, moments: int = 1) -> "ModalSpace":
-        """A copy of the space with the static vectors of ``loads`` (and their ``moments``, as the constructor's)
-        added: its modes as they are (no second eigensolution; the modes are the equations' alone, the loads only
-        add static vectors).
+    def with_loads(self, loads, moments: int = 1, least_damped: bool = True) -> "ModalSpace":
+        """A copy of the space with the static vectors of ``loads`` (and their ``moments``, and ``least_damped``, as
+        the constructor's) added: its modes as they are (no second eigensolution; the modes are the equations'
+        alone, the loads only add static vectors).
         """
         out = copy.copy(self)
-        out._loads = self._with(loads, moments)
+        out._loads, out.least_damped = self._with(loads, moments), bool(least_damped)
         return out
 
     def _entry(self, key, i, j):
@@ -177,7 +184,7 @@ class ModalSpace:
         """
         low = self._close(np.arange(min(k, self.n)))
         rest = np.setdiff1d(np.arange(self.n), low)
-        out, want = low, low.size + max(2, k // 4)
+        out, want = low, low.size + (max(2, k // 4) if self.least_damped else 0)
         for j in rest[np.argsort(-self._decay[rest], kind="stable")]:
             if out.size >= want:
                 break
