@@ -531,9 +531,10 @@ class ReducedBalance:
 
     The bases are those of a :class:`~anisorotor.reduction.modal_space.ModalSpace` of the equations, on the one
     ladder (:func:`~anisorotor.reduction.ladder.basis_ladder`), with the residual static responses to the loads
-    (``f2, f1, g_c, g_s``: the part of ``K^-1 f`` on the modes a basis leaves out) among its static vectors beside
-    those at the bearings: the unbalance (harmonic 0 in the rotating frame) and gravity (harmonics +-1) load
-    the rotor nearly statically, and without them the basis's modes alone hold its sag to about 1e-4.  On each
+    (``f2, f1, g_c, g_s``: the parts of ``K^-1 f`` and ``K^-1 M K^-1 f`` on the modes a basis leaves out) among its
+    static vectors beside those at the bearings: the unbalance (harmonic 0 in the rotating frame) and gravity
+    (harmonics +-1) load the rotor nearly statically, and without them a basis of 14 coordinates left the sag of the
+    48-element rotor 6e-5 off (module notes).  On each
     basis the balance is the same (:func:`harmonic_balance` of the projected equations, on their dense blocks,
     :func:`banded_balance`); :func:`~anisorotor.reduction.ladder.climb` grows each speed's basis until its disk
     coefficients change by at most ``accuracy`` of the largest from those of each of the next two smaller bases at
