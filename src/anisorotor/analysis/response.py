@@ -256,10 +256,10 @@ class SteadyStateResult:
         distance to the unreduced equations' nearest eigenvalue (NaN: not reduced).
     balance_basis, balance_estimate, balance_check : ndarray (S,)
         The harmonic balance's modal basis (coordinates; the full count where it took the unreduced equations,
-        0: not reduced), its estimate (the change of the disk coefficients from the next smaller basis, relative
-        to the largest; 0 on the unreduced equations, NaN: not reduced or unstable) and, at the few speeds where
-        the result was checked on the unreduced equations (:class:`ReducedBalance`), its distance from their
-        balance at the same truncation, relative to the largest coefficient (NaN elsewhere).
+        0: not reduced), its estimate (the largest change of the disk coefficients from the next two smaller bases,
+        relative to the largest coefficient; 0 on the unreduced equations, NaN: not reduced or unstable) and, at
+        the few speeds where the result was checked on the unreduced equations (:class:`ReducedBalance`), its
+        distance from their balance at the same truncation, relative to the largest coefficient (NaN elsewhere).
     """
 
     speeds: np.ndarray
@@ -339,7 +339,7 @@ class SteadyStateResult:
                                    {"long_name": "harmonic balance's modal basis (0: not reduced)"}),
                  "balance_estimate": ("speed", self.balance_estimate,
                                       {"long_name": "estimated relative error of the disk coefficients from the "
-                                                    "reduction (change from the next smaller basis)"}),
+                                                    "reduction (largest change from the next two smaller bases)"}),
                  "balance_check": ("speed", self.balance_check,
                                    {"long_name": "relative distance from the unreduced equations' balance where "
                                                  "checked"})})},
