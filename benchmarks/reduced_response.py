@@ -19,7 +19,7 @@ of its own, whose peak resident memory is printed beside its time.
 * with ``--no-reduce-at W ...``, also ``steady_state(..., reduce=False)`` itself at 48 elements, the ``--no-reduce``
   route with its unreduced stability check, at those speeds: its balance is the reference's (the same sparse solve;
   the stability check only says where there is a steady state), and its unreduced Floquet check of 392 states is
-  slow (one speed ran over 100 s on the loaded machine and was stopped).
+  slow (one speed took over 40 minutes at low priority on the loaded 2-core machine).
 
 Agreement: at every speed both call stable, the peaks (largest radial amplitude of each disk over a revolution,
 relative) and the disk coefficients (relative to the largest) of the package against the reference, and the
