@@ -9,6 +9,8 @@ integration's (:mod:`anisorotor.reduction.time_histories`) size their bases on i
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import scipy.linalg
 import scipy.sparse
@@ -69,11 +71,28 @@ class ModalSpace:
     unstable) and, where the phase variation touches at most :data:`STATIC_MAX` coordinates
     (anisotropic bearings in the rotating frame), the residual static responses to unit loads
     there, ``sum_j phi_j phi_j^T e / omega_j^2`` over the modes not taken, orthonormalised (a
-    static correction at the interface coordinates).  Modes go in pairs where the speed terms
-    couple them (:meth:`partners`: the two planes of one shape, which the gyroscopic and
-    Coriolis terms mix), in the basis and out of it.  The modes left out are estimated alone or
-    with their partner (:meth:`omitted_multipliers`).  Everything is computed in modal
-    coordinates: the basis is ``modes @ coordinates(k)``.
+    static correction at the interface coordinates), and those to the ``loads`` given, whatever their
+    count.  Modes go in pairs where the speed terms couple them (:meth:`partners`: the two planes
+    of one shape, which the gyroscopic and Coriolis terms mix), in the basis and out of it.  The
+    modes left out are estimated alone or with their partner (:meth:`omitted_multipliers`).
+    Everything is computed in modal coordinates: the basis is ``modes @ coordinates(k)``.
+
+    Parameters
+    ----------
+    eq : LinearSystem or PeriodicSystem
+        The equations (no first-order coordinates).
+    loads : array_like (n,) or (n, L), optional
+        Load vectors whose residual static responses join the static vectors of every basis (the
+        unbalance and gravity of a periodic steady state, :mod:`anisorotor.analysis.response`: the part of
+        ``K^-1 f`` on the modes a basis leaves out, which the loads excite quasi-statically).
+    least_damped : bool
+        Whether each basis holds the least damped of the other modes (above; False: the lowest modes and the static
+        vectors only, for a forced response, which the weakly damped high modes hardly enter).
+    moments : int
+        Static vectors of the ``loads`` to each order ``p = 1..moments``: the parts of ``(K^-1 M)^(p-1) K^-1 f``
+        on the modes left out, ``sum_j phi_j phi_j^T f / omega_j^(2p)`` (a load at frequency ``w`` moves an omitted
+        mode by ``phi_j^T f / (omega_j^2 - w^2)``, the series in ``(w / omega_j)^2`` of which these are the first
+        terms).
 
     Examples
     --------
@@ -86,10 +105,14 @@ class ModalSpace:
 
     #: the most varying coordinates that get static correction vectors
     STATIC_MAX = 24
+    #: whether a basis holds the least damped of the higher modes (what decides a spectral radius where nothing is
+    #: unstable; a forced response does not need them)
+    least_damped = True
     _KEYS = ("D0", "D1", "K0", "K1", "K2")
 
-    def __init__(self, eq):
+    def __init__(self, eq, loads=None, moments: int = 1, least_damped: bool = True):
         self.equations = eq
+        self.least_damped = bool(least_damped)
         self.mean, self.varying = phase_mean(eq)
         m, k = self.mean["M"], self.mean["K0"]
         w2, self.modes = scipy.linalg.eigh(0.5 * (k + k.T), 0.5 * (m + m.T))
@@ -97,11 +120,31 @@ class ModalSpace:
         self.n = m.shape[0]
         self._loads = (self.modes[self.varying].T if 0 < self.varying.size <= self.STATIC_MAX
                        else np.zeros((self.n, 0)))  # Phi^T e: unit loads in modal coordinates
+        if loads is not None:
+            self._loads = self._with(loads, moments)
         self._xphi = {key: np.asarray(_sparse_if_banded(self.mean[key]) @ self.modes) for key in self._KEYS}
         #: the modal diagonals of the mean matrices (what a mode alone sees)
         self.diagonals = {key: np.einsum("ij,ij->j", self.modes, v) for key, v in self._xphi.items()}
         self.partner = self.partners()
         self._decay = self._alone(np.array([0.0]), np.arange(self.n))[0].real.max(axis=0)  # at rest
+
+    def _with(self, loads, moments: int) -> np.ndarray:
+        """The unit loads in modal coordinates with ``Phi^T f`` of ``loads`` (n, L) and ``Lambda^-(p-1) Phi^T f`` for
+        their moments ``p = 2..moments``.
+        """
+        f = self.modes.T @ np.asarray(loads, dtype=float).reshape(self.n, -1)
+        w2 = self.frequencies ** 2
+        inv = np.where(w2 > 0, 1.0 / np.where(w2 > 0, w2, 1.0), 0.0)[:, None]
+        return np.hstack([self._loads] + [f * inv ** p for p in range(max(1, int(moments)))])
+
+    def with_loads(self, loads, moments: int = 1, least_damped: bool = True) -> "ModalSpace":
+        """A copy of the space with the static vectors of ``loads`` (and their ``moments``, and ``least_damped``, as
+        the constructor's) added: its modes as they are (no second eigensolution; the modes are the equations'
+        alone, the loads only add static vectors).
+        """
+        out = copy.copy(self)
+        out._loads, out.least_damped = self._with(loads, moments), bool(least_damped)
+        return out
 
     def _entry(self, key, i, j):
         return np.einsum("ij,ij->j", self.modes[:, i], self._xphi[key][:, j])
@@ -146,7 +189,7 @@ class ModalSpace:
         """
         low = self._close(np.arange(min(k, self.n)))
         rest = np.setdiff1d(np.arange(self.n), low)
-        out, want = low, low.size + max(2, k // 4)
+        out, want = low, low.size + (max(2, k // 4) if self.least_damped else 0)
         for j in rest[np.argsort(-self._decay[rest], kind="stable")]:
             if out.size >= want:
                 break
