@@ -30,9 +30,8 @@ exists and none is given (NaN, ``stable`` false).
 
 Large models (above :data:`~anisorotor.equations.reduction.REDUCE_ABOVE` states, equations with exact phase parts)
 solve the same balance on a modal basis (:class:`ReducedBalance`; ``reduce=False`` or ``--no-reduce``: the full
-equations).  The sparse balance of the full equations is one LU of ``n (2H + 1)`` unknowns per truncation: 0.1 to
-0.5 s a speed at 200 elements (804 coordinates, ``H`` up to 64), and with the truncation doubled, 20 s for 50
-speeds.  On a basis of ``r`` coordinates (the lowest modes of the phase-mean equations at rest with static vectors
+equations).  The sparse balance of the full equations is one LU of ``n (2H + 1)`` unknowns per truncation.  On a
+basis of ``r`` coordinates (the lowest modes of the phase-mean equations at rest with static vectors
 at the bearings and of the loads, :class:`~anisorotor.reduction.modal_space.ModalSpace`; not the least damped high
 modes a Floquet basis holds: at 48 elements they changed no result and cost 4 coordinates of 30) the blocks are
 dense and small, and each chain of harmonics is one banded LU (:func:`banded_balance`).  The loads
