@@ -34,8 +34,21 @@ line, ``speedup:``, is the smallest ratio of the 200-element scan (the issue's t
 a minute).  A last table times the kernel: compiled with BLAS products against its own loops and numpy's
 stacks, on the reduced equations of the 200-element rotor.
 
+The CLI's scan (``--cli``, issue 29's row "``stability`` of that 200-element rotor from the CLI, 50-350 rad/s"):
+issue 29's 200-element flatted rotor as a case (:data:`CLI_CASE`: four 0.375 m elements of 50 divisions, disks of
+0.1 / 0.05 kg m^2 with 1e-5 m eccentricity, gravity on), ``stability(case, 50, 350)`` with the CLI's defaults
+(401 speeds, refined to 1e-3 omega_1, boundaries to 1e-6, checked on the unreduced equations), timed whole and by
+stage from its progress calls: the grid, the refinement, the boundaries with the checks.  The refinement's flags
+(:func:`anisorotor.analysis.tongues.cell_flags`, the lead's to change) are computed in overlapping windows of
+:data:`FLAG_WINDOW` speeds, which gives the same flags (a cell's depend on its ends and one point either side):
+called on the whole scan they allocate ``S x N x N`` complex pairs, 16.6 GB for 401 speeds of the 1608 multipliers,
+which is what killed today's route at 23 GB; their time is printed on its own.  Reference, today's route in the same
+run: its grid alone (every piece after the first tongue on the largest basis used before), a lower bound of today's
+route (measured whole on this machine before the change: killed by the kernel at 23 GB after 9 min 52 s, the grid
+taking 4.9 min).  The ``speedup:`` line of ``--cli`` is that lower bound over the whole new scan.
+
 Run: ``python benchmarks/large_periodic.py [--quick] [--twist DEG] [--reference-elements 50 100]``
-(``--quick``: 50 and 100 elements, 30 speeds).
+(``--quick``: 50 and 100 elements, 30 speeds); ``python benchmarks/large_periodic.py --cli``.
 """
 
 from __future__ import annotations
@@ -43,6 +56,7 @@ from __future__ import annotations
 from _support.timing import best_time  # noqa: E402,F401  (first: it sets one BLAS thread before numpy loads)
 
 import argparse  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -156,7 +170,143 @@ def kernel_table(fq, speeds, steps: int = 64):
     return rows
 
 
+#: issue 29's 200-element flatted rotor, the case ``anisorotor stability CASE --from 50 --to 350`` scans
+CLI_CASE = """name = "flatted rotor, 200 elements"
+[material]
+young_modulus = 211e9
+density = 7810.0
+shear_modulus = 81.2e9
+[model]
+shaft = "distributed"
+shear = true
+rotary_inertia = true
+[sections.flat]
+shape = "flatted_circle"
+diameter = 0.05
+thickness = 0.04
+""" + "".join("""[[elements]]
+length = 0.375
+section = "flat"
+divisions = {divisions}
+""" for _ in range(4)) + "".join(f"""[[disks]]
+node = {k}
+mass = 15.0
+polar_inertia = 0.1
+axial_inertia = 0.05
+eccentricity = 1e-5
+""" for k in (1, 2, 3)) + "".join(f"""[[bearings]]
+node = {node}
+kind = "flexible"
+stiffness_z = 1e7
+stiffness_y = 2e7
+damping_z = 500.0
+damping_y = 500.0
+""" for node in (0, 4))
+CLI_RANGE = (50.0, 350.0)
+#: speeds of each window the refinement's flags are computed on
+FLAG_WINDOW = 24
+
+
+def cli_rotor(divisions: int = 50):
+    """Issue 29's flatted rotor from its case text, as the command line loads it."""
+    import tempfile
+    from pathlib import Path
+
+    from anisorotor import load_case
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "flat.toml"
+        path.write_text(CLI_CASE.format(divisions=divisions))
+        return load_case(str(path))
+
+
+class _Windowed:
+    """:func:`~anisorotor.analysis.tongues.cell_flags` on overlapping windows of :data:`FLAG_WINDOW` speeds (the same
+    flags), timed, put in place of the whole-scan call for the ``with`` block."""
+
+    def __enter__(self):
+        from anisorotor.analysis import tongues
+
+        self.module, self.whole, self.seconds, self.calls = tongues, tongues.cell_flags, 0.0, 0
+        tongues.cell_flags = self
+        return self
+
+    def __exit__(self, *exc):
+        self.module.cell_flags = self.whole
+
+    def __call__(self, mu, tol):
+        t0 = time.perf_counter()
+        s = mu.shape[0]
+        out = np.zeros(max(s - 1, 0), bool)
+        k = 0
+        while k < s - 1:
+            lo, hi = max(0, k - 1), min(s, k + FLAG_WINDOW + 1)  # a point of context on either side
+            last = hi - 2 if hi < s else s - 2
+            out[k:last + 1] = self.whole(mu[lo:hi], tol)[k - lo:last - lo + 1]
+            k = last + 1
+        self.seconds += time.perf_counter() - t0
+        self.calls += 1
+        return out
+
+
+def _old_start_grid(rotor, grid):
+    """Today's route's grid: the scan's pieces, each started on the largest basis used before (lower bound)."""
+    from anisorotor.analysis.floquet import INTERVAL_ACCURACY, ReducedFloquet
+    from anisorotor.reduction.ladder import first_level
+
+    class HighestStart(ReducedFloquet):
+        def _starts(self, speeds):
+            base = first_level(self.sizes, self.space.frequencies, float(np.max(speeds)))
+            return np.full(speeds.size, max(self.level, base))
+
+    t0 = time.perf_counter()
+    fq = HighestStart(rotor)
+    rho = np.concatenate([fq.multipliers(c, accuracy=INTERVAL_ACCURACY).spectral_radius
+                          for c in np.array_split(grid, 20)])
+    return time.perf_counter() - t0, rho
+
+
+def cli_scan(divisions: int = 50):
+    """The CLI's stability scan of issue 29's rotor, timed whole and by stage, against today's route's grid."""
+    import resource
+
+    from anisorotor.analysis.stability import stability
+
+    rotor = cli_rotor(divisions)
+    marks: list = []
+
+    def progress(done, total):
+        marks.append((time.perf_counter(), done, total))
+
+    t0 = time.perf_counter()
+    with _Windowed() as flags:
+        res = stability(rotor, *CLI_RANGE, "floquet", progress=progress)
+    total = time.perf_counter() - t0
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+    grid_pts = res.scan.grid_points
+    t_grid = next(t for t, d, _ in marks if d >= grid_pts) - t0
+    t_refined = next(t for t, d, n in marks if n == d + 1 and d == res.scan.points) - t0
+    red = res.reduction
+    print(f"CLI scan, {divisions * 4} elements, {CLI_RANGE[0]:g}..{CLI_RANGE[1]:g} rad/s (401 speeds, resolution "
+          f"1e-3 omega_1, boundaries to 1e-6): {total:.1f} s, peak memory {peak:.2f} GiB; grid {t_grid:.1f} s, "
+          f"refinement {t_refined - t_grid:.1f} s (its flags {flags.seconds:.1f} s on windows of {FLAG_WINDOW}), "
+          f"boundaries and checks {total - t_refined:.1f} s", flush=True)
+    print(f"  unstable {', '.join(f'{a:.6f}..{b:.6f}' for a, b in res.unstable)} rad/s; {res.scan.points} speeds, "
+          f"resolution {res.scan.resolution:.3g} rad/s ({res.scan.resolution_omega1:.2g} omega_1); basis up to "
+          f"{red.basis}, nested estimate {red.estimate:.1e}; every boundary within {red.checked:.1e} of the "
+          f"unreduced equations' multiplier (sparse Hill) at {red.checked_speeds} speeds", flush=True)
+    t_ref, rho_ref = _old_start_grid(rotor, np.linspace(*CLI_RANGE, grid_pts))
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+    print(f"  reference, today's route's grid alone (largest basis used before): {t_ref:.1f} s (peak memory so far "
+          f"{peak:.2f} GiB); ratio {t_ref / total:.2f}x (a lower bound: today's refinement, boundaries and checks "
+          "come on top)", flush=True)
+    print(f"speedup: {t_ref / total:.2f}")
+
+
 def main():
+    if "--cli" in sys.argv:
+        cli_scan()
+        return
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--twist", type=float, default=0.0, help="orientation of the flats along the shaft (deg)")

@@ -45,7 +45,7 @@ from anisorotor.equations import as_equations, time_invariant_frame
 from anisorotor.equations.reduction import REDUCE_ABOVE
 from anisorotor.model.speed_table import SpeedTableError
 from anisorotor.numerics.floquet_kernels import one_blas_thread
-from anisorotor.numerics.scanning import boundary, growing, intervals_from_mask, outside_unit_circle
+from anisorotor.numerics.scanning import boundaries, boundary, growing, intervals_from_mask, outside_unit_circle
 from anisorotor.numerics.threads import in_blocks, thread_count
 from anisorotor.plotting.floquet import plot_floquet_chart, plot_multipliers
 
@@ -413,10 +413,13 @@ def prepare(model, frame: str | None = None, reduce: bool | None = None):
 METHODS = ("monodromy", "hill")
 
 
-def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds=None, log=None):
+def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds=None, log=None, memo=None):
     """``speeds -> (S, N)`` multipliers of the analysis ``fq`` (:func:`prepare`): batched monodromy matrices, or
     Hill's method (:mod:`anisorotor.analysis.hill`) with the truncation chosen at the lowest of ``speeds`` and kept.
-    ``log`` (a dict) collects a reduction's largest basis and estimate.
+    ``log`` (a dict) collects a reduction's largest basis and estimate.  ``memo`` (a dict, monodromy only) keeps
+    ``speed -> (basis, multipliers)`` of every speed evaluated, and a speed asked again is answered from it: a
+    scan's root finding starts from the two speeds of its cell the scan evaluated, and its check on the unreduced
+    equations (:func:`checked`) takes the multipliers the scan found.
     """
     if method not in METHODS:
         raise ValueError(f"method: one of {', '.join(METHODS)}, got {method!r}")
@@ -438,30 +441,69 @@ def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds
 
         return mult_hill
 
-    def mult(speeds):
+    def evaluate(speeds):
         res = fq.multipliers(speeds, steps, accuracy)
         if log is not None and len(speeds) and res.basis.max() > 0:
             log["basis"] = max(log.get("basis", 0), int(res.basis.max()))
             log["estimate"] = max(log.get("estimate", 0.0), float(res.reduction_estimate.max()))
+        if memo is not None:
+            memo.update((float(w), (int(b), v)) for w, b, v in zip(speeds, res.basis, res.values))
         return res.values if len(speeds) else np.zeros((0, fq.n_state), complex)
+
+    def mult(speeds):
+        if memo is None:
+            return evaluate(speeds)
+        speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+        new = np.array(list(dict.fromkeys(float(w) for w in speeds if float(w) not in memo)))
+        if new.size:
+            evaluate(new)
+        return (np.array([memo[float(w)][1] for w in speeds]) if speeds.size
+                else np.zeros((0, fq.n_state), complex))
 
     return mult
 
 
-def checked(fq, speeds, intervals, steps, accuracy) -> dict:
+def checked(fq, speeds, intervals, steps, accuracy, known=None) -> dict:
     """A reduced scan of ``fq`` checked on the unreduced equations at its boundaries and :data:`CHECKED_SPEEDS` of
     its ``speeds``: the largest distance of a reduced spectral radius from the unreduced equations' value
     (:meth:`~anisorotor.analysis.reduced_floquet.ReducedFloquet.unreduced_distance`, ``checked``) and at how many
-    speeds; empty where no speed was reduced or the equations have no check.
+    speeds; empty where no speed was reduced or the equations have no check.  ``known`` (``speed -> (basis,
+    multipliers)``, :func:`multipliers_of`'s ``memo``): the scan's own results, checked as they are; the speeds
+    not in it are evaluated.
     """
     on = speeds[speeds > 0]
     pick = np.unique(np.concatenate([on[np.linspace(0, on.size - 1, min(CHECKED_SPEEDS, on.size)).astype(int)],
                                      [x for ab in intervals for x in ab if x > 0]]))
-    res = fq.multipliers(pick, steps, accuracy)
-    each = (fq.at_speed(float(w)).unreduced_distance(int(b), float(w), v, accuracy)
-            for w, b, v in zip(pick, res.basis, res.values) if b)  # a basis: the speed's analysis is reduced
+    known = {} if known is None else known
+    todo = np.array([w for w in pick if float(w) not in known])
+    res = fq.multipliers(todo, steps, accuracy) if todo.size else None
+    found_now = {} if res is None else {float(w): (int(b), v) for w, b, v in zip(todo, res.basis, res.values)}
+    basis_values = [known[float(w)] if float(w) in known else found_now[float(w)] for w in pick]
+    each = (fq.at_speed(float(w)).unreduced_distance(b, float(w), v, accuracy)
+            for w, (b, v) in zip(pick, basis_values) if b)  # a basis: the speed's analysis is reduced
     found = [float(d) for d in each if d is not None]
     return {"checked": max(found), "checked_speeds": len(found)} if found else {}
+
+
+def _batched_intervals(speeds, bad, indicator, indicators, rtol: float) -> list[tuple[float, float]]:
+    """:func:`~anisorotor.numerics.scanning.intervals_from_mask` of a scan with every boundary found together by
+    :func:`~anisorotor.numerics.scanning.boundaries` (``indicators`` evaluates a batch of speeds, ``indicator`` one
+    speed, here the ends of each cell, which the scan evaluated), as many speeds a cell per round as the kernel
+    runs speeds at once shared among the cells.
+    """
+    cells: list[tuple[float, float]] = []
+
+    def note(a, b) -> float:  # the cells first: their boundaries come together
+        cells.append((float(a), float(b)))
+        return 0.0
+
+    intervals_from_mask(speeds, bad, note)
+    if not cells:
+        return intervals_from_mask(speeds, bad, lambda a, b: 0.5 * (a + b))
+    points = max(1, thread_count(64) // len(cells))
+    found = boundaries(indicators, [(a, b, indicator(a), indicator(b)) for a, b in cells], rtol, points)
+    edge = dict(zip(cells, found))
+    return intervals_from_mask(speeds, bad, lambda a, b: edge[(float(a), float(b))])
 
 
 def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_grid: int = 401,
@@ -509,7 +551,8 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     grid = np.linspace(lo, hi, n_grid)
     rest = grid[0] == 0.0
     log: dict = {}
-    mult = multipliers_of(fq, steps, accuracy, method, grid, log)
+    memo: dict | None = {} if method == "monodromy" else None  # every speed's multipliers, for the boundaries
+    mult = multipliers_of(fq, steps, accuracy, method, grid, log, memo)
     chunks = np.array_split(grid[1:] if rest else grid, max(1, min(20, n_grid)))
     mu = []
     # progress in speeds evaluated: the grid's, then the refinement's as it finds them (one more for the
@@ -530,13 +573,16 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     f = rho_indicator(mult, tol)
     if progress is not None:
         progress(scan.speeds.size, scan.speeds.size + 1)  # the refinement done: the boundaries' root finding left
-    intervals = intervals_from_mask(speeds, bad, lambda a, b: boundary(f, a, b, rtol))
+    if memo is None:
+        intervals = intervals_from_mask(speeds, bad, lambda a, b: boundary(f, a, b, rtol))
+    else:  # every boundary at once, each round's speeds in one batch (its ends' values from the scan)
+        intervals = _batched_intervals(speeds, bad, f, lambda w: np.abs(mult(w)).max(axis=1) - 1.0 - tol, rtol)
     summary = scan.summary()
     report = ScanReport(**summary, resolution_omega1=summary["resolution"] / w1, target_omega1=float(resolution))
     reduced = None
     if log:
         if method == "monodromy":
-            log.update(checked(fq, speeds, intervals, steps, accuracy))
+            log.update(checked(fq, speeds, intervals, steps, accuracy, memo))
         reduced = ReductionReport(**log)
     if progress is not None:
         progress(scan.speeds.size + 1, scan.speeds.size + 1)

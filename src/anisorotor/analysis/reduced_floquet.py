@@ -32,8 +32,8 @@ import numpy as np
 
 from anisorotor.analysis.hill import HillSystem, SparseHarmonics, hill
 from anisorotor.analysis.modal import rest_frequencies
-from anisorotor.analysis.monodromy import (ACCURACY, Floquet, Multipliers, check_speeds, one_speed_equations,
-                                           sorted_multipliers)
+from anisorotor.analysis.monodromy import (ACCURACY, CACHE_BYTES, Floquet, Multipliers, check_speeds,
+                                           one_speed_equations, sorted_multipliers)
 from anisorotor.equations.reduction import project
 from anisorotor.reduction.growth import dominant_eigenvalue, nearest_eigenvalue, sparse_parts
 from anisorotor.reduction.ladder import REDUCED_FREQUENCY, basis_ladder, climb, first_level
@@ -78,7 +78,11 @@ class ReducedFloquet:
         self.phase_period = float(self.equations.phase_period)
         self.space = ModalSpace(self.equations)
         self.sizes = basis_ladder(self.space.size, self.space.n)  # the last: every mode, nothing left out (exact)
-        self.level = 0  # the highest level a call has needed: later calls start there
+        self.level = 0  # the highest level a call has needed (the largest basis used so far)
+        #: the speeds evaluated so far (ascending), the level each settled on and the level it proved needed there
+        #: (the one it settled on where that was above the level it started at: the next smaller basis did not
+        #: settle; or where it is unstable, a tongue that may go on past it; else -1)
+        self._seen = (np.zeros(0), np.zeros(0, dtype=int), np.zeros(0, dtype=int))
         self._engines: dict[int, Floquet] = {}
         pm0 = self.equations.at_phase(np.array([0.0]))
         self.n_state, self.dofs = pm0.n_state, pm0.dofs
@@ -133,6 +137,17 @@ class ReducedFloquet:
             self._engines[k] = Floquet(project(self.equations, basis))
         return self._engines[k]
 
+    def _trim(self, used: int) -> None:
+        """The basis ``used`` last: the others' phase grids go, least recently used first, while all the bases'
+        grids together take more than :data:`~anisorotor.analysis.monodromy.CACHE_BYTES` (each basis keeps its own
+        grids within that bound; a scan that climbs to large bases would otherwise keep every basis's).
+        """
+        self._engines[used] = self._engines.pop(used)  # the most recent last
+        for k in list(self._engines)[:-1]:
+            if self.cached_bytes <= CACHE_BYTES:
+                break
+            self._engines[k].release()
+
     def integrated(self, size: int) -> Floquet | None:
         """The analysis of the basis whose reduced equations have ``size`` states (that of a monodromy matrix
         :meth:`multipliers` gave), None where no basis used so far has as many.
@@ -142,6 +157,7 @@ class ReducedFloquet:
     def _at(self, level, speeds, steps, accuracy, check, backend, start=None) -> Multipliers:
         k = self.sizes[level]
         res = self.engine(k).multipliers(speeds, steps, accuracy, check, backend, start=start)
+        self._trim(k)
         if k < self.space.n:
             res.values = sorted_multipliers(np.concatenate([res.values, self.space.omitted_multipliers(k, speeds)],
                                                            axis=1))
@@ -156,40 +172,108 @@ class ReducedFloquet:
             out[sel] = self._at(level, speeds[sel], int(n), ACCURACY, False, backend).spectral_radius
         return out
 
-    def _start(self, speeds) -> int:
-        """The first level: :func:`~anisorotor.reduction.ladder.first_level`, or the highest used before."""
-        return max(self.level, first_level(self.sizes, self.space.frequencies, float(np.max(speeds))))
+    def _starts(self, speeds) -> np.ndarray:
+        """Each speed's first level: :func:`~anisorotor.reduction.ladder.first_level` for the highest of ``speeds``,
+        or more where the speeds evaluated before ask for it: between two evaluated speeds (a refinement's or a
+        boundary's), the larger of the levels they settled on; beyond the last or before the first (the next piece
+        of a scan's grid), the level proved needed at the nearest, or the one it settled on where it is unstable; at
+        a speed evaluated before, its own.  The speeds
+        around a tongue start on the basis the tongue needed, as they did when every call started on the highest
+        level used before, and the stable speeds away from it on the first: every speed still climbs until its
+        spectral radius settles.
+        """
+        base = first_level(self.sizes, self.space.frequencies, float(np.max(speeds)))
+        w, settled, proved = self._seen
+        if not w.size:
+            return np.full(speeds.size, base)
+        j = np.searchsorted(w, speeds)
+        at, below = np.minimum(j, w.size - 1), np.maximum(j - 1, 0)
+        between = np.maximum(settled[below], settled[at])
+        near = np.where((j > 0) & (j < w.size), between, np.where(j == 0, proved[0], proved[-1]))
+        near = np.where(w[at] == speeds, settled[at], near)
+        return np.maximum(base, near)
+
+    def _record(self, speeds, settled, proved) -> None:
+        """Keep the levels ``speeds`` settled on and proved (-1: none) beside those before (a speed evaluated again:
+        the larger of each, what was proved stays true).
+        """
+        w0, s0, p0 = self._seen
+        w, st, pr = np.concatenate([w0, speeds]), np.concatenate([s0, settled]), np.concatenate([p0, proved])
+        order = np.argsort(w, kind="stable")
+        w, st, pr = w[order], st[order], pr[order]
+        first = np.concatenate([[True], w[1:] != w[:-1]])
+        group = np.cumsum(first) - 1
+        top_s, top_p = np.full(int(first.sum()), -1), np.full(int(first.sum()), -1)
+        np.maximum.at(top_s, group, st)
+        np.maximum.at(top_p, group, pr)
+        self._seen = (w[first], top_s, top_p)
 
     def multipliers(self, speeds, steps=None, accuracy: float = ACCURACY, check: bool = False,
                     backend: str = "auto") -> Multipliers:
         """The multipliers at each speed (:meth:`~anisorotor.analysis.monodromy.Floquet.multipliers`), the basis
         grown at each speed until the spectral radius changes by at most ``accuracy``: the reduction's estimate,
         the change from the next smaller basis on the same steps (0 on every mode).
+
+        Each speed starts at the level :meth:`_starts` gives it; the speeds that start on one level climb together
+        (:func:`~anisorotor.reduction.ladder.climb`).  A speed that settled below a neighbour of the batch that
+        proved a larger basis needed (a tongue's edge) is taken again from that neighbour's level: both sides of an
+        edge on the basis the tongue needed.  A climb keeps its steps: the next basis starts from the steps the last
+        one needed, and where it settles on the same steps the last basis's spectral radius there is the estimate's
+        comparison as it is (the same integration, not repeated).
         """
         speeds = check_speeds(speeds)
         if steps is not None and int(steps) < 1:
             raise ValueError(f"steps: need at least 1 step per period, got {steps}")
         if not speeds.size:
             return self._at(0, speeds, steps, accuracy, check, backend)
-        found: list[Multipliers] = []
+        out = Multipliers.empty(speeds.size, self.n_state)
+        starts = self._starts(speeds)
+        levels = self._climbs(out, speeds, starts, steps, accuracy, check, backend)
+        proved = np.where(levels > starts, levels, -1)
+        carried = np.where(out.spectral_radius > 1.0, levels, proved)  # a tongue goes on past its last speed
+        order = np.argsort(speeds, kind="stable")
+        nb = np.full(speeds.size, -1)
+        if speeds.size > 1:
+            p = proved[order]
+            nb[order] = np.maximum(np.concatenate([[-1], p[:-1]]), np.concatenate([p[1:], [-1]]))
+        again = np.flatnonzero(nb > levels)
+        if again.size:
+            part = Multipliers.empty(again.size, self.n_state)
+            levels[again] = self._climbs(part, speeds[again], nb[again], steps, accuracy, check, backend)
+            out.assign(again, part)
+            out.reduction_estimate[again] = part.reduction_estimate
+        self.level = max(self.level, int(levels.max()))
+        self._record(speeds, levels, carried)
+        return out
 
-        def settle(lv: int, idx: np.ndarray) -> np.ndarray:
-            start = None if not found or steps is not None else found[0].steps[idx]  # a climb keeps its steps
-            res = self._at(lv, speeds[idx], steps, accuracy, check, backend, start=start)
-            if self.sizes[lv] == self.space.n:
-                est = np.zeros(idx.size)  # every mode: the equations themselves
-            else:
-                est = np.abs(res.spectral_radius - self._radius(lv - 1, speeds[idx], res.steps, backend))
-            if not found:
-                found.append(res)
-            else:
-                found[0].assign(idx, res)
-            found[0].reduction_estimate[idx] = est
-            return ~(est > accuracy)
+    def _climbs(self, out, speeds, starts, steps, accuracy, check, backend) -> np.ndarray:
+        """Climb each speed from its level of ``starts``, those of one start together, into ``out``; the levels."""
+        levels = np.empty(speeds.size, dtype=int)
+        for first in np.unique(starts):
+            group = np.flatnonzero(starts == first)
+            below = np.full(group.size, np.nan)  # the spectral radius on the last level climbed, and its steps
+            below_steps = np.zeros(group.size, dtype=int)
 
-        level = climb(len(self.sizes) - 1, self._start(speeds), speeds.size, settle)
-        self.level = max(self.level, int(level.max()))
-        return found[0]
+            def settle(lv: int, idx: np.ndarray, group=group, first=first, below=below,
+                       below_steps=below_steps) -> np.ndarray:
+                sel = group[idx]
+                start = None if lv == first or steps is not None else out.steps[sel]
+                res = self._at(lv, speeds[sel], steps, accuracy, check, backend, start=start)
+                if self.sizes[lv] == self.space.n:
+                    est = np.zeros(idx.size)  # every mode: the equations themselves
+                else:
+                    smaller = np.where(below_steps[idx] == res.steps, below[idx], np.nan)
+                    again = np.flatnonzero(np.isnan(smaller))
+                    if again.size:
+                        smaller[again] = self._radius(lv - 1, speeds[sel[again]], res.steps[again], backend)
+                    est = np.abs(res.spectral_radius - smaller)
+                out.assign(sel, res)
+                out.reduction_estimate[sel] = est
+                below[idx], below_steps[idx] = res.spectral_radius, res.steps
+                return ~(est > accuracy)
+
+            levels[group] = climb(len(self.sizes) - 1, int(first), group.size, settle)
+        return levels
 
     def monodromy(self, speeds, steps=None, accuracy: float = ACCURACY, backend: str = "auto"):
         """Psi(T) of the reduced equations on the basis each speed settles on, and the steps used."""

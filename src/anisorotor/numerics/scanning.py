@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["GROWTH_TOL", "RHO_TOL", "growing", "outside_unit_circle", "intervals_from_mask", "boundary",
-           "eigen_growth"]
+           "boundaries", "eigen_growth"]
 
 #: the most memory a batch of stacked state matrices may take (:func:`eigen_growth`)
 BATCH_BYTES = 2**28
@@ -101,3 +101,52 @@ def boundary(indicator, a: float, b: float, rtol: float) -> float:
     from scipy.optimize import brentq
 
     return brentq(indicator, a, b, xtol=rtol * max(abs(b), 1.0), rtol=4 * np.finfo(float).eps, maxiter=200)
+
+
+def boundaries(indicators, cells, rtol: float, points: int = 1) -> list[float]:
+    """Where the signed indicator changes sign in each of ``cells`` (``(a, b, f(a), f(b))``, the ends' values known),
+    all cells at once: the batched counterpart of :func:`boundary`, to the same tolerance, for an indicator whose
+    evaluations cost most one at a time (``indicators(speeds) -> values`` evaluates a batch together: a Floquet
+    scan's multipliers run its speeds in parallel).
+
+    Each round puts ``points`` equally spaced speeds in every cell still wider than ``2 xtol`` (``xtol = rtol
+    max(|b|, 1)``, :func:`boundary`'s), one batch for all cells, and keeps the part where the sign changes; the
+    result is that part's midpoint, within ``xtol`` of the sign change.  As :func:`boundary`: the midpoint where
+    both ends have one sign, an end where the indicator is exactly zero there.
+
+    Examples
+    --------
+    >>> f = lambda x: np.asarray(x) ** 2 - 2.0
+    >>> [round(x, 6) for x in boundaries(f, [(1.0, 2.0, -1.0, 2.0), (-2.0, -1.0, 2.0, -1.0)], 1e-9)]
+    [1.414214, -1.414214]
+    """
+    out: list[float] = []
+    live: list[tuple[int, list[float]]] = []  # (cell, [a, b, f(a), f(b), xtol]) of each cell still to narrow
+    for k, (a, b, fa, fb) in enumerate(cells):
+        a, b, fa, fb = float(a), float(b), float(fa), float(fb)
+        if fa == 0.0:
+            out.append(a)
+        elif fb == 0.0:
+            out.append(b)
+        elif np.sign(fa) == np.sign(fb):
+            out.append(0.5 * (a + b))
+        else:
+            out.append(np.nan)
+            live.append((k, [a, b, fa, fb, rtol * max(abs(b), 1.0)]))
+    frac = np.arange(1, points + 1) / (points + 1)
+    while True:
+        for k, c in live:
+            if abs(c[1] - c[0]) <= 2.0 * c[4]:
+                out[k] = float(0.5 * (c[0] + c[1]))
+        live = [(k, c) for k, c in live if abs(c[1] - c[0]) > 2.0 * c[4]]
+        if not live:
+            return out
+        at = np.concatenate([c[0] + frac * (c[1] - c[0]) for _, c in live])
+        vals = np.asarray(indicators(at), dtype=float).reshape(len(live), points)
+        for (_, c), x, v in zip(live, at.reshape(len(live), points), vals):
+            xs, fs = np.concatenate([[c[0]], x, [c[1]]]), np.concatenate([[c[2]], v, [c[3]]])
+            if np.any(fs == 0.0):  # exactly on it
+                c[0] = c[1] = float(xs[int(np.flatnonzero(fs == 0.0)[0])])
+                continue
+            j = int(np.flatnonzero(np.sign(fs[1:]) != np.sign(fs[:-1]))[0])
+            c[:4] = [float(xs[j]), float(xs[j + 1]), float(fs[j]), float(fs[j + 1])]
