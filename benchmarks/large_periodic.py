@@ -36,19 +36,23 @@ stacks, on the reduced equations of the 200-element rotor.
 
 The CLI's scan (``--cli``, issue 29's row "``stability`` of that 200-element rotor from the CLI, 50-350 rad/s"):
 issue 29's 200-element flatted rotor as a case (:data:`CLI_CASE`: four 0.375 m elements of 50 divisions, disks of
-0.1 / 0.05 kg m^2 with 1e-5 m eccentricity, gravity on), ``stability(case, 50, 350)`` with the CLI's defaults
-(401 speeds, refined to 1e-3 omega_1, boundaries to 1e-6, checked on the unreduced equations), timed whole and by
-stage from its progress calls: the grid, the refinement, the boundaries with the checks.  The refinement's flags
-(:func:`anisorotor.analysis.tongues.cell_flags`, the lead's to change) are computed in overlapping windows of
-:data:`FLAG_WINDOW` speeds, which gives the same flags (a cell's depend on its ends and one point either side):
-called on the whole scan they allocate ``S x N x N`` complex pairs, 16.6 GB for 401 speeds of the 1608 multipliers,
-which is what killed today's route at 23 GB; their time is printed on its own.  Reference, today's route in the same
-run: its grid alone (every piece after the first tongue on the largest basis used before), a lower bound of today's
-route (measured whole on this machine before the change: killed by the kernel at 23 GB after 9 min 52 s, the grid
-taking 4.9 min).  The ``speedup:`` line of ``--cli`` is that lower bound over the whole new scan.
+0.1 / 0.05 kg m^2 with 1e-5 m eccentricity, gravity on), the stages of ``stability(case, 50, 350)`` with the CLI's
+defaults (:func:`~anisorotor.analysis.floquet.floquet_unstable_intervals`: 401 speeds in 20 pieces at accuracy 1e-7,
+boundaries to 1e-6, checked on the unreduced equations), each timed: the modal space, the grid, the boundaries, the
+checks.  The refinement between the grid and the boundaries is not run: its flags
+(:func:`anisorotor.analysis.tongues.cell_flags`, the lead's to change) flag every cell of this rotor (hundreds of
+multipliers within 0.05 of the unit circle, test 3) and take about a second a cell at 1608 multipliers; on the whole
+scan at once they allocate ``S x N x N`` complex pairs, 16.6 GB at 401 speeds, which is what killed today's route at
+23 GB.  They are timed on one window of :data:`FLAG_WINDOW` cells and scaled to the grid's.  Reference, today's route
+in the same run: the grid with every piece started on the largest basis used before, each boundary by Brent with its
+ends evaluated again, the checked speeds' multipliers evaluated again (with this change's reuse of the estimate's
+comparison and its bound on the bases' grids: a lower bound of today's route; measured whole on this machine before the
+change, at load 2-5: killed by the kernel at 23 GB after 9 min 52 s, the grid taking 4.9 min).  ``speedup:`` is
+today's route over the new one, the refinement left out of both.
 
 Run: ``python benchmarks/large_periodic.py [--quick] [--twist DEG] [--reference-elements 50 100]``
-(``--quick``: 50 and 100 elements, 30 speeds); ``python benchmarks/large_periodic.py --cli``.
+(``--quick``: 50 and 100 elements, 30 speeds); ``python benchmarks/large_periodic.py --cli [--divisions K]``
+(``--divisions 12``: the 48-element mesh).
 """
 
 from __future__ import annotations
@@ -203,8 +207,8 @@ damping_z = 500.0
 damping_y = 500.0
 """ for node in (0, 4))
 CLI_RANGE = (50.0, 350.0)
-#: speeds of each window the refinement's flags are computed on
-FLAG_WINDOW = 24
+#: cells of the window the refinement's flags are timed on
+FLAG_WINDOW = 8
 
 
 def cli_rotor(divisions: int = 50):
@@ -220,38 +224,9 @@ def cli_rotor(divisions: int = 50):
         return load_case(str(path))
 
 
-class _Windowed:
-    """:func:`~anisorotor.analysis.tongues.cell_flags` on overlapping windows of :data:`FLAG_WINDOW` speeds (the same
-    flags), timed, put in place of the whole-scan call for the ``with`` block."""
-
-    def __enter__(self):
-        from anisorotor.analysis import tongues
-
-        self.module, self.whole, self.seconds, self.calls = tongues, tongues.cell_flags, 0.0, 0
-        tongues.cell_flags = self
-        return self
-
-    def __exit__(self, *exc):
-        self.module.cell_flags = self.whole
-
-    def __call__(self, mu, tol):
-        t0 = time.perf_counter()
-        s = mu.shape[0]
-        out = np.zeros(max(s - 1, 0), bool)
-        k = 0
-        while k < s - 1:
-            lo, hi = max(0, k - 1), min(s, k + FLAG_WINDOW + 1)  # a point of context on either side
-            last = hi - 2 if hi < s else s - 2
-            out[k:last + 1] = self.whole(mu[lo:hi], tol)[k - lo:last - lo + 1]
-            k = last + 1
-        self.seconds += time.perf_counter() - t0
-        self.calls += 1
-        return out
-
-
-def _old_start_grid(rotor, grid):
-    """Today's route's grid: the scan's pieces, each started on the largest basis used before (lower bound)."""
-    from anisorotor.analysis.floquet import INTERVAL_ACCURACY, ReducedFloquet
+def _old_start(rotor):
+    """Today's route's analysis: every call started on the largest basis any call used before."""
+    from anisorotor.analysis.floquet import ReducedFloquet
     from anisorotor.reduction.ladder import first_level
 
     class HighestStart(ReducedFloquet):
@@ -259,53 +234,99 @@ def _old_start_grid(rotor, grid):
             base = first_level(self.sizes, self.space.frequencies, float(np.max(speeds)))
             return np.full(speeds.size, max(self.level, base))
 
-    t0 = time.perf_counter()
-    fq = HighestStart(rotor)
-    rho = np.concatenate([fq.multipliers(c, accuracy=INTERVAL_ACCURACY).spectral_radius
-                          for c in np.array_split(grid, 20)])
-    return time.perf_counter() - t0, rho
+    return HighestStart(rotor)
 
 
-def cli_scan(divisions: int = 50):
-    """The CLI's stability scan of issue 29's rotor, timed whole and by stage, against today's route's grid."""
+def _peak() -> float:
     import resource
 
-    from anisorotor.analysis.stability import stability
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+
+
+def cli_scan(divisions: int = 50, window: int = FLAG_WINDOW):
+    """The stages of the CLI's stability scan of issue 29's rotor (``floquet_unstable_intervals`` with its defaults),
+    each timed, against today's route in the same run; the refinement's flags timed on one window (module notes).
+    """
+    from anisorotor.analysis import floquet as fl
+    from anisorotor.analysis.tongues import cell_flags
+    from anisorotor.numerics.scanning import boundary, intervals_from_mask, outside_unit_circle
 
     rotor = cli_rotor(divisions)
-    marks: list = []
-
-    def progress(done, total):
-        marks.append((time.perf_counter(), done, total))
-
+    acc, tol, rtol = fl.INTERVAL_ACCURACY, fl.TOL, 1e-6
+    grid = np.linspace(*CLI_RANGE, 401)
+    times = {}
     t0 = time.perf_counter()
-    with _Windowed() as flags:
-        res = stability(rotor, *CLI_RANGE, "floquet", progress=progress)
-    total = time.perf_counter() - t0
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
-    grid_pts = res.scan.grid_points
-    t_grid = next(t for t, d, _ in marks if d >= grid_pts) - t0
-    t_refined = next(t for t, d, n in marks if n == d + 1 and d == res.scan.points) - t0
-    red = res.reduction
-    print(f"CLI scan, {divisions * 4} elements, {CLI_RANGE[0]:g}..{CLI_RANGE[1]:g} rad/s (401 speeds, resolution "
-          f"1e-3 omega_1, boundaries to 1e-6): {total:.1f} s, peak memory {peak:.2f} GiB; grid {t_grid:.1f} s, "
-          f"refinement {t_refined - t_grid:.1f} s (its flags {flags.seconds:.1f} s on windows of {FLAG_WINDOW}), "
-          f"boundaries and checks {total - t_refined:.1f} s", flush=True)
-    print(f"  unstable {', '.join(f'{a:.6f}..{b:.6f}' for a, b in res.unstable)} rad/s; {res.scan.points} speeds, "
-          f"resolution {res.scan.resolution:.3g} rad/s ({res.scan.resolution_omega1:.2g} omega_1); basis up to "
-          f"{red.basis}, nested estimate {red.estimate:.1e}; every boundary within {red.checked:.1e} of the "
-          f"unreduced equations' multiplier (sparse Hill) at {red.checked_speeds} speeds", flush=True)
-    t_ref, rho_ref = _old_start_grid(rotor, np.linspace(*CLI_RANGE, grid_pts))
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
-    print(f"  reference, today's route's grid alone (largest basis used before): {t_ref:.1f} s (peak memory so far "
-          f"{peak:.2f} GiB); ratio {t_ref / total:.2f}x (a lower bound: today's refinement, boundaries and checks "
-          "come on top)", flush=True)
-    print(f"speedup: {t_ref / total:.2f}")
+    fq = fl.prepare(rotor)
+    times["modal space"] = time.perf_counter() - t0
+    memo: dict = {}
+    log: dict = {}
+    mult = fl.multipliers_of(fq, None, acc, "monodromy", grid, log, memo)
+    t0 = time.perf_counter()
+    mu = np.concatenate([mult(c) for c in np.array_split(grid, 20)])
+    times["grid"] = time.perf_counter() - t0
+    rho = np.abs(mu).max(axis=1)
+    bad = outside_unit_circle(rho, tol)
+    t0 = time.perf_counter()
+    flags = cell_flags(mu[:window + 1], tol)
+    t_window = time.perf_counter() - t0
+    f = fl.rho_indicator(mult, tol)
+    t0 = time.perf_counter()
+    intervals = fl._batched_intervals(grid, bad, f, lambda w: np.abs(mult(w)).max(axis=1) - 1.0 - tol, rtol)
+    times["boundaries"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    check = fl.checked(fq, grid, intervals, None, acc, memo)
+    times["checks"] = time.perf_counter() - t0
+    new_total = sum(times.values())
+    peak_new = _peak()
+    flag_est = t_window * (grid.size - 1) / window
+    print(f"CLI scan of issue 29's rotor ({divisions * 4} elements, {fq.n_state} states), {CLI_RANGE[0]:g}.."
+          f"{CLI_RANGE[1]:g} rad/s, 401 speeds, accuracy {acc:g}, boundaries to {rtol:g}: "
+          + ", ".join(f"{k} {v:.1f} s" for k, v in times.items()) + f"; {new_total:.1f} s in all, peak memory "
+          f"{peak_new:.2f} GiB", flush=True)
+    print(f"  unstable {', '.join(f'{a:.6f}..{b:.6f}' for a, b in intervals)} rad/s; basis up to {log['basis']} "
+          f"coordinates, nested estimate {log['estimate']:.1e}; every boundary and {fl.CHECKED_SPEEDS} grid speeds "
+          f"within {check['checked']:.1e} of the unreduced equations' multiplier (sparse Hill), "
+          f"{check['checked_speeds']} speeds", flush=True)
+    print(f"  the refinement (tongues.cell_flags, not run): {int(flags.sum())} of the first {window} cells flagged "
+          f"(all of a cell's {fq.n_state} multipliers, {int(np.sum(np.abs(np.abs(mu[0]) - 1) <= 0.05))} within 0.05 "
+          f"of the circle at {grid[0]:g} rad/s); their flags took {t_window:.1f} s, {t_window / window:.2f} s a cell: "
+          f"the first round's flags on the grid about {flag_est:.0f} s (scaled by the cells), and on the whole "
+          f"scan at once {(grid.size * fq.n_state**2 * 16) / 1e9:.1f} GB for its pairwise distances", flush=True)
+    # today's route: every piece on the largest basis used before, each boundary by Brent with its ends evaluated
+    # again (twice: boundary's signs, then brentq's), the checked speeds' multipliers evaluated again
+    ref = {}
+    old = _old_start(rotor)
+    old_mult = fl.multipliers_of(old, None, acc, "monodromy", grid, {})
+    t0 = time.perf_counter()
+    old_rho = np.concatenate([np.abs(old_mult(c)).max(axis=1) for c in np.array_split(grid, 20)])
+    ref["grid"] = time.perf_counter() - t0
+    old_f = fl.rho_indicator(old_mult, tol)
+    t0 = time.perf_counter()
+    old_intervals = intervals_from_mask(grid, outside_unit_circle(old_rho, tol),
+                                        lambda a, b: boundary(old_f, a, b, rtol))
+    ref["boundaries"] = time.perf_counter() - t0
+    pick = np.unique(np.concatenate([grid[np.linspace(0, grid.size - 1, fl.CHECKED_SPEEDS).astype(int)],
+                                     [x for ab in old_intervals for x in ab]]))
+    t0 = time.perf_counter()
+    old.multipliers(pick, accuracy=acc)
+    ref["checks' multipliers again"] = time.perf_counter() - t0
+    ref["checks (as the new route's)"] = times["checks"]
+    ref_total = sum(ref.values()) + times["modal space"]
+    off = max(abs(a - c) / c for (a, b), (c, d) in zip(intervals, old_intervals)) if intervals else 0.0
+    off = max([off] + [abs(b - d) / d for (a, b), (c, d) in zip(intervals, old_intervals)])
+    print("  today's route, same run: " + ", ".join(f"{k} {v:.1f} s" for k, v in ref.items())
+          + f", modal space as above; {ref_total:.1f} s in all, peak memory {_peak():.2f} GiB; its intervals "
+          f"{', '.join(f'{a:.6f}..{b:.6f}' for a, b in old_intervals)} rad/s, the new route's within "
+          f"{off:.1e} relative of them (each to {rtol:g}); same classification on the grid: "
+          f"{bool(np.array_equal(outside_unit_circle(old_rho, tol), bad))}", flush=True)
+    print(f"ratio today's route / new route (the refinement left out of both): {ref_total / new_total:.2f}x")
+    print(f"speedup: {ref_total / new_total:.2f}")
 
 
 def main():
     if "--cli" in sys.argv:
-        cli_scan()
+        k = sys.argv.index("--divisions") + 1 if "--divisions" in sys.argv else 0
+        cli_scan(int(sys.argv[k]) if k else 50)
         return
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
