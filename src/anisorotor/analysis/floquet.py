@@ -516,8 +516,10 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     A grid of ``n_grid`` speeds is scanned (batched monodromy matrices) and refined
     wherever the multiplier structure changes between neighbouring points
     (:mod:`anisorotor.analysis.tongues`) down to ``resolution`` omega_1 (first natural frequency
-    at rest); every boundary is then refined by root finding (Brent) on
-    ``rho(Omega) - 1 - tol`` to ``rtol``.  ``growth`` of the result is ``ln(rho) / T``,
+    at rest); every boundary is then refined by root finding on ``rho(Omega) - 1 - tol`` to
+    ``rtol`` (monodromy: all boundaries at once, each round's speeds in one batch,
+    :func:`~anisorotor.numerics.scanning.boundaries`, from the scan's own values at the cells'
+    ends; Hill: Brent).  ``growth`` of the result is ``ln(rho) / T``,
     the largest real part of the Floquet exponents, on all evaluated speeds.  The
     result's ``scan`` reports the guaranteed resolution (rad/s and omega_1):
     no stable gap or unstable region wider than it is missed.  At zero speed the

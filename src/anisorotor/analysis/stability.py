@@ -117,7 +117,7 @@ class FloquetMethod:
     tolerance : float
         Unstable where the spectral radius exceeds ``1 + tolerance``.
     rtol : float
-        Relative accuracy of each boundary (Brent on ``rho - 1 - tolerance``).
+        Relative accuracy of each boundary (root finding on ``rho - 1 - tolerance``).
     steps : int or None
         Steps per period, fixed (None: from ``accuracy``).
     reduce : bool or None
