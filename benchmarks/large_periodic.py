@@ -271,7 +271,8 @@ def cli_scan(divisions: int = 50, window: int = FLAG_WINDOW):
     t_window = time.perf_counter() - t0
     f = fl.rho_indicator(mult, tol)
     t0 = time.perf_counter()
-    intervals = fl._batched_intervals(grid, bad, f, lambda w: np.abs(mult(w)).max(axis=1) - 1.0 - tol, rtol)
+    near = fl.multipliers_of(fq, None, acc, "monodromy", grid, log, memo, stream=True)  # as the scan's boundaries
+    intervals = fl._batched_intervals(grid, bad, f, lambda w: np.abs(near(w)).max(axis=1) - 1.0 - tol, rtol)
     times["boundaries"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     check = fl.checked(fq, grid, intervals, None, acc, memo)
@@ -300,7 +301,7 @@ def cli_scan(divisions: int = 50, window: int = FLAG_WINDOW):
     t0 = time.perf_counter()
     old_rho = np.concatenate([np.abs(old_mult(c)).max(axis=1) for c in np.array_split(grid, 20)])
     ref["grid"] = time.perf_counter() - t0
-    old_f = fl.rho_indicator(old_mult, tol)
+    old_f = fl.rho_indicator(fl.multipliers_of(old, None, acc, "monodromy", grid, {}, stream=True), tol)
     t0 = time.perf_counter()
     old_intervals = intervals_from_mask(grid, outside_unit_circle(old_rho, tol),
                                         lambda a, b: boundary(old_f, a, b, rtol))

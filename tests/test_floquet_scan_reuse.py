@@ -55,8 +55,8 @@ def test_scan_reuse_gives_the_previous_routes_intervals():
     assert new.reduction is not None and new.reduction.checked is not None and new.reduction.checked < 1e-5
 
     fq = ReducedFloquet(rotor)
-    speeds = np.linspace(lo, hi, n_grid)
-    res = [fq.multipliers(c, accuracy=INTERVAL_ACCURACY) for c in np.array_split(speeds, 5)]
+    speeds = np.linspace(lo, 175.0, 28)  # in pieces as a scan's grid; the last two pieces stable
+    res = [fq.multipliers(c, accuracy=INTERVAL_ACCURACY) for c in np.array_split(speeds, 7)]
     basis = np.concatenate([r.basis for r in res])
     rho = np.concatenate([r.spectral_radius for r in res])
     unstable = outside_unit_circle(rho)

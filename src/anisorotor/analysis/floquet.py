@@ -413,13 +413,16 @@ def prepare(model, frame: str | None = None, reduce: bool | None = None):
 METHODS = ("monodromy", "hill")
 
 
-def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds=None, log=None, memo=None):
+def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds=None, log=None, memo=None,
+                   stream=False):
     """``speeds -> (S, N)`` multipliers of the analysis ``fq`` (:func:`prepare`): batched monodromy matrices, or
     Hill's method (:mod:`anisorotor.analysis.hill`) with the truncation chosen at the lowest of ``speeds`` and kept.
     ``log`` (a dict) collects a reduction's largest basis and estimate.  ``memo`` (a dict, monodromy only) keeps
     ``speed -> (basis, multipliers)`` of every speed evaluated, and a speed asked again is answered from it: a
     scan's root finding starts from the two speeds of its cell the scan evaluated, and its check on the unreduced
-    equations (:func:`checked`) takes the multipliers the scan found.
+    equations (:func:`checked`) takes the multipliers the scan found.  ``stream``: phase grids beyond
+    :data:`~anisorotor.analysis.monodromy.MAX_GRID_BYTES` made in pieces, not refused (an analysis of one set of
+    equations; those of a speed-tabulated rotor refuse them as before).
     """
     if method not in METHODS:
         raise ValueError(f"method: one of {', '.join(METHODS)}, got {method!r}")
@@ -441,8 +444,10 @@ def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds
 
         return mult_hill
 
+    streams = {"stream": True} if stream and isinstance(fq, (Floquet, ReducedFloquet)) else {}
+
     def evaluate(speeds):
-        res = fq.multipliers(speeds, steps, accuracy)
+        res = fq.multipliers(speeds, steps, accuracy, **streams)
         if log is not None and len(speeds) and res.basis.max() > 0:
             log["basis"] = max(log.get("basis", 0), int(res.basis.max()))
             log["estimate"] = max(log.get("estimate", 0.0), float(res.reduction_estimate.max()))
@@ -578,7 +583,8 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     if memo is None:
         intervals = intervals_from_mask(speeds, bad, lambda a, b: boundary(f, a, b, rtol))
     else:  # every boundary at once, each round's speeds in one batch (its ends' values from the scan)
-        intervals = _batched_intervals(speeds, bad, f, lambda w: np.abs(mult(w)).max(axis=1) - 1.0 - tol, rtol)
+        near = multipliers_of(fq, steps, accuracy, method, grid, log, memo, stream=True)  # a grid too large streamed
+        intervals = _batched_intervals(speeds, bad, f, lambda w: np.abs(near(w)).max(axis=1) - 1.0 - tol, rtol)
     summary = scan.summary()
     report = ScanReport(**summary, resolution_omega1=summary["resolution"] / w1, target_omega1=float(resolution))
     reduced = None

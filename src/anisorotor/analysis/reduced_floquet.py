@@ -154,9 +154,9 @@ class ReducedFloquet:
         """
         return next((e for e in self._engines.values() if e.n_state == size), None)
 
-    def _at(self, level, speeds, steps, accuracy, check, backend, start=None) -> Multipliers:
+    def _at(self, level, speeds, steps, accuracy, check, backend, start=None, stream=False) -> Multipliers:
         k = self.sizes[level]
-        res = self.engine(k).multipliers(speeds, steps, accuracy, check, backend, start=start)
+        res = self.engine(k).multipliers(speeds, steps, accuracy, check, backend, stream, start=start)
         self._trim(k)
         if k < self.space.n:
             res.values = sorted_multipliers(np.concatenate([res.values, self.space.omitted_multipliers(k, speeds)],
@@ -164,12 +164,12 @@ class ReducedFloquet:
         res.basis[:] = self.engine(k).n_state // 2
         return res
 
-    def _radius(self, level, speeds, nsteps, backend):
+    def _radius(self, level, speeds, nsteps, backend, stream=False):
         """Spectral radius at ``level`` on given steps per speed (no step control: for the estimate)."""
         out = np.empty(speeds.size)
         for n in np.unique(nsteps):
             sel = np.flatnonzero(nsteps == n)
-            out[sel] = self._at(level, speeds[sel], int(n), ACCURACY, False, backend).spectral_radius
+            out[sel] = self._at(level, speeds[sel], int(n), ACCURACY, False, backend, stream=stream).spectral_radius
         return out
 
     def _starts(self, speeds) -> np.ndarray:
@@ -209,10 +209,12 @@ class ReducedFloquet:
         self._seen = (w[first], top_s, top_p)
 
     def multipliers(self, speeds, steps=None, accuracy: float = ACCURACY, check: bool = False,
-                    backend: str = "auto") -> Multipliers:
+                    backend: str = "auto", stream: bool = False) -> Multipliers:
         """The multipliers at each speed (:meth:`~anisorotor.analysis.monodromy.Floquet.multipliers`), the basis
         grown at each speed until the spectral radius changes by at most ``accuracy``: the reduction's estimate,
-        the change from the next smaller basis on the same steps (0 on every mode).
+        the change from the next smaller basis on the same steps (0 on every mode).  ``stream``: a basis's phase
+        grid larger than :data:`~anisorotor.analysis.monodromy.MAX_GRID_BYTES` is made and used in pieces instead of
+        refused (a scan's boundaries: near a tongue's edge the estimate can ask for a large basis on many steps).
 
         Each speed starts at the level :meth:`_starts` gives it; the speeds that start on one level climb together
         (:func:`~anisorotor.reduction.ladder.climb`).  A speed that settled below a neighbour of the batch that
@@ -228,7 +230,7 @@ class ReducedFloquet:
             return self._at(0, speeds, steps, accuracy, check, backend)
         out = Multipliers.empty(speeds.size, self.n_state)
         starts = self._starts(speeds)
-        levels = self._climbs(out, speeds, starts, steps, accuracy, check, backend)
+        levels = self._climbs(out, speeds, starts, steps, accuracy, check, backend, stream)
         proved = np.where(levels > starts, levels, -1)
         carried = np.where(out.spectral_radius > 1.0, levels, proved)  # a tongue goes on past its last speed
         order = np.argsort(speeds, kind="stable")
@@ -239,14 +241,14 @@ class ReducedFloquet:
         again = np.flatnonzero(nb > levels)
         if again.size:
             part = Multipliers.empty(again.size, self.n_state)
-            levels[again] = self._climbs(part, speeds[again], nb[again], steps, accuracy, check, backend)
+            levels[again] = self._climbs(part, speeds[again], nb[again], steps, accuracy, check, backend, stream)
             out.assign(again, part)
             out.reduction_estimate[again] = part.reduction_estimate
         self.level = max(self.level, int(levels.max()))
         self._record(speeds, levels, carried)
         return out
 
-    def _climbs(self, out, speeds, starts, steps, accuracy, check, backend) -> np.ndarray:
+    def _climbs(self, out, speeds, starts, steps, accuracy, check, backend, stream=False) -> np.ndarray:
         """Climb each speed from its level of ``starts``, those of one start together, into ``out``; the levels."""
         levels = np.empty(speeds.size, dtype=int)
         for first in np.unique(starts):
@@ -258,14 +260,14 @@ class ReducedFloquet:
                        below_steps=below_steps) -> np.ndarray:
                 sel = group[idx]
                 start = None if lv == first or steps is not None else out.steps[sel]
-                res = self._at(lv, speeds[sel], steps, accuracy, check, backend, start=start)
+                res = self._at(lv, speeds[sel], steps, accuracy, check, backend, start=start, stream=stream)
                 if self.sizes[lv] == self.space.n:
                     est = np.zeros(idx.size)  # every mode: the equations themselves
                 else:
                     smaller = np.where(below_steps[idx] == res.steps, below[idx], np.nan)
                     again = np.flatnonzero(np.isnan(smaller))
                     if again.size:
-                        smaller[again] = self._radius(lv - 1, speeds[sel[again]], res.steps[again], backend)
+                        smaller[again] = self._radius(lv - 1, speeds[sel[again]], res.steps[again], backend, stream)
                     est = np.abs(res.spectral_radius - smaller)
                 out.assign(sel, res)
                 out.reduction_estimate[sel] = est
