@@ -34,8 +34,25 @@ line, ``speedup:``, is the smallest ratio of the 200-element scan (the issue's t
 a minute).  A last table times the kernel: compiled with BLAS products against its own loops and numpy's
 stacks, on the reduced equations of the 200-element rotor.
 
+The CLI's scan (``--cli``, issue 29's row "``stability`` of that 200-element rotor from the CLI, 50-350 rad/s"):
+issue 29's 200-element flatted rotor as a case (:data:`CLI_CASE`: four 0.375 m elements of 50 divisions, disks of
+0.1 / 0.05 kg m^2 with 1e-5 m eccentricity, gravity on), the stages of ``stability(case, 50, 350)`` with the CLI's
+defaults (:func:`~anisorotor.analysis.floquet.floquet_unstable_intervals`: 401 speeds in 20 pieces at accuracy 1e-7,
+boundaries to 1e-6, checked on the unreduced equations), each timed: the modal space, the grid, the boundaries, the
+checks.  The refinement between the grid and the boundaries is not run: its flags
+(:func:`anisorotor.analysis.tongues.cell_flags`, the lead's to change) flag every cell of this rotor (hundreds of
+multipliers within 0.05 of the unit circle, test 3) and take about a second a cell at 1608 multipliers; on the whole
+scan at once they allocate ``S x N x N`` complex pairs, 16.6 GB at 401 speeds, which is what killed today's route at
+23 GB.  They are timed on one window of :data:`FLAG_WINDOW` cells and scaled to the grid's.  Reference, today's route
+in the same run: the grid with every piece started on the largest basis used before, each boundary by Brent with its
+ends evaluated again, the checked speeds' multipliers evaluated again (with this change's reuse of the estimate's
+comparison and its bound on the bases' grids: a lower bound of today's route; measured whole on this machine before the
+change, at load 2-5: killed by the kernel at 23 GB after 9 min 52 s, the grid taking 4.9 min).  ``speedup:`` is
+today's route over the new one, the refinement left out of both.
+
 Run: ``python benchmarks/large_periodic.py [--quick] [--twist DEG] [--reference-elements 50 100]``
-(``--quick``: 50 and 100 elements, 30 speeds).
+(``--quick``: 50 and 100 elements, 30 speeds); ``python benchmarks/large_periodic.py --cli [--divisions K]``
+(``--divisions 12``: the 48-element mesh).
 """
 
 from __future__ import annotations
@@ -43,6 +60,7 @@ from __future__ import annotations
 from _support.timing import best_time  # noqa: E402,F401  (first: it sets one BLAS thread before numpy loads)
 
 import argparse  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -156,7 +174,161 @@ def kernel_table(fq, speeds, steps: int = 64):
     return rows
 
 
+#: issue 29's 200-element flatted rotor, the case ``anisorotor stability CASE --from 50 --to 350`` scans
+CLI_CASE = """name = "flatted rotor, 200 elements"
+[material]
+young_modulus = 211e9
+density = 7810.0
+shear_modulus = 81.2e9
+[model]
+shaft = "distributed"
+shear = true
+rotary_inertia = true
+[sections.flat]
+shape = "flatted_circle"
+diameter = 0.05
+thickness = 0.04
+""" + "".join("""[[elements]]
+length = 0.375
+section = "flat"
+divisions = {divisions}
+""" for _ in range(4)) + "".join(f"""[[disks]]
+node = {k}
+mass = 15.0
+polar_inertia = 0.1
+axial_inertia = 0.05
+eccentricity = 1e-5
+""" for k in (1, 2, 3)) + "".join(f"""[[bearings]]
+node = {node}
+kind = "flexible"
+stiffness_z = 1e7
+stiffness_y = 2e7
+damping_z = 500.0
+damping_y = 500.0
+""" for node in (0, 4))
+CLI_RANGE = (50.0, 350.0)
+#: cells of the window the refinement's flags are timed on
+FLAG_WINDOW = 8
+
+
+def cli_rotor(divisions: int = 50):
+    """Issue 29's flatted rotor from its case text, as the command line loads it."""
+    import tempfile
+    from pathlib import Path
+
+    from anisorotor import load_case
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "flat.toml"
+        path.write_text(CLI_CASE.format(divisions=divisions))
+        return load_case(str(path))
+
+
+def _old_start(rotor):
+    """Today's route's analysis: every call started on the largest basis any call used before."""
+    from anisorotor.analysis.floquet import ReducedFloquet
+    from anisorotor.reduction.ladder import first_level
+
+    class HighestStart(ReducedFloquet):
+        def _starts(self, speeds):
+            base = first_level(self.sizes, self.space.frequencies, float(np.max(speeds)))
+            return np.full(speeds.size, max(self.level, base))
+
+    return HighestStart(rotor)
+
+
+def _peak() -> float:
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+
+
+def cli_scan(divisions: int = 50, window: int = FLAG_WINDOW):
+    """The stages of the CLI's stability scan of issue 29's rotor (``floquet_unstable_intervals`` with its defaults),
+    each timed, against today's route in the same run; the refinement's flags timed on one window (module notes).
+    """
+    from anisorotor.analysis import floquet as fl
+    from anisorotor.analysis.tongues import cell_flags
+    from anisorotor.numerics.scanning import boundary, intervals_from_mask, outside_unit_circle
+
+    rotor = cli_rotor(divisions)
+    acc, tol, rtol = fl.INTERVAL_ACCURACY, fl.TOL, 1e-6
+    grid = np.linspace(*CLI_RANGE, 401)
+    times = {}
+    t0 = time.perf_counter()
+    fq = fl.prepare(rotor)
+    times["modal space"] = time.perf_counter() - t0
+    memo: dict = {}
+    log: dict = {}
+    mult = fl.multipliers_of(fq, None, acc, "monodromy", grid, log, memo)
+    t0 = time.perf_counter()
+    mu = np.concatenate([mult(c) for c in np.array_split(grid, 20)])
+    times["grid"] = time.perf_counter() - t0
+    rho = np.abs(mu).max(axis=1)
+    bad = outside_unit_circle(rho, tol)
+    t0 = time.perf_counter()
+    flags = cell_flags(mu[:window + 1], tol)
+    t_window = time.perf_counter() - t0
+    f = fl.rho_indicator(mult, tol)
+    t0 = time.perf_counter()
+    near = fl.multipliers_of(fq, None, acc, "monodromy", grid, log, memo, stream=True)  # as the scan's boundaries
+    intervals = fl._batched_intervals(grid, bad, f, lambda w: np.abs(near(w)).max(axis=1) - 1.0 - tol, rtol)
+    times["boundaries"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    check = fl.checked(fq, grid, intervals, None, acc, memo)
+    times["checks"] = time.perf_counter() - t0
+    new_total = sum(times.values())
+    peak_new = _peak()
+    flag_est = t_window * (grid.size - 1) / window
+    print(f"CLI scan of issue 29's rotor ({divisions * 4} elements, {fq.n_state} states), {CLI_RANGE[0]:g}.."
+          f"{CLI_RANGE[1]:g} rad/s, 401 speeds, accuracy {acc:g}, boundaries to {rtol:g}: "
+          + ", ".join(f"{k} {v:.1f} s" for k, v in times.items()) + f"; {new_total:.1f} s in all, peak memory "
+          f"{peak_new:.2f} GiB", flush=True)
+    print(f"  unstable {', '.join(f'{a:.6f}..{b:.6f}' for a, b in intervals)} rad/s; basis up to {log['basis']} "
+          f"coordinates, nested estimate {log['estimate']:.1e}; every boundary and {fl.CHECKED_SPEEDS} grid speeds "
+          f"within {check['checked']:.1e} of the unreduced equations' multiplier (sparse Hill), "
+          f"{check['checked_speeds']} speeds", flush=True)
+    print(f"  the refinement (tongues.cell_flags, not run): {int(flags.sum())} of the first {window} cells flagged "
+          f"(all of a cell's {fq.n_state} multipliers, {int(np.sum(np.abs(np.abs(mu[0]) - 1) <= 0.05))} within 0.05 "
+          f"of the circle at {grid[0]:g} rad/s); their flags took {t_window:.1f} s, {t_window / window:.2f} s a cell: "
+          f"the first round's flags on the grid about {flag_est:.0f} s (scaled by the cells), and on the whole "
+          f"scan at once {(grid.size * fq.n_state**2 * 16) / 1e9:.1f} GB for its pairwise distances", flush=True)
+    # today's route: every piece on the largest basis used before, each boundary by Brent with its ends evaluated
+    # again (twice: boundary's signs, then brentq's), the checked speeds' multipliers evaluated again
+    ref = {}
+    old = _old_start(rotor)
+    old_mult = fl.multipliers_of(old, None, acc, "monodromy", grid, {})
+    t0 = time.perf_counter()
+    old_rho = np.concatenate([np.abs(old_mult(c)).max(axis=1) for c in np.array_split(grid, 20)])
+    ref["grid"] = time.perf_counter() - t0
+    old_f = fl.rho_indicator(fl.multipliers_of(old, None, acc, "monodromy", grid, {}, stream=True), tol)
+    t0 = time.perf_counter()
+    old_intervals = intervals_from_mask(grid, outside_unit_circle(old_rho, tol),
+                                        lambda a, b: boundary(old_f, a, b, rtol))
+    ref["boundaries"] = time.perf_counter() - t0
+    pick = np.unique(np.concatenate([grid[np.linspace(0, grid.size - 1, fl.CHECKED_SPEEDS).astype(int)],
+                                     [x for ab in old_intervals for x in ab]]))
+    t0 = time.perf_counter()
+    old.multipliers(pick, accuracy=acc)
+    ref["checks' multipliers again"] = time.perf_counter() - t0
+    ref["checks (as the new route's)"] = times["checks"]
+    ref_total = sum(ref.values()) + times["modal space"]
+    off = max(abs(a - c) / c for (a, b), (c, d) in zip(intervals, old_intervals)) if intervals else 0.0
+    off = max([off] + [abs(b - d) / d for (a, b), (c, d) in zip(intervals, old_intervals)])
+    print("  today's route, same run: " + ", ".join(f"{k} {v:.1f} s" for k, v in ref.items())
+          + f", modal space as above; {ref_total:.1f} s in all, peak memory {_peak():.2f} GiB; its intervals "
+          f"{', '.join(f'{a:.6f}..{b:.6f}' for a, b in old_intervals)} rad/s, the new route's within "
+          f"{off:.1e} relative of them (each to {rtol:g}); same classification on the grid: "
+          f"{bool(np.array_equal(outside_unit_circle(old_rho, tol), bad))}", flush=True)
+    print(f"ratio today's route / new route (the refinement left out of both): {ref_total / new_total:.2f}x")
+    print(f"speedup: {ref_total / new_total:.2f}")
+
+
 def main():
+    if "--cli" in sys.argv:
+        k = sys.argv.index("--divisions") + 1 if "--divisions" in sys.argv else 0
+        cli_scan(int(sys.argv[k]) if k else 50)
+        return
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--twist", type=float, default=0.0, help="orientation of the flats along the shaft (deg)")

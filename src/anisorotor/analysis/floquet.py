@@ -45,7 +45,7 @@ from anisorotor.equations import as_equations, time_invariant_frame
 from anisorotor.equations.reduction import REDUCE_ABOVE
 from anisorotor.model.speed_table import SpeedTableError
 from anisorotor.numerics.floquet_kernels import one_blas_thread
-from anisorotor.numerics.scanning import boundary, growing, intervals_from_mask, outside_unit_circle
+from anisorotor.numerics.scanning import boundaries, boundary, growing, intervals_from_mask, outside_unit_circle
 from anisorotor.numerics.threads import in_blocks, thread_count
 from anisorotor.plotting.floquet import plot_floquet_chart, plot_multipliers
 
@@ -420,12 +420,18 @@ def prepare(model, frame: str | None = None, reduce: bool | None = None):
 METHODS = ("monodromy", "hill")
 
 
-def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds=None, log=None):
+def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds=None, log=None, memo=None,
+                   stream=False):
     """``speeds ->`` the multipliers of the analysis ``fq`` (:func:`prepare`): batched monodromy matrices (a
     :class:`~anisorotor.analysis.monodromy.Multipliers`, with their Krein signatures where the rotor has them), or
     Hill's method (:mod:`anisorotor.analysis.hill`; an (S, N) array) with the truncation chosen at the lowest of
     ``speeds`` and kept; :func:`~anisorotor.analysis.tongues.spectra` reads either.
-    ``log`` (a dict) collects a reduction's largest basis and estimate.
+    ``log`` (a dict) collects a reduction's largest basis and estimate.  ``memo`` (a dict, monodromy only) keeps
+    ``speed -> (basis, multipliers, signatures)`` of every speed evaluated, and a speed asked again is answered
+    from it (as a ``(values, signatures)`` pair): a scan's root finding starts from the two speeds of its cell the
+    scan evaluated, and its check on the unreduced equations (:func:`checked`) takes the multipliers the scan
+    found.  ``stream``: phase grids beyond :data:`~anisorotor.analysis.monodromy.MAX_GRID_BYTES` made in pieces,
+    not refused (an analysis of one set of equations; those of a speed-tabulated rotor refuse them as before).
     """
     if method not in METHODS:
         raise ValueError(f"method: one of {', '.join(METHODS)}, got {method!r}")
@@ -447,30 +453,75 @@ def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds
 
         return mult_hill
 
-    def mult(speeds):
-        res = fq.multipliers(speeds, steps, accuracy)
+    streams = {"stream": True} if stream and isinstance(fq, (Floquet, ReducedFloquet)) else {}
+
+    def evaluate(speeds):
+        res = fq.multipliers(speeds, steps, accuracy, **streams)
         if log is not None and len(speeds) and res.basis.max() > 0:
             log["basis"] = max(log.get("basis", 0), int(res.basis.max()))
             log["estimate"] = max(log.get("estimate", 0.0), float(res.reduction_estimate.max()))
+        if memo is not None:
+            kr = [None] * len(speeds) if res.krein is None else list(res.krein)
+            memo.update((float(w), (int(b), v, k)) for w, b, v, k in zip(speeds, res.basis, res.values, kr))
         return res if len(speeds) else np.zeros((0, fq.n_state), complex)
+
+    def mult(speeds):
+        if memo is None:
+            return evaluate(speeds)
+        speeds = np.atleast_1d(np.asarray(speeds, dtype=float))
+        new = np.array(list(dict.fromkeys(float(w) for w in speeds if float(w) not in memo)))
+        if new.size:
+            evaluate(new)
+        if not speeds.size:
+            return np.zeros((0, fq.n_state), complex)
+        rows = [memo[float(w)] for w in speeds]
+        signs = None if any(r[2] is None for r in rows) else np.array([r[2] for r in rows])
+        return np.array([r[1] for r in rows]), signs
 
     return mult
 
 
-def checked(fq, speeds, intervals, steps, accuracy) -> dict:
+def checked(fq, speeds, intervals, steps, accuracy, known=None) -> dict:
     """A reduced scan of ``fq`` checked on the unreduced equations at its boundaries and :data:`CHECKED_SPEEDS` of
     its ``speeds``: the largest distance of a reduced spectral radius from the unreduced equations' value
     (:meth:`~anisorotor.analysis.reduced_floquet.ReducedFloquet.unreduced_distance`, ``checked``) and at how many
-    speeds; empty where no speed was reduced or the equations have no check.
+    speeds; empty where no speed was reduced or the equations have no check.  ``known`` (``speed -> (basis,
+    multipliers)``, :func:`multipliers_of`'s ``memo``): the scan's own results, checked as they are; the speeds
+    not in it are evaluated.
     """
     on = speeds[speeds > 0]
     pick = np.unique(np.concatenate([on[np.linspace(0, on.size - 1, min(CHECKED_SPEEDS, on.size)).astype(int)],
                                      [x for ab in intervals for x in ab if x > 0]]))
-    res = fq.multipliers(pick, steps, accuracy)
-    each = (fq.at_speed(float(w)).unreduced_distance(int(b), float(w), v, accuracy)
-            for w, b, v in zip(pick, res.basis, res.values) if b)  # a basis: the speed's analysis is reduced
+    known = {} if known is None else known
+    todo = np.array([w for w in pick if float(w) not in known])
+    res = fq.multipliers(todo, steps, accuracy) if todo.size else None
+    found_now = {} if res is None else {float(w): (int(b), v) for w, b, v in zip(todo, res.basis, res.values)}
+    basis_values = [known[float(w)] if float(w) in known else found_now[float(w)] for w in pick]
+    each = (fq.at_speed(float(w)).unreduced_distance(b, float(w), v, accuracy)
+            for w, (b, v, *_) in zip(pick, basis_values) if b)  # a basis: the speed's analysis is reduced
     found = [float(d) for d in each if d is not None]
     return {"checked": max(found), "checked_speeds": len(found)} if found else {}
+
+
+def _batched_intervals(speeds, bad, indicator, indicators, rtol: float) -> list[tuple[float, float]]:
+    """:func:`~anisorotor.numerics.scanning.intervals_from_mask` of a scan with every boundary found together by
+    :func:`~anisorotor.numerics.scanning.boundaries` (``indicators`` evaluates a batch of speeds, ``indicator`` one
+    speed, here the ends of each cell, which the scan evaluated), as many speeds a cell per round as the kernel
+    runs speeds at once shared among the cells.
+    """
+    cells: list[tuple[float, float]] = []
+
+    def note(a, b) -> float:  # the cells first: their boundaries come together
+        cells.append((float(a), float(b)))
+        return 0.0
+
+    intervals_from_mask(speeds, bad, note)
+    if not cells:
+        return intervals_from_mask(speeds, bad, lambda a, b: 0.5 * (a + b))
+    points = max(1, thread_count(64) // len(cells))
+    found = boundaries(indicators, [(a, b, indicator(a), indicator(b)) for a, b in cells], rtol, points)
+    edge = dict(zip(cells, found))
+    return intervals_from_mask(speeds, bad, lambda a, b: edge[(float(a), float(b))])
 
 
 def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_grid: int = 401,
@@ -483,8 +534,10 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     A grid of ``n_grid`` speeds is scanned (batched monodromy matrices) and refined
     wherever the multiplier structure changes between neighbouring points
     (:mod:`anisorotor.analysis.tongues`) down to ``resolution`` omega_1 (first natural frequency
-    at rest); every boundary is then refined by root finding (Brent) on
-    ``rho(Omega) - 1 - tol`` to ``rtol``.  ``growth`` of the result is ``ln(rho) / T``,
+    at rest); every boundary is then refined by root finding on ``rho(Omega) - 1 - tol`` to
+    ``rtol`` (monodromy: all boundaries at once, each round's speeds in one batch,
+    :func:`~anisorotor.numerics.scanning.boundaries`, from the scan's own values at the cells'
+    ends; Hill: Brent).  ``growth`` of the result is ``ln(rho) / T``,
     the largest real part of the Floquet exponents, on all evaluated speeds.  The
     result's ``scan`` reports the guaranteed resolution (rad/s and omega_1):
     no stable gap or unstable region wider than it is missed.  At zero speed the
@@ -518,7 +571,8 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     grid = np.linspace(lo, hi, n_grid)
     rest = grid[0] == 0.0
     log: dict = {}
-    mult = multipliers_of(fq, steps, accuracy, method, grid, log)
+    memo: dict | None = {} if method == "monodromy" else None  # every speed's multipliers, for the boundaries
+    mult = multipliers_of(fq, steps, accuracy, method, grid, log, memo)
     chunks = np.array_split(grid[1:] if rest else grid, max(1, min(20, n_grid)))
     mu = []
     # progress in speeds evaluated: the grid's, then the refinement's as it finds them (one more for the
@@ -540,13 +594,18 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     f = rho_indicator(mult, tol)
     if progress is not None:
         progress(scan.speeds.size, scan.speeds.size + 1)  # the refinement done: the boundaries' root finding left
-    intervals = intervals_from_mask(speeds, bad, lambda a, b: boundary(f, a, b, rtol))
+    if memo is None:
+        intervals = intervals_from_mask(speeds, bad, lambda a, b: boundary(f, a, b, rtol))
+    else:  # every boundary at once, each round's speeds in one batch (its ends' values from the scan)
+        near = multipliers_of(fq, steps, accuracy, method, grid, log, memo, stream=True)  # a grid too large streamed
+        intervals = _batched_intervals(speeds, bad, f, lambda w: np.abs(spectra(near(w))[0]).max(axis=1) - 1.0 - tol,
+                                       rtol)
     summary = scan.summary()
     report = ScanReport(**summary, resolution_omega1=summary["resolution"] / w1, target_omega1=float(resolution))
     reduced = None
     if log:
         if method == "monodromy":
-            log.update(checked(fq, speeds, intervals, steps, accuracy))
+            log.update(checked(fq, speeds, intervals, steps, accuracy, memo))
         reduced = ReductionReport(**log)
     if progress is not None:
         progress(scan.speeds.size + 1, scan.speeds.size + 1)
