@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement
+from anisorotor.analysis.tongues import spectra
 from anisorotor.analysis.floquet import (INTERVAL_ACCURACY, ReducedFloquet, floquet_unstable_intervals,
                                          multipliers_of, rho_indicator)
 from anisorotor.model.sections import FlattedCircle
@@ -35,7 +36,7 @@ def _previous_intervals(fq, lo, hi, n_grid, resolution):
     the scan's pieces on the highest-level start, every boundary by Brent, each end evaluated again."""
     grid = np.linspace(lo, hi, n_grid)
     mult = multipliers_of(fq, None, INTERVAL_ACCURACY)
-    rho = np.concatenate([np.abs(mult(c)).max(axis=1) for c in np.array_split(grid, min(20, n_grid))])
+    rho = np.concatenate([np.abs(spectra(mult(c))[0]).max(axis=1) for c in np.array_split(grid, min(20, n_grid))])
     f = rho_indicator(mult)
     return intervals_from_mask(grid, outside_unit_circle(rho), lambda a, b: boundary(f, a, b, 1e-6))
 

@@ -260,18 +260,22 @@ def _dominant(fq, speed: float, psi, mu, positions) -> DominantShape | None:
 
 
 # --------------------------------------------------------------- intervals
-def rho_indicator(mult, tol: float = TOL):
+def rho_indicator(mult, tol: float = TOL, batch: bool = False):
     """``Omega -> rho(Omega) - 1 - tol``, the signed indicator of instability (positive: unstable) that
     :func:`anisorotor.numerics.scanning.boundary` refines, from ``mult(speeds) -> (S, N)`` multipliers
     (:func:`multipliers_of`); speeds in the units ``mult`` takes.  At rest (speed <= 0) it is -1: a periodic
     rotor at rest is the time-invariant system at phase 0, whose stability its scan decides from eigenvalues.
+    ``batch``: ``speeds -> (S,)`` of positive speeds instead.
     """
     def f(w):
         if w <= 0:
             return -1.0
         return float(np.abs(spectra(mult([w]))[0]).max()) - 1.0 - tol
 
-    return f
+    def batched(w):  # (speeds > 0)
+        return np.abs(spectra(mult(w))[0]).max(axis=1) - 1.0 - tol
+
+    return batched if batch else f
 
 
 def needs_floquet(rotor, method: str = "auto") -> bool:
@@ -524,6 +528,22 @@ def _batched_intervals(speeds, bad, indicator, indicators, rtol: float) -> list[
     return intervals_from_mask(speeds, bad, lambda a, b: edge[(float(a), float(b))])
 
 
+def _refined_grid(fq, mult, grid, count: int, target: float, tol: float, progress):
+    """A scan's grid of positive speeds evaluated in up to 20 pieces, then refined (:func:`refine_scan`).
+    ``progress`` is told the speeds evaluated: the grid's (of ``count``), then the refinement's as it finds them,
+    one more for the boundaries' root finding, so that no stage runs without a word.
+    """
+    chunks = np.array_split(grid, max(1, min(20, grid.size)))
+    mu = []
+    tell = (lambda done, total: progress(done, total + 1)) if progress is not None else None
+    for c in chunks:
+        mu.append(spectra(mult(c)))
+        if tell is not None:
+            tell(sum(len(v) for v, _ in mu), count)
+    return refine_scan(mult, grid, target, tol, mu=joined(mu), progress=tell, phase_period=fq.phase_period,
+                       anchor=fq.mean_exponents(grid[0]))
+
+
 def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_grid: int = 401,
                                frame: str | None = None, steps: int | None = None, accuracy: float = INTERVAL_ACCURACY,
                                tol: float = TOL, rtol: float = 1e-6,
@@ -573,17 +593,7 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
     log: dict = {}
     memo: dict | None = {} if method == "monodromy" else None  # every speed's multipliers, for the boundaries
     mult = multipliers_of(fq, steps, accuracy, method, grid, log, memo)
-    chunks = np.array_split(grid[1:] if rest else grid, max(1, min(20, n_grid)))
-    mu = []
-    # progress in speeds evaluated: the grid's, then the refinement's as it finds them (one more for the
-    # boundaries' root finding), so that no stage runs without a word
-    tell = (lambda done, total: progress(done, total + 1)) if progress is not None else None
-    for c in chunks:
-        mu.append(spectra(mult(c)))
-        if tell is not None:
-            tell(sum(len(v) for v, _ in mu), grid.size)
-    scan = refine_scan(mult, np.concatenate(chunks), resolution * w1, tol, mu=joined(mu), progress=tell,
-                       phase_period=fq.phase_period, anchor=fq.mean_exponents(chunks[0][0]))
+    scan = _refined_grid(fq, mult, grid[1:] if rest else grid, grid.size, resolution * w1, tol, progress)
     rho = scan.spectral_radius
     speeds, growth, bad = scan.speeds, np.log(rho) * scan.speeds / fq.phase_period, outside_unit_circle(rho, tol)
     if rest:
@@ -591,14 +601,14 @@ def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_gri
         speeds, growth = np.concatenate([[0.0], speeds]), np.concatenate([[g0], growth])
         bad = np.concatenate([[bool(growing(g0, fq.w_max))], bad])
 
-    f = rho_indicator(mult, tol)
     if progress is not None:
         progress(scan.speeds.size, scan.speeds.size + 1)  # the refinement done: the boundaries' root finding left
     if memo is None:
+        f = rho_indicator(mult, tol)
         intervals = intervals_from_mask(speeds, bad, lambda a, b: boundary(f, a, b, rtol))
     else:  # every boundary at once, each round's speeds in one batch (its ends' values from the scan)
         near = multipliers_of(fq, steps, accuracy, method, grid, log, memo, stream=True)  # a grid too large streamed
-        intervals = _batched_intervals(speeds, bad, f, lambda w: np.abs(spectra(near(w))[0]).max(axis=1) - 1.0 - tol,
+        intervals = _batched_intervals(speeds, bad, rho_indicator(mult, tol), rho_indicator(near, tol, batch=True),
                                        rtol)
     summary = scan.summary()
     report = ScanReport(**summary, resolution_omega1=summary["resolution"] / w1, target_omega1=float(resolution))
