@@ -19,7 +19,7 @@ def _peak(speeds) -> tuple[int, int]:
     fq = prepare(load_case("journal-generator"))
     tracemalloc.start()
     try:
-        fq.multipliers(speeds, accuracy=1e-4)
+        fq.multipliers(speeds, accuracy=1e-4, backend="numba")
         return tracemalloc.get_traced_memory()[1], sum(e.cached_bytes for e in fq._at.values())
     finally:
         tracemalloc.stop()
@@ -28,7 +28,10 @@ def _peak(speeds) -> tuple[int, int]:
 def test_tabulated_scan_peak_memory_does_not_grow_with_its_speeds():
     """Four times the speeds, the same peak within a quarter, and less than half a speed's peak more (each kept
     grid would add one speed's worth: 16 speeds, eight times as many as two threads hold at once); the grids
-    kept after the scan within CACHE_BYTES."""
+    kept after the scan within CACHE_BYTES.  The compiled kernel throughout, compiled before anything is traced:
+    the automatic route takes BLAS until the kernel is compiled, and a fresh cache made the peaks differ by route
+    (the suite's order decides which test compiles it first)."""
+    prepare(load_case("journal-generator")).multipliers(np.array([310.0]), accuracy=1e-4, backend="numba")
     one = _peak(np.array([310.0]))[0]  # one speed's peak
     few, _ = _peak(np.linspace(300.0, 320.0, 4))
     many, kept = _peak(np.linspace(300.0, 320.0, 16))

@@ -316,8 +316,8 @@ def joined(parts):
 def _told(multipliers, speeds, tell):
     """``multipliers(speeds)`` in pieces of at least :data:`PIECE` (at most 20), ``tell(k)`` before each piece with
     the ``k`` speeds done: a long round says how far it is (a scan's grid comes in pieces too).  A monodromy's or
-    Hill's multipliers at a speed are that speed's alone; a reduced analysis starts each piece's basis at the
-    level the speeds before needed, as it does for the grid's pieces.  Returns :func:`spectra`.
+    Hill's multipliers at a speed are that speed's alone; a reduced analysis starts each speed's basis at the
+    level the speeds near it needed, as it does for the grid's pieces.  Returns :func:`spectra`.
     """
     size = max(PIECE, -(-speeds.size // 20))
     out = []
