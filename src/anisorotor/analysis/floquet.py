@@ -16,8 +16,10 @@ tolerance ``tol`` on the spectral radius ``rho = max |mu_n|``:
 The monodromy matrix of one set of equations, batched over speeds, is :mod:`anisorotor.analysis.monodromy`'s
 :class:`~anisorotor.analysis.monodromy.Floquet` (the integrator and its step control); that of a large model on a
 modal basis sized to the accuracy, :mod:`anisorotor.analysis.reduced_floquet`.  :func:`prepare` chooses between
-them, and for a rotor whose parts are tabulated over speed makes one per speed asked
-(:class:`FloquetAtSpeeds`).  Everything here asks the analysis of each speed through ``at_speed``, the
+them. A rotor whose parts are tabulated over speed gets one reduced analysis on one basis for every speed where
+it is reduced and its equations change on the bearing coordinates alone
+(:mod:`anisorotor.analysis.reduced_tabulated`), else one analysis per speed asked (:class:`FloquetAtSpeeds`).
+Everything here asks the analysis of each speed through ``at_speed``, the
 equations' protocol (:class:`~anisorotor.equations.Equations`), and never which kind it has.
 
 Time-invariant systems are handled too (``Psi = exp(A T)``), which is how the consistency with the eigenvalue
@@ -39,6 +41,7 @@ from anisorotor.analysis.modal import natural_frequencies, rest_frequencies
 from anisorotor.analysis.monodromy import (ACCURACY, CACHE_BYTES, CHART_ACCURACY, INTERVAL_ACCURACY, PRIOR_LIMIT, TOL,
                                            Floquet, Multipliers, check_speeds, sorted_multipliers, steps_per_period)
 from anisorotor.analysis.reduced_floquet import ReducedFloquet
+from anisorotor.analysis.reduced_tabulated import TabulatedReducedFloquet
 from anisorotor.analysis.stability_results import ChartResult, ReductionReport, ScanReport, StabilityResult, padded
 from anisorotor.analysis.tongues import RESOLUTION, joined, refine_scan, spectra
 from anisorotor.equations import as_equations, time_invariant_frame
@@ -255,7 +258,7 @@ def _dominant(fq, speed: float, psi, mu, positions) -> DominantShape | None:
     """
     eng = fq.at_speed(speed)
     if isinstance(eng, ReducedFloquet):
-        eng = eng.integrated(psi.shape[0])
+        eng = eng.integrated(psi.shape[0], speed)
     return None if eng is None else from_monodromy(eng.equations, speed, psi, mu, positions)
 
 
@@ -408,13 +411,17 @@ class FloquetAtSpeeds:
 def prepare(model, frame: str | None = None, reduce: bool | None = None):
     """The Floquet analysis of ``model``: a :class:`~anisorotor.analysis.monodromy.Floquet` of its equations, a
     :class:`~anisorotor.analysis.reduced_floquet.ReducedFloquet` where they are reduced (``reduce`` True, or None
-    and above :data:`REDUCE_ABOVE` states with no first-order states), or a :class:`FloquetAtSpeeds` where they
-    differ from speed to speed.  An analysis is returned as it is.
+    and above :data:`REDUCE_ABOVE` states with no first-order states).  Where they differ from speed to speed:
+    a :class:`~anisorotor.analysis.reduced_tabulated.TabulatedReducedFloquet` where they are reduced and change
+    on the tabulated bearings' coordinates alone (one basis for every speed), else a :class:`FloquetAtSpeeds`.
+    An analysis is returned as it is.
     """
     if isinstance(model, (Floquet, ReducedFloquet, FloquetAtSpeeds)):
         return model
     eq = as_equations(model, frame)
     if eq.speed_dependent:
+        if (reduce or (reduce is None and 2 * eq.n > REDUCE_ABOVE)) and eq.speed_coordinates is not None:
+            return TabulatedReducedFloquet(eq)  # one basis for every speed
         return FloquetAtSpeeds(eq, reduce)
     if reduce or (reduce is None and 2 * eq.n > REDUCE_ABOVE and not eq.at_phase(np.array([0.0])).first_order.size):
         return ReducedFloquet(eq)

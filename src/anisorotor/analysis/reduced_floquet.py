@@ -39,11 +39,22 @@ from anisorotor.reduction.growth import dominant_eigenvalue, nearest_eigenvalue,
 from anisorotor.reduction.ladder import REDUCED_FREQUENCY, basis_ladder, climb, first_level
 from anisorotor.reduction.modal_space import ModalSpace
 
-__all__ = ["ReducedFloquet", "HILL_CHECK_TRUNCATIONS"]
+__all__ = ["ReducedFloquet", "HILL_CHECK_TRUNCATIONS", "hill_check_system"]
 
 #: harmonics of the sparse Hill check of a reduced periodic multiplier: doubled from the first until the
 #: multiplier found changes by at most the accuracy, up to the last
 HILL_CHECK_TRUNCATIONS = (4, 8, 16, 32)
+
+
+def hill_check_system(eq) -> HillSystem | None:
+    """``eq`` prepared for the sparse Hill check of a reduced multiplier; None where the equations have no exact
+    sparse Fourier series (phase-wise condensed equations: sampling them would be dense, so they go unchecked).
+    """
+    try:
+        SparseHarmonics(eq)
+    except ValueError:
+        return None
+    return HillSystem(eq)
 
 
 class ReducedFloquet:
@@ -73,10 +84,16 @@ class ReducedFloquet:
     """
 
     def __init__(self, model, frame: str | None = None):
-        self.equations = one_speed_equations(model, frame)
-        self.frame = self.equations.frame
-        self.phase_period = float(self.equations.phase_period)
-        self.space = ModalSpace(self.equations)
+        self._setup(one_speed_equations(model, frame), None)
+
+    def _setup(self, eq, static_at) -> None:
+        """Its modal space on the equations ``eq`` (one set: those of every speed, or a reference speed's),
+        with static vectors at ``static_at`` besides (:class:`~anisorotor.reduction.modal_space.ModalSpace`).
+        """
+        self.equations = self.reference = eq
+        self.frame = eq.frame
+        self.phase_period = float(eq.phase_period)
+        self.space = ModalSpace(eq, static_at=static_at)
         self.sizes = basis_ladder(self.space.size, self.space.n)  # the last: every mode, nothing left out (exact)
         self.level = 0  # the highest level a call has needed (the largest basis used so far)
         #: the speeds evaluated so far (ascending), the level each settled on and the level it proved needed there
@@ -84,7 +101,7 @@ class ReducedFloquet:
         #: settle; or where it is unstable, a tongue that may go on past it; else -1)
         self._seen = (np.zeros(0), np.zeros(0, dtype=int), np.zeros(0, dtype=int))
         self._engines: dict[int, Floquet] = {}
-        pm0 = self.equations.at_phase(np.array([0.0]))
+        pm0 = eq.at_phase(np.array([0.0]))
         self.n_state, self.dofs = pm0.n_state, pm0.dofs
         self.w_max = float(self.space.frequencies.max(initial=0.0))
 
@@ -101,7 +118,7 @@ class ReducedFloquet:
     def held_bytes(self) -> int:
         """Bytes it holds: its bases' analyses, its modal space and its unreduced equations."""
         return (sum(e.held_bytes for e in self._engines.values()) + self.space.nbytes
-                + int(getattr(self.equations, "nbytes", 0)))
+                + int(getattr(self.reference, "nbytes", 0)))
 
     def release(self) -> None:
         """Drop the phase grids its bases' analyses keep."""
@@ -115,33 +132,53 @@ class ReducedFloquet:
 
     def phase_matrices(self, phases):
         """The unreduced equations' matrices at ``phases``."""
-        return self.equations.at_phase(np.atleast_1d(np.asarray(phases, dtype=float)))
+        return self.reference.at_phase(np.atleast_1d(np.asarray(phases, dtype=float)))
 
     @functools.cached_property
     def hill_system(self):
         """The unreduced equations prepared for the sparse Hill check of a reduced multiplier
-        (:meth:`_hill_radius`); None where they have no exact sparse Fourier series (phase-wise condensed
-        equations: sampling them would be dense, so they go unchecked).
+        (:meth:`_hill_radius`, :func:`hill_check_system`).
         """
-        try:
-            SparseHarmonics(self.equations)
-        except ValueError:
-            return None
-        return HillSystem(self.equations)
+        return hill_check_system(self.reference)
 
     @functools.cached_property
     def sparse_parts(self) -> dict:
         """The unreduced equations' coefficients as scipy.sparse, made once for the shift-invert check of a
         time-invariant reduction (:meth:`_unreduced_radius`) at every speed it is asked at.
         """
-        return sparse_parts(self.equations)
+        return sparse_parts(self.reference)
+
+    def basis(self, k: int) -> np.ndarray:
+        """The ladder's basis ``k`` on the coordinates of the equations (every mode at the ladder's top)."""
+        return self.space.basis(k) if k < self.space.n else self.space.modes
 
     def engine(self, k: int) -> Floquet:
         """The :class:`~anisorotor.analysis.monodromy.Floquet` of the equations on the ladder's basis ``k``."""
         if k not in self._engines:
-            basis = self.space.basis(k) if k < self.space.n else self.space.modes
-            self._engines[k] = Floquet(project(self.equations, basis))
+            self._engines[k] = Floquet(project(self.reference, self.basis(k)))
         return self._engines[k]
+
+    # the equations, the modal space and a basis's analysis at a speed: those of every speed here; a rotor with
+    # tabulated parts has its own at each (:class:`~anisorotor.analysis.reduced_tabulated.TabulatedReducedFloquet`)
+    def equations_at(self, speed: float):
+        """The unreduced equations at ``speed``."""
+        return self.equations
+
+    def space_at(self, speed: float) -> ModalSpace:
+        """The modal space of the equations at ``speed``."""
+        return self.space
+
+    def engine_at(self, k: int, speed: float) -> Floquet:
+        """The analysis of the equations at ``speed`` on the ladder's basis ``k``."""
+        return self.engine(k)
+
+    def hill_at(self, speed: float):
+        """:attr:`hill_system` of the equations at ``speed``."""
+        return self.hill_system
+
+    def sparse_parts_at(self, speed: float) -> dict:
+        """:attr:`sparse_parts` of the equations at ``speed``."""
+        return self.sparse_parts
 
     def _trim(self, used: int) -> None:
         """The basis ``used`` last: the others' phase grids go, least recently used first, while all the bases'
@@ -154,19 +191,25 @@ class ReducedFloquet:
                 break
             self._engines[k].release()
 
-    def integrated(self, size: int) -> Floquet | None:
-        """The analysis of the basis whose reduced equations have ``size`` states (that of a monodromy matrix
-        :meth:`multipliers` gave), None where no basis used so far has as many.
+    def integrated(self, size: int, speed: float) -> Floquet | None:
+        """The analysis at ``speed`` of the basis whose reduced equations have ``size`` states (that of a monodromy
+        matrix :meth:`multipliers` gave), None where no basis used so far has as many.
         """
-        return next((e for e in self._engines.values() if e.n_state == size), None)
+        k = next((k for k, e in self._engines.items() if e.n_state == size), None)
+        return None if k is None else self.engine_at(k, speed)
 
     def _at(self, level, speeds, steps, accuracy, check, backend, start=None, stream=False) -> Multipliers:
         k = self.sizes[level]
         res = self.engine(k).multipliers(speeds, steps, accuracy, check, backend, stream, start=start)
         self._trim(k)
-        if k < self.space.n:
-            res.values = sorted_multipliers(np.concatenate([res.values, self.space.omitted_multipliers(k, speeds)],
-                                                           axis=1))
+        return self._completed(res, k, speeds, self.space)
+
+    def _completed(self, res: Multipliers, k: int, speeds, space: ModalSpace) -> Multipliers:
+        """``res`` of the basis ``k`` at ``speeds`` with the left-out modes' estimates of ``space`` among its
+        multipliers (the full state's count) and its basis size.
+        """
+        if k < space.n:
+            res.values = sorted_multipliers(np.concatenate([res.values, space.omitted_multipliers(k, speeds)], axis=1))
             res.krein = None  # the left-out modes' estimates have no eigenvectors to sign
         res.basis[:] = self.engine(k).n_state // 2
         return res
@@ -296,22 +339,21 @@ class ReducedFloquet:
         ``hi`` (:data:`~anisorotor.reduction.ladder.REDUCED_FREQUENCY` times ``hi``), every one without ``hi``.
         """
         reach = None if hi is None else max(1, int(np.sum(self.space.frequencies <= REDUCED_FREQUENCY * hi)))
-        return rest_frequencies(self.equations, reach)
+        return rest_frequencies(self.equations_at(0.0), reach)
 
     def mean_exponents(self, speed: float) -> np.ndarray | None:
         """The modal space's estimates of every mode's exponents at ``speed`` (N,), as the multipliers of
         :meth:`multipliers` hold them (:meth:`~anisorotor.analysis.monodromy.Floquet.mean_exponents`); None where
         the space does not hold every state.
         """
-        lam = self.space.exponents(np.array([float(speed)]), np.arange(self.space.n))[0]
+        lam = self.space_at(speed).exponents(np.array([float(speed)]), np.arange(self.space.n))[0]
         return lam if lam.size == self.n_state else None
 
     def rest_growth(self) -> float:
         """Largest real part of the eigenvalues at rest (phase 0): the basis's, and the modes left out's."""
         k = self.sizes[max(self.level, 1)]
-        eng = self.engine(k)
-        g = eng.rest_growth()
-        return max(g, self.space.rest_growth(k)) if k < self.space.n else g
+        g = self.engine_at(k, 0.0).rest_growth()
+        return max(g, self.space_at(0.0).rest_growth(k)) if k < self.space.n else g
 
     # ------------------------------------------------------------ the check on the unreduced equations
     def unreduced_distance(self, basis: int, speed: float, mu, accuracy: float) -> float | None:
@@ -337,8 +379,9 @@ class ReducedFloquet:
         nested basis gets a lightly damped mode of the mesh wrong alike, the nested estimate misses it and this
         does not.
         """
-        reduced = self.engine(self._level_of(basis)).equations
-        near = nearest_eigenvalue(self.equations, speed, dominant_eigenvalue(reduced, speed), self.sparse_parts)
+        reduced = self.engine_at(self._level_of(basis), speed).equations
+        near = nearest_eigenvalue(self.equations_at(speed), speed, dominant_eigenvalue(reduced, speed),
+                                  self.sparse_parts_at(speed))
         return abs(float(np.abs(mu).max()) - math.exp(near.real * period))
 
     def central_exponent(self, basis: int, speed: float, mu: complex) -> complex:
@@ -351,7 +394,7 @@ class ReducedFloquet:
         else ``log(mu) / T`` moved by a multiple of the base frequency to the copy nearest the modal space's
         estimate of one of the basis's modes whose multiplier is nearest ``mu``.
         """
-        space = self.space
+        space = self.space_at(speed)
         period = self.phase_period / speed
         k = self._level_of(basis)
         w = np.array([speed])
@@ -376,7 +419,7 @@ class ReducedFloquet:
         left-out mode growing faster than its estimate.  None where the equations have no exact sparse Fourier
         series.
         """
-        hs = self.hill_system
+        hs = self.hill_at(speed)
         if hs is None:
             return None
         dominant = complex(mu[np.argmax(np.abs(mu))])

@@ -138,6 +138,16 @@ class SpeedAssembly:
         dofs = self.dofs
         return LinearSystem(mats, loads if self.frame == "rotating" else {}, dofs, None, self.frame, list(dofs))
 
+    def tabulated(self, rotor) -> tuple[list, dict]:
+        """The tabulated bearings' own terms of ``rotor`` (this one's at a speed): their free coordinates (in the
+        order of :attr:`dofs`) and their coefficient matrices on those alone, phase parts included.
+        """
+        moving = [b.terms(rotor.gravity) for k, b in enumerate(rotor.bearings) if k in self._moving]
+        labels = {d for t in moving for d in t.dofs}
+        dofs = [d for d in self.dofs if d in labels]
+        blocks, _ = _collect(moving, dofs, self.frame)
+        return dofs, clean_phase_parts(_summed(blocks, len(dofs), False))
+
 
 def scatter(terms: list[Terms], dofs: list, frame: str, sparse: bool = False) -> tuple[dict, dict]:
     """Sum ``terms`` into matrices on the coordinates ``dofs`` in ``frame`` (their loads: rotating frame).

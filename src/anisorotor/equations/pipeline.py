@@ -113,7 +113,7 @@ def equations(rotor, frame: str | None = None, *, condense: bool = True, damping
         if speed is None:
             parts = SpeedAssembly(rotor, frame)  # the parts not tabulated over speed placed once
             return TabulatedSystem(rotor, frame, lambda r: _pipeline(r, frame, condense, damping, modes, parts(r)),
-                                   not is_time_invariant(rotor, frame))
+                                   not is_time_invariant(rotor, frame), parts.tabulated)
         rotor = rotor.at_speed(speed)
     return _pipeline(rotor, frame, condense, damping, modes, assemble(rotor, frame))
 

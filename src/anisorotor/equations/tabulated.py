@@ -9,9 +9,17 @@ coefficients taken at each speed asked for, and answers the protocol of
 array of speeds is the stack of the equations at each.  What needs one set of
 matrices for all speeds (a phase grid, a divergence polynomial) is taken at one
 speed: :meth:`TabulatedSystem.at_speed`.
+
+Where the pipeline only adds the tabulated parts' terms to the rest (no condensation, damping or modal
+reduction mixes them in), the equations change from speed to speed on the tabulated parts' coordinates alone,
+by those parts' own terms (:attr:`TabulatedSystem.speed_coordinates`, :meth:`TabulatedSystem.speed_terms`): a
+reduction then projects the rest once (:mod:`anisorotor.analysis.reduced_tabulated`).
 """
 
 from __future__ import annotations
+
+import functools
+import math
 
 import numpy as np
 
@@ -34,13 +42,18 @@ class TabulatedSystem:
         ``build(rotor_at_a_speed) -> LinearSystem or PeriodicSystem`` (the pipeline).
     periodic : bool
         Whether the equations are periodic in ``frame`` (the same at every speed).
+    terms : callable, optional
+        ``terms(rotor_at_a_speed) -> (dofs, {key: matrix})``: the tabulated parts' own terms on their
+        coordinates (:meth:`~anisorotor.equations.assembly.SpeedAssembly.tabulated`), for
+        :meth:`speed_terms`.
     """
 
-    def __init__(self, rotor, frame: str, build, periodic: bool):
+    def __init__(self, rotor, frame: str, build, periodic: bool, terms=None):
         self.rotor = rotor
         self.frame = frame
         self.is_periodic = bool(periodic)
         self._build = build
+        self._terms = terms
         self._cache: dict[float, object] = {}
 
     #: parts tabulated over speed: :meth:`at_speed` builds the equations at each speed
@@ -63,6 +76,62 @@ class TabulatedSystem:
         no linearization there).
         """
         return min(b.speed_range[0] for b in self.rotor.bearings if getattr(b, "is_speed_dependent", False))
+
+    @property
+    def table_range(self) -> tuple[float, float]:
+        """The speeds (rad/s) every tabulated part has coefficients at: the latest start and the earliest end of
+        their ranges (a journal bearing's linearization: above 0, no end).
+        """
+        ranges = [b.speed_range for b in self.rotor.bearings if getattr(b, "is_speed_dependent", False)]
+        return max(r[0] for r in ranges), min(r[1] for r in ranges)
+
+    @functools.cached_property
+    def speed_coordinates(self) -> np.ndarray | None:
+        """The coordinates (indices into :attr:`dofs`) of the tabulated parts, where the equations' whole change
+        with speed is those parts' own terms (:meth:`speed_terms`); None where it is not.
+
+        It holds where the pipeline only adds the parts' terms to the rest: no condensation of a massless
+        bearing node, no damping built on the modes at rest, no modal reduction mixes them in.  It is checked
+        on the equations at the two ends of :attr:`table_range`: their difference must be the difference of the
+        parts' terms there, on those coordinates, to round-off.  None also where the range has no end (a journal
+        bearing's linearization) or no terms were given.
+        """
+        lo, hi = self.table_range
+        if self._terms is None or not (math.isfinite(hi) and hi > lo):
+            return None
+        a, b = self.at_speed(lo), self.at_speed(hi)
+        labels, ta = self.speed_terms_at(lo)
+        _, tb = self.speed_terms_at(hi)
+        if not (hasattr(a, "mats") and hasattr(b, "mats")) or list(a.dofs) != list(b.dofs):
+            return None
+        index = {d: i for i, d in enumerate(a.dofs)}
+        if any(d not in index for d in labels):
+            return None
+        idx = np.array([index[d] for d in labels], dtype=int)
+        block = np.ix_(idx, idx)
+        for key in set(a.mats) | set(b.mats) | set(ta) | set(tb):
+            xa, xb = (np.asarray(m[key]) if key in m else 0.0 for m in (a.mats, b.mats))
+            diff = np.array(np.broadcast_to(np.asarray(xa - xb, dtype=float), (a.n, a.n)))
+            diff[block] -= np.asarray(ta.get(key, 0.0)) - np.asarray(tb.get(key, 0.0))
+            scale = max(float(np.abs(xa).max(initial=0.0)), float(np.abs(xb).max(initial=0.0)), 1e-300)
+            if float(np.abs(diff).max(initial=0.0)) > 1e-12 * scale:
+                return None
+        return idx
+
+    def speed_terms_at(self, speed: float) -> tuple[list, dict]:
+        """The tabulated parts' own terms at ``speed``: their coordinates' labels and matrices on those."""
+        if self._terms is None:
+            raise ValueError("speed: these equations were built without the tabulated parts' own terms")
+        return self._terms(self.rotor.at_speed(float(speed)))
+
+    def speed_terms(self, speed: float) -> dict:
+        """The tabulated parts' coefficient matrices at ``speed`` on :attr:`speed_coordinates` (``{key: (c, c)}``):
+        the equations at two speeds differ by the difference of these, there alone.
+        """
+        if self.speed_coordinates is None:
+            raise ValueError("speed: the equations change with speed beyond the tabulated parts' own terms "
+                             "(a condensed bearing node, damping built on the modes at rest or a modal reduction)")
+        return self.speed_terms_at(speed)[1]
 
     def _any(self):
         if self._cache:

@@ -88,6 +88,9 @@ class ModalSpace:
     least_damped : bool
         Whether each basis holds the least damped of the other modes (above; False: the lowest modes and the static
         vectors only, for a forced response, which the weakly damped high modes hardly enter).
+    static_at : array_like of int, optional
+        Coordinates that get the residual static responses to unit loads whatever the phase variation touches
+        (a tabulated bearing's, whose terms change with speed: :meth:`shifted`).
     moments : int
         Static vectors of the ``loads`` to each order ``p = 1..moments``: the parts of ``(K^-1 M)^(p-1) K^-1 f``
         on the modes left out, ``sum_j phi_j phi_j^T f / omega_j^(2p)`` (a load at frequency ``w`` moves an omitted
@@ -110,7 +113,7 @@ class ModalSpace:
     least_damped = True
     _KEYS = ("D0", "D1", "K0", "K1", "K2")
 
-    def __init__(self, eq, loads=None, moments: int = 1, least_damped: bool = True):
+    def __init__(self, eq, loads=None, moments: int = 1, least_damped: bool = True, static_at=None):
         self.equations = eq
         self.least_damped = bool(least_damped)
         self.mean, self.varying = phase_mean(eq)
@@ -118,8 +121,10 @@ class ModalSpace:
         w2, self.modes = scipy.linalg.eigh(0.5 * (k + k.T), 0.5 * (m + m.T))
         self.frequencies = np.sqrt(np.clip(w2, 0.0, None))
         self.n = m.shape[0]
-        self._loads = (self.modes[self.varying].T if 0 < self.varying.size <= self.STATIC_MAX
-                       else np.zeros((self.n, 0)))  # Phi^T e: unit loads in modal coordinates
+        at = self.varying if 0 < self.varying.size <= self.STATIC_MAX else np.zeros(0, dtype=int)
+        at = np.union1d(at, np.zeros(0, dtype=int) if static_at is None else np.asarray(static_at, dtype=int))
+        self._loads = self.modes[at].T  # Phi^T e: unit loads in modal coordinates
+        self._shift: tuple | None = None  # (Phi rows, changes) of shifted(): the equations differ there
         if loads is not None:
             self._loads = self._with(loads, moments)
         self._xphi = {key: np.asarray(_sparse_if_banded(self.mean[key]) @ self.modes) for key in self._KEYS}
@@ -146,8 +151,27 @@ class ModalSpace:
         out._loads, out.least_damped = self._with(loads, moments), bool(least_damped)
         return out
 
+    def shifted(self, coords, changes: dict) -> "ModalSpace":
+        """The space of equations that differ from its own by ``changes`` (``{key: (c, c)}``) on the coordinates
+        ``coords`` alone (a tabulated bearing at another speed): the same modes, bases and static vectors (a
+        basis serves both: its static vectors at ``coords`` take what the change does there statically), and the
+        modal entries of the changed equations, which the left-out modes' estimates are made of.  The partners
+        and the damping order of the modes stay its own.
+        """
+        out = copy.copy(self)
+        phi = self.modes[np.asarray(coords, dtype=int)]
+        kept = {key: np.asarray(v) for key, v in changes.items() if key in self._KEYS}
+        out._shift = (phi, kept)
+        out.diagonals = {key: v + (np.einsum("ij,ij->j", phi, kept[key] @ phi) if key in kept else 0.0)
+                         for key, v in self.diagonals.items()}
+        return out
+
     def _entry(self, key, i, j):
-        return np.einsum("ij,ij->j", self.modes[:, i], self._xphi[key][:, j])
+        out = np.einsum("ij,ij->j", self.modes[:, i], self._xphi[key][:, j])
+        if self._shift is not None and key in self._shift[1]:
+            phi, changes = self._shift
+            out = out + np.einsum("ij,ij->j", phi[:, i], changes[key] @ phi[:, j])
+        return out
 
     def partners(self, near: int = 3) -> np.ndarray:
         """Each mode's partner (-1: none): of its ``near`` neighbours in frequency on either side, the one that
