@@ -339,7 +339,10 @@ class ReducedFloquet:
         ``hi`` (:data:`~anisorotor.reduction.ladder.REDUCED_FREQUENCY` times ``hi``), every one without ``hi``.
         """
         reach = None if hi is None else max(1, int(np.sum(self.space.frequencies <= REDUCED_FREQUENCY * hi)))
-        return rest_frequencies(self.equations_at(0.0), reach)
+        return rest_frequencies(self.equations_at(self.rest_speed), reach)
+
+    #: the speed whose equations give the natural frequencies "at rest": 0, where the equations hold from rest
+    rest_speed = 0.0
 
     def mean_exponents(self, speed: float) -> np.ndarray | None:
         """The modal space's estimates of every mode's exponents at ``speed`` (N,), as the multipliers of

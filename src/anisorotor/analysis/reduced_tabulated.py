@@ -133,12 +133,12 @@ class TabulatedReducedFloquet(ReducedFloquet):
     def sparse_parts_at(self, speed: float) -> dict:
         return self._keep(("sparse", float(speed)), lambda: sparse_parts(self.equations_at(speed)))
 
-    def rest_frequencies(self, hi: float | None = None) -> np.ndarray:
-        """Natural frequencies at rest (the tables at speed 0), or at the tables' first speed where they do not
-        reach speed 0 (as :class:`~anisorotor.analysis.floquet.FloquetAtSpeeds` gives them).
+    @property
+    def rest_speed(self) -> float:
+        """0 where the tables reach it, else their first speed (where
+        :class:`~anisorotor.analysis.floquet.FloquetAtSpeeds` reads the natural frequencies too).
         """
-        wn = super().rest_frequencies(hi)
-        return wn if wn.size else ReducedFloquet(self.table.at_speed(self.first_speed)).rest_frequencies(hi)
+        return 0.0 if self.table.table_range[0] <= 0.0 else float(self.first_speed)
 
     @property
     def held_bytes(self) -> int:
