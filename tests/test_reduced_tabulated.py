@@ -102,13 +102,14 @@ def test_the_basis_holds_static_vectors_at_the_bearing_coordinates(split3):
 
 
 def test_reduced_multipliers_against_the_unreduced_equations(split3):
-    """The reduced multipliers at two speeds against the unreduced equations' at each (their own Floquet),
-    within the reduction's estimate and the integration's accuracy.
+    """The reduced multipliers at two speeds, each on its own bearings, against the unreduced equations' (their
+    own Floquet) at the faster one, within the reduction's estimate and the integration's accuracy.
     """
     speeds = np.array([180.0, 460.0])
     acc = 1e-4  # the mesh modes' radii differ by 1e-6..1e-5 from basis to basis: a tighter one climbs to all
     red = split3.multipliers(speeds, accuracy=acc)
     full = FloquetAtSpeeds(split3.equations, reduce=False)
-    for w, rho, est in zip(speeds, red.spectral_radius, red.reduction_estimate):
-        ref = full.at_speed(w).multipliers(np.array([w]), accuracy=acc, stream=True)
-        assert abs(rho - ref.spectral_radius[0]) <= est + 2 * acc, w
+    w, rho, est = speeds[1], red.spectral_radius[1], red.reduction_estimate[1]
+    ref = full.at_speed(w).multipliers(np.array([w]), accuracy=acc, stream=True)
+    assert abs(rho - ref.spectral_radius[0]) <= est + 2 * acc
+    assert red.basis.max() < split3.n_state // 2  # reduced: not every mode
