@@ -3,7 +3,8 @@ the full equations where it has one, and its peak memory (the process's resident
 
 ``python benchmarks/large_models.py --jobs [--quick] [JOB ...]`` runs them and prints one row per job; a job
 alone is ``python benchmarks/_support/jobs.py JOB [--quick]`` (one JSON line).  ``--quick`` runs each job on a
-part of its range (the row says which).
+part of its range (the row says which).  A job that runs past :data:`LIMIT` (30 minutes quick, 2 hours
+whole; the environment's ``ANISOROTOR_JOB_LIMIT``, in seconds, sets another) is stopped, and its row says so.
 
 The rotors:
 
@@ -21,6 +22,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -31,6 +33,8 @@ import timing  # noqa: E402,F401  (one BLAS thread, before numpy)
 import numpy as np  # noqa: E402
 
 QUICK = "--quick" in sys.argv
+#: seconds a job may run (its process is stopped past them, and its row says so)
+LIMIT = float(os.environ.get("ANISOROTOR_JOB_LIMIT", 1800.0 if QUICK else 7200.0))
 
 
 def _flatted(n: int, flats: float = 0.04, isotropic: bool = False):
@@ -144,12 +148,21 @@ JOBS = {f.__name__: f for f in (journal, generator203, fig218a, eigen_chart200, 
 def run(name: str) -> dict:
     """Job ``name`` in a process of its own; its row, with the process's peak memory."""
     cmd = [sys.executable, os.path.abspath(__file__), name] + (["--quick"] if QUICK else [])
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, env=dict(os.environ, ANISOROTOR_JOB=name))
-    out = proc.stdout.read() if proc.stdout else ""
-    _, status, usage = os.wait4(proc.pid, 0)
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    lines = [x for x in out.splitlines() if x.startswith("{")]
-    failed = {"job": name, "result": f"exit {proc.returncode}"}
+    t = time.perf_counter()
+    with tempfile.TemporaryFile("w+") as out:
+        proc = subprocess.Popen(cmd, stdout=out, text=True, env=dict(os.environ, ANISOROTOR_JOB=name))
+        while (done := os.wait4(proc.pid, os.WNOHANG))[0] == 0 and time.perf_counter() - t < LIMIT:
+            time.sleep(0.5)
+        if done[0] == 0:  # past its limit: stopped, and its row says so
+            proc.kill()
+            done = os.wait4(proc.pid, 0)
+        _, status, usage = done
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        out.seek(0)
+        lines = [x for x in out.read().splitlines() if x.startswith("{")]
+    took = time.perf_counter() - t
+    failed = {"job": name, "time_s": took,
+              "result": f"stopped at the limit of {LIMIT:.0f} s" if took >= LIMIT else f"exit {proc.returncode}"}
     row = json.loads(lines[-1]) if proc.returncode == 0 and lines else failed
     row["peak_mb"] = usage.ru_maxrss / 1024  # kilobytes on Linux
     return row
