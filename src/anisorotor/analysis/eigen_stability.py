@@ -110,7 +110,7 @@ def unstable_intervals(model, lo: float, hi: float, n_grid: int = 2001, rtol: fl
         intervals = [(_unreduced_boundary(red, a, lo, hi, rtol), _unreduced_boundary(red, b, lo, hi, rtol))
                      for a, b in intervals]
         sample = np.unique(np.concatenate([red.check_speeds, [x for ab in intervals for x in ab]]))
-        report = ReductionReport(red.basis, float(red.checked(sample)[1].max()), red.full,
+        report = ReductionReport(red.basis, float(red.checked(sample)[1].max(initial=0.0)), red.full,
                                  checked_speeds=int(sample.size))
     note = ("" if isinstance(sys, LinearSystem) else "tabulated coefficients or damped massless bearings: boundaries "
             "from the grid and root finding (no divergence polynomial)")

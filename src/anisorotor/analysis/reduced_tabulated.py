@@ -24,6 +24,7 @@ import numpy as np
 
 from anisorotor.analysis.monodromy import Floquet, Multipliers
 from anisorotor.analysis.reduced_floquet import ReducedFloquet, hill_check_system
+from anisorotor.equations.tabulated import CHANGES_BEYOND
 from anisorotor.numerics.floquet_kernels import one_blas_thread
 from anisorotor.numerics.threads import in_blocks, thread_count
 from anisorotor.reduction.growth import sparse_parts
@@ -63,9 +64,7 @@ class TabulatedReducedFloquet(ReducedFloquet):
     def __init__(self, equations, reference: float | None = None):
         coords = equations.speed_coordinates
         if coords is None:
-            raise ValueError("reduce: these equations change with speed beyond the tabulated bearings' own terms "
-                             "(a condensed bearing node, damping built on the modes at rest, a modal reduction); "
-                             "they are reduced speed by speed")
+            raise ValueError(CHANGES_BEYOND)
         lo, hi = equations.table_range
         self.reference_speed = 0.5 * (lo + hi) if reference is None else float(reference)
         self.table = equations
@@ -73,10 +72,9 @@ class TabulatedReducedFloquet(ReducedFloquet):
         self._setup(equations.at_speed(self.reference_speed), coords)
         self.equations = equations  # the protocol's: at_speed gives the equations at each speed
         self.first_speed = equations.first_speed
-        self._reference_terms = equations.speed_terms(self.reference_speed)
         self._kept: dict[tuple, object] = {}
         self._lock = threading.Lock()  # the speeds of a batch run in threads (_at)
-        self._rows: dict[int, np.ndarray] = {}
+        self._projected: dict[int, object] = {}
 
     def _keep(self, key: tuple, make):
         """A value kept per speed and kind (``key[0]``): the newest last, at most :data:`KEPT` of each kind."""
@@ -95,17 +93,13 @@ class TabulatedReducedFloquet(ReducedFloquet):
         """The bearing terms at ``speed`` less those at the reference speed, on :attr:`coordinates`
         (``{key: (c, c)}``).
         """
-        def make():
-            now, ref = self.table.speed_terms(speed), self._reference_terms
-            return {key: np.asarray(now.get(key, 0.0)) - np.asarray(ref.get(key, 0.0)) for key in set(now) | set(ref)}
+        return self._keep(("changes", float(speed)), lambda: self.table.speed_change(speed, self.reference_speed))
 
-        return self._keep(("changes", float(speed)), make)
-
-    def rows(self, k: int) -> np.ndarray:
-        """The basis ``k``'s rows at the bearing coordinates (c, r)."""
-        if k not in self._rows:
-            self._rows[k] = self.basis(k)[self.coordinates]
-        return self._rows[k]
+    def projected(self, k: int):
+        """The equations on the basis ``k`` at every speed (:meth:`TabulatedSystem.projected`)."""
+        if k not in self._projected:
+            self._projected[k] = self.table.projected(self.basis(k), self.reference_speed)
+        return self._projected[k]
 
     def equations_at(self, speed: float):
         """The unreduced equations at ``speed`` (built there: for the checks)."""
@@ -117,15 +111,7 @@ class TabulatedReducedFloquet(ReducedFloquet):
 
     def engine_at(self, k: int, speed: float) -> Floquet:
         """The analysis of the basis ``k`` at ``speed``: its projected equations with ``V_B^T dB V_B`` added."""
-        def make():
-            ref = self.engine(k).equations
-            vb = self.rows(k)
-            mats = dict(ref.mats)
-            for key, d in self.changes(speed).items():
-                mats[key] = mats[key] + vb.T @ d @ vb if key in mats else vb.T @ d @ vb
-            return Floquet(ref.with_mats(**mats))
-
-        return self._keep(("engine", k, float(speed)), make)
+        return self._keep(("engine", k, float(speed)), lambda: Floquet(self.projected(k).at_speed(speed)))
 
     def hill_at(self, speed: float):
         return self._keep(("hill", float(speed)), lambda: hill_check_system(self.equations_at(speed)))

@@ -23,7 +23,19 @@ import math
 
 import numpy as np
 
-__all__ = ["TabulatedSystem"]
+from anisorotor.equations.reduction import project
+
+__all__ = ["TabulatedSystem", "CHANGES_BEYOND"]
+
+
+#: why a tabulated rotor's equations have no one basis for every speed
+CHANGES_BEYOND = ("reduce: these equations change with speed beyond the tabulated bearings' own terms (a condensed "
+                  "bearing node, damping built on the modes at rest, a modal reduction), so they are reduced speed "
+                  "by speed")
+
+
+def _difference(now: dict, base: dict) -> dict:
+    return {key: np.asarray(now.get(key, 0.0)) - np.asarray(base.get(key, 0.0)) for key in set(now) | set(base)}
 
 _CACHE = 512  # speeds whose equations are kept (a Campbell sweep reuses none; a root search revisits)
 #: and at most about this many bytes of them (a 203-element rotor's equations are 66 MB a speed)
@@ -129,9 +141,31 @@ class TabulatedSystem:
         the equations at two speeds differ by the difference of these, there alone.
         """
         if self.speed_coordinates is None:
-            raise ValueError("speed: the equations change with speed beyond the tabulated parts' own terms "
-                             "(a condensed bearing node, damping built on the modes at rest or a modal reduction)")
+            raise ValueError(CHANGES_BEYOND)
         return self.speed_terms_at(speed)[1]
+
+    def speed_change(self, speed: float, reference: float) -> dict:
+        """:meth:`speed_terms` at ``speed`` less those at ``reference``: the equations' whole change between them."""
+        return _difference(self.speed_terms(speed), self.speed_terms(reference))
+
+    def projected(self, basis: np.ndarray, reference: float) -> "TabulatedSystem":
+        """These equations on the columns of ``basis`` (n, r): projected once at ``reference`` (rad/s), and at each
+        speed the change from there added on the basis's rows at :attr:`speed_coordinates`,
+        ``V_B^T (B(Omega) - B(ref)) V_B`` (the equations there projected whole, to round-off).
+        """
+        if self.speed_coordinates is None:
+            raise ValueError(CHANGES_BEYOND)
+        ref = project(self.at_speed(reference), basis)
+        rows = basis[self.speed_coordinates]
+        base = self.speed_terms(reference)
+
+        def build(rotor):
+            mats = dict(ref.mats)
+            for key, d in _difference(self._terms(rotor)[1], base).items():
+                mats[key] = mats[key] + rows.T @ d @ rows if key in mats else rows.T @ d @ rows
+            return ref.with_mats(**mats)
+
+        return TabulatedSystem(self.rotor, self.frame, build, self.is_periodic)
 
     def _any(self):
         if self._cache:
