@@ -55,3 +55,27 @@ def test_kept_analyses_and_tabulated_equations_are_bounded_by_what_they_hold(mon
         fq.at_speed(float(w))
     assert len(fq._at) == 3 and len(fq.equations._cache) == 2
     assert one.held_bytes >= one.equations.nbytes > 0
+
+
+def test_the_trace_of_a_streamed_monodromy_is_made_in_its_pieces(monkeypatch):
+    """The trace integral of a streamed monodromy sums its coefficients in the streamed pieces, no larger: with
+    the grid limit made tiny, every piece is one step, and the trace is the one made whole.
+    """
+    from anisorotor.analysis import monodromy
+    from anisorotor.analysis.monodromy import Floquet
+
+    fq = Floquet(load_case("flexible3-mu03"))
+    whole = fq.trace_integral(np.array([150.0]), np.array([64]))
+    fq._traces.clear()
+    sizes = []
+    original = Floquet._coefficients
+
+    def spy(self, n, k0, k1):
+        sizes.append(k1 - k0)
+        return original(self, n, k0, k1)
+
+    monkeypatch.setattr(monodromy, "MAX_GRID_BYTES", 8 * 3 * 2 * fq.n_state ** 2 * 8)  # a piece: one step
+    monkeypatch.setattr(Floquet, "_coefficients", spy)
+    pieced = fq.trace_integral(np.array([150.0]), np.array([64]))
+    assert max(sizes) == 1 and sum(sizes) == 64
+    assert np.allclose(pieced, whole, rtol=1e-12)

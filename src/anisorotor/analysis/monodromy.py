@@ -541,8 +541,12 @@ def _round_steps(n: float) -> int:
     return int(round(LADDER_START * 2.0 ** (k / 2.0)))
 
 
-def _trace_sums(fq, n: int, chunk: int = 64):
+def _trace_sums(fq, n: int):
+    """The traces of ``n`` steps' state coefficients, summed: made in the pieces a streamed grid comes in (each at
+    most :data:`MAX_GRID_BYTES` / 8), so that a large model's trace holds no more than its streamed monodromy.
+    """
     tot = np.zeros(3)
+    chunk = -(-n // fq._pieces(n))
     for k0 in range(0, n, chunk):
         tot += fq._coefficients(n, k0, min(n, k0 + chunk))[1]
     return tot
