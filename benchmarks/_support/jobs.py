@@ -8,9 +8,10 @@ whole; the environment's ``ANISOROTOR_JOB_LIMIT``, in seconds, sets another) is 
 
 The rotors:
 
-* "the 200-element flatted rotor": :func:`benchmarks.large_periodic.build` (1.5 m steel shaft, 50 mm with
-  flats 0.04 m apart, 200 distributed Timoshenko elements, three 15 kg disks, end bearings 1e7 / 2e7 N/m and
-  500 N s/m); its chart varies the flats' distance (``flats``, 0.040 to 0.049 m);
+* "the 200-element flatted rotor": the issue's (1.5 m steel shaft, 50 mm with flats 0.04 m apart, 200
+  distributed Timoshenko elements, three 15 kg disks of 0.1 / 0.05 kg m^2 and 1e-5 m eccentricity, end bearings
+  1e7 / 2e7 N/m and 500 N s/m, gravity on: :func:`benchmarks.large_periodic.cli_rotor`'s); its chart varies the
+  flats' distance (``flats``, 0.040 to 0.049 m);
 * the eigenvalue chart's 200-element rotor is the same one on isotropic bearings (2e7 N/m both ways), so that
   its rotating frame is time-invariant;
 * ``journal-generator`` (7 elements) and its 203-element mesh (every element split in 29).
@@ -38,15 +39,19 @@ LIMIT = float(os.environ.get("ANISOROTOR_JOB_LIMIT", 1800.0 if QUICK else 7200.0
 
 
 def _flatted(n: int, flats: float = 0.04, isotropic: bool = False):
+    """The issue's flatted rotor on ``n`` elements (its disks as :func:`large_periodic.cli_rotor`'s: 15 kg, 0.1 / 0.05
+    kg m^2, 1e-5 m eccentricity; gravity on), with the flats ``flats`` apart.
+    """
     from anisorotor import Disk, FlattedCircle, FlexibleBearing, Rotor, ShaftElement
-    from large_periodic import C_BEARING, DISK, KY, KZ, LENGTH, MAT, DIAMETER
+    from large_periodic import C_BEARING, KY, KZ, LENGTH, MAT, DIAMETER
 
     sec = FlattedCircle(DIAMETER, flats)
     els = [ShaftElement(LENGTH / n, sec, 0.0, MAT) for _ in range(n)]
-    disks = [Disk(k * n // 4, *DISK) for k in (1, 2, 3)]
+    disks = [Disk(k * n // 4, 15.0, 0.1, 0.05, eccentricity=1e-5) for k in (1, 2, 3)]
     kz = KY if isotropic else KZ
     brg = [FlexibleBearing(node, kz, KY, C_BEARING, C_BEARING) for node in (0, n)]
-    return Rotor(els, disks, brg, model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
+    return Rotor(els, disks, brg, gravity=9.81,
+                 model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
 
 
 def journal():
