@@ -22,8 +22,9 @@ Timed (one BLAS thread; the compiled kernel runs the speeds on every core, as in
 
 Accuracy: the spectral radius at ``REF_SPEEDS`` (stable, unstable, stable) against the unreduced
 monodromy itself (``reduce=False``, new step rule at 1e-7, the grid streamed) -- the slow reference,
-computed once -- where it is affordable (``--reference-elements``; default 50: at 200 elements one speed took an hour on three
-step counts, ``benchmarks/slow_reference.py``); at every size against the unreduced equations by a second route, the sparse Hill solver
+computed once -- where it is affordable (``--reference-elements``; default 50: at 200 elements one speed
+took an hour on three step counts, ``benchmarks/slow_reference.py``); at every size against the unreduced
+equations by a second route, the sparse Hill solver
 (``vs Hill``: the unreduced multiplier nearest the reduced dominant one, harmonics -32..32; at the stable
 speeds the dominant one is an undamped high mode's, which the bearings hardly move, one of the basis or a
 left-out mode's estimate, and Hill is asked near that mode's unfolded exponent,
