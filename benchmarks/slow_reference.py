@@ -15,8 +15,9 @@ inside the tongue a reduced scan finds at about 124..146 rad/s) it computes:
 
 The integration estimate of the unreduced spectral radius is the change between the last two counts, over 15 where
 the changes between successive doublings fall by about 16 (fourth order seen; else the change itself is given).  Its
-trace integral (Liouville's check) is summed beforehand in pieces of the streamed grid's size: the package sums it in
-64-step pieces, 7.9 GB of coefficients at 1608 states.  One BLAS thread (:mod:`_support.timing`); progress lines (steps
+trace integral (Liouville's check) is summed in the streamed grid's pieces, as the package now does (the run recorded
+in docs/floquet.md summed it so itself: the package then took 64-step pieces, 7.9 GB at 1608 states).  One BLAS
+thread (:mod:`_support.timing`); progress lines (steps
 done, time, the time left) every ``--every`` seconds.  Run it niced, off the test suite::
 
     nice -n 19 python benchmarks/slow_reference.py > slow_reference.log 2>&1
@@ -37,7 +38,6 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from large_periodic import cli_rotor  # noqa: E402
-from anisorotor.analysis import monodromy as mono  # noqa: E402
 from anisorotor.analysis.monodromy import Floquet, match_change  # noqa: E402
 from anisorotor.analysis.reduced_floquet import ReducedFloquet  # noqa: E402
 
@@ -81,7 +81,6 @@ class Watched(Floquet):
         """Multipliers on ``n`` steps, the grid streamed; wall and CPU seconds."""
         self._t0 = self._last = time.perf_counter()
         c0 = cpu_s()
-        self._traces[n] = mono._trace_sums(self, n, chunk=max(1, -(-n // self._pieces(n))))
         res = self.multipliers([speed], steps=n, stream=True)
         self.done += n
         return res, time.perf_counter() - self._t0, cpu_s() - c0
