@@ -341,8 +341,10 @@ class ReducedFloquet:
         reach = None if hi is None else max(1, int(np.sum(self.space.frequencies <= REDUCED_FREQUENCY * hi)))
         return rest_frequencies(self.equations_at(self.rest_speed), reach)
 
-    #: the speed whose equations give the natural frequencies "at rest": 0, where the equations hold from rest
-    rest_speed = 0.0
+    @property
+    def rest_speed(self) -> float:
+        """The speed whose equations give the natural frequencies "at rest": 0 (the equations hold from rest)."""
+        return 0.0
 
     def mean_exponents(self, speed: float) -> np.ndarray | None:
         """The modal space's estimates of every mode's exponents at ``speed`` (N,), as the multipliers of
