@@ -155,8 +155,8 @@ def test_kernels_and_pieces_agree(monkeypatch):
     for backend in ("numba", "loops", "blas"):
         np.testing.assert_allclose(monodromy(g0, g1, g2, speeds, h, backend), ref, rtol=0, atol=1e-11)
     whole = fq._psi(32, speeds)
-    grid_bytes = 3 * 2 * fq.n_state**2 * 8 * 8 * 7
-    monkeypatch.setattr(sys.modules["anisorotor.analysis.monodromy"], "MAX_GRID_BYTES", grid_bytes)
+    piece_bytes = 3 * 2 * fq.n_state**2 * 8 * 7
+    monkeypatch.setattr(sys.modules["anisorotor.analysis.monodromy"], "PIECE_BYTES", piece_bytes)
     assert fq._pieces(32) == 5  # 7 steps a piece
     np.testing.assert_allclose(fq._psi(32, speeds, stream=True), whole, rtol=0, atol=1e-12)
 

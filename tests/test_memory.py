@@ -74,8 +74,28 @@ def test_the_trace_of_a_streamed_monodromy_is_made_in_its_pieces(monkeypatch):
         sizes.append(k1 - k0)
         return original(self, n, k0, k1)
 
-    monkeypatch.setattr(monodromy, "MAX_GRID_BYTES", 8 * 3 * 2 * fq.n_state ** 2 * 8)  # a piece: one step
+    monkeypatch.setattr(monodromy, "PIECE_BYTES", 3 * 2 * fq.n_state ** 2 * 8)  # a piece: one step
     monkeypatch.setattr(Floquet, "_coefficients", spy)
     pieced = fq.trace_integral(np.array([150.0]), np.array([64]))
     assert max(sizes) == 1 and sum(sizes) == 64
     assert np.allclose(pieced, whole, rtol=1e-12)
+
+
+def test_a_tabulated_speed_streams_its_grids_to_the_same_multipliers(monkeypatch):
+    """Each speed of a tabulated rotor streams its phase grids (no other speed can use them): no cached grid is
+    made at all, and the multipliers are bit for bit those of that speed's own analysis on cached grids.
+    """
+    from anisorotor.analysis.monodromy import Floquet
+    from anisorotor.equations import equations
+
+    speeds = np.array([305.0, 410.0])
+    eq = equations(load_case("journal-generator"))
+    refs = [Floquet(eq.at_speed(w)).multipliers(speeds[i:i + 1], accuracy=1e-6) for i, w in enumerate(speeds)]
+
+    def cached(self, n):
+        raise AssertionError("a cached phase grid was made")
+
+    monkeypatch.setattr(Floquet, "grid", cached)
+    res = prepare(load_case("journal-generator")).multipliers(speeds, accuracy=1e-6)
+    for i, ref in enumerate(refs):
+        assert np.array_equal(res.values[i], ref.values[0]) and res.steps[i] == ref.steps[0]

@@ -325,8 +325,9 @@ class FloquetAtSpeeds:
     batch of speeds, several speeds at once in threads; nothing else of the analyses is repeated here.
     The analyses of the last :data:`KEPT_SPEEDS` speeds asked for are kept while together they hold (phase grids,
     equations, modal spaces) at most :data:`~anisorotor.analysis.monodromy.CACHE_BYTES` (the oldest go first),
-    and a speed's grids go once its multipliers are found: a scan asks each speed once, so memory stays bounded
-    however many speeds it has.
+    and a speed's phase grids are streamed, made in pieces of at most
+    :data:`~anisorotor.analysis.monodromy.PIECE_BYTES` and never kept (no other speed can use them): memory stays
+    bounded however many speeds a scan has and however many steps a speed needs.
     """
 
     def __init__(self, eq, reduce: bool | None = None):
@@ -362,8 +363,7 @@ class FloquetAtSpeeds:
         """The multipliers at each of ``speeds``, as :meth:`~anisorotor.analysis.monodromy.Floquet.multipliers`
         gives them: each distinct speed by the analysis :meth:`at_speed` gives, several speeds at once in
         threads (:func:`~anisorotor.numerics.threads.in_blocks`, one BLAS thread each), the first alone (it
-        compiles the kernel where that is still to come).  An analysis drops its phase grids once its speed
-        is done: no other speed can use them.
+        compiles the kernel where that is still to come), each with its phase grids streamed.
         """
         speeds = check_speeds(speeds)
         if not speeds.size:
@@ -374,8 +374,8 @@ class FloquetAtSpeeds:
         def run(engines, lo, hi):
             for j in range(lo, hi):
                 eng, k = engines[j]
-                found[k] = eng.multipliers(distinct[k:k + 1], steps, accuracy, check, backend)
-                eng.release()
+                # streamed: a speed's grid serves no other speed, and each step count of its ladder is a new one
+                found[k] = eng.multipliers(distinct[k:k + 1], steps, accuracy, check, backend, stream=True)
 
         run([(self.at_speed(float(distinct[0])), 0)], 0, 1)
         wave = thread_count(distinct.size)

@@ -70,6 +70,9 @@ _GAUSS = 0.5 + np.array([-1.0, 1.0]) * math.sqrt(3.0) / 6.0
 _MIN_STEPS = 16
 #: the largest phase grid (its 3 x 2 Gauss-point matrices per step) a monodromy may allocate
 MAX_GRID_BYTES = 2 * 2**30
+#: the largest piece of a streamed phase grid (each speed of a tabulated rotor streams all its grids, several
+#: speeds at once in threads)
+PIECE_BYTES = 2**26
 #: phase grids a Floquet keeps for later calls (older ones are dropped beyond this)
 CACHE_BYTES = 2**29
 _ERR_CONST = 0.5
@@ -311,9 +314,9 @@ class Floquet:
         return s[:, None] * psi / s[None, :]
 
     def _pieces(self, n: int) -> int:
-        """Pieces a streamed grid of ``n`` steps comes in: each at most :data:`MAX_GRID_BYTES` / 8."""
+        """Pieces a streamed grid of ``n`` steps comes in: each at most :data:`PIECE_BYTES` (or one step)."""
         per_step = 3 * 2 * self.n_state**2 * 8
-        return -(-n // max(1, min(n, MAX_GRID_BYTES // 8 // per_step)))
+        return -(-n // max(1, min(n, PIECE_BYTES // per_step)))
 
     def _guard(self, nsteps, steps, speeds, stream):
         grid_bytes = 3 * 2 * self.n_state**2 * 8 * int(np.max(nsteps, initial=0))
@@ -543,7 +546,7 @@ def _round_steps(n: float) -> int:
 
 def _trace_sums(fq, n: int):
     """The traces of ``n`` steps' state coefficients, summed: made in the pieces a streamed grid comes in (each at
-    most :data:`MAX_GRID_BYTES` / 8), so that a large model's trace holds no more than its streamed monodromy.
+    most :data:`PIECE_BYTES`), so that a large model's trace holds no more than its streamed monodromy.
     """
     tot = np.zeros(3)
     chunk = -(-n // fq._pieces(n))
