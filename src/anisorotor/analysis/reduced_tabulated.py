@@ -161,6 +161,4 @@ class TabulatedReducedFloquet(ReducedFloquet):
             run(0, speeds.size)
         for i, res in enumerate(found):
             out.assign([i], res)
-        if not speeds.size:
-            out.monodromy = []
         return out
