@@ -11,7 +11,10 @@ inside the tongue a reduced scan finds at about 124..146 rad/s) it computes:
   unreduced one is the reduction's alone);
 * the unreduced monodromy (:class:`~anisorotor.analysis.monodromy.Floquet`, ``multipliers(steps=n, stream=True)``:
   the phase grid made and used in pieces) on each count of ``--steps`` (default: half, once and twice the steps the
-  reduced analysis needed), each timed (wall and CPU) with the process's peak memory after it.
+  reduced analysis needed), each timed (wall and CPU) with the process's peak memory after it.  The ``speedup:``
+  line is the conservative ratio: the unreduced monodromy on the fewest steps whose spectral radius lies within the
+  accuracy of the finest count's (matched accuracy, its own ladder not counted) against the reduced analysis, its
+  modal space and climb included, in the same run.
 
 The integration estimate of the unreduced spectral radius is the change between the last two counts, over 15 where
 the changes between successive doublings fall by about 16 (fourth order seen; else the change itself is given).  Its
@@ -118,6 +121,7 @@ def main(argv=None):
     t0 = time.perf_counter()
     red = ReducedFloquet(rotor)
     r = red.multipliers([w], accuracy=args.accuracy)
+    t_red = time.perf_counter() - t0  # its modal space included
     n_red = int(r.steps[0])
     rho_red, est_red, change_red = float(r.spectral_radius[0]), float(r.reduction_estimate[0]), float(r.estimate[0])
     print(f"reduced (accuracy {args.accuracy:g}): rho {rho_red:.12f} on {int(r.basis[0])} coordinates, {n_red} steps, "
@@ -162,6 +166,13 @@ def main(argv=None):
           f"{counts[-1]} steps); on each count " + ", ".join(f"{a - b:.2e}" for a, b in zip(same, rho)))
     print(f"unreduced time: wall {sum(wall):.0f} s, CPU {sum(cpu):.0f} s ({', '.join(f'{t:.0f}' for t in wall)} s "
           f"wall by count); peak memory {peak_gib():.2f} GiB; finished {time.strftime('%Y-%m-%d %H:%M:%S %Z')}")
+    # matched accuracy: the fewest steps whose rho lies within the reduced analysis's accuracy of the finest count's
+    match = next((i for i in range(len(counts) - 1) if abs(rho[i] - rho[-1]) <= args.accuracy), len(counts) - 1)
+    print(f"ratio unreduced (every count, {sum(wall):.0f} s wall) / reduced ({t_red:.1f} s, modal space included): "
+          f"{sum(wall) / t_red:.3g}")
+    print(f"speedup: {wall[match] / t_red:.3g} (reference: the unreduced monodromy on {counts[match]} steps alone, the "
+          f"fewest within {args.accuracy:g} of the {counts[-1]}-step value, {wall[match]:.0f} s wall, against the "
+          f"reduced analysis's {t_red:.1f} s, same run)")
 
 
 if __name__ == "__main__":
