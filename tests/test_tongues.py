@@ -252,3 +252,49 @@ def test_pair_tests_in_blocks_of_cells_give_the_flags_of_one_block(monkeypatch):
     for block in (36, 40, 80):  # 1, 1 and 2 cells of 6 x 6 pairs
         monkeypatch.setattr(tongues, "_PAIR_BLOCK", block)
         assert np.array_equal(cell_flags(mu, 1e-6, periods), whole)
+
+
+def test_left_out_modes_estimates_are_not_followed_the_reduced_equations_multipliers_are():
+    """A reduced scan's multipliers: the reduced equations' own (followed, tests 3 and 4) and its left-out modes'
+    one-mode estimates, which the reduced equations leave uncoupled.  Two estimates passing each other on the circle
+    flag nothing (no finer cell could show their collision); the same two as computed multipliers flag the cell;
+    a cell where the basis changes (a stretch of one basis ends) is flagged."""
+    z = lambda a: np.exp(1j * np.array(a))  # noqa: E731
+    still = [2.5, -2.5]  # a computed pair far from the others, hardly moving
+    mu = np.array([z(still + [0.5, -0.5, 1.5, -1.5]), z(still + [0.6, -0.6, 1.4, -1.4]),
+                   z(still + [1.1, -1.1, 0.9, -0.9])])
+    assert cell_flags(mu).tolist() == [False, True]  # all computed: the passing pair may have collided
+    left = np.array([[False, False, True, True, True, True]] * 3)
+    assert cell_flags(mu, estimated=left).tolist() == [False, False]
+    changed = left.copy()
+    changed[2, 2:4] = False
+    assert cell_flags(mu, estimated=changed).tolist() == [False, True]
+    assert cell_flags(mu, estimated=~left).tolist() == [False, True]  # the passing pair computed: followed
+
+
+def test_a_reduced_scans_estimates_are_marked_and_its_stretches_followed_from_their_own_speed():
+    """On the 48-element mesh of issue 29's flatted rotor (392 states, reduced): each speed's multipliers mark its
+    left-out modes' estimates, as many computed as the basis's states, and the cell flags of the reduced scan, its
+    stretches of one basis followed from their own first speed, flag every cell where the classification changes,
+    as the flags on every multiplier do."""
+    from anisorotor import Disk, FlexibleBearing, Material, Rotor, ShaftElement
+    from anisorotor.analysis.floquet import prepare
+    from anisorotor.model.sections import FlattedCircle
+
+    n = 48
+    els = [ShaftElement(1.5 / n, FlattedCircle(0.05, 0.04), 0.0, Material(211e9, 7810.0, 81.2e9)) for _ in range(n)]
+    rotor = Rotor(els, [Disk(k * n // 4, 15.0, 0.1, 0.05) for k in (1, 2, 3)],
+                  [FlexibleBearing(node, 1e7, 2e7, 500.0, 500.0) for node in (0, n)],
+                  model={"shaft": "distributed", "shear": True, "rotary_inertia": True})
+    fq = prepare(rotor)
+    speeds = np.linspace(110.0, 160.0, 6)
+    res = fq.multipliers(speeds)
+    assert res.estimated is not None and res.basis.max() * 2 < fq.n_state
+    assert np.array_equal((~res.estimated).sum(axis=1), 2 * res.basis)
+    periods = fq.phase_period / speeds
+    flags = cell_flags(res.values, 1e-6, periods, lambda i: fq.mean_exponents(speeds[i]), None, res.estimated)
+    every = cell_flags(res.values, 1e-6, periods, fq.mean_exponents(speeds[0]))
+    bad = res.spectral_radius > 1 + 1e-6
+    assert 0 < bad.sum() < bad.size
+    change = np.diff(bad.astype(int)) != 0
+    assert np.all(flags[change]) and np.all(every[change])

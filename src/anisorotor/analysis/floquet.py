@@ -438,8 +438,9 @@ def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds
     Hill's method (:mod:`anisorotor.analysis.hill`; an (S, N) array) with the truncation chosen at the lowest of
     ``speeds`` and kept; :func:`~anisorotor.analysis.tongues.spectra` reads either.
     ``log`` (a dict) collects a reduction's largest basis and estimate.  ``memo`` (a dict, monodromy only) keeps
-    ``speed -> (basis, multipliers, signatures)`` of every speed evaluated, and a speed asked again is answered
-    from it (as a ``(values, signatures)`` pair): a scan's root finding starts from the two speeds of its cell the
+    ``speed -> (basis, multipliers, signatures, estimated)`` of every speed evaluated, and a speed asked again is
+    answered from it (as a ``(values, signatures, estimated)`` triple, :func:`~anisorotor.analysis.tongues.spectra`'s):
+    a scan's root finding starts from the two speeds of its cell the
     scan evaluated, and its check on the unreduced equations (:func:`checked`) takes the multipliers the scan
     found.  ``stream``: phase grids beyond :data:`~anisorotor.analysis.monodromy.MAX_GRID_BYTES` made in pieces,
     not refused (an analysis of one set of equations; those of a speed-tabulated rotor refuse them as before).
@@ -473,7 +474,9 @@ def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds
             log["estimate"] = max(log.get("estimate", 0.0), float(res.reduction_estimate.max()))
         if memo is not None:
             kr = [None] * len(speeds) if res.krein is None else list(res.krein)
-            memo.update((float(w), (int(b), v, k)) for w, b, v, k in zip(speeds, res.basis, res.values, kr))
+            es = [None] * len(speeds) if res.estimated is None else list(res.estimated)
+            memo.update((float(w), (int(b), v, k, e))
+                        for w, b, v, k, e in zip(speeds, res.basis, res.values, kr, es))
         return res if len(speeds) else np.zeros((0, fq.n_state), complex)
 
     def mult(speeds):
@@ -487,7 +490,9 @@ def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds
             return np.zeros((0, fq.n_state), complex)
         rows = [memo[float(w)] for w in speeds]
         signs = None if any(r[2] is None for r in rows) else np.array([r[2] for r in rows])
-        return np.array([r[1] for r in rows]), signs
+        left = None if all(r[3] is None for r in rows) else np.array(
+            [np.zeros(r[1].shape, bool) if r[3] is None else r[3] for r in rows])
+        return np.array([r[1] for r in rows]), signs, left
 
     return mult
 
@@ -546,9 +551,9 @@ def _refined_grid(fq, mult, grid, count: int, target: float, tol: float, progres
     for c in chunks:
         mu.append(spectra(mult(c)))
         if tell is not None:
-            tell(sum(len(v) for v, _ in mu), count)
+            tell(sum(len(v) for v, _, _ in mu), count)
     return refine_scan(mult, grid, target, tol, mu=joined(mu), progress=tell, phase_period=fq.phase_period,
-                       anchor=fq.mean_exponents(grid[0]))
+                       anchor=fq.mean_exponents)
 
 
 def floquet_unstable_intervals(rotor, lo: float, hi: float, progress=None, n_grid: int = 401,
@@ -797,7 +802,7 @@ def _chart_row(fq, speeds, scale, w1, steps, accuracy, tol, refine, rtol, resolu
             mu = mult(sp[pos])
         rho[pos] = np.abs(spectra(mu)[0]).max(axis=1)
         scan = refine_scan(mult, sp[pos], np.inf if resolution is None else resolution * w1, tol, mu=mu,
-                           phase_period=fq.phase_period, anchor=fq.mean_exponents(sp[pos][0]))
+                           phase_period=fq.phase_period, anchor=fq.mean_exponents)
     if (~pos).any():
         rho[~pos] = 1.0 + growing(fq.rest_growth(), fq.w_max)
     bad = outside_unit_circle(rho, tol)

@@ -55,7 +55,7 @@ from anisorotor.numerics.floquet_kernels import monodromy as _monodromy_kernel
 from anisorotor.numerics.scanning import RHO_TOL
 
 __all__ = ["Floquet", "Multipliers", "steps_per_period", "TOL", "ACCURACY", "INTERVAL_ACCURACY", "CHART_ACCURACY",
-           "PRIOR_LIMIT", "CACHE_BYTES", "MAX_GRID_BYTES", "sorted_multipliers", "match_change", "check_speeds",
+           "PRIOR_LIMIT", "CACHE_BYTES", "MAX_GRID_BYTES", "sorted_multipliers", "descending", "match_change", "check_speeds",
            "one_speed_equations"]
 
 #: default tolerance on the spectral radius for the classification
@@ -128,6 +128,9 @@ class Multipliers:
     krein : ndarray (S, N) or None
         The multipliers' normalised Krein signatures where the equations are Hamiltonian
         (:mod:`anisorotor.analysis.krein`; NaN where a speed has none), else None.
+    estimated : ndarray (S, N) of bool or None
+        Which values are a reduction's left-out modes' one-mode estimates (the rest the reduced equations'
+        multipliers); None where none is.
     """
 
     values: np.ndarray
@@ -139,6 +142,7 @@ class Multipliers:
     monodromy: list
     trace: np.ndarray
     krein: np.ndarray | None = None
+    estimated: np.ndarray | None = None
 
     @property
     def spectral_radius(self) -> np.ndarray:
@@ -154,6 +158,10 @@ class Multipliers:
             if self.krein is None:
                 self.krein = np.full(self.values.shape, np.nan)
             self.krein[sel] = new.krein
+        if new.estimated is not None or self.estimated is not None:
+            if self.estimated is None:
+                self.estimated = np.zeros(self.values.shape, bool)
+            self.estimated[sel] = False if new.estimated is None else new.estimated
 
     @classmethod
     def empty(cls, speeds: int, n_state: int) -> Multipliers:
@@ -164,10 +172,14 @@ class Multipliers:
 
 
 
+def descending(mu) -> np.ndarray:
+    """The order (..., N) that sorts ``mu`` (..., N) by descending modulus along the last axis (a stable sort)."""
+    return np.argsort(-np.abs(mu), axis=-1, kind="stable")
+
+
 def sorted_multipliers(mu):
-    """``mu`` (..., N) by descending modulus along the last axis (a stable sort)."""
-    order = np.argsort(-np.abs(mu), axis=-1, kind="stable")
-    return np.take_along_axis(mu, order, axis=-1)
+    """``mu`` (..., N) by descending modulus along the last axis (:func:`descending`)."""
+    return np.take_along_axis(mu, descending(mu), axis=-1)
 
 
 def one_speed_equations(model, frame: str | None = None):

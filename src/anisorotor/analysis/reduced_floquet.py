@@ -33,7 +33,7 @@ import numpy as np
 from anisorotor.analysis.hill import HillSystem, SparseHarmonics, hill
 from anisorotor.analysis.modal import rest_frequencies
 from anisorotor.analysis.monodromy import (ACCURACY, CACHE_BYTES, Floquet, Multipliers, check_speeds,
-                                           one_speed_equations, sorted_multipliers)
+                                           descending, one_speed_equations)
 from anisorotor.equations.reduction import project
 from anisorotor.reduction.growth import dominant_eigenvalue, nearest_eigenvalue, sparse_parts
 from anisorotor.reduction.ladder import REDUCED_FREQUENCY, basis_ladder, climb, first_level
@@ -209,7 +209,12 @@ class ReducedFloquet:
         multipliers (the full state's count) and its basis size.
         """
         if k < space.n:
-            res.values = sorted_multipliers(np.concatenate([res.values, space.omitted_multipliers(k, speeds)], axis=1))
+            left = space.omitted_multipliers(k, speeds)
+            values = np.concatenate([res.values, left], axis=1)
+            estimated = np.concatenate([np.zeros(res.values.shape, bool), np.ones(left.shape, bool)], axis=1)
+            order = descending(values)
+            res.values = np.take_along_axis(values, order, axis=-1)
+            res.estimated = np.take_along_axis(estimated, order, axis=-1)
             res.krein = None  # the left-out modes' estimates have no eigenvectors to sign
         res.basis[:] = self.engine(k).n_state // 2
         return res

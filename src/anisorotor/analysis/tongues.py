@@ -28,6 +28,11 @@ if the multipliers at its ends show one of these (:func:`cell_flags`):
    its difference's moves in the two cells beside it: the pair may have passed each other there (two
    endpoints cannot tell passing from bouncing back; the optimal matching always picks the latter).
 
+A reduced scan's multipliers hold its left-out modes as one-mode estimates: they take part in tests 1 and 2, not in
+3 and 4 (the reduced equations leave them uncoupled, so no finer cell could show their collision; the reduction's
+estimate answers for them), and the reduced equations' own multipliers are followed along each stretch of one
+basis, a cell where the basis changes flagged (:func:`cell_flags`).
+
 Flagged cells are bisected (all of them in one batch per round) until they are
 certified or no wider than the target ``resolution``.  The guarantee reported with
 the result: a stable gap or unstable region wider than the widest cell left
@@ -218,7 +223,7 @@ def _pair_moves(lam, periods):
     return np.abs(x[:, :, None] - x[:, None, :])
 
 
-def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None, krein=None) -> np.ndarray:
+def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None, krein=None, estimated=None) -> np.ndarray:
     """Which cells between consecutive points may hide a change of stability (module notes).
 
     Parameters
@@ -231,12 +236,22 @@ def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None, krein=None) 
         The periods (in time) at the speeds: tests 3 and 4 then follow the Floquet exponents
         (:func:`exponents_along`), in which a multiplier that only turns as the period changes does not move.
         Without them the period is taken as constant (the exponents are the logarithms of the multipliers).
-    anchor : ndarray (N,) complex, optional
-        Estimates of the exponents at the first speed (:func:`exponents_along`).
+    anchor : ndarray (N,) complex or callable, optional
+        Estimates of the exponents at the first speed (:func:`exponents_along`), or a function of a point's index
+        giving them there (``estimated`` needs it: each stretch of one basis is followed from its first point).
     krein : ndarray (S, N), optional
         The multipliers' normalised Krein signatures (:mod:`anisorotor.analysis.krein`; NaN: none): two of the
         same definite signature at both ends of a cell cannot collide into instability, and tests 3 and 4
         leave such pairs out.
+    estimated : ndarray (S, N) of bool, optional
+        Which multipliers are a reduction's left-out modes' one-mode estimates
+        (:class:`~anisorotor.analysis.monodromy.Multipliers`).  They take part in tests 1 and 2 (the spectral
+        radius, the count outside the circle), not in tests 3 and 4: the reduced equations leave them uncoupled,
+        so a collision of theirs is nothing a finer cell could show (the reduction's estimate answers for them,
+        :mod:`anisorotor.analysis.reduced_floquet`), and a fine mesh's fast modes fold onto the circle by the
+        hundred, too many to follow.  The rest are followed along each stretch of points with as many of them
+        (one basis), from ``anchor`` at its first point; a cell between two stretches (the basis changed) is
+        flagged.
 
     Returns
     -------
@@ -271,12 +286,51 @@ def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None, krein=None) 
     calm = ~bad[1:] & ~bad[:-1]
     if mu.shape[0] < 2 or not calm.any():
         return flags
+    if estimated is None or not np.any(estimated):
+        first = anchor(0) if callable(anchor) else anchor
+        return flags | _followed(mu, periods, first, tol, calm, krein)
+    computed = ~np.asarray(estimated, dtype=bool)
+    count = computed.sum(axis=1)
+    flags |= calm & (count[1:] != count[:-1])  # the basis changed
+    edges = np.flatnonzero(np.diff(count)) + 1
+    for r0, r1 in zip(np.concatenate([[0], edges]), np.concatenate([edges, [mu.shape[0]]])):
+        if r1 - r0 < 2 or count[r0] == 0:
+            continue
+        shape, sel = (r1 - r0, count[r0]), computed[r0:r1]
+        part = mu[r0:r1][sel].reshape(shape)  # by descending modulus, as ``mu``
+        signs = None if krein is None else np.asarray(krein)[r0:r1][sel].reshape(shape)
+        est = anchor(r0) if callable(anchor) else (anchor if r0 == 0 else None)
+        first = None if est is None else _anchored(part[0], periods[r0], est)
+        flags[r0:r1 - 1] |= _followed(part, periods[r0:r1], first, tol, calm[r0:r1 - 1], signs)
+    return flags
+
+
+def _anchored(mu0, period, est) -> np.ndarray:
+    """The exponents (M,) of the multipliers ``mu0`` (M,) at one point of ``period``, each in the copy (modulo
+    ``2 pi i / period``) that the optimal matching to the estimates ``est`` (N >= M) puts it nearest.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    base = 2.0 * np.pi / period
+    logs = _log(mu0) / period
+    est = np.asarray(est, dtype=complex)
+    copies = logs[None, :] + (1j * base) * np.rint((est.imag[:, None] - logs.imag[None, :]) / base)
+    r, c = linear_sum_assignment(np.abs(est[:, None] - copies))
+    out = np.empty(mu0.size, complex)
+    out[c] = copies[r, c]
+    return out
+
+
+def _followed(mu, periods, anchor, tol, calm, krein=None) -> np.ndarray:
+    """Tests 3 and 4 of the module notes on the multipliers ``mu`` (S, N) followed along the scan from ``anchor``
+    (:func:`exponents_along`), for the cells ``calm`` (S - 1,) (neither end unstable): (S - 1,).
+    """
     lam, order = exponents_along(mu, periods, anchor)
     al = np.take_along_axis(mu, order, axis=1)
     sign = None
     if krein is not None:
         sign = _definite(np.take_along_axis(np.asarray(krein, dtype=float), order, axis=1), al, tol)
-    flags |= calm & _collision_possible(lam, periods, al, tol, sign)
+    flags = calm & _collision_possible(lam, periods, al, tol, sign)
     if mu.shape[0] >= 3:  # the endpoints of two cells cannot tell passing from bouncing: a pair's closest approach
         k = np.flatnonzero(_closest_approach(lam, periods, al, sign) & calm[:-1] & calm[1:]) + 1
         flags[k - 1] = True
@@ -289,15 +343,16 @@ PIECE = 32
 
 
 def spectra(found):
-    """``(values (S, N), krein (S, N) or None)`` of what a scan's ``multipliers`` gives: an array of
-    multipliers, an object with ``values`` and ``krein`` (a :class:`~anisorotor.analysis.monodromy.Multipliers`),
-    or such a pair itself.
+    """``(values (S, N), krein (S, N) or None, estimated (S, N) or None)`` of what a scan's ``multipliers`` gives: an
+    array of multipliers, an object with ``values``, ``krein`` and ``estimated`` (a
+    :class:`~anisorotor.analysis.monodromy.Multipliers`), or such a triple itself.
     """
     if hasattr(found, "values"):
-        return np.asarray(found.values, dtype=complex), getattr(found, "krein", None)
+        return (np.asarray(found.values, dtype=complex), getattr(found, "krein", None),
+                getattr(found, "estimated", None))
     if isinstance(found, tuple):  # already read (:func:`joined`)
         return found
-    return np.asarray(found, dtype=complex), None
+    return np.asarray(found, dtype=complex), None, None
 
 
 def _told_at(progress, done, expected, k):
@@ -307,10 +362,11 @@ def _told_at(progress, done, expected, k):
 
 def joined(parts):
     """The spectra of consecutive batches of speeds, as one (:func:`spectra`)."""
-    values = np.concatenate([v for v, _ in parts])
-    if any(k is None for _, k in parts):
-        return values, None
-    return values, np.concatenate([k for _, k in parts])
+    values = np.concatenate([v for v, _, _ in parts])
+    krein = None if any(k is None for _, k, _ in parts) else np.concatenate([k for _, k, _ in parts])
+    if all(e is None for _, _, e in parts):
+        return values, krein, None
+    return values, krein, np.concatenate([np.zeros(v.shape, bool) if e is None else e for v, _, e in parts])
 
 
 def _told(multipliers, speeds, tell):
@@ -368,12 +424,14 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
                 mu=None, progress=None, phase_period: float | None = None, anchor=None) -> RefinedScan:
     """Evaluate ``multipliers(speeds) -> (S, N)`` on ``grid`` and bisect every flagged cell wider than
     ``target`` (all of them in one batch per round), until none is left or ``max_points`` are added.
-    ``multipliers`` (and ``mu``, the grid's where known) may give objects with ``values`` and ``krein``
-    instead (:func:`spectra`): the Krein signatures then take part in the tests (:func:`cell_flags`).
+    ``multipliers`` (and ``mu``, the grid's where known) may give objects with ``values``, ``krein`` and
+    ``estimated`` instead (:func:`spectra`): the Krein signatures then take part in the tests, and a reduction's
+    left-out modes' estimates are not followed (:func:`cell_flags`).
 
     ``phase_period`` (the equations' period in the phase ``phi = Omega t``: the period in time is
-    ``phase_period / speed``) and ``anchor``, estimates of the exponents at the grid's first speed: the cells
-    are tested on the Floquet exponents (:func:`cell_flags`); without them on the multipliers' logarithms.
+    ``phase_period / speed``) and ``anchor``, estimates of the exponents at the grid's first speed, or a function
+    of the speed giving them there (what a reduced scan needs: its basis can change along it): the cells are
+    tested on the Floquet exponents (:func:`cell_flags`); without them on the multipliers' logarithms.
 
     ``progress(evaluated, expected)`` is told before each round: the speeds evaluated so far and the count
     expected in all, each flagged cell adding one point a halving down to the target (a boundary's path; the
@@ -396,12 +454,14 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
     """
     grid = np.asarray(grid, dtype=float)
     speeds = grid.copy()
-    mu, krein = spectra(multipliers(speeds) if mu is None else mu)
+    mu, krein, estimated = spectra(multipliers(speeds) if mu is None else mu)
     budget = MAX_FACTOR * grid.size if max_points is None else int(max_points)
+    estimates = functools.lru_cache(maxsize=None)(anchor) if callable(anchor) else None  # a stretch's first speed
     added = 0
     while True:
         periods = None if phase_period is None else phase_period / speeds
-        flags = cell_flags(mu, tol, periods, anchor, krein)
+        at = (lambda i, w=speeds: estimates(float(w[i]))) if callable(anchor) else anchor
+        flags = cell_flags(mu, tol, periods, at, krein, estimated)
         width = np.diff(speeds)
         todo = np.flatnonzero(flags & (width > target))
         if todo.size == 0 or added >= budget:
@@ -409,15 +469,18 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
         todo = todo[: budget - added]
         mid = 0.5 * (speeds[todo] + speeds[todo + 1])
         if progress is None:
-            mu_mid, k_mid = spectra(multipliers(mid))
+            mu_mid, k_mid, e_mid = spectra(multipliers(mid))
         else:
             halvings = np.ceil(np.log2(width[todo] / target)).astype(int).sum()
             done, expected = speeds.size, min(speeds.size + int(halvings), grid.size + budget)
             told = functools.partial(_told_at, progress, done, expected)
-            mu_mid, k_mid = _told(multipliers, mid, told)
+            mu_mid, k_mid, e_mid = _told(multipliers, mid, told)
         speeds = np.insert(speeds, todo + 1, mid)
         mu = np.insert(mu, todo + 1, mu_mid, axis=0)
         krein = None if krein is None or k_mid is None else np.insert(krein, todo + 1, k_mid, axis=0)
+        if estimated is not None or e_mid is not None:
+            estimated = np.insert(np.zeros(mu.shape, bool) if estimated is None else estimated, todo + 1,
+                                  False if e_mid is None else e_mid, axis=0)
         added += mid.size
     left = np.flatnonzero(flags)
     cells = np.stack([speeds[left], speeds[left + 1]], axis=1) if left.size else np.zeros((0, 2))
