@@ -55,8 +55,8 @@ from anisorotor.numerics.floquet_kernels import monodromy as _monodromy_kernel
 from anisorotor.numerics.scanning import RHO_TOL
 
 __all__ = ["Floquet", "Multipliers", "steps_per_period", "TOL", "ACCURACY", "INTERVAL_ACCURACY", "CHART_ACCURACY",
-           "PRIOR_LIMIT", "CACHE_BYTES", "MAX_GRID_BYTES", "sorted_multipliers", "descending", "match_change", "check_speeds",
-           "one_speed_equations"]
+           "PRIOR_LIMIT", "CACHE_BYTES", "MAX_GRID_BYTES", "sorted_multipliers", "descending", "match_change",
+           "check_speeds", "one_speed_equations"]
 
 #: default tolerance on the spectral radius for the classification
 TOL = RHO_TOL
