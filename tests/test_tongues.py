@@ -292,9 +292,48 @@ def test_a_reduced_scans_estimates_are_marked_and_its_stretches_followed_from_th
     assert res.estimated is not None and res.basis.max() * 2 < fq.n_state
     assert np.array_equal((~res.estimated).sum(axis=1), 2 * res.basis)
     periods = fq.phase_period / speeds
-    flags = cell_flags(res.values, 1e-6, periods, lambda i: fq.mean_exponents(speeds[i]), None, res.estimated)
+    # a stretch is anchored on its own basis's phase-mean exponents: one for each computed multiplier, each
+    # multiplier's exponent in the copy its estimate picks (matched against every mode's, the 392 estimates folded
+    # modulo the base frequency would crowd the reduced multipliers' true copies)
+    own = fq.mean_exponents(speeds[0], 2 * res.basis[0])
+    assert own.size == 2 * res.basis[0] and fq.mean_exponents(speeds[0]).size == fq.n_state
+    from anisorotor.analysis.tongues import _anchored
+
+    lam = _anchored(res.values[0][~res.estimated[0]], periods[0], own)
+    base = 2 * np.pi / periods[0]  # each exponent in the copy of its mode: within a quarter of the base of it
+    assert np.all(np.abs(np.sort(np.abs(lam.imag)) - np.sort(np.abs(own.imag))) < 0.25 * base)
+    flags = cell_flags(res.values, 1e-6, periods, lambda i, n: fq.mean_exponents(speeds[i], n), None, res.estimated)
     every = cell_flags(res.values, 1e-6, periods, fq.mean_exponents(speeds[0]))
     bad = res.spectral_radius > 1 + 1e-6
     assert 0 < bad.sum() < bad.size
     change = np.diff(bad.astype(int)) != 0
     assert np.all(flags[change]) and np.all(every[change])
+
+
+def test_modes_above_the_ceiling_are_not_followed_and_the_scan_says_how_many():
+    """Two fast modes (40 times the excitation's frequency) passing each other: their multipliers turn by most of a
+    radian a cell as the period changes, and followed, they flag every cell; above the ceiling they are left to the
+    evaluated speeds.  A slow pair passing the same way is followed under the same ceiling.  ``refine_scan`` puts
+    the ceiling at FOLLOWED_ORDER times the excitation's frequency at the top speed and reports the modes above."""
+    from anisorotor.analysis.tongues import FOLLOWED_ORDER
+
+    periods = np.array([0.302, 0.301, 0.300])
+    base = 2 * np.pi / periods[-1]
+
+    def passing(w1, w2):  # two undamped pairs of frequencies w1 + t and w2 - t, passing in the second cell
+        lam = np.array([[1j * (w1 + t), -1j * (w1 + t), 1j * (w2 - t), -1j * (w2 - t)] for t in (0.0, 0.9, 1.8)])
+        return np.exp(lam * periods[:, None]), lam[0]
+
+    ceiling = FOLLOWED_ORDER * base
+    fast, anchor = passing(40 * base, 40 * base + 2.4)
+    assert cell_flags(fast, 1e-6, periods, anchor).tolist() == [True, True]
+    assert cell_flags(fast, 1e-6, periods, anchor, ceiling=ceiling).tolist() == [False, False]
+    slow, low = passing(0.5 * base, 0.5 * base + 2.4)
+    followed = cell_flags(slow, 1e-6, periods, low, ceiling=ceiling)
+    assert followed[1] and np.array_equal(followed, cell_flags(slow, 1e-6, periods, low))
+    phase_period = 2 * np.pi
+    speeds = phase_period / periods
+    out = refine_scan(lambda w: fast[np.searchsorted(speeds, w)], speeds, 1.0, phase_period=phase_period,
+                      anchor=lambda w, n=None: anchor)
+    assert out.followed_below == pytest.approx(FOLLOWED_ORDER * speeds[-1])
+    assert out.fast_modes == 2 and out.summary()["fast_modes"] == 2

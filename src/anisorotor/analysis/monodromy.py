@@ -482,11 +482,14 @@ class Floquet:
         """
         return rest_frequencies(self.equations)
 
-    def mean_exponents(self, speed: float) -> np.ndarray:
+    def mean_exponents(self, speed: float, size: int | None = None) -> np.ndarray | None:
         """The eigenvalues (N,) at ``speed`` of the phase-mean equations (``A`` averaged over 16 phases of a
         period): estimates of the Floquet exponents where the periodic part is small, which tell the copy of
         ``log(mu) / T`` a multiplier's exponent is in (:func:`~anisorotor.analysis.tongues.exponents_along`).
+        ``size``: the count of multipliers they are for (None: the equations' states; another count: None).
         """
+        if size is not None and size != self.n_state:
+            return None
         phases = np.arange(16) * (self.phase_period / 16)
         a = self.phase_matrices(phases).state_matrix(float(speed))
         return np.linalg.eigvals(a.reshape(-1, self.n_state, self.n_state).mean(axis=0))

@@ -351,11 +351,16 @@ class ReducedFloquet:
         """The speed whose equations give the natural frequencies "at rest": 0 (the equations hold from rest)."""
         return 0.0
 
-    def mean_exponents(self, speed: float) -> np.ndarray | None:
+    def mean_exponents(self, speed: float, size: int | None = None) -> np.ndarray | None:
         """The modal space's estimates of every mode's exponents at ``speed`` (N,), as the multipliers of
         :meth:`multipliers` hold them (:meth:`~anisorotor.analysis.monodromy.Floquet.mean_exponents`); None where
-        the space does not hold every state.
+        the space does not hold every state.  ``size``: those of the basis whose reduced equations have ``size``
+        states instead, its own multipliers' (the phase-mean eigenvalues of its equations; None where no basis
+        used so far has as many).
         """
+        if size is not None and size != self.n_state:
+            eng = self.integrated(int(size), float(speed))
+            return None if eng is None else eng.mean_exponents(speed)
         lam = self.space_at(speed).exponents(np.array([float(speed)]), np.arange(self.space.n))[0]
         return lam if lam.size == self.n_state else None
 
