@@ -41,7 +41,8 @@ order above :data:`FOLLOWED_ORDER` only.  A fine mesh has hundreds of such modes
 rad/s, nearly undamped where the bearings hardly move them), whose multipliers pass each other in every cell at
 any width a scan can afford: following them flagged every cell of a 200-element rotor's scan down to the target.
 Their multipliers still count at every evaluated speed (tests 1 and 2), and the result says how many modes are
-above the ceiling.  Difference resonances between two fast modes are not followed either.
+above the ceiling.  Difference resonances ``omega_i - omega_j = k Omega_p`` with a fast mode are not followed either,
+of whatever order (a Hamiltonian rotor's need opposite Krein signatures to open).
 
 Flagged cells are bisected (all of them in one batch per round) until they are
 certified or no wider than the target ``resolution``.  The guarantee reported with
