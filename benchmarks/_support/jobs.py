@@ -14,7 +14,9 @@ The rotors:
   flats' distance (``flats``, 0.040 to 0.049 m);
 * the eigenvalue chart's 200-element rotor is the same one on isotropic bearings (2e7 N/m both ways), so that
   its rotating frame is time-invariant;
-* ``journal-generator`` (7 elements) and its 203-element mesh (every element split in 29).
+* ``journal-generator`` (7 elements) and its 203-element mesh (every element split in 29);
+* ``response`` and ``stability`` of the 200-element rotor as :mod:`reduced_response` and
+  :func:`large_periodic.cli_rotor` build it (``benchmarks/sweep.py --quick`` times the sweep's row itself).
 """
 
 from __future__ import annotations
@@ -147,7 +149,58 @@ def floquet_chart200():
                       f"unreduced equations: largest distance {ch.checked} at {ch.checked_speeds} speeds"}
 
 
-JOBS = {f.__name__: f for f in (journal, generator203, fig218a, eigen_chart200, floquet_chart200)}
+def response200():
+    """``response`` of the 200-element flatted rotor, 50 speeds over 50-350 rad/s (quick: 20 speeds), and on the
+    48-element mesh its peaks against the full-equation harmonic balance (``--no-reduce``'s; after the same reduced
+    stability check: ``--no-reduce``'s own unreduced check takes hours at 200 elements).
+    """
+    from reduced_response import agreement, build
+
+    from anisorotor.analysis.response import steady_state
+
+    speeds = np.linspace(50.0, 350.0, 20 if QUICK else 50)
+    steady_state(build(4), speeds[:2])  # kernels compiled outside the time
+    t = time.perf_counter()
+    res = steady_state(build(200), speeds)
+    took = time.perf_counter() - t
+    rotor = build(48)
+    pkg = steady_state(rotor, speeds)
+    import anisorotor.analysis.response as response
+
+    check, response._stability = response._stability, (lambda m, e, w, tol, reduce, f=response._stability:
+                                                        f(m, e, w, tol, None))
+    try:
+        ref = steady_state(rotor, speeds, reduce=False)  # the full balance; the stability check kept reduced
+    finally:
+        response._stability = check
+    peak, dist, _, both = agreement(pkg, ref)
+    return {"job": f"response of the 200-element flatted rotor, {speeds.size} speeds 50-350 rad/s", "time_s": took,
+            "reference": "issue 29: 49 s on the full equations",
+            "result": f"{int(res.stable.sum())} stable; 48 elements: peaks within {peak:.1e} of the full balance "
+                      f"(relative) at the {both} speeds both call stable"}
+
+
+def stability200():
+    """``stability`` of the 200-element flatted rotor from its case file, 50-350 rad/s (quick: 120-150)."""
+    from large_periodic import cli_rotor
+
+    from anisorotor import stability
+
+    lo, hi = (120.0, 150.0) if QUICK else (50.0, 350.0)
+    rotor = cli_rotor(50)
+    t = time.perf_counter()
+    res = stability(rotor, lo, hi)
+    red = res.reduction
+    return {"job": f"stability of the 200-element flatted rotor {lo:g}-{hi:g} rad/s", "time_s": time.perf_counter() - t,
+            "reference": "issue 29: 454 s (50-350)",
+            "result": f"unstable {', '.join(f'{a:.6f}-{b:.6f}' for a, b in res.unstable)}; {res.scan.points} points, "
+                      f"resolution {res.scan.resolution_omega1:.2e} omega_1, {res.scan.fast_modes} modes above "
+                      f"{res.scan.followed_below:.0f} rad/s not followed; checked {red.checked:.1e} at "
+                      f"{red.checked_speeds} speeds"}
+
+
+JOBS = {f.__name__: f for f in (journal, generator203, fig218a, eigen_chart200, floquet_chart200, response200,
+                                stability200)}
 
 
 def run(name: str) -> dict:
