@@ -309,31 +309,3 @@ def test_a_reduced_scans_estimates_are_marked_and_its_stretches_followed_from_th
     change = np.diff(bad.astype(int)) != 0
     assert np.all(flags[change]) and np.all(every[change])
 
-
-def test_modes_above_the_ceiling_are_not_followed_and_the_scan_says_how_many():
-    """Two fast modes (40 times the excitation's frequency) passing each other: their multipliers turn by most of a
-    radian a cell as the period changes, and followed, they flag every cell; above the ceiling they are left to the
-    evaluated speeds.  A slow pair passing the same way is followed under the same ceiling.  ``refine_scan`` puts
-    the ceiling at FOLLOWED_ORDER times the excitation's frequency at the top speed and reports the modes above."""
-    from anisorotor.analysis.tongues import FOLLOWED_ORDER
-
-    periods = np.array([0.302, 0.301, 0.300])
-    base = 2 * np.pi / periods[-1]
-
-    def passing(w1, w2):  # two undamped pairs of frequencies w1 + t and w2 - t, passing in the second cell
-        lam = np.array([[1j * (w1 + t), -1j * (w1 + t), 1j * (w2 - t), -1j * (w2 - t)] for t in (0.0, 0.9, 1.8)])
-        return np.exp(lam * periods[:, None]), lam[0]
-
-    ceiling = FOLLOWED_ORDER * base
-    fast, anchor = passing(40 * base, 40 * base + 2.4)
-    assert cell_flags(fast, 1e-6, periods, anchor).tolist() == [True, True]
-    assert cell_flags(fast, 1e-6, periods, anchor, ceiling=ceiling).tolist() == [False, False]
-    slow, low = passing(0.5 * base, 0.5 * base + 2.4)
-    followed = cell_flags(slow, 1e-6, periods, low, ceiling=ceiling)
-    assert followed[1] and np.array_equal(followed, cell_flags(slow, 1e-6, periods, low))
-    phase_period = 2 * np.pi
-    speeds = phase_period / periods
-    out = refine_scan(lambda w: fast[np.searchsorted(speeds, w)], speeds, 1.0, phase_period=phase_period,
-                      anchor=lambda w, n=None: anchor)
-    assert out.followed_below == pytest.approx(FOLLOWED_ORDER * speeds[-1])
-    assert out.fast_modes == 2 and out.summary()["fast_modes"] == 2

@@ -194,8 +194,7 @@ def stability200():
     return {"job": f"stability of the 200-element flatted rotor {lo:g}-{hi:g} rad/s", "time_s": time.perf_counter() - t,
             "reference": "issue 29: 454 s (50-350)",
             "result": f"unstable {', '.join(f'{a:.6f}-{b:.6f}' for a, b in res.unstable)}; {res.scan.points} points, "
-                      f"resolution {res.scan.resolution_omega1:.2e} omega_1, {res.scan.fast_modes} modes above "
-                      f"{res.scan.followed_below:.0f} rad/s not followed; checked {red.checked:.1e} at "
+                      f"resolution {res.scan.resolution_omega1:.2e} omega_1; checked {red.checked:.1e} at "
                       f"{red.checked_speeds} speeds"}
 
 

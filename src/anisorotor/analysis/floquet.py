@@ -648,11 +648,10 @@ class FloquetChartResult(ChartResult):
     ``intervals[i]`` are the unstable intervals of row ``i`` from its scan refined
     where the multiplier structure changes (:mod:`anisorotor.analysis.tongues`): they show
     gaps and regions narrower than the grid; ``resolution[i]`` is the width (speed
-    units) above which none is missed, ``points[i]`` the speeds evaluated, among the modes up to
-    ``followed_below[i]`` rad/s (NaN: every mode); ``fast_modes[i]`` are faster, and count at the evaluated speeds only
-    (:data:`~anisorotor.analysis.tongues.FOLLOWED_ORDER`).  Reduced rows: ``checked`` is the largest distance of a
-    reduced spectral radius from the unreduced equations' (:func:`checked`) over ``checked_speeds`` speeds of
-    :data:`CHECKED_ROWS` rows (None: no row reduced, or none with a check).
+    units) above which none is missed, ``points[i]`` the speeds evaluated.
+    Reduced rows: ``checked`` is the largest distance of a reduced spectral radius from the unreduced
+    equations' (:func:`checked`) over ``checked_speeds`` speeds of :data:`CHECKED_ROWS` rows (None:
+    no row reduced, or none with a check).
     """
 
     spectral_radius: np.ndarray | None = None
@@ -666,17 +665,12 @@ class FloquetChartResult(ChartResult):
     target_resolution: float | None = RESOLUTION
     checked: float | None = None
     checked_speeds: int = 0
-    followed_below: np.ndarray | None = None
-    fast_modes: np.ndarray | None = None
 
     def to_dict(self) -> dict:
         out = super().to_dict()
         out.update({"intervals": [[[float(a), float(b)] for a, b in row] for row in self.intervals],
                     "resolution": np.asarray(self.resolution).tolist(), "points": np.asarray(self.points).tolist(),
                     "target_resolution": self.target_resolution, "tolerance": self.tolerance})
-        if self.fast_modes is not None:
-            out.update(followed_below=[None if np.isnan(x) else float(x) for x in self.followed_below],
-                       fast_modes=np.asarray(self.fast_modes).tolist())
         if self.checked is not None:
             out.update(checked=self.checked, checked_speeds=self.checked_speeds)
         return out
@@ -693,11 +687,6 @@ class FloquetChartResult(ChartResult):
             ds["resolution"] = ("value", np.asarray(self.resolution, dtype=float),
                                 {"long_name": "guaranteed resolution of the row's refined scan (speed units)"})
             ds["points"] = ("value", np.asarray(self.points), {"long_name": "speeds evaluated in the row"})
-        if self.fast_modes is not None:
-            ds["followed_below"] = ("value", np.asarray(self.followed_below, dtype=float),
-                                    {"long_name": "modes followed between the evaluated speeds up to (rad/s)"})
-            ds["fast_modes"] = ("value", np.asarray(self.fast_modes),
-                                {"long_name": "modes faster than that, counted at the evaluated speeds only"})
         if any(len(row) for row in self.intervals):
             flat = [[x for ab in row for x in ab] for row in self.intervals]
             ds["intervals"] = (("value", "interval_edge"), padded(flat),
@@ -756,8 +745,8 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
     speeds = np.asarray(speeds, dtype=float)
     if resolution is not None and not (np.isfinite(resolution) and resolution > 0):
         raise ValueError(f"resolution: must be a positive number (in omega_1) or None, got {resolution}")
-    per_row: list[list] = [[] for _ in range(9)]  # per value: what _chart_row gives
-    rows, rho_rows, n_rows, bounds, ivals, reso, npts, follow, fast = per_row
+    per_row: list[list] = [[] for _ in range(7)]  # per value: what _chart_row gives
+    rows, rho_rows, n_rows, bounds, ivals, reso, npts = per_row
     w1, wn, periods, basis, checks = [], [], [], [], []
     frames = set()
     checked_rows = set(np.linspace(0, values.size - 1, min(CHECKED_ROWS, values.size)).astype(int).tolist())
@@ -792,8 +781,7 @@ def floquet_chart(build, key: str, values, speeds, normalized: bool = False, pro
                               target_resolution=None if resolution is None else float(resolution),
                               basis=np.array(basis) if any(basis) else None,
                               checked=max(c["checked"] for c in checks) if checks else None,
-                              checked_speeds=sum(c["checked_speeds"] for c in checks),
-                              followed_below=np.array(follow, dtype=float), fast_modes=np.array(fast, dtype=int))
+                              checked_speeds=sum(c["checked_speeds"] for c in checks))
 
 
 def _chart_row(fq, speeds, scale, w1, steps, accuracy, tol, refine, rtol, resolution, method):
@@ -818,7 +806,7 @@ def _chart_row(fq, speeds, scale, w1, steps, accuracy, tol, refine, rtol, resolu
     if (~pos).any():
         rho[~pos] = 1.0 + growing(fq.rest_growth(), fq.w_max)
     bad = outside_unit_circle(rho, tol)
-    intervals, row_b, reso, npts, follow, fast = [], [], 0.0, int(pos.sum()), np.nan, 0
+    intervals, row_b, reso, npts = [], [], 0.0, int(pos.sum())
     if scan is not None:
         f = rho_indicator(mult, tol)
         x = scan.speeds
@@ -827,6 +815,5 @@ def _chart_row(fq, speeds, scale, w1, steps, accuracy, tol, refine, rtol, resolu
         intervals = [(a / scale, b / scale) for a, b in intervals_from_mask(x, fine, edge)]
         if refine:
             row_b = [float(edge(x[j], x[j + 1]) / scale) for j in np.flatnonzero(np.diff(fine.astype(int)))]
-        reso, npts, fast = scan.resolution / scale, int(x.size), scan.fast_modes
-        follow = np.nan if scan.followed_below is None else scan.followed_below
-    return bad, rho, nst, row_b, intervals, reso, npts, follow, fast
+        reso, npts = scan.resolution / scale, int(x.size)
+    return bad, rho, nst, row_b, intervals, reso, npts

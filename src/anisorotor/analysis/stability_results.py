@@ -25,10 +25,6 @@ class ScanReport:
         Grid cells where the multiplier structure changed.
     resolution_omega1, target_omega1 : float
         The same two widths in units of omega_1, the first natural frequency at rest.
-    followed_below : float or None
-        The frequency (rad/s) up to which modes are followed between the evaluated speeds (their collisions; None:
-        every mode), and ``fast_modes`` how many are faster: their combination resonances are of higher order, and
-        they count at the evaluated speeds only (:data:`~anisorotor.analysis.tongues.FOLLOWED_ORDER`).
     """
 
     grid_points: int
@@ -38,8 +34,6 @@ class ScanReport:
     flagged_cells: int
     resolution_omega1: float
     target_omega1: float
-    followed_below: float | None = None
-    fast_modes: int = 0
 
     def to_dict(self) -> dict:
         return asdict(self)

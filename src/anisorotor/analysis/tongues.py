@@ -33,17 +33,6 @@ A reduced scan's multipliers hold its left-out modes as one-mode estimates: they
 estimate answers for them), and the reduced equations' own multipliers are followed along each stretch of one
 basis, a cell where the basis changes flagged (:func:`cell_flags`).
 
-Tests 3 and 4 follow the modes up to :data:`FOLLOWED_ORDER` times the excitation's frequency ``Omega_p = 2 pi / T``
-at the scan's top speed (:func:`refine_scan`).  Two modes meet in a combination resonance where
-``omega_i + omega_j = k Omega_p`` (or ``omega_i - omega_j``), and its tongue's width falls as the periodic part's
-relative size to the power of the order ``k``: a mode faster than the ceiling takes part in sum resonances of an
-order above :data:`FOLLOWED_ORDER` only.  A fine mesh has hundreds of such modes (a 200-element shaft's reach 2e6
-rad/s, nearly undamped where the bearings hardly move them), whose multipliers pass each other in every cell at
-any width a scan can afford: following them flagged every cell of a 200-element rotor's scan down to the target.
-Their multipliers still count at every evaluated speed (tests 1 and 2), and the result says how many modes are
-above the ceiling.  Difference resonances ``omega_i - omega_j = k Omega_p`` with a fast mode are not followed either,
-of whatever order (a Hamiltonian rotor's need opposite Krein signatures to open).
-
 Flagged cells are bisected (all of them in one batch per round) until they are
 certified or no wider than the target ``resolution``.  The guarantee reported with
 the result: a stable gap or unstable region wider than the widest cell left
@@ -62,7 +51,7 @@ import numpy as np
 from anisorotor.analysis.krein import KREIN_MIN
 from anisorotor.numerics.scanning import RHO_TOL, outside_unit_circle
 
-__all__ = ["RESOLUTION", "KAPPA", "ARG_JUMP", "MAX_MOVE", "FOLLOWED_ORDER", "RefinedScan", "refine_scan", "cell_flags",
+__all__ = ["RESOLUTION", "KAPPA", "ARG_JUMP", "MAX_MOVE", "RefinedScan", "refine_scan", "cell_flags",
            "exponents_along", "spectra", "joined"]
 
 #: default target resolution of a Floquet scan, in units of omega_1 (first natural frequency at rest)
@@ -77,8 +66,6 @@ MAX_MOVE = 0.5
 _NEAR = 0.05
 #: most evaluations the refinement may add, as a multiple of the grid
 MAX_FACTOR = 40
-#: tests 3 and 4 follow the modes up to this many times the excitation's frequency ``2 pi / T`` at the top speed
-FOLLOWED_ORDER = 2.0
 
 
 def _kind(mu_dom):
@@ -236,8 +223,7 @@ def _pair_moves(lam, periods):
     return np.abs(x[:, :, None] - x[:, None, :])
 
 
-def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None, krein=None, estimated=None,
-               ceiling: float | None = None) -> np.ndarray:
+def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None, krein=None, estimated=None) -> np.ndarray:
     """Which cells between consecutive points may hide a change of stability (module notes).
 
     Parameters
@@ -267,9 +253,6 @@ def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None, krein=None, 
         hundred, too many to follow.  The rest are followed along each stretch of points with as many of them
         (one basis), from ``anchor`` at its first point; a cell between two stretches (the basis changed) is
         flagged.
-    ceiling : float, optional
-        Tests 3 and 4 leave out the exponents (followed from ``anchor``) whose frequency ``|Im(lambda)|`` stays
-        above it (1/time) along a stretch (module notes).
 
     Returns
     -------
@@ -306,7 +289,7 @@ def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None, krein=None, 
         return flags
     if estimated is None or not np.any(estimated):
         first = anchor(0, mu.shape[1]) if callable(anchor) else anchor
-        return flags | _followed(mu, periods, first, tol, calm, krein, ceiling)
+        return flags | _followed(mu, periods, first, tol, calm, krein)
     computed = ~np.asarray(estimated, dtype=bool)
     count = computed.sum(axis=1)
     flags |= calm & (count[1:] != count[:-1])  # the basis changed
@@ -319,7 +302,7 @@ def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None, krein=None, 
         signs = None if krein is None else np.asarray(krein)[r0:r1][sel].reshape(shape)
         est = anchor(r0, count[r0]) if callable(anchor) else (anchor if r0 == 0 else None)
         first = None if est is None else _anchored(part[0], periods[r0], est)
-        flags[r0:r1 - 1] |= _followed(part, periods[r0:r1], first, tol, calm[r0:r1 - 1], signs, ceiling)
+        flags[r0:r1 - 1] |= _followed(part, periods[r0:r1], first, tol, calm[r0:r1 - 1], signs)
     return flags
 
 
@@ -339,20 +322,15 @@ def _anchored(mu0, period, est) -> np.ndarray:
     return out
 
 
-def _followed(mu, periods, anchor, tol, calm, krein=None, ceiling=None) -> np.ndarray:
+def _followed(mu, periods, anchor, tol, calm, krein=None) -> np.ndarray:
     """Tests 3 and 4 of the module notes on the multipliers ``mu`` (S, N) followed along the scan from ``anchor``
-    (:func:`exponents_along`), for the cells ``calm`` (S - 1,) (neither end unstable), those whose frequency stays
-    above ``ceiling`` left out: (S - 1,).
+    (:func:`exponents_along`), for the cells ``calm`` (S - 1,) (neither end unstable): (S - 1,).
     """
     lam, order = exponents_along(mu, periods, anchor)
     al = np.take_along_axis(mu, order, axis=1)
     sign = None
     if krein is not None:
         sign = _definite(np.take_along_axis(np.asarray(krein, dtype=float), order, axis=1), al, tol)
-    if ceiling is not None:
-        keep = np.abs(lam.imag).min(axis=0) <= ceiling
-        lam, al = lam[:, keep], al[:, keep]
-        sign = None if sign is None else sign[:, keep]
     flags = calm & _collision_possible(lam, periods, al, tol, sign)
     if mu.shape[0] >= 3:  # the endpoints of two cells cannot tell passing from bouncing: a pair's closest approach
         k = np.flatnonzero(_closest_approach(lam, periods, al, sign) & calm[:-1] & calm[1:]) + 1
@@ -424,11 +402,6 @@ class RefinedScan:
         The requested resolution.
     flagged : ndarray (F, 2)
         The cells left flagged (each no wider than ``resolution``).
-    followed_below : float or None
-        The frequency (rad/s) up to which modes are followed between the evaluated speeds (tests 3 and 4); None:
-        every mode.
-    fast_modes : int
-        Modes faster than that (their exponents' estimates at the top speed, positive frequencies counted).
     """
 
     speeds: np.ndarray
@@ -437,8 +410,6 @@ class RefinedScan:
     resolution: float
     target: float
     flagged: np.ndarray
-    followed_below: float | None = None
-    fast_modes: int = 0
 
     @property
     def spectral_radius(self) -> np.ndarray:
@@ -447,13 +418,11 @@ class RefinedScan:
     def summary(self) -> dict:
         return {"grid_points": int(self.grid_points), "points": int(self.speeds.size),
                 "resolution": float(self.resolution), "target_resolution": float(self.target),
-                "flagged_cells": int(len(self.flagged)), "followed_below": self.followed_below,
-                "fast_modes": int(self.fast_modes)}
+                "flagged_cells": int(len(self.flagged))}
 
 
 def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_points: int | None = None,
-                mu=None, progress=None, phase_period: float | None = None, anchor=None,
-                order: float | None = FOLLOWED_ORDER) -> RefinedScan:
+                mu=None, progress=None, phase_period: float | None = None, anchor=None) -> RefinedScan:
     """Evaluate ``multipliers(speeds) -> (S, N)`` on ``grid`` and bisect every flagged cell wider than
     ``target`` (all of them in one batch per round), until none is left or ``max_points`` are added.
     ``multipliers`` (and ``mu``, the grid's where known) may give objects with ``values``, ``krein`` and
@@ -464,9 +433,7 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
     ``phase_period / speed``) and ``anchor``, estimates of the exponents at the grid's first speed, or a function
     of the speed and, optionally, the count of multipliers they are for, giving them there (a reduced scan's
     basis can change along it: each stretch is followed on its own basis's estimates): the cells are
-    tested on the Floquet exponents (:func:`cell_flags`); without them on the multipliers' logarithms.  With both,
-    tests 3 and 4 follow the modes up to ``order`` times the excitation's frequency ``2 pi speed / phase_period``
-    at the grid's top speed (None: every mode; module notes).
+    tested on the Floquet exponents (:func:`cell_flags`); without them on the multipliers' logarithms.
 
     ``progress(evaluated, expected)`` is told before each round: the speeds evaluated so far and the count
     expected in all, each flagged cell adding one point a halving down to the target (a boundary's path; the
@@ -491,17 +458,12 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
     speeds = grid.copy()
     mu, krein, estimated = spectra(multipliers(speeds) if mu is None else mu)
     budget = MAX_FACTOR * grid.size if max_points is None else int(max_points)
-    ceiling, fast = None, 0
-    if order is not None and phase_period is not None and anchor is not None and grid.size:
-        ceiling = float(order) * 2.0 * np.pi * float(np.max(grid)) / float(phase_period)
-        top = anchor(float(np.max(grid))) if callable(anchor) else anchor
-        fast = 0 if top is None else int(np.sum(np.asarray(top).imag > ceiling))
     estimates = functools.lru_cache(maxsize=None)(anchor) if callable(anchor) else None  # a stretch's first speed
     added = 0
     while True:
         periods = None if phase_period is None else phase_period / speeds
         at = (lambda i, n, w=speeds: estimates(float(w[i]), int(n))) if callable(anchor) else anchor
-        flags = cell_flags(mu, tol, periods, at, krein, estimated, ceiling)
+        flags = cell_flags(mu, tol, periods, at, krein, estimated)
         width = np.diff(speeds)
         todo = np.flatnonzero(flags & (width > target))
         if todo.size == 0 or added >= budget:
@@ -525,4 +487,4 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
     left = np.flatnonzero(flags)
     cells = np.stack([speeds[left], speeds[left + 1]], axis=1) if left.size else np.zeros((0, 2))
     res = float(np.max(cells[:, 1] - cells[:, 0])) if left.size else 0.0
-    return RefinedScan(speeds, mu, int(grid.size), res, float(target), cells, ceiling, fast)
+    return RefinedScan(speeds, mu, int(grid.size), res, float(target), cells)

@@ -270,9 +270,7 @@ def cmd_stability(args):
         s = res.scan
         print(f"scan: {s.points} speeds ({s.grid_points} on the grid, the rest where the multipliers change "
               f"structure); no stable gap or unstable region wider than {s.resolution:.3g} rad/s "
-              f"({s.resolution_omega1:.2g} omega_1) is missed"
-              + (f" among the modes up to {s.followed_below:.4g} rad/s ({s.fast_modes} faster ones count at the "
-                 "evaluated speeds only: their combination resonances are of higher order)" if s.fast_modes else ""))
+              f"({s.resolution_omega1:.2g} omega_1) is missed")
     red = res.reduction
     if red is not None and res.method == "eigen":
         print(f"reduced: {red.basis} of {red.full} coordinates (modes and static vectors), the other modes "
@@ -366,19 +364,9 @@ def cmd_chart(args):
               "use --plot, --out or --json")
         if getattr(res, "resolution", None) is not None:
             print(f"rows refined where the multipliers change structure: {int(np.sum(res.points))} speeds evaluated; "
-                  f"no gap or region wider than {float(np.max(res.resolution)):.3g} (speed units) is missed"
-                  + _fast_note(res))
+                  f"no gap or region wider than {float(np.max(res.resolution)):.3g} (speed units) is missed")
         if res.basis is not None:
             _print_chart_reduction(res)
-
-
-def _fast_note(res) -> str:
-    """What a Floquet chart's refinement left to the evaluated speeds: its rows' modes above the followed ceiling."""
-    fast = getattr(res, "fast_modes", None)
-    if fast is None or not np.any(fast):
-        return ""
-    return (f" among the modes up to {np.nanmin(res.followed_below):.4g} rad/s ({int(np.max(fast))} faster ones "
-            "count at the evaluated speeds only: their combination resonances are of higher order)")
 
 
 def _print_chart_reduction(res) -> None:
