@@ -290,9 +290,16 @@ def cell_flags(mu, tol: float = RHO_TOL, periods=None, anchor=None, krein=None, 
     if estimated is None or not np.any(estimated):
         first = anchor(0, mu.shape[1]) if callable(anchor) else anchor
         return flags | _followed(mu, periods, first, tol, calm, krein)
-    computed = ~np.asarray(estimated, dtype=bool)
+    return flags | _stretches(mu, periods, anchor, tol, calm, krein, ~np.asarray(estimated, dtype=bool))
+
+
+def _stretches(mu, periods, anchor, tol, calm, krein, computed) -> np.ndarray:
+    """Tests 3 and 4 on the ``computed`` multipliers (S, N) of ``mu``, along each stretch of points with as many of
+    them (one basis), each followed from its own first point (:func:`cell_flags`); a cell between two stretches is
+    flagged: (S - 1,).
+    """
     count = computed.sum(axis=1)
-    flags |= calm & (count[1:] != count[:-1])  # the basis changed
+    flags = calm & (count[1:] != count[:-1])  # the basis changed
     edges = np.flatnonzero(np.diff(count)) + 1
     for r0, r1 in zip(np.concatenate([[0], edges]), np.concatenate([edges, [mu.shape[0]]])):
         if r1 - r0 < 2 or count[r0] == 0:
@@ -384,6 +391,11 @@ def _told(multipliers, speeds, tell):
     return joined(out) if out else spectra(multipliers(speeds))
 
 
+def _estimates_at(estimates, speeds, i: int, count: int):
+    """``estimates(speed, count)`` at point ``i`` of ``speeds`` (what :func:`cell_flags` asks of a callable anchor)."""
+    return estimates(float(speeds[i]), int(count))
+
+
 @dataclass
 class RefinedScan:
     """A scan refined where the multiplier structure changes.
@@ -462,7 +474,7 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
     added = 0
     while True:
         periods = None if phase_period is None else phase_period / speeds
-        at = (lambda i, n, w=speeds: estimates(float(w[i]), int(n))) if callable(anchor) else anchor
+        at = anchor if estimates is None else functools.partial(_estimates_at, estimates, speeds)
         flags = cell_flags(mu, tol, periods, at, krein, estimated)
         width = np.diff(speeds)
         todo = np.flatnonzero(flags & (width > target))
