@@ -28,12 +28,16 @@ def _peak(speeds) -> tuple[int, int]:
 def test_tabulated_scan_peak_memory_does_not_grow_with_its_speeds():
     """Four times the speeds, the same peak within a quarter, and less than half a speed's peak more (each kept
     grid would add one speed's worth: 16 speeds, eight times as many as two threads hold at once); the grids
-    kept after the scan within CACHE_BYTES.  The compiled kernel throughout, compiled before anything is traced:
-    the automatic route takes BLAS until the kernel is compiled, and a fresh cache made the peaks differ by route
-    (the suite's order decides which test compiles it first)."""
+    kept after the scan within CACHE_BYTES.  The four speeds' peak is taken as at least one speed's for each
+    thread: where the threads' speeds happen not to overlap (a loaded machine: 38 MB against 50 MB idle, with 25 MB
+    a speed), four speeds peak lower than the most the threads can hold at once.  The compiled kernel throughout,
+    compiled before anything is traced: the automatic route takes BLAS until the kernel is compiled, and a fresh
+    cache made the peaks differ by route (the suite's order decides which test compiles it first)."""
+    from anisorotor.numerics.threads import thread_count
+
     prepare(load_case("journal-generator")).multipliers(np.array([310.0]), accuracy=1e-4, backend="numba")
     one = _peak(np.array([310.0]))[0]  # one speed's peak
-    few, _ = _peak(np.linspace(300.0, 320.0, 4))
+    few = max(_peak(np.linspace(300.0, 320.0, 4))[0], thread_count(4) * one)
     many, kept = _peak(np.linspace(300.0, 320.0, 16))
     assert many <= 1.25 * few, (few / 2**20, many / 2**20, one / 2**20)
     assert many < few + one / 2, (few / 2**20, many / 2**20, one / 2**20)
