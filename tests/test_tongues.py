@@ -10,7 +10,7 @@ from anisorotor.cli import main
 from anisorotor.analysis.floquet import Floquet, floquet, floquet_chart, floquet_unstable_intervals
 from anisorotor.cases.files import case_builder
 from anisorotor.analysis.modal import natural_frequencies
-from anisorotor.analysis.tongues import cell_flags, refine_scan
+from anisorotor.analysis.tongues import cell_flags, refine_scan, spectra
 
 W1 = natural_frequencies(load_case("flexible3-mu03"))[0]
 
@@ -309,3 +309,24 @@ def test_a_reduced_scans_estimates_are_marked_and_its_stretches_followed_from_th
     change = np.diff(bad.astype(int)) != 0
     assert np.all(flags[change]) and np.all(every[change])
 
+
+
+def test_a_refinement_whose_grid_has_no_estimates_and_its_midpoints_have_some_keeps_one_mask_per_point():
+    """The grid's speeds on every mode (no estimates), the refinement's on a smaller basis (their left-out
+    modes marked): the mask grows with the points, all False on the grid's rows, the midpoints' own on theirs."""
+    from types import SimpleNamespace
+
+    def mult(w):  # a pair turning 1 rad a cell (every cell flagged), and a second pair as left-out estimates
+        w = np.atleast_1d(np.asarray(w, dtype=float))
+        m, f = 0.9 * np.exp(1j * 100.0 * w), 0.5 * np.exp(1j * 7.0 * w)
+        values = np.stack([m, np.conj(m), f, np.conj(f)], axis=1)
+        on_grid = np.isclose(w * 10, np.round(w * 10))
+        est = np.zeros(values.shape, bool)
+        est[~on_grid, 2:] = True
+        return SimpleNamespace(values=values, krein=None, estimated=None if on_grid.all() else est)
+
+    grid = np.linspace(0.0, 1.0, 11)
+    scan = refine_scan(mult, grid, 0.03)
+    assert scan.speeds.size > grid.size
+    values, _, _ = spectra(mult(scan.speeds))
+    assert np.array_equal(scan.multipliers, values)

@@ -489,12 +489,12 @@ def refine_scan(multipliers, grid, target: float, tol: float = RHO_TOL, max_poin
             done, expected = speeds.size, min(speeds.size + int(halvings), grid.size + budget)
             told = functools.partial(_told_at, progress, done, expected)
             mu_mid, k_mid, e_mid = _told(multipliers, mid, told)
+        if estimated is not None or e_mid is not None:  # before ``mu`` grows: a grid without estimates is all False
+            estimated = np.insert(np.zeros(mu.shape, bool) if estimated is None else estimated, todo + 1,
+                                  False if e_mid is None else e_mid, axis=0)
         speeds = np.insert(speeds, todo + 1, mid)
         mu = np.insert(mu, todo + 1, mu_mid, axis=0)
         krein = None if krein is None or k_mid is None else np.insert(krein, todo + 1, k_mid, axis=0)
-        if estimated is not None or e_mid is not None:
-            estimated = np.insert(np.zeros(mu.shape, bool) if estimated is None else estimated, todo + 1,
-                                  False if e_mid is None else e_mid, axis=0)
         added += mid.size
     left = np.flatnonzero(flags)
     cells = np.stack([speeds[left], speeds[left + 1]], axis=1) if left.size else np.zeros((0, 2))
