@@ -150,34 +150,23 @@ def floquet_chart200():
 
 
 def response200():
-    """``response`` of the 200-element flatted rotor, 50 speeds over 50-350 rad/s (quick: 20 speeds), and on the
-    48-element mesh its peaks against the full-equation harmonic balance (``--no-reduce``'s; after the same reduced
-    stability check: ``--no-reduce``'s own unreduced check takes hours at 200 elements).
+    """``response`` of the 200-element flatted rotor, 50 speeds over 50-350 rad/s (quick: 20 speeds), against the
+    full-equation harmonic balance in the same run (``--no-reduce``'s, after the same reduced stability check:
+    ``--no-reduce``'s own unreduced check takes hours at 200 elements), and on the 48-element mesh the peaks of both.
+    Each route in a process of its own (:func:`reduced_response.run`), its peak memory its own.
     """
-    from reduced_response import agreement, build
-
-    from anisorotor.analysis.response import steady_state
+    from reduced_response import agreement, run
 
     speeds = np.linspace(50.0, 350.0, 20 if QUICK else 50)
-    steady_state(build(4), speeds[:2])  # kernels compiled outside the time
-    t = time.perf_counter()
-    res = steady_state(build(200), speeds)
-    took = time.perf_counter() - t
-    rotor = build(48)
-    pkg = steady_state(rotor, speeds)
-    import anisorotor.analysis.response as response
-
-    check, response._stability = response._stability, (lambda m, e, w, tol, reduce, f=response._stability:
-                                                        f(m, e, w, tol, None))
-    try:
-        ref = steady_state(rotor, speeds, reduce=False)  # the full balance; the stability check kept reduced
-    finally:
-        response._stability = check
-    peak, dist, _, both = agreement(pkg, ref)
+    run("package", 4, speeds[:2])  # kernels compiled outside the time
+    took, _, res, mem = run("package", 200, speeds)
+    ref_took, _, _, ref_mem = run("reference", 200, speeds)
+    peak, _, _, both = agreement(run("package", 48, speeds)[2], run("reference", 48, speeds)[2])
     return {"job": f"response of the 200-element flatted rotor, {speeds.size} speeds 50-350 rad/s", "time_s": took,
-            "reference": "issue 29: 49 s on the full equations",
-            "result": f"{int(res.stable.sum())} stable; 48 elements: peaks within {peak:.1e} of the full balance "
-                      f"(relative) at the {both} speeds both call stable"}
+            "reference": f"the full-equation balance after the same check, same run: {ref_took:.1f} s, peak "
+                         f"{max(ref_mem):.0f} MiB (ratio {ref_took / took:.2f}); issue 29: 49 s",
+            "result": f"{int(res.stable.sum())} stable, peak {max(mem):.0f} MiB; 48 elements: peaks within "
+                      f"{peak:.1e} of the full balance (relative) at the {both} speeds both call stable"}
 
 
 def stability200():

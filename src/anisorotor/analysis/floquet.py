@@ -440,10 +440,10 @@ def multipliers_of(fq, steps=None, accuracy=ACCURACY, method="monodromy", speeds
     ``log`` (a dict) collects a reduction's largest basis and estimate.  ``memo`` (a dict, monodromy only) keeps
     ``speed -> (basis, multipliers, signatures, estimated)`` of every speed evaluated, and a speed asked again is
     answered from it (as a ``(values, signatures, estimated)`` triple, :func:`~anisorotor.analysis.tongues.spectra`'s):
-    a scan's root finding starts from the two speeds of its cell the
-    scan evaluated, and its check on the unreduced equations (:func:`checked`) takes the multipliers the scan
-    found.  ``stream``: phase grids beyond :data:`~anisorotor.analysis.monodromy.MAX_GRID_BYTES` made in pieces,
-    not refused (an analysis of one set of equations; those of a speed-tabulated rotor refuse them as before).
+    a scan's root finding starts from the two speeds of its cell the scan evaluated, and its check on the unreduced
+    equations (:func:`checked`) takes the multipliers the scan found.  ``stream``: phase grids beyond
+    :data:`~anisorotor.analysis.monodromy.MAX_GRID_BYTES` made in pieces, not refused (an analysis of one set of
+    equations; those of a speed-tabulated rotor refuse them as before).
     """
     if method not in METHODS:
         raise ValueError(f"method: one of {', '.join(METHODS)}, got {method!r}")
